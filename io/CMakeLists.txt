@@ -1,0 +1,22 @@
+add_library(flue_io
+  calibration.cc
+  camera.cc
+  dataset.cc
+  flight_check.cc
+  frame_index.cc
+  image_header.cc
+  kalibr.cc
+  pose_file.cc
+  problem.cc
+  progress.cc
+  rigid.cc
+  sample_flight.cc
+  stereo_rig.cc
+  text_table.cc
+  trajectory.cc
+  yaml_fields.cc
+)
+target_include_directories(flue_io PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(flue_io
+  PUBLIC Eigen3::Eigen opencv_core
+  PRIVATE flue_warnings opencv_imgcodecs opencv_imgproc yaml-cpp Threads::Threads)

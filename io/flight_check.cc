@@ -114,7 +114,7 @@ void CheckImages(const FlightCheckOptions& options, const CameraStream& stream,
       report.Add(Severity::kError, FrameHere(stream, frames[i]), headers[i].error,
                  headers[i].error);
     }
-    if (++done % 256 == 0) ReportProgress(options.progress, {"image headers", done, total});
+    if (++done % 256 == 0 || done == total) ReportProgress(options.progress, {"image headers", done, total});
   }
   const Camera& camera = stream.calibration.camera;
   for (std::size_t i = 0; i < frames.size(); ++i) {
@@ -148,7 +148,7 @@ void DecodeImages(const FlightCheckOptions& options, const CameraStream& stream,
       report.Add(Severity::kError, FrameHere(stream, frames[i]), "cannot be decoded",
                  "cannot be decoded (corrupt image data)");
     }
-    if (++done % 16 == 0) ReportProgress(options.progress, {"decoding images", done, total});
+    if (++done % 16 == 0 || done == total) ReportProgress(options.progress, {"decoding images", done, total});
   }
   report.Flush();
 }

@@ -25,6 +25,7 @@ FrameIndexContents ReadFrameIndexTolerant(const std::string& csv_path, const std
   FrameIndexContents out;
   std::vector<FrameRecord> frames;
   const std::string content = ReadTextFile(csv_path);
+  TimeOrder order;
   for (const TextLine& line : SplitLines(content)) {
     const std::string_view text = Trim(line.text);
     if (text.empty() || text.front() == '#') continue;
@@ -45,13 +46,12 @@ FrameIndexContents ReadFrameIndexTolerant(const std::string& csv_path, const std
       out.problems.Error(at, "filename is empty");
       continue;
     }
-    if (!frames.empty() && *t_ns <= frames.back().t_ns) {
-      out.problems.Error(at, "timestamp " + std::to_string(*t_ns) +
-                                 " is not after the previous row (" +
-                                 std::to_string(frames.back().t_ns) + ")");
+    if (const std::string error = order.Check(*t_ns); !error.empty()) {
+      out.problems.Error(at, error);
       continue;
     }
     frames.push_back({*t_ns, std::string(fields[1]), line.number});
+    order.Accept(*t_ns);
   }
   if (frames.empty() && !out.problems.HasErrors()) out.problems.Error(place, "lists no frames");
   out.index = FrameIndex(data_dir, std::move(frames));

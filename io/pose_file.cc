@@ -19,10 +19,15 @@ struct RowParser {
   Problems& problems;
   std::vector<StampedPose>& poses;
 
+  TimeOrder order;
+
   std::string At(const TextLine& line) const { return place + ":" + std::to_string(line.number); }
 
   // Validates one parsed row and appends it; values are t, p(3), q(w, x, y, z).
   void Add(const TextLine& line, std::int64_t t_ns, const double* p, const double* q) {
+    if (const std::string error = order.Check(t_ns); !error.empty()) {
+      return problems.Error(At(line), error);
+    }
     for (int i = 0; i < 3; ++i) {
       if (!std::isfinite(p[i])) return problems.Error(At(line), "position is not finite");
     }
@@ -35,16 +40,12 @@ struct RowParser {
       return problems.Error(At(line), "quaternion norm " + FormatDouble(norm) +
                                           " is not 1 (is the column order w, x, y, z?)");
     }
-    if (!poses.empty() && t_ns <= poses.back().t_ns) {
-      return problems.Error(At(line), "timestamp " + std::to_string(t_ns) +
-                                          " is not after the previous row (" +
-                                          std::to_string(poses.back().t_ns) + ")");
-    }
     StampedPose pose;
     pose.t_ns = t_ns;
     pose.world_from_body.linear() = quat.normalized().toRotationMatrix();
     pose.world_from_body.translation() = Eigen::Vector3d(p[0], p[1], p[2]);
     poses.push_back(pose);
+    order.Accept(t_ns);
   }
 };
 
@@ -73,7 +74,7 @@ PoseFileContents ReadPoseFileTolerant(const std::string& path, const std::string
   const std::string content = ReadTextFile(path);
   out.format = GuessPoseFormat(path, content);
   std::vector<StampedPose> poses;
-  RowParser parser{place, out.problems, poses};
+  RowParser parser{place, out.problems, poses, {}};
   const bool csv = out.format == PoseFormat::kEurocCsv;
   for (const TextLine& line : SplitLines(content)) {
     const std::string_view text = Trim(line.text);

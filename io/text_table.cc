@@ -18,6 +18,19 @@ std::string ReadTextFile(const std::string& path) {
   return content.str();
 }
 
+std::string TimeOrder::Check(std::int64_t t_ns) {
+  const std::optional<std::int64_t> previous = previous_row_ns_;
+  previous_row_ns_ = t_ns;
+  const std::string t = "timestamp " + std::to_string(t_ns);
+  if (previous && t_ns <= *previous) {
+    return t + " is not after the previous row (" + std::to_string(*previous) + ")";
+  }
+  if (last_accepted_ns_ && t_ns <= *last_accepted_ns_) {
+    return t + " is not after an earlier row (" + std::to_string(*last_accepted_ns_) + ")";
+  }
+  return {};
+}
+
 std::ofstream OpenForWriting(const std::string& path) {
   std::ofstream out(path, std::ios::binary | std::ios::trunc);
   if (!out) throw IoError(path + ": cannot open for writing");

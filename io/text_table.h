@@ -36,6 +36,19 @@ std::optional<double> ParseDouble(std::string_view s);
 // Seconds with a decimal fraction ("1403636580.838555648") to nanoseconds, exactly
 // for up to 9 decimals; more decimals are rounded.
 std::optional<std::int64_t> ParseSecondsToNs(std::string_view s);
+// Row times in a time-ordered file must increase from row to row and past every
+// row that was accepted. Feed each row's time to Check, and Accept the rows kept.
+class TimeOrder {
+ public:
+  // Empty when t_ns may follow; else the message for the row.
+  std::string Check(std::int64_t t_ns);
+  void Accept(std::int64_t t_ns) { last_accepted_ns_ = t_ns; }
+
+ private:
+  std::optional<std::int64_t> previous_row_ns_;
+  std::optional<std::int64_t> last_accepted_ns_;
+};
+
 // A file opened for writing, truncated; throws flue::IoError when it cannot be.
 std::ofstream OpenForWriting(const std::string& path);
 // Closes and throws flue::IoError when anything written was lost.

@@ -1,0 +1,12 @@
+flue_test(flue_io_tests
+  camera_test.cc
+  stereo_rig_test.cc
+  trajectory_test.cc
+  text_table_test.cc
+  pose_file_test.cc
+  kalibr_test.cc
+  image_header_test.cc
+  flight_check_test.cc
+  flight_fixture.cc
+)
+target_link_libraries(flue_io_tests PRIVATE opencv_calib3d yaml-cpp)

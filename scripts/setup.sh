@@ -1,0 +1,71 @@
+#!/usr/bin/env bash
+# flue set-up on Debian 12: installs what is missing, builds Release, then runs
+# the demo or the tests. Safe to run again: installed packages and a configured
+# build are reused.
+#
+#   ./scripts/setup.sh demo    install, build, run flue on the embedded sample
+#   ./scripts/setup.sh test    install, build, run the whole test suite
+#   ./scripts/setup.sh build   install and build only
+set -euo pipefail
+
+usage() { sed -n '2,9p' "$0" | sed 's/^# \{0,1\}//'; }
+
+action=${1:-build}
+case "$action" in
+  demo|test|build) ;;
+  -h|--help) usage; exit 0 ;;
+  *) echo "setup.sh: unknown action '$action'" >&2; usage >&2; exit 2 ;;
+esac
+
+repo=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+build_dir=${FLUE_BUILD_DIR:-$repo/build}
+
+# The toolchain and every library flue links or runs (ARCHITECTURE.md).
+packages=(
+  build-essential cmake ninja-build ccache pkg-config git
+  libeigen3-dev libopencv-dev libceres-dev libpcl-dev libvtk9-dev libopenmesh-dev colmap
+  libglfw3-dev libosmesa6-dev libgl-dev libimgui-dev xvfb
+  libcli11-dev libspdlog-dev libyaml-cpp-dev nlohmann-json3-dev libsqlite3-dev libtiff-dev
+  libgtest-dev libgmock-dev libbenchmark-dev
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  status=$(dpkg-query -W -f='${Status}' "$p" 2>/dev/null || true)
+  [[ "$status" == "install ok installed" ]] || missing+=("$p")
+done
+
+if ((${#missing[@]})); then
+  echo "setup.sh: installing ${#missing[@]} package(s): ${missing[*]}"
+  if [[ $(id -u) -eq 0 ]]; then
+    as_root=()
+  elif command -v sudo >/dev/null; then
+    as_root=(sudo)
+  else
+    echo "setup.sh: need root or sudo to install: ${missing[*]}" >&2
+    exit 1
+  fi
+  "${as_root[@]}" apt-get update
+  "${as_root[@]}" env DEBIAN_FRONTEND=noninteractive \
+    apt-get install -y --no-install-recommends "${missing[@]}"
+else
+  echo "setup.sh: all ${#packages[@]} packages present"
+fi
+
+if [[ ! -f "$build_dir/build.ninja" ]]; then
+  cmake -S "$repo" -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=Release
+fi
+# Two cores and heavy headers: one compile job per core.
+cmake --build "$build_dir" -- -j"$(nproc)"
+
+case "$action" in
+  demo)
+    sample="$build_dir/sample"
+    rm -rf "$sample"
+    "$build_dir/app/flue" sample --out "$sample"
+    "$build_dir/app/flue" check "$sample"
+    ;;
+  test)
+    ctest --test-dir "$build_dir" --output-on-failure -j"$(nproc)"
+    ;;
+esac

@@ -1,0 +1,39 @@
+#pragma once
+
+// Test helpers: a temporary folder removed at the end, small files, and a tiny
+// clean flight made by flue's own sample writer (generated once per process,
+// copied per test so each test may break its copy).
+
+#include <filesystem>
+#include <map>
+#include <string>
+
+namespace flue::io::testing {
+
+class TempDir {
+ public:
+  TempDir();
+  ~TempDir();
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+  const std::filesystem::path& path() const { return path_; }
+  std::string operator/(const std::string& name) const { return (path_ / name).string(); }
+
+ private:
+  std::filesystem::path path_;
+};
+
+void WriteFile(const std::string& path, const std::string& content);
+std::string ReadFile(const std::string& path);
+// Replaces the first occurrence of `from` in a file; fails the test if absent.
+void ReplaceInFile(const std::string& path, const std::string& from, const std::string& to);
+
+// Copies the tiny clean flight (8 stereo pairs, 96x60 px) to `dir`.
+void CopyTinyFlight(const std::filesystem::path& dir);
+
+// Every file below `dir` with its size and modification time: equal snapshots
+// before and after mean nothing was written.
+std::map<std::string, std::pair<std::uintmax_t, std::filesystem::file_time_type>> Snapshot(
+    const std::filesystem::path& dir);
+
+}  // namespace flue::io::testing

@@ -1,0 +1,101 @@
+#include "io/stereo_rig.h"
+
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "io/error.h"
+
+namespace flue::io {
+namespace {
+
+Camera TestCamera(double k1) {
+  return Camera(640, 400, {420, 421, 322, 198}, DistortionModel::kRadTan, {k1, 0.02, 1e-4, -2e-4});
+}
+
+// flue's rig: cameras stacked vertically, each turned 90 degrees about its optical
+// axis, so the baseline lies along image x; a small misalignment on top.
+StereoRig VerticalRig() {
+  Eigen::Isometry3d cam1_from_cam0 = Eigen::Isometry3d::Identity();
+  cam1_from_cam0.linear() = (Eigen::AngleAxisd(0.02, Eigen::Vector3d::UnitX()) *
+                             Eigen::AngleAxisd(-0.015, Eigen::Vector3d::UnitY()))
+                                .toRotationMatrix();
+  cam1_from_cam0.translation() = -cam1_from_cam0.linear() * Eigen::Vector3d(0.25, 0.004, -0.003);
+  return {TestCamera(-0.1), TestCamera(-0.09), cam1_from_cam0};
+}
+
+// The same rig with the cameras upright: baseline along image y.
+StereoRig UprightRig() {
+  StereoRig rig = VerticalRig();
+  rig.cam1_from_cam0.translation() =
+      -rig.cam1_from_cam0.linear() * Eigen::Vector3d(-0.004, 0.25, 0.003);
+  return rig;
+}
+
+// Projects random points in front of both cameras into the rectified images and
+// returns the largest difference across the axis that must agree.
+double WorstMisalignmentPx(const StereoRig& rig, const StereoRectification& rect) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> lateral(-1.0, 1.0), depth(1.0, 4.0);
+  double worst = 0;
+  for (int i = 0; i < 200; ++i) {
+    const Eigen::Vector3d p0(lateral(rng), lateral(rng), depth(rng));
+    const Eigen::Vector3d p1 = rig.cam1_from_cam0 * p0;
+    const auto a = rect.rectified.Project(rect.rect0_from_cam0 * p0);
+    const auto b = rect.rectified.Project(rect.rect1_from_cam1 * p1);
+    if (!a || !b) continue;
+    const int axis = rect.axis == DisparityAxis::kRows ? 1 : 0;
+    worst = std::max(worst, std::abs((*a)[axis] - (*b)[axis]));
+  }
+  return worst;
+}
+
+TEST(StereoRig, VerticalRigTurnedNinetyDegreesRectifiesToRows) {
+  const StereoRig rig = VerticalRig();
+  const StereoRectification rect = RectifyStereo(rig, {.compute_maps = false});
+  EXPECT_EQ(rect.axis, DisparityAxis::kRows);
+  EXPECT_LT(WorstMisalignmentPx(rig, rect), 1e-9);
+  EXPECT_NEAR(rect.cam1_in_rect0.x(), rig.BaselineM(), 1e-12);
+  EXPECT_NEAR(rect.cam1_in_rect0.tail<2>().norm(), 0, 1e-12);
+}
+
+TEST(StereoRig, UprightRigRectifiesToColumns) {
+  const StereoRig rig = UprightRig();
+  const StereoRectification rect = RectifyStereo(rig, {.compute_maps = false});
+  EXPECT_EQ(rect.axis, DisparityAxis::kColumns);
+  EXPECT_LT(WorstMisalignmentPx(rig, rect), 1e-9);
+  EXPECT_NEAR(rect.cam1_in_rect0.y(), rig.BaselineM(), 1e-12);
+}
+
+TEST(StereoRig, AxisCanBeForced) {
+  const StereoRig rig = VerticalRig();
+  const StereoRectification rect =
+      RectifyStereo(rig, {.axis = DisparityAxis::kColumns, .compute_maps = false});
+  EXPECT_EQ(rect.axis, DisparityAxis::kColumns);
+  EXPECT_LT(WorstMisalignmentPx(rig, rect), 1e-9);
+}
+
+TEST(StereoRig, RemapTablesPointAtTheSourcePixel) {
+  const StereoRig rig = VerticalRig();
+  const StereoRectification rect = RectifyStereo(rig);
+  ASSERT_EQ(rect.maps1.map_x.cols, 640);
+  for (int v = 50; v < 400; v += 97) {
+    for (int u = 40; u < 640; u += 131) {
+      const Eigen::Vector3d ray = rect.rect1_from_cam1.transpose() *
+                                  rect.rectified.Unproject(Eigen::Vector2d(u, v));
+      const auto source = rig.cam1.Project(ray);
+      ASSERT_TRUE(source);
+      EXPECT_NEAR(rect.maps1.map_x.at<float>(v, u), source->x(), 1e-3);
+      EXPECT_NEAR(rect.maps1.map_y.at<float>(v, u), source->y(), 1e-3);
+    }
+  }
+}
+
+TEST(StereoRig, ZeroBaselineIsRejected) {
+  StereoRig rig = VerticalRig();
+  rig.cam1_from_cam0.translation().setZero();
+  EXPECT_THROW(RectifyStereo(rig), InputError);
+}
+
+}  // namespace
+}  // namespace flue::io

@@ -1,0 +1,5 @@
+# Runs the real flue binary: exit codes, messages, JSON.
+flue_test(flue_cli_tests cli_test.cc ../io/flight_fixture.cc)
+target_link_libraries(flue_cli_tests PRIVATE nlohmann_json::nlohmann_json)
+target_compile_definitions(flue_cli_tests PRIVATE FLUE_BINARY="$<TARGET_FILE:flue>")
+add_dependencies(flue_cli_tests flue)

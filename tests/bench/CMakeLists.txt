@@ -1,0 +1,7 @@
+# Benchmarks: run on demand (not by ctest); each prints a ratio against a peer
+# measured in the same run.
+find_package(benchmark REQUIRED)
+add_executable(flue_bench_check check_bench.cc)
+target_include_directories(flue_bench_check PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(flue_bench_check PRIVATE flue_warnings flue_io benchmark::benchmark
+                                               opencv_imgcodecs)

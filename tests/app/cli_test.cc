@@ -1,0 +1,121 @@
+// The command line as a user meets it: exit codes 0 / 1 (--strict) / 2, messages
+// that name the place, --json that parses, --help and --version.
+
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "../io/flight_fixture.h"
+
+namespace flue::app {
+namespace {
+
+namespace fs = std::filesystem;
+using io::testing::TempDir;
+
+struct Result {
+  int exit_code = -1;
+  std::string out;  // stdout
+  std::string err;  // stderr
+};
+
+// Runs flue with `args` (already quoted for the shell; test-controlled paths).
+Result Flue(const std::string& args, const TempDir& temp) {
+  const std::string err_file = temp / "stderr.txt";
+  const std::string command = std::string(FLUE_BINARY) + " " + args + " 2>" + err_file;
+  Result result;
+  FILE* pipe = popen(command.c_str(), "r");
+  if (!pipe) return result;
+  std::array<char, 4096> buffer;
+  while (const std::size_t n = fread(buffer.data(), 1, buffer.size(), pipe)) {
+    result.out.append(buffer.data(), n);
+  }
+  const int status = pclose(pipe);
+  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  result.err = io::testing::ReadFile(err_file);
+  return result;
+}
+
+TEST(Cli, VersionAndHelp) {
+  TempDir temp;
+  const Result version = Flue("--version", temp);
+  EXPECT_EQ(version.exit_code, 0);
+  EXPECT_EQ(version.out.rfind("flue ", 0), 0u) << version.out;
+  const Result help = Flue("check --help", temp);
+  EXPECT_EQ(help.exit_code, 0);
+  EXPECT_NE(help.out.find("--strict"), std::string::npos);
+  EXPECT_NE(help.out.find("FLIGHT"), std::string::npos);
+}
+
+TEST(Cli, UnknownCommandOrBadOptionIsBadInput) {
+  TempDir temp;
+  EXPECT_EQ(Flue("fly-to-the-moon", temp).exit_code, 2);
+  EXPECT_EQ(Flue("check", temp).exit_code, 2);  // FLIGHT missing
+  EXPECT_EQ(Flue("check /tmp --stereo-tolerance 3", temp).exit_code, 2);
+}
+
+TEST(Cli, SampleThenCheckIsClean) {
+  TempDir temp;
+  const Result sample = Flue("-q sample --out " + (temp / "f") + " --pairs 6 --width 64 --height 40", temp);
+  ASSERT_EQ(sample.exit_code, 0) << sample.err;
+  const Result check = Flue("check " + (temp / "f"), temp);
+  EXPECT_EQ(check.exit_code, 0) << check.out << check.err;
+  EXPECT_NE(check.out.find("6 pairs"), std::string::npos) << check.out;
+  EXPECT_NE(check.out.find("0 error(s), 0 warning(s)"), std::string::npos);
+  // Writing a sample into a non-empty folder is refused, nothing overwritten.
+  const Result again = Flue("-q sample --out " + (temp / "f"), temp);
+  EXPECT_EQ(again.exit_code, 2);
+  EXPECT_NE(again.err.find("not empty"), std::string::npos) << again.err;
+}
+
+TEST(Cli, JsonReportParses) {
+  TempDir temp;
+  io::testing::CopyTinyFlight(temp.path() / "f");
+  const Result check = Flue("-q check --json " + (temp / "f"), temp);
+  ASSERT_EQ(check.exit_code, 0) << check.err;
+  const auto json = nlohmann::json::parse(check.out);
+  EXPECT_EQ(json["errors"], 0);
+  EXPECT_EQ(json["stereo"]["pairs"], 8);
+  EXPECT_EQ(json["cameras"][1]["name"], "cam1");
+}
+
+TEST(Cli, BrokenFlightExitsTwoAndNamesThePlace) {
+  TempDir temp;
+  io::testing::CopyTinyFlight(temp.path() / "f");
+  fs::remove(temp.path() / "f/mav0/cam1/data/1700000000300000000.png");
+  const Result check = Flue("-q check " + (temp / "f"), temp);
+  EXPECT_EQ(check.exit_code, 2);
+  EXPECT_NE(check.out.find("error: mav0/cam1/data/1700000000300000000.png (data.csv:5): missing"),
+            std::string::npos)
+      << check.out;
+  const Result json = Flue("-q check --json " + (temp / "f"), temp);
+  EXPECT_EQ(json.exit_code, 2);
+  EXPECT_EQ(nlohmann::json::parse(json.out)["errors"], 1);
+}
+
+TEST(Cli, WarningsFailOnlyWithStrict) {
+  TempDir temp;
+  io::testing::CopyTinyFlight(temp.path() / "f");
+  io::testing::WriteFile(temp / "f/mav0/cam0/data/stray.png", "x");
+  EXPECT_EQ(Flue("-q check " + (temp / "f"), temp).exit_code, 0);
+  const Result strict = Flue("-q check --strict " + (temp / "f"), temp);
+  EXPECT_EQ(strict.exit_code, 1);
+  EXPECT_NE(strict.out.find("warning: mav0/cam0/data: 1 file(s) not named in data.csv"),
+            std::string::npos)
+      << strict.out;
+}
+
+TEST(Cli, MissingFlightIsBadInput) {
+  TempDir temp;
+  const Result check = Flue("check " + (temp / "nothing-here"), temp);
+  EXPECT_EQ(check.exit_code, 2);
+  EXPECT_NE(check.out.find("is not a folder"), std::string::npos) << check.out;
+}
+
+}  // namespace
+}  // namespace flue::app

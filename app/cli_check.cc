@@ -2,7 +2,6 @@
 
 #include <cstdio>
 #include <iostream>
-
 #include <nlohmann/json.hpp>
 
 #include "app/commands.h"
@@ -74,10 +73,10 @@ void PrintHuman(const io::FlightReport& r) {
                                            std::to_string(r.pose_gaps) + " gap(s)")
             << "\n";
   for (const io::CameraSummary& c : r.cameras) {
-    std::cout << c.name << std::string(c.name.size() < 13 ? 13 - c.name.size() : 1, ' ')
-              << c.frames << " frames, " << Fixed(c.duration_s, 1) << " s, "
-              << Fixed(c.rate_hz, 2) << " Hz, " << c.dropped_frames << " dropped, "
-              << c.image_width << "x" << c.image_height << ", " << c.bad_images << " bad image(s)\n";
+    std::cout << c.name << std::string(c.name.size() < 13 ? 13 - c.name.size() : 1, ' ') << c.frames
+              << " frames, " << Fixed(c.duration_s, 1) << " s, " << Fixed(c.rate_hz, 2) << " Hz, "
+              << c.dropped_frames << " dropped, " << c.image_width << "x" << c.image_height << ", "
+              << c.bad_images << " bad image(s)\n";
   }
   std::cout << "stereo       " << r.stereo_pairs << " pairs, " << r.unpaired_frames
             << " unpaired, skew max " << Fixed(r.max_stereo_skew_ms, 3) << " ms, mean "
@@ -140,9 +139,8 @@ void AddCheckCommand(CLI::App& app, CommandContext& context) {
   cmd->add_flag("--no-images", args->skip_images, "Do not open the images at all");
   cmd->add_flag("--json", args->json, "Print the report as JSON");
   cmd->add_flag("--strict", args->strict, "Exit 1 when there are warnings");
-  cmd->callback([args, &context] {
-    context.run = [args, &context] { return RunCheck(*args, context); };
-  });
+  cmd->callback(
+      [args, &context] { context.run = [args, &context] { return RunCheck(*args, context); }; });
 }
 
 }  // namespace flue::app

@@ -25,8 +25,8 @@ void AddSampleCommand(CLI::App& app, CommandContext& context) {
       options->progress = context.progress->Callback();
       const io::SampleFlightSummary summary = io::WriteSampleFlight(*options);
       context.progress->Finish();
-      std::cout << "wrote " << summary.images << " images and " << summary.poses
-                << " poses (" << summary.duration_s << " s) to " << summary.out_dir << "\n";
+      std::cout << "wrote " << summary.images << " images and " << summary.poses << " poses ("
+                << summary.duration_s << " s) to " << summary.out_dir << "\n";
       return kExitOk;
     };
   });

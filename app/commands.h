@@ -3,22 +3,21 @@
 // Each subcommand registers itself on the CLI11 app and leaves the work to run
 // after parsing in `run`; main maps exceptions to exit codes (STYLE.md rule 2).
 
-#include <functional>
-
 #include <CLI/CLI.hpp>
+#include <functional>
 
 #include "app/console_progress.h"
 
 namespace flue::app {
 
 struct CommandContext {
-  std::function<int()> run;   // set by the chosen subcommand
+  std::function<int()> run;  // set by the chosen subcommand
   ConsoleProgress* progress = nullptr;
 };
 
 // Exit codes shared by all commands.
 inline constexpr int kExitOk = 0;
-inline constexpr int kExitFailure = 1;   // internal failure, or warnings under --strict
+inline constexpr int kExitFailure = 1;  // internal failure, or warnings under --strict
 inline constexpr int kExitBadInput = 2;
 
 void AddCheckCommand(CLI::App& app, CommandContext& context);

@@ -53,8 +53,8 @@ bool ConsoleProgress::Report(const Progress& progress) {
     constexpr int kWidth = 30;
     const int filled = static_cast<int>(fraction * kWidth);
     std::fprintf(stderr, "\r%-16s [%-*s] %3d%% %zu/%zu", stage_.c_str(), kWidth,
-                 std::string(filled, '#').c_str(), static_cast<int>(fraction * 100),
-                 progress.done, progress.total);
+                 std::string(filled, '#').c_str(), static_cast<int>(fraction * 100), progress.done,
+                 progress.total);
     bar_open_ = true;
   } else {
     const int tenth = static_cast<int>(fraction * 10);

@@ -1,10 +1,10 @@
 // flue: the ground-station command line. `flue --help` lists the commands.
 
-#include <cstdio>
-
-#include <CLI/CLI.hpp>
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
+
+#include <CLI/CLI.hpp>
+#include <cstdio>
 
 #include "app/commands.h"
 #include "app/version.h"
@@ -12,8 +12,10 @@
 
 int main(int argc, char** argv) {
   namespace app = flue::app;
-  CLI::App cli{"flue: chimney inspection ground station (ingest, reconstruction, unwrapping, "
-               "missions)", "flue"};
+  CLI::App cli{
+      "flue: chimney inspection ground station (ingest, reconstruction, unwrapping, "
+      "missions)",
+      "flue"};
   cli.set_version_flag("--version", std::string("flue ") + flue::kVersion);
   int verbosity = 0;
   bool quiet = false;

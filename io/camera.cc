@@ -1,8 +1,7 @@
 #include "io/camera.h"
 
-#include <cmath>
-
 #include <Eigen/Dense>
+#include <cmath>
 #include <opencv2/core.hpp>
 
 #include "io/error.h"
@@ -18,9 +17,12 @@ std::optional<DistortionModel> ParseDistortionModel(const std::string& name) {
 
 std::string KalibrName(DistortionModel model) {
   switch (model) {
-    case DistortionModel::kNone: return "none";
-    case DistortionModel::kRadTan: return "radtan";
-    case DistortionModel::kEquidistant: return "equidistant";
+    case DistortionModel::kNone:
+      return "none";
+    case DistortionModel::kRadTan:
+      return "radtan";
+    case DistortionModel::kEquidistant:
+      return "equidistant";
   }
   return "none";
 }
@@ -29,11 +31,14 @@ int CoefficientCount(DistortionModel model) { return model == DistortionModel::k
 
 Camera::Camera(int width, int height, const PinholeIntrinsics& intrinsics, DistortionModel model,
                std::vector<double> coeffs)
-    : width_(width), height_(height), intrinsics_(intrinsics), model_(model),
+    : width_(width),
+      height_(height),
+      intrinsics_(intrinsics),
+      model_(model),
       coeffs_(std::move(coeffs)) {
   if (width_ <= 0 || height_ <= 0) {
-    throw InputError("camera resolution " + std::to_string(width_) + "x" +
-                     std::to_string(height_) + " is not positive");
+    throw InputError("camera resolution " + std::to_string(width_) + "x" + std::to_string(height_) +
+                     " is not positive");
   }
   const auto& k = intrinsics_;
   if (!(std::isfinite(k.fx) && std::isfinite(k.fy) && k.fx > 0 && k.fy > 0)) {

@@ -74,8 +74,8 @@ std::string FindCamchain(const fs::path& root, Problems& problems) {
   }
   std::sort(found.begin(), found.end());
   if (found.size() > 1) {
-    problems.Warning(".", "several camchain files; using " + fs::path(found[0]).filename().string() +
-                              " (pass --calib to choose)");
+    problems.Warning(".", "several camchain files; using " +
+                              fs::path(found[0]).filename().string() + " (pass --calib to choose)");
   }
   return found.empty() ? std::string() : found[0];
 }
@@ -108,8 +108,9 @@ void ReadCalibration(const DatasetOptions& options, const std::vector<std::strin
     const fs::path yaml = root / "mav0" / name / "sensor.yaml";
     const std::string place = "mav0/" + name + "/sensor.yaml";
     if (!fs::is_regular_file(yaml)) {
-      dataset.problems.Error(place, "missing, and the flight has no camchain.yaml; "
-                                    "give the Kalibr calibration with --calib");
+      dataset.problems.Error(place,
+                             "missing, and the flight has no camchain.yaml; "
+                             "give the Kalibr calibration with --calib");
       continue;
     }
     CalibrationContents contents = ReadEurocSensorYamlTolerant(yaml.string(), place, name);
@@ -124,9 +125,9 @@ void ReadStreams(const DatasetOptions& options, const std::vector<std::string>& 
   const fs::path mav0 = fs::path(options.root) / "mav0";
   for (const CameraCalibration& calib : calibs) {
     if (std::find(folders.begin(), folders.end(), calib.name) == folders.end()) {
-      dataset.problems.Error("mav0/" + calib.name, "folder missing, but " +
-                                                       dataset.calibration_file + " calibrates " +
-                                                       calib.name);
+      dataset.problems.Error(
+          "mav0/" + calib.name,
+          "folder missing, but " + dataset.calibration_file + " calibrates " + calib.name);
       continue;
     }
     CameraStream stream;
@@ -147,8 +148,8 @@ void ReadStreams(const DatasetOptions& options, const std::vector<std::string>& 
     const bool calibrated = std::any_of(calibs.begin(), calibs.end(),
                                         [&](const CameraCalibration& c) { return c.name == name; });
     if (!calibrated && !dataset.calibration_file.empty()) {
-      dataset.problems.Warning("mav0/" + name, "has no calibration in " +
-                                                   dataset.calibration_file + "; ignored");
+      dataset.problems.Warning("mav0/" + name,
+                               "has no calibration in " + dataset.calibration_file + "; ignored");
     }
   }
 }
@@ -162,8 +163,9 @@ void ReadPoses(const DatasetOptions& options, Dataset& dataset) {
   }
   if (path.empty()) path = FindPoses(options.root);
   if (path.empty()) {
-    dataset.problems.Warning(".", "no pose file (looked for mav0/state_groundtruth_estimate0/"
-                                  "data.csv, poses.csv, poses.tum; give one with --poses)");
+    dataset.problems.Warning(".",
+                             "no pose file (looked for mav0/state_groundtruth_estimate0/"
+                             "data.csv, poses.csv, poses.tum; give one with --poses)");
     return;
   }
   dataset.poses_file = RelativePlace(options.root, path);

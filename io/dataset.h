@@ -44,15 +44,15 @@ struct CameraStream {
 };
 
 struct StereoPair {
-  std::size_t frame0 = 0;  // index into cameras[0].frames
-  std::size_t frame1 = 0;  // index into cameras[1].frames
+  std::size_t frame0 = 0;    // index into cameras[0].frames
+  std::size_t frame1 = 0;    // index into cameras[1].frames
   std::int64_t skew_ns = 0;  // t1 - t0
 };
 
 struct Dataset {
   std::string root;
-  std::string calibration_file;  // relative to root when inside it
-  std::string poses_file;        // empty when the flight has none
+  std::string calibration_file;       // relative to root when inside it
+  std::string poses_file;             // empty when the flight has none
   std::vector<CameraStream> cameras;  // only calibrated streams with a data.csv
   Trajectory trajectory;              // world_from_body; empty without poses
   std::vector<StereoPair> stereo_pairs;

@@ -4,9 +4,8 @@
 #include <cmath>
 #include <filesystem>
 #include <map>
-#include <unordered_set>
-
 #include <opencv2/imgcodecs.hpp>
+#include <unordered_set>
 
 #include "io/image_header.h"
 #include "io/rigid.h"
@@ -41,8 +40,8 @@ class CappedReporter {
   void Flush() {
     for (const auto& [kind, count] : counts_) {
       if (count <= kListedPerKind) continue;
-      const std::string message = "... and " + std::to_string(count - kListedPerKind) +
-                                  " more frames: " + kind;
+      const std::string message =
+          "... and " + std::to_string(count - kListedPerKind) + " more frames: " + kind;
       if (severities_[kind] == Severity::kError) {
         problems_.Error(summary_place_, message);
       } else {
@@ -80,13 +79,12 @@ void SummariseTiming(const CameraStream& stream, CameraSummary& summary, Problem
       const auto missing = static_cast<std::size_t>(
           std::llround(static_cast<double>(gap) / static_cast<double>(period)) - 1);
       summary.dropped_frames += std::max<std::size_t>(missing, 1);
-      report.Add(Severity::kWarning,
-                 stream.folder + "/data.csv:" + std::to_string(frames[i].csv_line),
-                 "dropped frames",
-                 "gap of " + FormatDouble(std::round(gap * 1e-6 * 10) / 10) +
-                     " ms before this frame (" + std::to_string(std::max<std::size_t>(missing, 1)) +
-                     " frame(s) dropped at " + FormatDouble(std::round(summary.rate_hz * 10) / 10) +
-                     " Hz)");
+      report.Add(
+          Severity::kWarning, stream.folder + "/data.csv:" + std::to_string(frames[i].csv_line),
+          "dropped frames",
+          "gap of " + FormatDouble(std::round(gap * 1e-6 * 10) / 10) + " ms before this frame (" +
+              std::to_string(std::max<std::size_t>(missing, 1)) + " frame(s) dropped at " +
+              FormatDouble(std::round(summary.rate_hz * 10) / 10) + " Hz)");
     }
   }
   report.Flush();
@@ -99,8 +97,7 @@ void SummariseTiming(const CameraStream& stream, CameraSummary& summary, Problem
 }
 
 void CheckImages(const FlightCheckOptions& options, const CameraStream& stream,
-                 CameraSummary& summary, Problems& problems, std::size_t& done,
-                 std::size_t total) {
+                 CameraSummary& summary, Problems& problems, std::size_t& done, std::size_t total) {
   const auto& frames = stream.frames.frames();
   std::vector<ImageHeaderResult> headers(frames.size());
   std::map<std::pair<int, int>, std::size_t> sizes;
@@ -114,7 +111,8 @@ void CheckImages(const FlightCheckOptions& options, const CameraStream& stream,
       report.Add(Severity::kError, FrameHere(stream, frames[i]), headers[i].error,
                  headers[i].error);
     }
-    if (++done % 256 == 0 || done == total) ReportProgress(options.progress, {"image headers", done, total});
+    if (++done % 256 == 0 || done == total)
+      ReportProgress(options.progress, {"image headers", done, total});
   }
   const Camera& camera = stream.calibration.camera;
   for (std::size_t i = 0; i < frames.size(); ++i) {
@@ -128,9 +126,8 @@ void CheckImages(const FlightCheckOptions& options, const CameraStream& stream,
   }
   report.Flush();
   if (!sizes.empty()) {
-    const auto common = std::max_element(sizes.begin(), sizes.end(), [](auto& a, auto& b) {
-      return a.second < b.second;
-    });
+    const auto common = std::max_element(sizes.begin(), sizes.end(),
+                                         [](auto& a, auto& b) { return a.second < b.second; });
     summary.image_width = common->first.first;
     summary.image_height = common->first.second;
   }
@@ -148,7 +145,8 @@ void DecodeImages(const FlightCheckOptions& options, const CameraStream& stream,
       report.Add(Severity::kError, FrameHere(stream, frames[i]), "cannot be decoded",
                  "cannot be decoded (corrupt image data)");
     }
-    if (++done % 16 == 0 || done == total) ReportProgress(options.progress, {"decoding images", done, total});
+    if (++done % 16 == 0 || done == total)
+      ReportProgress(options.progress, {"decoding images", done, total});
   }
   report.Flush();
 }
@@ -167,9 +165,9 @@ void CountUnlisted(const CameraStream& stream, CameraSummary& summary, Problems&
   if (ec) {
     problems.Error(stream.folder + "/data", "image folder cannot be listed: " + ec.message());
   } else if (summary.unlisted_images > 0) {
-    problems.Warning(stream.folder + "/data",
-                     std::to_string(summary.unlisted_images) +
-                         " file(s) not named in data.csv (e.g. " + example + ")");
+    problems.Warning(stream.folder + "/data", std::to_string(summary.unlisted_images) +
+                                                  " file(s) not named in data.csv (e.g. " +
+                                                  example + ")");
   }
 }
 
@@ -286,8 +284,7 @@ FlightReport CheckFlight(const FlightCheckOptions& options) {
   CheckStereo(dataset, report);
   CheckRig(dataset, report);
   CheckPoseCoverage(dataset, report);
-  report.seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return report;
 }
 

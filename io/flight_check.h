@@ -25,11 +25,11 @@ struct CameraSummary {
   std::string name;
   std::size_t frames = 0;
   double duration_s = 0;
-  double rate_hz = 0;          // from the median frame interval
+  double rate_hz = 0;              // from the median frame interval
   std::size_t dropped_frames = 0;  // frames missing in gaps longer than 1.5 periods
-  int image_width = 0;         // most common image size; 0 when unknown
+  int image_width = 0;             // most common image size; 0 when unknown
   int image_height = 0;
-  std::size_t bad_images = 0;  // missing, truncated, undecodable or of another size
+  std::size_t bad_images = 0;       // missing, truncated, undecodable or of another size
   std::size_t unlisted_images = 0;  // files in data/ that data.csv does not name
 };
 
@@ -42,12 +42,12 @@ struct FlightReport {
   std::size_t unpaired_frames = 0;  // of cam0 and cam1 together
   double max_stereo_skew_ms = 0;
   double mean_stereo_skew_ms = 0;
-  double baseline_m = 0;       // 0 when unknown
+  double baseline_m = 0;  // 0 when unknown
   std::size_t poses = 0;
   double pose_duration_s = 0;
   std::size_t frames_without_pose = 0;  // before, after or in a gap of the trajectory
   std::size_t pose_gaps = 0;
-  double seconds = 0;          // time the check took
+  double seconds = 0;  // time the check took
   Problems problems;
 
   bool Clean() const { return problems.items().empty(); }

@@ -1,7 +1,6 @@
 #include "io/frame_index.h"
 
 #include <filesystem>
-
 #include <opencv2/imgcodecs.hpp>
 
 #include "io/error.h"
@@ -38,8 +37,8 @@ FrameIndexContents ReadFrameIndexTolerant(const std::string& csv_path, const std
     }
     const auto t_ns = ParseInt64(fields[0]);
     if (!t_ns) {
-      out.problems.Error(at, "timestamp '" + std::string(fields[0]) +
-                                 "' is not an integer number of nanoseconds");
+      out.problems.Error(
+          at, "timestamp '" + std::string(fields[0]) + "' is not an integer number of nanoseconds");
       continue;
     }
     if (fields[1].empty()) {

@@ -10,10 +10,11 @@ namespace flue::io {
 
 namespace {
 
-constexpr std::array<unsigned char, 8> kPngSignature = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+constexpr std::array<unsigned char, 8> kPngSignature = {0x89, 'P',  'N',  'G',
+                                                        '\r', '\n', 0x1a, '\n'};
 // Length 0, "IEND", CRC: the last 12 bytes of every complete PNG file.
-constexpr std::array<unsigned char, 12> kPngEnd = {0, 0, 0, 0, 'I', 'E', 'N', 'D',
-                                                   0xae, 0x42, 0x60, 0x82};
+constexpr std::array<unsigned char, 12> kPngEnd = {0,   0,   0,    0,    'I',  'E',
+                                                   'N', 'D', 0xae, 0x42, 0x60, 0x82};
 
 std::uint32_t BigEndian32(const unsigned char* p) {
   return (std::uint32_t{p[0]} << 24) | (std::uint32_t{p[1]} << 16) | (std::uint32_t{p[2]} << 8) |
@@ -61,11 +62,21 @@ ImageHeaderResult ReadImageHeader(const std::string& path) {
   header.height = static_cast<int>(BigEndian32(head.data() + 20));
   header.bit_depth = head[24];
   switch (head[25]) {
-    case 0: header.channels = 1; break;
-    case 2: header.channels = 3; break;
-    case 3: header.channels = 3; break;
-    case 4: header.channels = 2; break;
-    case 6: header.channels = 4; break;
+    case 0:
+      header.channels = 1;
+      break;
+    case 2:
+      header.channels = 3;
+      break;
+    case 3:
+      header.channels = 3;
+      break;
+    case 4:
+      header.channels = 2;
+      break;
+    case 6:
+      header.channels = 4;
+      break;
     default:
       result.error = "corrupt PNG: unknown colour type " + std::to_string(head[25]);
       return result;

@@ -13,8 +13,7 @@ namespace {
 
 // Transform field; problems are recorded by `fields` or here for a bad rotation.
 std::optional<Eigen::Isometry3d> ReadTransform(const YamlFields& fields, const YAML::Node& parent,
-                                               const std::string& key,
-                                               const std::string& context) {
+                                               const std::string& key, const std::string& context) {
   const auto m = fields.Matrix4(parent, key, context);
   if (!m) return std::nullopt;
   try {
@@ -130,8 +129,8 @@ CalibrationContents ReadEurocSensorYamlTolerant(const std::string& path, const s
   const YamlFields fields(place, out.problems);
   if ((*root)["sensor_type"] && (*root)["sensor_type"].IsScalar() &&
       (*root)["sensor_type"].Scalar() != "camera") {
-    fields.Error((*root)["sensor_type"], "sensor_type is '" + (*root)["sensor_type"].Scalar() +
-                                             "', expected 'camera'");
+    fields.Error((*root)["sensor_type"],
+                 "sensor_type is '" + (*root)["sensor_type"].Scalar() + "', expected 'camera'");
     return out;
   }
   CameraCalibration calib;
@@ -193,8 +192,8 @@ void EmitIntrinsics(YAML::Emitter& out, const Camera& camera, const std::string&
   out << YAML::Key << "distortion_model" << YAML::Value << model_name;
   out << YAML::Key << coeffs_key << YAML::Value;
   EmitFlow(out, camera.coeffs());
-  out << YAML::Key << "resolution" << YAML::Value << YAML::Flow << YAML::BeginSeq
-      << camera.width() << camera.height() << YAML::EndSeq;
+  out << YAML::Key << "resolution" << YAML::Value << YAML::Flow << YAML::BeginSeq << camera.width()
+      << camera.height() << YAML::EndSeq;
 }
 
 void WriteYaml(const std::string& path, const YAML::Emitter& emitter) {
@@ -244,7 +243,8 @@ void WriteEurocSensorYaml(const std::string& path, const CameraCalibration& came
   out << YAML::Key << "data" << YAML::Value << YAML::Flow << YAML::BeginSeq;
   for (int i = 0; i < 16; ++i) out << YamlNumber(body_from_cam(i / 4, i % 4));
   out << YAML::EndSeq << YAML::EndMap;
-  if (camera.rate_hz > 0) out << YAML::Key << "rate_hz" << YAML::Value << YamlNumber(camera.rate_hz);
+  if (camera.rate_hz > 0)
+    out << YAML::Key << "rate_hz" << YAML::Value << YamlNumber(camera.rate_hz);
   const DistortionModel model = camera.camera.model();
   EmitIntrinsics(out, camera.camera, "distortion_coefficients",
                  model == DistortionModel::kRadTan ? "radial-tangential" : KalibrName(model));

@@ -8,8 +8,9 @@
 namespace flue::io {
 
 std::size_t Problems::CountErrors() const {
-  return static_cast<std::size_t>(std::count_if(
-      items_.begin(), items_.end(), [](const Problem& p) { return p.severity == Severity::kError; }));
+  return static_cast<std::size_t>(std::count_if(items_.begin(), items_.end(), [](const Problem& p) {
+    return p.severity == Severity::kError;
+  }));
 }
 
 void Problems::ThrowIfErrors(const std::string& what, std::size_t max_listed) const {

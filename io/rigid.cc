@@ -1,9 +1,8 @@
 #include "io/rigid.h"
 
+#include <Eigen/SVD>
 #include <cmath>
 #include <sstream>
-
-#include <Eigen/SVD>
 
 #include "io/error.h"
 

@@ -3,9 +3,8 @@
 // Rigid transforms are Eigen::Isometry3d named target_from_source
 // (ARCHITECTURE.md, "Frames and names"): p_in_world = world_from_body * p_in_body.
 
-#include <string>
-
 #include <Eigen/Geometry>
+#include <string>
 
 namespace flue::io {
 

@@ -2,7 +2,6 @@
 
 #include <cmath>
 #include <filesystem>
-
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
@@ -39,7 +38,8 @@ Eigen::Isometry3d WorldFromBodyAt(const SampleFlightOptions& o, double t_s) {
   const double r = o.chimney_radius_m - o.standoff_m;
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
   pose.linear() = Eigen::AngleAxisd(phi, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-  pose.translation() = Eigen::Vector3d(r * std::cos(phi), r * std::sin(phi), 1.0 + kClimbRateMS * t_s);
+  pose.translation() =
+      Eigen::Vector3d(r * std::cos(phi), r * std::sin(phi), 1.0 + kClimbRateMS * t_s);
   return pose;
 }
 
@@ -51,8 +51,8 @@ cv::Vec3b BrickColour(double arc_m, double z_m) {
   const double brick = std::floor(shifted / 0.26);
   const bool joint = z_m - course * 0.075 < 0.01 || shifted - brick * 0.26 < 0.01;
   if (joint) return {150, 160, 165};
-  const unsigned hash = static_cast<unsigned>(brick * 73856093.0) ^
-                        static_cast<unsigned>(course * 19349663.0);
+  const unsigned hash =
+      static_cast<unsigned>(brick * 73856093.0) ^ static_cast<unsigned>(course * 19349663.0);
   const double tint = 0.75 + 0.25 * ((hash % 1000u) / 1000.0);
   return {static_cast<uchar>(50 * tint), static_cast<uchar>(70 * tint),
           static_cast<uchar>(150 * tint)};
@@ -76,8 +76,9 @@ cv::Mat RenderView(const SampleFlightOptions& o, const Camera& camera,
         const double theta = std::atan2(hit.y(), hit.x()) + M_PI;
         const cv::Vec3b albedo = BrickColour(theta * radius, hit.z());
         // LED beside the lens: light falls off with distance and incidence angle.
-        const double cos_incidence = std::abs(Eigen::Vector2d(hit.x(), hit.y()).normalized().dot(
-            Eigen::Vector2d(d.x(), d.y()).normalized()));
+        const double cos_incidence = std::abs(Eigen::Vector2d(hit.x(), hit.y())
+                                                  .normalized()
+                                                  .dot(Eigen::Vector2d(d.x(), d.y()).normalized()));
         const double light = std::min(1.6, 2.2 * cos_incidence / (s * s));
         image.at<cv::Vec3b>(v, u) = albedo * light;
       }
@@ -159,8 +160,8 @@ SampleFlightSummary WriteSampleFlight(const SampleFlightOptions& o) {
   for (int i = -static_cast<int>(kPoseRateHz / 2);; ++i) {
     const double t_s = i / kPoseRateHz;
     if (t_s > duration_s + 0.5) break;
-    poses.push_back({kStartNs + static_cast<std::int64_t>(std::llround(t_s * 1e9)),
-                     WorldFromBodyAt(o, t_s)});
+    poses.push_back(
+        {kStartNs + static_cast<std::int64_t>(std::llround(t_s * 1e9)), WorldFromBodyAt(o, t_s)});
   }
   const fs::path pose_dir = root / "mav0" / "state_groundtruth_estimate0";
   fs::create_directories(pose_dir, ec);

@@ -18,17 +18,17 @@
 namespace flue::io {
 
 struct SampleFlightOptions {
-  std::string out_dir;          // created; must be empty or absent
-  int stereo_pairs = 40;        // frames per camera, >= 2
-  int width = 480;              // image size; intrinsics scale from 1920x1200
+  std::string out_dir;    // created; must be empty or absent
+  int stereo_pairs = 40;  // frames per camera, >= 2
+  int width = 480;        // image size; intrinsics scale from 1920x1200
   int height = 300;
-  double rate_hz = 10.0;        // frame rate, (0, 200]
+  double rate_hz = 10.0;  // frame rate, (0, 200]
   double chimney_radius_m = 1.8;
-  double standoff_m = 1.5;      // distance from the wall, < chimney_radius_m
-  double baseline_m = 0.2;      // vertical distance between the cameras
-  ProgressCallback progress;    // stage "rendering"
+  double standoff_m = 1.5;    // distance from the wall, < chimney_radius_m
+  double baseline_m = 0.2;    // vertical distance between the cameras
+  ProgressCallback progress;  // stage "rendering"
 
-  std::string Check() const;    // empty when usable
+  std::string Check() const;  // empty when usable
 };
 
 struct SampleFlightSummary {

@@ -50,8 +50,8 @@ StereoRectification RectifyStereo(const StereoRig& rig, const RectificationOptio
   StereoRectification out;
   out.axis = options.axis;
   if (out.axis == DisparityAxis::kAuto) {
-    out.axis = std::abs(dir.x()) >= std::abs(dir.y()) ? DisparityAxis::kRows
-                                                       : DisparityAxis::kColumns;
+    out.axis =
+        std::abs(dir.x()) >= std::abs(dir.y()) ? DisparityAxis::kRows : DisparityAxis::kColumns;
   }
   // Optical axis of cam1 expressed in cam0 coordinates, averaged with cam0's.
   const Eigen::Vector3d mean_z =

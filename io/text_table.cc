@@ -146,8 +146,8 @@ std::optional<std::int64_t> ParseSecondsToNs(std::string_view s) {
 
 std::string FormatNsAsSeconds(std::int64_t t_ns) {
   const bool negative = t_ns < 0;
-  const std::uint64_t abs_ns = negative ? 0ULL - static_cast<std::uint64_t>(t_ns)
-                                        : static_cast<std::uint64_t>(t_ns);
+  const std::uint64_t abs_ns =
+      negative ? 0ULL - static_cast<std::uint64_t>(t_ns) : static_cast<std::uint64_t>(t_ns);
   std::string frac = std::to_string(abs_ns % 1'000'000'000ULL);
   frac.insert(0, 9 - frac.size(), '0');
   std::string out = negative ? "-" : "";

@@ -8,11 +8,16 @@ namespace flue::io {
 
 const char* ToString(PoseLookup lookup) {
   switch (lookup) {
-    case PoseLookup::kOk: return "ok";
-    case PoseLookup::kEmpty: return "no poses";
-    case PoseLookup::kBeforeStart: return "before the first pose";
-    case PoseLookup::kAfterEnd: return "after the last pose";
-    case PoseLookup::kInGap: return "inside a gap between poses";
+    case PoseLookup::kOk:
+      return "ok";
+    case PoseLookup::kEmpty:
+      return "no poses";
+    case PoseLookup::kBeforeStart:
+      return "before the first pose";
+    case PoseLookup::kAfterEnd:
+      return "after the last pose";
+    case PoseLookup::kInGap:
+      return "inside a gap between poses";
   }
   return "?";
 }
@@ -20,8 +25,8 @@ const char* ToString(PoseLookup lookup) {
 Trajectory::Trajectory(std::vector<StampedPose> poses) : poses_(std::move(poses)) {
   for (std::size_t i = 0; i < poses_.size(); ++i) {
     if (!poses_[i].world_from_body.matrix().allFinite()) {
-      throw InputError("trajectory pose " + std::to_string(i) + " at t=" +
-                       std::to_string(poses_[i].t_ns) + " ns is not finite");
+      throw InputError("trajectory pose " + std::to_string(i) +
+                       " at t=" + std::to_string(poses_[i].t_ns) + " ns is not finite");
     }
     if (i > 0 && poses_[i].t_ns <= poses_[i - 1].t_ns) {
       throw InputError("trajectory timestamp " + std::to_string(poses_[i].t_ns) +

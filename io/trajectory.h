@@ -5,10 +5,9 @@
 // first pose, after the last or inside a gap longer than the caller's limit is
 // reported, not guessed.
 
+#include <Eigen/Geometry>
 #include <cstdint>
 #include <vector>
-
-#include <Eigen/Geometry>
 
 namespace flue::io {
 
@@ -54,7 +53,6 @@ class Trajectory {
 };
 
 // Interpolates between two poses; alpha in [0, 1].
-Eigen::Isometry3d Interpolate(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b,
-                              double alpha);
+Eigen::Isometry3d Interpolate(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b, double alpha);
 
 }  // namespace flue::io

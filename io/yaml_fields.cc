@@ -79,8 +79,7 @@ std::optional<std::vector<double>> YamlFields::Numbers(const YAML::Node& parent,
   return values;
 }
 
-std::optional<Eigen::Matrix4d> YamlFields::Matrix4(const YAML::Node& parent,
-                                                   const std::string& key,
+std::optional<Eigen::Matrix4d> YamlFields::Matrix4(const YAML::Node& parent, const std::string& key,
                                                    const std::string& context) const {
   const YAML::Node node = parent[key];
   const std::string what = context + "." + key;

@@ -4,12 +4,12 @@
 // type as a Problem with the file and line, instead of a yaml-cpp exception.
 // Internal to io.
 
+#include <yaml-cpp/yaml.h>
+
+#include <Eigen/Core>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
-#include <yaml-cpp/yaml.h>
 
 #include "io/problem.h"
 
@@ -17,7 +17,8 @@ namespace flue::io {
 
 class YamlFields {
  public:
-  YamlFields(std::string place, Problems& problems) : place_(std::move(place)), problems_(problems) {}
+  YamlFields(std::string place, Problems& problems)
+      : place_(std::move(place)), problems_(problems) {}
 
   // "camchain.yaml:12" for the node's line, or just the file name.
   std::string Where(const YAML::Node& node) const;

@@ -1,13 +1,12 @@
 // The command line as a user meets it: exit codes 0 / 1 (--strict) / 2, messages
 // that name the place, --json that parses, --help and --version.
 
+#include <gtest/gtest.h>
 #include <sys/wait.h>
 
 #include <array>
 #include <cstdio>
 #include <filesystem>
-
-#include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
 #include "../io/flight_fixture.h"
@@ -61,7 +60,8 @@ TEST(Cli, UnknownCommandOrBadOptionIsBadInput) {
 
 TEST(Cli, SampleThenCheckIsClean) {
   TempDir temp;
-  const Result sample = Flue("-q sample --out " + (temp / "f") + " --pairs 6 --width 64 --height 40", temp);
+  const Result sample =
+      Flue("-q sample --out " + (temp / "f") + " --pairs 6 --width 64 --height 40", temp);
   ASSERT_EQ(sample.exit_code, 0) << sample.err;
   const Result check = Flue("check " + (temp / "f"), temp);
   EXPECT_EQ(check.exit_code, 0) << check.out << check.err;

@@ -6,14 +6,14 @@
 //
 //   build/tests/bench/flue_bench_check [--pairs N]
 
+#include <benchmark/benchmark.h>
+
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <string>
-
-#include <benchmark/benchmark.h>
 #include <opencv2/imgcodecs.hpp>
+#include <string>
 
 #include "io/flight_check.h"
 #include "io/frame_index.h"
@@ -59,13 +59,12 @@ void MakeFlight() {
                             flue::io::FrameIndex(data.string(), frames));
   }
   std::vector<flue::io::StampedPose> poses;
-  for (std::int64_t t = start_ns - 500'000'000LL; t < start_ns + pairs * 100'000'000LL + 500'000'000LL;
-       t += 5'000'000LL) {
+  for (std::int64_t t = start_ns - 500'000'000LL;
+       t < start_ns + pairs * 100'000'000LL + 500'000'000LL; t += 5'000'000LL) {
     poses.push_back({t, Eigen::Isometry3d::Identity()});
   }
-  flue::io::WriteEurocPoses(
-      (flight / "mav0" / "state_groundtruth_estimate0" / "data.csv").string(),
-      flue::io::Trajectory(poses));
+  flue::io::WriteEurocPoses((flight / "mav0" / "state_groundtruth_estimate0" / "data.csv").string(),
+                            flue::io::Trajectory(poses));
 }
 
 flue::io::FlightReport RunCheck() {

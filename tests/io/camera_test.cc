@@ -1,6 +1,7 @@
 #include "io/camera.h"
 
 #include <gtest/gtest.h>
+
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/eigen.hpp>
 

@@ -1,8 +1,8 @@
 #include "io/flight_check.h"
 
-#include <filesystem>
-
 #include <gtest/gtest.h>
+
+#include <filesystem>
 
 #include "flight_fixture.h"
 #include "io/error.h"
@@ -109,7 +109,8 @@ TEST_F(FlightCheck, MalformedCsvRowsAreNamed) {
   EXPECT_TRUE(HasError(r, "mav0/cam0/data.csv:4",
                        "timestamp '17000000x0200000000' is not an integer number of nanoseconds"))
       << AllProblems(r);
-  EXPECT_TRUE(HasError(r, "mav0/cam0/data.csv:6", "expected 2 fields (timestamp [ns], filename), found 3"));
+  EXPECT_TRUE(
+      HasError(r, "mav0/cam0/data.csv:6", "expected 2 fields (timestamp [ns], filename), found 3"));
 }
 
 TEST_F(FlightCheck, NonMonotonicTimestampsAreNamed) {
@@ -216,8 +217,8 @@ TEST_F(FlightCheck, WithoutCamchainEurocSensorYamlIsUsed) {
 
 TEST_F(FlightCheck, DroppedFramesAndPoseGapsAreWarnings) {
   fs::remove(Path("mav0/cam0/data/" + FrameFile(4)));
-  ReplaceInFile(Path("mav0/cam0/data.csv"), std::to_string(kFirstFrameNs + 400'000'000LL) + "," +
-                                                FrameFile(4) + "\n", "");
+  ReplaceInFile(Path("mav0/cam0/data.csv"),
+                std::to_string(kFirstFrameNs + 400'000'000LL) + "," + FrameFile(4) + "\n", "");
   Rebase();
   const FlightReport r = Check();
   EXPECT_EQ(r.problems.CountErrors(), 0u) << AllProblems(r);

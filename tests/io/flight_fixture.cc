@@ -1,10 +1,10 @@
 #include "flight_fixture.h"
 
+#include <gtest/gtest.h>
+
 #include <fstream>
 #include <random>
 #include <sstream>
-
-#include <gtest/gtest.h>
 
 #include "io/sample_flight.h"
 
@@ -59,8 +59,7 @@ void CopyTinyFlight(const fs::path& dir) {
   fs::copy(source->path() / "flight", dir, fs::copy_options::recursive);
 }
 
-std::map<std::string, std::pair<std::uintmax_t, fs::file_time_type>> Snapshot(
-    const fs::path& dir) {
+std::map<std::string, std::pair<std::uintmax_t, fs::file_time_type>> Snapshot(const fs::path& dir) {
   std::map<std::string, std::pair<std::uintmax_t, fs::file_time_type>> files;
   for (const auto& entry : fs::recursive_directory_iterator(dir)) {
     const std::uintmax_t size = entry.is_regular_file() ? entry.file_size() : 0;

@@ -152,7 +152,8 @@ TEST(Kalibr, EmptyOrForeignYamlSaysWhatIsExpected) {
   WriteFile(dir / "camchain.yaml", "imu0: {rate: 200}\n");
   const auto c = ReadCamchainTolerant(dir / "camchain.yaml", "c.yaml");
   ASSERT_EQ(c.problems.CountErrors(), 1u);
-  EXPECT_EQ(c.problems.items()[0].ToString(), "c.yaml: no camera entries (expected keys cam0, cam1, ...)");
+  EXPECT_EQ(c.problems.items()[0].ToString(),
+            "c.yaml: no camera entries (expected keys cam0, cam1, ...)");
 }
 
 // EuRoC's sensor.yaml: T_BS is body_from_sensor, the inverse of Kalibr's T_cam_imu.
@@ -165,8 +166,8 @@ TEST(Kalibr, EurocSensorYamlRoundTripAndConvention) {
   WriteEurocSensorYaml(dir / "sensor.yaml", cam0);
   const YAML::Node node = YAML::LoadFile(dir / "sensor.yaml");
   EXPECT_EQ(node["distortion_model"].as<std::string>(), "radial-tangential");
-  EXPECT_NEAR(node["T_BS"]["data"][3].as<double>(),
-              cam0.cam_from_body.inverse().translation().x(), 1e-15);
+  EXPECT_NEAR(node["T_BS"]["data"][3].as<double>(), cam0.cam_from_body.inverse().translation().x(),
+              1e-15);
   const auto back = ReadEurocSensorYamlTolerant(dir / "sensor.yaml", "sensor.yaml", "cam0");
   ASSERT_FALSE(back.problems.HasErrors()) << Messages(back.problems)[0];
   ASSERT_EQ(back.cameras.size(), 1u);
@@ -176,12 +177,13 @@ TEST(Kalibr, EurocSensorYamlRoundTripAndConvention) {
 
 TEST(Kalibr, OpenCvStyleYamlHeaderIsAccepted) {
   TempDir dir;
-  WriteFile(dir / "sensor.yaml",
-            "%YAML:1.0\n# General sensor definitions.\nsensor_type: camera\nT_BS:\n  cols: 4\n"
-            "  rows: 4\n  data: [1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1]\nrate_hz: 20\n"
-            "resolution: [752, 480]\ncamera_model: pinhole\nintrinsics: [458.6, 457.3, 367.2, 248.4]\n"
-            "distortion_model: radial-tangential\ndistortion_coefficients: [-0.28, 0.07, 0.0002, "
-            "1.8e-05]\n");
+  WriteFile(
+      dir / "sensor.yaml",
+      "%YAML:1.0\n# General sensor definitions.\nsensor_type: camera\nT_BS:\n  cols: 4\n"
+      "  rows: 4\n  data: [1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1]\nrate_hz: 20\n"
+      "resolution: [752, 480]\ncamera_model: pinhole\nintrinsics: [458.6, 457.3, 367.2, 248.4]\n"
+      "distortion_model: radial-tangential\ndistortion_coefficients: [-0.28, 0.07, 0.0002, "
+      "1.8e-05]\n");
   const auto c = ReadEurocSensorYamlTolerant(dir / "sensor.yaml", "sensor.yaml", "cam0");
   EXPECT_FALSE(c.problems.HasErrors());
   ASSERT_EQ(c.cameras.size(), 1u);

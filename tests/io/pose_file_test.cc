@@ -18,7 +18,8 @@ Trajectory Spiral() {
     p.t_ns = 1403636580838555648LL + i * 5'000'123LL;
     p.world_from_body.linear() =
         Eigen::AngleAxisd(0.1 * i, Eigen::Vector3d(0.1, 0.2, 1).normalized()).toRotationMatrix();
-    p.world_from_body.translation() = Eigen::Vector3d(std::cos(0.1 * i), std::sin(0.1 * i), 0.01 * i);
+    p.world_from_body.translation() =
+        Eigen::Vector3d(std::cos(0.1 * i), std::sin(0.1 * i), 0.01 * i);
     poses.push_back(p);
   }
   return Trajectory(poses);
@@ -57,13 +58,14 @@ TEST(PoseFile, TumOrderIsXyzw) {
 
 TEST(PoseFile, EurocGroundTruthWithExtraColumnsIsRead) {
   TempDir dir;
-  WriteFile(dir / "data.csv",
-            "#timestamp, p_RS_R_x [m], p_RS_R_y [m], p_RS_R_z [m], q_RS_w [], q_RS_x [], q_RS_y [], "
-            "q_RS_z [], v_RS_R_x [m s^-1], v_RS_R_y [m s^-1], v_RS_R_z [m s^-1], b_w_RS_S_x [rad "
-            "s^-1], b_w_RS_S_y [rad s^-1], b_w_RS_S_z [rad s^-1], b_a_RS_S_x [m s^-2], b_a_RS_S_y "
-            "[m s^-2], b_a_RS_S_z [m s^-2]\n"
-            "1403636580838555648,4.688319,-1.786938,0.783338,0.534108,-0.153029,-0.827383,-0.082152,"
-            "-0.027876,0.033207,0.800006,-0.003172,0.021267,0.078502,-0.025266,0.136696,0.075593\n");
+  WriteFile(
+      dir / "data.csv",
+      "#timestamp, p_RS_R_x [m], p_RS_R_y [m], p_RS_R_z [m], q_RS_w [], q_RS_x [], q_RS_y [], "
+      "q_RS_z [], v_RS_R_x [m s^-1], v_RS_R_y [m s^-1], v_RS_R_z [m s^-1], b_w_RS_S_x [rad "
+      "s^-1], b_w_RS_S_y [rad s^-1], b_w_RS_S_z [rad s^-1], b_a_RS_S_x [m s^-2], b_a_RS_S_y "
+      "[m s^-2], b_a_RS_S_z [m s^-2]\n"
+      "1403636580838555648,4.688319,-1.786938,0.783338,0.534108,-0.153029,-0.827383,-0.082152,"
+      "-0.027876,0.033207,0.800006,-0.003172,0.021267,0.078502,-0.025266,0.136696,0.075593\n");
   const Trajectory t = ReadPoseFile(dir / "data.csv");
   ASSERT_EQ(t.size(), 1u);
   EXPECT_NEAR(t.poses()[0].world_from_body.translation().x(), 4.688319, 1e-12);
@@ -87,7 +89,8 @@ TEST(PoseFile, BadRowsAreReportedWithTheirLine) {
   for (const Problem& p : c.problems.items()) messages.push_back(p.ToString());
   ASSERT_EQ(messages.size(), 5u);
   EXPECT_EQ(messages[0], "poses.csv:3: position is not finite");
-  EXPECT_EQ(messages[1], "poses.csv:4: quaternion norm 2 is not 1 (is the column order w, x, y, z?)");
+  EXPECT_EQ(messages[1],
+            "poses.csv:4: quaternion norm 2 is not 1 (is the column order w, x, y, z?)");
   EXPECT_EQ(messages[2], "poses.csv:5: timestamp 2500 is not after the previous row (3000)");
   EXPECT_NE(messages[3].find("poses.csv:6: expected 8 fields"), std::string::npos);
   EXPECT_NE(messages[4].find("poses.csv:7: timestamp 'abc'"), std::string::npos);

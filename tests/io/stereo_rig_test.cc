@@ -1,8 +1,8 @@
 #include "io/stereo_rig.h"
 
-#include <random>
-
 #include <gtest/gtest.h>
+
+#include <random>
 
 #include "io/error.h"
 
@@ -81,8 +81,8 @@ TEST(StereoRig, RemapTablesPointAtTheSourcePixel) {
   ASSERT_EQ(rect.maps1.map_x.cols, 640);
   for (int v = 50; v < 400; v += 97) {
     for (int u = 40; u < 640; u += 131) {
-      const Eigen::Vector3d ray = rect.rect1_from_cam1.transpose() *
-                                  rect.rectified.Unproject(Eigen::Vector2d(u, v));
+      const Eigen::Vector3d ray =
+          rect.rect1_from_cam1.transpose() * rect.rectified.Unproject(Eigen::Vector2d(u, v));
       const auto source = rig.cam1.Project(ray);
       ASSERT_TRUE(source);
       EXPECT_NEAR(rect.maps1.map_x.at<float>(v, u), source->x(), 1e-3);

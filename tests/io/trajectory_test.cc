@@ -10,14 +10,15 @@ namespace {
 StampedPose PoseAt(std::int64_t t_ns, double yaw, const Eigen::Vector3d& p) {
   StampedPose pose;
   pose.t_ns = t_ns;
-  pose.world_from_body.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  pose.world_from_body.linear() =
+      Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   pose.world_from_body.translation() = p;
   return pose;
 }
 
 Trajectory ThreePoses() {
-  return Trajectory({PoseAt(1000, 0.0, {0, 0, 0}), PoseAt(2000, 1.0, {1, 2, 3}),
-                     PoseAt(10000, 1.2, {2, 2, 3})});
+  return Trajectory(
+      {PoseAt(1000, 0.0, {0, 0, 0}), PoseAt(2000, 1.0, {1, 2, 3}), PoseAt(10000, 1.2, {2, 2, 3})});
 }
 
 TEST(Trajectory, InterpolatesLinearlyAndBySlerp) {
@@ -60,9 +61,9 @@ TEST(Trajectory, RejectsNonIncreasingTimes) {
 
 TEST(Trajectory, SlerpTakesTheShortWay) {
   // Yaw from +170 to -170 degrees: the midpoint is 180, not 0.
-  const Eigen::Isometry3d mid = Interpolate(PoseAt(0, 170 * M_PI / 180, {0, 0, 0}).world_from_body,
-                                            PoseAt(1, -170 * M_PI / 180, {0, 0, 0}).world_from_body,
-                                            0.5);
+  const Eigen::Isometry3d mid =
+      Interpolate(PoseAt(0, 170 * M_PI / 180, {0, 0, 0}).world_from_body,
+                  PoseAt(1, -170 * M_PI / 180, {0, 0, 0}).world_from_body, 0.5);
   EXPECT_NEAR(Eigen::AngleAxisd(mid.linear()).angle(), M_PI, 1e-9);
 }
 

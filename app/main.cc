@@ -10,7 +10,9 @@
 #include "app/version.h"
 #include "io/error.h"
 
-int main(int argc, char** argv) {
+namespace {
+
+int Run(int argc, char** argv) {
   namespace app = flue::app;
   CLI::App cli{
       "flue: chimney inspection ground station (ingest, reconstruction, unwrapping, "
@@ -63,5 +65,16 @@ int main(int argc, char** argv) {
     progress.Finish();
     std::fprintf(stderr, "flue: internal error: %s\n", e.what());
     return app::kExitFailure;
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    return Run(argc, argv);
+  } catch (...) {
+    std::fprintf(stderr, "flue: internal error\n");
+    return flue::app::kExitFailure;
   }
 }

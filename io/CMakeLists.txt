@@ -6,6 +6,7 @@ add_library(flue_io
   frame_index.cc
   image_header.cc
   kalibr.cc
+  mesh.cc
   pose_file.cc
   problem.cc
   progress.cc

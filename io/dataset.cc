@@ -46,8 +46,9 @@ std::int64_t MedianFramePeriodNs(const FrameIndex& frames) {
   std::vector<std::int64_t> periods;
   periods.reserve(f.size() - 1);
   for (std::size_t i = 1; i < f.size(); ++i) periods.push_back(f[i].t_ns - f[i - 1].t_ns);
-  std::nth_element(periods.begin(), periods.begin() + periods.size() / 2, periods.end());
-  return periods[periods.size() / 2];
+  const auto middle = periods.begin() + static_cast<std::ptrdiff_t>(periods.size() / 2);
+  std::nth_element(periods.begin(), middle, periods.end());
+  return *middle;
 }
 
 namespace {

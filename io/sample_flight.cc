@@ -148,7 +148,8 @@ SampleFlightSummary WriteSampleFlight(const SampleFlightOptions& o) {
       }
       frames.push_back({t_ns, file, 0});
       ++summary.images;
-      ReportProgress(o.progress, {"rendering", summary.images, 2u * o.stereo_pairs});
+      ReportProgress(o.progress,
+                     {"rendering", summary.images, 2 * static_cast<std::size_t>(o.stereo_pairs)});
     }
     WriteFrameCsv((dir / "data.csv").string(), FrameIndex((dir / "data").string(), frames));
     WriteEurocSensorYaml((dir / "sensor.yaml").string(), cam);

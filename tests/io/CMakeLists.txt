@@ -6,6 +6,7 @@ flue_test(flue_io_tests
   pose_file_test.cc
   kalibr_test.cc
   image_header_test.cc
+  mesh_test.cc
   flight_check_test.cc
   flight_fixture.cc
 )

@@ -35,6 +35,7 @@ find_package(Threads REQUIRED)
 add_subdirectory(io)
 add_subdirectory(reconstruction)
 add_subdirectory(planning)
+add_subdirectory(simulation)
 add_subdirectory(app)
 
 if(FLUE_BUILD_TESTS)

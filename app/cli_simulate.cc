@@ -1,0 +1,67 @@
+// flue simulate: a synthetic flight with ground truth.
+
+#include <cstdio>
+#include <iostream>
+
+#include "app/commands.h"
+#include "io/error.h"
+#include "simulation/chimney.h"
+#include "simulation/simulator.h"
+
+namespace flue::app {
+
+namespace {
+
+// "960x600" -> width, height.
+void ParseSize(const std::string& text, int& width, int& height) {
+  int w = 0, h = 0;
+  char x = 0, extra = 0;
+  if (std::sscanf(text.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || (x != 'x' && x != 'X')) {
+    throw InputError("--size '" + text + "': expected WIDTHxHEIGHT, e.g. 960x600");
+  }
+  width = w;
+  height = h;
+}
+
+}  // namespace
+
+void AddSimulateCommand(CLI::App& app, CommandContext& context) {
+  auto options = std::make_shared<sim::SimulateOptions>();
+  auto size = std::make_shared<std::string>("960x600");
+  std::string presets;
+  for (const std::string& n : sim::PresetNames()) presets += (presets.empty() ? "" : ", ") + n;
+  CLI::App* cmd = app.add_subcommand(
+      "simulate",
+      "Simulate a flight inside a chimney: stereo images, Kalibr calibration, onboard and true "
+      "poses, ground-truth mesh, vignetting and defects.");
+  cmd->add_option("--preset", options->preset, "Chimney: " + presets)->capture_default_str();
+  cmd->add_option("--out", options->out_dir, "Output folder (new or empty)")->required();
+  cmd->add_option("--seed", options->seed, "Random seed; the same seed gives the same files")
+      ->capture_default_str();
+  cmd->add_option("--frames", options->frames, "Stereo pairs (0: the whole helix up the section)")
+      ->capture_default_str();
+  cmd->add_option("--size", *size, "Image size WIDTHxHEIGHT (native 1920x1200)")->capture_default_str();
+  cmd->add_option("--rate", options->rate_hz, "Frame rate, Hz")->capture_default_str();
+  cmd->add_option("--standoff", options->standoff_m, "Distance to the wall, m")->capture_default_str();
+  cmd->add_option("--speed", options->speed_mps, "Flight speed, m/s (0: preset's)")->capture_default_str();
+  cmd->add_option("--defects", options->defects, "Number of defects")->capture_default_str();
+  cmd->add_option("--mesh-spacing", options->mesh_spacing_m, "Ground-truth mesh grid, m (0: none)")
+      ->capture_default_str();
+  cmd->add_option("--blur", options->blur_samples, "Motion-blur samples per frame (1: none)")
+      ->capture_default_str();
+  cmd->add_flag("!--no-noise", options->noise, "Render without sensor noise");
+  cmd->callback([options, size, &context] {
+    context.run = [options, size, &context] {
+      ParseSize(*size, options->width, options->height);
+      options->progress = context.progress->Callback();
+      const sim::SimulateSummary s = sim::Simulate(*options);
+      context.progress->Finish();
+      std::cout << "wrote " << s.stereo_pairs << " stereo pairs (" << s.duration_s << " s, "
+                << s.path_length_m << " m of flight), " << s.defects << " defects, a "
+                << s.mesh_faces << "-face ground-truth mesh to " << options->out_dir << "\n";
+      return kExitOk;
+    };
+  });
+}
+
+}  // namespace flue::app

@@ -1,0 +1,330 @@
+#include "simulation/chimney.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <Eigen/Geometry>
+
+#include "io/error.h"
+#include "simulation/noise.h"
+
+namespace flue::sim {
+
+namespace {
+
+constexpr double kTwoPi = 2 * M_PI;
+constexpr double kPanelAngle = M_PI / 4;  // octagon
+// Salts keep the noise fields of different purposes independent.
+constexpr std::uint64_t kGrainSalt = 11, kTintSalt = 12, kBlotchSalt = 13, kSootSalt = 14,
+                        kRustSalt = 15;
+
+double WrapAngle(double theta) {
+  theta = std::fmod(theta, kTwoPi);
+  return theta < 0 ? theta + kTwoPi : theta;
+}
+
+// Signed difference a - b wrapped to (-pi, pi].
+double AngleDiff(double a, double b) {
+  double d = std::fmod(a - b, kTwoPi);
+  if (d > M_PI) d -= kTwoPi;
+  if (d <= -M_PI) d += kTwoPi;
+  return d;
+}
+
+Eigen::Vector3f Scaled(const Eigen::Vector3f& c, double s) { return c * static_cast<float>(s); }
+
+// Fine texture (2 mm cells) that feature detectors can hold on to.
+double Grain(double arc, double z) {
+  return 0.82 + 0.36 * UniformAt(static_cast<std::int64_t>(std::floor(arc * 500)),
+                                 static_cast<std::int64_t>(std::floor(z * 500)), kGrainSalt);
+}
+
+double DistanceToPolyline(const Eigen::Vector2d& p, const std::vector<Eigen::Vector2d>& line) {
+  double best = 1e9;
+  for (std::size_t i = 1; i < line.size(); ++i) {
+    const Eigen::Vector2d ab = line[i] - line[i - 1];
+    const double t = std::clamp((p - line[i - 1]).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
+    best = std::min(best, (line[i - 1] + t * ab - p).norm());
+  }
+  return best;
+}
+
+}  // namespace
+
+const char* ToString(DefectType type) {
+  switch (type) {
+    case DefectType::kCrack: return "crack";
+    case DefectType::kMissingBrick: return "missing_brick";
+    case DefectType::kSpalling: return "spalling";
+  }
+  return "?";
+}
+
+std::vector<std::string> PresetNames() { return {"mockup", "industrial", "white"}; }
+
+ChimneyParams PresetParams(const std::string& name) {
+  ChimneyParams p;
+  p.preset = name;
+  if (name == "mockup") {
+    // Octagonal mock-up: inradius 1.8 m, 4.4 m high, stonework of 1.0 x 0.5 m.
+    p.shape = ChimneyShape::kOctagon;
+    p.inradius_bottom_m = p.inradius_top_m = 1.8;
+    p.full_height_m = p.z_max_m = 4.4;
+    p.masonry = Masonry::kStonework;
+    p.element_w_m = 0.99;
+    p.element_h_m = 0.49;
+    p.joint_depth_m = 0.006;
+    p.rusty_panel = 5;
+    p.door_panel = 2;
+  } else if (name == "industrial") {
+    // Conic brick chimney, 2.75 m inradius at the floor to 2.2 m at 98 m; a
+    // 15 m section with soot, a ladder and 1.5 % ovality.
+    p.shape = ChimneyShape::kCone;
+    p.ovality = 0.015;
+    p.ovality_angle_rad = 0.6;
+    p.soot = true;
+    p.ladder_theta_rad = 200.0 * M_PI / 180.0;
+  } else if (name == "white") {
+    p.shape = ChimneyShape::kCone;
+    p.inradius_bottom_m = p.inradius_top_m = 1.8;
+    p.full_height_m = p.z_max_m = 6.0;
+    p.plain_white = true;
+  } else {
+    std::string names;
+    for (const std::string& n : PresetNames()) names += (names.empty() ? "" : ", ") + n;
+    throw InputError("unknown chimney preset '" + name + "' (presets: " + names + ")");
+  }
+  return p;
+}
+
+Chimney::Chimney(ChimneyParams params, std::vector<Defect> defects)
+    : params_(std::move(params)), defects_(std::move(defects)) {
+  if (params_.shape == ChimneyShape::kOctagon) {
+    // Mean of sec(phi) over one panel, |phi| <= pi/8.
+    const double h = M_PI / 8;
+    mean_factor_ = std::log(1 / std::cos(h) + std::tan(h)) / h;
+  }
+}
+
+double Chimney::InRadius(double z) const {
+  const auto& p = params_;
+  return p.inradius_bottom_m + (p.inradius_top_m - p.inradius_bottom_m) * z / p.full_height_m;
+}
+
+double Chimney::MeanRadius(double z) const { return InRadius(z) * mean_factor_; }
+
+double Chimney::BaseRadius(double theta, double z) const {
+  double r = InRadius(z);
+  if (params_.shape == ChimneyShape::kOctagon) {
+    const double phi = theta - std::round(theta / kPanelAngle) * kPanelAngle;
+    r /= std::cos(phi);
+  }
+  if (params_.ovality != 0) r *= 1 + params_.ovality * std::cos(2 * (theta - params_.ovality_angle_rad));
+  return r;
+}
+
+Eigen::Vector3d Chimney::PointAt(double theta, double z) const {
+  const double r = Radius(theta, z);
+  return {r * std::cos(theta), r * std::sin(theta), z};
+}
+
+WallSample Chimney::Masonry(double theta, double z) const {
+  const auto& p = params_;
+  const double zl = z - p.z_min_m;
+  const double arc = theta * MeanRadius(z);
+  WallSample s;
+  const Eigen::Vector3f mortar(0.72f, 0.70f, 0.64f);
+  const double row_h = p.element_h_m + p.joint_m;
+  const auto row = static_cast<std::int64_t>(std::floor(zl / row_h));
+  const double local_z = zl - row * row_h;
+  if (p.masonry == Masonry::kStonework) {
+    const auto panel = static_cast<int>(std::lround(theta / kPanelAngle)) % 8;
+    const double t = InRadius(z) * std::tan(theta - std::round(theta / kPanelAngle) * kPanelAngle);
+    if (panel == p.rusty_panel) {
+      s.albedo = Scaled({0.48f, 0.26f, 0.13f},
+                        (0.6 + 0.5 * ValueNoise(t / 0.08, z / 0.08, kRustSalt)) * Grain(arc, z));
+      return s;
+    }
+    if (panel == p.door_panel && std::abs(t) < 0.46 && zl < 2.01) {
+      const bool gap = std::abs(t) > 0.45 || zl > 2.0;
+      s.depth_m = gap ? 0.05 : 0.03;
+      s.albedo = gap ? Eigen::Vector3f(0.1f, 0.1f, 0.1f)
+                     : Scaled({0.30f, 0.31f, 0.33f}, Grain(arc, z));
+      return s;
+    }
+    const double pitch = p.element_w_m + p.joint_m;
+    const double shifted = t + 10 * pitch + (row % 2 ? pitch / 2 : 0);
+    const auto col = static_cast<std::int64_t>(std::floor(shifted / pitch));
+    if (shifted - col * pitch < p.joint_m || local_z < p.joint_m) {
+      s.depth_m = p.joint_depth_m;
+      s.albedo = Scaled(mortar, Grain(arc, z));
+      return s;
+    }
+    const double tint = 0.8 + 0.3 * UniformAt(panel * 1000 + row, col, kTintSalt);
+    const double blotch = 0.85 + 0.3 * ValueNoise(t / 0.15, z / 0.15, kBlotchSalt + panel);
+    s.albedo = Scaled({0.60f, 0.57f, 0.50f}, tint * blotch * Grain(arc, z));
+    return s;
+  }
+  // Bricks in running bond; a whole number of bricks per course, so no seam.
+  const double r_course = InRadius(p.z_min_m + (row + 0.5) * row_h);
+  const double pitch = p.element_w_m + p.joint_m;
+  const auto n = std::max<std::int64_t>(8, std::llround(kTwoPi * r_course / pitch));
+  const double angular = kTwoPi / static_cast<double>(n);
+  const double shifted = theta + (row % 2 ? angular / 2 : 0);
+  const auto brick = static_cast<std::int64_t>(std::floor(shifted / angular));
+  if ((shifted - brick * angular) * r_course < p.joint_m || local_z < p.joint_m) {
+    s.depth_m = p.joint_depth_m;
+    s.albedo = Scaled(mortar, Grain(arc, z));
+    return s;
+  }
+  const double tint = 0.75 + 0.35 * UniformAt(row, brick % n, kTintSalt);
+  s.albedo = Scaled({0.55f, 0.25f, 0.17f}, tint * Grain(arc, z));
+  return s;
+}
+
+WallSample Chimney::Surface(double theta, double z) const {
+  theta = WrapAngle(theta);
+  const auto& p = params_;
+  if (p.plain_white) return {0.0, Eigen::Vector3f(0.8f, 0.8f, 0.8f)};
+  WallSample s = Masonry(theta, z);
+  const double radius = MeanRadius(z);
+  if (p.soot) {
+    const double amount = std::min(1.0, 0.3 + (z - p.z_min_m) / 8);
+    s.albedo *= static_cast<float>(1 - 0.55 * amount * ValueNoise(theta * radius / 0.8, z / 0.8, kSootSalt));
+  }
+  if (p.ladder_theta_rad) {
+    const double ds = AngleDiff(theta, *p.ladder_theta_rad) * radius;
+    const bool rail = std::abs(std::abs(ds) - 0.2) < 0.02;
+    const bool rung = std::abs(ds) < 0.2 && std::fmod(z - p.z_min_m, 0.3) < 0.025;
+    if (rail || rung) {
+      s.depth_m = rail ? -0.10 : -0.08;
+      s.albedo = Scaled({0.33f, 0.34f, 0.36f}, Grain(theta * radius, z));
+      return s;
+    }
+  }
+  for (const Defect& d : defects_) {
+    if (theta < d.theta_min || theta > d.theta_max || z < d.z_min || z > d.z_max) continue;
+    const Eigen::Vector2d at(theta * radius, z);
+    switch (d.type) {
+      case DefectType::kCrack:
+        if (DistanceToPolyline(at, d.polyline) < d.width_m / 2) {
+          s.depth_m += d.depth_m;
+          s.albedo *= 0.25f;
+        }
+        break;
+      case DefectType::kMissingBrick:
+        s.depth_m = d.depth_m;
+        s.albedo = Scaled({0.35f, 0.30f, 0.27f}, Grain(at.x(), z));
+        break;
+      case DefectType::kSpalling: {
+        const double ea = (d.theta_max - d.theta_min) / 2, ez = (d.z_max - d.z_min) / 2;
+        const double q = std::pow((theta - d.centre.x()) / ea, 2) + std::pow((z - d.centre.y()) / ez, 2);
+        if (q < 1) {
+          s.depth_m = d.depth_m * (0.6 + 0.4 * ValueNoise(at.x() / 0.02, z / 0.02, d.id));
+          s.albedo = Scaled({0.78f, 0.72f, 0.64f}, Grain(at.x(), z));
+        }
+        break;
+      }
+    }
+  }
+  return s;
+}
+
+std::optional<WallHit> Chimney::Intersect(const Eigen::Vector3d& o, const Eigen::Vector3d& d) const {
+  const double a = d.x() * d.x() + d.y() * d.y();
+  if (a < 1e-12) return std::nullopt;
+  const double b = 2 * (o.x() * d.x() + o.y() * d.y());
+  const double r0 = MeanRadius(std::clamp(o.z(), params_.z_min_m, params_.z_max_m));
+  const double c = o.x() * o.x() + o.y() * o.y() - r0 * r0;
+  const double disc = b * b - 4 * a * c;
+  if (disc < 0) return std::nullopt;
+  // Residual of the base shape along the ray, solved by the secant method.
+  auto residual = [&](double s) {
+    const Eigen::Vector3d p = o + s * d;
+    return std::hypot(p.x(), p.y()) - BaseRadius(std::atan2(p.y(), p.x()), p.z());
+  };
+  double s0 = (-b + std::sqrt(disc)) / (2 * a), s1 = s0 + 0.01;
+  double g0 = residual(s0), g1 = residual(s1);
+  for (int i = 0; i < 12 && std::abs(g1) > 1e-9 && g1 != g0; ++i) {
+    const double s2 = s1 - g1 * (s1 - s0) / (g1 - g0);
+    s0 = s1;
+    g0 = g1;
+    s1 = s2;
+    g1 = residual(s1);
+  }
+  const double s_base = s1;
+  Eigen::Vector3d p = o + s_base * d;
+  double theta = WrapAngle(std::atan2(p.y(), p.x()));
+  Eigen::Vector3d normal;
+  if (params_.shape == ChimneyShape::kOctagon) {
+    const double centre = std::round(theta / kPanelAngle) * kPanelAngle;
+    normal = -Eigen::Vector3d(std::cos(centre), std::sin(centre), 0);
+  } else {
+    normal = -Eigen::Vector3d(std::cos(theta), std::sin(theta), 0);
+  }
+  const double cos_incidence = std::max(0.2, std::abs(d.dot(normal)));
+  // The relief moves the hit along the ray by depth / cos(incidence); a second
+  // look at the new point settles pixels on the edge of a joint.
+  WallSample sample = Surface(theta, p.z());
+  double s = s_base + sample.depth_m / cos_incidence;
+  for (int i = 0; i < 2; ++i) {
+    p = o + s * d;
+    theta = WrapAngle(std::atan2(p.y(), p.x()));
+    const WallSample next = Surface(theta, p.z());
+    const bool settled = next.depth_m == sample.depth_m;
+    sample = next;
+    if (settled) break;
+    s = s_base + sample.depth_m / cos_incidence;
+  }
+  if (p.z() < params_.z_min_m || p.z() > params_.z_max_m || s <= 0) return std::nullopt;
+  return WallHit{p, normal, theta, p.z(), s, sample.albedo};
+}
+
+std::vector<Defect> GenerateDefects(const ChimneyParams& params, int count, std::uint64_t seed) {
+  std::vector<Defect> defects;
+  const Chimney plain(params, {});
+  for (int i = 0; i < count; ++i) {
+    auto u = [&](int k) { return Uniform(Hash(seed, static_cast<std::uint64_t>(i), k)); };
+    Defect d;
+    d.id = i + 1;
+    d.type = static_cast<DefectType>(i % 3);
+    const double theta = 0.3 + u(1) * (kTwoPi - 0.6);
+    const double z = params.z_min_m + 0.6 + u(2) * (params.z_max_m - params.z_min_m - 1.2);
+    const double radius = plain.MeanRadius(z);
+    d.centre = {theta, z};
+    if (d.type == DefectType::kCrack) {
+      d.width_m = 0.002 + 0.008 * u(3);
+      d.depth_m = 0.003 + 0.003 * u(4);
+      Eigen::Vector2d q(theta * radius, z);
+      d.polyline.push_back(q);
+      const int segments = 6 + static_cast<int>(u(5) * 5);
+      for (int k = 0; k < segments; ++k) {
+        const double heading = M_PI / 2 + (u(10 + k) - 0.5) * 1.2;
+        q += (0.03 + 0.05 * u(30 + k)) * Eigen::Vector2d(std::cos(heading), std::sin(heading));
+        d.polyline.push_back(q);
+      }
+      Eigen::Vector2d lo = d.polyline[0], hi = d.polyline[0];
+      for (const auto& v : d.polyline) {
+        lo = lo.cwiseMin(v);
+        hi = hi.cwiseMax(v);
+      }
+      d.theta_min = (lo.x() - d.width_m) / radius;
+      d.theta_max = (hi.x() + d.width_m) / radius;
+      d.z_min = lo.y() - d.width_m;
+      d.z_max = hi.y() + d.width_m;
+    } else {
+      const bool missing = d.type == DefectType::kMissingBrick;
+      const double half_w = missing ? 0.10 + 0.04 * u(3) : 0.05 + 0.07 * u(3);
+      const double half_h = missing ? 0.03 + 0.01 * u(4) : 0.05 + 0.07 * u(4);
+      d.depth_m = missing ? 0.02 + 0.03 * u(5) : 0.008 + 0.007 * u(5);
+      d.theta_min = theta - half_w / radius;
+      d.theta_max = theta + half_w / radius;
+      d.z_min = z - half_h;
+      d.z_max = z + half_h;
+    }
+    defects.push_back(d);
+  }
+  return defects;
+}
+
+}  // namespace flue::sim

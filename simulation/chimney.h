@@ -1,0 +1,110 @@
+#pragma once
+
+// Ground-truth chimney: geometry and albedo as one function of the wall
+// coordinates (theta, z), so the rendered images, the ground-truth mesh and the
+// defect list all come from the same model.
+//
+// Chimney frame (ARCHITECTURE.md): origin on the axis at the floor, z up along
+// the axis, theta counter-clockwise from +x seen from above, seam at theta = 0.
+// The wall is a radial height field r(theta, z) = base(theta, z) + depth(theta, z):
+// the base shape (octagon or cone, with ovality) plus the relief, whose depth is
+// positive into the wall (away from the axis) and negative for what stands out
+// of it (a ladder). Unwrapped u = theta * MeanRadius(z), v = z.
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace flue::sim {
+
+enum class ChimneyShape { kOctagon, kCone };
+enum class Masonry { kStonework, kBrick };
+
+struct ChimneyParams {
+  std::string preset;
+  ChimneyShape shape = ChimneyShape::kCone;
+  double inradius_bottom_m = 2.75;  // at z = 0
+  double inradius_top_m = 2.2;      // at z = full_height_m
+  double full_height_m = 98.0;
+  double z_min_m = 0.0;             // the simulated section
+  double z_max_m = 15.0;
+  double ovality = 0.0;             // relative amplitude of cos(2 (theta - ovality_angle))
+  double ovality_angle_rad = 0.0;
+  Masonry masonry = Masonry::kBrick;
+  double element_w_m = 0.25;        // brick or stone element, without joint
+  double element_h_m = 0.065;
+  double joint_m = 0.01;
+  double joint_depth_m = 0.008;
+  bool soot = false;
+  std::optional<double> ladder_theta_rad;  // a steel ladder on the wall
+  int rusty_panel = -1;                    // octagon panel of rusty sheet metal
+  int door_panel = -1;                     // octagon panel with the entry door
+  bool plain_white = false;                // flat white wall, no relief (calibration target)
+};
+
+// "mockup", "industrial", "white" (a smooth white cylinder for vignetting tests).
+// Throws flue::InputError naming the presets for an unknown name.
+ChimneyParams PresetParams(const std::string& name);
+std::vector<std::string> PresetNames();
+
+enum class DefectType { kCrack, kMissingBrick, kSpalling };
+const char* ToString(DefectType type);
+
+struct Defect {
+  int id = 0;
+  DefectType type = DefectType::kCrack;
+  // Bounding box in wall coordinates: theta in radians, z in metres.
+  double theta_min = 0, theta_max = 0, z_min = 0, z_max = 0;
+  double depth_m = 0.003;
+  double width_m = 0.004;                 // cracks: opening
+  std::vector<Eigen::Vector2d> polyline;  // cracks: (arc m, z m) at the mean radius
+  Eigen::Vector2d centre{0, 0};           // (theta, z)
+};
+
+struct WallSample {
+  double depth_m = 0;      // relief, + into the wall
+  Eigen::Vector3f albedo;  // linear RGB in [0, 1]
+};
+
+struct WallHit {
+  Eigen::Vector3d point;   // chimney frame
+  Eigen::Vector3d normal;  // of the base shape, pointing to the axis
+  double theta = 0, z = 0, range_m = 0;
+  Eigen::Vector3f albedo;
+};
+
+class Chimney {
+ public:
+  Chimney(ChimneyParams params, std::vector<Defect> defects);
+
+  const ChimneyParams& params() const { return params_; }
+  const std::vector<Defect>& defects() const { return defects_; }
+
+  double BaseRadius(double theta, double z) const;
+  // Radius of the base shape's inscribed circle at z (no ovality).
+  double InRadius(double z) const;
+  // Mean of BaseRadius over theta: the radius a cylinder fit finds.
+  double MeanRadius(double z) const;
+  double Radius(double theta, double z) const { return BaseRadius(theta, z) + Surface(theta, z).depth_m; }
+  WallSample Surface(double theta, double z) const;
+  Eigen::Vector3d PointAt(double theta, double z) const;
+
+  // First wall point along a ray from inside (dir unit length); nullopt when the
+  // ray leaves through the open top or bottom.
+  std::optional<WallHit> Intersect(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir) const;
+
+ private:
+  WallSample Masonry(double theta, double z) const;
+
+  ChimneyParams params_;
+  std::vector<Defect> defects_;
+  double mean_factor_ = 1.0;  // MeanRadius / inradius for the shape
+};
+
+// Random defects of every type, placed on the wall with `seed`.
+std::vector<Defect> GenerateDefects(const ChimneyParams& params, int count, std::uint64_t seed);
+
+}  // namespace flue::sim

@@ -1,0 +1,48 @@
+#pragma once
+
+// Deterministic pseudo-random numbers keyed by integers (counter-based), so a
+// render gives the same bytes whatever the thread count or pixel order.
+
+#include <cmath>
+#include <cstdint>
+
+namespace flue::sim {
+
+// splitmix64 finaliser.
+inline std::uint64_t Mix(std::uint64_t x) {
+  x += 0x9e3779b97f4a7c15ULL;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
+  return x ^ (x >> 31);
+}
+
+inline std::uint64_t Hash(std::uint64_t a, std::uint64_t b, std::uint64_t c = 0) {
+  return Mix(Mix(Mix(a) ^ b) ^ c);
+}
+
+// Uniform in [0, 1).
+inline double Uniform(std::uint64_t h) { return static_cast<double>(h >> 11) * 0x1.0p-53; }
+
+inline double UniformAt(std::int64_t i, std::int64_t j, std::uint64_t salt) {
+  return Uniform(Hash(static_cast<std::uint64_t>(i), static_cast<std::uint64_t>(j), salt));
+}
+
+// Standard normal from one hash (Box-Muller on its two halves).
+inline double Gaussian(std::uint64_t h) {
+  const double u1 = (static_cast<double>(h >> 40) + 0.5) * 0x1.0p-24;
+  const double u2 = static_cast<double>(h & 0xffffffULL) * 0x1.0p-24;
+  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
+}
+
+// Smooth value noise in [0, 1] on a unit lattice.
+inline double ValueNoise(double x, double y, std::uint64_t salt) {
+  const double fx = std::floor(x), fy = std::floor(y);
+  const auto ix = static_cast<std::int64_t>(fx), iy = static_cast<std::int64_t>(fy);
+  const double tx = x - fx, ty = y - fy;
+  const double sx = tx * tx * (3 - 2 * tx), sy = ty * ty * (3 - 2 * ty);
+  const double a = UniformAt(ix, iy, salt), b = UniformAt(ix + 1, iy, salt);
+  const double c = UniformAt(ix, iy + 1, salt), d = UniformAt(ix + 1, iy + 1, salt);
+  return (a + (b - a) * sx) * (1 - sy) + (c + (d - c) * sx) * sy;
+}
+
+}  // namespace flue::sim

@@ -1,0 +1,110 @@
+#include "simulation/renderer.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <opencv2/core.hpp>
+
+#include "simulation/noise.h"
+
+namespace flue::sim {
+
+double Vignetting::At(double u, double v) const {
+  const double r2 = ((u - cx) * (u - cx) + (v - cy) * (v - cy)) / (norm_px * norm_px);
+  return 1 + r2 * (k1 + r2 * (k2 + r2 * k3));
+}
+
+cv::Mat Vignetting::GainImage(int width, int height) const {
+  cv::Mat gain(height, width, CV_32FC1);
+  for (int v = 0; v < height; ++v) {
+    auto* row = gain.ptr<float>(v);
+    for (int u = 0; u < width; ++u) row[u] = static_cast<float>(At(u, v));
+  }
+  return gain;
+}
+
+Vignetting VignettingFor(const io::Camera& camera, double k1, double k2, double k3) {
+  Vignetting v;
+  v.k1 = k1;
+  v.k2 = k2;
+  v.k3 = k3;
+  v.cx = camera.intrinsics().cx;
+  v.cy = camera.intrinsics().cy;
+  v.norm_px = 0.5 * std::hypot(camera.width(), camera.height());
+  return v;
+}
+
+RayTable::RayTable(const io::Camera& camera)
+    : width_(camera.width()), height_(camera.height()),
+      rays_(static_cast<std::size_t>(width_) * height_) {
+  cv::parallel_for_(cv::Range(0, height_), [&](const cv::Range& rows) {
+    for (int v = rows.start; v < rows.end; ++v) {
+      for (int u = 0; u < width_; ++u) {
+        rays_[static_cast<std::size_t>(v) * width_ + u] =
+            camera.Unproject(Eigen::Vector2d(u, v)).normalized().cast<float>();
+      }
+    }
+  });
+}
+
+namespace {
+
+void RenderOnce(const Chimney& chimney, const RayTable& rays, const Eigen::Isometry3d& world_from_cam,
+                const ImageFormation& f, const cv::Mat& gain, float weight, cv::Mat& out) {
+  const Eigen::Matrix3d rotation = world_from_cam.linear();
+  const Eigen::Vector3d origin = world_from_cam.translation();
+  cv::parallel_for_(cv::Range(0, rays.height()), [&](const cv::Range& range) {
+    for (int v = range.start; v < range.end; ++v) {
+      auto* row = out.ptr<cv::Vec3f>(v);
+      const float* g = f.vignetting && !gain.empty() ? gain.ptr<float>(v) : nullptr;
+      for (int u = 0; u < rays.width(); ++u) {
+        const Eigen::Vector3d dir = rotation * rays.At(u, v).cast<double>();
+        const auto hit = chimney.Intersect(origin, dir);
+        if (!hit) continue;
+        const double cos_incidence = std::abs(dir.dot(hit->normal));
+        double e = f.led_power * cos_incidence / (hit->range_m * hit->range_m) + f.ambient;
+        if (g) e *= g[u];
+        const auto w = static_cast<float>(e) * weight;
+        // Albedo is RGB; OpenCV images are BGR.
+        row[u] += cv::Vec3f(hit->albedo.z() * w, hit->albedo.y() * w, hit->albedo.x() * w);
+      }
+    }
+  });
+}
+
+}  // namespace
+
+cv::Mat RenderLinear(const Chimney& chimney, const RayTable& rays, const PoseAt& world_from_cam,
+                     const ImageFormation& formation, const cv::Mat& vignetting_gain) {
+  cv::Mat out(rays.height(), rays.width(), CV_32FC3, cv::Scalar::all(0));
+  const int samples = std::max(1, formation.blur_samples);
+  for (int i = 0; i < samples; ++i) {
+    const double dt = samples == 1 ? 0.0 : formation.exposure_s * ((i + 0.5) / samples - 0.5);
+    RenderOnce(chimney, rays, world_from_cam(dt), formation, vignetting_gain, 1.0f / samples, out);
+  }
+  return out;
+}
+
+cv::Mat ToSensorImage(const cv::Mat& linear, const ImageFormation& f, std::uint64_t noise_key) {
+  cv::Mat image(linear.rows, linear.cols, CV_8UC3);
+  cv::parallel_for_(cv::Range(0, linear.rows), [&](const cv::Range& range) {
+    for (int v = range.start; v < range.end; ++v) {
+      const auto* in = linear.ptr<cv::Vec3f>(v);
+      auto* out = image.ptr<cv::Vec3b>(v);
+      for (int u = 0; u < linear.cols; ++u) {
+        for (int c = 0; c < 3; ++c) {
+          double dn = 255.0 * f.exposure * in[u][c];
+          if (f.noise) {
+            const double sigma = std::sqrt(f.read_noise_dn * f.read_noise_dn + f.shot_noise_dn2 * std::max(0.0, dn));
+            const std::uint64_t pixel = (static_cast<std::uint64_t>(v) * linear.cols + u) * 3 + c;
+            dn += sigma * Gaussian(Hash(noise_key, pixel));
+          }
+          out[u][c] = static_cast<uchar>(std::clamp(std::lround(dn), 0L, 255L));
+        }
+      }
+    }
+  });
+  return image;
+}
+
+}  // namespace flue::sim

@@ -18,18 +18,11 @@ constexpr double kPanelAngle = M_PI / 4;  // octagon
 constexpr std::uint64_t kGrainSalt = 11, kTintSalt = 12, kBlotchSalt = 13, kSootSalt = 14,
                         kRustSalt = 15;
 
-double WrapAngle(double theta) {
-  theta = std::fmod(theta, kTwoPi);
-  return theta < 0 ? theta + kTwoPi : theta;
-}
+// Angles here come from atan2 or small offsets of it: a floor is enough (fmod is slow).
+double WrapAngle(double theta) { return theta - kTwoPi * std::floor(theta / kTwoPi); }
 
-// Signed difference a - b wrapped to (-pi, pi].
-double AngleDiff(double a, double b) {
-  double d = std::fmod(a - b, kTwoPi);
-  if (d > M_PI) d -= kTwoPi;
-  if (d <= -M_PI) d += kTwoPi;
-  return d;
-}
+// Signed difference a - b wrapped to [-pi, pi).
+double AngleDiff(double a, double b) { return WrapAngle(a - b + M_PI) - M_PI; }
 
 Eigen::Vector3f Scaled(const Eigen::Vector3f& c, double s) { return c * static_cast<float>(s); }
 
@@ -104,6 +97,24 @@ Chimney::Chimney(ChimneyParams params, std::vector<Defect> defects)
     const double h = M_PI / 8;
     mean_factor_ = std::log(1 / std::cos(h) + std::tan(h)) / h;
   }
+  cos_ovality_ = std::cos(2 * params_.ovality_angle_rad);
+  sin_ovality_ = std::sin(2 * params_.ovality_angle_rad);
+}
+
+double Chimney::BaseRadiusXY(double x, double y, double z) const {
+  const double rho2 = x * x + y * y;
+  double r = InRadius(z);
+  if (params_.shape == ChimneyShape::kOctagon) {
+    // r = inradius / cos(phi), cos(phi) = the largest projection on a panel normal / rho.
+    constexpr double kC = 0.70710678118654752;
+    const double best = std::max({std::abs(x), std::abs(y), std::abs(x + y) * kC, std::abs(x - y) * kC});
+    r *= std::sqrt(rho2) / best;
+  }
+  if (params_.ovality != 0 && rho2 > 0) {
+    // cos(2 (theta - a)) from cos 2 theta = (x^2 - y^2) / rho^2, sin 2 theta = 2 x y / rho^2.
+    r *= 1 + params_.ovality * ((x * x - y * y) * cos_ovality_ + 2 * x * y * sin_ovality_) / rho2;
+  }
+  return r;
 }
 
 double Chimney::InRadius(double z) const {
@@ -195,7 +206,8 @@ WallSample Chimney::Surface(double theta, double z) const {
   if (p.ladder_theta_rad) {
     const double ds = AngleDiff(theta, *p.ladder_theta_rad) * radius;
     const bool rail = std::abs(std::abs(ds) - 0.2) < 0.02;
-    const bool rung = std::abs(ds) < 0.2 && std::fmod(z - p.z_min_m, 0.3) < 0.025;
+    const double zl = z - p.z_min_m;
+    const bool rung = std::abs(ds) < 0.2 && zl - 0.3 * std::floor(zl / 0.3) < 0.025;
     if (rail || rung) {
       s.depth_m = rail ? -0.10 : -0.08;
       s.albedo = Scaled({0.33f, 0.34f, 0.36f}, Grain(theta * radius, z));
@@ -241,11 +253,11 @@ std::optional<WallHit> Chimney::Intersect(const Eigen::Vector3d& o, const Eigen:
   // Residual of the base shape along the ray, solved by the secant method.
   auto residual = [&](double s) {
     const Eigen::Vector3d p = o + s * d;
-    return std::hypot(p.x(), p.y()) - BaseRadius(std::atan2(p.y(), p.x()), p.z());
+    return std::sqrt(p.x() * p.x() + p.y() * p.y()) - BaseRadiusXY(p.x(), p.y(), p.z());
   };
   double s0 = (-b + std::sqrt(disc)) / (2 * a), s1 = s0 + 0.01;
   double g0 = residual(s0), g1 = residual(s1);
-  for (int i = 0; i < 12 && std::abs(g1) > 1e-9 && g1 != g0; ++i) {
+  for (int i = 0; i < 12 && std::abs(g1) > 1e-8 && g1 != g0; ++i) {
     const double s2 = s1 - g1 * (s1 - s0) / (g1 - g0);
     s0 = s1;
     g0 = g1;
@@ -260,14 +272,14 @@ std::optional<WallHit> Chimney::Intersect(const Eigen::Vector3d& o, const Eigen:
     const double centre = std::round(theta / kPanelAngle) * kPanelAngle;
     normal = -Eigen::Vector3d(std::cos(centre), std::sin(centre), 0);
   } else {
-    normal = -Eigen::Vector3d(std::cos(theta), std::sin(theta), 0);
+    normal = -Eigen::Vector3d(p.x(), p.y(), 0).normalized();
   }
   const double cos_incidence = std::max(0.2, std::abs(d.dot(normal)));
   // The relief moves the hit along the ray by depth / cos(incidence); a second
   // look at the new point settles pixels on the edge of a joint.
   WallSample sample = Surface(theta, p.z());
   double s = s_base + sample.depth_m / cos_incidence;
-  for (int i = 0; i < 2; ++i) {
+  for (int i = 0; i < 2 && sample.depth_m != 0; ++i) {
     p = o + s * d;
     theta = WrapAngle(std::atan2(p.y(), p.x()));
     const WallSample next = Surface(theta, p.z());

@@ -84,6 +84,8 @@ class Chimney {
   const std::vector<Defect>& defects() const { return defects_; }
 
   double BaseRadius(double theta, double z) const;
+  // BaseRadius at the direction of (x, y), without trigonometry (the ray caster's hot path).
+  double BaseRadiusXY(double x, double y, double z) const;
   // Radius of the base shape's inscribed circle at z (no ovality).
   double InRadius(double z) const;
   // Mean of BaseRadius over theta: the radius a cylinder fit finds.
@@ -102,6 +104,7 @@ class Chimney {
   ChimneyParams params_;
   std::vector<Defect> defects_;
   double mean_factor_ = 1.0;  // MeanRadius / inradius for the shape
+  double cos_ovality_ = 1, sin_ovality_ = 0;  // of 2 * ovality_angle
 };
 
 // Random defects of every type, placed on the wall with `seed`.

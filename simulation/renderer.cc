@@ -97,9 +97,9 @@ cv::Mat ToSensorImage(const cv::Mat& linear, const ImageFormation& f, std::uint6
           if (f.noise) {
             const double sigma = std::sqrt(f.read_noise_dn * f.read_noise_dn + f.shot_noise_dn2 * std::max(0.0, dn));
             const std::uint64_t pixel = (static_cast<std::uint64_t>(v) * linear.cols + u) * 3 + c;
-            dn += sigma * Gaussian(Hash(noise_key, pixel));
+            dn += sigma * ApproxGaussian(Hash(noise_key, pixel));
           }
-          out[u][c] = static_cast<uchar>(std::clamp(std::lround(dn), 0L, 255L));
+          out[u][c] = static_cast<uchar>(std::clamp(dn, 0.0, 255.0) + 0.5);
         }
       }
     }

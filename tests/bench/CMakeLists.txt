@@ -5,3 +5,7 @@ add_executable(flue_bench_check check_bench.cc)
 target_include_directories(flue_bench_check PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(flue_bench_check PRIVATE flue_warnings flue_io benchmark::benchmark
                                                opencv_imgcodecs)
+
+add_executable(flue_bench_simulate simulate_bench.cc)
+target_include_directories(flue_bench_simulate PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(flue_bench_simulate PRIVATE flue_warnings flue_simulation opencv_imgcodecs)

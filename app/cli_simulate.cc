@@ -40,10 +40,13 @@ void AddSimulateCommand(CLI::App& app, CommandContext& context) {
       ->capture_default_str();
   cmd->add_option("--frames", options->frames, "Stereo pairs (0: the whole helix up the section)")
       ->capture_default_str();
-  cmd->add_option("--size", *size, "Image size WIDTHxHEIGHT (native 1920x1200)")->capture_default_str();
+  cmd->add_option("--size", *size, "Image size WIDTHxHEIGHT (native 1920x1200)")
+      ->capture_default_str();
   cmd->add_option("--rate", options->rate_hz, "Frame rate, Hz")->capture_default_str();
-  cmd->add_option("--standoff", options->standoff_m, "Distance to the wall, m")->capture_default_str();
-  cmd->add_option("--speed", options->speed_mps, "Flight speed, m/s (0: preset's)")->capture_default_str();
+  cmd->add_option("--standoff", options->standoff_m, "Distance to the wall, m")
+      ->capture_default_str();
+  cmd->add_option("--speed", options->speed_mps, "Flight speed, m/s (0: preset's)")
+      ->capture_default_str();
   cmd->add_option("--defects", options->defects, "Number of defects")->capture_default_str();
   cmd->add_option("--mesh-spacing", options->mesh_spacing_m, "Ground-truth mesh grid, m (0: none)")
       ->capture_default_str();

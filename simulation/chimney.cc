@@ -1,9 +1,8 @@
 #include "simulation/chimney.h"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
-
-#include <Eigen/Geometry>
 
 #include "io/error.h"
 #include "simulation/noise.h"
@@ -26,10 +25,11 @@ double AngleDiff(double a, double b) { return WrapAngle(a - b + M_PI) - M_PI; }
 
 Eigen::Vector3f Scaled(const Eigen::Vector3f& c, double s) { return c * static_cast<float>(s); }
 
-// Fine texture (2 mm cells) that feature detectors can hold on to.
-double Grain(double arc, double z) {
-  return 0.82 + 0.36 * UniformAt(static_cast<std::int64_t>(std::floor(arc * 500)),
-                                 static_cast<std::int64_t>(std::floor(z * 500)), kGrainSalt);
+// Fine texture (2 mm cells) that feature detectors can hold on to; mean 1.
+double Grain(double amplitude, double arc, double z) {
+  const double u = UniformAt(static_cast<std::int64_t>(std::floor(arc * 500)),
+                             static_cast<std::int64_t>(std::floor(z * 500)), kGrainSalt);
+  return 1 + amplitude * (u - 0.5);
 }
 
 double DistanceToPolyline(const Eigen::Vector2d& p, const std::vector<Eigen::Vector2d>& line) {
@@ -46,9 +46,12 @@ double DistanceToPolyline(const Eigen::Vector2d& p, const std::vector<Eigen::Vec
 
 const char* ToString(DefectType type) {
   switch (type) {
-    case DefectType::kCrack: return "crack";
-    case DefectType::kMissingBrick: return "missing_brick";
-    case DefectType::kSpalling: return "spalling";
+    case DefectType::kCrack:
+      return "crack";
+    case DefectType::kMissingBrick:
+      return "missing_brick";
+    case DefectType::kSpalling:
+      return "spalling";
   }
   return "?";
 }
@@ -107,7 +110,8 @@ double Chimney::BaseRadiusXY(double x, double y, double z) const {
   if (params_.shape == ChimneyShape::kOctagon) {
     // r = inradius / cos(phi), cos(phi) = the largest projection on a panel normal / rho.
     constexpr double kC = 0.70710678118654752;
-    const double best = std::max({std::abs(x), std::abs(y), std::abs(x + y) * kC, std::abs(x - y) * kC});
+    const double best =
+        std::max({std::abs(x), std::abs(y), std::abs(x + y) * kC, std::abs(x - y) * kC});
     r *= std::sqrt(rho2) / best;
   }
   if (params_.ovality != 0 && rho2 > 0) {
@@ -130,7 +134,8 @@ double Chimney::BaseRadius(double theta, double z) const {
     const double phi = theta - std::round(theta / kPanelAngle) * kPanelAngle;
     r /= std::cos(phi);
   }
-  if (params_.ovality != 0) r *= 1 + params_.ovality * std::cos(2 * (theta - params_.ovality_angle_rad));
+  if (params_.ovality != 0)
+    r *= 1 + params_.ovality * std::cos(2 * (theta - params_.ovality_angle_rad));
   return r;
 }
 
@@ -152,15 +157,16 @@ WallSample Chimney::Masonry(double theta, double z) const {
     const auto panel = static_cast<int>(std::lround(theta / kPanelAngle)) % 8;
     const double t = InRadius(z) * std::tan(theta - std::round(theta / kPanelAngle) * kPanelAngle);
     if (panel == p.rusty_panel) {
-      s.albedo = Scaled({0.48f, 0.26f, 0.13f},
-                        (0.6 + 0.5 * ValueNoise(t / 0.08, z / 0.08, kRustSalt)) * Grain(arc, z));
+      s.albedo =
+          Scaled({0.48f, 0.26f, 0.13f},
+                 (0.6 + 0.5 * ValueNoise(t / 0.08, z / 0.08, kRustSalt)) * Grain(p.grain, arc, z));
       return s;
     }
     if (panel == p.door_panel && std::abs(t) < 0.46 && zl < 2.01) {
       const bool gap = std::abs(t) > 0.45 || zl > 2.0;
       s.depth_m = gap ? 0.05 : 0.03;
       s.albedo = gap ? Eigen::Vector3f(0.1f, 0.1f, 0.1f)
-                     : Scaled({0.30f, 0.31f, 0.33f}, Grain(arc, z));
+                     : Scaled({0.30f, 0.31f, 0.33f}, Grain(p.grain, arc, z));
       return s;
     }
     const double pitch = p.element_w_m + p.joint_m;
@@ -168,12 +174,12 @@ WallSample Chimney::Masonry(double theta, double z) const {
     const auto col = static_cast<std::int64_t>(std::floor(shifted / pitch));
     if (shifted - col * pitch < p.joint_m || local_z < p.joint_m) {
       s.depth_m = p.joint_depth_m;
-      s.albedo = Scaled(mortar, Grain(arc, z));
+      s.albedo = Scaled(mortar, Grain(p.grain, arc, z));
       return s;
     }
     const double tint = 0.8 + 0.3 * UniformAt(panel * 1000 + row, col, kTintSalt);
     const double blotch = 0.85 + 0.3 * ValueNoise(t / 0.15, z / 0.15, kBlotchSalt + panel);
-    s.albedo = Scaled({0.60f, 0.57f, 0.50f}, tint * blotch * Grain(arc, z));
+    s.albedo = Scaled({0.60f, 0.57f, 0.50f}, tint * blotch * Grain(p.grain, arc, z));
     return s;
   }
   // Bricks in running bond; a whole number of bricks per course, so no seam.
@@ -185,11 +191,11 @@ WallSample Chimney::Masonry(double theta, double z) const {
   const auto brick = static_cast<std::int64_t>(std::floor(shifted / angular));
   if ((shifted - brick * angular) * r_course < p.joint_m || local_z < p.joint_m) {
     s.depth_m = p.joint_depth_m;
-    s.albedo = Scaled(mortar, Grain(arc, z));
+    s.albedo = Scaled(mortar, Grain(p.grain, arc, z));
     return s;
   }
   const double tint = 0.75 + 0.35 * UniformAt(row, brick % n, kTintSalt);
-  s.albedo = Scaled({0.55f, 0.25f, 0.17f}, tint * Grain(arc, z));
+  s.albedo = Scaled({0.55f, 0.25f, 0.17f}, tint * Grain(p.grain, arc, z));
   return s;
 }
 
@@ -201,7 +207,8 @@ WallSample Chimney::Surface(double theta, double z) const {
   const double radius = MeanRadius(z);
   if (p.soot) {
     const double amount = std::min(1.0, 0.3 + (z - p.z_min_m) / 8);
-    s.albedo *= static_cast<float>(1 - 0.55 * amount * ValueNoise(theta * radius / 0.8, z / 0.8, kSootSalt));
+    s.albedo *= static_cast<float>(1 - 0.55 * amount *
+                                           ValueNoise(theta * radius / 0.8, z / 0.8, kSootSalt));
   }
   if (p.ladder_theta_rad) {
     const double ds = AngleDiff(theta, *p.ladder_theta_rad) * radius;
@@ -210,7 +217,7 @@ WallSample Chimney::Surface(double theta, double z) const {
     const bool rung = std::abs(ds) < 0.2 && zl - 0.3 * std::floor(zl / 0.3) < 0.025;
     if (rail || rung) {
       s.depth_m = rail ? -0.10 : -0.08;
-      s.albedo = Scaled({0.33f, 0.34f, 0.36f}, Grain(theta * radius, z));
+      s.albedo = Scaled({0.33f, 0.34f, 0.36f}, Grain(p.grain, theta * radius, z));
       return s;
     }
   }
@@ -226,14 +233,15 @@ WallSample Chimney::Surface(double theta, double z) const {
         break;
       case DefectType::kMissingBrick:
         s.depth_m = d.depth_m;
-        s.albedo = Scaled({0.35f, 0.30f, 0.27f}, Grain(at.x(), z));
+        s.albedo = Scaled({0.35f, 0.30f, 0.27f}, Grain(p.grain, at.x(), z));
         break;
       case DefectType::kSpalling: {
         const double ea = (d.theta_max - d.theta_min) / 2, ez = (d.z_max - d.z_min) / 2;
-        const double q = std::pow((theta - d.centre.x()) / ea, 2) + std::pow((z - d.centre.y()) / ez, 2);
+        const double q =
+            std::pow((theta - d.centre.x()) / ea, 2) + std::pow((z - d.centre.y()) / ez, 2);
         if (q < 1) {
           s.depth_m = d.depth_m * (0.6 + 0.4 * ValueNoise(at.x() / 0.02, z / 0.02, d.id));
-          s.albedo = Scaled({0.78f, 0.72f, 0.64f}, Grain(at.x(), z));
+          s.albedo = Scaled({0.78f, 0.72f, 0.64f}, Grain(p.grain, at.x(), z));
         }
         break;
       }
@@ -242,7 +250,8 @@ WallSample Chimney::Surface(double theta, double z) const {
   return s;
 }
 
-std::optional<WallHit> Chimney::Intersect(const Eigen::Vector3d& o, const Eigen::Vector3d& d) const {
+std::optional<WallHit> Chimney::Intersect(const Eigen::Vector3d& o,
+                                          const Eigen::Vector3d& d) const {
   const double a = d.x() * d.x() + d.y() * d.y();
   if (a < 1e-12) return std::nullopt;
   const double b = 2 * (o.x() * d.x() + o.y() * d.y());
@@ -274,20 +283,49 @@ std::optional<WallHit> Chimney::Intersect(const Eigen::Vector3d& o, const Eigen:
   } else {
     normal = -Eigen::Vector3d(p.x(), p.y(), 0).normalized();
   }
-  const double cos_incidence = std::max(0.2, std::abs(d.dot(normal)));
-  // The relief moves the hit along the ray by depth / cos(incidence); a second
-  // look at the new point settles pixels on the edge of a joint.
+  // The relief (radial depth) moves the hit along the ray by depth / slope, with
+  // the slope of the base residual from the secant. Where the moved point has
+  // another depth the ray met the side of a step (a joint's edge, a ladder
+  // rail): bisect f(s) = rho - base - depth between the two points for it.
+  const double slope = std::max(0.2, g1 != g0 ? (g1 - g0) / (s1 - s0) : std::abs(d.dot(normal)));
   WallSample sample = Surface(theta, p.z());
-  double s = s_base + sample.depth_m / cos_incidence;
-  for (int i = 0; i < 2 && sample.depth_m != 0; ++i) {
-    p = o + s * d;
-    theta = WrapAngle(std::atan2(p.y(), p.x()));
-    const WallSample next = Surface(theta, p.z());
-    const bool settled = next.depth_m == sample.depth_m;
-    sample = next;
-    if (settled) break;
-    s = s_base + sample.depth_m / cos_incidence;
+  if (sample.depth_m != 0) {
+    const double s_moved = s_base + sample.depth_m / slope;
+    const Eigen::Vector3d moved = o + s_moved * d;
+    const double theta_moved = WrapAngle(std::atan2(moved.y(), moved.x()));
+    const WallSample there = Surface(theta_moved, moved.z());
+    if (there.depth_m == sample.depth_m) {
+      p = moved;
+      theta = theta_moved;
+      sample = there;
+    } else {
+      auto f = [&](double s, WallSample* out) {
+        const Eigen::Vector3d q = o + s * d;
+        const double th = WrapAngle(std::atan2(q.y(), q.x()));
+        *out = Surface(th, q.z());
+        return std::sqrt(q.x() * q.x() + q.y() * q.y()) - BaseRadiusXY(q.x(), q.y(), q.z()) -
+               out->depth_m;
+      };
+      // Free space before the wall (f < 0), material after it.
+      double lo = std::min(s_base, s_moved), hi = std::max(s_base, s_moved);
+      WallSample at_hi;
+      f(hi, &at_hi);
+      for (int i = 0; i < 20; ++i) {
+        const double mid = 0.5 * (lo + hi);
+        WallSample at_mid;
+        if (f(mid, &at_mid) < 0) {
+          lo = mid;
+        } else {
+          hi = mid;
+          at_hi = at_mid;
+        }
+      }
+      p = o + hi * d;
+      theta = WrapAngle(std::atan2(p.y(), p.x()));
+      sample = at_hi;
+    }
   }
+  const double s = (p - o).dot(d);
   if (p.z() < params_.z_min_m || p.z() > params_.z_max_m || s <= 0) return std::nullopt;
   return WallHit{p, normal, theta, p.z(), s, sample.albedo};
 }

@@ -11,12 +11,11 @@
 // positive into the wall (away from the axis) and negative for what stands out
 // of it (a ladder). Unwrapped u = theta * MeanRadius(z), v = z.
 
+#include <Eigen/Core>
 #include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 namespace flue::sim {
 
@@ -29,12 +28,12 @@ struct ChimneyParams {
   double inradius_bottom_m = 2.75;  // at z = 0
   double inradius_top_m = 2.2;      // at z = full_height_m
   double full_height_m = 98.0;
-  double z_min_m = 0.0;             // the simulated section
+  double z_min_m = 0.0;  // the simulated section
   double z_max_m = 15.0;
-  double ovality = 0.0;             // relative amplitude of cos(2 (theta - ovality_angle))
+  double ovality = 0.0;  // relative amplitude of cos(2 (theta - ovality_angle))
   double ovality_angle_rad = 0.0;
   Masonry masonry = Masonry::kBrick;
-  double element_w_m = 0.25;        // brick or stone element, without joint
+  double element_w_m = 0.25;  // brick or stone element, without joint
   double element_h_m = 0.065;
   double joint_m = 0.01;
   double joint_depth_m = 0.008;
@@ -43,6 +42,7 @@ struct ChimneyParams {
   int rusty_panel = -1;                    // octagon panel of rusty sheet metal
   int door_panel = -1;                     // octagon panel with the entry door
   bool plain_white = false;                // flat white wall, no relief (calibration target)
+  double grain = 0.36;                     // fine albedo texture (2 mm cells), relative amplitude
 };
 
 // "mockup", "industrial", "white" (a smooth white cylinder for vignetting tests).
@@ -90,7 +90,9 @@ class Chimney {
   double InRadius(double z) const;
   // Mean of BaseRadius over theta: the radius a cylinder fit finds.
   double MeanRadius(double z) const;
-  double Radius(double theta, double z) const { return BaseRadius(theta, z) + Surface(theta, z).depth_m; }
+  double Radius(double theta, double z) const {
+    return BaseRadius(theta, z) + Surface(theta, z).depth_m;
+  }
   WallSample Surface(double theta, double z) const;
   Eigen::Vector3d PointAt(double theta, double z) const;
 
@@ -103,7 +105,7 @@ class Chimney {
 
   ChimneyParams params_;
   std::vector<Defect> defects_;
-  double mean_factor_ = 1.0;  // MeanRadius / inradius for the shape
+  double mean_factor_ = 1.0;                  // MeanRadius / inradius for the shape
   double cos_ovality_ = 1, sin_ovality_ = 0;  // of 2 * ovality_angle
 };
 

@@ -51,8 +51,8 @@ io::Trajectory OnboardEstimate(const io::Trajectory& truth, const OnboardErrors&
   std::vector<Eigen::Vector4d> noise(knots), drift(knots, Eigen::Vector4d::Zero());
   for (std::size_t k = 0; k < knots; ++k) {
     auto g = [&](int c) { return Gaussian(Hash(seed, k, static_cast<std::uint64_t>(c))); };
-    noise[k] = Eigen::Vector4d(g(0) * e.laser_noise_m, g(1) * e.laser_noise_m, g(2) * e.laser_noise_m,
-                               g(3) * e.laser_yaw_noise_deg * M_PI / 180);
+    noise[k] = Eigen::Vector4d(g(0) * e.laser_noise_m, g(1) * e.laser_noise_m,
+                               g(2) * e.laser_noise_m, g(3) * e.laser_yaw_noise_deg * M_PI / 180);
     if (k > 0) {
       const double step = e.drift_m_per_sqrt_s * std::sqrt(kKnotS);
       drift[k] = drift[k - 1] + Eigen::Vector4d(g(4) * step, g(5) * step, g(6) * step * 0.5, 0);
@@ -69,9 +69,11 @@ io::Trajectory OnboardEstimate(const io::Trajectory& truth, const OnboardErrors&
     const Eigen::Vector4d err = (1 - a) * (noise[k] + drift[k]) + a * (noise[k + 1] + drift[k + 1]);
     io::StampedPose estimate;
     estimate.t_ns = pose.t_ns;
-    estimate.world_from_body.linear() =
-        misregistration * Eigen::AngleAxisd(err[3], Eigen::Vector3d::UnitZ()) * pose.world_from_body.linear();
-    estimate.world_from_body.translation() = misregistration * pose.world_from_body.translation() + err.head<3>();
+    estimate.world_from_body.linear() = misregistration *
+                                        Eigen::AngleAxisd(err[3], Eigen::Vector3d::UnitZ()) *
+                                        pose.world_from_body.linear();
+    estimate.world_from_body.translation() =
+        misregistration * pose.world_from_body.translation() + err.head<3>();
     out.push_back(estimate);
   }
   return io::Trajectory(std::move(out));

@@ -6,9 +6,8 @@
 // planner replaces the pitch rule when it lands.) Also the "onboard estimate"
 // of that path with the errors a laser-localised MAV makes.
 
-#include <cstdint>
-
 #include <Eigen/Geometry>
+#include <cstdint>
 
 #include "io/trajectory.h"
 #include "simulation/chimney.h"
@@ -16,9 +15,9 @@
 namespace flue::sim {
 
 struct HelixOptions {
-  double standoff_m = 1.5;    // from the wall's inscribed radius
-  double speed_mps = 1.5;     // along the path
-  double overlap = 0.5;       // between the image footprints of neighbouring turns
+  double standoff_m = 1.5;  // from the wall's inscribed radius
+  double speed_mps = 1.5;   // along the path
+  double overlap = 0.5;     // between the image footprints of neighbouring turns
   double vertical_fov_rad = 1.39;
   double start_height_m = 1.0;  // above the section's floor
 };
@@ -44,7 +43,7 @@ struct OnboardErrors {
   double yaw_misregistration_deg = 0;  // drawn in [-10, 10]
   double laser_noise_m = 0.02;         // 2 Hz position noise, per axis
   double laser_yaw_noise_deg = 0.3;
-  double drift_m_per_sqrt_s = 0.01;    // visual-odometry random walk
+  double drift_m_per_sqrt_s = 0.01;  // visual-odometry random walk
 };
 
 // The onboard estimate of `truth`: yaw misregistration about the chimney axis,

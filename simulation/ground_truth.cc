@@ -2,7 +2,6 @@
 
 #include <cmath>
 #include <fstream>
-
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
@@ -14,7 +13,8 @@ namespace flue::sim {
 io::Mesh WallMesh(const Chimney& chimney, double spacing_m, const ProgressCallback& progress) {
   const auto& p = chimney.params();
   const double z_mid = (p.z_min_m + p.z_max_m) / 2;
-  const auto n_theta = static_cast<int>(std::lround(2 * M_PI * chimney.MeanRadius(z_mid) / spacing_m));
+  const auto n_theta =
+      static_cast<int>(std::lround(2 * M_PI * chimney.MeanRadius(z_mid) / spacing_m));
   const auto n_z = static_cast<int>(std::lround((p.z_max_m - p.z_min_m) / spacing_m)) + 1;
   io::Mesh mesh;
   mesh.vertices.resize(static_cast<std::size_t>(n_theta) * n_z);
@@ -26,12 +26,15 @@ io::Mesh WallMesh(const Chimney& chimney, double spacing_m, const ProgressCallba
       const WallSample s = chimney.Surface(theta, z);
       const double r = chimney.BaseRadius(theta, z) + s.depth_m;
       const std::size_t k = static_cast<std::size_t>(j) * n_theta + i;
-      mesh.vertices[k] = Eigen::Vector3f(static_cast<float>(r * std::cos(theta)),
-                                         static_cast<float>(r * std::sin(theta)), static_cast<float>(z));
+      mesh.vertices[k] =
+          Eigen::Vector3f(static_cast<float>(r * std::cos(theta)),
+                          static_cast<float>(r * std::sin(theta)), static_cast<float>(z));
       const Eigen::Vector3f c = (s.albedo * 255.0f).cwiseMin(255.0f);
       mesh.colors[k] = c.cast<std::uint8_t>();
     }
-    if (j % 32 == 0) ReportProgress(progress, {"ground truth mesh", static_cast<std::size_t>(j), static_cast<std::size_t>(n_z)});
+    if (j % 32 == 0)
+      ReportProgress(progress, {"ground truth mesh", static_cast<std::size_t>(j),
+                                static_cast<std::size_t>(n_z)});
   }
   mesh.faces.reserve(2 * static_cast<std::size_t>(n_theta) * (n_z - 1));
   for (int j = 0; j + 1 < n_z; ++j) {
@@ -79,12 +82,14 @@ void WriteDefectsJson(const std::string& path, const Chimney& chimney) {
 void WriteVignetting(const std::string& dir, const std::vector<Vignetting>& models, int width,
                      int height) {
   nlohmann::json j;
-  j["model"] = "V(r) = 1 + k1 r^2 + k2 r^4 + k3 r^6, r = |(u, v) - (cx, cy)| / norm_px; observed = V * irradiance";
+  j["model"] =
+      "V(r) = 1 + k1 r^2 + k2 r^4 + k3 r^6, r = |(u, v) - (cx, cy)| / norm_px; observed = V * "
+      "irradiance";
   for (std::size_t i = 0; i < models.size(); ++i) {
     const Vignetting& v = models[i];
     const std::string name = "cam" + std::to_string(i);
-    j[name] = {{"k1", v.k1}, {"k2", v.k2}, {"k3", v.k3}, {"cx", v.cx}, {"cy", v.cy}, {"norm_px", v.norm_px},
-               {"width", width}, {"height", height}};
+    j[name] = {{"k1", v.k1}, {"k2", v.k2},           {"k3", v.k3},     {"cx", v.cx},
+               {"cy", v.cy}, {"norm_px", v.norm_px}, {"width", width}, {"height", height}};
     cv::Mat gain16;
     v.GainImage(width, height).convertTo(gain16, CV_16UC1, 65535.0);
     const std::string png = dir + "/vignetting_" + name + ".png";

@@ -37,7 +37,8 @@ inline double Gaussian(std::uint64_t h) {
 // Close to a standard normal (Irwin-Hall sum of four 16-bit uniforms, |x| < 3.5),
 // without transcendental functions: for sensor noise on every pixel.
 inline double ApproxGaussian(std::uint64_t h) {
-  const double sum = static_cast<double>((h & 0xffff) + ((h >> 16) & 0xffff) + ((h >> 32) & 0xffff) + (h >> 48));
+  const double sum =
+      static_cast<double>((h & 0xffff) + ((h >> 16) & 0xffff) + ((h >> 32) & 0xffff) + (h >> 48));
   return (sum * (1.0 / 65536.0) - 2.0) * 1.7320508075688772;
 }
 

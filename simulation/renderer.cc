@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-
 #include <opencv2/core.hpp>
 
 #include "simulation/noise.h"
@@ -35,7 +34,9 @@ Vignetting VignettingFor(const io::Camera& camera, double k1, double k2, double 
 }
 
 RayTable::RayTable(const io::Camera& camera)
-    : width_(camera.width()), height_(camera.height()),
+    : camera_(camera),
+      width_(camera.width()),
+      height_(camera.height()),
       rays_(static_cast<std::size_t>(width_) * height_) {
   cv::parallel_for_(cv::Range(0, height_), [&](const cv::Range& rows) {
     for (int v = rows.start; v < rows.end; ++v) {
@@ -49,24 +50,45 @@ RayTable::RayTable(const io::Camera& camera)
 
 namespace {
 
-void RenderOnce(const Chimney& chimney, const RayTable& rays, const Eigen::Isometry3d& world_from_cam,
-                const ImageFormation& f, const cv::Mat& gain, float weight, cv::Mat& out) {
+// Radiance reaching the camera along one ray (albedo times LED irradiance), RGB.
+Eigen::Vector3f Shade(const Chimney& chimney, const Eigen::Vector3d& origin,
+                      const Eigen::Vector3d& dir, const ImageFormation& f) {
+  const auto hit = chimney.Intersect(origin, dir);
+  if (!hit) return Eigen::Vector3f::Zero();
+  const double cos_incidence = std::abs(dir.dot(hit->normal));
+  const double e = f.led_power * cos_incidence / (hit->range_m * hit->range_m) + f.ambient;
+  return hit->albedo * static_cast<float>(e);
+}
+
+void RenderOnce(const Chimney& chimney, const RayTable& rays,
+                const Eigen::Isometry3d& world_from_cam, const ImageFormation& f,
+                const cv::Mat& gain, float weight, cv::Mat& out) {
   const Eigen::Matrix3d rotation = world_from_cam.linear();
   const Eigen::Vector3d origin = world_from_cam.translation();
-  cv::parallel_for_(cv::Range(0, rays.height()), [&](const cv::Range& range) {
+  const cv::Rect all(0, 0, rays.width(), rays.height());
+  const cv::Rect region = f.region.empty() ? all : (f.region & all);
+  const int n = std::max(1, f.supersample);
+  cv::parallel_for_(cv::Range(region.y, region.y + region.height), [&](const cv::Range& range) {
     for (int v = range.start; v < range.end; ++v) {
       auto* row = out.ptr<cv::Vec3f>(v);
       const float* g = f.vignetting && !gain.empty() ? gain.ptr<float>(v) : nullptr;
-      for (int u = 0; u < rays.width(); ++u) {
-        const Eigen::Vector3d dir = rotation * rays.At(u, v).cast<double>();
-        const auto hit = chimney.Intersect(origin, dir);
-        if (!hit) continue;
-        const double cos_incidence = std::abs(dir.dot(hit->normal));
-        double e = f.led_power * cos_incidence / (hit->range_m * hit->range_m) + f.ambient;
-        if (g) e *= g[u];
-        const auto w = static_cast<float>(e) * weight;
+      for (int u = region.x; u < region.x + region.width; ++u) {
+        Eigen::Vector3f radiance = Eigen::Vector3f::Zero();
+        if (n == 1) {
+          radiance = Shade(chimney, origin, rotation * rays.At(u, v).cast<double>(), f);
+        } else {
+          for (int j = 0; j < n; ++j) {
+            for (int i = 0; i < n; ++i) {
+              const Eigen::Vector2d sub(u - 0.5 + (i + 0.5) / n, v - 0.5 + (j + 0.5) / n);
+              radiance +=
+                  Shade(chimney, origin, rotation * rays.camera().Unproject(sub).normalized(), f);
+            }
+          }
+          radiance /= static_cast<float>(n * n);
+        }
+        const float w = weight * (g ? g[u] : 1.0f);
         // Albedo is RGB; OpenCV images are BGR.
-        row[u] += cv::Vec3f(hit->albedo.z() * w, hit->albedo.y() * w, hit->albedo.x() * w);
+        row[u] += cv::Vec3f(radiance.z() * w, radiance.y() * w, radiance.x() * w);
       }
     }
   });
@@ -95,7 +117,8 @@ cv::Mat ToSensorImage(const cv::Mat& linear, const ImageFormation& f, std::uint6
         for (int c = 0; c < 3; ++c) {
           double dn = 255.0 * f.exposure * in[u][c];
           if (f.noise) {
-            const double sigma = std::sqrt(f.read_noise_dn * f.read_noise_dn + f.shot_noise_dn2 * std::max(0.0, dn));
+            const double sigma =
+                std::sqrt(f.read_noise_dn * f.read_noise_dn + f.shot_noise_dn2 * std::max(0.0, dn));
             const std::uint64_t pixel = (static_cast<std::uint64_t>(v) * linear.cols + u) * 3 + c;
             dn += sigma * ApproxGaussian(Hash(noise_key, pixel));
           }

@@ -6,12 +6,12 @@
 // from a known radial model, fixed exposure, shot and read noise, optional
 // motion blur. Deterministic: the noise is keyed by (seed, frame, camera, pixel).
 
+#include <Eigen/Geometry>
 #include <cstdint>
 #include <functional>
-#include <vector>
-
-#include <Eigen/Geometry>
 #include <opencv2/core/mat.hpp>
+#include <opencv2/core/types.hpp>
+#include <vector>
 
 #include "io/camera.h"
 #include "simulation/chimney.h"
@@ -32,15 +32,19 @@ struct Vignetting {
 Vignetting VignettingFor(const io::Camera& camera, double k1, double k2, double k3);
 
 struct ImageFormation {
-  double led_power = 2.25;      // irradiance 1 at 1.5 m, normal incidence
+  double led_power = 2.25;  // irradiance 1 at 1.5 m, normal incidence
   double ambient = 0.02;
-  double exposure = 0.85;       // linear scale to full range
+  double exposure = 0.85;  // linear scale to full range
   bool noise = true;
   double read_noise_dn = 1.2;
-  double shot_noise_dn2 = 0.04; // variance per DN of signal
-  int blur_samples = 1;         // > 1: average that many poses over the exposure
+  double shot_noise_dn2 = 0.04;  // variance per DN of signal
+  int blur_samples = 1;          // > 1: average that many poses over the exposure
   double exposure_s = 0.004;
   bool vignetting = true;
+  // Rays per pixel along each axis (a pixel integrates light over its area, so
+  // edges land at their sub-pixel place); 1 casts one ray through the centre.
+  int supersample = 1;
+  cv::Rect region;  // render only this part of the image; empty = all
 };
 
 // Unit rays through each pixel of a camera, in its frame; built once per camera.
@@ -49,9 +53,13 @@ class RayTable {
   explicit RayTable(const io::Camera& camera);
   int width() const { return width_; }
   int height() const { return height_; }
-  const Eigen::Vector3f& At(int u, int v) const { return rays_[static_cast<std::size_t>(v) * width_ + u]; }
+  const Eigen::Vector3f& At(int u, int v) const {
+    return rays_[static_cast<std::size_t>(v) * width_ + u];
+  }
+  const io::Camera& camera() const { return camera_; }
 
  private:
+  io::Camera camera_;
   int width_, height_;
   std::vector<Eigen::Vector3f> rays_;
 };
@@ -64,6 +72,7 @@ cv::Mat RenderLinear(const Chimney& chimney, const RayTable& rays, const PoseAt&
                      const ImageFormation& formation, const cv::Mat& vignetting_gain);
 
 // The 8-bit colour image the camera records (BGR, as OpenCV writes PNGs).
-cv::Mat ToSensorImage(const cv::Mat& linear, const ImageFormation& formation, std::uint64_t noise_key);
+cv::Mat ToSensorImage(const cv::Mat& linear, const ImageFormation& formation,
+                      std::uint64_t noise_key);
 
 }  // namespace flue::sim

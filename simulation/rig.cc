@@ -19,7 +19,8 @@ std::vector<io::CameraCalibration> SimulatedRig(const RigOptions& o) {
     // Body: x forward, y left, z up. Camera x points down, y left, z forward.
     Eigen::Isometry3d body_from_cam = Eigen::Isometry3d::Identity();
     body_from_cam.linear() << 0, 0, 1, 0, 1, 0, -1, 0, 0;
-    body_from_cam.translation() = Eigen::Vector3d(0.08, 0.0, i == 0 ? o.baseline_m / 2 : -o.baseline_m / 2);
+    body_from_cam.translation() =
+        Eigen::Vector3d(0.08, 0.0, i == 0 ? o.baseline_m / 2 : -o.baseline_m / 2);
     c.cam_from_body = body_from_cam.inverse();
     c.has_cam_from_body = true;
     c.rate_hz = o.rate_hz;

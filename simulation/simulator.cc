@@ -3,7 +3,6 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
@@ -59,15 +58,19 @@ std::vector<std::vector<io::FrameRecord>> RenderFlight(
     const double t_s = i * (1.0 / o.rate_hz);
     for (std::size_t c = 0; c < rig.size(); ++c) {
       const Eigen::Isometry3d body_from_cam = rig[c].cam_from_body.inverse();
-      const PoseAt world_from_cam = [&](double dt) { return path.WorldFromBody(t_s + dt) * body_from_cam; };
+      const PoseAt world_from_cam = [&](double dt) {
+        return path.WorldFromBody(t_s + dt) * body_from_cam;
+      };
       const cv::Mat linear = RenderLinear(chimney, rays[c], world_from_cam, formation, gains[c]);
-      const cv::Mat image = ToSensorImage(linear, formation, Hash(o.seed, static_cast<std::uint64_t>(i), c));
+      const cv::Mat image =
+          ToSensorImage(linear, formation, Hash(o.seed, static_cast<std::uint64_t>(i), c));
       const std::string file = std::to_string(t_ns) + ".png";
       const fs::path png = root / "mav0" / rig[c].name / "data" / file;
       if (!cv::imwrite(png.string(), image)) throw IoError(png.string() + ": cannot write image");
       frames[c].push_back({t_ns, file, 0});
     }
-    ReportProgress(o.progress, {"rendering", static_cast<std::size_t>(i + 1), static_cast<std::size_t>(pairs)});
+    ReportProgress(o.progress,
+                   {"rendering", static_cast<std::size_t>(i + 1), static_cast<std::size_t>(pairs)});
   }
   return frames;
 }
@@ -77,7 +80,8 @@ io::Trajectory TruthTrajectory(const HelixPath& path, double duration_s) {
   for (int k = -static_cast<int>(kPoseRateHz / 2);; ++k) {
     const double t = k / kPoseRateHz;
     if (t > duration_s + 0.5) break;
-    poses.push_back({kStartNs + static_cast<std::int64_t>(std::llround(t * 1e9)), path.WorldFromBody(t)});
+    poses.push_back(
+        {kStartNs + static_cast<std::int64_t>(std::llround(t * 1e9)), path.WorldFromBody(t)});
   }
   return io::Trajectory(std::move(poses));
 }
@@ -85,7 +89,9 @@ io::Trajectory TruthTrajectory(const HelixPath& path, double duration_s) {
 double PathLength(const io::Trajectory& t) {
   double length = 0;
   for (std::size_t i = 1; i < t.size(); ++i) {
-    length += (t.poses()[i].world_from_body.translation() - t.poses()[i - 1].world_from_body.translation()).norm();
+    length += (t.poses()[i].world_from_body.translation() -
+               t.poses()[i - 1].world_from_body.translation())
+                  .norm();
   }
   return length;
 }
@@ -95,7 +101,8 @@ double PathLength(const io::Trajectory& t) {
 std::string SimulateOptions::Check() const {
   if (out_dir.empty()) return "no output folder given";
   if (frames < 0 || frames > 100000) return "frames must be in [0, 100000]";
-  if (width < 32 || height < 20 || width > 3840 || height > 2400) return "image size must be 32x20 to 3840x2400";
+  if (width < 32 || height < 20 || width > 3840 || height > 2400)
+    return "image size must be 32x20 to 3840x2400";
   if (!(rate_hz > 0 && rate_hz <= 100)) return "frame rate must be in (0, 100] Hz";
   if (!(baseline_m > 0.01 && baseline_m < 1)) return "baseline must be in (0.01, 1) m";
   if (defects < 0 || defects > 1000) return "defects must be in [0, 1000]";
@@ -116,15 +123,18 @@ SimulateSummary Simulate(const SimulateOptions& o) {
     throw InputError(o.out_dir + ": exists and is not empty; choose a new folder");
   }
   const Chimney chimney(params, GenerateDefects(params, o.defects, Hash(o.seed, 0xdefec7)));
-  const std::vector<io::CameraCalibration> rig = SimulatedRig({o.width, o.height, o.baseline_m, o.rate_hz});
+  const std::vector<io::CameraCalibration> rig =
+      SimulatedRig({o.width, o.height, o.baseline_m, o.rate_hz});
   const std::vector<Vignetting> vignetting = SimulatedVignetting(rig);
   HelixOptions helix;
   helix.standoff_m = o.standoff_m;
-  helix.speed_mps = o.speed_mps > 0 ? o.speed_mps : (params.shape == ChimneyShape::kOctagon ? 0.5 : 1.5);
+  helix.speed_mps =
+      o.speed_mps > 0 ? o.speed_mps : (params.shape == ChimneyShape::kOctagon ? 0.5 : 1.5);
   helix.overlap = o.overlap;
   helix.vertical_fov_rad = VerticalFovRad(rig[0].camera);
   const HelixPath path(chimney, helix);
-  const int pairs = o.frames > 0 ? o.frames : std::max(2, static_cast<int>(path.DurationS() * o.rate_hz) + 1);
+  const int pairs =
+      o.frames > 0 ? o.frames : std::max(2, static_cast<int>(path.DurationS() * o.rate_hz) + 1);
   const double duration_s = (pairs - 1) / o.rate_hz;
 
   for (const auto& cam : rig) MakeDir(root / "mav0" / cam.name / "data");
@@ -132,7 +142,8 @@ SimulateSummary Simulate(const SimulateOptions& o) {
   const auto frames = RenderFlight(o, chimney, path, rig, vignetting, pairs, root);
   for (std::size_t c = 0; c < rig.size(); ++c) {
     const fs::path dir = root / "mav0" / rig[c].name;
-    io::WriteFrameCsv((dir / "data.csv").string(), io::FrameIndex((dir / "data").string(), frames[c]));
+    io::WriteFrameCsv((dir / "data.csv").string(),
+                      io::FrameIndex((dir / "data").string(), frames[c]));
     io::WriteEurocSensorYaml((dir / "sensor.yaml").string(), rig[c]);
   }
   io::WriteCamchain((root / "camchain.yaml").string(), rig);
@@ -161,27 +172,29 @@ SimulateSummary Simulate(const SimulateOptions& o) {
   summary.path_length_m = PathLength(truth);
   summary.yaw_misregistration_deg = errors.yaw_misregistration_deg;
   summary.defects = static_cast<int>(chimney.defects().size());
-  WriteJson(root / "summary.json",
-            {{"preset", o.preset},
-             {"seed", o.seed},
-             {"stereo_pairs", pairs},
-             {"image_size", {o.width, o.height}},
-             {"rate_hz", o.rate_hz},
-             {"duration_s", duration_s},
-             {"path_length_m", summary.path_length_m},
-             {"helix_pitch_m", path.PitchM()},
-             {"speed_mps", helix.speed_mps},
-             {"standoff_m", o.standoff_m},
-             {"baseline_m", o.baseline_m},
-             {"yaw_misregistration_deg", errors.yaw_misregistration_deg},
-             {"chimney", {{"z_min_m", params.z_min_m}, {"z_max_m", params.z_max_m},
-                          {"inradius_bottom_m", params.inradius_bottom_m},
-                          {"inradius_top_m", params.inradius_top_m}, {"ovality", params.ovality}}},
-             {"defects", summary.defects},
-             {"mesh_vertices", summary.mesh_vertices},
-             {"mesh_faces", summary.mesh_faces},
-             {"noise", o.noise},
-             {"blur_samples", o.blur_samples}});
+  WriteJson(root / "summary.json", {{"preset", o.preset},
+                                    {"seed", o.seed},
+                                    {"stereo_pairs", pairs},
+                                    {"image_size", {o.width, o.height}},
+                                    {"rate_hz", o.rate_hz},
+                                    {"duration_s", duration_s},
+                                    {"path_length_m", summary.path_length_m},
+                                    {"helix_pitch_m", path.PitchM()},
+                                    {"speed_mps", helix.speed_mps},
+                                    {"standoff_m", o.standoff_m},
+                                    {"baseline_m", o.baseline_m},
+                                    {"yaw_misregistration_deg", errors.yaw_misregistration_deg},
+                                    {"chimney",
+                                     {{"z_min_m", params.z_min_m},
+                                      {"z_max_m", params.z_max_m},
+                                      {"inradius_bottom_m", params.inradius_bottom_m},
+                                      {"inradius_top_m", params.inradius_top_m},
+                                      {"ovality", params.ovality}}},
+                                    {"defects", summary.defects},
+                                    {"mesh_vertices", summary.mesh_vertices},
+                                    {"mesh_faces", summary.mesh_faces},
+                                    {"noise", o.noise},
+                                    {"blur_samples", o.blur_samples}});
   return summary;
 }
 

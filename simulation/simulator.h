@@ -21,21 +21,21 @@ struct SimulateOptions {
   std::string preset = "mockup";  // see PresetNames()
   std::string out_dir;            // new or empty folder
   std::uint64_t seed = 1;
-  int frames = 0;                 // stereo pairs; 0 = the whole helix up the section
-  int width = 960;                // image size; intrinsics scale from 1920x1200
+  int frames = 0;   // stereo pairs; 0 = the whole helix up the section
+  int width = 960;  // image size; intrinsics scale from 1920x1200
   int height = 600;
   double rate_hz = 10.0;
   double standoff_m = 1.5;
-  double speed_mps = 0;           // 0 = the preset's (industrial 1.5, mockup 0.5)
+  double speed_mps = 0;  // 0 = the preset's (industrial 1.5, mockup 0.5)
   double overlap = 0.5;
   double baseline_m = 0.2;
   int defects = 9;
-  double mesh_spacing_m = 0.01;   // ground-truth mesh grid; 0 = no mesh
+  double mesh_spacing_m = 0.01;  // ground-truth mesh grid; 0 = no mesh
   bool noise = true;
-  int blur_samples = 1;           // > 1 adds motion blur
-  ProgressCallback progress;      // stages "rendering", "ground truth mesh"
+  int blur_samples = 1;       // > 1 adds motion blur
+  ProgressCallback progress;  // stages "rendering", "ground truth mesh"
 
-  std::string Check() const;      // empty when usable
+  std::string Check() const;  // empty when usable
 };
 
 struct SimulateSummary {

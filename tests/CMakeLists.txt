@@ -11,6 +11,7 @@ endfunction()
 
 add_subdirectory(io)
 add_subdirectory(app)
+add_subdirectory(simulation)
 if(FLUE_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()

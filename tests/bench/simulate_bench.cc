@@ -8,9 +8,8 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
-#include <string>
-
 #include <opencv2/imgcodecs.hpp>
+#include <string>
 
 #include "simulation/chimney.h"
 #include "simulation/flight_path.h"
@@ -21,7 +20,9 @@
 namespace {
 
 using Clock = std::chrono::steady_clock;
-double Since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+double Since(Clock::time_point t) {
+  return std::chrono::duration<double>(Clock::now() - t).count();
+}
 
 struct Rate {
   double render_pairs_per_s = 0;
@@ -48,8 +49,11 @@ Rate Measure(const std::string& preset, int width, int height, int pairs) {
   for (int i = 0; i < pairs; ++i) {
     for (int c = 0; c < 2; ++c) {
       const Eigen::Isometry3d body_from_cam = rig[c].cam_from_body.inverse();
-      const PoseAt pose = [&](double dt) { return path.WorldFromBody(i * 0.1 + dt) * body_from_cam; };
-      images.push_back(ToSensorImage(RenderLinear(chimney, rays[c], pose, formation, gains[c]), formation, i * 2 + c));
+      const PoseAt pose = [&](double dt) {
+        return path.WorldFromBody(i * 0.1 + dt) * body_from_cam;
+      };
+      images.push_back(ToSensorImage(RenderLinear(chimney, rays[c], pose, formation, gains[c]),
+                                     formation, i * 2 + c));
     }
   }
   Rate rate;
@@ -73,10 +77,11 @@ int main(int argc, char** argv) {
     for (const char* preset : {"mockup", "industrial"}) {
       const int n = w > 1000 ? std::max(2, pairs / 4) : pairs;
       const Rate r = Measure(preset, w, h, n);
-      std::printf("%-10s %4dx%-4d render %6.1f pairs/s, PNG encoding %6.1f pairs/s, ratio %.2f%s\n",
-                  preset, w, h, r.render_pairs_per_s, r.png_pairs_per_s,
-                  r.render_pairs_per_s / r.png_pairs_per_s,
-                  w == 960 ? (r.render_pairs_per_s >= 20 ? "  (goal >= 20: met)" : "  (goal >= 20: MISSED)") : "");
+      std::printf(
+          "%-10s %4dx%-4d render %6.1f pairs/s, PNG encoding %6.1f pairs/s, ratio %.2f%s\n", preset,
+          w, h, r.render_pairs_per_s, r.png_pairs_per_s, r.render_pairs_per_s / r.png_pairs_per_s,
+          w == 960 ? (r.render_pairs_per_s >= 20 ? "  (goal >= 20: met)" : "  (goal >= 20: MISSED)")
+                   : "");
       if (w == 960) met = met && r.render_pairs_per_s >= 20;
     }
   }
@@ -89,7 +94,9 @@ int main(int argc, char** argv) {
   flue::sim::Simulate(options);
   const double sample_s = Since(start);
   std::filesystem::remove_all(options.out_dir);
-  std::printf("sample flight (industrial, 300 pairs, 960x600, with mesh and ground truth): %.1f s (goal < 30 s: %s)\n",
-              sample_s, sample_s < 30 ? "met" : "MISSED");
+  std::printf(
+      "sample flight (industrial, 300 pairs, 960x600, with mesh and ground truth): %.1f s (goal < "
+      "30 s: %s)\n",
+      sample_s, sample_s < 30 ? "met" : "MISSED");
   return met && sample_s < 30 ? 0 : 1;
 }

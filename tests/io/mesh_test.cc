@@ -33,11 +33,12 @@ TEST(Mesh, BinaryPlyRoundTrip) {
 
 TEST(Mesh, ReadsAsciiPlyWithDoublesAndExtraProperties) {
   TempDir dir;
-  testing::WriteFile(dir / "a.ply",
-                     "ply\nformat ascii 1.0\nelement vertex 3\nproperty double x\nproperty double y\n"
-                     "property double z\nproperty float nx\nproperty float ny\nproperty float nz\n"
-                     "element face 1\nproperty list uchar uint vertex_indices\nend_header\n"
-                     "0 0 0 0 0 1\n1 0 0 0 0 1\n0 2 0 0 0 1\n3 0 1 2\n");
+  testing::WriteFile(
+      dir / "a.ply",
+      "ply\nformat ascii 1.0\nelement vertex 3\nproperty double x\nproperty double y\n"
+      "property double z\nproperty float nx\nproperty float ny\nproperty float nz\n"
+      "element face 1\nproperty list uchar uint vertex_indices\nend_header\n"
+      "0 0 0 0 0 1\n1 0 0 0 0 1\n0 2 0 0 0 1\n3 0 1 2\n");
   const Mesh mesh = ReadPly(dir / "a.ply");
   ASSERT_EQ(mesh.vertices.size(), 3u);
   EXPECT_EQ(mesh.vertices[2].y(), 2.0f);

@@ -1,0 +1,340 @@
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "../io/flight_fixture.h"
+#include "io/error.h"
+#include "io/flight_check.h"
+#include "io/pose_file.h"
+#include "simulation/chimney.h"
+#include "simulation/flight_path.h"
+#include "simulation/renderer.h"
+#include "simulation/rig.h"
+#include "simulation/simulator.h"
+
+namespace flue::sim {
+namespace {
+
+namespace fs = std::filesystem;
+using io::testing::TempDir;
+
+struct Scene {
+  Chimney chimney;
+  std::vector<io::CameraCalibration> rig;
+  HelixPath path;
+  Scene(const std::string& preset, int width, int height)
+      : Scene(PresetParams(preset), width, height) {}
+  Scene(const ChimneyParams& params, int width, int height)
+      : chimney(params, {}), rig(SimulatedRig({width, height, 0.2, 10})), path(chimney, [&] {
+          HelixOptions h;
+          h.vertical_fov_rad = VerticalFovRad(rig[0].camera);
+          return h;
+        }()) {}
+  Eigen::Isometry3d WorldFromCam(int c, double t) const {
+    return path.WorldFromBody(t) * rig[c].cam_from_body.inverse();
+  }
+  cv::Mat Render(int c, double t, bool vignetting = true, const cv::Rect& region = {},
+                 int supersample = 1) const {
+    ImageFormation f;
+    f.noise = false;
+    f.vignetting = vignetting;
+    f.region = region;
+    f.supersample = supersample;
+    const RayTable rays(rig[c].camera);
+    const cv::Mat gain =
+        SimulatedVignetting(rig)[c].GainImage(rig[c].camera.width(), rig[c].camera.height());
+    return ToSensorImage(RenderLinear(
+                             chimney, rays, [&](double) { return WorldFromCam(c, t); }, f, gain),
+                         f, 0);
+  }
+};
+
+// The brick at `look_at`: the corner of its face where the top and the leading
+// (smaller theta) edges meet, in the chimney frame. Seen from below and from the
+// larger-theta side, neither edge shows the brick's side walls (the joints are
+// recessed), so the colour corner in the image is this point.
+Eigen::Vector3d BrickCornerNear(const Chimney& chimney, const Eigen::Vector3d& look_at) {
+  const auto& p = chimney.params();
+  const double row_h = p.element_h_m + p.joint_m;
+  const auto row = static_cast<int>(std::floor((look_at.z() - p.z_min_m) / row_h));
+  const double r_course = chimney.InRadius(p.z_min_m + (row + 0.5) * row_h);
+  const auto n = std::llround(2 * M_PI * r_course / (p.element_w_m + p.joint_m));
+  const double angular = 2 * M_PI / static_cast<double>(n);
+  const double offset = row % 2 ? angular / 2 : 0;
+  double theta = std::atan2(look_at.y(), look_at.x());
+  if (theta < 0) theta += 2 * M_PI;
+  const double brick = std::floor((theta + offset) / angular);
+  const double corner_theta = brick * angular - offset + p.joint_m / r_course;
+  const double corner_z = p.z_min_m + row * row_h + p.joint_m + p.element_h_m;
+  const double r = chimney.BaseRadius(corner_theta, corner_z);
+  return {r * std::cos(corner_theta), r * std::sin(corner_theta), corner_z};
+}
+
+// Subpixel position along a profile where the smoothed intensity crosses halfway
+// between the levels at its two ends (a step edge, whatever its blur; the ends
+// are averaged so the texture's grain does not pull the level).
+double EdgeCrossing(const std::vector<double>& profile, double start) {
+  const std::size_t n = profile.size();
+  const double mid = (profile[0] + profile[1] + profile[n - 2] + profile[n - 1]) / 4;
+  for (std::size_t i = 1; i < profile.size(); ++i) {
+    if ((profile[i - 1] - mid) * (profile[i] - mid) <= 0 && profile[i] != profile[i - 1]) {
+      return start + (i - 1) + (mid - profile[i - 1]) / (profile[i] - profile[i - 1]);
+    }
+  }
+  return start + profile.size() / 2.0;
+}
+
+// The corner of a brick face occupying the quadrant x > corner.x, y > corner.y
+// of the image (image x runs down the wall, y along theta): each edge is located
+// on several profiles that cross it, a line is fitted to each, and the lines meet.
+cv::Point2d FindCorner(const cv::Mat& image, const Eigen::Vector2d& guess) {
+  cv::Mat grey, smooth;
+  cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);
+  grey.convertTo(grey, CV_64F);
+  cv::GaussianBlur(grey, smooth, cv::Size(0, 0), 0.8);
+  const int gx = static_cast<int>(std::lround(guess.x())),
+            gy = static_cast<int>(std::lround(guess.y()));
+  // Top edge: rows inside the brick, crossing in x. Leading edge: columns, crossing in y.
+  std::vector<cv::Point2d> top, leading;
+  for (int k = 3; k <= 12; ++k) {
+    std::vector<double> row, column;
+    for (int i = -3; i <= 3; ++i) {
+      row.push_back(smooth.at<double>(gy + k, gx + i));
+      column.push_back(smooth.at<double>(gy + i, gx + k));
+    }
+    top.emplace_back(EdgeCrossing(row, gx - 3), gy + k);
+    leading.emplace_back(gx + k, EdgeCrossing(column, gy - 3));
+  }
+  // x = a + b y for the top edge, y = c + d x for the leading edge.
+  auto fit = [](const std::vector<cv::Point2d>& pts, bool x_of_y) {
+    double n = 0, st = 0, sv = 0, stt = 0, stv = 0;
+    for (const auto& p : pts) {
+      const double t = x_of_y ? p.y : p.x, v = x_of_y ? p.x : p.y;
+      n += 1, st += t, sv += v, stt += t * t, stv += t * v;
+    }
+    const double slope = (n * stv - st * sv) / (n * stt - st * st);
+    return std::pair{(sv - slope * st) / n, slope};
+  };
+  const auto [a, b] = fit(top, true);
+  const auto [c, d] = fit(leading, false);
+  const double y = (c + d * a) / (1 - d * b);
+  return {a + b * y, y};
+}
+
+// Ground truth in the images: a mortar corner appears where the camera model
+// projects it, and triangulating it from the stereo pair finds it again.
+TEST(Simulator, MortarCornerProjectsAndTriangulatesToGroundTruth) {
+  // Without the fine grain, so the edge estimate measures geometry, not texture.
+  ChimneyParams params = PresetParams("industrial");
+  params.grain = 0;
+  const Scene scene(params, 1920, 1200);
+  const double t = 0.3;
+  const Eigen::Isometry3d world_from_cam0 = scene.WorldFromCam(0, t);
+  const auto centre_hit = scene.chimney.Intersect(
+      world_from_cam0.translation(), world_from_cam0.linear() * Eigen::Vector3d::UnitZ());
+  ASSERT_TRUE(centre_hit);
+  // A corner above both cameras (see BrickCornerNear), inside both images.
+  const Eigen::Vector3d corner =
+      BrickCornerNear(scene.chimney, centre_hit->point + Eigen::Vector3d(0, 0, 0.25));
+  std::vector<cv::Point2d> found(2);
+  std::vector<Eigen::Vector3d> rays(2);
+  for (int c = 0; c < 2; ++c) {
+    const Eigen::Isometry3d cam_from_world = scene.WorldFromCam(c, t).inverse();
+    const auto expected = scene.rig[c].camera.Project(cam_from_world * corner);
+    ASSERT_TRUE(expected && scene.rig[c].camera.Contains(*expected));
+    // Only the corner's surroundings, 4 x 4 rays per pixel (a pixel integrates).
+    const cv::Rect around(static_cast<int>(expected->x()) - 24,
+                          static_cast<int>(expected->y()) - 24, 48, 48);
+    found[c] = FindCorner(scene.Render(c, t, true, around, 4), *expected);
+    std::printf("cam%d: corner found %.3f px from its projection\n", c,
+                std::hypot(found[c].x - expected->x(), found[c].y - expected->y()));
+    EXPECT_LT(std::hypot(found[c].x - expected->x(), found[c].y - expected->y()), 0.5)
+        << "cam" << c << " expected " << expected->transpose() << " found " << found[c];
+    rays[c] = scene.WorldFromCam(c, t).linear() *
+              scene.rig[c].camera.Unproject({found[c].x, found[c].y}).normalized();
+  }
+  // Midpoint of the closest points of the two rays.
+  const Eigen::Vector3d o0 = scene.WorldFromCam(0, t).translation();
+  const Eigen::Vector3d o1 = scene.WorldFromCam(1, t).translation();
+  const Eigen::Vector3d w = o0 - o1;
+  const double a = rays[0].dot(rays[0]), b = rays[0].dot(rays[1]), c = rays[1].dot(rays[1]);
+  const double d = rays[0].dot(w), e = rays[1].dot(w);
+  const double s0 = (b * e - c * d) / (a * c - b * b), s1 = (a * e - b * d) / (a * c - b * b);
+  const Eigen::Vector3d triangulated = 0.5 * (o0 + s0 * rays[0] + o1 + s1 * rays[1]);
+  EXPECT_LT((triangulated - corner).norm(), 0.002) << (triangulated - corner).transpose();
+  std::printf("mortar corner: triangulated %.2f mm from ground truth\n",
+              (triangulated - corner).norm() * 1000);
+}
+
+TEST(Simulator, RaysHitTheWallWhereTheCameraModelProjects) {
+  const Scene scene("mockup", 480, 300);
+  const Eigen::Isometry3d world_from_cam = scene.WorldFromCam(1, 1.0);
+  const RayTable rays(scene.rig[1].camera);
+  double worst = 0;
+  for (int v = 5; v < 300; v += 37) {
+    for (int u = 3; u < 480; u += 41) {
+      const auto hit = scene.chimney.Intersect(
+          world_from_cam.translation(), world_from_cam.linear() * rays.At(u, v).cast<double>());
+      ASSERT_TRUE(hit);
+      // The hit is where the ray first enters the wall: free space 1 mm before,
+      // material 1 mm after (the side of a joint counts) ...
+      const Eigen::Vector3d dir = world_from_cam.linear() * rays.At(u, v).cast<double>();
+      auto inside = [&](const Eigen::Vector3d& q) {
+        return std::hypot(q.x(), q.y()) - scene.chimney.Radius(std::atan2(q.y(), q.x()), q.z());
+      };
+      EXPECT_LT(inside(hit->point - 1e-3 * dir), 0);
+      EXPECT_GT(inside(hit->point + 1e-3 * dir), 0);
+      // ... and projects back into the pixel it was cast from.
+      const auto back = scene.rig[1].camera.Project(world_from_cam.inverse() * hit->point);
+      ASSERT_TRUE(back);
+      worst = std::max(worst, (*back - Eigen::Vector2d(u, v)).norm());
+    }
+  }
+  EXPECT_LT(worst, 1e-3);
+}
+
+TEST(Simulator, VignettingInAWhiteWallMatchesTheGroundTruthModel) {
+  TempDir temp;
+  SimulateOptions options;
+  options.preset = "white";
+  options.out_dir = temp / "white";
+  options.frames = 2;
+  options.width = 480;
+  options.height = 300;
+  options.noise = false;
+  options.mesh_spacing_m = 0;
+  Simulate(options);
+  // The same frame without vignetting, then the ratio against the written model.
+  const Scene scene("white", 480, 300);
+  const cv::Mat flat = scene.Render(0, 0.0, false);
+  const cv::Mat recorded = cv::imread(temp / "white/mav0/cam0/data/1700000000000000000.png");
+  const cv::Mat model =
+      cv::imread(temp / "white/ground_truth/vignetting_cam0.png", cv::IMREAD_UNCHANGED);
+  ASSERT_EQ(model.type(), CV_16UC1);
+  double worst = 0;
+  int compared = 0;
+  for (int v = 0; v < 300; ++v) {
+    for (int u = 0; u < 480; ++u) {
+      const double denominator = flat.at<cv::Vec3b>(v, u)[1];
+      if (denominator < 120) continue;
+      const double ratio = recorded.at<cv::Vec3b>(v, u)[1] / denominator;
+      worst = std::max(worst, std::abs(ratio - model.at<std::uint16_t>(v, u) / 65535.0));
+      ++compared;
+    }
+  }
+  EXPECT_GT(compared, 10000);
+  EXPECT_LT(worst, 0.01);
+  std::printf("vignetting: worst difference %.4f over %d pixels\n", worst, compared);
+  const auto json =
+      nlohmann::json::parse(io::testing::ReadFile(temp / "white/ground_truth/vignetting.json"));
+  EXPECT_NEAR(json["cam0"]["k1"].get<double>(), SimulatedVignetting(scene.rig)[0].k1, 1e-15);
+}
+
+SimulateOptions Tiny(const std::string& out) {
+  SimulateOptions options;
+  options.preset = "industrial";
+  options.out_dir = out;
+  options.frames = 4;
+  options.width = 160;
+  options.height = 100;
+  options.mesh_spacing_m = 0.1;
+  return options;
+}
+
+TEST(Simulator, SameSeedGivesIdenticalFiles) {
+  TempDir temp;
+  Simulate(Tiny(temp / "a"));
+  Simulate(Tiny(temp / "b"));
+  SimulateOptions other = Tiny(temp / "c");
+  other.seed = 2;
+  Simulate(other);
+  std::size_t files = 0;
+  for (const auto& entry : fs::recursive_directory_iterator(temp.path() / "a")) {
+    if (!entry.is_regular_file()) continue;
+    const fs::path rel = fs::relative(entry.path(), temp.path() / "a");
+    EXPECT_EQ(io::testing::ReadFile(entry.path()), io::testing::ReadFile(temp.path() / "b" / rel))
+        << rel;
+    ++files;
+  }
+  EXPECT_GT(files, 15u);
+  const std::string image = "mav0/cam0/data/1700000000000000000.png";
+  EXPECT_NE(io::testing::ReadFile(temp / ("a/" + image)),
+            io::testing::ReadFile(temp / ("c/" + image)));
+}
+
+TEST(Simulator, OutputPassesFlueCheckAndHoldsGroundTruth) {
+  TempDir temp;
+  const SimulateSummary summary = Simulate(Tiny(temp / "f"));
+  io::FlightCheckOptions check;
+  check.dataset.root = temp / "f";
+  const io::FlightReport report = CheckFlight(check);
+  EXPECT_TRUE(report.Clean()) << (report.problems.items().empty()
+                                      ? ""
+                                      : report.problems.items()[0].ToString());
+  EXPECT_EQ(report.poses_file, "poses.csv");
+  EXPECT_EQ(report.stereo_pairs, 4u);
+  EXPECT_NEAR(report.baseline_m, 0.2, 1e-12);
+
+  const auto defects =
+      nlohmann::json::parse(io::testing::ReadFile(temp / "f/ground_truth/defects.json"));
+  ASSERT_EQ(defects["defects"].size(), 9u);
+  const Chimney chimney(PresetParams("industrial"), {});
+  for (const auto& d : defects["defects"]) {
+    const double theta = d["theta_deg"].get<double>() * M_PI / 180, z = d["v_m"].get<double>();
+    EXPECT_NEAR(d["u_m"].get<double>(), theta * chimney.MeanRadius(z), 1e-9);
+    const Eigen::Vector3d p(d["position_m"][0], d["position_m"][1], d["position_m"][2]);
+    EXPECT_NEAR(std::atan2(p.y(), p.x()), std::remainder(theta, 2 * M_PI), 1e-9);
+    EXPECT_NEAR(std::hypot(p.x(), p.y()), chimney.BaseRadius(theta, z), 0.06);  // within its depth
+  }
+  EXPECT_GT(summary.mesh_faces, 1000u);
+}
+
+TEST(Simulator, OnboardEstimateHasTheStatedYawMisregistration) {
+  TempDir temp;
+  SimulateOptions options = Tiny(temp / "f");
+  options.frames = 60;
+  Simulate(options);
+  const io::Trajectory truth = io::ReadPoseFile(temp / "f/ground_truth/trajectory.csv");
+  const io::Trajectory onboard = io::ReadPoseFile(temp / "f/poses.csv");
+  ASSERT_EQ(truth.size(), onboard.size());
+  const auto summary = nlohmann::json::parse(io::testing::ReadFile(temp / "f/summary.json"));
+  const double yaw = summary["yaw_misregistration_deg"].get<double>();
+  EXPECT_LE(std::abs(yaw), 10.0);
+  double mean_yaw_error = 0, max_position_error = 0;
+  const Eigen::AngleAxisd undo(-yaw * M_PI / 180, Eigen::Vector3d::UnitZ());
+  for (std::size_t i = 0; i < truth.size(); ++i) {
+    const auto& a = truth.poses()[i].world_from_body;
+    const auto& b = onboard.poses()[i].world_from_body;
+    const Eigen::Matrix3d d = a.linear().transpose() * b.linear();
+    mean_yaw_error += std::atan2(d(1, 0), d(0, 0)) * 180 / M_PI / truth.size();
+    max_position_error =
+        std::max(max_position_error, (undo * b.translation() - a.translation()).norm());
+  }
+  EXPECT_NEAR(mean_yaw_error, yaw, 0.5);
+  EXPECT_GT(max_position_error, 0.005);  // the estimate is not the truth ...
+  EXPECT_LT(max_position_error, 0.2);    // ... but a usable prior
+}
+
+TEST(Simulator, BadOptionsAreRefused) {
+  TempDir temp;
+  SimulateOptions options = Tiny(temp / "f");
+  options.preset = "cathedral";
+  try {
+    Simulate(options);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("presets: mockup, industrial, white"), std::string::npos);
+  }
+  options = Tiny(temp / "f");
+  options.standoff_m = 3.0;
+  EXPECT_THROW(Simulate(options), InputError);
+  options = Tiny("");
+  EXPECT_THROW(Simulate(options), InputError);
+}
+
+}  // namespace
+}  // namespace flue::sim

@@ -4,7 +4,6 @@ configure_file(version.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/app/version.h 
 add_executable(flue
   main.cc
   cli_check.cc
-  cli_sample.cc
   cli_simulate.cc
   console_progress.cc
 )

@@ -21,7 +21,6 @@ inline constexpr int kExitFailure = 1;  // internal failure, or warnings under -
 inline constexpr int kExitBadInput = 2;
 
 void AddCheckCommand(CLI::App& app, CommandContext& context);
-void AddSampleCommand(CLI::App& app, CommandContext& context);
 void AddSimulateCommand(CLI::App& app, CommandContext& context);
 
 }  // namespace flue::app

@@ -27,7 +27,6 @@ int Run(int argc, char** argv) {
 
   app::CommandContext context;
   app::AddCheckCommand(cli, context);
-  app::AddSampleCommand(cli, context);
   app::AddSimulateCommand(cli, context);
 
   try {

@@ -11,7 +11,6 @@ add_library(flue_io
   problem.cc
   progress.cc
   rigid.cc
-  sample_flight.cc
   stereo_rig.cc
   text_table.cc
   trajectory.cc

@@ -4,7 +4,7 @@ include(GoogleTest)
 function(flue_test name)
   add_executable(${name} ${ARGN})
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
-  target_link_libraries(${name} PRIVATE flue_warnings flue_io GTest::gtest_main
+  target_link_libraries(${name} PRIVATE flue_warnings flue_io flue_simulation GTest::gtest_main
                                         opencv_imgcodecs opencv_imgproc)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 endfunction()

@@ -58,17 +58,17 @@ TEST(Cli, UnknownCommandOrBadOptionIsBadInput) {
   EXPECT_EQ(Flue("check /tmp --stereo-tolerance 3", temp).exit_code, 2);
 }
 
-TEST(Cli, SampleThenCheckIsClean) {
+TEST(Cli, SimulateThenCheckIsClean) {
   TempDir temp;
   const Result sample =
-      Flue("-q sample --out " + (temp / "f") + " --pairs 6 --width 64 --height 40", temp);
+      Flue("-q simulate --out " + (temp / "f") + " --frames 6 --size 64x40 --mesh-spacing 0", temp);
   ASSERT_EQ(sample.exit_code, 0) << sample.err;
   const Result check = Flue("check " + (temp / "f"), temp);
   EXPECT_EQ(check.exit_code, 0) << check.out << check.err;
   EXPECT_NE(check.out.find("6 pairs"), std::string::npos) << check.out;
   EXPECT_NE(check.out.find("0 error(s), 0 warning(s)"), std::string::npos);
-  // Writing a sample into a non-empty folder is refused, nothing overwritten.
-  const Result again = Flue("-q sample --out " + (temp / "f"), temp);
+  // Simulating into a non-empty folder is refused, nothing overwritten.
+  const Result again = Flue("-q simulate --out " + (temp / "f"), temp);
   EXPECT_EQ(again.exit_code, 2);
   EXPECT_NE(again.err.find("not empty"), std::string::npos) << again.err;
 }

@@ -3,7 +3,7 @@
 find_package(benchmark REQUIRED)
 add_executable(flue_bench_check check_bench.cc)
 target_include_directories(flue_bench_check PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(flue_bench_check PRIVATE flue_warnings flue_io benchmark::benchmark
+target_link_libraries(flue_bench_check PRIVATE flue_warnings flue_io flue_simulation benchmark::benchmark
                                                opencv_imgcodecs)
 
 add_executable(flue_bench_simulate simulate_bench.cc)

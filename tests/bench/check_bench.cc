@@ -18,7 +18,7 @@
 #include "io/flight_check.h"
 #include "io/frame_index.h"
 #include "io/pose_file.h"
-#include "io/sample_flight.h"
+#include "simulation/simulator.h"
 
 namespace {
 
@@ -36,12 +36,13 @@ double Seconds(const std::chrono::steady_clock::time_point& start) {
 void MakeFlight() {
   flight = fs::temp_directory_path() / ("flue-bench-check-" + std::to_string(pairs));
   fs::remove_all(flight);
-  flue::io::SampleFlightOptions options;
+  flue::sim::SimulateOptions options;
   options.out_dir = flight.string();
-  options.stereo_pairs = 2;
+  options.frames = 2;
   options.width = 1920;
   options.height = 1200;
-  flue::io::WriteSampleFlight(options);
+  options.mesh_spacing_m = 0;
+  flue::sim::Simulate(options);
   const std::int64_t start_ns = 1'700'000'000'000'000'000LL;
   for (const char* cam : {"cam0", "cam1"}) {
     const fs::path data = flight / "mav0" / cam / "data";
@@ -63,8 +64,7 @@ void MakeFlight() {
        t < start_ns + pairs * 100'000'000LL + 500'000'000LL; t += 5'000'000LL) {
     poses.push_back({t, Eigen::Isometry3d::Identity()});
   }
-  flue::io::WriteEurocPoses((flight / "mav0" / "state_groundtruth_estimate0" / "data.csv").string(),
-                            flue::io::Trajectory(poses));
+  flue::io::WriteEurocPoses((flight / "poses.csv").string(), flue::io::Trajectory(poses));
 }
 
 flue::io::FlightReport RunCheck() {

@@ -77,7 +77,7 @@ TEST_F(FlightCheck, CleanFlightPassesWithItsSummary) {
   EXPECT_NEAR(r.baseline_m, 0.2, 1e-12);
   EXPECT_EQ(r.frames_without_pose, 0u);
   EXPECT_EQ(r.calibration_file, "camchain.yaml");
-  EXPECT_EQ(r.poses_file, "mav0/state_groundtruth_estimate0/data.csv");
+  EXPECT_EQ(r.poses_file, "poses.csv");
 }
 
 TEST_F(FlightCheck, LoadDatasetGivesFramesPosesAndRig) {
@@ -156,7 +156,7 @@ TEST_F(FlightCheck, CorruptImageDataIsFoundByDecoding) {
 }
 
 TEST_F(FlightCheck, NanAndNonUnitQuaternionsAreNamed) {
-  const std::string poses = Path("mav0/state_groundtruth_estimate0/data.csv");
+  const std::string poses = Path("poses.csv");
   std::string content = testing::ReadFile(poses);
   // Line 3: w := nan; line 5: all quaternion components doubled.
   std::vector<std::string> lines;
@@ -177,7 +177,7 @@ TEST_F(FlightCheck, NanAndNonUnitQuaternionsAreNamed) {
   WriteFile(poses, content);
   Rebase();
   const FlightReport r = Check();
-  const std::string place = "mav0/state_groundtruth_estimate0/data.csv";
+  const std::string place = "poses.csv";
   EXPECT_TRUE(HasError(r, place + ":3", "quaternion is not finite")) << AllProblems(r);
   EXPECT_TRUE(HasError(r, place + ":5", "quaternion norm 2.0")) << AllProblems(r);
 }

@@ -6,7 +6,7 @@
 #include <random>
 #include <sstream>
 
-#include "io/sample_flight.h"
+#include "simulation/simulator.h"
 
 namespace flue::io::testing {
 
@@ -48,12 +48,14 @@ void ReplaceInFile(const std::string& path, const std::string& from, const std::
 void CopyTinyFlight(const fs::path& dir) {
   static TempDir* source = [] {
     auto* temp = new TempDir();  // lives until the process ends
-    SampleFlightOptions options;
+    sim::SimulateOptions options;
+    options.preset = "mockup";
     options.out_dir = (temp->path() / "flight").string();
-    options.stereo_pairs = 8;
+    options.frames = 8;
     options.width = 96;
     options.height = 60;
-    WriteSampleFlight(options);
+    options.mesh_spacing_m = 0;
+    sim::Simulate(options);
     return temp;
   }();
   fs::copy(source->path() / "flight", dir, fs::copy_options::recursive);

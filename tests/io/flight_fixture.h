@@ -1,7 +1,7 @@
 #pragma once
 
 // Test helpers: a temporary folder removed at the end, small files, and a tiny
-// clean flight made by flue's own sample writer (generated once per process,
+// clean flight made by flue's simulator (generated once per process,
 // copied per test so each test may break its copy).
 
 #include <filesystem>

@@ -3,7 +3,7 @@
 # the demo or the tests. Safe to run again: installed packages and a configured
 # build are reused.
 #
-#   ./scripts/setup.sh demo    install, build, run flue on the embedded sample
+#   ./scripts/setup.sh demo    install, build, simulate the sample flight (once), run flue on it
 #   ./scripts/setup.sh test    install, build, run the whole test suite
 #   ./scripts/setup.sh build   install and build only
 set -euo pipefail
@@ -60,9 +60,18 @@ cmake --build "$build_dir" -- -j"$(nproc)"
 
 case "$action" in
   demo)
+    # The embedded sample: a simulated 300-pair flight in the industrial
+    # chimney, made once and reused; then everything flue can do so far.
     sample="$build_dir/sample"
-    rm -rf "$sample"
-    "$build_dir/app/flue" sample --out "$sample"
+    sample_args=(--preset industrial --frames 300 --size 960x600 --seed 1)
+    stamp="$sample/.flue-sample-args"
+    if [[ ! -f "$stamp" || "$(cat "$stamp")" != "$("$build_dir/app/flue" --version) ${sample_args[*]}" ]]; then
+      rm -rf "$sample"
+      "$build_dir/app/flue" simulate "${sample_args[@]}" --out "$sample"
+      echo "$("$build_dir/app/flue" --version) ${sample_args[*]}" > "$stamp"
+    else
+      echo "setup.sh: reusing the sample flight in $sample"
+    fi
     "$build_dir/app/flue" check "$sample"
     ;;
   test)

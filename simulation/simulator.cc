@@ -3,6 +3,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <future>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
@@ -53,25 +54,34 @@ std::vector<std::vector<io::FrameRecord>> RenderFlight(
   }
   std::vector<std::vector<io::FrameRecord>> frames(rig.size());
   const auto period_ns = static_cast<std::int64_t>(std::llround(1e9 / o.rate_hz));
+  // PNG encoding of one pair overlaps the rendering of the next.
+  std::future<void> writing;
   for (int i = 0; i < pairs; ++i) {
     const std::int64_t t_ns = kStartNs + i * period_ns;
     const double t_s = i * (1.0 / o.rate_hz);
+    std::vector<std::pair<fs::path, cv::Mat>> images;
     for (std::size_t c = 0; c < rig.size(); ++c) {
       const Eigen::Isometry3d body_from_cam = rig[c].cam_from_body.inverse();
       const PoseAt world_from_cam = [&](double dt) {
         return path.WorldFromBody(t_s + dt) * body_from_cam;
       };
       const cv::Mat linear = RenderLinear(chimney, rays[c], world_from_cam, formation, gains[c]);
-      const cv::Mat image =
-          ToSensorImage(linear, formation, Hash(o.seed, static_cast<std::uint64_t>(i), c));
       const std::string file = std::to_string(t_ns) + ".png";
-      const fs::path png = root / "mav0" / rig[c].name / "data" / file;
-      if (!cv::imwrite(png.string(), image)) throw IoError(png.string() + ": cannot write image");
+      images.emplace_back(
+          root / "mav0" / rig[c].name / "data" / file,
+          ToSensorImage(linear, formation, Hash(o.seed, static_cast<std::uint64_t>(i), c)));
       frames[c].push_back({t_ns, file, 0});
     }
+    if (writing.valid()) writing.get();
+    writing = std::async(std::launch::async, [images = std::move(images)] {
+      for (const auto& [png, image] : images) {
+        if (!cv::imwrite(png.string(), image)) throw IoError(png.string() + ": cannot write image");
+      }
+    });
     ReportProgress(o.progress,
                    {"rendering", static_cast<std::size_t>(i + 1), static_cast<std::size_t>(pairs)});
   }
+  if (writing.valid()) writing.get();
   return frames;
 }
 

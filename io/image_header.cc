@@ -65,10 +65,8 @@ ImageHeaderResult ReadImageHeader(const std::string& path) {
     case 0:
       header.channels = 1;
       break;
-    case 2:
-      header.channels = 3;
-      break;
-    case 3:
+    case 2:  // RGB
+    case 3:  // palette, decoded to RGB
       header.channels = 3;
       break;
     case 4:

@@ -135,7 +135,8 @@ Mesh ReadPly(const std::string& path) {
       if (format == "ascii") {
         ascii = true;
       } else if (format != "binary_little_endian") {
-        throw InputError(at + "PLY format '" + format + "' is not supported");
+        throw InputError(at + "PLY format '" + format +
+                         "' is not supported (use ascii or binary_little_endian)");
       }
     } else if (keyword == "element") {
       PlyElement e;

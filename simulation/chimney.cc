@@ -177,7 +177,7 @@ WallSample Chimney::Masonry(double theta, double z) const {
       s.albedo = Scaled(mortar, Grain(p.grain, arc, z));
       return s;
     }
-    const double tint = 0.8 + 0.3 * UniformAt(panel * 1000 + row, col, kTintSalt);
+    const double tint = 0.8 + 0.3 * UniformAt(panel * std::int64_t{1000} + row, col, kTintSalt);
     const double blotch = 0.85 + 0.3 * ValueNoise(t / 0.15, z / 0.15, kBlotchSalt + panel);
     s.albedo = Scaled({0.60f, 0.57f, 0.50f}, tint * blotch * Grain(p.grain, arc, z));
     return s;

@@ -92,7 +92,8 @@ void WriteVignetting(const std::string& dir, const std::vector<Vignetting>& mode
                {"cy", v.cy}, {"norm_px", v.norm_px}, {"width", width}, {"height", height}};
     cv::Mat gain16;
     v.GainImage(width, height).convertTo(gain16, CV_16UC1, 65535.0);
-    const std::string png = dir + "/vignetting_" + name + ".png";
+    std::string png = dir;
+    png += "/vignetting_" + name + ".png";
     if (!cv::imwrite(png, gain16)) throw IoError(png + ": cannot write");
   }
   const std::string path = dir + "/vignetting.json";

@@ -122,7 +122,7 @@ cv::Mat ToSensorImage(const cv::Mat& linear, const ImageFormation& f, std::uint6
             const std::uint64_t pixel = (static_cast<std::uint64_t>(v) * linear.cols + u) * 3 + c;
             dn += sigma * ApproxGaussian(Hash(noise_key, pixel));
           }
-          out[u][c] = static_cast<uchar>(std::clamp(dn, 0.0, 255.0) + 0.5);
+          out[u][c] = static_cast<uchar>(std::lround(std::clamp(dn, 0.0, 255.0)));
         }
       }
     }

@@ -100,6 +100,10 @@ Chimney::Chimney(ChimneyParams params, std::vector<Defect> defects)
     const double h = M_PI / 8;
     mean_factor_ = std::log(1 / std::cos(h) + std::tan(h)) / h;
   }
+  const auto rows = static_cast<std::int64_t>((params_.z_max_m - params_.z_min_m) /
+                                              (params_.element_h_m + params_.joint_m)) +
+                    2;
+  for (std::int64_t row = 0; row < rows; ++row) courses_.push_back(ComputeCourse(row));
   cos_ovality_ = std::cos(2 * params_.ovality_angle_rad);
   sin_ovality_ = std::sin(2 * params_.ovality_angle_rad);
 }
@@ -137,6 +141,21 @@ double Chimney::BaseRadius(double theta, double z) const {
   if (params_.ovality != 0)
     r *= 1 + params_.ovality * std::cos(2 * (theta - params_.ovality_angle_rad));
   return r;
+}
+
+Chimney::Course Chimney::CourseAt(std::int64_t row) const {
+  if (row >= 0 && row < static_cast<std::int64_t>(courses_.size())) return courses_[row];
+  return ComputeCourse(row);
+}
+
+Chimney::Course Chimney::ComputeCourse(std::int64_t row) const {
+  Course c;
+  const auto& p = params_;
+  c.radius = InRadius(p.z_min_m + (static_cast<double>(row) + 0.5) * (p.element_h_m + p.joint_m));
+  c.bricks =
+      std::max<std::int64_t>(8, std::llround(kTwoPi * c.radius / (p.element_w_m + p.joint_m)));
+  c.angular = kTwoPi / static_cast<double>(c.bricks);
+  return c;
 }
 
 Eigen::Vector3d Chimney::PointAt(double theta, double z) const {
@@ -183,10 +202,10 @@ WallSample Chimney::Masonry(double theta, double z) const {
     return s;
   }
   // Bricks in running bond; a whole number of bricks per course, so no seam.
-  const double r_course = InRadius(p.z_min_m + (row + 0.5) * row_h);
-  const double pitch = p.element_w_m + p.joint_m;
-  const auto n = std::max<std::int64_t>(8, std::llround(kTwoPi * r_course / pitch));
-  const double angular = kTwoPi / static_cast<double>(n);
+  const Course course = CourseAt(row);
+  const double r_course = course.radius;
+  const std::int64_t n = course.bricks;
+  const double angular = course.angular;
   const double shifted = theta + (row % 2 ? angular / 2 : 0);
   const auto brick = static_cast<std::int64_t>(std::floor(shifted / angular));
   if ((shifted - brick * angular) * r_course < p.joint_m || local_z < p.joint_m) {
@@ -255,17 +274,27 @@ std::optional<WallHit> Chimney::Intersect(const Eigen::Vector3d& o,
   const double a = d.x() * d.x() + d.y() * d.y();
   if (a < 1e-12) return std::nullopt;
   const double b = 2 * (o.x() * d.x() + o.y() * d.y());
-  const double r0 = MeanRadius(std::clamp(o.z(), params_.z_min_m, params_.z_max_m));
-  const double c = o.x() * o.x() + o.y() * o.y() - r0 * r0;
-  const double disc = b * b - 4 * a * c;
-  if (disc < 0) return std::nullopt;
-  // Residual of the base shape along the ray, solved by the secant method.
+  const double c0 = o.x() * o.x() + o.y() * o.y();
+  // Where the ray leaves a cylinder of radius r (from inside: the larger root).
+  auto cylinder_exit = [&](double r) {
+    const double disc = b * b - 4 * a * (c0 - r * r);
+    return disc < 0 ? -1.0 : (-b + std::sqrt(disc)) / (2 * a);
+  };
+  // Residual of the base shape along the ray, solved by the secant method from
+  // two cylinder exits: the mean radius, then the radius found there (already
+  // second-order close for a smooth wall).
+  double radius_there = 0;
   auto residual = [&](double s) {
     const Eigen::Vector3d p = o + s * d;
-    return std::sqrt(p.x() * p.x() + p.y() * p.y()) - BaseRadiusXY(p.x(), p.y(), p.z());
+    radius_there = BaseRadiusXY(p.x(), p.y(), p.z());
+    return std::sqrt(p.x() * p.x() + p.y() * p.y()) - radius_there;
   };
-  double s0 = (-b + std::sqrt(disc)) / (2 * a), s1 = s0 + 0.01;
-  double g0 = residual(s0), g1 = residual(s1);
+  double s0 = cylinder_exit(MeanRadius(std::clamp(o.z(), params_.z_min_m, params_.z_max_m)));
+  if (s0 < 0) return std::nullopt;
+  double g0 = residual(s0);
+  double s1 = cylinder_exit(radius_there);
+  if (s1 < 0 || s1 == s0) s1 = s0 + 0.01;
+  double g1 = residual(s1);
   for (int i = 0; i < 12 && std::abs(g1) > 1e-8 && g1 != g0; ++i) {
     const double s2 = s1 - g1 * (s1 - s0) / (g1 - g0);
     s0 = s1;
@@ -310,7 +339,7 @@ std::optional<WallHit> Chimney::Intersect(const Eigen::Vector3d& o,
       double lo = std::min(s_base, s_moved), hi = std::max(s_base, s_moved);
       WallSample at_hi;
       f(hi, &at_hi);
-      for (int i = 0; i < 20; ++i) {
+      for (int i = 0; i < 10; ++i) {  // 1/1024 of the step: ~10 um
         const double mid = 0.5 * (lo + hi);
         WallSample at_mid;
         if (f(mid, &at_mid) < 0) {

@@ -101,12 +101,21 @@ class Chimney {
   std::optional<WallHit> Intersect(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir) const;
 
  private:
+  // One course of bricks: a whole number of bricks around the circumference.
+  struct Course {
+    double radius = 1;
+    std::int64_t bricks = 8;
+    double angular = 1;
+  };
+  Course CourseAt(std::int64_t row) const;  // from courses_ inside the section
+  Course ComputeCourse(std::int64_t row) const;
   WallSample Masonry(double theta, double z) const;
 
   ChimneyParams params_;
   std::vector<Defect> defects_;
   double mean_factor_ = 1.0;                  // MeanRadius / inradius for the shape
   double cos_ovality_ = 1, sin_ovality_ = 0;  // of 2 * ovality_angle
+  std::vector<Course> courses_;
 };
 
 // Random defects of every type, placed on the wall with `seed`.

@@ -26,9 +26,9 @@ inline double Uniform(std::uint64_t h) { return static_cast<double>(h >> 11) * 0
 // Uniform in [0, 1) for a lattice cell: one mixing round (texture lookups are
 // the ray caster's hot path; Hash() is for keys that need full avalanche).
 inline double UniformAt(std::int64_t i, std::int64_t j, std::uint64_t salt) {
-  const std::uint64_t key = static_cast<std::uint64_t>(i) * 0x9e3779b97f4a7c15ULL ^
-                            (static_cast<std::uint64_t>(j) + salt * 0xd1b54a32d192ed03ULL) *
-                                0xc2b2ae3d27d4eb4fULL;
+  const std::uint64_t key =
+      static_cast<std::uint64_t>(i) * 0x9e3779b97f4a7c15ULL ^
+      (static_cast<std::uint64_t>(j) + salt * 0xd1b54a32d192ed03ULL) * 0xc2b2ae3d27d4eb4fULL;
   return Uniform(Mix(key));
 }
 

@@ -122,7 +122,10 @@ cv::Mat ToSensorImage(const cv::Mat& linear, const ImageFormation& f, std::uint6
             const std::uint64_t pixel = (static_cast<std::uint64_t>(v) * linear.cols + u) * 3 + c;
             dn += sigma * ApproxGaussian(Hash(noise_key, pixel));
           }
-          out[u][c] = static_cast<uchar>(std::lround(std::clamp(dn, 0.0, 255.0)));
+          // Non-negative after the clamp, so adding 0.5 and truncating rounds (lround is a libm
+          // call).
+          out[u][c] = static_cast<uchar>(std::clamp(dn, 0.0, 255.0) +
+                                         0.5);  // NOLINT(bugprone-incorrect-roundings)
         }
       }
     }

@@ -5,9 +5,10 @@ add_executable(flue
   main.cc
   cli_check.cc
   cli_simulate.cc
+  cli_plan.cc
   console_progress.cc
 )
 target_include_directories(flue PRIVATE ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/generated)
-target_link_libraries(flue PRIVATE flue_warnings flue_io flue_simulation CLI11::CLI11 spdlog::spdlog
+target_link_libraries(flue PRIVATE flue_warnings flue_io flue_simulation flue_planning CLI11::CLI11 spdlog::spdlog
                                    nlohmann_json::nlohmann_json)
 install(TARGETS flue RUNTIME DESTINATION bin)

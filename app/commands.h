@@ -22,5 +22,6 @@ inline constexpr int kExitBadInput = 2;
 
 void AddCheckCommand(CLI::App& app, CommandContext& context);
 void AddSimulateCommand(CLI::App& app, CommandContext& context);
+void AddPlanCommand(CLI::App& app, CommandContext& context);
 
 }  // namespace flue::app

@@ -1,4 +1,8 @@
 # flue_planning: coverage spirals, inspection poses, TSP, landing spots, missions.
-# No sources yet; it may use flue_io only (ARCHITECTURE.md).
-add_library(flue_planning INTERFACE)
-target_link_libraries(flue_planning INTERFACE flue_io)
+# It may use flue_io only (ARCHITECTURE.md).
+add_library(flue_planning
+  tsp.cc
+  tsplib.cc
+)
+target_include_directories(flue_planning PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(flue_planning PUBLIC flue_io PRIVATE flue_warnings)

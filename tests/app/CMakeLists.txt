@@ -1,5 +1,6 @@
 # Runs the real flue binary: exit codes, messages, JSON.
 flue_test(flue_cli_tests cli_test.cc ../io/flight_fixture.cc)
 target_link_libraries(flue_cli_tests PRIVATE nlohmann_json::nlohmann_json)
-target_compile_definitions(flue_cli_tests PRIVATE FLUE_BINARY="$<TARGET_FILE:flue>")
+target_compile_definitions(flue_cli_tests PRIVATE FLUE_BINARY="$<TARGET_FILE:flue>"
+  FLUE_TSP_DATA="${PROJECT_SOURCE_DIR}/tests/planning/data")
 add_dependencies(flue_cli_tests flue)

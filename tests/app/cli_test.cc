@@ -119,3 +119,26 @@ TEST(Cli, MissingFlightIsBadInput) {
 
 }  // namespace
 }  // namespace flue::app
+
+namespace flue::app {
+namespace {
+
+TEST(Cli, PlanTspSolvesATsplibFileAndWritesItsTour) {
+  io::testing::TempDir temp;
+  const std::string file = std::string(FLUE_TSP_DATA) + "/ulysses16.tsp";
+  const Result r = Flue("-q plan tsp --json --tour " + (temp / "u.tour") + " " + file, temp);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto json = nlohmann::json::parse(r.out);
+  EXPECT_EQ(json["length"], 6859.0);
+  EXPECT_EQ(json["optimal"], true);
+  EXPECT_NE(io::testing::ReadFile(temp / "u.tour").find("TOUR_SECTION\n1\n"), std::string::npos);
+  io::testing::WriteFile(temp / "bad.tsp",
+                         "NAME: x\nTYPE: TSP\nDIMENSION: 2\nEDGE_WEIGHT_TYPE: EUC_2D\n"
+                         "NODE_COORD_SECTION\n1 0 0\n2 a b\n");
+  const Result bad = Flue("-q plan tsp " + (temp / "bad.tsp"), temp);
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("bad.tsp:7: expected 'node x y'"), std::string::npos) << bad.err;
+}
+
+}  // namespace
+}  // namespace flue::app

@@ -9,3 +9,7 @@ target_link_libraries(flue_bench_check PRIVATE flue_warnings flue_io flue_simula
 add_executable(flue_bench_simulate simulate_bench.cc)
 target_include_directories(flue_bench_simulate PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(flue_bench_simulate PRIVATE flue_warnings flue_simulation opencv_imgcodecs)
+
+add_executable(flue_bench_tsp tsp_bench.cc)
+target_include_directories(flue_bench_tsp PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(flue_bench_tsp PRIVATE flue_warnings flue_planning)

@@ -1,5 +1,7 @@
 add_library(flue_io
   calibration.cc
+  chimney_geometry.cc
+  geodesy.cc
   camera.cc
   dataset.cc
   flight_check.cc
@@ -7,6 +9,7 @@ add_library(flue_io
   image_header.cc
   kalibr.cc
   mesh.cc
+  mission.cc
   pose_file.cc
   problem.cc
   progress.cc
@@ -19,4 +22,5 @@ add_library(flue_io
 target_include_directories(flue_io PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(flue_io
   PUBLIC Eigen3::Eigen opencv_core
-  PRIVATE flue_warnings opencv_imgcodecs opencv_imgproc yaml-cpp Threads::Threads)
+  PRIVATE flue_warnings opencv_imgcodecs opencv_imgproc yaml-cpp nlohmann_json::nlohmann_json
+          Threads::Threads)

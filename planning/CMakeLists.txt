@@ -1,6 +1,8 @@
 # flue_planning: coverage spirals, inspection poses, TSP, landing spots, missions.
 # It may use flue_io only (ARCHITECTURE.md).
 add_library(flue_planning
+  coverage.cc
+  mission_builder.cc
   tsp.cc
   tsplib.cc
 )

@@ -1,0 +1,35 @@
+#pragma once
+
+// Turns planned paths (chimney frame) into missions the vehicle accepts: PX4 and
+// ArduPilot take only global frames, so positions go to latitude / longitude /
+// altitude above home around the chimney's geodetic origin. Yaw is a compass
+// heading (degrees from north, clockwise): param4 of NAV_WAYPOINT for PX4, and a
+// CONDITION_YAW item before each waypoint for ArduPilot, which ignores param4.
+
+#include "io/mission.h"
+#include "planning/coverage.h"
+
+namespace flue::plan {
+
+struct MissionFrame {
+  io::GeodeticPoint origin;        // the floor centre on the chimney axis
+  double x_axis_heading_deg = 90;  // compass heading of the chimney frame's +x (90: east)
+  io::Autopilot autopilot = io::Autopilot::kPx4;
+  double acceptance_radius_m = 0.2;
+  double hold_s = 0;        // at each waypoint
+  bool land_at_end = true;  // NAV_LAND back at the first waypoint's foot
+
+  std::string Check() const;
+};
+
+// Compass heading (deg, [0, 360)) of a direction given as yaw in the chimney
+// frame (rad, counter-clockwise from +x).
+double CompassHeadingDeg(double yaw_rad, const MissionFrame& frame);
+// Geodetic position of a point of the chimney frame.
+io::GeodeticPoint ToGeodetic(const Eigen::Vector3d& p_in_chimney, const MissionFrame& frame);
+
+// One coverage flight as a mission: takeoff, the helix waypoints, landing.
+io::Mission CoverageMission(const CoverageFlight& flight, double speed_mps,
+                            const MissionFrame& frame);
+
+}  // namespace flue::plan

@@ -2,6 +2,7 @@
 
 #include <cstdio>
 #include <iostream>
+
 #include <nlohmann/json.hpp>
 
 #include "app/commands.h"

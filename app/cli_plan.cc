@@ -1,11 +1,21 @@
-// flue plan ...: mission planning commands. So far: `flue plan tsp FILE.tsp`,
-// the visiting-order solver on a TSPLIB problem (to check it against published
-// optima).
+// flue plan ...: mission planning commands: `flue plan coverage` (the coverage
+// spiral as QGroundControl plans) and `flue plan tsp FILE.tsp` (the visiting-order
+// solver on a TSPLIB problem, to check it against published optima).
 
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <iostream>
+
 #include <nlohmann/json.hpp>
 
 #include "app/commands.h"
+#include "io/error.h"
+#include "io/kalibr.h"
+#include "io/text_table.h"
+#include "planning/coverage.h"
+#include "planning/mission_builder.h"
 #include "planning/tsp.h"
 #include "planning/tsplib.h"
 
@@ -43,11 +53,134 @@ int RunTsp(TspArgs& args, CommandContext& context) {
   return kExitOk;
 }
 
+struct CoverageArgs {
+  plan::CoverageOptions options;
+  plan::MissionFrame frame;
+  std::string out_dir;
+  std::string calib;
+  std::string origin = "51.4865,7.0434,0";
+  std::string autopilot = "px4";
+  bool octagonal = false;
+  double fov_along_deg = 0, fov_across_deg = 0;
+};
+
+io::GeodeticPoint ParseOrigin(const std::string& text) {
+  io::GeodeticPoint p;
+  char extra = 0;
+  if (std::sscanf(text.c_str(), "%lf,%lf,%lf%c", &p.latitude_deg, &p.longitude_deg, &p.altitude_m,
+                  &extra) != 3) {
+    throw InputError("--origin '" + text + "': expected LAT,LON,ALT in degrees and metres");
+  }
+  return p;
+}
+
+nlohmann::json PlanJson(const plan::CoveragePlan& plan) {
+  nlohmann::json j = {
+      {"pitch_m", plan.pitch_m},
+      {"footprint_along_m", plan.footprint_along_m},
+      {"footprint_across_m", plan.footprint_across_m},
+      {"speed_mps", plan.speed_mps},
+      {"total_area_m2", plan.total_area_m2},
+      {"total_time_s", plan.total_time_s},
+      {"frame", "chimney: origin on the axis at the floor, z up; yaw from +x counter-clockwise"}};
+  for (const plan::CoverageFlight& f : plan.flights) {
+    nlohmann::json flight = {{"z_from_m", f.z_from_m},
+                             {"z_to_m", f.z_to_m},
+                             {"area_m2", f.area_m2},
+                             {"duration_s", f.duration_s}};
+    for (const plan::CoverageWaypoint& w : f.waypoints) {
+      flight["waypoints"].push_back(
+          {{"t_s", w.t_s},
+           {"position_m", {w.position_m.x(), w.position_m.y(), w.position_m.z()}},
+           {"yaw_rad", w.yaw_rad}});
+    }
+    j["flights"].push_back(flight);
+  }
+  return j;
+}
+
+int RunCoverage(CoverageArgs& args) {
+  auto& o = args.options;
+  o.chimney.section = args.octagonal ? io::ChimneySection::kOctagonal : io::ChimneySection::kRound;
+  if (!args.calib.empty()) {
+    // cam0 of the rig; the long image side runs along the chimney axis.
+    const io::Camera& cam = io::ReadCamchain(args.calib).at(0).camera;
+    o.fov_along_axis_rad =
+        2 * std::atan(std::max(cam.width(), cam.height()) / 2.0 / cam.intrinsics().fx);
+    o.fov_across_rad =
+        2 * std::atan(std::min(cam.width(), cam.height()) / 2.0 / cam.intrinsics().fy);
+  }
+  if (args.fov_along_deg > 0) o.fov_along_axis_rad = args.fov_along_deg * M_PI / 180;
+  if (args.fov_across_deg > 0) o.fov_across_rad = args.fov_across_deg * M_PI / 180;
+  args.frame.origin = ParseOrigin(args.origin);
+  if (args.autopilot != "px4" && args.autopilot != "ardupilot") {
+    throw InputError("--autopilot must be px4 or ardupilot");
+  }
+  args.frame.autopilot = args.autopilot == "px4" ? io::Autopilot::kPx4 : io::Autopilot::kArduPilot;
+  const plan::CoveragePlan plan = plan::PlanCoverage(o);
+  std::filesystem::create_directories(args.out_dir);
+  for (std::size_t i = 0; i < plan.flights.size(); ++i) {
+    char name[64];
+    std::snprintf(name, sizeof(name), "flight_%02zu.plan", i + 1);
+    io::WriteQgcPlan((std::filesystem::path(args.out_dir) / name).string(),
+                     plan::CoverageMission(plan.flights[i], plan.speed_mps, args.frame));
+  }
+  const std::string summary = (std::filesystem::path(args.out_dir) / "coverage.json").string();
+  std::ofstream out = io::OpenForWriting(summary);
+  out << PlanJson(plan).dump(2) << "\n";
+  io::CloseChecked(out, summary);
+  std::printf(
+      "coverage: %zu flight(s), %.0f m2 of wall (%.0f m2 per flight), %.0f s of flight, pitch %.2f "
+      "m, "
+      "%.2f m/s; wrote %s/flight_NN.plan and coverage.json\n",
+      plan.flights.size(), plan.total_area_m2, plan.total_area_m2 / plan.flights.size(),
+      plan.total_time_s, plan.pitch_m, plan.speed_mps, args.out_dir.c_str());
+  return kExitOk;
+}
+
+void AddCoverageCommand(CLI::App& plan_cmd, CommandContext& context) {
+  auto args = std::make_shared<CoverageArgs>();
+  auto& o = args->options;
+  CLI::App* cmd = plan_cmd.add_subcommand(
+      "coverage",
+      "Plan the coverage spiral from chimney parameters and the camera; write QGroundControl .plan "
+      "files, one per battery, and coverage.json");
+  cmd->add_option("--out", args->out_dir, "Output folder")->required();
+  cmd->add_option("--inradius-bottom", o.chimney.inradius_bottom_m, "Inradius at the floor, m")
+      ->capture_default_str();
+  cmd->add_option("--inradius-top", o.chimney.inradius_top_m, "Inradius at the top, m")
+      ->capture_default_str();
+  cmd->add_option("--height", o.chimney.height_m, "Height, m")->capture_default_str();
+  cmd->add_flag("--octagonal", args->octagonal, "Octagonal section (inradius to the panels)");
+  cmd->add_option("--calib", args->calib,
+                  "Kalibr camchain.yaml: the camera's field of view from cam0");
+  cmd->add_option("--fov-along", args->fov_along_deg,
+                  "Field of view along the axis, deg (overrides --calib)");
+  cmd->add_option("--fov-across", args->fov_across_deg, "Field of view across the axis, deg");
+  cmd->add_option("--standoff", o.standoff_m, "Distance to the wall, m")->capture_default_str();
+  cmd->add_option("--overlap", o.overlap, "Image overlap, both ways")->capture_default_str();
+  cmd->add_option("--speed", o.speed_mps, "Flight speed, m/s")->capture_default_str();
+  cmd->add_option("--frame-rate", o.frame_rate_hz, "Camera frame rate, Hz")->capture_default_str();
+  cmd->add_option("--start-height", o.start_height_m, "Height of the first turn, m")
+      ->capture_default_str();
+  cmd->add_option("--flight-time", o.flight_time_s, "Autonomous flight per battery, s")
+      ->capture_default_str();
+  cmd->add_option("--origin", args->origin, "LAT,LON,ALT of the floor centre (the mission's home)")
+      ->capture_default_str();
+  cmd->add_option("--heading", args->frame.x_axis_heading_deg,
+                  "Compass heading of the chimney frame's +x, deg")
+      ->capture_default_str();
+  cmd->add_option("--autopilot", args->autopilot, "px4 or ardupilot")->capture_default_str();
+  cmd->callback([args, &context] { context.run = [args] { return RunCoverage(*args); }; });
+}
+
 }  // namespace
 
 void AddPlanCommand(CLI::App& app, CommandContext& context) {
-  CLI::App* plan_cmd = app.add_subcommand("plan", "Plan missions (visiting order so far)");
+  CLI::App* plan_cmd =
+      app.add_subcommand("plan", "Plan missions: coverage spirals, visiting orders");
   plan_cmd->require_subcommand(1);
+  AddCoverageCommand(*plan_cmd, context);
   auto args = std::make_shared<TspArgs>();
   CLI::App* tsp = plan_cmd->add_subcommand(
       "tsp",

@@ -3,8 +3,9 @@
 // Each subcommand registers itself on the CLI11 app and leaves the work to run
 // after parsing in `run`; main maps exceptions to exit codes (STYLE.md rule 2).
 
-#include <CLI/CLI.hpp>
 #include <functional>
+
+#include <CLI/CLI.hpp>
 
 #include "app/console_progress.h"
 

@@ -1,10 +1,10 @@
 #include "app/console_progress.h"
 
-#include <unistd.h>
-
 #include <atomic>
 #include <csignal>
 #include <cstdio>
+
+#include <unistd.h>
 
 namespace flue::app {
 

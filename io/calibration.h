@@ -3,10 +3,11 @@
 // What the calibration of one camera of a flight says: its model, where it sits
 // on the body (IMU) and how its clock relates to the IMU's.
 
-#include <Eigen/Geometry>
 #include <optional>
 #include <string>
 #include <vector>
+
+#include <Eigen/Geometry>
 
 #include "io/camera.h"
 

@@ -1,7 +1,8 @@
 #include "io/camera.h"
 
-#include <Eigen/Dense>
 #include <cmath>
+
+#include <Eigen/Dense>
 #include <opencv2/core.hpp>
 
 #include "io/error.h"

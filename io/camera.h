@@ -7,12 +7,13 @@
 // Pixel convention: (0, 0) is the centre of the top-left pixel (OpenCV, Kalibr).
 // Points are in the camera frame: z along the optical axis, x right, y down.
 
-#include <Eigen/Core>
 #include <array>
-#include <opencv2/core/mat.hpp>
 #include <optional>
 #include <string>
 #include <vector>
+
+#include <Eigen/Core>
+#include <opencv2/core/mat.hpp>
 
 namespace flue::io {
 

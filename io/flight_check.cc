@@ -4,8 +4,9 @@
 #include <cmath>
 #include <filesystem>
 #include <map>
-#include <opencv2/imgcodecs.hpp>
 #include <unordered_set>
+
+#include <opencv2/imgcodecs.hpp>
 
 #include "io/image_header.h"
 #include "io/rigid.h"

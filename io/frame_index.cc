@@ -1,6 +1,7 @@
 #include "io/frame_index.h"
 
 #include <filesystem>
+
 #include <opencv2/imgcodecs.hpp>
 
 #include "io/error.h"

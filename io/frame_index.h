@@ -6,9 +6,10 @@
 // Images are decoded only when asked for, one at a time.
 
 #include <cstdint>
-#include <opencv2/core/mat.hpp>
 #include <string>
 #include <vector>
+
+#include <opencv2/core/mat.hpp>
 
 #include "io/problem.h"
 

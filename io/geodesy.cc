@@ -1,7 +1,8 @@
 #include "io/geodesy.h"
 
-#include <Eigen/Dense>
 #include <cmath>
+
+#include <Eigen/Dense>
 
 namespace flue::io {
 

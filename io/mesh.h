@@ -8,10 +8,11 @@
 //             optional red green blue (uchar) and nx ny nz; faces as lists of 3;
 //             other properties are skipped.
 
-#include <Eigen/Core>
 #include <cstdint>
 #include <string>
 #include <vector>
+
+#include <Eigen/Core>
 
 namespace flue::io {
 

@@ -1,8 +1,9 @@
 #include "io/rigid.h"
 
-#include <Eigen/SVD>
 #include <cmath>
 #include <sstream>
+
+#include <Eigen/SVD>
 
 #include "io/error.h"
 

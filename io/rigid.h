@@ -3,8 +3,9 @@
 // Rigid transforms are Eigen::Isometry3d named target_from_source
 // (ARCHITECTURE.md, "Frames and names"): p_in_world = world_from_body * p_in_body.
 
-#include <Eigen/Geometry>
 #include <string>
+
+#include <Eigen/Geometry>
 
 namespace flue::io {
 

@@ -5,9 +5,10 @@
 // first pose, after the last or inside a gap longer than the caller's limit is
 // reported, not guessed.
 
-#include <Eigen/Geometry>
 #include <cstdint>
 #include <vector>
+
+#include <Eigen/Geometry>
 
 namespace flue::io {
 

@@ -4,12 +4,12 @@
 // type as a Problem with the file and line, instead of a yaml-cpp exception.
 // Internal to io.
 
-#include <yaml-cpp/yaml.h>
-
-#include <Eigen/Core>
 #include <optional>
 #include <string>
 #include <vector>
+
+#include <Eigen/Core>
+#include <yaml-cpp/yaml.h>
 
 #include "io/problem.h"
 

@@ -9,9 +9,10 @@
 // axis it is the arc between the wall points hit by the image's side rays; along
 // the axis the narrowest (image centre) extent 2 d tan(fov/2) is used.
 
-#include <Eigen/Core>
 #include <string>
 #include <vector>
+
+#include <Eigen/Core>
 
 #include "io/chimney_geometry.h"
 

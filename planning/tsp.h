@@ -9,10 +9,11 @@
 // The cost matrix may be asymmetric for the exact solver; the heuristic uses
 // the symmetric part's moves but scores every tour with the full matrix.
 
-#include <Eigen/Core>
 #include <cstdint>
 #include <string>
 #include <vector>
+
+#include <Eigen/Core>
 
 #include "io/progress.h"
 

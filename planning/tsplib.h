@@ -7,9 +7,10 @@
 // EUC_2D, the truncated geographical distance for GEO), so tour lengths compare
 // with the published ones.
 
-#include <Eigen/Core>
 #include <string>
 #include <vector>
+
+#include <Eigen/Core>
 
 namespace flue::plan {
 

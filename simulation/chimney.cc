@@ -1,8 +1,9 @@
 #include "simulation/chimney.h"
 
-#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+
+#include <Eigen/Geometry>
 
 #include "io/error.h"
 #include "simulation/noise.h"

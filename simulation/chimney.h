@@ -11,11 +11,12 @@
 // positive into the wall (away from the axis) and negative for what stands out
 // of it (a ladder). Unwrapped u = theta * MeanRadius(z), v = z.
 
-#include <Eigen/Core>
 #include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
+
+#include <Eigen/Core>
 
 namespace flue::sim {
 

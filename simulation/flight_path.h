@@ -6,8 +6,9 @@
 // planner replaces the pitch rule when it lands.) Also the "onboard estimate"
 // of that path with the errors a laser-localised MAV makes.
 
-#include <Eigen/Geometry>
 #include <cstdint>
+
+#include <Eigen/Geometry>
 
 #include "io/trajectory.h"
 #include "simulation/chimney.h"

@@ -6,12 +6,13 @@
 // from a known radial model, fixed exposure, shot and read noise, optional
 // motion blur. Deterministic: the noise is keyed by (seed, frame, camera, pixel).
 
-#include <Eigen/Geometry>
 #include <cstdint>
 #include <functional>
+#include <vector>
+
+#include <Eigen/Geometry>
 #include <opencv2/core/mat.hpp>
 #include <opencv2/core/types.hpp>
-#include <vector>
 
 #include "io/camera.h"
 #include "simulation/chimney.h"

@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <fstream>
 #include <future>
+
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 

@@ -1,13 +1,13 @@
 // The command line as a user meets it: exit codes 0 / 1 (--strict) / 2, messages
 // that name the place, --json that parses, --help and --version.
 
-#include <gtest/gtest.h>
-#include <sys/wait.h>
-
 #include <array>
 #include <cstdio>
 #include <filesystem>
+
+#include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+#include <sys/wait.h>
 
 #include "../io/flight_fixture.h"
 
@@ -138,6 +138,32 @@ TEST(Cli, PlanTspSolvesATsplibFileAndWritesItsTour) {
   const Result bad = Flue("-q plan tsp " + (temp / "bad.tsp"), temp);
   EXPECT_EQ(bad.exit_code, 2);
   EXPECT_NE(bad.err.find("bad.tsp:7: expected 'node x y'"), std::string::npos) << bad.err;
+}
+
+}  // namespace
+}  // namespace flue::app
+
+namespace flue::app {
+namespace {
+
+TEST(Cli, PlanCoverageWritesOnePlanPerFlight) {
+  io::testing::TempDir temp;
+  const Result r =
+      Flue("-q plan coverage --out " + (temp / "cov") + " --height 40 --flight-time 60", temp);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto summary = nlohmann::json::parse(io::testing::ReadFile(temp / "cov/coverage.json"));
+  const std::size_t flights = summary["flights"].size();
+  EXPECT_GT(flights, 1u);
+  for (std::size_t i = 1; i <= flights; ++i) {
+    char name[64];
+    std::snprintf(name, sizeof(name), "cov/flight_%02zu.plan", i);
+    const auto plan = nlohmann::json::parse(io::testing::ReadFile(temp / name));
+    EXPECT_EQ(plan["fileType"], "Plan");
+    EXPECT_GT(plan["mission"]["items"].size(), 3u);
+  }
+  const Result bad = Flue("-q plan coverage --out " + (temp / "x") + " --standoff 3", temp);
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("standoff must leave 0.2 m"), std::string::npos) << bad.err;
 }
 
 }  // namespace

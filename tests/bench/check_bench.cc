@@ -6,14 +6,14 @@
 //
 //   build/tests/bench/flue_bench_check [--pairs N]
 
-#include <benchmark/benchmark.h>
-
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <opencv2/imgcodecs.hpp>
 #include <string>
+
+#include <benchmark/benchmark.h>
+#include <opencv2/imgcodecs.hpp>
 
 #include "io/flight_check.h"
 #include "io/frame_index.h"

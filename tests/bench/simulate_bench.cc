@@ -8,8 +8,9 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
-#include <opencv2/imgcodecs.hpp>
 #include <string>
+
+#include <opencv2/imgcodecs.hpp>
 
 #include "simulation/chimney.h"
 #include "simulation/flight_path.h"

@@ -1,7 +1,6 @@
 #include "io/camera.h"
 
 #include <gtest/gtest.h>
-
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/eigen.hpp>
 

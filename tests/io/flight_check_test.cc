@@ -1,8 +1,8 @@
 #include "io/flight_check.h"
 
-#include <gtest/gtest.h>
-
 #include <filesystem>
+
+#include <gtest/gtest.h>
 
 #include "flight_fixture.h"
 #include "io/error.h"

@@ -1,10 +1,10 @@
 #include "flight_fixture.h"
 
-#include <gtest/gtest.h>
-
 #include <fstream>
 #include <random>
 #include <sstream>
+
+#include <gtest/gtest.h>
 
 #include "simulation/simulator.h"
 

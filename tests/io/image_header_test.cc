@@ -1,7 +1,6 @@
 #include "io/image_header.h"
 
 #include <gtest/gtest.h>
-
 #include <opencv2/imgcodecs.hpp>
 
 #include "flight_fixture.h"

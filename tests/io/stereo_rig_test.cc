@@ -1,8 +1,8 @@
 #include "io/stereo_rig.h"
 
-#include <gtest/gtest.h>
-
 #include <random>
+
+#include <gtest/gtest.h>
 
 #include "io/error.h"
 

@@ -1,8 +1,8 @@
 #include "io/text_table.h"
 
-#include <gtest/gtest.h>
-
 #include <cmath>
+
+#include <gtest/gtest.h>
 
 namespace flue::io {
 namespace {

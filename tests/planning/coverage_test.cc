@@ -1,8 +1,8 @@
 #include "planning/coverage.h"
 
-#include <gtest/gtest.h>
-
 #include <cmath>
+
+#include <gtest/gtest.h>
 
 #include "io/error.h"
 #include "simulation/rig.h"

@@ -1,10 +1,10 @@
 #include "planning/tsp.h"
 
-#include <gtest/gtest.h>
-
 #include <algorithm>
 #include <numeric>
 #include <random>
+
+#include <gtest/gtest.h>
 
 #include "../io/flight_fixture.h"
 #include "io/error.h"

@@ -74,6 +74,12 @@ io::GeodeticPoint ParseOrigin(const std::string& text) {
   return p;
 }
 
+void SetAutopilot(const std::string& name, plan::MissionFrame& frame) {
+  if (name != "px4" && name != "ardupilot")
+    throw InputError("--autopilot must be px4 or ardupilot");
+  frame.autopilot = name == "px4" ? io::Autopilot::kPx4 : io::Autopilot::kArduPilot;
+}
+
 nlohmann::json PlanJson(const plan::CoveragePlan& plan) {
   nlohmann::json j = {
       {"pitch_m", plan.pitch_m},
@@ -113,10 +119,7 @@ int RunCoverage(CoverageArgs& args) {
   if (args.fov_along_deg > 0) o.fov_along_axis_rad = args.fov_along_deg * M_PI / 180;
   if (args.fov_across_deg > 0) o.fov_across_rad = args.fov_across_deg * M_PI / 180;
   args.frame.origin = ParseOrigin(args.origin);
-  if (args.autopilot != "px4" && args.autopilot != "ardupilot") {
-    throw InputError("--autopilot must be px4 or ardupilot");
-  }
-  args.frame.autopilot = args.autopilot == "px4" ? io::Autopilot::kPx4 : io::Autopilot::kArduPilot;
+  SetAutopilot(args.autopilot, args.frame);
   const plan::CoveragePlan plan = plan::PlanCoverage(o);
   std::filesystem::create_directories(args.out_dir);
   for (std::size_t i = 0; i < plan.flights.size(); ++i) {
@@ -136,6 +139,112 @@ int RunCoverage(CoverageArgs& args) {
       plan.flights.size(), plan.total_area_m2, plan.total_area_m2 / plan.flights.size(),
       plan.total_time_s, plan.pitch_m, plan.speed_mps, args.out_dir.c_str());
   return kExitOk;
+}
+
+struct ReinspectArgs {
+  std::string defects_file;
+  std::string out_dir;
+  plan::ReinspectionOptions options;
+  plan::MissionFrame frame;
+  std::string origin = "51.4865,7.0434,0";
+  std::string autopilot = "px4";
+  std::string start = "0,0,1";
+  std::string land;
+  bool octagonal = false;
+};
+
+Eigen::Vector3d ParsePoint(const std::string& text, const std::string& flag) {
+  Eigen::Vector3d p;
+  char extra = 0;
+  if (std::sscanf(text.c_str(), "%lf,%lf,%lf%c", &p.x(), &p.y(), &p.z(), &extra) != 3) {
+    throw InputError(flag + " '" + text + "': expected X,Y,Z in metres (chimney frame)");
+  }
+  return p;
+}
+
+// defects.json as the simulator and the review tool write it:
+// {"defects": [{"id": 1, "position_m": [x, y, z], ...}, ...]}.
+std::vector<plan::DefectTarget> ReadDefects(const std::string& path) {
+  std::vector<plan::DefectTarget> defects;
+  try {
+    const auto json = nlohmann::json::parse(io::ReadTextFile(path));
+    for (const auto& d : json.at("defects")) {
+      const auto& p = d.at("position_m");
+      defects.push_back({d.at("id").get<int>(),
+                         {p.at(0).get<double>(), p.at(1).get<double>(), p.at(2).get<double>()}});
+    }
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(
+        path + ": expected {\"defects\": [{\"id\", \"position_m\": [x, y, z]}, ...]}: " + e.what());
+  }
+  return defects;
+}
+
+int RunReinspect(ReinspectArgs& args) {
+  auto& o = args.options;
+  o.chimney.section = args.octagonal ? io::ChimneySection::kOctagonal : io::ChimneySection::kRound;
+  o.start_m = ParsePoint(args.start, "--start");
+  if (!args.land.empty()) o.landing_m = ParsePoint(args.land, "--land");
+  args.frame.origin = ParseOrigin(args.origin);
+  SetAutopilot(args.autopilot, args.frame);
+  const std::vector<plan::DefectTarget> defects = ReadDefects(args.defects_file);
+  const plan::ReinspectionPlan plan = plan::PlanReinspection(defects, o);
+  std::filesystem::create_directories(args.out_dir);
+  const std::filesystem::path out(args.out_dir);
+  io::WriteQgcPlan((out / "reinspect.plan").string(),
+                   plan::ReinspectionMission(plan, o, args.frame));
+  nlohmann::json j = {
+      {"flight_time_s", plan.flight_time_s}, {"optimal", plan.optimal}, {"method", plan.method}};
+  for (const plan::InspectionPose& p : plan.poses) {
+    j["poses"].push_back({{"defect_id", p.defect_id},
+                          {"position_m", {p.position_m.x(), p.position_m.y(), p.position_m.z()}},
+                          {"yaw_rad", p.yaw_rad}});
+  }
+  const std::string summary = (out / "reinspection.json").string();
+  std::ofstream file = io::OpenForWriting(summary);
+  file << j.dump(2) << "\n";
+  io::CloseChecked(file, summary);
+  std::printf("reinspection: %zu defects, order", plan.poses.size());
+  for (const plan::InspectionPose& p : plan.poses) std::printf(" %d", p.defect_id);
+  std::printf(", %.1f s of flight (%s%s); wrote %s/reinspect.plan and reinspection.json\n",
+              plan.flight_time_s, plan.method.c_str(), plan.optimal ? ", optimal" : "",
+              args.out_dir.c_str());
+  return kExitOk;
+}
+
+void AddReinspectCommand(CLI::App& plan_cmd, CommandContext& context) {
+  auto args = std::make_shared<ReinspectArgs>();
+  auto& o = args->options;
+  CLI::App* cmd = plan_cmd.add_subcommand("reinspect",
+                                          "Plan the reinspection flight: a pose per defect, the "
+                                          "fastest visiting order, a QGroundControl "
+                                          "plan and reinspection.json");
+  cmd->add_option("DEFECTS", args->defects_file, "defects.json (chimney frame)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--out", args->out_dir, "Output folder")->required();
+  cmd->add_option("--inradius-bottom", o.chimney.inradius_bottom_m, "Inradius at the floor, m")
+      ->capture_default_str();
+  cmd->add_option("--inradius-top", o.chimney.inradius_top_m, "Inradius at the top, m")
+      ->capture_default_str();
+  cmd->add_option("--height", o.chimney.height_m, "Height, m")->capture_default_str();
+  cmd->add_flag("--octagonal", args->octagonal, "Octagonal section (inradius to the panels)");
+  cmd->add_option("--standoff", o.standoff_m, "Camera to defect, m")->capture_default_str();
+  cmd->add_option("--margin", o.safety_margin_m, "Least distance of a pose to the wall, m")
+      ->capture_default_str();
+  cmd->add_option("--hover", o.hover_s, "Hover at each pose, s")->capture_default_str();
+  cmd->add_option("--speed", o.speed_mps, "Flight speed, m/s")->capture_default_str();
+  cmd->add_option("--yaw-rate", o.yaw_rate_deg_s, "Yaw rate, deg/s")->capture_default_str();
+  cmd->add_option("--start", args->start, "Start X,Y,Z in the chimney frame, m")
+      ->capture_default_str();
+  cmd->add_option("--land", args->land, "Landing spot X,Y,Z (default: below the start)");
+  cmd->add_option("--origin", args->origin, "LAT,LON,ALT of the floor centre (the mission's home)")
+      ->capture_default_str();
+  cmd->add_option("--heading", args->frame.x_axis_heading_deg,
+                  "Compass heading of the chimney frame's +x, deg")
+      ->capture_default_str();
+  cmd->add_option("--autopilot", args->autopilot, "px4 or ardupilot")->capture_default_str();
+  cmd->callback([args, &context] { context.run = [args] { return RunReinspect(*args); }; });
 }
 
 void AddCoverageCommand(CLI::App& plan_cmd, CommandContext& context) {
@@ -181,6 +290,7 @@ void AddPlanCommand(CLI::App& app, CommandContext& context) {
       app.add_subcommand("plan", "Plan missions: coverage spirals, visiting orders");
   plan_cmd->require_subcommand(1);
   AddCoverageCommand(*plan_cmd, context);
+  AddReinspectCommand(*plan_cmd, context);
   auto args = std::make_shared<TspArgs>();
   CLI::App* tsp = plan_cmd->add_subcommand(
       "tsp",

@@ -3,6 +3,7 @@
 add_library(flue_planning
   coverage.cc
   mission_builder.cc
+  reinspection.cc
   tsp.cc
   tsplib.cc
 )

@@ -31,10 +31,20 @@ io::GeodeticPoint ToGeodetic(const Eigen::Vector3d& p, const MissionFrame& frame
   return io::LocalFrame(frame.origin).ToGeodetic(enu);
 }
 
-io::Mission CoverageMission(const CoverageFlight& flight, double speed_mps,
-                            const MissionFrame& frame) {
+namespace {
+
+// A mission of takeoff, one waypoint per pose and landing; shared by coverage
+// and reinspection flights.
+struct PoseStop {
+  Eigen::Vector3d position_m;
+  double yaw_rad;
+  double hold_s;
+};
+
+io::Mission MissionThrough(const std::vector<PoseStop>& stops, const Eigen::Vector3d& land_m,
+                           double speed_mps, const MissionFrame& frame) {
   if (const std::string error = frame.Check(); !error.empty()) throw InputError(error);
-  if (flight.waypoints.empty()) throw InputError("coverage flight has no waypoints");
+  if (stops.empty()) throw InputError("a mission needs at least one waypoint");
   io::Mission mission;
   mission.home = frame.origin;
   mission.autopilot = frame.autopilot;
@@ -49,11 +59,9 @@ io::Mission CoverageMission(const CoverageFlight& flight, double speed_mps,
     item.altitude_m = static_cast<float>(p.z());  // above home, the floor centre
     return item;
   };
-  const Eigen::Vector3d first = flight.waypoints.front().position_m;
-  io::MissionItem takeoff = global_item(io::kMavCmdNavTakeoff, first);
-  mission.items.push_back(takeoff);
-  for (const CoverageWaypoint& w : flight.waypoints) {
-    const double heading = CompassHeadingDeg(w.yaw_rad, frame);
+  mission.items.push_back(global_item(io::kMavCmdNavTakeoff, stops.front().position_m));
+  for (const PoseStop& stop : stops) {
+    const double heading = CompassHeadingDeg(stop.yaw_rad, frame);
     if (frame.autopilot == io::Autopilot::kArduPilot) {
       io::MissionItem yaw;
       yaw.command = io::kMavCmdConditionYaw;
@@ -61,16 +69,34 @@ io::Mission CoverageMission(const CoverageFlight& flight, double speed_mps,
       yaw.params = {static_cast<float>(heading), 0, 0, 0};  // absolute, shortest way
       mission.items.push_back(yaw);
     }
-    io::MissionItem item = global_item(io::kMavCmdNavWaypoint, w.position_m);
-    item.params = {static_cast<float>(frame.hold_s), static_cast<float>(frame.acceptance_radius_m),
+    io::MissionItem item = global_item(io::kMavCmdNavWaypoint, stop.position_m);
+    item.params = {static_cast<float>(stop.hold_s), static_cast<float>(frame.acceptance_radius_m),
                    0, static_cast<float>(heading)};
     mission.items.push_back(item);
   }
-  if (frame.land_at_end) {
-    mission.items.push_back(
-        global_item(io::kMavCmdNavLand, Eigen::Vector3d(first.x(), first.y(), 0)));
-  }
+  if (frame.land_at_end) mission.items.push_back(global_item(io::kMavCmdNavLand, land_m));
   return mission;
+}
+
+}  // namespace
+
+io::Mission CoverageMission(const CoverageFlight& flight, double speed_mps,
+                            const MissionFrame& frame) {
+  std::vector<PoseStop> stops;
+  for (const CoverageWaypoint& w : flight.waypoints)
+    stops.push_back({w.position_m, w.yaw_rad, frame.hold_s});
+  const Eigen::Vector3d first = stops.empty() ? Eigen::Vector3d::Zero() : stops.front().position_m;
+  return MissionThrough(stops, {first.x(), first.y(), 0}, speed_mps, frame);
+}
+
+io::Mission ReinspectionMission(const ReinspectionPlan& plan, const ReinspectionOptions& options,
+                                const MissionFrame& frame) {
+  std::vector<PoseStop> stops = {{options.start_m, options.start_yaw_rad, 0}};
+  for (const InspectionPose& p : plan.poses)
+    stops.push_back({p.position_m, p.yaw_rad, options.hover_s});
+  const Eigen::Vector3d land =
+      options.landing_m.value_or(Eigen::Vector3d(options.start_m.x(), options.start_m.y(), 0));
+  return MissionThrough(stops, land, options.speed_mps, frame);
 }
 
 }  // namespace flue::plan

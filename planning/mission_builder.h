@@ -8,6 +8,7 @@
 
 #include "io/mission.h"
 #include "planning/coverage.h"
+#include "planning/reinspection.h"
 
 namespace flue::plan {
 
@@ -31,5 +32,10 @@ io::GeodeticPoint ToGeodetic(const Eigen::Vector3d& p_in_chimney, const MissionF
 // One coverage flight as a mission: takeoff, the helix waypoints, landing.
 io::Mission CoverageMission(const CoverageFlight& flight, double speed_mps,
                             const MissionFrame& frame);
+
+// A reinspection flight: takeoff at the start, each pose with its hover time and
+// heading, landing at the landing spot (or back below the start).
+io::Mission ReinspectionMission(const ReinspectionPlan& plan, const ReinspectionOptions& options,
+                                const MissionFrame& frame);
 
 }  // namespace flue::plan

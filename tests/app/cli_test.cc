@@ -168,3 +168,32 @@ TEST(Cli, PlanCoverageWritesOnePlanPerFlight) {
 
 }  // namespace
 }  // namespace flue::app
+
+namespace flue::app {
+namespace {
+
+TEST(Cli, PlanReinspectOrdersTheDefectsAndNamesOneOffTheWall) {
+  io::testing::TempDir temp;
+  io::testing::WriteFile(temp / "d.json",
+                         "{\"defects\": [{\"id\": 3, \"position_m\": [2.7, 0.0, 5.0]},"
+                         " {\"id\": 8, \"position_m\": [0.0, -2.7, 9.0]},"
+                         " {\"id\": 9, \"position_m\": [-2.7, 0.0, 2.0]}]}");
+  const Result r = Flue("-q plan reinspect " + (temp / "d.json") + " --out " + (temp / "r"), temp);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto summary = nlohmann::json::parse(io::testing::ReadFile(temp / "r/reinspection.json"));
+  EXPECT_EQ(summary["poses"].size(), 3u);
+  EXPECT_EQ(summary["optimal"], true);
+  const auto plan = nlohmann::json::parse(io::testing::ReadFile(temp / "r/reinspect.plan"));
+  EXPECT_EQ(plan["mission"]["items"].size(), 6u);  // takeoff, start, 3 poses, land
+  io::testing::WriteFile(temp / "bad.json",
+                         "{\"defects\": [{\"id\": 4, \"position_m\": [1.0, 0.0, 5.0]}]}");
+  const Result bad =
+      Flue("-q plan reinspect " + (temp / "bad.json") + " --out " + (temp / "b"), temp);
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("defect 4 at (1, 0, 5) m is not on the wall"), std::string::npos)
+      << bad.err;
+  EXPECT_FALSE(std::filesystem::exists(temp.path() / "b" / "reinspect.plan"));
+}
+
+}  // namespace
+}  // namespace flue::app

@@ -8,6 +8,7 @@ add_library(flue_io
   frame_index.cc
   image_header.cc
   kalibr.cc
+  mavlink.cc
   mesh.cc
   mission.cc
   pose_file.cc

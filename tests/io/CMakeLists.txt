@@ -7,6 +7,7 @@ flue_test(flue_io_tests
   kalibr_test.cc
   image_header_test.cc
   mesh_test.cc
+  mavlink_test.cc
   flight_check_test.cc
   flight_fixture.cc
 )

@@ -6,6 +6,7 @@ add_executable(flue
   cli_check.cc
   cli_simulate.cc
   cli_plan.cc
+  cli_mission.cc
   console_progress.cc
 )
 target_include_directories(flue PRIVATE ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/generated)

@@ -24,5 +24,6 @@ inline constexpr int kExitBadInput = 2;
 void AddCheckCommand(CLI::App& app, CommandContext& context);
 void AddSimulateCommand(CLI::App& app, CommandContext& context);
 void AddPlanCommand(CLI::App& app, CommandContext& context);
+void AddMissionCommand(CLI::App& app, CommandContext& context);
 
 }  // namespace flue::app

@@ -29,6 +29,7 @@ int Run(int argc, char** argv) {
   app::AddCheckCommand(cli, context);
   app::AddSimulateCommand(cli, context);
   app::AddPlanCommand(cli, context);
+  app::AddMissionCommand(cli, context);
 
   try {
     cli.parse(argc, argv);

@@ -11,6 +11,7 @@ add_library(flue_io
   mavlink.cc
   mesh.cc
   mission.cc
+  mission_upload.cc
   pose_file.cc
   problem.cc
   progress.cc

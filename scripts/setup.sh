@@ -34,6 +34,9 @@ for p in "${packages[@]}"; do
   status=$(dpkg-query -W -f='${Status}' "$p" 2>/dev/null || true)
   [[ "$status" == "install ok installed" ]] || missing+=("$p")
 done
+# Node.js runs the tests' fake vehicle (node-mavlink); any node >= 18 will do.
+command -v node >/dev/null || missing+=(nodejs)
+command -v npm >/dev/null || missing+=(npm)
 
 if ((${#missing[@]})); then
   echo "setup.sh: installing ${#missing[@]} package(s): ${missing[*]}"
@@ -50,6 +53,13 @@ if ((${#missing[@]})); then
     apt-get install -y --no-install-recommends "${missing[@]}"
 else
   echo "setup.sh: all ${#packages[@]} packages present"
+fi
+
+# The fake vehicle of the mission-upload tests: node-mavlink, an independent
+# MAVLink implementation, from the npm registry.
+vehicle="$repo/tests/app/vehicle"
+if [[ ! -d "$vehicle/node_modules/node-mavlink" ]]; then
+  (cd "$vehicle" && npm install --no-audit --no-fund --no-package-lock)
 fi
 
 if [[ ! -f "$build_dir/build.ninja" ]]; then

@@ -197,3 +197,27 @@ TEST(Cli, PlanReinspectOrdersTheDefectsAndNamesOneOffTheWall) {
 
 }  // namespace
 }  // namespace flue::app
+
+namespace flue::app {
+namespace {
+
+TEST(Cli, MissionUploadToNobodyFailsClearly) {
+  io::testing::TempDir temp;
+  io::testing::WriteFile(temp / "d.json",
+                         "{\"defects\": [{\"id\": 3, \"position_m\": [2.7, 0.0, 5.0]}]}");
+  ASSERT_EQ(
+      Flue("-q plan reinspect " + (temp / "d.json") + " --out " + (temp / "r"), temp).exit_code, 0);
+  // Port 9 (discard) on loopback: nothing answers MAVLink there.
+  const Result r = Flue("-q mission upload " + (temp / "r/reinspect.plan") +
+                            " --to udp:127.0.0.1:9 --timeout-ms 50 --retries 1",
+                        temp);
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("no answer from system 1"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("nothing was uploaded"), std::string::npos) << r.err;
+  EXPECT_EQ(
+      Flue("-q mission upload " + (temp / "r/reinspect.plan") + " --to tcp:x:1", temp).exit_code,
+      2);
+}
+
+}  // namespace
+}  // namespace flue::app

@@ -1,0 +1,183 @@
+// Mission upload against a fake vehicle written with node-mavlink (an
+// independent MAVLink implementation), over loopback UDP with packets lost and
+// duplicated on purpose.
+
+#include "io/mission_upload.h"
+
+#include <filesystem>
+
+#include <gtest/gtest.h>
+#include <netinet/in.h>
+#include <nlohmann/json.hpp>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/socket.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include "flight_fixture.h"
+#include "io/error.h"
+
+extern char** environ;
+
+namespace flue::io {
+namespace {
+
+namespace fs = std::filesystem;
+
+int FreeUdpPort() {
+  const int s = ::socket(AF_INET, SOCK_DGRAM, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  ::bind(s, reinterpret_cast<sockaddr*>(&a), sizeof(a));
+  socklen_t len = sizeof(a);
+  ::getsockname(s, reinterpret_cast<sockaddr*>(&a), &len);
+  ::close(s);
+  return ntohs(a.sin_port);
+}
+
+// The node-mavlink vehicle as a child process; killed when this goes.
+class FakeVehicle {
+ public:
+  FakeVehicle(const std::vector<std::string>& extra, const std::string& out)
+      : port_(FreeUdpPort()) {
+    std::vector<std::string> args = {
+        "node", FLUE_FAKE_VEHICLE, "--port", std::to_string(port_), "--out", out};
+    args.insert(args.end(), extra.begin(), extra.end());
+    std::vector<char*> argv;
+    for (std::string& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    int pipe_fds[2];
+    if (::pipe(pipe_fds) != 0) return;
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_adddup2(&actions, pipe_fds[1], STDOUT_FILENO);
+    posix_spawn_file_actions_addclose(&actions, pipe_fds[0]);
+    if (posix_spawnp(&pid_, "node", &actions, nullptr, argv.data(), environ) != 0) pid_ = -1;
+    posix_spawn_file_actions_destroy(&actions);
+    ::close(pipe_fds[1]);
+    char buffer[16] = {};
+    ready_ = pid_ > 0 && ::read(pipe_fds[0], buffer, sizeof(buffer) - 1) > 0 &&
+             std::string(buffer).find("ready") == 0;
+    ::close(pipe_fds[0]);
+  }
+  ~FakeVehicle() {
+    if (pid_ > 0) {
+      ::kill(pid_, SIGTERM);
+      ::waitpid(pid_, nullptr, 0);
+    }
+  }
+  FakeVehicle(const FakeVehicle&) = delete;
+  FakeVehicle& operator=(const FakeVehicle&) = delete;
+  bool ready() const { return ready_; }
+  std::string address() const { return "udp:127.0.0.1:" + std::to_string(port_); }
+
+ private:
+  int port_;
+  pid_t pid_ = -1;
+  bool ready_ = false;
+};
+
+bool HaveNodeMavlink() {
+  return fs::exists(fs::path(FLUE_FAKE_VEHICLE).parent_path() / "node_modules" / "node-mavlink");
+}
+
+Mission Items(int n) {
+  Mission m;
+  for (int i = 0; i < n; ++i) {
+    MissionItem item;
+    item.command = i % 5 == 0 ? kMavCmdConditionYaw : kMavCmdNavWaypoint;
+    item.frame = i % 5 == 0 ? kMavFrameMission : kMavFrameGlobalRelativeAlt;
+    item.params = {static_cast<float>(i), 0.2f, 0, static_cast<float>(3.5 * i)};
+    item.latitude_deg = item.frame == kMavFrameMission ? 0 : 51.4865 + 1e-6 * i;
+    item.longitude_deg = item.frame == kMavFrameMission ? 0 : 7.0434 - 1e-6 * i;
+    item.altitude_m = item.frame == kMavFrameMission ? 0 : static_cast<float>(1 + 0.1 * i);
+    m.items.push_back(item);
+  }
+  return m;
+}
+
+UploadOptions Fast() {
+  UploadOptions o;
+  o.timeout = std::chrono::milliseconds(250);
+  return o;
+}
+
+void ExpectStored(const Mission& mission, const std::string& file) {
+  ASSERT_TRUE(fs::exists(file)) << "the vehicle stored no mission";
+  const auto stored = nlohmann::json::parse(testing::ReadFile(file));
+  ASSERT_EQ(stored.size(), mission.items.size());
+  for (std::size_t i = 0; i < mission.items.size(); ++i) {
+    const MissionItem& m = mission.items[i];
+    EXPECT_EQ(stored[i]["seq"], i);
+    EXPECT_EQ(stored[i]["command"], m.command);
+    EXPECT_EQ(stored[i]["frame"], m.frame);
+    for (int k = 0; k < 4; ++k) EXPECT_FLOAT_EQ(stored[i]["params"][k].get<float>(), m.params[k]);
+    EXPECT_EQ(stored[i]["x"].get<std::int64_t>(), std::llround(m.latitude_deg * 1e7));
+    EXPECT_EQ(stored[i]["y"].get<std::int64_t>(), std::llround(m.longitude_deg * 1e7));
+    EXPECT_FLOAT_EQ(stored[i]["z"].get<float>(), m.altitude_m);
+  }
+}
+
+TEST(MissionUpload, SucceedsWithLossAndDuplicatesAndTheVehicleHoldsFluesItems) {
+  if (!HaveNodeMavlink()) GTEST_SKIP() << "node-mavlink not installed: run scripts/setup.sh";
+  testing::TempDir dir;
+  for (const char* request : {"int", "legacy"}) {
+    const std::string out = dir / (std::string(request) + ".json");
+    FakeVehicle vehicle({"--drop", "0.2", "--dup", "0.1", "--request", request, "--seed", "3"},
+                        out);
+    ASSERT_TRUE(vehicle.ready());
+    const Mission mission = Items(100);
+    const auto link = OpenMavlinkLink(vehicle.address());
+    const UploadSummary s = UploadMission(mission, *link, Fast());
+    std::printf(
+        "upload (%s requests), 100 items, 20 %% loss: %.2f s, %zu sent, %zu resent, %zu duplicate "
+        "requests\n",
+        request, s.seconds, s.messages_sent, s.resent, s.duplicate_requests);
+    EXPECT_EQ(s.items, 100u);
+    ExpectStored(mission, out);
+  }
+}
+
+TEST(MissionUpload, SilentVehicleFailsAfterTheRetries) {
+  if (!HaveNodeMavlink()) GTEST_SKIP() << "node-mavlink not installed: run scripts/setup.sh";
+  testing::TempDir dir;
+  FakeVehicle vehicle({"--mode", "silent"}, dir / "x.json");
+  ASSERT_TRUE(vehicle.ready());
+  const auto link = OpenMavlinkLink(vehicle.address());
+  UploadOptions o = Fast();
+  o.timeout = std::chrono::milliseconds(50);
+  o.retries = 3;
+  try {
+    UploadMission(Items(3), *link, o);
+    FAIL() << "a silent vehicle cannot accept a mission";
+  } catch (const IoError& e) {
+    EXPECT_NE(std::string(e.what()).find("no answer from system 1"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("4 tries of 50 ms"), std::string::npos) << e.what();
+  }
+}
+
+TEST(MissionUpload, RejectionIsReportedNeverUploaded) {
+  if (!HaveNodeMavlink()) GTEST_SKIP() << "node-mavlink not installed: run scripts/setup.sh";
+  testing::TempDir dir;
+  FakeVehicle vehicle({"--mode", "nack"}, dir / "x.json");
+  ASSERT_TRUE(vehicle.ready());
+  const auto link = OpenMavlinkLink(vehicle.address());
+  try {
+    UploadMission(Items(3), *link, Fast());
+    FAIL() << "a NACK is not an upload";
+  } catch (const IoError& e) {
+    EXPECT_NE(std::string(e.what()).find("MAV_MISSION_NO_SPACE"), std::string::npos) << e.what();
+  }
+}
+
+TEST(MissionUpload, BadAddressesAreNamed) {
+  EXPECT_THROW(OpenMavlinkLink("tcp:1.2.3.4:5"), InputError);
+  EXPECT_THROW(OpenMavlinkLink("udp:localhost"), InputError);
+  EXPECT_THROW(OpenMavlinkLink("serial:/dev/ttyACM0:fast"), InputError);
+  EXPECT_THROW(OpenMavlinkLink("serial:/nonexistent/tty:57600"), IoError);
+}
+
+}  // namespace
+}  // namespace flue::io

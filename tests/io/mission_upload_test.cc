@@ -6,11 +6,14 @@
 
 #include <filesystem>
 
+#include <fcntl.h>
 #include <gtest/gtest.h>
 #include <netinet/in.h>
 #include <nlohmann/json.hpp>
+#include <poll.h>
 #include <signal.h>
 #include <spawn.h>
+#include <stdlib.h>
 #include <sys/socket.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -170,6 +173,31 @@ TEST(MissionUpload, RejectionIsReportedNeverUploaded) {
   } catch (const IoError& e) {
     EXPECT_NE(std::string(e.what()).find("MAV_MISSION_NO_SPACE"), std::string::npos) << e.what();
   }
+}
+
+// The serial link on a pseudo-terminal: raw bytes both ways, nothing translated.
+TEST(MissionUpload, SerialLinkCarriesRawBytes) {
+  const int master = ::posix_openpt(O_RDWR | O_NOCTTY);
+  ASSERT_GE(master, 0);
+  ASSERT_EQ(::grantpt(master), 0);
+  ASSERT_EQ(::unlockpt(master), 0);
+  const std::string slave = ::ptsname(master);
+  {
+    const auto link = OpenMavlinkLink("serial:" + slave + ":57600");
+    const std::vector<std::uint8_t> bytes = {0xfd, 0x0a, 0x0d, 0x00,
+                                             0x11, 0x13, 0x7f};  // CR, LF, XON, XOFF
+    link->Send(bytes);
+    std::vector<std::uint8_t> got(16);
+    pollfd p{master, POLLIN, 0};
+    ASSERT_GT(::poll(&p, 1, 1000), 0);
+    got.resize(static_cast<std::size_t>(::read(master, got.data(), got.size())));
+    EXPECT_EQ(got, bytes);
+    const std::uint8_t reply[] = {0x01, 0x0d, 0x0a};
+    ASSERT_EQ(::write(master, reply, sizeof(reply)), 3);
+    EXPECT_EQ(link->Receive(std::chrono::milliseconds(1000)),
+              std::vector<std::uint8_t>(reply, reply + 3));
+  }
+  ::close(master);
 }
 
 TEST(MissionUpload, BadAddressesAreNamed) {

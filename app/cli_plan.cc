@@ -212,6 +212,26 @@ int RunReinspect(ReinspectArgs& args) {
   return kExitOk;
 }
 
+// Options every planning command shares: the chimney, and where it stands.
+void AddChimneyOptions(CLI::App& cmd, io::ChimneyGeometry& chimney, bool& octagonal) {
+  cmd.add_option("--inradius-bottom", chimney.inradius_bottom_m, "Inradius at the floor, m")
+      ->capture_default_str();
+  cmd.add_option("--inradius-top", chimney.inradius_top_m, "Inradius at the top, m")
+      ->capture_default_str();
+  cmd.add_option("--height", chimney.height_m, "Height, m")->capture_default_str();
+  cmd.add_flag("--octagonal", octagonal, "Octagonal section (inradius to the panels)");
+}
+
+void AddMissionFrameOptions(CLI::App& cmd, std::string& origin, plan::MissionFrame& frame,
+                            std::string& autopilot) {
+  cmd.add_option("--origin", origin, "LAT,LON,ALT of the floor centre (the mission's home)")
+      ->capture_default_str();
+  cmd.add_option("--heading", frame.x_axis_heading_deg,
+                 "Compass heading of the chimney frame's +x, deg")
+      ->capture_default_str();
+  cmd.add_option("--autopilot", autopilot, "px4 or ardupilot")->capture_default_str();
+}
+
 void AddReinspectCommand(CLI::App& plan_cmd, CommandContext& context) {
   auto args = std::make_shared<ReinspectArgs>();
   auto& o = args->options;
@@ -223,12 +243,7 @@ void AddReinspectCommand(CLI::App& plan_cmd, CommandContext& context) {
       ->required()
       ->check(CLI::ExistingFile);
   cmd->add_option("--out", args->out_dir, "Output folder")->required();
-  cmd->add_option("--inradius-bottom", o.chimney.inradius_bottom_m, "Inradius at the floor, m")
-      ->capture_default_str();
-  cmd->add_option("--inradius-top", o.chimney.inradius_top_m, "Inradius at the top, m")
-      ->capture_default_str();
-  cmd->add_option("--height", o.chimney.height_m, "Height, m")->capture_default_str();
-  cmd->add_flag("--octagonal", args->octagonal, "Octagonal section (inradius to the panels)");
+  AddChimneyOptions(*cmd, o.chimney, args->octagonal);
   cmd->add_option("--standoff", o.standoff_m, "Camera to defect, m")->capture_default_str();
   cmd->add_option("--margin", o.safety_margin_m, "Least distance of a pose to the wall, m")
       ->capture_default_str();
@@ -238,12 +253,7 @@ void AddReinspectCommand(CLI::App& plan_cmd, CommandContext& context) {
   cmd->add_option("--start", args->start, "Start X,Y,Z in the chimney frame, m")
       ->capture_default_str();
   cmd->add_option("--land", args->land, "Landing spot X,Y,Z (default: below the start)");
-  cmd->add_option("--origin", args->origin, "LAT,LON,ALT of the floor centre (the mission's home)")
-      ->capture_default_str();
-  cmd->add_option("--heading", args->frame.x_axis_heading_deg,
-                  "Compass heading of the chimney frame's +x, deg")
-      ->capture_default_str();
-  cmd->add_option("--autopilot", args->autopilot, "px4 or ardupilot")->capture_default_str();
+  AddMissionFrameOptions(*cmd, args->origin, args->frame, args->autopilot);
   cmd->callback([args, &context] { context.run = [args] { return RunReinspect(*args); }; });
 }
 
@@ -255,12 +265,7 @@ void AddCoverageCommand(CLI::App& plan_cmd, CommandContext& context) {
       "Plan the coverage spiral from chimney parameters and the camera; write QGroundControl .plan "
       "files, one per battery, and coverage.json");
   cmd->add_option("--out", args->out_dir, "Output folder")->required();
-  cmd->add_option("--inradius-bottom", o.chimney.inradius_bottom_m, "Inradius at the floor, m")
-      ->capture_default_str();
-  cmd->add_option("--inradius-top", o.chimney.inradius_top_m, "Inradius at the top, m")
-      ->capture_default_str();
-  cmd->add_option("--height", o.chimney.height_m, "Height, m")->capture_default_str();
-  cmd->add_flag("--octagonal", args->octagonal, "Octagonal section (inradius to the panels)");
+  AddChimneyOptions(*cmd, o.chimney, args->octagonal);
   cmd->add_option("--calib", args->calib,
                   "Kalibr camchain.yaml: the camera's field of view from cam0");
   cmd->add_option("--fov-along", args->fov_along_deg,
@@ -274,12 +279,7 @@ void AddCoverageCommand(CLI::App& plan_cmd, CommandContext& context) {
       ->capture_default_str();
   cmd->add_option("--flight-time", o.flight_time_s, "Autonomous flight per battery, s")
       ->capture_default_str();
-  cmd->add_option("--origin", args->origin, "LAT,LON,ALT of the floor centre (the mission's home)")
-      ->capture_default_str();
-  cmd->add_option("--heading", args->frame.x_axis_heading_deg,
-                  "Compass heading of the chimney frame's +x, deg")
-      ->capture_default_str();
-  cmd->add_option("--autopilot", args->autopilot, "px4 or ardupilot")->capture_default_str();
+  AddMissionFrameOptions(*cmd, args->origin, args->frame, args->autopilot);
   cmd->callback([args, &context] { context.run = [args] { return RunCoverage(*args); }; });
 }
 

@@ -14,7 +14,7 @@ add_executable(flue_bench_tsp tsp_bench.cc)
 target_include_directories(flue_bench_tsp PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(flue_bench_tsp PRIVATE flue_warnings flue_planning)
 
-add_executable(flue_bench_upload upload_bench.cc)
+add_executable(flue_bench_upload upload_bench.cc ../io/fake_vehicle.cc)
 target_include_directories(flue_bench_upload PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(flue_bench_upload PRIVATE flue_warnings flue_io)
 target_compile_definitions(flue_bench_upload PRIVATE

@@ -10,49 +10,15 @@
 #include <string>
 #include <vector>
 
-#include <netinet/in.h>
-#include <signal.h>
-#include <spawn.h>
-#include <sys/socket.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
+#include "../io/fake_vehicle.h"
 #include "io/mission_upload.h"
-
-extern char** environ;
 
 namespace {
 
-int FreeUdpPort() {
-  const int s = ::socket(AF_INET, SOCK_DGRAM, 0);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  ::bind(s, reinterpret_cast<sockaddr*>(&a), sizeof(a));
-  socklen_t len = sizeof(a);
-  ::getsockname(s, reinterpret_cast<sockaddr*>(&a), &len);
-  ::close(s);
-  return ntohs(a.sin_port);
-}
-
 double Upload(const std::string& drop, const std::string& retry_ms, int gcs_timeout_ms) {
-  const int port = FreeUdpPort();
-  std::vector<std::string> args = {
-      "node", FLUE_FAKE_VEHICLE, "--port", std::to_string(port), "--out",  "/dev/null", "--drop",
-      drop,   "--dup",           "0.1",    "--retry-ms",         retry_ms, "--seed",    "7"};
-  std::vector<char*> argv;
-  for (std::string& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  int fds[2];
-  if (::pipe(fds) != 0) return -1;
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_adddup2(&actions, fds[1], STDOUT_FILENO);
-  pid_t pid = -1;
-  if (posix_spawnp(&pid, "node", &actions, nullptr, argv.data(), environ) != 0) return -1;
-  ::close(fds[1]);
-  char ready[8];
-  if (::read(fds[0], ready, sizeof(ready)) <= 0) return -1;
+  flue::io::testing::FakeVehicle vehicle(
+      {"--drop", drop, "--dup", "0.1", "--retry-ms", retry_ms, "--seed", "7"}, "/dev/null");
+  if (!vehicle.ready()) return -1;
   flue::io::Mission mission;
   for (int i = 0; i < 100; ++i) {
     flue::io::MissionItem item;
@@ -65,13 +31,11 @@ double Upload(const std::string& drop, const std::string& retry_ms, int gcs_time
   options.timeout = std::chrono::milliseconds(gcs_timeout_ms);
   double seconds = -1;
   try {
-    const auto link = flue::io::OpenMavlinkLink("udp:127.0.0.1:" + std::to_string(port));
+    const auto link = flue::io::OpenMavlinkLink(vehicle.address());
     seconds = flue::io::UploadMission(mission, *link, options).seconds;
   } catch (const std::exception& e) {
     std::printf("upload failed: %s\n", e.what());
   }
-  ::kill(pid, SIGTERM);
-  ::waitpid(pid, nullptr, 0);
   return seconds;
 }
 

@@ -9,6 +9,7 @@ flue_test(flue_io_tests
   mesh_test.cc
   mavlink_test.cc
   mission_upload_test.cc
+  fake_vehicle.cc
   flight_check_test.cc
   flight_fixture.cc
 )

@@ -8,83 +8,19 @@
 
 #include <fcntl.h>
 #include <gtest/gtest.h>
-#include <netinet/in.h>
 #include <nlohmann/json.hpp>
 #include <poll.h>
-#include <signal.h>
-#include <spawn.h>
 #include <stdlib.h>
-#include <sys/socket.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
+#include "fake_vehicle.h"
 #include "flight_fixture.h"
 #include "io/error.h"
-
-extern char** environ;
 
 namespace flue::io {
 namespace {
 
 namespace fs = std::filesystem;
-
-int FreeUdpPort() {
-  const int s = ::socket(AF_INET, SOCK_DGRAM, 0);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  ::bind(s, reinterpret_cast<sockaddr*>(&a), sizeof(a));
-  socklen_t len = sizeof(a);
-  ::getsockname(s, reinterpret_cast<sockaddr*>(&a), &len);
-  ::close(s);
-  return ntohs(a.sin_port);
-}
-
-// The node-mavlink vehicle as a child process; killed when this goes.
-class FakeVehicle {
- public:
-  FakeVehicle(const std::vector<std::string>& extra, const std::string& out)
-      : port_(FreeUdpPort()) {
-    std::vector<std::string> args = {
-        "node", FLUE_FAKE_VEHICLE, "--port", std::to_string(port_), "--out", out};
-    args.insert(args.end(), extra.begin(), extra.end());
-    std::vector<char*> argv;
-    for (std::string& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    int pipe_fds[2];
-    if (::pipe(pipe_fds) != 0) return;
-    posix_spawn_file_actions_t actions;
-    posix_spawn_file_actions_init(&actions);
-    posix_spawn_file_actions_adddup2(&actions, pipe_fds[1], STDOUT_FILENO);
-    posix_spawn_file_actions_addclose(&actions, pipe_fds[0]);
-    if (posix_spawnp(&pid_, "node", &actions, nullptr, argv.data(), environ) != 0) pid_ = -1;
-    posix_spawn_file_actions_destroy(&actions);
-    ::close(pipe_fds[1]);
-    char buffer[16] = {};
-    ready_ = pid_ > 0 && ::read(pipe_fds[0], buffer, sizeof(buffer) - 1) > 0 &&
-             std::string(buffer).find("ready") == 0;
-    ::close(pipe_fds[0]);
-  }
-  ~FakeVehicle() {
-    if (pid_ > 0) {
-      ::kill(pid_, SIGTERM);
-      ::waitpid(pid_, nullptr, 0);
-    }
-  }
-  FakeVehicle(const FakeVehicle&) = delete;
-  FakeVehicle& operator=(const FakeVehicle&) = delete;
-  bool ready() const { return ready_; }
-  std::string address() const { return "udp:127.0.0.1:" + std::to_string(port_); }
-
- private:
-  int port_;
-  pid_t pid_ = -1;
-  bool ready_ = false;
-};
-
-bool HaveNodeMavlink() {
-  return fs::exists(fs::path(FLUE_FAKE_VEHICLE).parent_path() / "node_modules" / "node-mavlink");
-}
 
 Mission Items(int n) {
   Mission m;
@@ -124,12 +60,13 @@ void ExpectStored(const Mission& mission, const std::string& file) {
 }
 
 TEST(MissionUpload, SucceedsWithLossAndDuplicatesAndTheVehicleHoldsFluesItems) {
-  if (!HaveNodeMavlink()) GTEST_SKIP() << "node-mavlink not installed: run scripts/setup.sh";
+  if (!testing::HaveNodeMavlink())
+    GTEST_SKIP() << "node-mavlink not installed: run scripts/setup.sh";
   testing::TempDir dir;
   for (const char* request : {"int", "legacy"}) {
     const std::string out = dir / (std::string(request) + ".json");
-    FakeVehicle vehicle({"--drop", "0.2", "--dup", "0.1", "--request", request, "--seed", "3"},
-                        out);
+    testing::FakeVehicle vehicle(
+        {"--drop", "0.2", "--dup", "0.1", "--request", request, "--seed", "3"}, out);
     ASSERT_TRUE(vehicle.ready());
     const Mission mission = Items(100);
     const auto link = OpenMavlinkLink(vehicle.address());
@@ -144,9 +81,10 @@ TEST(MissionUpload, SucceedsWithLossAndDuplicatesAndTheVehicleHoldsFluesItems) {
 }
 
 TEST(MissionUpload, SilentVehicleFailsAfterTheRetries) {
-  if (!HaveNodeMavlink()) GTEST_SKIP() << "node-mavlink not installed: run scripts/setup.sh";
+  if (!testing::HaveNodeMavlink())
+    GTEST_SKIP() << "node-mavlink not installed: run scripts/setup.sh";
   testing::TempDir dir;
-  FakeVehicle vehicle({"--mode", "silent"}, dir / "x.json");
+  testing::FakeVehicle vehicle({"--mode", "silent"}, dir / "x.json");
   ASSERT_TRUE(vehicle.ready());
   const auto link = OpenMavlinkLink(vehicle.address());
   UploadOptions o = Fast();
@@ -162,9 +100,10 @@ TEST(MissionUpload, SilentVehicleFailsAfterTheRetries) {
 }
 
 TEST(MissionUpload, RejectionIsReportedNeverUploaded) {
-  if (!HaveNodeMavlink()) GTEST_SKIP() << "node-mavlink not installed: run scripts/setup.sh";
+  if (!testing::HaveNodeMavlink())
+    GTEST_SKIP() << "node-mavlink not installed: run scripts/setup.sh";
   testing::TempDir dir;
-  FakeVehicle vehicle({"--mode", "nack"}, dir / "x.json");
+  testing::FakeVehicle vehicle({"--mode", "nack"}, dir / "x.json");
   ASSERT_TRUE(vehicle.ready());
   const auto link = OpenMavlinkLink(vehicle.address());
   try {

@@ -18,14 +18,12 @@ std::size_t FullLength(std::uint32_t id) {
   switch (id) {
     case kHeartbeat:
       return 9;
-    case kMissionRequest:
-      return 5;
-    case kMissionCount:
+    case kMissionRequest:  // seq, target system and component, mission type
+    case kMissionCount:    // count, target system and component, mission type
+    case kMissionRequestInt:
       return 5;
     case kMissionAck:
       return 4;
-    case kMissionRequestInt:
-      return 5;
     case kMissionItemInt:
       return 38;
   }
@@ -76,23 +74,23 @@ std::optional<std::uint8_t> CrcExtra(std::uint32_t id) {
 }
 
 std::string MissionResultName(std::uint8_t r) {
-  static const char* kNames[] = {"MAV_MISSION_ACCEPTED",
-                                 "MAV_MISSION_ERROR",
-                                 "MAV_MISSION_UNSUPPORTED_FRAME",
-                                 "MAV_MISSION_UNSUPPORTED",
-                                 "MAV_MISSION_NO_SPACE",
-                                 "MAV_MISSION_INVALID",
-                                 "MAV_MISSION_INVALID_PARAM1",
-                                 "MAV_MISSION_INVALID_PARAM2",
-                                 "MAV_MISSION_INVALID_PARAM3",
-                                 "MAV_MISSION_INVALID_PARAM4",
-                                 "MAV_MISSION_INVALID_PARAM5_X",
-                                 "MAV_MISSION_INVALID_PARAM6_Y",
-                                 "MAV_MISSION_INVALID_PARAM7",
-                                 "MAV_MISSION_INVALID_SEQUENCE",
-                                 "MAV_MISSION_DENIED",
-                                 "MAV_MISSION_OPERATION_CANCELLED"};
-  return r < std::size(kNames) ? kNames[r] : "MAV_MISSION_RESULT " + std::to_string(r);
+  static const char* names[] = {"MAV_MISSION_ACCEPTED",
+                                "MAV_MISSION_ERROR",
+                                "MAV_MISSION_UNSUPPORTED_FRAME",
+                                "MAV_MISSION_UNSUPPORTED",
+                                "MAV_MISSION_NO_SPACE",
+                                "MAV_MISSION_INVALID",
+                                "MAV_MISSION_INVALID_PARAM1",
+                                "MAV_MISSION_INVALID_PARAM2",
+                                "MAV_MISSION_INVALID_PARAM3",
+                                "MAV_MISSION_INVALID_PARAM4",
+                                "MAV_MISSION_INVALID_PARAM5_X",
+                                "MAV_MISSION_INVALID_PARAM6_Y",
+                                "MAV_MISSION_INVALID_PARAM7",
+                                "MAV_MISSION_INVALID_SEQUENCE",
+                                "MAV_MISSION_DENIED",
+                                "MAV_MISSION_OPERATION_CANCELLED"};
+  return r < std::size(names) ? names[r] : "MAV_MISSION_RESULT " + std::to_string(r);
 }
 
 std::uint16_t Crc(const std::uint8_t* data, std::size_t size, std::uint16_t crc) {
@@ -191,7 +189,7 @@ std::vector<std::uint8_t> Pack(const MissionRequest& m) {
 
 std::vector<std::uint8_t> Pack(const MissionItemInt& m) {
   Writer w(FullLength(kMissionItemInt));
-  for (int i = 0; i < 4; ++i) w.Put(static_cast<std::size_t>(4 * i), m.params[i]);
+  for (std::size_t i = 0; i < 4; ++i) w.Put(4 * i, m.params[i]);
   w.Put(16, m.x);
   w.Put(20, m.y);
   w.Put(24, m.z);
@@ -227,7 +225,7 @@ MissionRequest UnpackMissionRequest(const std::vector<std::uint8_t>& p) {
 
 MissionItemInt UnpackMissionItemInt(const std::vector<std::uint8_t>& p) {
   MissionItemInt m;
-  for (int i = 0; i < 4; ++i) m.params[i] = Get<float>(p, static_cast<std::size_t>(4 * i));
+  for (std::size_t i = 0; i < 4; ++i) m.params[i] = Get<float>(p, 4 * i);
   m.x = Get<std::int32_t>(p, 16);
   m.y = Get<std::int32_t>(p, 20);
   m.z = Get<float>(p, 24);

@@ -17,7 +17,7 @@ double ConcaveFootprintArc(double r, double d, double a) {
 }
 
 std::string CoverageOptions::Check() const {
-  if (const std::string e = chimney.Check(); !e.empty()) return e;
+  if (std::string e = chimney.Check(); !e.empty()) return e;
   if (!(fov_along_axis_rad > 0.05 && fov_along_axis_rad < 3 && fov_across_rad > 0.05 &&
         fov_across_rad < 3)) {
     return "fields of view must be in (0.05, 3) rad";

@@ -47,7 +47,7 @@ double AngleBetween(double a, double b) { return std::abs(std::remainder(a - b, 
 }  // namespace
 
 std::string ReinspectionOptions::Check() const {
-  if (const std::string e = chimney.Check(); !e.empty()) return e;
+  if (std::string e = chimney.Check(); !e.empty()) return e;
   if (!(standoff_m > 0 && safety_margin_m >= 0 && wall_tolerance_m > 0)) {
     return "standoff must be positive, margin and wall tolerance not negative";
   }

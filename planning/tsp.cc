@@ -54,7 +54,8 @@ TspSummary HeldKarp(const Eigen::MatrixXd& c, const ProgressCallback& progress) 
   std::size_t mask = full;
   for (int j = last; j >= 0;) {
     s.tour.push_back(j + 1);
-    const int p = parent[mask * m + j];
+    // -1 (none) or a node index below 20: a signed byte on purpose.
+    const int p = parent[mask * m + j];  // NOLINT(bugprone-signed-char-misuse)
     mask &= ~(std::size_t{1} << j);
     j = p;
   }

@@ -1,7 +1,11 @@
 # flue_reconstruction: sfm, vignetting, surface, dense, unwrap (ARCHITECTURE.md).
-# It holds no sources yet; the target exists so that its dependencies are found
-# (and the setup script proven) before the first algorithm lands.
+# So far: vignetting (thin-plate spline fit). Ceres and OpenMesh are found here
+# for the modules to come.
 find_package(Ceres REQUIRED)
 find_package(OpenMesh REQUIRED)
-add_library(flue_reconstruction INTERFACE)
-target_link_libraries(flue_reconstruction INTERFACE flue_io Ceres::ceres)
+add_library(flue_reconstruction
+  thin_plate_spline.cc
+  vignetting.cc
+)
+target_include_directories(flue_reconstruction PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(flue_reconstruction PUBLIC flue_io opencv_core PRIVATE flue_warnings)

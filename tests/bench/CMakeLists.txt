@@ -19,3 +19,7 @@ target_include_directories(flue_bench_upload PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(flue_bench_upload PRIVATE flue_warnings flue_io)
 target_compile_definitions(flue_bench_upload PRIVATE
   FLUE_FAKE_VEHICLE="${PROJECT_SOURCE_DIR}/tests/app/vehicle/fake_vehicle.mjs")
+
+add_executable(flue_bench_devignette devignette_bench.cc)
+target_include_directories(flue_bench_devignette PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(flue_bench_devignette PRIVATE flue_warnings flue_reconstruction)

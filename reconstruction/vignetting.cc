@@ -32,16 +32,21 @@ double Median(std::vector<double> v) {
 std::vector<std::string> SparseCells(const ThinPlateSpline& s,
                                      const std::vector<VignettingObservation>& obs, int min_count) {
   const int rows = s.rows() - 1, cols = s.cols() - 1;
-  std::vector<int> count(static_cast<std::size_t>(rows * cols), 0);
+  // Cells indexed row-major; the grid is at most 19 x 19.
+  std::vector<int> count(static_cast<std::size_t>(rows) * static_cast<std::size_t>(cols), 0);
+  const auto cell = [cols](int r, int c) {
+    return static_cast<std::size_t>(r) * static_cast<std::size_t>(cols) +
+           static_cast<std::size_t>(c);
+  };
   for (const VignettingObservation& o : obs) {
     const int c = std::clamp(static_cast<int>(o.pixel.x() / s.width() * cols), 0, cols - 1);
     const int r = std::clamp(static_cast<int>(o.pixel.y() / s.height() * rows), 0, rows - 1);
-    ++count[static_cast<std::size_t>(r * cols + c)];
+    ++count[cell(r, c)];
   }
   std::vector<std::string> sparse;
   for (int r = 0; r < rows; ++r) {
     for (int c = 0; c < cols; ++c) {
-      const int n = count[static_cast<std::size_t>(r * cols + c)];
+      const int n = count[cell(r, c)];
       if (n >= min_count) continue;
       const int x0 = s.width() * c / cols, x1 = s.width() * (c + 1) / cols;
       const int y0 = s.height() * r / rows, y1 = s.height() * (r + 1) / rows;

@@ -8,4 +8,5 @@ add_library(flue_reconstruction
   vignetting.cc
 )
 target_include_directories(flue_reconstruction PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(flue_reconstruction PUBLIC flue_io opencv_core PRIVATE flue_warnings)
+target_link_libraries(flue_reconstruction PUBLIC flue_io opencv_core
+  PRIVATE flue_warnings nlohmann_json::nlohmann_json)

@@ -67,6 +67,16 @@ class VignettingModel {
   cv::Mat gain_q8_;  // fixed point (8.8), for Apply
 };
 
+// The model as JSON: image size, control grid, spline parameters (the free
+// coefficients and the affine part) and the control-point coefficients c_i.
+// flue::IoError when writing fails; flue::InputError for a malformed file.
+void WriteVignettingJson(const std::string& path, const VignettingModel& model);
+VignettingModel ReadVignettingJson(const std::string& path);
+
+// The centred crop of an image that drops the darkest corners, scaled from the
+// paper's 1920x1200 -> 1775x1100 to the image's size.
+cv::Rect CentreCrop(int width, int height);
+
 // Throws flue::InputError for no observations or invalid options.
 VignettingModel FitVignetting(int width, int height,
                               const std::vector<VignettingObservation>& observations,

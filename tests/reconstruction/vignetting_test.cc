@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -98,6 +99,26 @@ TEST(Vignetting, SparseRegionsAreReportedAndTheFitStillReturns) {
   EXPECT_FALSE(summary.extrapolated.empty());
   EXPECT_NE(summary.extrapolated.front().find("observation(s)"), std::string::npos);
   EXPECT_GT(model.Attenuation(1900, 600), 0);
+}
+
+TEST(Vignetting, ModelRoundTripsThroughJson) {
+  const Truth t;
+  const VignettingModel model = FitVignetting(t.width, t.height, Observe(t, 1000, 0.0, 4), {});
+  const std::string path =
+      (std::filesystem::temp_directory_path() / "flue-vignetting-test.json").string();
+  WriteVignettingJson(path, model);
+  const VignettingModel back = ReadVignettingJson(path);
+  std::filesystem::remove(path);
+  for (const auto& [u, v] : {std::pair{0, 0}, std::pair{960, 600}, std::pair{1919, 1199}}) {
+    EXPECT_NEAR(back.Attenuation(u, v), model.Attenuation(u, v), 1e-12);
+  }
+  // The side conditions hold for the stored coefficients.
+  EXPECT_NEAR(model.spline().Coefficients().sum(), 0, 1e-9);
+}
+
+TEST(Vignetting, CentreCropIsThePapersAtFullSize) {
+  EXPECT_EQ(CentreCrop(1920, 1200), cv::Rect(72, 50, 1775, 1100));
+  EXPECT_EQ(CentreCrop(960, 600).width, 888);
 }
 
 TEST(Vignetting, TooFewObservationsIsAClearError) {

@@ -4,9 +4,10 @@
 find_package(Ceres REQUIRED)
 find_package(OpenMesh REQUIRED)
 add_library(flue_reconstruction
+  colour_vignetting.cc
   thin_plate_spline.cc
   vignetting.cc
 )
 target_include_directories(flue_reconstruction PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(flue_reconstruction PUBLIC flue_io opencv_core
-  PRIVATE flue_warnings nlohmann_json::nlohmann_json)
+  PRIVATE flue_warnings nlohmann_json::nlohmann_json opencv_imgproc opencv_imgcodecs)

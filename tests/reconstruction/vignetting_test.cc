@@ -152,3 +152,58 @@ TEST(Vignetting, GainMapFlattensAVignettedFlatField) {
 
 }  // namespace
 }  // namespace flue::recon
+
+#include "reconstruction/colour_vignetting.h"
+
+namespace flue::recon {
+namespace {
+
+// Coloured map points through per-channel vignetting (each lens colour falls off
+// differently), 20 % outliers: the paper's measure must drop by >= 40 %.
+TEST(ColourVignetting, MedianPairwiseColourDistanceDropsByFortyPercent) {
+  const int w = 1920, h = 1200;
+  const auto rig = sim::SimulatedRig({w, h, 0.2, 10});
+  const std::array<sim::Vignetting, 3> truth = {
+      sim::VignettingFor(rig[0].camera, -0.36, 0.08, -0.02),
+      sim::VignettingFor(rig[0].camera, -0.32, 0.07, -0.02),
+      sim::VignettingFor(rig[0].camera, -0.28, 0.06, -0.02)};
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<double> ux(0, w - 1), uy(0, h - 1), level(40, 220), unit(0, 1);
+  std::normal_distribution<double> noise(0, 0.02);
+  std::vector<ColourObservation> obs;
+  for (int p = 0; p < 3000; ++p) {
+    const Eigen::Vector3d albedo(level(rng), level(rng), level(rng));
+    const int views = 4 + static_cast<int>(unit(rng) * 8);
+    for (int k = 0; k < views; ++k) {
+      const Eigen::Vector2d px(ux(rng), uy(rng));
+      const double outlier = unit(rng) < 0.2 ? (unit(rng) < 0.5 ? 2.0 : 0.4) : 1.0;
+      Eigen::Vector3d c;
+      for (int ch = 0; ch < 3; ++ch) {
+        c[ch] = std::clamp(
+            std::round(albedo[ch] * truth[ch].At(px.x(), px.y()) * outlier * (1 + noise(rng))), 1.0,
+            255.0);
+      }
+      obs.push_back({p, px, c});
+    }
+  }
+  std::array<VignettingFitSummary, 3> summaries;
+  const ColourVignetting model = FitColourVignetting(w, h, obs, {}, &summaries);
+  auto median = [](std::vector<double> d) {
+    std::nth_element(d.begin(), d.begin() + d.size() / 2, d.end());
+    return d[d.size() / 2];
+  };
+  const std::vector<double> before = PairwiseColourDistances(obs);
+  const std::vector<double> after = PairwiseColourDistances(obs, &model);
+  const double reduction = 1 - median(after) / median(before);
+  std::printf("colour distance: median %.1f before, %.1f after (-%.0f %%)\n", median(before),
+              median(after), 100 * reduction);
+  EXPECT_GE(reduction, 0.4);
+  const std::string png =
+      (std::filesystem::temp_directory_path() / "flue-colour-histogram.png").string();
+  WriteDistanceHistogramPng(png, before, after);
+  EXPECT_GT(std::filesystem::file_size(png), 1000u);
+  std::filesystem::remove(png);
+}
+
+}  // namespace
+}  // namespace flue::recon

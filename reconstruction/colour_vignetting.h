@@ -1,0 +1,52 @@
+#pragma once
+
+// Vignetting per colour channel from coloured observations of map points, and
+// the paper's measure of it (Fig. 21): the pairwise Manhattan colour distances
+// between observations of the same point, before and after correction.
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include "reconstruction/vignetting.h"
+
+namespace flue::recon {
+
+struct ColourObservation {
+  int point = 0;  // map point id
+  Eigen::Vector2d pixel{0, 0};
+  Eigen::Vector3d colour{0, 0, 0};  // 8-bit channel values, in the image's channel order
+};
+
+// Per channel: each observation's scale against its point's median (eq. 4-5).
+std::array<std::vector<VignettingObservation>, 3> ScalesFromColours(
+    const std::vector<ColourObservation>& obs);
+
+class ColourVignetting {
+ public:
+  explicit ColourVignetting(std::array<VignettingModel, 3> channels);
+  const VignettingModel& channel(int c) const { return channels_[static_cast<std::size_t>(c)]; }
+  // 3-channel 8-bit images: each channel times its own gain, saturated.
+  void Apply(const cv::Mat& in, cv::Mat& out) const;
+  Eigen::Vector3d Gain(const Eigen::Vector2d& pixel) const;
+
+ private:
+  std::array<VignettingModel, 3> channels_;
+  cv::Mat gain_q8_;  // CV_16UC3, 8.8 fixed point
+};
+
+ColourVignetting FitColourVignetting(int width, int height,
+                                     const std::vector<ColourObservation>& obs,
+                                     const VignettingFitOptions& options,
+                                     std::array<VignettingFitSummary, 3>* summaries = nullptr);
+
+// Manhattan distances between all pairs of observations of each point, of the
+// corrected colours when `correction` is given.
+std::vector<double> PairwiseColourDistances(const std::vector<ColourObservation>& obs,
+                                            const ColourVignetting* correction = nullptr);
+
+// Both histograms in one PNG (before grey, after blue), with the medians marked.
+void WriteDistanceHistogramPng(const std::string& path, const std::vector<double>& before,
+                               const std::vector<double>& after);
+
+}  // namespace flue::recon

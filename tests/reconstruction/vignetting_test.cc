@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include "io/error.h"
+#include "reconstruction/colour_vignetting.h"
 #include "simulation/rig.h"
 
 namespace flue::recon {
@@ -152,8 +153,6 @@ TEST(Vignetting, GainMapFlattensAVignettedFlatField) {
 
 }  // namespace
 }  // namespace flue::recon
-
-#include "reconstruction/colour_vignetting.h"
 
 namespace flue::recon {
 namespace {

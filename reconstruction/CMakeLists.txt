@@ -1,13 +1,14 @@
 # flue_reconstruction: sfm, vignetting, surface, dense, unwrap (ARCHITECTURE.md).
-# So far: vignetting (thin-plate spline fit). Ceres and OpenMesh are found here
-# for the modules to come.
+# So far: vignetting (thin-plate spline fit) and the chimney axis (Ceres).
+# OpenMesh is found here for the modules to come.
 find_package(Ceres REQUIRED)
 find_package(OpenMesh REQUIRED)
 add_library(flue_reconstruction
+  axis_fit.cc
   colour_vignetting.cc
   thin_plate_spline.cc
   vignetting.cc
 )
 target_include_directories(flue_reconstruction PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(flue_reconstruction PUBLIC flue_io opencv_core
+target_link_libraries(flue_reconstruction PUBLIC flue_io opencv_core Ceres::ceres
   PRIVATE flue_warnings nlohmann_json::nlohmann_json opencv_imgproc opencv_imgcodecs)

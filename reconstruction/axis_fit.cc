@@ -89,6 +89,7 @@ ChimneyAxis FitChimneyAxis(const std::vector<Eigen::Vector3d>& all, const AxisFi
   const Eigen::Vector3d a0 = o.axis_guess.normalized();
   const Eigen::Vector3d e1 = a0.unitOrthogonal(), e2 = a0.cross(e1);
   std::vector<Eigen::Vector2d> flat;
+  flat.reserve(points.size());
   for (const Eigen::Vector3d& p : points) flat.emplace_back(p.dot(e1), p.dot(e2));
   // RANSAC circle.
   std::mt19937_64 rng(o.seed);

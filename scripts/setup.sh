@@ -59,7 +59,9 @@ fi
 # MAVLink implementation, from the npm registry.
 vehicle="$repo/tests/app/vehicle"
 if [[ ! -d "$vehicle/node_modules/node-mavlink" ]]; then
-  (cd "$vehicle" && npm install --no-audit --no-fund --no-package-lock)
+  if ! (cd "$vehicle" && npm install --no-audit --no-fund --no-package-lock); then
+    echo "setup.sh: npm could not install node-mavlink; the mission-upload tests will be skipped" >&2
+  fi
 fi
 
 if [[ ! -f "$build_dir/build.ninja" ]]; then

@@ -7,6 +7,7 @@ add_library(flue_reconstruction
   axis_fit.cc
   colour_vignetting.cc
   thin_plate_spline.cc
+  unwrap.cc
   vignetting.cc
 )
 target_include_directories(flue_reconstruction PUBLIC ${PROJECT_SOURCE_DIR})

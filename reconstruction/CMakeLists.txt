@@ -1,15 +1,16 @@
 # flue_reconstruction: sfm, vignetting, surface, dense, unwrap (ARCHITECTURE.md).
-# So far: vignetting (thin-plate spline fit) and the chimney axis (Ceres).
-# OpenMesh is found here for the modules to come.
+# So far: vignetting (thin-plate spline fit), the chimney axis (Ceres), unwrapping
+# and the deviation layer (OpenMesh).
 find_package(Ceres REQUIRED)
 find_package(OpenMesh REQUIRED)
 add_library(flue_reconstruction
   axis_fit.cc
   colour_vignetting.cc
+  deviation.cc
   thin_plate_spline.cc
   unwrap.cc
   vignetting.cc
 )
 target_include_directories(flue_reconstruction PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(flue_reconstruction PUBLIC flue_io opencv_core Ceres::ceres
-  PRIVATE flue_warnings nlohmann_json::nlohmann_json opencv_imgproc opencv_imgcodecs)
+  PRIVATE flue_warnings OpenMeshCore nlohmann_json::nlohmann_json opencv_imgproc opencv_imgcodecs)

@@ -1,2 +1,3 @@
-flue_test(flue_reconstruction_tests vignetting_test.cc axis_fit_test.cc unwrap_test.cc)
+flue_test(flue_reconstruction_tests vignetting_test.cc axis_fit_test.cc unwrap_test.cc
+  deviation_test.cc)
 target_link_libraries(flue_reconstruction_tests PRIVATE flue_reconstruction flue_simulation)

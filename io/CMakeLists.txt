@@ -18,11 +18,12 @@ add_library(flue_io
   rigid.cc
   stereo_rig.cc
   text_table.cc
+  tiled_tiff.cc
   trajectory.cc
   yaml_fields.cc
 )
 target_include_directories(flue_io PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(flue_io
   PUBLIC Eigen3::Eigen opencv_core
-  PRIVATE flue_warnings opencv_imgcodecs opencv_imgproc yaml-cpp nlohmann_json::nlohmann_json
+  PRIVATE flue_warnings opencv_imgcodecs opencv_imgproc yaml-cpp nlohmann_json::nlohmann_json TIFF::TIFF
           Threads::Threads)

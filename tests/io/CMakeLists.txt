@@ -9,11 +9,12 @@ flue_test(flue_io_tests
   mesh_test.cc
   mavlink_test.cc
   mission_upload_test.cc
+  tiled_tiff_test.cc
   fake_vehicle.cc
   flight_check_test.cc
   flight_fixture.cc
 )
 target_link_libraries(flue_io_tests PRIVATE opencv_calib3d yaml-cpp)
-target_link_libraries(flue_io_tests PRIVATE nlohmann_json::nlohmann_json)
+target_link_libraries(flue_io_tests PRIVATE nlohmann_json::nlohmann_json TIFF::TIFF)
 target_compile_definitions(flue_io_tests PRIVATE
   FLUE_FAKE_VEHICLE="${PROJECT_SOURCE_DIR}/tests/app/vehicle/fake_vehicle.mjs")

@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include <opencv2/core/mat.hpp>
+
 #include "io/mesh.h"
 
 namespace flue::recon {
@@ -26,5 +28,10 @@ struct DeviationOptions {
 // Throws flue::InputError when the sizes differ or the options are invalid.
 std::vector<double> DeviationLayer(const io::Mesh& mesh, const std::vector<double>& radial_m,
                                    const DeviationOptions& options = {});
+
+// The deviation layer for the eye: CV_32FC1 millimetres to BGR with the turbo
+// colour map over [-range_mm, +range_mm] (deeper = warmer), NaN (no wall) black,
+// and a legend bar with its scale along the bottom.
+cv::Mat FalseColourDeviation(const cv::Mat& deviation_mm, double range_mm);
 
 }  // namespace flue::recon

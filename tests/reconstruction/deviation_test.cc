@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include <gtest/gtest.h>
 
@@ -55,6 +56,21 @@ TEST(Deviation, OvalityGoesJointsStay) {
   EXPECT_LT(after, 0.004);  // ... and gone after
   EXPECT_GT(joint, 0.004);  // joints stand out as deeper (truth: 8 mm)
   EXPECT_LT(joint, 0.010);
+}
+
+TEST(Deviation, FalseColourHasALegendAndBlackHoles) {
+  cv::Mat mm(100, 300, CV_32FC1);
+  for (int u = 0; u < 300; ++u)
+    mm.col(u).setTo(static_cast<float>(u / 10.0 - 15));  // -15 .. +15 mm
+  mm.at<float>(50, 150) = std::numeric_limits<float>::quiet_NaN();
+  const cv::Mat image = FalseColourDeviation(mm, 10);
+  EXPECT_EQ(image.cols, 300);
+  EXPECT_GT(image.rows, 100);  // the legend below
+  EXPECT_EQ(image.at<cv::Vec3b>(50, 150), cv::Vec3b(0, 0, 0));
+  // Saturated beyond the range, and the two ends differ.
+  EXPECT_EQ(image.at<cv::Vec3b>(10, 0), image.at<cv::Vec3b>(10, 20));
+  EXPECT_NE(image.at<cv::Vec3b>(10, 0), image.at<cv::Vec3b>(10, 299));
+  EXPECT_THROW(FalseColourDeviation(cv::Mat(4, 4, CV_8UC1), 10), InputError);
 }
 
 TEST(Deviation, SizeMismatchIsAClearError) {

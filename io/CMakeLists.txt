@@ -4,6 +4,7 @@ add_library(flue_io
   geodesy.cc
   camera.cc
   dataset.cc
+  deep_zoom.cc
   flight_check.cc
   frame_index.cc
   image_header.cc

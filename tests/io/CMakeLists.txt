@@ -10,6 +10,7 @@ flue_test(flue_io_tests
   mavlink_test.cc
   mission_upload_test.cc
   tiled_tiff_test.cc
+  deep_zoom_test.cc
   fake_vehicle.cc
   flight_check_test.cc
   flight_fixture.cc

@@ -12,6 +12,7 @@
 
 #include "app/commands.h"
 #include "io/error.h"
+#include "io/json_file.h"
 #include "io/kalibr.h"
 #include "io/text_table.h"
 #include "planning/coverage.h"
@@ -64,14 +65,20 @@ struct CoverageArgs {
   double fov_along_deg = 0, fov_across_deg = 0;
 };
 
-io::GeodeticPoint ParseOrigin(const std::string& text) {
-  io::GeodeticPoint p;
+// "A,B,C" -> three numbers; `flag` and `expected` name them in the error.
+Eigen::Vector3d ParseTriple(const std::string& text, const std::string& flag,
+                            const std::string& expected) {
+  Eigen::Vector3d p;
   char extra = 0;
-  if (std::sscanf(text.c_str(), "%lf,%lf,%lf%c", &p.latitude_deg, &p.longitude_deg, &p.altitude_m,
-                  &extra) != 3) {
-    throw InputError("--origin '" + text + "': expected LAT,LON,ALT in degrees and metres");
+  if (std::sscanf(text.c_str(), "%lf,%lf,%lf%c", &p.x(), &p.y(), &p.z(), &extra) != 3) {
+    throw InputError(flag + " '" + text + "': expected " + expected);
   }
   return p;
+}
+
+io::GeodeticPoint ParseOrigin(const std::string& text) {
+  const Eigen::Vector3d p = ParseTriple(text, "--origin", "LAT,LON,ALT in degrees and metres");
+  return {p.x(), p.y(), p.z()};
 }
 
 void SetAutopilot(const std::string& name, plan::MissionFrame& frame) {
@@ -129,9 +136,7 @@ int RunCoverage(CoverageArgs& args) {
                      plan::CoverageMission(plan.flights[i], plan.speed_mps, args.frame));
   }
   const std::string summary = (std::filesystem::path(args.out_dir) / "coverage.json").string();
-  std::ofstream out = io::OpenForWriting(summary);
-  out << PlanJson(plan).dump(2) << "\n";
-  io::CloseChecked(out, summary);
+  io::WriteJsonFile(summary, PlanJson(plan));
   std::printf(
       "coverage: %zu flight(s), %.0f m2 of wall (%.0f m2 per flight), %.0f s of flight, pitch %.2f "
       "m, "
@@ -154,12 +159,7 @@ struct ReinspectArgs {
 };
 
 Eigen::Vector3d ParsePoint(const std::string& text, const std::string& flag) {
-  Eigen::Vector3d p;
-  char extra = 0;
-  if (std::sscanf(text.c_str(), "%lf,%lf,%lf%c", &p.x(), &p.y(), &p.z(), &extra) != 3) {
-    throw InputError(flag + " '" + text + "': expected X,Y,Z in metres (chimney frame)");
-  }
-  return p;
+  return ParseTriple(text, flag, "X,Y,Z in metres (chimney frame)");
 }
 
 // defects.json as the simulator and the review tool write it:
@@ -201,9 +201,7 @@ int RunReinspect(ReinspectArgs& args) {
                           {"yaw_rad", p.yaw_rad}});
   }
   const std::string summary = (out / "reinspection.json").string();
-  std::ofstream file = io::OpenForWriting(summary);
-  file << j.dump(2) << "\n";
-  io::CloseChecked(file, summary);
+  io::WriteJsonFile(summary, j);
   std::printf("reinspection: %zu defects, order", plan.poses.size());
   for (const plan::InspectionPose& p : plan.poses) std::printf(" %d", p.defect_id);
   std::printf(", %.1f s of flight (%s%s); wrote %s/reinspect.plan and reinspection.json\n",

@@ -8,6 +8,7 @@ add_library(flue_io
   flight_check.cc
   frame_index.cc
   image_header.cc
+  json_file.cc
   kalibr.cc
   mavlink.cc
   mesh.cc
@@ -25,6 +26,6 @@ add_library(flue_io
 )
 target_include_directories(flue_io PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(flue_io
-  PUBLIC Eigen3::Eigen opencv_core
+  PUBLIC Eigen3::Eigen opencv_core nlohmann_json::nlohmann_json
   PRIVATE flue_warnings opencv_imgcodecs opencv_imgproc yaml-cpp nlohmann_json::nlohmann_json TIFF::TIFF
           Threads::Threads)

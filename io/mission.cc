@@ -3,6 +3,7 @@
 #include <nlohmann/json.hpp>
 
 #include "io/error.h"
+#include "io/json_file.h"
 #include "io/text_table.h"
 
 namespace flue::io {
@@ -59,9 +60,7 @@ void WriteQgcPlan(const std::string& path, const Mission& mission) {
       {"rallyPoints", {{"points", nlohmann::json::array()}, {"version", 2}}},
       {"version", 1},
   };
-  std::ofstream out = OpenForWriting(path);
-  out << plan.dump(4) << "\n";
-  CloseChecked(out, path);
+  WriteJsonFile(path, plan, 4);
 }
 
 Mission ReadQgcPlan(const std::string& path) {

@@ -10,6 +10,7 @@
 #include <opencv2/core.hpp>
 
 #include "io/error.h"
+#include "io/json_file.h"
 #include "io/text_table.h"
 
 namespace flue::recon {
@@ -205,9 +206,7 @@ void WriteVignettingJson(const std::string& path, const VignettingModel& model) 
       {"parameters", std::vector<double>(x.data(), x.data() + x.size())},
       {"coefficients", std::vector<double>(c.data(), c.data() + c.size())},
       {"affine", {x[x.size() - 3], x[x.size() - 2], x[x.size() - 1]}}};
-  std::ofstream out = io::OpenForWriting(path);
-  out << j.dump(2) << "\n";
-  io::CloseChecked(out, path);
+  io::WriteJsonFile(path, j);
 }
 
 VignettingModel ReadVignettingJson(const std::string& path) {

@@ -7,6 +7,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "io/error.h"
+#include "io/json_file.h"
 #include "io/text_table.h"
 
 namespace flue::sim {
@@ -75,9 +76,7 @@ void WriteDefectsJson(const std::string& path, const Chimney& chimney) {
     }
     j["defects"].push_back(item);
   }
-  std::ofstream out = io::OpenForWriting(path);
-  out << j.dump(2) << "\n";
-  io::CloseChecked(out, path);
+  io::WriteJsonFile(path, j);
 }
 
 void WriteVignetting(const std::string& dir, const std::vector<Vignetting>& models, int width,
@@ -97,10 +96,7 @@ void WriteVignetting(const std::string& dir, const std::vector<Vignetting>& mode
     png += "/vignetting_" + name + ".png";
     if (!cv::imwrite(png, gain16)) throw IoError(png + ": cannot write");
   }
-  const std::string path = dir + "/vignetting.json";
-  std::ofstream out = io::OpenForWriting(path);
-  out << j.dump(2) << "\n";
-  io::CloseChecked(out, path);
+  io::WriteJsonFile(dir + "/vignetting.json", j);
 }
 
 }  // namespace flue::sim

@@ -10,6 +10,7 @@
 
 #include "io/error.h"
 #include "io/frame_index.h"
+#include "io/json_file.h"
 #include "io/kalibr.h"
 #include "io/pose_file.h"
 #include "io/text_table.h"
@@ -31,12 +32,6 @@ void MakeDir(const fs::path& dir) {
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec) throw IoError(dir.string() + ": cannot create: " + ec.message());
-}
-
-void WriteJson(const fs::path& path, const nlohmann::json& j) {
-  std::ofstream out = io::OpenForWriting(path.string());
-  out << j.dump(2) << "\n";
-  io::CloseChecked(out, path.string());
 }
 
 // Renders and writes every stereo pair; returns the frame records per camera.
@@ -183,29 +178,30 @@ SimulateSummary Simulate(const SimulateOptions& o) {
   summary.path_length_m = PathLength(truth);
   summary.yaw_misregistration_deg = errors.yaw_misregistration_deg;
   summary.defects = static_cast<int>(chimney.defects().size());
-  WriteJson(root / "summary.json", {{"preset", o.preset},
-                                    {"seed", o.seed},
-                                    {"stereo_pairs", pairs},
-                                    {"image_size", {o.width, o.height}},
-                                    {"rate_hz", o.rate_hz},
-                                    {"duration_s", duration_s},
-                                    {"path_length_m", summary.path_length_m},
-                                    {"helix_pitch_m", path.PitchM()},
-                                    {"speed_mps", helix.speed_mps},
-                                    {"standoff_m", o.standoff_m},
-                                    {"baseline_m", o.baseline_m},
-                                    {"yaw_misregistration_deg", errors.yaw_misregistration_deg},
-                                    {"chimney",
-                                     {{"z_min_m", params.z_min_m},
-                                      {"z_max_m", params.z_max_m},
-                                      {"inradius_bottom_m", params.inradius_bottom_m},
-                                      {"inradius_top_m", params.inradius_top_m},
-                                      {"ovality", params.ovality}}},
-                                    {"defects", summary.defects},
-                                    {"mesh_vertices", summary.mesh_vertices},
-                                    {"mesh_faces", summary.mesh_faces},
-                                    {"noise", o.noise},
-                                    {"blur_samples", o.blur_samples}});
+  io::WriteJsonFile((root / "summary.json").string(),
+                    {{"preset", o.preset},
+                     {"seed", o.seed},
+                     {"stereo_pairs", pairs},
+                     {"image_size", {o.width, o.height}},
+                     {"rate_hz", o.rate_hz},
+                     {"duration_s", duration_s},
+                     {"path_length_m", summary.path_length_m},
+                     {"helix_pitch_m", path.PitchM()},
+                     {"speed_mps", helix.speed_mps},
+                     {"standoff_m", o.standoff_m},
+                     {"baseline_m", o.baseline_m},
+                     {"yaw_misregistration_deg", errors.yaw_misregistration_deg},
+                     {"chimney",
+                      {{"z_min_m", params.z_min_m},
+                       {"z_max_m", params.z_max_m},
+                       {"inradius_bottom_m", params.inradius_bottom_m},
+                       {"inradius_top_m", params.inradius_top_m},
+                       {"ovality", params.ovality}}},
+                     {"defects", summary.defects},
+                     {"mesh_vertices", summary.mesh_vertices},
+                     {"mesh_faces", summary.mesh_faces},
+                     {"noise", o.noise},
+                     {"blur_samples", o.blur_samples}});
   return summary;
 }
 

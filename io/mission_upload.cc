@@ -93,7 +93,8 @@ speed_t Baud(int baud) {
     case 921600:
       return B921600;
   }
-  throw InputError("serial baud rate " + std::to_string(baud) + " is not supported");
+  throw InputError("serial baud rate " + std::to_string(baud) +
+                   " is not supported (9600, 19200, 38400, 57600, 115200, 230400, 460800, 921600)");
 }
 
 class SerialLink : public MavlinkLink {

@@ -111,7 +111,9 @@ ChimneyAxis FitChimneyAxis(const std::vector<Eigen::Vector3d>& all, const AxisFi
     }
   }
   if (best_count < points.size() / 5)
-    throw InputError("the wall points fit no cylinder (best RANSAC support below 20 %)");
+    throw InputError(
+        "the wall points fit no cylinder (best RANSAC support below 20 %); check that they are "
+        "the chimney wall and that the axis guess points roughly along it");
   double h_min = 1e300;
   for (const Eigen::Vector3d& p : points) h_min = std::min(h_min, p.dot(a0));
   const Eigen::Vector3d base0 = best_centre.x() * e1 + best_centre.y() * e2 + h_min * a0;

@@ -1,0 +1,35 @@
+#pragma once
+
+// Renders wall tiles with GLSL (shaders/unwrap_tile.*) into an offscreen
+// framebuffer: colour (RGBA8) and the value layer (R32F) as two targets of one
+// pass with a 32-bit float depth test. Each call uploads only that tile's
+// triangles, so the whole mesh never goes to the GPU at once.
+
+#include <memory>
+#include <vector>
+
+#include <opencv2/core/mat.hpp>
+
+#include "app/render/gl_context.h"
+#include "app/render/wall_tiles.h"
+
+namespace flue::render {
+
+class GlTileRenderer {
+ public:
+  // `context` must outlive the renderer. Throws flue::Error when the driver
+  // cannot give a `max_tile` framebuffer (OSMesa: at most 16384 px a side).
+  GlTileRenderer(GlContext& context, const cv::Size& max_tile);
+  ~GlTileRenderer();
+  GlTileRenderer(const GlTileRenderer&) = delete;
+  GlTileRenderer& operator=(const GlTileRenderer&) = delete;
+
+  // `tile_size` at most `max_tile`. Throws flue::Error on a GL error.
+  TileLayers Render(const std::vector<TileVertex>& vertices, const cv::Size& tile_size);
+
+ private:
+  struct Gl;
+  std::unique_ptr<Gl> gl_;
+};
+
+}  // namespace flue::render

@@ -1,0 +1,21 @@
+#version 330 core
+// One tile of the unwrapped wall: positions arrive in tile pixels (x right,
+// y down, pixel centres at +0.5), already relative to the tile so floats keep
+// sub-millimetre precision on a 100 m wall.
+layout(location = 0) in vec2 position_px;
+layout(location = 1) in float depth;   // 0 nearest the axis (what a camera inside sees) .. 1
+layout(location = 2) in vec3 colour;   // normalised 8-bit RGB
+layout(location = 3) in float value;   // the deviation layer, millimetres
+
+uniform vec2 tile_size_px;
+
+out vec3 v_colour;
+out float v_value;
+
+void main() {
+  vec2 ndc = vec2(2.0 * position_px.x / tile_size_px.x - 1.0,
+                  1.0 - 2.0 * position_px.y / tile_size_px.y);
+  gl_Position = vec4(ndc, 2.0 * depth - 1.0, 1.0);
+  v_colour = colour;
+  v_value = value;
+}

@@ -5,9 +5,12 @@
 // 2^(L - max) with max = ceil(log2(max(width, height))), tiles of tile_px with
 // `overlap` pixels shared with each neighbour.
 
+#include <functional>
 #include <string>
 
 #include <opencv2/core/mat.hpp>
+
+#include "io/progress.h"
 
 namespace flue::io {
 
@@ -16,6 +19,7 @@ struct DeepZoomOptions {
   int overlap = 1;
   std::string format = "jpg";  // or "png"
   int jpeg_quality = 90;
+  ProgressCallback progress;  // stage "deep zoom", over the full-resolution tiles
 
   std::string Check() const;
 };
@@ -25,8 +29,19 @@ struct DeepZoomSummary {
   std::size_t tiles = 0;
 };
 
-// `image`: 8-bit grey or BGR. Writes `base`.dzi and `base`_files/. Throws
-// flue::InputError for bad options, flue::IoError when writing fails.
+// Hands over the pixels of `region` (inside the image) as an 8-bit grey or BGR
+// image of the region's size.
+using RegionSource = std::function<cv::Mat(const cv::Rect& region)>;
+
+// Streams the full-resolution level from `source`, row of tiles by row, so it
+// never sits in memory whole; the next level (a quarter of the pixels) is
+// accumulated meanwhile and the rest built from it. `type`: CV_8UC1 or CV_8UC3.
+// Writes `base`.dzi and `base`_files/. Throws flue::InputError for bad options
+// or sizes, flue::IoError when writing fails, flue::Cancelled from progress.
+DeepZoomSummary WriteDeepZoom(const std::string& base, const cv::Size& size, int type,
+                              const RegionSource& source, const DeepZoomOptions& options = {});
+
+// The same from an image in memory.
 DeepZoomSummary WriteDeepZoom(const std::string& base, const cv::Mat& image,
                               const DeepZoomOptions& options = {});
 

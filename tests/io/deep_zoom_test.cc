@@ -41,5 +41,43 @@ TEST(DeepZoom, LevelsTilesOverlapAndDescriptor) {
   EXPECT_THROW(WriteDeepZoom(dir / "x", cv::Mat(10, 10, CV_32FC1), {}), InputError);
 }
 
+// A large image streamed: the source is asked for tile-sized regions only, and
+// the next level down is the full level halved (checked on a smooth ramp).
+TEST(DeepZoom, StreamsTheFullLevelByRegions) {
+  testing::TempDir dir;
+  const cv::Size size(3000, 1000);
+  std::size_t calls = 0;
+  int largest = 0;
+  const RegionSource ramp = [&](const cv::Rect& r) {
+    ++calls;
+    largest = std::max(largest, r.area());
+    cv::Mat tile(r.size(), CV_8UC1);
+    for (int y = 0; y < r.height; ++y)
+      for (int x = 0; x < r.width; ++x) tile.at<uchar>(y, x) = static_cast<uchar>((r.x + x) / 12);
+    return tile;
+  };
+  DeepZoomOptions o;
+  o.format = "png";
+  std::size_t reports = 0;
+  o.progress = [&](const Progress&) { return ++reports < 1000; };
+  const DeepZoomSummary s = WriteDeepZoom(dir / "wall", size, CV_8UC1, ramp, o);
+  EXPECT_EQ(calls, 12u * 4u);  // ceil(3000 / 254) x ceil(1000 / 254)
+  EXPECT_LE(largest, 256 * 256);
+  EXPECT_EQ(reports, 4u);  // one per row of tiles
+  EXPECT_EQ(s.levels, 13);  // ceil(log2(3000)) = 12
+  const cv::Mat half = cv::imread(dir / "wall_files/11/3_1.png", cv::IMREAD_GRAYSCALE);
+  ASSERT_FALSE(half.empty());
+  // Level 11 pixel (x, y) averages level 12 columns 2x, 2x + 1.
+  for (const int x : {1, 100, 200}) {
+    const int global = 3 * 254 - 1 + x;
+    EXPECT_NEAR(half.at<uchar>(5, x), (2 * global / 12 + (2 * global + 1) / 12) / 2.0, 0.51);
+  }
+  o.progress = [](const Progress&) { return false; };
+  EXPECT_THROW(WriteDeepZoom(dir / "stop", size, CV_8UC1, ramp, o), Cancelled);
+  o.progress = {};
+  o.tile_px = 255;
+  EXPECT_THROW(WriteDeepZoom(dir / "odd", size, CV_8UC1, ramp, o), InputError);
+}
+
 }  // namespace
 }  // namespace flue::io

@@ -2,6 +2,12 @@ add_subdirectory(render)
 
 configure_file(version.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/app/version.h @ONLY)
 
+# Jobs that combine the libraries, shared by the command line and the GUI.
+add_library(flue_jobs wall_orthoimage.cc)
+target_include_directories(flue_jobs PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(flue_jobs PUBLIC flue_io flue_render flue_reconstruction
+  PRIVATE flue_warnings nlohmann_json::nlohmann_json opencv_imgcodecs)
+
 # The command-line layer: options in, library call, exit code out.
 add_executable(flue
   main.cc
@@ -9,9 +15,11 @@ add_executable(flue
   cli_simulate.cc
   cli_plan.cc
   cli_mission.cc
+  cli_unwrap.cc
+  cli_values.cc
   console_progress.cc
 )
 target_include_directories(flue PRIVATE ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/generated)
-target_link_libraries(flue PRIVATE flue_warnings flue_io flue_simulation flue_planning flue_render CLI11::CLI11 spdlog::spdlog
+target_link_libraries(flue PRIVATE flue_warnings flue_io flue_simulation flue_planning flue_jobs CLI11::CLI11 spdlog::spdlog
                                    nlohmann_json::nlohmann_json)
 install(TARGETS flue RUNTIME DESTINATION bin)

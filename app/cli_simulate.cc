@@ -1,6 +1,5 @@
 // flue simulate: a synthetic flight with ground truth.
 
-#include <cstdio>
 #include <iostream>
 
 #include "app/commands.h"
@@ -9,21 +8,6 @@
 #include "simulation/simulator.h"
 
 namespace flue::app {
-
-namespace {
-
-// "960x600" -> width, height.
-void ParseSize(const std::string& text, int& width, int& height) {
-  int w = 0, h = 0;
-  char x = 0, extra = 0;
-  if (std::sscanf(text.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || (x != 'x' && x != 'X')) {
-    throw InputError("--size '" + text + "': expected WIDTHxHEIGHT, e.g. 960x600");
-  }
-  width = w;
-  height = h;
-}
-
-}  // namespace
 
 void AddSimulateCommand(CLI::App& app, CommandContext& context) {
   auto options = std::make_shared<sim::SimulateOptions>();
@@ -55,7 +39,7 @@ void AddSimulateCommand(CLI::App& app, CommandContext& context) {
   cmd->add_flag("!--no-noise", options->noise, "Render without sensor noise");
   cmd->callback([options, size, &context] {
     context.run = [options, size, &context] {
-      ParseSize(*size, options->width, options->height);
+      ParseSize("--size", *size, options->width, options->height);
       options->progress = context.progress->Callback();
       const sim::SimulateSummary s = sim::Simulate(*options);
       context.progress->Finish();

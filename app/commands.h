@@ -4,6 +4,7 @@
 // after parsing in `run`; main maps exceptions to exit codes (STYLE.md rule 2).
 
 #include <functional>
+#include <string>
 
 #include <CLI/CLI.hpp>
 
@@ -21,9 +22,13 @@ inline constexpr int kExitOk = 0;
 inline constexpr int kExitFailure = 1;  // internal failure, or warnings under --strict
 inline constexpr int kExitBadInput = 2;
 
+// "960x600" -> width, height; flue::InputError naming `option` otherwise.
+void ParseSize(const std::string& option, const std::string& text, int& width, int& height);
+
 void AddCheckCommand(CLI::App& app, CommandContext& context);
 void AddSimulateCommand(CLI::App& app, CommandContext& context);
 void AddPlanCommand(CLI::App& app, CommandContext& context);
 void AddMissionCommand(CLI::App& app, CommandContext& context);
+void AddUnwrapCommand(CLI::App& app, CommandContext& context);
 
 }  // namespace flue::app

@@ -30,6 +30,7 @@ int Run(int argc, char** argv) {
   app::AddSimulateCommand(cli, context);
   app::AddPlanCommand(cli, context);
   app::AddMissionCommand(cli, context);
+  app::AddUnwrapCommand(cli, context);
 
   try {
     cli.parse(argc, argv);

@@ -21,6 +21,7 @@ add_library(flue_io
   stereo_rig.cc
   text_table.cc
   tiled_tiff.cc
+  tiled_tiff_reader.cc
   trajectory.cc
   yaml_fields.cc
 )

@@ -1,10 +1,19 @@
 #pragma once
 
 // The depth-deviation layer of the unwrapped wall: each vertex's radial offset
-// from the fitted surface, minus that offset smoothed by Laplacian filtering over
-// the mesh (OpenMesh), so the low-frequency shape (ovality, octagonal panels,
-// bulges) goes and bricks, joints and cracks stay.
-
+// from the fitted surface, minus a smooth surface fitted to those offsets over
+// the mesh (OpenMesh one-rings), so the low-frequency shape (ovality, octagonal
+// panels, bulges) goes and bricks, joints and cracks stay.
+//
+// The smooth surface s solves the screened Poisson problem
+//   (W + mu L) s = W r,   L = D - A (the umbrella graph Laplacian), mu = (smoothing / edge)^2,
+// by conjugate gradients: one solve instead of thousands of explicit smoothing
+// passes, and its response 1 / (1 + mu k^2 h^2) keeps features shorter than the
+// smoothing length. W weights each vertex's offset r; after the first solve,
+// vertices further than `robust_threshold_m` from s get weight 0 (re-solved,
+// warm-started), so a ladder or a carved-out brick does not drag the surface and
+// leave a false halo around itself.
+#include <cstddef>
 #include <string>
 #include <vector>
 
@@ -15,23 +24,36 @@
 namespace flue::recon {
 
 struct DeviationOptions {
-  // Umbrella-operator passes: the removed shape is smoother than about
-  // edge * sqrt(iterations * lambda). 200 passes on a 2 cm mesh: ~20 cm.
-  int iterations = 200;
-  double lambda = 0.5;  // (0, 1]
-
+  double smoothing_m = 0.2;          // shapes smoother than about this are removed
+  double robust_threshold_m = 0.015;  // offsets further from the surface do not shape it
+  int robust_passes = 2;             // 1: no reweighting
+  int max_cg_iterations = 2000;
+  double cg_tolerance = 1e-5;        // relative residual
   std::string Check() const;
+};
+
+struct DeviationSummary {
+  double mean_edge_m = 0;
+  int cg_iterations = 0;             // over all passes
+  std::size_t outliers = 0;          // vertices with weight 0 in the last pass
+  double seconds = 0;
 };
 
 // `radial_m`: per vertex of `mesh`, + outward (UnwrappedMesh::radial_m of the
 // unwrapped mesh's source vertices). Returns the deviation per vertex, metres.
-// Throws flue::InputError when the sizes differ or the options are invalid.
+// Throws flue::InputError when the sizes differ, the mesh has no faces or the
+// options are invalid.
 std::vector<double> DeviationLayer(const io::Mesh& mesh, const std::vector<double>& radial_m,
-                                   const DeviationOptions& options = {});
+                                   const DeviationOptions& options = {},
+                                   DeviationSummary* summary = nullptr);
 
 // The deviation layer for the eye: CV_32FC1 millimetres to BGR with the turbo
-// colour map over [-range_mm, +range_mm] (deeper = warmer), NaN (no wall) black,
-// and a legend bar with its scale along the bottom.
+// colour map over [-range_mm, +range_mm] (deeper = warmer), NaN (no wall) black.
+// Throws flue::InputError for another type or a range <= 0.
+cv::Mat TurboDeviation(const cv::Mat& deviation_mm, double range_mm);
+// The colour ramp of TurboDeviation with its scale, `width` px wide (>= 240), white.
+cv::Mat DeviationLegend(int width, double range_mm);
+// TurboDeviation with DeviationLegend along the bottom.
 cv::Mat FalseColourDeviation(const cv::Mat& deviation_mm, double range_mm);
 
 }  // namespace flue::recon

@@ -1,4 +1,5 @@
 #include "io/tiled_tiff.h"
+#include "io/tiled_tiff_reader.h"
 
 #include <gtest/gtest.h>
 #include <opencv2/core.hpp>
@@ -96,6 +97,35 @@ TEST(TiledTiff, FloatLayerAndBadInput) {
   EXPECT_THROW(WriteTiledTiff(dir / "y.tif", 300, 200, CV_8UC3,
                               [](int, int) { return cv::Mat(10, 10, CV_8UC3); }, {}),
                InputError);
+}
+
+// What WriteTiledTiff wrote, read back by region across tile borders, on each level.
+TEST(TiledTiffReader, ReadsLevelsTilesAndRegions) {
+  testing::TempDir dir;
+  const cv::Mat image = Pattern(1000, 700);
+  TiledTiffOptions o;
+  o.description = "scale 2 mm/px";
+  WriteTiledTiff(
+      dir / "wall.tif", image.cols, image.rows, CV_8UC3,
+      [&](int tx, int ty) {
+        return image(cv::Rect(tx * 256, ty * 256, 256, 256) & cv::Rect(0, 0, 1000, 700)).clone();
+      },
+      o);
+  TiledTiffReader reader(dir / "wall.tif");
+  EXPECT_EQ(reader.levels(), 3);
+  EXPECT_EQ(reader.LevelSize(1), cv::Size(500, 350));
+  EXPECT_EQ(reader.tile_size(), cv::Size(256, 256));
+  EXPECT_EQ(reader.type(), CV_8UC3);
+  EXPECT_EQ(reader.description(), "scale 2 mm/px");
+  const cv::Rect region(200, 250, 600, 400);
+  EXPECT_EQ(cv::norm(reader.ReadRegion(0, region), image(region), cv::NORM_INF), 0);
+  EXPECT_EQ(reader.ReadTile(0, 3, 2).size(), cv::Size(1000 - 768, 700 - 512));
+  EXPECT_EQ(reader.ReadRegion(2, {0, 0, 250, 175}).size(), cv::Size(250, 175));
+  EXPECT_THROW(reader.ReadTile(0, 4, 0), InputError);
+  EXPECT_THROW(reader.ReadRegion(3, {0, 0, 1, 1}), InputError);
+  testing::WriteFile(dir / "plain.tif", "not a tiff");
+  EXPECT_THROW(TiledTiffReader(dir / "plain.tif"), InputError);
+  EXPECT_THROW(TiledTiffReader(dir / "missing.tif"), InputError);
 }
 
 }  // namespace

@@ -1,0 +1,67 @@
+// flue unwrap: a chimney mesh as unwrapped wall orthoimages.
+
+#include <iostream>
+#include <memory>
+
+#include "app/commands.h"
+#include "app/wall_orthoimage.h"
+#include "io/error.h"
+#include "io/mesh.h"
+
+namespace flue::app {
+
+void AddUnwrapCommand(CLI::App& app, CommandContext& context) {
+  auto options = std::make_shared<WallOrthoimageOptions>();
+  auto mesh_path = std::make_shared<std::string>();
+  auto out_dir = std::make_shared<std::string>();
+  auto tile = std::make_shared<std::string>("800x600");
+  auto backend = std::make_shared<std::string>("osmesa");
+  CLI::App* cmd = app.add_subcommand(
+      "unwrap",
+      "Unwrap a chimney mesh (PLY) into orthoimages of its wall: colour and depth deviation as "
+      "pyramidal tiled BigTIFFs (GDAL, QGIS, libvips) and Deep Zoom pyramids (OpenSeadragon), "
+      "with wall.json giving the scale and frame.");
+  cmd->add_option("MESH", *mesh_path, "Mesh, PLY (ascii or binary), per-vertex colour optional")
+      ->required();
+  cmd->add_option("--out", *out_dir, "Output folder")->required();
+  CLI::Option* scale =
+      cmd->add_option("--mm-per-px", options->mm_per_px, "Image scale, mm per pixel")
+          ->capture_default_str();
+  cmd->add_option("--width", options->width_px, "Image width in pixels (sets the scale instead)")
+      ->excludes(scale);
+  cmd->add_flag("--cone", options->cone, "Fit a tapering (conic) chimney");
+  cmd->add_option("--tile", *tile, "Render tile WIDTHxHEIGHT, at most 16384 a side")
+      ->capture_default_str();
+  cmd->add_option("--gl", *backend, "OpenGL: osmesa (headless) or glfw (desktop GPU)")
+      ->check(CLI::IsMember({"osmesa", "glfw"}))
+      ->capture_default_str();
+  cmd->add_option("--smoothing", options->deviation.smoothing_m,
+                  "Deviation layer: shapes smoother than this many metres are removed")
+      ->capture_default_str();
+  cmd->add_option("--robust", options->deviation.robust_threshold_m,
+                  "Deviation layer: offsets further than this (m) from the smooth wall do not "
+                  "shape it (a ladder, missing bricks)")
+      ->capture_default_str();
+  cmd->add_option("--range-mm", options->range_mm, "False-colour range of the deviation, +- mm")
+      ->capture_default_str();
+  cmd->add_flag("!--no-dzi", options->deep_zoom, "Skip the Deep Zoom pyramids");
+  cmd->callback([=, &context] {
+    context.run = [=, &context] {
+      ParseSize("--tile", *tile, options->tile.width, options->tile.height);
+      options->backend = *backend == "glfw" ? render::GlBackend::kGlfw : render::GlBackend::kOsMesa;
+      options->progress = context.progress->Callback();
+      const io::Mesh mesh = io::ReadPly(*mesh_path);
+      const WallOrthoimageSummary s = RenderWallOrthoimage(mesh, *out_dir, *options);
+      context.progress->Finish();
+      std::cout << "unwrapped " << s.faces << " faces (" << s.seam_faces
+                << " across the seam): axis radius " << s.axis.radius_m << " m, "
+                << 100 * s.fit.inlier_fraction << " % inliers; wall " << s.width_px << " x "
+                << s.height_px << " px at " << s.mm_per_px << " mm/px, " << s.tiles_rendered
+                << " GL tiles in " << s.seconds_total << " s; wrote " << *out_dir
+                << "/wall.json\n";
+      return kExitOk;
+    };
+  });
+}
+
+}  // namespace flue::app

@@ -1,0 +1,274 @@
+#include "app/wall_orthoimage.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <utility>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "app/render/gl_tile_renderer.h"
+#include "app/render/wall_tiles.h"
+#include "io/deep_zoom.h"
+#include "io/error.h"
+#include "io/json_file.h"
+#include "reconstruction/deviation.h"
+#include "reconstruction/unwrap.h"
+
+namespace flue::app {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double SecondsSince(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+// The rendered wall, tile by tile as the writers ask for regions. Writers go
+// through the image row-major, so tiles above the requested region are dropped:
+// at most about two rows of tiles are held.
+class RenderedWall {
+ public:
+  RenderedWall(const render::WallMesh& mesh, const render::WallImage& image,
+               const render::TileGrid& grid, render::GlTileRenderer& renderer)
+      : mesh_(mesh), image_(image), grid_(grid), bins_(mesh, image, grid), renderer_(renderer) {}
+
+  // Starts a new pass over the image.
+  void Restart() { cache_.clear(); }
+  cv::Mat Colour(const cv::Rect& region) { return Assemble(region, false); }
+  cv::Mat Value(const cv::Rect& region) { return Assemble(region, true); }
+  std::size_t rendered() const { return rendered_; }
+  std::size_t bin_entries() const { return bins_.entries(); }
+
+ private:
+  cv::Mat Assemble(const cv::Rect& region, bool value) {
+    cv::Mat out(region.size(), value ? CV_32FC1 : CV_8UC3);
+    const int r0 = region.y / grid_.tile_height_px, r1 = (region.br().y - 1) / grid_.tile_height_px;
+    const int c0 = region.x / grid_.tile_width_px, c1 = (region.br().x - 1) / grid_.tile_width_px;
+    for (auto it = cache_.begin(); it != cache_.end();)
+      it = it->first.first < r0 ? cache_.erase(it) : std::next(it);
+    for (int r = r0; r <= r1; ++r)
+      for (int c = c0; c <= c1; ++c) {
+        const cv::Rect rect = grid_.TileRect(c, r);
+        const cv::Rect overlap = rect & region;
+        const render::TileLayers& tile = Tile(c, r, rect);
+        (value ? tile.value : tile.colour)(overlap - rect.tl()).copyTo(out(overlap - region.tl()));
+      }
+    return out;
+  }
+  const render::TileLayers& Tile(int c, int r, const cv::Rect& rect) {
+    const auto key = std::make_pair(r, c);
+    auto it = cache_.find(key);
+    if (it == cache_.end()) {
+      const std::vector<render::TileVertex> vertices =
+          render::TileVertices(mesh_, bins_.Faces(c, r), image_, rect);
+      it = cache_.emplace(key, renderer_.Render(vertices, rect.size())).first;
+      ++rendered_;
+    }
+    return it->second;
+  }
+
+  const render::WallMesh& mesh_;
+  const render::WallImage& image_;
+  render::TileGrid grid_;
+  render::TileBins bins_;
+  render::GlTileRenderer& renderer_;
+  std::map<std::pair<int, int>, render::TileLayers> cache_;
+  std::size_t rendered_ = 0;
+};
+
+render::WallMesh ToWallMesh(const io::Mesh& mesh, const recon::UnwrappedMesh& unwrapped,
+                            const std::vector<double>& deviation_m) {
+  render::WallMesh wall;
+  wall.uv_m = unwrapped.uv;
+  wall.faces = unwrapped.faces;
+  const std::size_t n = unwrapped.uv.size();
+  wall.radial_m.resize(n);
+  wall.value.resize(n);
+  if (!mesh.colors.empty()) wall.rgb.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto source = static_cast<std::size_t>(unwrapped.source_vertex[i]);
+    wall.radial_m[i] = static_cast<float>(unwrapped.radial_m[i]);
+    wall.value[i] = static_cast<float>(1000 * deviation_m[source]);
+    if (!mesh.colors.empty()) wall.rgb[i] = mesh.colors[source];
+  }
+  return wall;
+}
+
+nlohmann::json AxisJson(const recon::ChimneyAxis& axis) {
+  const Eigen::Matrix3d world_from_chimney = axis.ChimneyFromWorld().rotation().transpose();
+  const Eigen::Vector3d theta0 = world_from_chimney.col(0);
+  return {{"base_m", {axis.base.x(), axis.base.y(), axis.base.z()}},
+          {"direction", {axis.axis.x(), axis.axis.y(), axis.axis.z()}},
+          {"radius_m", axis.radius_m},
+          {"taper", axis.taper},
+          {"height_m", axis.height_m},
+          {"theta_origin_direction", {theta0.x(), theta0.y(), theta0.z()}}};
+}
+
+}  // namespace
+
+std::string WallOrthoimageOptions::Check() const {
+  if (width_px < 0) return "--width must be positive";
+  if (width_px == 0 && !(mm_per_px > 0)) return "--mm-per-px must be positive";
+  if (tile.width < 16 || tile.height < 16) return "tiles must be at least 16 x 16 px";
+  if (const std::string error = deviation.Check(); !error.empty()) return error;
+  if (!(range_mm > 0)) return "--range-mm must be positive";
+  return {};
+}
+
+WallOrthoimageSummary RenderWallOrthoimage(const io::Mesh& mesh, const std::string& out_dir,
+                                           const WallOrthoimageOptions& o) {
+  const Clock::time_point start = Clock::now();
+  if (const std::string error = o.Check(); !error.empty()) throw InputError(error);
+  if (const std::string error = mesh.Check(); !error.empty()) throw InputError("mesh: " + error);
+  if (mesh.faces.empty()) throw InputError("the mesh has no faces to unwrap");
+  WallOrthoimageSummary summary;
+
+  ReportProgress(o.progress, {"axis", 0, 1});
+  std::vector<Eigen::Vector3d> points;
+  points.reserve(mesh.vertices.size());
+  for (const Eigen::Vector3f& v : mesh.vertices) points.push_back(v.cast<double>());
+  recon::AxisFitOptions fit;
+  fit.cone = o.cone;
+  summary.axis = recon::FitChimneyAxis(points, fit, &summary.fit);
+  const recon::UnwrappedMesh unwrapped = recon::UnwrapMesh(mesh, summary.axis);
+  summary.faces = mesh.faces.size();
+  summary.seam_faces = unwrapped.seam_faces;
+  summary.seconds_fit = SecondsSince(start);
+
+  ReportProgress(o.progress, {"deviation", 0, 1});
+  const Clock::time_point deviation_start = Clock::now();
+  const std::vector<double> radial(unwrapped.radial_m.begin(),
+                                   unwrapped.radial_m.begin() +
+                                       static_cast<std::ptrdiff_t>(mesh.vertices.size()));
+  const render::WallMesh wall = ToWallMesh(
+      mesh, unwrapped, recon::DeviationLayer(mesh, radial, o.deviation, &summary.deviation));
+  summary.seconds_deviation = SecondsSince(deviation_start);
+
+  double v_min = 0, v_max = 0;
+  for (const Eigen::Vector2d& uv : wall.uv_m) {
+    v_min = std::min(v_min, uv.y());
+    v_max = std::max(v_max, uv.y());
+  }
+  summary.mm_per_px = o.width_px > 0 ? 1000 * unwrapped.width_m / o.width_px : o.mm_per_px;
+  if (unwrapped.width_m / summary.mm_per_px * 1000 > 2e9 ||
+      (v_max - v_min) / summary.mm_per_px * 1000 > 2e9)
+    throw InputError("the wall is too large for this scale; choose a coarser --mm-per-px");
+  const render::WallImage image =
+      render::FitWallImage(unwrapped.width_m, v_min, v_max, summary.mm_per_px);
+  summary.width_px = image.width_px;
+  summary.height_px = image.height_px;
+
+  const Clock::time_point render_start = Clock::now();
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  fs::create_directories(out_dir, ec);
+  if (ec) throw IoError(out_dir + ": cannot create: " + ec.message());
+  const std::unique_ptr<render::GlContext> context = render::CreateGlContext(o.backend);
+  summary.gl = context->description();
+  render::GlTileRenderer renderer(*context, o.tile);
+  ReportProgress(o.progress, {"bins", 0, 1});
+  RenderedWall rendered(wall, image,
+                        {o.tile.width, o.tile.height, image.width_px, image.height_px}, renderer);
+
+  const nlohmann::json description = {{"mm_per_px", summary.mm_per_px},
+                                      {"u_min_m", image.u_min_m},
+                                      {"v_max_m", image.v_max_m},
+                                      {"theta_origin", "see wall.json"}};
+  io::TiledTiffOptions tiff;
+  tiff.description = description.dump();
+  const auto tiff_source = [&](bool value) {
+    return [&rendered, &tiff, &image, value](int tx, int ty) {
+      const cv::Rect region =
+          cv::Rect(tx * tiff.tile_px, ty * tiff.tile_px, tiff.tile_px, tiff.tile_px) &
+          cv::Rect(0, 0, image.width_px, image.height_px);
+      return value ? rendered.Value(region) : rendered.Colour(region);
+    };
+  };
+  const auto stage = [&](const char* name) {
+    return [&o, name](const Progress& p) {
+      return !o.progress || o.progress({name, p.done, p.total});
+    };
+  };
+  tiff.compression = io::TiffCompression::kJpeg;
+  tiff.progress = stage("colour.tif");
+  io::WriteTiledTiff(out_dir + "/colour.tif", image.width_px, image.height_px, CV_8UC3,
+                     tiff_source(false), tiff);
+  rendered.Restart();
+  tiff.compression = io::TiffCompression::kDeflate;
+  tiff.progress = stage("deviation_mm.tif");
+  io::WriteTiledTiff(out_dir + "/deviation_mm.tif", image.width_px, image.height_px, CV_32FC1,
+                     tiff_source(true), tiff);
+  const cv::Size size(image.width_px, image.height_px);
+  if (o.deep_zoom) {
+    io::DeepZoomOptions dzi;
+    rendered.Restart();
+    dzi.progress = stage("colour.dzi");
+    io::WriteDeepZoom(out_dir + "/colour", size, CV_8UC3,
+                      [&](const cv::Rect& r) { return rendered.Colour(r); }, dzi);
+    rendered.Restart();
+    dzi.progress = stage("deviation.dzi");
+    io::WriteDeepZoom(out_dir + "/deviation", size, CV_8UC3,
+                      [&](const cv::Rect& r) {
+                        return recon::TurboDeviation(rendered.Value(r), o.range_mm);
+                      },
+                      dzi);
+  }
+  const std::string legend = out_dir + "/deviation_legend.png";
+  if (!cv::imwrite(legend, recon::DeviationLegend(400, o.range_mm)))
+    throw IoError(legend + ": cannot write");
+  summary.tiles_rendered = rendered.rendered();
+  summary.seconds_render = SecondsSince(render_start);
+  summary.seconds_total = SecondsSince(start);
+
+  nlohmann::json j;
+  j["format"] = "flue unwrapped wall 1";
+  j["pixel_grid"] =
+      "column x covers u in [u_min + x*s, u_min + (x+1)*s), row y covers v in "
+      "(v_max - (y+1)*s, v_max - y*s], s = mm_per_px / 1000; u = theta * R(v) (arc length at the "
+      "fitted radius, theta counter-clockwise seen from above from theta_origin_direction), v = "
+      "height along the axis from its base";
+  j["mm_per_px"] = summary.mm_per_px;
+  j["width_px"] = image.width_px;
+  j["height_px"] = image.height_px;
+  j["u_min_m"] = image.u_min_m;
+  j["v_max_m"] = image.v_max_m;
+  j["v_min_m"] = v_min;
+  j["axis"] = AxisJson(summary.axis);
+  j["layers"] = {{"colour", "colour.tif"},
+                 {"deviation_mm", "deviation_mm.tif"},
+                 {"deviation_legend", "deviation_legend.png"}};
+  if (o.deep_zoom) {
+    j["layers"]["colour_dzi"] = "colour.dzi";
+    j["layers"]["deviation_dzi"] = "deviation.dzi";
+  }
+  j["deviation"] = {{"smoothing_m", o.deviation.smoothing_m},
+                    {"robust_threshold_m", o.deviation.robust_threshold_m},
+                    {"cg_iterations", summary.deviation.cg_iterations},
+                    {"outlier_vertices", summary.deviation.outliers},
+                    {"mean_edge_m", summary.deviation.mean_edge_m},
+                    {"false_colour_range_mm", o.range_mm},
+                    {"sign", "+ deeper (away from the axis)"}};
+  j["mesh"] = {{"vertices", mesh.vertices.size()},
+               {"faces", summary.faces},
+               {"seam_faces", summary.seam_faces},
+               {"has_colour", !mesh.colors.empty()}};
+  j["fit"] = {{"inlier_fraction", summary.fit.inlier_fraction}, {"rms_m", summary.fit.rms_m}};
+  j["render"] = {{"gl", summary.gl},
+                 {"backend", render::ToString(o.backend)},
+                 {"tile_px", {o.tile.width, o.tile.height}},
+                 {"tiles_rendered", summary.tiles_rendered},
+                 {"face_tile_entries", rendered.bin_entries()}};
+  j["seconds"] = {{"fit", summary.seconds_fit},
+                  {"deviation", summary.seconds_deviation},
+                  {"render_and_write", summary.seconds_render},
+                  {"total", summary.seconds_total}};
+  io::WriteJsonFile(out_dir + "/wall.json", j);
+  return summary;
+}
+
+}  // namespace flue::app

@@ -29,7 +29,13 @@ void AddUnwrapCommand(CLI::App& app, CommandContext& context) {
           ->capture_default_str();
   cmd->add_option("--width", options->width_px, "Image width in pixels (sets the scale instead)")
       ->excludes(scale);
-  cmd->add_flag("--cone", options->cone, "Fit a tapering (conic) chimney");
+  auto axis_from = std::make_shared<std::string>();
+  CLI::Option* cone = cmd->add_flag("--cone", options->cone, "Fit a tapering (conic) chimney");
+  cmd->add_option("--axis-from", *axis_from,
+                  "Use the axis of an earlier wall.json instead of fitting (same pixel grid for "
+                  "the fast and the dense mesh)")
+      ->check(CLI::ExistingFile)
+      ->excludes(cone);
   cmd->add_option("--tile", *tile, "Render tile WIDTHxHEIGHT, at most 16384 a side")
       ->capture_default_str();
   cmd->add_option("--gl", *backend, "OpenGL: osmesa (headless) or glfw (desktop GPU)")
@@ -49,6 +55,7 @@ void AddUnwrapCommand(CLI::App& app, CommandContext& context) {
     context.run = [=, &context] {
       ParseSize("--tile", *tile, options->tile.width, options->tile.height);
       options->backend = *backend == "glfw" ? render::GlBackend::kGlfw : render::GlBackend::kOsMesa;
+      if (!axis_from->empty()) options->axis = ReadWallAxis(*axis_from);
       options->progress = context.progress->Callback();
       const io::Mesh mesh = io::ReadPly(*mesh_path);
       const WallOrthoimageSummary s = RenderWallOrthoimage(mesh, *out_dir, *options);

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <utility>
 
@@ -111,6 +112,28 @@ nlohmann::json AxisJson(const recon::ChimneyAxis& axis) {
 
 }  // namespace
 
+recon::ChimneyAxis ReadWallAxis(const std::string& wall_json) {
+  std::ifstream in(wall_json);
+  if (!in) throw InputError(wall_json + ": cannot open");
+  try {
+    const nlohmann::json j = nlohmann::json::parse(in);
+    const nlohmann::json& a = j.at("axis");
+    recon::ChimneyAxis axis;
+    for (int k = 0; k < 3; ++k) {
+      axis.base[k] = a.at("base_m").at(k).get<double>();
+      axis.axis[k] = a.at("direction").at(k).get<double>();
+    }
+    axis.axis.normalize();
+    axis.radius_m = a.at("radius_m").get<double>();
+    axis.taper = a.at("taper").get<double>();
+    axis.height_m = a.at("height_m").get<double>();
+    if (!(axis.radius_m > 0) || !axis.axis.allFinite()) throw InputError("bad axis");
+    return axis;
+  } catch (const std::exception& e) {
+    throw InputError(wall_json + ": not a flue wall.json with an axis (" + e.what() + ")");
+  }
+}
+
 std::string WallOrthoimageOptions::Check() const {
   if (width_px < 0) return "--width must be positive";
   if (width_px == 0 && !(mm_per_px > 0)) return "--mm-per-px must be positive";
@@ -134,7 +157,7 @@ WallOrthoimageSummary RenderWallOrthoimage(const io::Mesh& mesh, const std::stri
   for (const Eigen::Vector3f& v : mesh.vertices) points.push_back(v.cast<double>());
   recon::AxisFitOptions fit;
   fit.cone = o.cone;
-  summary.axis = recon::FitChimneyAxis(points, fit, &summary.fit);
+  summary.axis = o.axis ? *o.axis : recon::FitChimneyAxis(points, fit, &summary.fit);
   const recon::UnwrappedMesh unwrapped = recon::UnwrapMesh(mesh, summary.axis);
   summary.faces = mesh.faces.size();
   summary.seam_faces = unwrapped.seam_faces;
@@ -142,11 +165,10 @@ WallOrthoimageSummary RenderWallOrthoimage(const io::Mesh& mesh, const std::stri
 
   ReportProgress(o.progress, {"deviation", 0, 1});
   const Clock::time_point deviation_start = Clock::now();
-  const std::vector<double> radial(unwrapped.radial_m.begin(),
-                                   unwrapped.radial_m.begin() +
-                                       static_cast<std::ptrdiff_t>(mesh.vertices.size()));
-  const render::WallMesh wall = ToWallMesh(
-      mesh, unwrapped, recon::DeviationLayer(mesh, radial, o.deviation, &summary.deviation));
+  const render::WallMesh wall =
+      ToWallMesh(mesh, unwrapped,
+                 recon::WallDeviation(unwrapped, summary.axis, mesh.vertices.size(), o.deviation,
+                                      &summary.deviation));
   summary.seconds_deviation = SecondsSince(deviation_start);
 
   double v_min = 0, v_max = 0;
@@ -250,14 +272,17 @@ WallOrthoimageSummary RenderWallOrthoimage(const io::Mesh& mesh, const std::stri
                     {"robust_threshold_m", o.deviation.robust_threshold_m},
                     {"cg_iterations", summary.deviation.cg_iterations},
                     {"outlier_vertices", summary.deviation.outliers},
-                    {"mean_edge_m", summary.deviation.mean_edge_m},
+                    {"grid", {summary.deviation.grid_columns, summary.deviation.grid_rows}},
+                    {"grid_cell_m", o.deviation.grid_cell_m},
                     {"false_colour_range_mm", o.range_mm},
                     {"sign", "+ deeper (away from the axis)"}};
   j["mesh"] = {{"vertices", mesh.vertices.size()},
                {"faces", summary.faces},
                {"seam_faces", summary.seam_faces},
                {"has_colour", !mesh.colors.empty()}};
-  j["fit"] = {{"inlier_fraction", summary.fit.inlier_fraction}, {"rms_m", summary.fit.rms_m}};
+  j["fit"] = {{"given", o.axis.has_value()},
+              {"inlier_fraction", summary.fit.inlier_fraction},
+              {"rms_m", summary.fit.rms_m}};
   j["render"] = {{"gl", summary.gl},
                  {"backend", render::ToString(o.backend)},
                  {"tile_px", {o.tile.width, o.tile.height}},

@@ -10,6 +10,7 @@
 //   deviation_legend.png                    the false-colour scale
 //   wall.json          scale, pixel grid, theta origin, axis, counts and timings
 
+#include <optional>
 #include <string>
 
 #include <opencv2/core/types.hpp>
@@ -27,6 +28,9 @@ struct WallOrthoimageOptions {
   double mm_per_px = 2;        // image scale; used when width_px == 0
   int width_px = 0;            // > 0: the scale that makes the wall this wide instead
   bool cone = false;           // fit a tapering axis
+  // Set: use this axis instead of fitting one, so walls of several meshes of one
+  // chimney (fast and dense) share their pixel grid.
+  std::optional<recon::ChimneyAxis> axis;
   cv::Size tile{800, 600};     // render tiles (px), at most the GL viewport limit
   render::GlBackend backend = render::GlBackend::kOsMesa;
   recon::DeviationOptions deviation;  // smoothing length, robust threshold
@@ -52,6 +56,10 @@ struct WallOrthoimageSummary {
 // for an empty mesh, bad options or a wall too large for the scale (> 2^31 px a
 // side), flue::Error when GL fails, flue::IoError when writing fails,
 // flue::Cancelled from progress.
+// The axis recorded in a wall.json that RenderWallOrthoimage wrote. Throws
+// flue::InputError naming the file when it is not one.
+recon::ChimneyAxis ReadWallAxis(const std::string& wall_json);
+
 WallOrthoimageSummary RenderWallOrthoimage(const io::Mesh& mesh, const std::string& out_dir,
                                            const WallOrthoimageOptions& options);
 

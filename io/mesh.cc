@@ -119,9 +119,10 @@ void StoreVertexValue(Mesh& mesh, std::size_t i, const std::string& name, double
 
 Mesh ReadPly(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw IoError(path + ": cannot open for reading");
+  if (!in) throw InputError(path + ": cannot open for reading (missing or unreadable)");
   std::string line;
   if (!std::getline(in, line) || Trim(line) != "ply") throw InputError(path + ": not a PLY file");
+  bool header_ends = false;
   bool ascii = false;
   std::vector<PlyElement> elements;
   for (int number = 2; std::getline(in, line); ++number) {
@@ -154,9 +155,11 @@ Mesh ReadPly(const std::string& path) {
       }
       elements.back().properties.push_back(p);
     } else if (keyword == "end_header") {
+      header_ends = true;
       break;
     }
   }
+  if (!header_ends) throw InputError(path + ": the PLY header has no end_header (truncated?)");
   Mesh mesh;
   for (const PlyElement& e : elements) {
     const bool vertex = e.name == "vertex", face = e.name == "face";

@@ -13,6 +13,14 @@
 // vertices further than `robust_threshold_m` from s get weight 0 (re-solved,
 // warm-started), so a ladder or a carved-out brick does not drag the surface and
 // leave a false halo around itself.
+//
+// WallDeviation solves the same problem on the unwrapped wall: s is bilinear on
+// a periodic (theta, height) grid of `grid_cell_m`, the smoothing term the grid
+// Laplacian. A chimney wall is a height field over its axis, and the grid keeps
+// the solve small (a 98 m chimney at 5 cm: 0.7 M unknowns) and independent of the
+// mesh's size; DeviationLayer on the mesh's own graph suits shapes that are not
+// a height field but costs hundreds of CG iterations over every vertex.
+
 #include <cstddef>
 #include <string>
 #include <vector>
@@ -20,6 +28,8 @@
 #include <opencv2/core/mat.hpp>
 
 #include "io/mesh.h"
+#include "reconstruction/axis_fit.h"
+#include "reconstruction/unwrap.h"
 
 namespace flue::recon {
 
@@ -29,11 +39,13 @@ struct DeviationOptions {
   int robust_passes = 2;             // 1: no reweighting
   int max_cg_iterations = 2000;
   double cg_tolerance = 1e-5;        // relative residual
+  double grid_cell_m = 0.05;         // WallDeviation's grid; at most smoothing_m / 2
   std::string Check() const;
 };
 
 struct DeviationSummary {
-  double mean_edge_m = 0;
+  double mean_edge_m = 0;            // DeviationLayer
+  int grid_columns = 0, grid_rows = 0;  // WallDeviation
   int cg_iterations = 0;             // over all passes
   std::size_t outliers = 0;          // vertices with weight 0 in the last pass
   double seconds = 0;
@@ -46,6 +58,13 @@ struct DeviationSummary {
 std::vector<double> DeviationLayer(const io::Mesh& mesh, const std::vector<double>& radial_m,
                                    const DeviationOptions& options = {},
                                    DeviationSummary* summary = nullptr);
+
+// The same per source vertex of `unwrapped` (the first `vertices` of it, those
+// of the input mesh), `axis` the one it was unwrapped with. Throws
+// flue::InputError for an empty wall or invalid options.
+std::vector<double> WallDeviation(const UnwrappedMesh& unwrapped, const ChimneyAxis& axis,
+                                  std::size_t vertices, const DeviationOptions& options = {},
+                                  DeviationSummary* summary = nullptr);
 
 // The deviation layer for the eye: CV_32FC1 millimetres to BGR with the turbo
 // colour map over [-range_mm, +range_mm] (deeper = warmer), NaN (no wall) black.

@@ -242,8 +242,12 @@ WallSample Chimney::Surface(double theta, double z) const {
     }
   }
   for (const Defect& d : defects_) {
-    if (theta < d.theta_min || theta > d.theta_max || z < d.z_min || z > d.z_max) continue;
-    const Eigen::Vector2d at(theta * radius, z);
+    // A defect may reach across theta = 0 (theta_min < 0 or theta_max > 2 pi).
+    double t = theta;
+    if (t > d.theta_max) t -= kTwoPi;
+    if (t < d.theta_min) t += kTwoPi;
+    if (t < d.theta_min || t > d.theta_max || z < d.z_min || z > d.z_max) continue;
+    const Eigen::Vector2d at(t * radius, z);
     switch (d.type) {
       case DefectType::kCrack:
         if (DistanceToPolyline(at, d.polyline) < d.width_m / 2) {
@@ -258,7 +262,7 @@ WallSample Chimney::Surface(double theta, double z) const {
       case DefectType::kSpalling: {
         const double ea = (d.theta_max - d.theta_min) / 2, ez = (d.z_max - d.z_min) / 2;
         const double q =
-            std::pow((theta - d.centre.x()) / ea, 2) + std::pow((z - d.centre.y()) / ez, 2);
+            std::pow((t - d.centre.x()) / ea, 2) + std::pow((z - d.centre.y()) / ez, 2);
         if (q < 1) {
           s.depth_m = d.depth_m * (0.6 + 0.4 * ValueNoise(at.x() / 0.02, z / 0.02, d.id));
           s.albedo = Scaled({0.78f, 0.72f, 0.64f}, Grain(p.grain, at.x(), z));

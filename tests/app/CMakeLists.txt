@@ -4,3 +4,7 @@ target_link_libraries(flue_cli_tests PRIVATE nlohmann_json::nlohmann_json)
 target_compile_definitions(flue_cli_tests PRIVATE FLUE_BINARY="$<TARGET_FILE:flue>"
   FLUE_TSP_DATA="${PROJECT_SOURCE_DIR}/tests/planning/data")
 add_dependencies(flue_cli_tests flue)
+
+# The unwrap job on simulated ground truth (library level, OSMesa).
+flue_test(flue_jobs_tests wall_orthoimage_test.cc ../io/flight_fixture.cc)
+target_link_libraries(flue_jobs_tests PRIVATE flue_jobs nlohmann_json::nlohmann_json)

@@ -219,5 +219,45 @@ TEST(Cli, MissionUploadToNobodyFailsClearly) {
       2);
 }
 
+TEST(Cli, UnwrapWritesTheWallLayersAndReusesAnAxis) {
+  TempDir temp;
+  const Result sample = Flue("-q simulate --preset mockup --out " + (temp / "f") +
+                                 " --frames 2 --size 64x40 --mesh-spacing 0.05",
+                             temp);
+  ASSERT_EQ(sample.exit_code, 0) << sample.err;
+  const std::string mesh = temp / "f/ground_truth/mesh.ply";
+  const Result unwrap = Flue("-q unwrap " + mesh + " --out " + (temp / "w") + " --mm-per-px 20", temp);
+  ASSERT_EQ(unwrap.exit_code, 0) << unwrap.err;
+  EXPECT_NE(unwrap.out.find("wall.json"), std::string::npos) << unwrap.out;
+  for (const char* file : {"colour.tif", "deviation_mm.tif", "colour.dzi", "deviation.dzi",
+                           "deviation_legend.png", "colour_files/0/0_0.jpg"})
+    EXPECT_TRUE(fs::exists(temp.path() / "w" / file)) << file;
+  const nlohmann::json wall = nlohmann::json::parse(io::testing::ReadFile(temp / "w/wall.json"));
+  EXPECT_DOUBLE_EQ(wall.at("mm_per_px").get<double>(), 20.0);
+  EXPECT_NEAR(wall.at("axis").at("radius_m").get<double>(), 1.85, 0.05);  // octagon, 1.8 m inradius
+  // The same axis again at a width in pixels.
+  const Result again = Flue("-q unwrap " + mesh + " --out " + (temp / "w2") + " --width 300 --axis-from " +
+                                (temp / "w/wall.json") + " --no-dzi",
+                            temp);
+  ASSERT_EQ(again.exit_code, 0) << again.err;
+  const nlohmann::json wall2 = nlohmann::json::parse(io::testing::ReadFile(temp / "w2/wall.json"));
+  EXPECT_EQ(wall2.at("width_px").get<int>(), 300);
+  EXPECT_TRUE(wall2.at("fit").at("given").get<bool>());
+  EXPECT_DOUBLE_EQ(wall2.at("axis").at("radius_m").get<double>(),
+                   wall.at("axis").at("radius_m").get<double>());
+  EXPECT_FALSE(fs::exists(temp.path() / "w2/colour.dzi"));
+  // Bad input: no such mesh, not a PLY, both scales.
+  const Result missing = Flue("unwrap " + (temp / "none.ply") + " --out " + (temp / "x"), temp);
+  EXPECT_EQ(missing.exit_code, 2);
+  EXPECT_NE(missing.err.find("none.ply"), std::string::npos) << missing.err;
+  io::testing::WriteFile(temp / "bad.ply", "ply\nformat binary_little_endian 1.0\nelement vertex 5\n");
+  const Result bad = Flue("unwrap " + (temp / "bad.ply") + " --out " + (temp / "x"), temp);
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("bad.ply"), std::string::npos) << bad.err;
+  EXPECT_EQ(Flue("unwrap " + mesh + " --out " + (temp / "x") + " --width 100 --mm-per-px 2", temp)
+                .exit_code,
+            2);
+}
+
 }  // namespace
 }  // namespace flue::app

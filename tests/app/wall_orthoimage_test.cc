@@ -1,0 +1,203 @@
+#include "app/wall_orthoimage.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <optional>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "app/render/wall_tiles.h"
+#include "../io/flight_fixture.h"
+#include "io/error.h"
+#include "io/tiled_tiff_reader.h"
+#include "simulation/chimney.h"
+#include "simulation/ground_truth.h"
+
+namespace flue::app {
+namespace {
+
+// A 1 m section of the industrial chimney (cone, ovality, ladder, mortar
+// joints) with hand-placed defects: two cracks 2 and 3 mm deep, a carved-out
+// brick, a spalled patch, one of them across the seam.
+std::vector<sim::Defect> Defects(const sim::ChimneyParams& params) {
+  const sim::Chimney plain(params, {});
+  std::vector<sim::Defect> defects;
+  const auto crack = [&](int id, double theta, double z, double width, double depth) {
+    sim::Defect d;
+    d.id = id;
+    d.type = sim::DefectType::kCrack;
+    d.width_m = width;
+    d.depth_m = depth;
+    const double r = plain.MeanRadius(z);
+    for (int k = 0; k <= 5; ++k)
+      d.polyline.emplace_back(theta * r + 0.02 * std::sin(k), z + 0.05 * k);
+    d.theta_min = (theta * r - 0.02 - width) / r;
+    d.theta_max = (theta * r + 0.02 + width) / r;
+    d.z_min = z - width;
+    d.z_max = z + 0.25 + width;
+    d.centre = {theta, z + 0.125};
+    defects.push_back(d);
+  };
+  const auto patch = [&](int id, sim::DefectType type, double theta, double z, double half_w,
+                         double half_h, double depth) {
+    sim::Defect d;
+    d.id = id;
+    d.type = type;
+    d.depth_m = depth;
+    const double r = plain.MeanRadius(z);
+    d.theta_min = theta - half_w / r;
+    d.theta_max = theta + half_w / r;
+    d.z_min = z - half_h;
+    d.z_max = z + half_h;
+    d.centre = {theta, z};
+    defects.push_back(d);
+  };
+  crack(1, 1.0, 0.3, 0.006, 0.002);
+  crack(2, 4.0, 0.5, 0.004, 0.003);
+  patch(3, sim::DefectType::kMissingBrick, 2.5, 0.55, 0.11, 0.035, 0.03);
+  patch(4, sim::DefectType::kSpalling, 5.2, 0.4, 0.08, 0.06, 0.012);
+  patch(5, sim::DefectType::kMissingBrick, 0.01, 0.75, 0.11, 0.035, 0.025);  // across the seam
+  return defects;
+}
+
+struct Wall {
+  WallOrthoimageSummary summary;
+  render::WallImage image;
+  cv::Mat deviation_mm;
+};
+
+Wall Unwrap(const sim::Chimney& chimney, const std::string& dir,
+           std::optional<recon::ChimneyAxis> axis = {}) {
+  const io::Mesh mesh = sim::WallMesh(chimney, 0.004, {});
+  WallOrthoimageOptions o;
+  o.mm_per_px = 2;
+  o.cone = true;
+  o.deep_zoom = false;
+  o.axis = axis;
+  Wall wall;
+  wall.summary = RenderWallOrthoimage(mesh, dir, o);
+  std::ifstream in(dir + "/wall.json");
+  const nlohmann::json j = nlohmann::json::parse(in);
+  wall.image.mm_per_px = j.at("mm_per_px");
+  wall.image.u_min_m = j.at("u_min_m");
+  wall.image.v_max_m = j.at("v_max_m");
+  wall.image.width_px = j.at("width_px");
+  wall.image.height_px = j.at("height_px");
+  io::TiledTiffReader reader(dir + "/deviation_mm.tif");
+  wall.deviation_mm =
+      reader.ReadRegion(0, {0, 0, wall.image.width_px, wall.image.height_px});
+  return wall;
+}
+
+// Where the wall point (theta, z) of the simulator's frame lies in the image,
+// through the fitted axis that wall.json records.
+Eigen::Vector2d ExpectedPixel(const sim::Chimney& chimney, const Wall& wall, double theta,
+                              double z) {
+  const recon::ChimneyAxis& axis = wall.summary.axis;
+  const Eigen::Vector3d q = axis.ChimneyFromWorld() * chimney.PointAt(theta, z);
+  double t = std::atan2(q.y(), q.x());
+  if (t < 0) t += 2 * M_PI;
+  return wall.image.PixelFromUv({t * axis.RadiusAt(q.z()), q.z()});
+}
+
+TEST(WallOrthoimage, DefectsAppearWhereTheGroundTruthPutsThem) {
+  sim::ChimneyParams params = sim::PresetParams("industrial");
+  params.z_min_m = 0;
+  params.z_max_m = 1.0;
+  const sim::Chimney plain(params, {});
+  const sim::Chimney damaged(params, Defects(params));
+  io::testing::TempDir dir;
+  const Wall after = Unwrap(damaged, dir / "damaged");
+  // The undamaged wall on the same pixel grid, through the axis wall.json records.
+  const Wall before = Unwrap(plain, dir / "plain", ReadWallAxis(dir / "damaged/wall.json"));
+  std::printf("wall %d x %d px, axis radius %.4f m, taper %.5f, deviation CG %d iterations\n",
+              after.image.width_px, after.image.height_px, after.summary.axis.radius_m,
+              after.summary.axis.taper, after.summary.deviation.cg_iterations);
+  ASSERT_EQ(before.image.width_px, after.image.width_px);
+  ASSERT_EQ(before.image.height_px, after.image.height_px);
+  cv::Mat change = after.deviation_mm - before.deviation_mm;
+  // The measure: each defect's centre within 2 px + 5 mm of where it
+  // should be; its extent within that plus one mesh spacing (4 mm), the
+  // ground-truth mesh's sampling of the defect's edge.
+  const double centre_px = 2 + 5 / after.image.mm_per_px;
+  const double edge_px = centre_px + 4 / after.image.mm_per_px;
+  const int width_px = after.image.width_px;
+  for (const sim::Defect& d : damaged.defects()) {
+    // Expected box; a defect across the seam reaches below x = 0.
+    Eigen::Vector2d lo = ExpectedPixel(damaged, after, d.theta_min, d.z_max);
+    const Eigen::Vector2d hi = ExpectedPixel(damaged, after, d.theta_max, d.z_min);
+    if (lo.x() > hi.x()) lo.x() -= width_px;
+    // Pixels whose deviation rose by half the defect's depth, near the box; a
+    // part past the seam is moved back by the image width.
+    const double threshold_mm = 0.5 * 1000 * d.depth_m;
+    std::vector<cv::Point> on;
+    for (const int shift : {0, width_px}) {
+      const cv::Rect window =
+          cv::Rect(cv::Point(static_cast<int>(lo.x()) + shift - 25, static_cast<int>(lo.y()) - 25),
+                   cv::Point(static_cast<int>(hi.x()) + shift + 25, static_cast<int>(hi.y()) + 25)) &
+          cv::Rect(0, 0, width_px, after.image.height_px);
+      if (window.empty()) continue;
+      std::vector<cv::Point> part;
+      cv::findNonZero(change(window) > threshold_mm, part);
+      for (const cv::Point& p : part) on.push_back(p + window.tl() - cv::Point(shift, 0));
+    }
+    ASSERT_FALSE(on.empty()) << "defect " << d.id << " not visible";
+    const cv::Rect found = cv::boundingRect(on);
+    const Eigen::Vector2d found_centre(found.x + found.width / 2.0, found.y + found.height / 2.0);
+    const Eigen::Vector2d expected_centre = (lo + hi) / 2;
+    std::printf("defect %d (%s, %.0f mm deep): centre off by %.1f px; box x %.1f-%.1f y %.1f-%.1f, "
+                "found x %d-%d y %d-%d\n",
+                d.id, sim::ToString(d.type), 1000 * d.depth_m,
+                (found_centre - expected_centre).norm(), lo.x(), hi.x(), lo.y(), hi.y(), found.x,
+                found.br().x, found.y, found.br().y);
+    EXPECT_LE((found_centre - expected_centre).norm(), centre_px) << "defect " << d.id;
+    EXPECT_NEAR(found.x, lo.x(), edge_px) << "defect " << d.id;
+    EXPECT_NEAR(found.br().x, hi.x(), edge_px) << "defect " << d.id;
+    EXPECT_NEAR(found.y, lo.y(), edge_px) << "defect " << d.id;
+    EXPECT_NEAR(found.br().y, hi.y(), edge_px) << "defect " << d.id;
+
+    if (d.type != sim::DefectType::kCrack) continue;
+    const cv::Rect window = (found + cv::Size(50, 50)) - cv::Point(25, 25);
+    // The crack against the brick faces around it (the plain wall's deviation
+    // below 2 mm: not a joint).
+    std::vector<double> crack, background;
+    for (int y = window.y; y < window.br().y; ++y)
+      for (int x = window.x; x < window.br().x; ++x) {
+        const double dev = after.deviation_mm.at<float>(y, x);
+        if (change.at<float>(y, x) > threshold_mm) {
+          crack.push_back(dev);
+        } else if (std::abs(before.deviation_mm.at<float>(y, x)) < 2 &&
+                   std::abs(change.at<float>(y, x)) < 0.1) {
+          background.push_back(dev);
+        }
+      }
+    ASSERT_GT(background.size(), 1000u);
+    cv::Scalar mean, sigma;
+    cv::meanStdDev(background, mean, sigma);
+    std::nth_element(crack.begin(), crack.begin() + crack.size() / 2, crack.end());
+    const double signal = crack[crack.size() / 2] - mean[0];
+    std::printf("  crack median %+.2f mm over the brick faces, background sigma %.2f mm: %.1f sigma\n",
+                signal, sigma[0], signal / sigma[0]);
+    EXPECT_GE(signal, 3 * sigma[0]) << "defect " << d.id;
+  }
+}
+
+TEST(WallOrthoimage, BadInputIsAClearError) {
+  io::testing::TempDir dir;
+  io::Mesh empty;
+  EXPECT_THROW(RenderWallOrthoimage(empty, dir / "x", {}), InputError);
+  WallOrthoimageOptions o;
+  o.mm_per_px = 0;
+  EXPECT_EQ(o.Check(), "--mm-per-px must be positive");
+  o.mm_per_px = 2;
+  o.tile = {8, 8};
+  EXPECT_EQ(o.Check(), "tiles must be at least 16 x 16 px");
+}
+
+}  // namespace
+}  // namespace flue::app

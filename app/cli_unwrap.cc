@@ -64,8 +64,7 @@ void AddUnwrapCommand(CLI::App& app, CommandContext& context) {
                 << " across the seam): axis radius " << s.axis.radius_m << " m, "
                 << 100 * s.fit.inlier_fraction << " % inliers; wall " << s.width_px << " x "
                 << s.height_px << " px at " << s.mm_per_px << " mm/px, " << s.tiles_rendered
-                << " GL tiles in " << s.seconds_total << " s; wrote " << *out_dir
-                << "/wall.json\n";
+                << " GL tiles in " << s.seconds_total << " s; wrote " << *out_dir << "/wall.json\n";
       return kExitOk;
     };
   });

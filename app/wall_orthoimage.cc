@@ -194,8 +194,8 @@ WallOrthoimageSummary RenderWallOrthoimage(const io::Mesh& mesh, const std::stri
   summary.gl = context->description();
   render::GlTileRenderer renderer(*context, o.tile);
   ReportProgress(o.progress, {"bins", 0, 1});
-  RenderedWall rendered(wall, image,
-                        {o.tile.width, o.tile.height, image.width_px, image.height_px}, renderer);
+  RenderedWall rendered(wall, image, {o.tile.width, o.tile.height, image.width_px, image.height_px},
+                        renderer);
 
   const nlohmann::json description = {{"mm_per_px", summary.mm_per_px},
                                       {"u_min_m", image.u_min_m},
@@ -230,15 +230,15 @@ WallOrthoimageSummary RenderWallOrthoimage(const io::Mesh& mesh, const std::stri
     io::DeepZoomOptions dzi;
     rendered.Restart();
     dzi.progress = stage("colour.dzi");
-    io::WriteDeepZoom(out_dir + "/colour", size, CV_8UC3,
-                      [&](const cv::Rect& r) { return rendered.Colour(r); }, dzi);
+    io::WriteDeepZoom(
+        out_dir + "/colour", size, CV_8UC3, [&](const cv::Rect& r) { return rendered.Colour(r); },
+        dzi);
     rendered.Restart();
     dzi.progress = stage("deviation.dzi");
-    io::WriteDeepZoom(out_dir + "/deviation", size, CV_8UC3,
-                      [&](const cv::Rect& r) {
-                        return recon::TurboDeviation(rendered.Value(r), o.range_mm);
-                      },
-                      dzi);
+    io::WriteDeepZoom(
+        out_dir + "/deviation", size, CV_8UC3,
+        [&](const cv::Rect& r) { return recon::TurboDeviation(rendered.Value(r), o.range_mm); },
+        dzi);
   }
   const std::string legend = out_dir + "/deviation_legend.png";
   if (!cv::imwrite(legend, recon::DeviationLegend(400, o.range_mm)))

@@ -25,18 +25,18 @@
 namespace flue::app {
 
 struct WallOrthoimageOptions {
-  double mm_per_px = 2;        // image scale; used when width_px == 0
-  int width_px = 0;            // > 0: the scale that makes the wall this wide instead
-  bool cone = false;           // fit a tapering axis
+  double mm_per_px = 2;  // image scale; used when width_px == 0
+  int width_px = 0;      // > 0: the scale that makes the wall this wide instead
+  bool cone = false;     // fit a tapering axis
   // Set: use this axis instead of fitting one, so walls of several meshes of one
   // chimney (fast and dense) share their pixel grid.
   std::optional<recon::ChimneyAxis> axis;
-  cv::Size tile{800, 600};     // render tiles (px), at most the GL viewport limit
+  cv::Size tile{800, 600};  // render tiles (px), at most the GL viewport limit
   render::GlBackend backend = render::GlBackend::kOsMesa;
   recon::DeviationOptions deviation;  // smoothing length, robust threshold
-  double range_mm = 10;        // false colour spans [-range, +range]
-  bool deep_zoom = true;       // also write the DZI pyramids
-  ProgressCallback progress;   // stages "axis", "deviation", "bins", then per output
+  double range_mm = 10;               // false colour spans [-range, +range]
+  bool deep_zoom = true;              // also write the DZI pyramids
+  ProgressCallback progress;          // stages "axis", "deviation", "bins", then per output
   std::string Check() const;
 };
 

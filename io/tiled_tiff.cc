@@ -24,6 +24,16 @@ struct TiffCloser {
   void operator()(TIFF* t) const { TIFFClose(t); }
 };
 
+// GDAL's no-data tag (ASCII), so GDAL and QGIS treat NaN in a float layer as
+// "no wall" rather than as a value.
+constexpr ttag_t kGdalNoData = 42113;
+
+void RegisterGdalNoData(TIFF* tif) {
+  static const TIFFFieldInfo kInfo[] = {
+      {kGdalNoData, -1, -1, TIFF_ASCII, FIELD_CUSTOM, 1, 0, const_cast<char*>("GDAL_NODATA")}};
+  TIFFMergeFieldInfo(tif, kInfo, 1);
+}
+
 void SetDirectory(TIFF* tif, int width, int height, int type, bool reduced,
                   const TiledTiffOptions& o) {
   const int channels = CV_MAT_CN(type);
@@ -46,6 +56,10 @@ void SetDirectory(TIFF* tif, int width, int height, int type, bool reduced,
   if (jpeg) TIFFSetField(tif, TIFFTAG_JPEGQUALITY, o.jpeg_quality);
   if (!o.description.empty() && !reduced)
     TIFFSetField(tif, TIFFTAG_IMAGEDESCRIPTION, o.description.c_str());
+  if (is_float) {
+    RegisterGdalNoData(tif);  // per directory: libtiff forgets custom fields between them
+    TIFFSetField(tif, kGdalNoData, "nan");
+  }
 }
 
 // Writes one tile: pads edge tiles, turns BGR into RGB.

@@ -52,10 +52,11 @@ TiledTiffReader::TiledTiffReader(const std::string& path) : path_(path) {
 TiledTiffReader::~TiledTiffReader() { TIFFClose(Handle(tif_)); }
 
 cv::Mat TiledTiffReader::ReadTile(int level, int tx, int ty) {
-  if (level < 0 || level >= levels()) throw InputError(path_ + ": no level " + std::to_string(level));
+  if (level < 0 || level >= levels())
+    throw InputError(path_ + ": no level " + std::to_string(level));
   const cv::Size size = LevelSize(level);
-  const cv::Rect rect = cv::Rect(tx * tile_.width, ty * tile_.height, tile_.width, tile_.height) &
-                        cv::Rect({}, size);
+  const cv::Rect rect =
+      cv::Rect(tx * tile_.width, ty * tile_.height, tile_.width, tile_.height) & cv::Rect({}, size);
   if (tx < 0 || ty < 0 || rect.empty()) throw InputError(path_ + ": tile outside the level");
   TIFF* tif = Handle(tif_);
   if (!TIFFSetDirectory(tif, static_cast<tdir_t>(level)))
@@ -70,7 +71,8 @@ cv::Mat TiledTiffReader::ReadTile(int level, int tx, int ty) {
 }
 
 cv::Mat TiledTiffReader::ReadRegion(int level, const cv::Rect& region) {
-  if (level < 0 || level >= levels()) throw InputError(path_ + ": no level " + std::to_string(level));
+  if (level < 0 || level >= levels())
+    throw InputError(path_ + ": no level " + std::to_string(level));
   if ((region & cv::Rect({}, LevelSize(level))) != region || region.empty())
     throw InputError(path_ + ": region outside the level");
   cv::Mat out(region.size(), type_);

@@ -6,7 +6,6 @@
 
 #include <Eigen/IterativeLinearSolvers>
 #include <Eigen/SparseCore>
-
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
 #include <opencv2/imgproc.hpp>
 
@@ -153,7 +152,8 @@ std::vector<double> WallDeviation(const UnwrappedMesh& unwrapped, const ChimneyA
     v_max = std::max(v_max, uv.y());
   }
   WallGrid grid;
-  grid.columns = std::max(3, static_cast<int>(std::lround(2 * M_PI * axis.radius_m / o.grid_cell_m)));
+  grid.columns =
+      std::max(3, static_cast<int>(std::lround(2 * M_PI * axis.radius_m / o.grid_cell_m)));
   grid.rows = std::max(2, static_cast<int>(std::ceil((v_max - v_min) / o.grid_cell_m)) + 1);
   grid.v_min = v_min;
   grid.row_m = std::max(v_max - v_min, 1e-9) / (grid.rows - 1);
@@ -162,8 +162,8 @@ std::vector<double> WallDeviation(const UnwrappedMesh& unwrapped, const ChimneyA
   const Eigen::Index nodes = static_cast<Eigen::Index>(grid.columns) * grid.rows;
   // The smoothing weight per node: (length / cell)^2 times the samples a node
   // gets, so the cut-off does not depend on the mesh's density.
-  const double mu = std::pow(o.smoothing_m / o.grid_cell_m, 2) *
-                    static_cast<double>(vertices) / static_cast<double>(nodes);
+  const double mu = std::pow(o.smoothing_m / o.grid_cell_m, 2) * static_cast<double>(vertices) /
+                    static_cast<double>(nodes);
   std::vector<Eigen::Triplet<double>> smoothness;
   for (int j = 0; j < grid.rows; ++j)
     for (int i = 0; i < grid.columns; ++i) {

@@ -34,20 +34,20 @@
 namespace flue::recon {
 
 struct DeviationOptions {
-  double smoothing_m = 0.2;          // shapes smoother than about this are removed
+  double smoothing_m = 0.2;           // shapes smoother than about this are removed
   double robust_threshold_m = 0.015;  // offsets further from the surface do not shape it
-  int robust_passes = 2;             // 1: no reweighting
+  int robust_passes = 2;              // 1: no reweighting
   int max_cg_iterations = 2000;
-  double cg_tolerance = 1e-5;        // relative residual
-  double grid_cell_m = 0.05;         // WallDeviation's grid; at most smoothing_m / 2
+  double cg_tolerance = 1e-5;  // relative residual
+  double grid_cell_m = 0.05;   // WallDeviation's grid; at most smoothing_m / 2
   std::string Check() const;
 };
 
 struct DeviationSummary {
-  double mean_edge_m = 0;            // DeviationLayer
+  double mean_edge_m = 0;               // DeviationLayer
   int grid_columns = 0, grid_rows = 0;  // WallDeviation
-  int cg_iterations = 0;             // over all passes
-  std::size_t outliers = 0;          // vertices with weight 0 in the last pass
+  int cg_iterations = 0;                // over all passes
+  std::size_t outliers = 0;             // vertices with weight 0 in the last pass
   double seconds = 0;
 };
 

@@ -13,8 +13,9 @@ out vec3 v_colour;
 out float v_value;
 
 void main() {
-  vec2 ndc = vec2(2.0 * position_px.x / tile_size_px.x - 1.0,
-                  1.0 - 2.0 * position_px.y / tile_size_px.y);
+  // y down maps to GL's window y up unflipped: glReadPixels then returns the
+  // tile's top row first, as the image stores it.
+  vec2 ndc = 2.0 * position_px / tile_size_px - 1.0;
   gl_Position = vec4(ndc, 2.0 * depth - 1.0, 1.0);
   v_colour = colour;
   v_value = value;

@@ -3,8 +3,6 @@
 #include <cstddef>
 #include <limits>
 
-#include <opencv2/core.hpp>
-
 #include "app/render/gl_functions.h"
 #include "app/render/shader_program.h"
 #include "io/error.h"
@@ -115,16 +113,14 @@ TileLayers GlTileRenderer::Render(const std::vector<TileVertex>& vertices,
   if (!vertices.empty()) f.DrawArrays(GL_TRIANGLES, 0, static_cast<GLsizei>(vertices.size()));
 
   TileLayers out;
-  cv::Mat colour(tile_size, CV_8UC3), value(tile_size, CV_32FC1);
+  out.colour.create(tile_size, CV_8UC3);
+  out.value.create(tile_size, CV_32FC1);
   f.PixelStorei(GL_PACK_ALIGNMENT, 1);
   f.ReadBuffer(GL_COLOR_ATTACHMENT0);
-  f.ReadPixels(0, 0, tile_size.width, tile_size.height, GL_BGR, GL_UNSIGNED_BYTE, colour.data);
+  f.ReadPixels(0, 0, tile_size.width, tile_size.height, GL_BGR, GL_UNSIGNED_BYTE, out.colour.data);
   f.ReadBuffer(GL_COLOR_ATTACHMENT1);
-  f.ReadPixels(0, 0, tile_size.width, tile_size.height, GL_RED, GL_FLOAT, value.data);
+  f.ReadPixels(0, 0, tile_size.width, tile_size.height, GL_RED, GL_FLOAT, out.value.data);
   ThrowOnGlError(f, "rendering a wall tile");
-  // GL's rows run bottom-up; the image's top-down.
-  cv::flip(colour, out.colour, 0);
-  cv::flip(value, out.value, 0);
   return out;
 }
 

@@ -150,19 +150,18 @@ TileLayers RasteriseTileCpu(const std::vector<TileVertex>& vertices, const cv::S
           w[k] = ((b.x - a.x) * (py - a.y) - (px - a.x) * (b.y - a.y)) / area;
         }
         if (w[0] < 0 || w[1] < 0 || w[2] < 0) continue;
-        const float z = static_cast<float>(w[0] * v[0].depth + w[1] * v[1].depth +
-                                           w[2] * v[2].depth);
+        const float z =
+            static_cast<float>(w[0] * v[0].depth + w[1] * v[1].depth + w[2] * v[2].depth);
         float& stored = depth.at<float>(y, x);
         if (!(z < stored)) continue;
         stored = z;
         auto& bgr = out.colour.at<cv::Vec3b>(y, x);
         for (int c = 0; c < 3; ++c) {
-          const double level =
-              w[0] * v[0].rgb[c] + w[1] * v[1].rgb[c] + w[2] * v[2].rgb[c];
+          const double level = w[0] * v[0].rgb[c] + w[1] * v[1].rgb[c] + w[2] * v[2].rgb[c];
           bgr[2 - c] = static_cast<std::uint8_t>(std::clamp(std::lround(level), 0L, 255L));
         }
-        out.value.at<float>(y, x) = static_cast<float>(w[0] * v[0].value + w[1] * v[1].value +
-                                                       w[2] * v[2].value);
+        out.value.at<float>(y, x) =
+            static_cast<float>(w[0] * v[0].value + w[1] * v[1].value + w[2] * v[2].value);
       }
     }
   }

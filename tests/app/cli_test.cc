@@ -7,9 +7,11 @@
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
 #include <sys/wait.h>
 
 #include "../io/flight_fixture.h"
+#include "io/tiled_tiff_reader.h"
 
 namespace flue::app {
 namespace {
@@ -23,10 +25,10 @@ struct Result {
   std::string err;  // stderr
 };
 
-// Runs flue with `args` (already quoted for the shell; test-controlled paths).
-Result Flue(const std::string& args, const TempDir& temp) {
+// Runs `command` (already quoted for the shell; test-controlled paths).
+Result RunCommand(const std::string& command_line, const TempDir& temp) {
   const std::string err_file = temp / "stderr.txt";
-  const std::string command = std::string(FLUE_BINARY) + " " + args + " 2>" + err_file;
+  const std::string command = command_line + " 2>" + err_file;
   Result result;
   FILE* pipe = popen(command.c_str(), "r");
   if (!pipe) return result;
@@ -38,6 +40,11 @@ Result Flue(const std::string& args, const TempDir& temp) {
   result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   result.err = io::testing::ReadFile(err_file);
   return result;
+}
+
+// Runs flue with `args`.
+Result Flue(const std::string& args, const TempDir& temp) {
+  return RunCommand(std::string(FLUE_BINARY) + " " + args, temp);
 }
 
 TEST(Cli, VersionAndHelp) {
@@ -226,7 +233,8 @@ TEST(Cli, UnwrapWritesTheWallLayersAndReusesAnAxis) {
                              temp);
   ASSERT_EQ(sample.exit_code, 0) << sample.err;
   const std::string mesh = temp / "f/ground_truth/mesh.ply";
-  const Result unwrap = Flue("-q unwrap " + mesh + " --out " + (temp / "w") + " --mm-per-px 20", temp);
+  const Result unwrap =
+      Flue("-q unwrap " + mesh + " --out " + (temp / "w") + " --mm-per-px 20", temp);
   ASSERT_EQ(unwrap.exit_code, 0) << unwrap.err;
   EXPECT_NE(unwrap.out.find("wall.json"), std::string::npos) << unwrap.out;
   for (const char* file : {"colour.tif", "deviation_mm.tif", "colour.dzi", "deviation.dzi",
@@ -235,9 +243,23 @@ TEST(Cli, UnwrapWritesTheWallLayersAndReusesAnAxis) {
   const nlohmann::json wall = nlohmann::json::parse(io::testing::ReadFile(temp / "w/wall.json"));
   EXPECT_DOUBLE_EQ(wall.at("mm_per_px").get<double>(), 20.0);
   EXPECT_NEAR(wall.at("axis").at("radius_m").get<double>(), 1.85, 0.05);  // octagon, 1.8 m inradius
+  // GDAL (QGIS) and libvips open both layers, overviews and no-data included.
+  const std::string width = std::to_string(wall.at("width_px").get<int>());
+  const std::string height = std::to_string(wall.at("height_px").get<int>());
+  const Result gdal = RunCommand("gdalinfo " + (temp / "w/colour.tif"), temp);
+  ASSERT_EQ(gdal.exit_code, 0) << "gdalinfo (gdal-bin, installed by scripts/setup.sh): "
+                               << gdal.err;
+  EXPECT_NE(gdal.out.find("Size is " + width + ", " + height), std::string::npos) << gdal.out;
+  EXPECT_NE(gdal.out.find("Overviews:"), std::string::npos) << gdal.out;
+  const Result gdal_float = RunCommand("gdalinfo " + (temp / "w/deviation_mm.tif"), temp);
+  EXPECT_NE(gdal_float.out.find("Type=Float32"), std::string::npos) << gdal_float.out;
+  EXPECT_NE(gdal_float.out.find("NoData Value=nan"), std::string::npos) << gdal_float.out;
+  const Result vips = RunCommand("vipsheader " + (temp / "w/colour.tif"), temp);
+  ASSERT_EQ(vips.exit_code, 0) << "vipsheader (libvips-tools): " << vips.err;
+  EXPECT_NE(vips.out.find(width + "x" + height + " uchar, 3 bands"), std::string::npos) << vips.out;
   // The same axis again at a width in pixels.
-  const Result again = Flue("-q unwrap " + mesh + " --out " + (temp / "w2") + " --width 300 --axis-from " +
-                                (temp / "w/wall.json") + " --no-dzi",
+  const Result again = Flue("-q unwrap " + mesh + " --out " + (temp / "w2") +
+                                " --width 300 --axis-from " + (temp / "w/wall.json") + " --no-dzi",
                             temp);
   ASSERT_EQ(again.exit_code, 0) << again.err;
   const nlohmann::json wall2 = nlohmann::json::parse(io::testing::ReadFile(temp / "w2/wall.json"));
@@ -246,11 +268,27 @@ TEST(Cli, UnwrapWritesTheWallLayersAndReusesAnAxis) {
   EXPECT_DOUBLE_EQ(wall2.at("axis").at("radius_m").get<double>(),
                    wall.at("axis").at("radius_m").get<double>());
   EXPECT_FALSE(fs::exists(temp.path() / "w2/colour.dzi"));
+  // The desktop path: GLFW under a virtual display renders the same wall.
+  const Result glfw =
+      RunCommand("xvfb-run -a " + std::string(FLUE_BINARY) + " -q unwrap " + mesh + " --out " +
+                     (temp / "w3") + " --mm-per-px 20 --no-dzi --gl glfw",
+                 temp);
+  ASSERT_EQ(glfw.exit_code, 0) << "xvfb-run (xvfb, installed by scripts/setup.sh): " << glfw.err;
+  const nlohmann::json wall3 = nlohmann::json::parse(io::testing::ReadFile(temp / "w3/wall.json"));
+  EXPECT_EQ(wall3.at("render").at("backend").get<std::string>(), "glfw");
+  io::TiledTiffReader osmesa_layer(temp / "w/deviation_mm.tif"),
+      glfw_layer(temp / "w3/deviation_mm.tif");
+  const cv::Rect all({}, osmesa_layer.LevelSize(0));
+  const cv::Mat a = osmesa_layer.ReadRegion(0, all), b = glfw_layer.ReadRegion(0, all);
+  EXPECT_EQ(cv::countNonZero(cv::abs(a - b) > 0.01), 0);
+  EXPECT_EQ(cv::countNonZero(a != a), cv::countNonZero(b != b));  // the same holes (NaN)
+
   // Bad input: no such mesh, not a PLY, both scales.
   const Result missing = Flue("unwrap " + (temp / "none.ply") + " --out " + (temp / "x"), temp);
   EXPECT_EQ(missing.exit_code, 2);
   EXPECT_NE(missing.err.find("none.ply"), std::string::npos) << missing.err;
-  io::testing::WriteFile(temp / "bad.ply", "ply\nformat binary_little_endian 1.0\nelement vertex 5\n");
+  io::testing::WriteFile(temp / "bad.ply",
+                         "ply\nformat binary_little_endian 1.0\nelement vertex 5\n");
   const Result bad = Flue("unwrap " + (temp / "bad.ply") + " --out " + (temp / "x"), temp);
   EXPECT_EQ(bad.exit_code, 2);
   EXPECT_NE(bad.err.find("bad.ply"), std::string::npos) << bad.err;

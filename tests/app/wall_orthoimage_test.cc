@@ -11,8 +11,8 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "app/render/wall_tiles.h"
 #include "../io/flight_fixture.h"
+#include "app/render/wall_tiles.h"
 #include "io/error.h"
 #include "io/tiled_tiff_reader.h"
 #include "simulation/chimney.h"
@@ -72,7 +72,7 @@ struct Wall {
 };
 
 Wall Unwrap(const sim::Chimney& chimney, const std::string& dir,
-           std::optional<recon::ChimneyAxis> axis = {}) {
+            std::optional<recon::ChimneyAxis> axis = {}) {
   const io::Mesh mesh = sim::WallMesh(chimney, 0.004, {});
   WallOrthoimageOptions o;
   o.mm_per_px = 2;
@@ -89,8 +89,7 @@ Wall Unwrap(const sim::Chimney& chimney, const std::string& dir,
   wall.image.width_px = j.at("width_px");
   wall.image.height_px = j.at("height_px");
   io::TiledTiffReader reader(dir + "/deviation_mm.tif");
-  wall.deviation_mm =
-      reader.ReadRegion(0, {0, 0, wall.image.width_px, wall.image.height_px});
+  wall.deviation_mm = reader.ReadRegion(0, {0, 0, wall.image.width_px, wall.image.height_px});
   return wall;
 }
 
@@ -138,8 +137,9 @@ TEST(WallOrthoimage, DefectsAppearWhereTheGroundTruthPutsThem) {
     std::vector<cv::Point> on;
     for (const int shift : {0, width_px}) {
       const cv::Rect window =
-          cv::Rect(cv::Point(static_cast<int>(lo.x()) + shift - 25, static_cast<int>(lo.y()) - 25),
-                   cv::Point(static_cast<int>(hi.x()) + shift + 25, static_cast<int>(hi.y()) + 25)) &
+          cv::Rect(
+              cv::Point(static_cast<int>(lo.x()) + shift - 25, static_cast<int>(lo.y()) - 25),
+              cv::Point(static_cast<int>(hi.x()) + shift + 25, static_cast<int>(hi.y()) + 25)) &
           cv::Rect(0, 0, width_px, after.image.height_px);
       if (window.empty()) continue;
       std::vector<cv::Point> part;
@@ -150,11 +150,11 @@ TEST(WallOrthoimage, DefectsAppearWhereTheGroundTruthPutsThem) {
     const cv::Rect found = cv::boundingRect(on);
     const Eigen::Vector2d found_centre(found.x + found.width / 2.0, found.y + found.height / 2.0);
     const Eigen::Vector2d expected_centre = (lo + hi) / 2;
-    std::printf("defect %d (%s, %.0f mm deep): centre off by %.1f px; box x %.1f-%.1f y %.1f-%.1f, "
-                "found x %d-%d y %d-%d\n",
-                d.id, sim::ToString(d.type), 1000 * d.depth_m,
-                (found_centre - expected_centre).norm(), lo.x(), hi.x(), lo.y(), hi.y(), found.x,
-                found.br().x, found.y, found.br().y);
+    std::printf(
+        "defect %d (%s, %.0f mm deep): centre off by %.1f px; box x %.1f-%.1f y %.1f-%.1f, "
+        "found x %d-%d y %d-%d\n",
+        d.id, sim::ToString(d.type), 1000 * d.depth_m, (found_centre - expected_centre).norm(),
+        lo.x(), hi.x(), lo.y(), hi.y(), found.x, found.br().x, found.y, found.br().y);
     EXPECT_LE((found_centre - expected_centre).norm(), centre_px) << "defect " << d.id;
     EXPECT_NEAR(found.x, lo.x(), edge_px) << "defect " << d.id;
     EXPECT_NEAR(found.br().x, hi.x(), edge_px) << "defect " << d.id;
@@ -181,8 +181,9 @@ TEST(WallOrthoimage, DefectsAppearWhereTheGroundTruthPutsThem) {
     cv::meanStdDev(background, mean, sigma);
     std::nth_element(crack.begin(), crack.begin() + crack.size() / 2, crack.end());
     const double signal = crack[crack.size() / 2] - mean[0];
-    std::printf("  crack median %+.2f mm over the brick faces, background sigma %.2f mm: %.1f sigma\n",
-                signal, sigma[0], signal / sigma[0]);
+    std::printf(
+        "  crack median %+.2f mm over the brick faces, background sigma %.2f mm: %.1f sigma\n",
+        signal, sigma[0], signal / sigma[0]);
     EXPECT_GE(signal, 3 * sigma[0]) << "defect " << d.id;
   }
 }

@@ -63,7 +63,7 @@ TEST(DeepZoom, StreamsTheFullLevelByRegions) {
   const DeepZoomSummary s = WriteDeepZoom(dir / "wall", size, CV_8UC1, ramp, o);
   EXPECT_EQ(calls, 12u * 4u);  // ceil(3000 / 254) x ceil(1000 / 254)
   EXPECT_LE(largest, 256 * 256);
-  EXPECT_EQ(reports, 4u);  // one per row of tiles
+  EXPECT_EQ(reports, 4u);   // one per row of tiles
   EXPECT_EQ(s.levels, 13);  // ceil(log2(3000)) = 12
   const cv::Mat half = cv::imread(dir / "wall_files/11/3_1.png", cv::IMREAD_GRAYSCALE);
   ASSERT_FALSE(half.empty());

@@ -1,5 +1,4 @@
 #include "io/tiled_tiff.h"
-#include "io/tiled_tiff_reader.h"
 
 #include <gtest/gtest.h>
 #include <opencv2/core.hpp>
@@ -7,6 +6,7 @@
 
 #include "flight_fixture.h"
 #include "io/error.h"
+#include "io/tiled_tiff_reader.h"
 
 namespace flue::io {
 namespace {

@@ -1,6 +1,7 @@
 #include "reconstruction/axis_fit.h"
 
 #include <cmath>
+#include <random>
 
 #include <gtest/gtest.h>
 
@@ -74,6 +75,34 @@ TEST(AxisFit, OctagonalMockupGivesItsMeanRadius) {
   const Eigen::Isometry3d chimney_from_world = fit.ChimneyFromWorld();
   EXPECT_LT(AngleDeg(chimney_from_world.linear() * fit.axis, Eigen::Vector3d::UnitZ()), 1e-9);
   EXPECT_LT((chimney_from_world * fit.base).norm(), 1e-9);
+}
+
+// The measure: 10 % clutter (points anywhere inside the tube and a
+// little outside: a drone's legs, dust, stereo outliers) on top of the wall.
+TEST(AxisFit, TenPercentClutter) {
+  const Eigen::Isometry3d truth = Tilted();
+  std::vector<Eigen::Vector3d> points = WallPoints("industrial", truth);
+  std::mt19937 random(3);
+  std::uniform_real_distribution<double> unit(0, 1);
+  const std::size_t wall = points.size();
+  for (std::size_t i = 0; i < wall / 9; ++i) {  // 10 % of all points
+    const double r = 3.2 * std::sqrt(unit(random)), t = 2 * M_PI * unit(random);
+    points.push_back(truth * Eigen::Vector3d(r * std::cos(t), r * std::sin(t), 15 * unit(random)));
+  }
+  AxisFitOptions o;
+  o.cone = true;
+  AxisFitSummary s;
+  const ChimneyAxis fit = FitChimneyAxis(points, o, &s);
+  const sim::Chimney chimney(sim::PresetParams("industrial"), {});
+  const Eigen::Vector3d true_axis = truth.linear() * Eigen::Vector3d::UnitZ();
+  // The fit's base is the lowest wall point's height; compare radii there.
+  const double h = (fit.base - truth.translation()).dot(true_axis);
+  const double true_radius = chimney.MeanRadius(h);
+  std::printf("10 %% clutter: axis %.3f deg, radius %.4f m (truth %.4f, error %.1f mm)\n",
+              AngleDeg(fit.axis, true_axis), fit.radius_m, true_radius,
+              1000 * (fit.radius_m - true_radius));
+  EXPECT_LE(AngleDeg(fit.axis, true_axis), 0.2);
+  EXPECT_LE(std::abs(fit.radius_m - true_radius), 0.005);
 }
 
 TEST(AxisFit, TooFewPointsIsAClearError) {

@@ -69,11 +69,12 @@ TEST(GlTileRenderer, MatchesTheCpuReferenceOnOverlappingTriangles) {
   for (int r = 0; r < grid.rows(); ++r) {
     const cv::Rect rect = grid.TileRect(0, r);
     const std::vector<TileVertex> vertices = TileVertices(mesh, bins.Faces(0, r), image, rect);
-    const Agreement a = Compare(renderer.Render(vertices, rect.size()),
-                                RasteriseTileCpu(vertices, rect.size()));
-    std::printf("tile row %d: %.4f %% of pixels within 1 level, %zu coverage differences, "
-                "value error %.2g\n",
-                r, 100 * a.colour_fraction, a.coverage_mismatches, a.value_max_error);
+    const Agreement a =
+        Compare(renderer.Render(vertices, rect.size()), RasteriseTileCpu(vertices, rect.size()));
+    std::printf(
+        "tile row %d: %.4f %% of pixels within 1 level, %zu coverage differences, "
+        "value error %.2g\n",
+        r, 100 * a.colour_fraction, a.coverage_mismatches, a.value_max_error);
     EXPECT_GE(a.colour_fraction, 0.999);
   }
 }
@@ -105,8 +106,8 @@ TEST(GlTileRenderer, MatchesTheCpuReferenceOnTheUnwrappedMockup) {
   for (const int c : {0, grid.columns() / 2, grid.columns() - 1}) {  // seam, middle, seam
     const cv::Rect rect = grid.TileRect(c, 1);
     const std::vector<TileVertex> vertices = TileVertices(wall, bins.Faces(c, 1), image, rect);
-    const Agreement a = Compare(renderer.Render(vertices, rect.size()),
-                                RasteriseTileCpu(vertices, rect.size()));
+    const Agreement a =
+        Compare(renderer.Render(vertices, rect.size()), RasteriseTileCpu(vertices, rect.size()));
     pixels += rect.area();
     close += a.colour_fraction * rect.area();
     EXPECT_LT(a.value_max_error, 1e-3) << "tile column " << c;

@@ -27,8 +27,8 @@ TEST(WallImage, PixelCentresMapToTheirWallPoints) {
   const Eigen::Vector2d top_left = image.UvFromPixel({0.5, 0.5});
   EXPECT_NEAR(top_left.x(), 0.0025, 1e-12);
   EXPECT_NEAR(top_left.y(), 2.9975, 1e-12);
-  EXPECT_TRUE(image.PixelFromUv(image.UvFromPixel({17.25, 3.5})).isApprox(
-      Eigen::Vector2d(17.25, 3.5), 1e-12));
+  EXPECT_TRUE(image.PixelFromUv(image.UvFromPixel({17.25, 3.5}))
+                  .isApprox(Eigen::Vector2d(17.25, 3.5), 1e-12));
 }
 
 TEST(TileBins, EveryCoveringFaceIsInItsTilesAndTilesAgreeWithTheWholeImage) {
@@ -70,8 +70,8 @@ TEST(RasteriseTileCpu, InterpolatesAndLeavesHolesEmpty) {
   mesh.value = {0, 10, 20};
   mesh.faces = {{0, 1, 2}};
   const WallImage image = FitWallImage(1.0, 0.0, 1.0, 10.0);
-  const TileLayers out = RasteriseTileCpu(TileVertices(mesh, {0}, image, {0, 0, 100, 100}),
-                                          {100, 100});
+  const TileLayers out =
+      RasteriseTileCpu(TileVertices(mesh, {0}, image, {0, 0, 100, 100}), {100, 100});
   // Pixel (x 10, y 89) is at u 0.105, v 0.105.
   EXPECT_NEAR(out.value.at<float>(89, 10), 10 * 0.105 + 20 * 0.105, 1e-4);
   EXPECT_EQ(out.colour.at<cv::Vec3b>(89, 10)[2], std::lround(255 * 0.105));

@@ -138,7 +138,7 @@ std::string WallOrthoimageOptions::Check() const {
   if (width_px < 0) return "--width must be positive";
   if (width_px == 0 && !(mm_per_px > 0)) return "--mm-per-px must be positive";
   if (tile.width < 16 || tile.height < 16) return "tiles must be at least 16 x 16 px";
-  if (const std::string error = deviation.Check(); !error.empty()) return error;
+  if (std::string error = deviation.Check(); !error.empty()) return error;
   if (!(range_mm > 0)) return "--range-mm must be positive";
   return {};
 }

@@ -31,7 +31,7 @@ struct LevelWriter {
   DeepZoomSummary* summary;
 
   fs::path Directory(int level) const {
-    const fs::path dir = files / std::to_string(level);
+    fs::path dir = files / std::to_string(level);
     std::error_code ec;
     fs::create_directories(dir, ec);
     if (ec) throw IoError(dir.string() + ": cannot create: " + ec.message());

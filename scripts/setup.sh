@@ -86,6 +86,10 @@ case "$action" in
       echo "setup.sh: reusing the sample flight in $sample"
     fi
     "$build_dir/app/flue" check "$sample"
+    # The wall of the ground-truth mesh, unwrapped (the fast reconstruction's
+    # mesh takes its place once that stage exists).
+    "$build_dir/app/flue" unwrap "$sample/ground_truth/mesh.ply" --cone --mm-per-px 4 \
+      --out "$build_dir/sample_wall"
     ;;
   test)
     ctest --test-dir "$build_dir" --output-on-failure -j"$(nproc)"

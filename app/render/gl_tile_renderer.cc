@@ -64,7 +64,10 @@ GlTileRenderer::GlTileRenderer(GlContext& context, const cv::Size& max_tile) {
   f.GenBuffers(1, &g.vertex_buffer);
   f.BindBuffer(GL_ARRAY_BUFFER, g.vertex_buffer);
   const auto stride = static_cast<GLsizei>(sizeof(TileVertex));
-  const auto at = [](std::size_t offset) { return reinterpret_cast<const void*>(offset); };
+  // GL takes attribute offsets into the bound buffer as pointers.
+  const auto at = [](std::size_t offset) {
+    return reinterpret_cast<const void*>(offset);  // NOLINT(performance-no-int-to-ptr)
+  };
   f.EnableVertexAttribArray(0);
   f.VertexAttribPointer(0, 2, GL_FLOAT, GL_FALSE, stride, at(offsetof(TileVertex, x)));
   f.EnableVertexAttribArray(1);

@@ -5,6 +5,7 @@ find_package(Ceres REQUIRED)
 find_package(OpenMesh REQUIRED)
 add_library(flue_reconstruction
   axis_fit.cc
+  stereo_features.cc
   colour_vignetting.cc
   deviation.cc
   thin_plate_spline.cc
@@ -13,4 +14,5 @@ add_library(flue_reconstruction
 )
 target_include_directories(flue_reconstruction PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(flue_reconstruction PUBLIC flue_io opencv_core Ceres::ceres
-  PRIVATE flue_warnings OpenMeshCore nlohmann_json::nlohmann_json opencv_imgproc opencv_imgcodecs)
+  PRIVATE flue_warnings OpenMeshCore nlohmann_json::nlohmann_json opencv_imgproc opencv_imgcodecs
+  opencv_features2d)

@@ -5,7 +5,11 @@ find_package(Ceres REQUIRED)
 find_package(OpenMesh REQUIRED)
 add_library(flue_reconstruction
   axis_fit.cc
+  fast_map.cc
+  trajectory_error.cc
+  bundle_adjustment.cc
   stereo_features.cc
+  tracks.cc
   colour_vignetting.cc
   deviation.cc
   thin_plate_spline.cc
@@ -15,4 +19,4 @@ add_library(flue_reconstruction
 target_include_directories(flue_reconstruction PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(flue_reconstruction PUBLIC flue_io opencv_core Ceres::ceres
   PRIVATE flue_warnings OpenMeshCore nlohmann_json::nlohmann_json opencv_imgproc opencv_imgcodecs
-  opencv_features2d)
+  opencv_features2d opencv_video opencv_calib3d)

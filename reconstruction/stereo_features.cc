@@ -4,7 +4,7 @@
 #include <cmath>
 #include <limits>
 
-#include <opencv2/features2d.hpp>
+#include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "io/error.h"
@@ -33,19 +33,18 @@ struct Match {
   bool ok = false;
 };
 
-// Finds the patch of `left` at (x, y) on row y of `right`, disparities
-// [d_min, d_max] (x1 = x0 - sign * d).
-Match Correlate(const cv::Mat& left, const cv::Mat& right, int x, int y, int d_min, int d_max,
-                int sign, const StereoFeatureOptions& o) {
+// Refines disparity `guess` of (x, y) in `left` against row y of `right` by
+// normalised cross-correlation within +-refine_px, sub-pixel by a parabola.
+Match Refine(const cv::Mat& left, const cv::Mat& right, int x, int y, double guess,
+             const StereoFeatureOptions& o) {
   const int h = o.patch_px / 2;
   Match m;
+  const int d0 = static_cast<int>(std::lround(guess));
+  const int x_lo = x - d0 - o.refine_px - 1, x_hi = x - d0 + o.refine_px + 1;
   if (x - h < 0 || y - h < 0 || x + h >= left.cols || y + h >= left.rows) return m;
-  // The search strip in `right`, clipped to the image.
-  const int x_lo = sign > 0 ? x - d_max : x + d_min, x_hi = sign > 0 ? x - d_min : x + d_max;
-  const int a = std::max(h, x_lo), b = std::min(right.cols - 1 - h, x_hi);
-  if (b - a < 2) return m;
+  if (x_lo - h < 0 || x_hi + h >= right.cols) return m;
   const cv::Mat templ = left(cv::Rect(x - h, y - h, o.patch_px, o.patch_px));
-  const cv::Mat strip = right(cv::Rect(a - h, y - h, b - a + o.patch_px, o.patch_px));
+  const cv::Mat strip = right(cv::Rect(x_lo - h, y - h, x_hi - x_lo + o.patch_px, o.patch_px));
   cv::Mat score;
   cv::matchTemplate(strip, templ, score, cv::TM_CCOEFF_NORMED);
   const float* s = score.ptr<float>(0);
@@ -54,14 +53,10 @@ Match Correlate(const cv::Mat& left, const cv::Mat& right, int x, int y, int d_m
   for (int i = 1; i < n; ++i)
     if (s[i] > s[best]) best = i;
   if (s[best] < o.min_correlation || best == 0 || best == n - 1) return m;
-  for (int i = 0; i < n; ++i)
-    if (std::abs(i - best) > 2 && s[i] > s[best] - o.uniqueness) return m;
-  // Parabola through the peak and its neighbours.
   const double l = s[best - 1], c = s[best], r = s[best + 1];
   const double denominator = l - 2 * c + r;
   const double offset = denominator < 0 ? 0.5 * (l - r) / denominator : 0;
-  const double x1 = a + best + offset;
-  m.disparity = sign * (x - x1);
+  m.disparity = x - (x_lo + best + offset);
   m.ok = m.disparity > 0;
   return m;
 }
@@ -70,16 +65,18 @@ Match Correlate(const cv::Mat& left, const cv::Mat& right, int x, int y, int d_m
 
 std::string StereoFeatureOptions::Check() const {
   if (max_features < 10) return "at least 10 features per image";
+  if (!(min_distance >= 0 && min_distance < 0.5)) return "corner distance must be in [0, 0.5)";
+  if (!(corner_quality > 0 && corner_quality < 1)) return "corner quality must be in (0, 1)";
+  if (!(smoothing_px >= 0)) return "smoothing must not be negative";
   if (!(min_depth_m > 0 && max_depth_m > min_depth_m)) return "depth range must be 0 < min < max";
   if (patch_px < 3 || patch_px % 2 == 0) return "correlation patch must be odd, at least 3 px";
   if (!(min_correlation > 0 && min_correlation < 1)) return "minimum correlation must be in (0, 1)";
-  if (!(uniqueness >= 0)) return "uniqueness margin must not be negative";
+  if (refine_px < 1) return "refinement window must be at least 1 px";
   return {};
 }
 
 StereoFeatures ExtractStereoFeatures(const cv::Mat& image0, const cv::Mat& image1,
-                                     const io::StereoRig& rig,
-                                     const io::StereoRectification& rect,
+                                     const io::StereoRig& rig, const io::StereoRectification& rect,
                                      const StereoFeatureOptions& o) {
   if (const std::string error = o.Check(); !error.empty()) throw InputError(error);
   if (image0.cols != rig.cam0.width() || image0.rows != rig.cam0.height() ||
@@ -89,8 +86,8 @@ StereoFeatures ExtractStereoFeatures(const cv::Mat& image0, const cv::Mat& image
     throw InputError("stereo features need a rectification with remap tables");
   const bool columns = rect.axis == io::DisparityAxis::kColumns;
   const int along = columns ? 1 : 0;
-  const cv::Mat left = RectifiedAlongX(Grey(image0), rect.maps0, columns);
-  const cv::Mat right = RectifiedAlongX(Grey(image1), rect.maps1, columns);
+  cv::Mat left = RectifiedAlongX(Grey(image0), rect.maps0, columns);
+  cv::Mat right = RectifiedAlongX(Grey(image1), rect.maps1, columns);
   cv::Mat colour;
   if (image0.channels() == 3) {
     cv::remap(image0, colour, rect.maps0.map_x, rect.maps0.map_y, cv::INTER_LINEAR);
@@ -99,25 +96,41 @@ StereoFeatures ExtractStereoFeatures(const cv::Mat& image0, const cv::Mat& image
   const double f = columns ? rect.rectified.intrinsics().fy : rect.rectified.intrinsics().fx;
   const double baseline = std::abs(rect.cam1_in_rect0[along]);
   const int sign = rect.cam1_in_rect0[along] > 0 ? 1 : -1;
+  // SGBM wants cam1 on the right (x1 = x0 - d): mirror both when it is left.
+  if (sign < 0) {
+    cv::flip(left, left, 1);
+    cv::flip(right, right, 1);
+  }
   const int d_min = std::max(1, static_cast<int>(std::floor(f * baseline / o.max_depth_m)));
   const int d_max = static_cast<int>(std::ceil(f * baseline / o.min_depth_m));
 
-  cv::Ptr<cv::ORB> orb = cv::ORB::create(o.max_features, 1.2f, 8, 19, 0, 2, cv::ORB::HARRIS_SCORE,
-                                         31, static_cast<int>(o.fast_threshold));
-  std::vector<cv::KeyPoint> keypoints;
-  cv::Mat descriptors;
-  orb->detectAndCompute(left, cv::noArray(), keypoints, descriptors);
+  // Detection on a lightly smoothed image: corners of the wall's grain, not of
+  // the sensor noise.
+  cv::Mat smooth;
+  cv::GaussianBlur(left, smooth, cv::Size(), o.smoothing_px);
+  const int disparities = ((d_max - d_min) / 16 + 1) * 16;
+  cv::Ptr<cv::StereoSGBM> sgbm = cv::StereoSGBM::create(d_min, disparities, 5, 8 * 25, 32 * 25, 1,
+                                                        0, 5, 100, 2, cv::StereoSGBM::MODE_SGBM);
+  cv::Mat disparity16;
+  sgbm->compute(left, right, disparity16);
+  std::vector<cv::Point2f> corners;
+  cv::goodFeaturesToTrack(smooth, corners, o.max_features, o.corner_quality,
+                          std::max(1.0, o.min_distance * left.cols), cv::noArray(), 5);
   StereoFeatures out;
-  out.keypoints = keypoints.size();
+  out.corners = corners.size();
   const Eigen::Matrix3d cam0_from_rect0 = rect.rect0_from_cam0.transpose();
   const Eigen::Matrix3d cam1_from_rect1 = rect.rect1_from_cam1.transpose();
-  for (std::size_t i = 0; i < keypoints.size(); ++i) {
-    const int x = static_cast<int>(std::lround(keypoints[i].pt.x));
-    const int y = static_cast<int>(std::lround(keypoints[i].pt.y));
-    const Match m = Correlate(left, right, x, y, d_min, d_max, sign, o);
+  for (const cv::Point2f& corner : corners) {
+    const int x = static_cast<int>(std::lround(corner.x));
+    const int y = static_cast<int>(std::lround(corner.y));
+    const short coarse = disparity16.at<short>(y, x);
+    if (coarse <= (d_min - 1) * 16) continue;  // SGBM found nothing it trusts
+    const Match m = Refine(left, right, x, y, coarse / 16.0, o);
     if (!m.ok) continue;
+    // Back from the mirrored images to the rectified image's own coordinates.
+    const int xr = sign < 0 ? left.cols - 1 - x : x;
     // Back to the rectified image's own axes, then to the raw cameras.
-    const Eigen::Vector2d p0 = columns ? Eigen::Vector2d(y, x) : Eigen::Vector2d(x, y);
+    const Eigen::Vector2d p0 = columns ? Eigen::Vector2d(y, xr) : Eigen::Vector2d(xr, y);
     Eigen::Vector2d p1 = p0;
     p1[along] -= sign * m.disparity;
     const double z = f * baseline / m.disparity;
@@ -131,14 +144,13 @@ StereoFeatures ExtractStereoFeatures(const cv::Mat& image0, const cv::Mat& image
     out.disparity_px.push_back(m.disparity);
     Eigen::Matrix<std::uint8_t, 3, 1> rgb;
     if (!colour.empty()) {
-      const cv::Vec3b c = colour.at<cv::Vec3b>(y, x);
+      const cv::Vec3b c = colour.at<cv::Vec3b>(y, xr);
       rgb = {c[2], c[1], c[0]};
     } else {
-      const std::uint8_t g = left.at<std::uint8_t>(y, x);
+      const std::uint8_t g = left.at<std::uint8_t>(y, x);  // mirrored with x
       rgb = {g, g, g};
     }
     out.rgb.push_back(rgb);
-    out.descriptors.push_back(descriptors.row(static_cast<int>(i)));
   }
   return out;
 }

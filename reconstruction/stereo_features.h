@@ -1,9 +1,12 @@
 #pragma once
 
-// Map points of one stereo keyframe: ORB features in rectified cam0, each found
-// in rectified cam1 by normalised cross-correlation along its epipolar line
-// (sub-pixel, with a uniqueness test: ORB descriptors alone mismatch on
-// repetitive masonry) and triangulated from the calibrated baseline. Pixels are
+// Map points of one stereo keyframe: Shi-Tomasi corners spread over rectified
+// cam0 (on a lightly smoothed image: the wall's grain, not the sensor noise, and
+// not only the mortar lines, along which points slide). Each corner's disparity
+// comes from semi-global matching (OpenCV SGBM: its smoothness term resolves the
+// repetitive masonry that defeats a lone patch or descriptor), refined to
+// sub-pixel by normalised cross-correlation in a few pixels around it, and the
+// point is triangulated from the calibrated baseline. Pixels are
 // reported in the raw (distorted) images, so bundle adjustment can refine the
 // distortion that produced them. `rectification` must have its remap tables.
 
@@ -19,22 +22,23 @@
 namespace flue::recon {
 
 struct StereoFeatureOptions {
-  int max_features = 3000;          // ORB keypoints per image
-  double fast_threshold = 10;       // ORB's FAST threshold (grey levels); lower for dull walls
+  int max_features = 2000;        // corners per image
+  double min_distance = 0.012;    // between corners, fraction of the image width
+  double corner_quality = 0.001;  // Shi-Tomasi, relative to the best corner
+  double smoothing_px = 1.0;      // Gaussian sigma before detection
   double min_depth_m = 0.3, max_depth_m = 8.0;
-  int patch_px = 11;                // correlation window (odd)
-  double min_correlation = 0.8;     // normalised cross-correlation of a match
-  double uniqueness = 0.05;         // the best peak beats any other (2 px away) by this
+  int patch_px = 11;             // correlation window (odd)
+  double min_correlation = 0.3;  // NCC around the SGBM match; only drops its worst
+  int refine_px = 2;             // NCC search around the SGBM disparity
   std::string Check() const;
 };
 
 struct StereoFeatures {
-  std::vector<Eigen::Vector2d> pixel0, pixel1;  // raw pixels in cam0 and cam1
-  std::vector<Eigen::Vector3d> point_cam0;      // triangulated, cam0 frame, metres
-  std::vector<double> disparity_px;             // rectified
+  std::vector<Eigen::Vector2d> pixel0, pixel1;         // raw pixels in cam0 and cam1
+  std::vector<Eigen::Vector3d> point_cam0;             // triangulated, cam0 frame, metres
+  std::vector<double> disparity_px;                    // rectified
   std::vector<Eigen::Matrix<std::uint8_t, 3, 1>> rgb;  // colour at pixel0
-  cv::Mat descriptors;                                 // ORB of cam0, one row per feature
-  std::size_t keypoints = 0;                           // detected before matching
+  std::size_t corners = 0;                             // detected before matching
   std::size_t size() const { return pixel0.size(); }
 };
 

@@ -36,9 +36,9 @@ TEST(StereoFeatures, TriangulatedPointsLieOnTheTrueWall) {
   std::vector<double> errors;
   std::size_t features = 0;
   for (const io::StereoPair& pair : flight.stereo_pairs) {
-    const StereoFeatures f = ExtractStereoFeatures(flight.cameras[0].frames.Load(pair.frame0),
-                                                   flight.cameras[1].frames.Load(pair.frame1), rig,
-                                                   rect, {});
+    const StereoFeatures f =
+        ExtractStereoFeatures(flight.cameras[0].frames.Load(pair.frame0),
+                              flight.cameras[1].frames.Load(pair.frame1), rig, rect, {});
     features += f.size();
     const std::int64_t t = flight.cameras[0].frames.frames()[pair.frame0].t_ns;
     const Eigen::Isometry3d world_from_cam0 = truth.At(t, 1'000'000'000).world_from_body *

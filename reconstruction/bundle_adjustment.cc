@@ -1,0 +1,308 @@
+#include "reconstruction/bundle_adjustment.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include <ceres/ceres.h>
+#include <ceres/rotation.h>
+
+#include "io/error.h"
+
+namespace flue::recon {
+namespace {
+
+// Intrinsics block: fx, fy, cx, cy, then the model's four coefficients.
+constexpr int kIntrinsics = 8;
+
+template <typename T>
+void Distort(io::DistortionModel model, const T* d, const T& x, const T& y, T* xd, T* yd) {
+  switch (model) {
+    case io::DistortionModel::kNone:
+      *xd = x;
+      *yd = y;
+      return;
+    case io::DistortionModel::kRadTan: {  // OpenCV's k1, k2, p1, p2
+      const T r2 = x * x + y * y;
+      const T radial = T(1) + d[0] * r2 + d[1] * r2 * r2;
+      *xd = x * radial + T(2) * d[2] * x * y + d[3] * (r2 + T(2) * x * x);
+      *yd = y * radial + d[2] * (r2 + T(2) * y * y) + T(2) * d[3] * x * y;
+      return;
+    }
+    case io::DistortionModel::kEquidistant: {  // OpenCV fisheye's k1..k4
+      const T r2 = x * x + y * y;
+      if (r2 < T(1e-16)) {
+        *xd = x;
+        *yd = y;
+        return;
+      }
+      const T r = sqrt(r2);
+      const T theta = atan(r), t2 = theta * theta;
+      const T theta_d = theta * (T(1) + t2 * (d[0] + t2 * (d[1] + t2 * (d[2] + t2 * d[3]))));
+      *xd = x * theta_d / r;
+      *yd = y * theta_d / r;
+      return;
+    }
+  }
+}
+
+// Reprojection into cam0 (cam1_from_cam0 identity) or cam1 of a world point.
+struct Reprojection {
+  Reprojection(const Eigen::Vector2d& pixel, io::DistortionModel model,
+               const Eigen::Isometry3d& cam_from_cam0)
+      : pixel(pixel), model(model), cam_from_cam0(cam_from_cam0) {}
+
+  template <typename T>
+  bool operator()(const T* rotation, const T* translation, const T* point, const T* intrinsics,
+                  T* residual) const {
+    // cam0_from_world as an Eigen quaternion (x, y, z, w) and a translation.
+    const Eigen::Map<const Eigen::Quaternion<T>> q(rotation);
+    const Eigen::Map<const Eigen::Matrix<T, 3, 1>> t(translation), p(point);
+    const Eigen::Matrix<T, 3, 1> in_cam0 = q * p + t;
+    const Eigen::Matrix<T, 3, 1> in_cam =
+        cam_from_cam0.linear().cast<T>() * in_cam0 + cam_from_cam0.translation().cast<T>();
+    if (in_cam.z() <= T(1e-6)) return false;
+    T xd(0), yd(0);
+    Distort(model, intrinsics + 4, in_cam.x() / in_cam.z(), in_cam.y() / in_cam.z(), &xd, &yd);
+    residual[0] = intrinsics[0] * xd + intrinsics[2] - T(pixel.x());
+    residual[1] = intrinsics[1] * yd + intrinsics[3] - T(pixel.y());
+    return true;
+  }
+
+  Eigen::Vector2d pixel;
+  io::DistortionModel model;
+  Eigen::Isometry3d cam_from_cam0;
+};
+
+// The onboard estimate's motion between two keyframes, as a soft constraint.
+struct RelativeMotion {
+  RelativeMotion(const Eigen::Isometry3d& b_from_a, double sigma_t, double sigma_r)
+      : rotation(b_from_a.linear()),
+        translation(b_from_a.translation()),
+        sigma_t(sigma_t),
+        sigma_r(sigma_r) {}
+
+  template <typename T>
+  bool operator()(const T* qa, const T* ta, const T* qb, const T* tb, T* residual) const {
+    const Eigen::Map<const Eigen::Quaternion<T>> ra(qa), rb(qb);
+    const Eigen::Map<const Eigen::Matrix<T, 3, 1>> pa(ta), pb(tb);
+    // b_from_a = cam0_from_world_b * world_from_cam0_a.
+    const Eigen::Quaternion<T> r = rb * ra.conjugate();
+    const Eigen::Matrix<T, 3, 1> t = pb - r * pa;
+    const Eigen::Quaternion<T> error = rotation.cast<T>().conjugate() * r;
+    const T sign = error.w() < T(0) ? T(-1) : T(1);
+    for (int i = 0; i < 3; ++i) {
+      residual[i] = sign * T(2) * error.vec()[i] / T(sigma_r);
+      residual[3 + i] = (t[i] - T(translation[i])) / T(sigma_t);
+    }
+    return true;
+  }
+
+  Eigen::Quaterniond rotation;
+  Eigen::Vector3d translation;
+  double sigma_t, sigma_r;
+};
+
+std::array<double, kIntrinsics> ToBlock(const io::Camera& c) {
+  std::array<double, kIntrinsics> b{};
+  b[0] = c.intrinsics().fx;
+  b[1] = c.intrinsics().fy;
+  b[2] = c.intrinsics().cx;
+  b[3] = c.intrinsics().cy;
+  for (std::size_t i = 0; i < c.coeffs().size() && i < 4; ++i) b[4 + i] = c.coeffs()[i];
+  return b;
+}
+
+io::Camera FromBlock(const io::Camera& c, const std::array<double, kIntrinsics>& b) {
+  std::vector<double> coeffs(c.coeffs().size());
+  for (std::size_t i = 0; i < coeffs.size(); ++i) coeffs[i] = b[4 + i];
+  return io::Camera(c.width(), c.height(), {b[0], b[1], b[2], b[3]}, c.model(), coeffs);
+}
+
+struct ObservationRef {
+  std::size_t track = 0;
+  int keyframe = 0;
+  int camera = 0;
+  Eigen::Vector2d pixel;
+};
+
+class ProgressForwarder : public ceres::IterationCallback {
+ public:
+  ProgressForwarder(const ProgressCallback& progress, int max) : progress_(progress), max_(max) {}
+  ceres::CallbackReturnType operator()(const ceres::IterationSummary& s) override {
+    if (!progress_) return ceres::SOLVER_CONTINUE;
+    const bool go_on = progress_({"bundle adjustment", static_cast<std::size_t>(s.iteration),
+                                  static_cast<std::size_t>(max_)});
+    cancelled_ = cancelled_ || !go_on;
+    return go_on ? ceres::SOLVER_CONTINUE : ceres::SOLVER_TERMINATE_SUCCESSFULLY;
+  }
+  bool cancelled() const { return cancelled_; }
+
+ private:
+  const ProgressCallback& progress_;
+  int max_;
+  bool cancelled_ = false;
+};
+
+}  // namespace
+
+std::string BundleOptions::Check() const {
+  if (!(loss_px > 0)) return "loss scale must be positive";
+  if (!(outlier_px > 0)) return "outlier threshold must be positive";
+  if (!(prior_translation_m >= 0 && prior_rotation_deg >= 0))
+    return "prior sigmas must not be negative";
+  if (max_iterations < 1) return "at least one iteration";
+  if (threads < 1) return "at least one thread";
+  return {};
+}
+
+BundleSummary AdjustBundle(std::vector<Keyframe>& keyframes, const TrackSet& tracks,
+                           io::StereoRig& rig, std::vector<Eigen::Vector3d>& points,
+                           const BundleOptions& o) {
+  if (const std::string error = o.Check(); !error.empty()) throw InputError(error);
+  if (keyframes.size() < 2 || tracks.tracks.empty())
+    throw InputError("bundle adjustment needs at least two linked keyframes");
+  const std::size_t n = keyframes.size();
+  std::vector<Eigen::Quaterniond> rotation(n);
+  std::vector<Eigen::Vector3d> translation(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    const Eigen::Isometry3d cam0_from_world = keyframes[k].world_from_cam0.inverse();
+    rotation[k] = Eigen::Quaterniond(cam0_from_world.linear()).normalized();
+    translation[k] = cam0_from_world.translation();
+  }
+  // Each track's point starts at the mean of its stereo points under the prior.
+  points.assign(tracks.tracks.size(), Eigen::Vector3d::Zero());
+  std::vector<ObservationRef> observations;
+  for (std::size_t t = 0; t < tracks.tracks.size(); ++t) {
+    const Track& track = tracks.tracks[t];
+    const Keyframe& source = keyframes[static_cast<std::size_t>(track.keyframe)];
+    points[t] = source.world_from_cam0 *
+                source.features.point_cam0[static_cast<std::size_t>(track.feature)];
+    for (const Observation& ob : track.observations)
+      observations.push_back({t, ob.keyframe, ob.camera, ob.pixel});
+  }
+  std::array<std::array<double, kIntrinsics>, 2> intrinsics = {ToBlock(rig.cam0),
+                                                               ToBlock(rig.cam1)};
+  const io::Camera* cameras[2] = {&rig.cam0, &rig.cam1};
+  const Eigen::Isometry3d cam_from_cam0[2] = {Eigen::Isometry3d::Identity(), rig.cam1_from_cam0};
+
+  BundleSummary summary;
+  summary.points = points.size();
+  std::vector<bool> active(observations.size(), true);
+  // Stages: 0 points alone (the stereo starts are noisy), 1 poses and points,
+  // 2 intrinsics too.
+  const int stages = o.refine_intrinsics ? 3 : 2;
+  for (int stage = 0; stage < stages; ++stage) {
+    const int pass = stage == 0 ? 0 : stage - 1;
+    const auto start = std::chrono::steady_clock::now();
+    ceres::Problem::Options problem_options;
+    problem_options.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+    ceres::Problem problem(problem_options);
+    ceres::EigenQuaternionManifold quaternion;
+    ceres::SubsetManifold focal_and_centre_only(kIntrinsics, {4, 5, 6, 7});  // no distortion
+    std::vector<ceres::ResidualBlockId> blocks;
+    std::vector<std::size_t> block_observation;
+    for (std::size_t i = 0; i < observations.size(); ++i) {
+      if (!active[i]) continue;
+      const ObservationRef& ob = observations[i];
+      const int c = ob.camera;
+      auto* cost = new ceres::AutoDiffCostFunction<Reprojection, 2, 4, 3, 3, kIntrinsics>(
+          new Reprojection(ob.pixel, cameras[c]->model(), cam_from_cam0[c]));
+      const auto k = static_cast<std::size_t>(ob.keyframe);
+      blocks.push_back(problem.AddResidualBlock(cost, new ceres::CauchyLoss(o.loss_px),
+                                                rotation[k].coeffs().data(), translation[k].data(),
+                                                points[ob.track].data(),
+                                                intrinsics[static_cast<std::size_t>(c)].data()));
+      block_observation.push_back(i);
+    }
+    if (o.prior_translation_m > 0 && o.prior_rotation_deg > 0) {
+      for (std::size_t k = 1; k < n; ++k) {
+        const Eigen::Isometry3d b_from_a =
+            keyframes[k].prior_world_from_cam0.inverse() * keyframes[k - 1].prior_world_from_cam0;
+        problem.AddResidualBlock(
+            new ceres::AutoDiffCostFunction<RelativeMotion, 6, 4, 3, 4, 3>(new RelativeMotion(
+                b_from_a, o.prior_translation_m, o.prior_rotation_deg * M_PI / 180)),
+            nullptr, rotation[k - 1].coeffs().data(), translation[k - 1].data(),
+            rotation[k].coeffs().data(), translation[k].data());
+      }
+    }
+    for (std::size_t k = 0; k < n; ++k)
+      if (problem.HasParameterBlock(rotation[k].coeffs().data()))
+        problem.SetManifold(rotation[k].coeffs().data(), &quaternion);
+    if (stage == 0)
+      for (std::size_t k = 0; k < n; ++k)
+        if (problem.HasParameterBlock(rotation[k].coeffs().data())) {
+          problem.SetParameterBlockConstant(rotation[k].coeffs().data());
+          problem.SetParameterBlockConstant(translation[k].data());
+        }
+    if (problem.HasParameterBlock(rotation[0].coeffs().data())) {
+      problem.SetParameterBlockConstant(rotation[0].coeffs().data());
+      problem.SetParameterBlockConstant(translation[0].data());
+    }
+    for (auto& block : intrinsics) {
+      if (!problem.HasParameterBlock(block.data())) continue;
+      if (pass == 0) {
+        problem.SetParameterBlockConstant(block.data());
+      } else if (cameras[&block - intrinsics.data()]->model() == io::DistortionModel::kNone) {
+        problem.SetManifold(block.data(), &focal_and_centre_only);
+      }
+    }
+    const auto rms = [&] {
+      double sum = 0;
+      for (const ceres::ResidualBlockId id : blocks) {
+        double r[2];
+        problem.EvaluateResidualBlock(id, false, nullptr, r, nullptr);
+        sum += r[0] * r[0] + r[1] * r[1];
+      }
+      return std::sqrt(sum / std::max<std::size_t>(1, blocks.size()));
+    };
+    BundlePass p;
+    p.name = stage == 0 ? "points" : stage == 1 ? "poses and points" : "intrinsics";
+    p.initial_rms_px = rms();
+    ceres::Solver::Options solver;
+    solver.linear_solver_type = ceres::SPARSE_SCHUR;
+    // Points alone are separable and need few steps.
+    solver.max_num_iterations = stage == 0 ? std::min(o.max_iterations, 10) : o.max_iterations;
+    solver.num_threads = o.threads;
+    ProgressForwarder forward(o.progress, o.max_iterations);
+    solver.callbacks.push_back(&forward);
+    ceres::Solver::Summary s;
+    ceres::Solve(solver, &problem, &s);
+    if (forward.cancelled()) throw Cancelled();
+    p.final_rms_px = rms();
+    p.iterations = static_cast<int>(s.iterations.size());
+    p.report = s.BriefReport();
+    p.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    for (std::size_t k = 0; k < n; ++k) {
+      Eigen::Isometry3d cam0_from_world = Eigen::Isometry3d::Identity();
+      cam0_from_world.linear() = rotation[k].normalized().toRotationMatrix();
+      cam0_from_world.translation() = translation[k];
+      p.world_from_cam0.push_back(cam0_from_world.inverse());
+    }
+    summary.passes.push_back(p);
+    if (stage == 1) {
+      for (std::size_t b = 0; b < blocks.size(); ++b) {
+        double r[2];
+        problem.EvaluateResidualBlock(blocks[b], false, nullptr, r, nullptr);
+        if (std::hypot(r[0], r[1]) > o.outlier_px) {
+          active[block_observation[b]] = false;
+          ++summary.outliers;
+        }
+      }
+    }
+  }
+  for (const bool a : active) summary.observations += a ? 1 : 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    Eigen::Isometry3d cam0_from_world = Eigen::Isometry3d::Identity();
+    cam0_from_world.linear() = rotation[k].normalized().toRotationMatrix();
+    cam0_from_world.translation() = translation[k];
+    keyframes[k].world_from_cam0 = cam0_from_world.inverse();
+  }
+  if (o.refine_intrinsics) {
+    rig.cam0 = FromBlock(rig.cam0, intrinsics[0]);
+    rig.cam1 = FromBlock(rig.cam1, intrinsics[1]);
+  }
+  return summary;
+}
+
+}  // namespace flue::recon

@@ -1,0 +1,62 @@
+#pragma once
+
+// Global bundle adjustment of the stereo keyframes (Ceres): one pose per stereo
+// pair, cam1 held at the calibrated cam1_from_cam0 (the baseline fixes the
+// scale, so there is no scale drift), reprojection error of every track
+// observation in both raw images through the cameras' distortion, Cauchy loss
+// (an aliased match on repetitive masonry must lose its pull, not keep a linear
+// one as under Huber).
+// Pass "points" moves the points alone (their stereo starts are noisy), pass
+// "poses and points" keeps the intrinsics fixed; pass "intrinsics" also
+// refines each camera's focal lengths, principal point and distortion. Between
+// passes, observations further than `outlier_px` are dropped. The first
+// keyframe is held fixed (the gauge). Consecutive keyframes are also tied by the
+// onboard estimate's relative motion, weakly (a few cm, a degree): over a
+// fraction of a second it is good, and it carries the map across a stretch
+// where vision finds nothing (a door, a textureless panel).
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "io/progress.h"
+#include "io/stereo_rig.h"
+#include "reconstruction/tracks.h"
+
+namespace flue::recon {
+
+struct BundleOptions {
+  bool refine_intrinsics = true;      // run the second pass
+  double loss_px = 1.0;               // Cauchy loss scale
+  double outlier_px = 3.0;            // dropped after the first pass
+  double prior_translation_m = 0.02;  // sigma of the onboard relative motion; 0: not used
+  double prior_rotation_deg = 1.0;
+  int max_iterations = 100;  // per pass
+  int threads = 2;
+  ProgressCallback progress;  // stage "bundle adjustment", per Ceres iteration
+  std::string Check() const;
+};
+
+struct BundlePass {
+  std::string name;
+  double initial_rms_px = 0, final_rms_px = 0;  // over the observations of the pass
+  int iterations = 0;
+  double seconds = 0;
+  std::string report;                              // Ceres' BriefReport
+  std::vector<Eigen::Isometry3d> world_from_cam0;  // every keyframe after the pass
+};
+
+struct BundleSummary {
+  std::vector<BundlePass> passes;
+  std::size_t points = 0, observations = 0, outliers = 0;
+};
+
+// Refines `keyframes[k].world_from_cam0` and `rig`'s cameras in place and
+// returns the tracks' points (world) in `points`, one per track. Throws
+// flue::InputError for fewer than two keyframes or no tracks, flue::Cancelled.
+BundleSummary AdjustBundle(std::vector<Keyframe>& keyframes, const TrackSet& tracks,
+                           io::StereoRig& rig, std::vector<Eigen::Vector3d>& points,
+                           const BundleOptions& options);
+
+}  // namespace flue::recon

@@ -26,6 +26,7 @@ inline constexpr int kExitBadInput = 2;
 void ParseSize(const std::string& option, const std::string& text, int& width, int& height);
 
 void AddCheckCommand(CLI::App& app, CommandContext& context);
+void AddFastCommand(CLI::App& app, CommandContext& context);
 void AddSimulateCommand(CLI::App& app, CommandContext& context);
 void AddPlanCommand(CLI::App& app, CommandContext& context);
 void AddMissionCommand(CLI::App& app, CommandContext& context);

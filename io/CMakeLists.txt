@@ -3,6 +3,7 @@ add_library(flue_io
   chimney_geometry.cc
   geodesy.cc
   camera.cc
+  colmap_model.cc
   dataset.cc
   deep_zoom.cc
   flight_check.cc

@@ -297,5 +297,39 @@ TEST(Cli, UnwrapWritesTheWallLayersAndReusesAnAxis) {
             2);
 }
 
+TEST(Cli, FastReconstructionWritesTrajectoryMapAndAModelColmapReads) {
+  TempDir temp;
+  const Result sample = Flue("-q simulate --preset mockup --out " + (temp / "f") +
+                                 " --frames 16 --size 640x400 --mesh-spacing 0",
+                             temp);
+  ASSERT_EQ(sample.exit_code, 0) << sample.err;
+  const Result fast = Flue("-q fast " + (temp / "f") + " --out " + (temp / "fast") + " --truth " +
+                               (temp / "f/ground_truth/trajectory.csv"),
+                           temp);
+  ASSERT_EQ(fast.exit_code, 0) << fast.err;
+  for (const char* file : {"trajectory.tum", "trajectory.csv", "map_points.ply", "summary.json",
+                           "sparse/cameras.txt", "sparse/images.txt", "sparse/points3D.txt"})
+    EXPECT_TRUE(fs::exists(temp.path() / "fast" / file)) << file;
+  const nlohmann::json summary =
+      nlohmann::json::parse(io::testing::ReadFile(temp / "fast/summary.json"));
+  const int keyframes = summary.at("keyframes").get<int>();
+  EXPECT_GE(keyframes, 5);
+  EXPECT_EQ(summary.at("bundle_adjustment").size(), 3u);
+  EXPECT_LT(summary.at("ate_m").at("refined").get<double>(),
+            summary.at("ate_m").at("onboard").get<double>());
+  // COLMAP itself reads the sparse model: every keyframe's two images registered.
+  const Result colmap = RunCommand("colmap model_analyzer --path " + (temp / "fast/sparse"), temp);
+  ASSERT_EQ(colmap.exit_code, 0) << "colmap (installed by scripts/setup.sh): " << colmap.err;
+  const std::string report = colmap.out + colmap.err;
+  EXPECT_NE(report.find("Registered images: " + std::to_string(2 * keyframes)), std::string::npos)
+      << report;
+  // A flight without poses: a clear error, exit 2.
+  fs::rename(temp.path() / "f/poses.csv", temp.path() / "poses.csv.away");
+  fs::rename(temp.path() / "f/poses.tum", temp.path() / "poses.tum.away");
+  const Result no_poses = Flue("fast " + (temp / "f") + " --out " + (temp / "fast2"), temp);
+  EXPECT_EQ(no_poses.exit_code, 2);
+  EXPECT_NE(no_poses.err.find("no poses"), std::string::npos) << no_poses.err;
+}
+
 }  // namespace
 }  // namespace flue::app

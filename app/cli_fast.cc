@@ -1,0 +1,69 @@
+// flue fast: the on-site reconstruction of a recorded flight.
+
+#include <chrono>
+#include <iostream>
+#include <memory>
+
+#include "app/commands.h"
+#include "app/fast_outputs.h"
+#include "io/dataset.h"
+#include "io/error.h"
+#include "io/pose_file.h"
+#include "reconstruction/fast_map.h"
+
+namespace flue::app {
+
+void AddFastCommand(CLI::App& app, CommandContext& context) {
+  auto flight_dir = std::make_shared<std::string>();
+  auto out_dir = std::make_shared<std::string>();
+  auto truth_path = std::make_shared<std::string>();
+  auto options = std::make_shared<recon::FastMapOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "fast",
+      "Fast on-site reconstruction: stereo keyframes, tracks with loop closures, Ceres bundle "
+      "adjustment (poses and points, then intrinsics with the baseline fixed). Writes the refined "
+      "trajectory (TUM, EuRoC CSV), map points (PLY), a COLMAP sparse model and summary.json.");
+  cmd->add_option("FLIGHT", *flight_dir, "Flight folder (as `flue check` reads it)")->required();
+  cmd->add_option("--out", *out_dir, "Output folder")->required();
+  cmd->add_option("--truth", *truth_path,
+                  "True trajectory (EuRoC CSV or TUM) to report the ATE against, e.g. a "
+                  "simulated flight's ground_truth/trajectory.csv")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--keyframe-distance", options->keyframe_translation_m,
+                  "New keyframe after this much motion, m")
+      ->capture_default_str();
+  cmd->add_option("--keyframe-angle", options->keyframe_rotation_deg,
+                  "... or this much turning, degrees")
+      ->capture_default_str();
+  cmd->add_flag("!--no-intrinsics", options->bundle.refine_intrinsics,
+                "Skip the bundle adjustment pass that refines the cameras' intrinsics");
+  cmd->callback([=, &context] {
+    context.run = [=, &context] {
+      const auto start = std::chrono::steady_clock::now();
+      io::DatasetOptions d;
+      d.root = *flight_dir;
+      const io::Dataset flight = io::LoadDataset(d);
+      std::optional<io::Trajectory> truth;
+      if (!truth_path->empty()) truth = io::ReadPoseFile(*truth_path);
+      options->progress = context.progress->Callback();
+      const recon::FastMap map = recon::BuildFastMap(flight, *options);
+      const double seconds =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      const FastOutputSummary s = WriteFastOutputs(*out_dir, flight, map, truth, seconds);
+      context.progress->Finish();
+      for (const std::string& skipped : map.summary.skipped)
+        std::cout << "skipped " << skipped << "\n";
+      std::cout << map.summary.keyframes << " keyframes of " << map.summary.pairs
+                << " stereo pairs, " << map.tracks.size() << " tracks, " << s.map_points
+                << " map points; reprojection rms " << map.summary.bundle.passes.back().final_rms_px
+                << " px";
+      if (s.refined_ate_m)
+        std::cout << "; ATE onboard " << 1000 * *s.onboard_ate_m << " mm, refined "
+                  << 1000 * *s.refined_ate_m << " mm";
+      std::cout << "; " << seconds << " s; wrote " << *out_dir << "/summary.json\n";
+      return kExitOk;
+    };
+  });
+}
+
+}  // namespace flue::app

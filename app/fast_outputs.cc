@@ -1,0 +1,140 @@
+#include "app/fast_outputs.h"
+
+#include <filesystem>
+
+#include <nlohmann/json.hpp>
+
+#include "io/colmap_model.h"
+#include "io/error.h"
+#include "io/json_file.h"
+#include "io/mesh.h"
+#include "io/pose_file.h"
+#include "reconstruction/trajectory_error.h"
+
+namespace flue::app {
+namespace {
+
+io::ColmapModel SparseModel(const io::Dataset& flight, const recon::FastMap& map) {
+  io::ColmapModel model;
+  model.cameras = {map.rig.cam0, map.rig.cam1};
+  const Eigen::Isometry3d cam_from_cam0[2] = {Eigen::Isometry3d::Identity(),
+                                              map.rig.cam1_from_cam0};
+  // Image 2k is keyframe k's cam0, 2k + 1 its cam1.
+  for (const recon::Keyframe& k : map.keyframes) {
+    const io::StereoPair& pair = flight.stereo_pairs[k.pair];
+    for (int c = 0; c < 2; ++c) {
+      const io::CameraStream& stream = flight.cameras[static_cast<std::size_t>(c)];
+      io::ColmapImage image;
+      const std::size_t frame = c == 0 ? pair.frame0 : pair.frame1;
+      std::string name = stream.folder;
+      name += "/data/";
+      name += stream.frames.frames()[frame].file;
+      image.name = name;
+      image.camera = c;
+      image.cam_from_world = cam_from_cam0[c] * k.world_from_cam0.inverse();
+      model.images.push_back(image);
+    }
+  }
+  for (std::size_t t = 0; t < map.tracks.size(); ++t) {
+    const recon::Track& track = map.tracks[t];
+    io::ColmapPoint point;
+    point.position = map.points[t];
+    point.rgb = map.keyframes[static_cast<std::size_t>(track.keyframe)]
+                    .features.rgb[static_cast<std::size_t>(track.feature)];
+    double error_sum = 0;
+    for (const recon::Observation& ob : track.observations) {
+      io::ColmapImage& image = model.images[static_cast<std::size_t>(2 * ob.keyframe + ob.camera)];
+      const io::Camera& camera = ob.camera == 0 ? map.rig.cam0 : map.rig.cam1;
+      const auto projected = camera.Project(image.cam_from_world * point.position);
+      error_sum += projected ? (*projected - ob.pixel).norm() : 0;
+      point.track.push_back(
+          {2 * ob.keyframe + ob.camera, static_cast<int>(image.keypoints.size())});
+      image.keypoints.push_back({ob.pixel, static_cast<std::int64_t>(t)});
+    }
+    point.error_px =
+        error_sum / static_cast<double>(std::max<std::size_t>(1, track.observations.size()));
+    model.points.push_back(point);
+  }
+  return model;
+}
+
+}  // namespace
+
+FastOutputSummary WriteFastOutputs(const std::string& out_dir, const io::Dataset& flight,
+                                   const recon::FastMap& map,
+                                   const std::optional<io::Trajectory>& truth,
+                                   double seconds_total) {
+  std::error_code ec;
+  std::filesystem::create_directories(out_dir, ec);
+  if (ec) throw IoError(out_dir + ": cannot create: " + ec.message());
+  FastOutputSummary out;
+  const Eigen::Isometry3d cam0_from_body = flight.cameras[0].calibration.cam_from_body;
+  std::vector<io::StampedPose> poses;
+  for (const recon::Keyframe& k : map.keyframes)
+    poses.push_back({k.t_ns, k.world_from_cam0 * cam0_from_body});
+  const io::Trajectory refined(poses);
+  io::WriteTumPoses(out_dir + "/trajectory.tum", refined);
+  io::WriteEurocPoses(out_dir + "/trajectory.csv", refined);
+
+  io::Mesh cloud;
+  for (const recon::Keyframe& k : map.keyframes)
+    for (std::size_t i = 0; i < k.features.size(); ++i) {
+      cloud.vertices.push_back((k.world_from_cam0 * k.features.point_cam0[i]).cast<float>());
+      cloud.colors.push_back(k.features.rgb[i]);
+    }
+  out.map_points = cloud.vertices.size();
+  io::WritePly(out_dir + "/map_points.ply", cloud);
+  io::WriteColmapText(out_dir + "/sparse", SparseModel(flight, map));
+
+  const recon::FastMapSummary& s = map.summary;
+  nlohmann::json j;
+  j["stereo_pairs"] = s.pairs;
+  j["keyframes"] = s.keyframes;
+  j["skipped"] = s.skipped;
+  j["map_points"] = out.map_points;
+  j["tracks"] = map.tracks.size();
+  std::size_t loops = 0;
+  for (const recon::KeyframeLink& l : s.tracks.links) loops += l.loop ? 1 : 0;
+  j["links"] = {{"verified", s.tracks.links.size()},
+                {"loop_closures", loops},
+                {"attempted", s.tracks.attempted_pairs},
+                {"loop_candidates", s.tracks.loop_pairs}};
+  for (const recon::BundlePass& p : s.bundle.passes)
+    j["bundle_adjustment"].push_back({{"pass", p.name},
+                                      {"initial_rms_px", p.initial_rms_px},
+                                      {"final_rms_px", p.final_rms_px},
+                                      {"iterations", p.iterations},
+                                      {"seconds", p.seconds},
+                                      {"ceres", p.report}});
+  j["observations"] = {{"used", s.bundle.observations}, {"outliers", s.bundle.outliers}};
+  for (const io::Camera* c : {&map.rig.cam0, &map.rig.cam1}) {
+    const io::PinholeIntrinsics& k = c->intrinsics();
+    j["refined_intrinsics"].push_back(
+        {{"fx", k.fx}, {"fy", k.fy}, {"cx", k.cx}, {"cy", k.cy}, {"distortion", c->coeffs()}});
+  }
+  j["seconds"] = {{"keyframes_and_stereo", s.seconds_features},
+                  {"matching", s.seconds_matching},
+                  {"bundle_adjustment", s.seconds_bundle},
+                  {"total", seconds_total}};
+  if (truth) {
+    std::vector<Eigen::Vector3d> onboard, estimate, reference;
+    for (const recon::Keyframe& k : map.keyframes) {
+      const io::PoseSample t = truth->At(k.t_ns, 1'000'000'000);
+      if (t.status != io::PoseLookup::kOk) continue;
+      reference.push_back(t.world_from_body.translation());
+      onboard.push_back((k.prior_world_from_cam0 * cam0_from_body).translation());
+      estimate.push_back((k.world_from_cam0 * cam0_from_body).translation());
+    }
+    if (reference.size() >= 3) {
+      out.onboard_ate_m = recon::AbsoluteTrajectoryError(onboard, reference).rmse_m;
+      out.refined_ate_m = recon::AbsoluteTrajectoryError(estimate, reference).rmse_m;
+      j["ate_m"] = {{"metric", "RMSE of keyframe body positions after Horn alignment, no scale"},
+                    {"onboard", *out.onboard_ate_m},
+                    {"refined", *out.refined_ate_m}};
+    }
+  }
+  io::WriteJsonFile(out_dir + "/summary.json", j);
+  return out;
+}
+
+}  // namespace flue::app

@@ -1,0 +1,53 @@
+#pragma once
+
+// COLMAP's text model (cameras.txt, images.txt, points3D.txt), written exactly
+// as https://colmap.github.io/format.html specifies: camera models PINHOLE,
+// OPENCV (radtan) and OPENCV_FISHEYE (equidistant); images as cam_from_world
+// (QW QX QY QZ TX TY TZ) with their POINTS2D line; points with their tracks.
+// COLMAP puts the centre of the top-left pixel at (0.5, 0.5), flue (OpenCV,
+// Kalibr) at (0, 0): principal points and observations are shifted by half a
+// pixel on the way out.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "io/camera.h"
+
+namespace flue::io {
+
+struct ColmapImage {
+  std::string name;  // relative to the image folder COLMAP is given
+  int camera = 0;    // index into ColmapModel::cameras
+  Eigen::Isometry3d cam_from_world = Eigen::Isometry3d::Identity();
+  struct Keypoint {
+    Eigen::Vector2d pixel;    // flue convention
+    std::int64_t point = -1;  // index into ColmapModel::points, -1 if none
+  };
+  std::vector<Keypoint> keypoints;
+};
+
+struct ColmapPoint {
+  Eigen::Vector3d position;
+  Eigen::Matrix<std::uint8_t, 3, 1> rgb{128, 128, 128};
+  double error_px = 0;
+  struct Element {
+    int image = 0;     // index into ColmapModel::images
+    int keypoint = 0;  // index into that image's keypoints
+  };
+  std::vector<Element> track;
+};
+
+struct ColmapModel {
+  std::vector<Camera> cameras;
+  std::vector<ColmapImage> images;
+  std::vector<ColmapPoint> points;
+};
+
+// Writes DIR/cameras.txt, images.txt, points3D.txt (ids = index + 1). Throws
+// flue::IoError when writing fails, flue::InputError for dangling indices.
+void WriteColmapText(const std::string& dir, const ColmapModel& model);
+
+}  // namespace flue::io

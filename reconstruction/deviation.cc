@@ -10,6 +10,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "io/error.h"
+#include "reconstruction/wall_grid.h"
 
 namespace flue::recon {
 
@@ -104,34 +105,6 @@ std::vector<double> DeviationLayer(const io::Mesh& mesh, const std::vector<doubl
   return deviation;
 }
 
-namespace {
-
-// A periodic (theta, height) grid of nodes; vertex samples enter bilinearly.
-struct WallGrid {
-  int columns = 0, rows = 0;
-  double v_min = 0, row_m = 1;
-  Eigen::Index Node(int column, int row) const {
-    return static_cast<Eigen::Index>(row) * columns + ((column % columns) + columns) % columns;
-  }
-  // The four nodes around (theta, v) and their bilinear weights.
-  void Corners(double theta, double v, Eigen::Index node[4], double weight[4]) const {
-    const double x = theta / (2 * M_PI) * columns;
-    const double y = std::clamp((v - v_min) / row_m, 0.0, rows - 1.0 - 1e-9);
-    const int i = static_cast<int>(std::floor(x)), j = static_cast<int>(std::floor(y));
-    const double fx = x - i, fy = y - j;
-    node[0] = Node(i, j);
-    node[1] = Node(i + 1, j);
-    node[2] = Node(i, j + 1);
-    node[3] = Node(i + 1, j + 1);
-    weight[0] = (1 - fx) * (1 - fy);
-    weight[1] = fx * (1 - fy);
-    weight[2] = (1 - fx) * fy;
-    weight[3] = fx * fy;
-  }
-};
-
-}  // namespace
-
 std::vector<double> WallDeviation(const UnwrappedMesh& unwrapped, const ChimneyAxis& axis,
                                   std::size_t vertices, const DeviationOptions& o,
                                   DeviationSummary* summary) {
@@ -142,84 +115,26 @@ std::vector<double> WallDeviation(const UnwrappedMesh& unwrapped, const ChimneyA
   DeviationSummary local;
   DeviationSummary& sum = summary != nullptr ? *summary : local;
   sum = {};
-  std::vector<double> theta(vertices), r(vertices);
-  double v_min = unwrapped.uv[0].y(), v_max = v_min;
+  std::vector<WallSample> samples(vertices);
   for (std::size_t k = 0; k < vertices; ++k) {
     const Eigen::Vector2d& uv = unwrapped.uv[k];
-    theta[k] = uv.x() / std::max(axis.RadiusAt(uv.y()), 1e-9);
-    r[k] = unwrapped.radial_m[k];
-    v_min = std::min(v_min, uv.y());
-    v_max = std::max(v_max, uv.y());
+    samples[k] = {uv.x() / std::max(axis.RadiusAt(uv.y()), 1e-9), uv.y(), unwrapped.radial_m[k]};
   }
-  WallGrid grid;
-  grid.columns =
-      std::max(3, static_cast<int>(std::lround(2 * M_PI * axis.radius_m / o.grid_cell_m)));
-  grid.rows = std::max(2, static_cast<int>(std::ceil((v_max - v_min) / o.grid_cell_m)) + 1);
-  grid.v_min = v_min;
-  grid.row_m = std::max(v_max - v_min, 1e-9) / (grid.rows - 1);
-  sum.grid_columns = grid.columns;
-  sum.grid_rows = grid.rows;
-  const Eigen::Index nodes = static_cast<Eigen::Index>(grid.columns) * grid.rows;
-  // The smoothing weight per node: (length / cell)^2 times the samples a node
-  // gets, so the cut-off does not depend on the mesh's density.
-  const double mu = std::pow(o.smoothing_m / o.grid_cell_m, 2) * static_cast<double>(vertices) /
-                    static_cast<double>(nodes);
-  std::vector<Eigen::Triplet<double>> smoothness;
-  for (int j = 0; j < grid.rows; ++j)
-    for (int i = 0; i < grid.columns; ++i) {
-      const Eigen::Index a = grid.Node(i, j);
-      const auto link = [&](Eigen::Index b) {
-        smoothness.emplace_back(a, a, mu);
-        smoothness.emplace_back(b, b, mu);
-        smoothness.emplace_back(a, b, -mu);
-        smoothness.emplace_back(b, a, -mu);
-      };
-      link(grid.Node(i + 1, j));
-      if (j + 1 < grid.rows) link(grid.Node(i, j + 1));
-      smoothness.emplace_back(a, a, 1e-9);  // nodes no vertex reaches stay defined
-    }
-  std::vector<double> weight(vertices, 1.0);
-  Eigen::VectorXd s = Eigen::VectorXd::Zero(nodes);
-  const auto at_vertex = [&](std::size_t k) {
-    Eigen::Index node[4];
-    double b[4];
-    grid.Corners(theta[k], unwrapped.uv[k].y(), node, b);
-    return b[0] * s[node[0]] + b[1] * s[node[1]] + b[2] * s[node[2]] + b[3] * s[node[3]];
-  };
-  for (int pass = 0; pass < o.robust_passes; ++pass) {
-    if (pass > 0) {
-      sum.outliers = 0;
-      for (std::size_t k = 0; k < vertices; ++k) {
-        const bool outlier = std::abs(r[k] - at_vertex(k)) > o.robust_threshold_m;
-        weight[k] = outlier ? 0.0 : 1.0;
-        sum.outliers += outlier ? 1 : 0;
-      }
-    }
-    // Normal equations of sum_k w_k (B_k s - r_k)^2 + s^T (mu L) s.
-    std::vector<Eigen::Triplet<double>> entries = smoothness;
-    entries.reserve(smoothness.size() + 16 * vertices);
-    Eigen::VectorXd rhs = Eigen::VectorXd::Zero(nodes);
-    for (std::size_t k = 0; k < vertices; ++k) {
-      if (weight[k] == 0) continue;
-      Eigen::Index node[4];
-      double b[4];
-      grid.Corners(theta[k], unwrapped.uv[k].y(), node, b);
-      for (int p = 0; p < 4; ++p) {
-        rhs[node[p]] += weight[k] * b[p] * r[k];
-        for (int q = 0; q < 4; ++q) entries.emplace_back(node[p], node[q], weight[k] * b[p] * b[q]);
-      }
-    }
-    Eigen::SparseMatrix<double> system(nodes, nodes);
-    system.setFromTriplets(entries.begin(), entries.end());
-    Eigen::ConjugateGradient<Eigen::SparseMatrix<double>, Eigen::Lower | Eigen::Upper> cg;
-    cg.setMaxIterations(o.max_cg_iterations);
-    cg.setTolerance(o.cg_tolerance);
-    cg.compute(system);
-    s = cg.solveWithGuess(rhs, s);
-    sum.cg_iterations += static_cast<int>(cg.iterations());
-  }
+  WallGridOptions g;
+  g.cell_m = o.grid_cell_m;
+  g.smoothing_m = o.smoothing_m;
+  g.robust_threshold = o.robust_threshold_m;
+  g.robust_passes = o.robust_passes;
+  g.max_cg_iterations = o.max_cg_iterations;
+  g.cg_tolerance = o.cg_tolerance;
+  const WallGrid grid(samples, axis.radius_m, g);
+  sum.grid_columns = grid.columns();
+  sum.grid_rows = grid.rows();
+  sum.cg_iterations = grid.cg_iterations();
+  sum.outliers = grid.outliers();
   std::vector<double> deviation(vertices);
-  for (std::size_t k = 0; k < vertices; ++k) deviation[k] = r[k] - at_vertex(k);
+  for (std::size_t k = 0; k < vertices; ++k)
+    deviation[k] = samples[k].value - grid.At(samples[k].theta, samples[k].v);
   sum.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return deviation;
 }

@@ -1,0 +1,134 @@
+#include "reconstruction/wall_grid.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <Eigen/IterativeLinearSolvers>
+#include <Eigen/SparseCore>
+
+#include "io/error.h"
+
+namespace flue::recon {
+
+std::string WallGridOptions::Check() const {
+  if (!(cell_m > 0)) return "wall grid cell must be positive";
+  if (!(smoothing_m > 0)) return "smoothing length must be positive";
+  if (!(robust_threshold > 0)) return "robust threshold must be positive";
+  if (robust_passes < 1) return "at least one pass";
+  if (max_cg_iterations < 1) return "at least one CG iteration";
+  if (!(cg_tolerance > 0 && cg_tolerance < 1)) return "CG tolerance must be in (0, 1)";
+  return {};
+}
+
+std::size_t WallGrid::Node(int column, int row) const {
+  return static_cast<std::size_t>(row) * static_cast<std::size_t>(columns_) +
+         static_cast<std::size_t>(((column % columns_) + columns_) % columns_);
+}
+
+void WallGrid::Corners(double theta, double v, std::size_t node[4], double weight[4]) const {
+  double x = theta / (2 * M_PI) * columns_;
+  x -= columns_ * std::floor(x / columns_);
+  const double y = std::clamp((v - v_min_) / row_m_, 0.0, rows_ - 1.0 - 1e-9);
+  const int i = static_cast<int>(std::floor(x)), j = static_cast<int>(std::floor(y));
+  const double fx = x - i, fy = y - j;
+  node[0] = Node(i, j);
+  node[1] = Node(i + 1, j);
+  node[2] = Node(i, j + 1);
+  node[3] = Node(i + 1, j + 1);
+  weight[0] = (1 - fx) * (1 - fy);
+  weight[1] = fx * (1 - fy);
+  weight[2] = (1 - fx) * fy;
+  weight[3] = fx * fy;
+}
+
+WallGrid::WallGrid(const std::vector<WallSample>& samples, double radius_m,
+                   const WallGridOptions& o) {
+  if (const std::string error = o.Check(); !error.empty()) throw InputError(error);
+  if (samples.empty()) throw InputError("wall grid: no samples");
+  if (!(radius_m > 0)) throw InputError("wall grid: radius must be positive");
+  double v_max = samples[0].v;
+  v_min_ = v_max;
+  for (const WallSample& s : samples) {
+    v_min_ = std::min(v_min_, s.v);
+    v_max = std::max(v_max, s.v);
+  }
+  columns_ = std::max(3, static_cast<int>(std::lround(2 * M_PI * radius_m / o.cell_m)));
+  rows_ = std::max(2, static_cast<int>(std::ceil((v_max - v_min_) / o.cell_m)) + 1);
+  row_m_ = std::max(v_max - v_min_, 1e-9) / (rows_ - 1);
+  const auto nodes = static_cast<Eigen::Index>(columns_) * rows_;
+  // The smoothing weight per node: (length / cell)^2 times the samples a node
+  // gets, so the cut-off does not depend on the samples' density.
+  const double mu = std::pow(o.smoothing_m / o.cell_m, 2) * static_cast<double>(samples.size()) /
+                    static_cast<double>(nodes);
+  std::vector<Eigen::Triplet<double>> smoothness;
+  for (int j = 0; j < rows_; ++j)
+    for (int i = 0; i < columns_; ++i) {
+      const auto a = static_cast<Eigen::Index>(Node(i, j));
+      const auto link = [&](std::size_t other) {
+        const auto b = static_cast<Eigen::Index>(other);
+        smoothness.emplace_back(a, a, mu);
+        smoothness.emplace_back(b, b, mu);
+        smoothness.emplace_back(a, b, -mu);
+        smoothness.emplace_back(b, a, -mu);
+      };
+      link(Node(i + 1, j));
+      if (j + 1 < rows_) link(Node(i, j + 1));
+      smoothness.emplace_back(a, a, 1e-9);  // nodes no sample reaches stay defined
+    }
+  std::vector<double> weight(samples.size(), 1.0);
+  Eigen::VectorXd s = Eigen::VectorXd::Zero(nodes);
+  values_.assign(static_cast<std::size_t>(nodes), 0.0);
+  for (int pass = 0; pass < o.robust_passes; ++pass) {
+    if (pass > 0) {
+      outliers_ = 0;
+      for (std::size_t k = 0; k < samples.size(); ++k) {
+        const bool outlier =
+            std::abs(samples[k].value - At(samples[k].theta, samples[k].v)) > o.robust_threshold;
+        weight[k] = outlier ? 0.0 : 1.0;
+        outliers_ += outlier ? 1 : 0;
+      }
+    }
+    // Normal equations of sum_k w_k (B_k s - value_k)^2 + s^T (mu L) s.
+    std::vector<Eigen::Triplet<double>> entries = smoothness;
+    entries.reserve(smoothness.size() + 16 * samples.size());
+    Eigen::VectorXd rhs = Eigen::VectorXd::Zero(nodes);
+    support_.assign(static_cast<std::size_t>(nodes), 0.0);
+    for (std::size_t k = 0; k < samples.size(); ++k) {
+      if (weight[k] == 0) continue;
+      std::size_t node[4];
+      double b[4];
+      Corners(samples[k].theta, samples[k].v, node, b);
+      for (int p = 0; p < 4; ++p) {
+        const auto np = static_cast<Eigen::Index>(node[p]);
+        support_[node[p]] += b[p];
+        rhs[np] += weight[k] * b[p] * samples[k].value;
+        for (int q = 0; q < 4; ++q)
+          entries.emplace_back(np, static_cast<Eigen::Index>(node[q]), weight[k] * b[p] * b[q]);
+      }
+    }
+    Eigen::SparseMatrix<double> system(nodes, nodes);
+    system.setFromTriplets(entries.begin(), entries.end());
+    Eigen::ConjugateGradient<Eigen::SparseMatrix<double>, Eigen::Lower | Eigen::Upper> cg;
+    cg.setMaxIterations(o.max_cg_iterations);
+    cg.setTolerance(o.cg_tolerance);
+    cg.compute(system);
+    s = cg.solveWithGuess(rhs, s);
+    cg_iterations_ += static_cast<int>(cg.iterations());
+    for (Eigen::Index i = 0; i < nodes; ++i) values_[static_cast<std::size_t>(i)] = s[i];
+  }
+}
+
+double WallGrid::At(double theta, double v) const {
+  std::size_t node[4];
+  double b[4];
+  Corners(theta, v, node, b);
+  return b[0] * values_[node[0]] + b[1] * values_[node[1]] + b[2] * values_[node[2]] +
+         b[3] * values_[node[3]];
+}
+
+double WallGrid::Support(int column, int row) const { return support_[Node(column, row)]; }
+double WallGrid::NodeValue(int column, int row) const { return values_[Node(column, row)]; }
+double WallGrid::NodeTheta(int column) const { return 2 * M_PI * column / columns_; }
+double WallGrid::NodeV(int row) const { return v_min_ + row * row_m_; }
+
+}  // namespace flue::recon

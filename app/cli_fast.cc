@@ -55,8 +55,8 @@ void AddFastCommand(CLI::App& app, CommandContext& context) {
         std::cout << "skipped " << skipped << "\n";
       std::cout << map.summary.keyframes << " keyframes of " << map.summary.pairs
                 << " stereo pairs, " << map.tracks.size() << " tracks, " << s.map_points
-                << " map points; reprojection rms " << map.summary.bundle.passes.back().final_rms_px
-                << " px";
+                << " map points, a " << s.mesh_faces << "-face mesh; reprojection rms "
+                << map.summary.bundle.passes.back().final_rms_px << " px";
       if (s.refined_ate_m)
         std::cout << "; ATE onboard " << 1000 * *s.onboard_ate_m << " mm, refined "
                   << 1000 * *s.refined_ate_m << " mm";

@@ -9,6 +9,7 @@
 #include "io/json_file.h"
 #include "io/mesh.h"
 #include "io/pose_file.h"
+#include "reconstruction/height_field_mesh.h"
 #include "reconstruction/trajectory_error.h"
 
 namespace flue::app {
@@ -84,6 +85,20 @@ FastOutputSummary WriteFastOutputs(const std::string& out_dir, const io::Dataset
     }
   out.map_points = cloud.vertices.size();
   io::WritePly(out_dir + "/map_points.ply", cloud);
+
+  // The wall mesh from the keyframes' dense stereo points.
+  std::vector<Eigen::Vector3d> dense;
+  std::vector<Eigen::Matrix<std::uint8_t, 3, 1>> dense_rgb;
+  for (const recon::Keyframe& k : map.keyframes)
+    for (std::size_t i = 0; i < k.features.dense_cam0.size(); ++i) {
+      dense.push_back(k.world_from_cam0 * k.features.dense_cam0[i]);
+      dense_rgb.push_back(k.features.dense_rgb[i]);
+    }
+  recon::HeightFieldMeshSummary mesh_summary;
+  const io::Mesh mesh = recon::HeightFieldMesh(dense, dense_rgb, {}, &mesh_summary);
+  io::WritePly(out_dir + "/mesh.ply", mesh);
+  out.mesh_vertices = mesh.vertices.size();
+  out.mesh_faces = mesh.faces.size();
   io::WriteColmapText(out_dir + "/sparse", SparseModel(flight, map));
 
   const recon::FastMapSummary& s = map.summary;
@@ -93,6 +108,13 @@ FastOutputSummary WriteFastOutputs(const std::string& out_dir, const io::Dataset
   j["skipped"] = s.skipped;
   j["map_points"] = out.map_points;
   j["tracks"] = map.tracks.size();
+  j["mesh"] = {{"mesher", "height field over the fitted axis (screened Poisson on the wall grid)"},
+               {"points", mesh_summary.points},
+               {"outliers", mesh_summary.outliers},
+               {"vertices", out.mesh_vertices},
+               {"faces", out.mesh_faces},
+               {"grid", {mesh_summary.grid_columns, mesh_summary.grid_rows}},
+               {"seconds", mesh_summary.seconds}};
   std::size_t loops = 0;
   for (const recon::KeyframeLink& l : s.tracks.links) loops += l.loop ? 1 : 0;
   j["links"] = {{"verified", s.tracks.links.size()},

@@ -6,6 +6,7 @@ find_package(OpenMesh REQUIRED)
 add_library(flue_reconstruction
   axis_fit.cc
   fast_map.cc
+  height_field_mesh.cc
   trajectory_error.cc
   bundle_adjustment.cc
   stereo_features.cc

@@ -72,6 +72,7 @@ std::string StereoFeatureOptions::Check() const {
   if (patch_px < 3 || patch_px % 2 == 0) return "correlation patch must be odd, at least 3 px";
   if (!(min_correlation > 0 && min_correlation < 1)) return "minimum correlation must be in (0, 1)";
   if (refine_px < 1) return "refinement window must be at least 1 px";
+  if (dense_stride_px < 0) return "dense stride must not be negative";
   return {};
 }
 
@@ -151,6 +152,26 @@ StereoFeatures ExtractStereoFeatures(const cv::Mat& image0, const cv::Mat& image
       rgb = {g, g, g};
     }
     out.rgb.push_back(rgb);
+  }
+  if (o.dense_stride_px > 0) {
+    for (int y = o.dense_stride_px / 2; y < left.rows; y += o.dense_stride_px)
+      for (int x = o.dense_stride_px / 2; x < left.cols; x += o.dense_stride_px) {
+        const short d16 = disparity16.at<short>(y, x);
+        if (d16 <= (d_min - 1) * 16) continue;
+        const int xr = sign < 0 ? left.cols - 1 - x : x;
+        const Eigen::Vector2d p0 = columns ? Eigen::Vector2d(y, xr) : Eigen::Vector2d(xr, y);
+        const double z = f * baseline / (d16 / 16.0);
+        out.dense_cam0.push_back(cam0_from_rect0 * (rect.rectified.Unproject(p0) * z));
+        Eigen::Matrix<std::uint8_t, 3, 1> rgb;
+        if (!colour.empty()) {
+          const cv::Vec3b c = colour.at<cv::Vec3b>(y, xr);
+          rgb = {c[2], c[1], c[0]};
+        } else {
+          const std::uint8_t g = left.at<std::uint8_t>(y, x);
+          rgb = {g, g, g};
+        }
+        out.dense_rgb.push_back(rgb);
+      }
   }
   return out;
 }

@@ -30,6 +30,7 @@ struct StereoFeatureOptions {
   int patch_px = 11;             // correlation window (odd)
   double min_correlation = 0.3;  // NCC around the SGBM match; only drops its worst
   int refine_px = 2;             // NCC search around the SGBM disparity
+  int dense_stride_px = 8;       // also keep SGBM's points on this pixel grid; 0: none
   std::string Check() const;
 };
 
@@ -39,6 +40,10 @@ struct StereoFeatures {
   std::vector<double> disparity_px;                    // rectified
   std::vector<Eigen::Matrix<std::uint8_t, 3, 1>> rgb;  // colour at pixel0
   std::size_t corners = 0;                             // detected before matching
+  // SGBM's points on a regular grid (cam0 frame), for meshing: far denser than
+  // the features, not tracked.
+  std::vector<Eigen::Vector3d> dense_cam0;
+  std::vector<Eigen::Matrix<std::uint8_t, 3, 1>> dense_rgb;
   std::size_t size() const { return pixel0.size(); }
 };
 

@@ -307,8 +307,9 @@ TEST(Cli, FastReconstructionWritesTrajectoryMapAndAModelColmapReads) {
                                (temp / "f/ground_truth/trajectory.csv"),
                            temp);
   ASSERT_EQ(fast.exit_code, 0) << fast.err;
-  for (const char* file : {"trajectory.tum", "trajectory.csv", "map_points.ply", "summary.json",
-                           "sparse/cameras.txt", "sparse/images.txt", "sparse/points3D.txt"})
+  for (const char* file :
+       {"trajectory.tum", "trajectory.csv", "map_points.ply", "mesh.ply", "summary.json",
+        "sparse/cameras.txt", "sparse/images.txt", "sparse/points3D.txt"})
     EXPECT_TRUE(fs::exists(temp.path() / "fast" / file)) << file;
   const nlohmann::json summary =
       nlohmann::json::parse(io::testing::ReadFile(temp / "fast/summary.json"));

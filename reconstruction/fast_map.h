@@ -16,8 +16,8 @@
 namespace flue::recon {
 
 struct FastMapOptions {
-  double keyframe_translation_m = 0.15;  // a new keyframe after this much motion ...
-  double keyframe_rotation_deg = 8;      // ... or this much turning
+  double keyframe_translation_m = 0.3;  // a new keyframe after this much motion ...
+  double keyframe_rotation_deg = 8;     // ... or this much turning
   StereoFeatureOptions features;
   TrackOptions tracks;
   BundleOptions bundle;

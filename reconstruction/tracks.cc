@@ -131,6 +131,7 @@ std::string TrackOptions::Check() const {
   if (!(min_inlier_fraction >= 0 && min_inlier_fraction <= 1))
     return "inlier fraction must be in [0, 1]";
   if (ransac_iterations < 1) return "at least one RANSAC iteration";
+  if (loops_per_keyframe < 0) return "loop candidates per keyframe must not be negative";
   return {};
 }
 
@@ -151,10 +152,22 @@ TrackSet BuildTracks(const std::vector<Keyframe>& keyframes, const io::StereoRig
   ImageCache cache(images, static_cast<std::size_t>(o.neighbours) + 8);
   for (int a = 0; a < n; ++a) {
     const Keyframe& ka = keyframes[static_cast<std::size_t>(a)];
-    for (int b = a + 1; b < n; ++b) {
+    // Neighbours, then the nearest loop candidates later in the flight.
+    std::vector<int> targets;
+    for (int b = a + 1; b < n && b <= a + o.neighbours; ++b) targets.push_back(b);
+    std::vector<std::pair<double, int>> loops;
+    for (int b = a + o.neighbours + 1; b < n; ++b)
+      if (LoopCandidate(ka, keyframes[static_cast<std::size_t>(b)], o))
+        loops.emplace_back((ka.world_from_cam0.translation() -
+                            keyframes[static_cast<std::size_t>(b)].world_from_cam0.translation())
+                               .norm(),
+                           b);
+    std::sort(loops.begin(), loops.end());
+    for (std::size_t l = 0; l < loops.size() && static_cast<int>(l) < o.loops_per_keyframe; ++l)
+      targets.push_back(loops[l].second);
+    for (const int b : targets) {
       const Keyframe& kb = keyframes[static_cast<std::size_t>(b)];
       const bool near = b - a <= o.neighbours;
-      if (!near && !LoopCandidate(ka, kb, o)) continue;
       ++out.attempted_pairs;
       out.loop_pairs += near ? 0 : 1;
       const cv::Mat image_a = cache.Get(a);  // shallow copies: the cache may evict

@@ -27,3 +27,14 @@ target_link_libraries(flue_bench_devignette PRIVATE flue_warnings flue_reconstru
 add_executable(flue_bench_unwrap unwrap_bench.cc)
 target_include_directories(flue_bench_unwrap PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(flue_bench_unwrap PRIVATE flue_warnings flue_jobs flue_simulation)
+
+# pcl::Poisson, the peer of the default mesher; PCL headers in this one file only.
+# Debian's VTK (which PCL's config loads) names MPI::MPI_C without finding it.
+enable_language(C)  # FindMPI finds MPI_C only with C enabled
+find_package(MPI COMPONENTS C)
+find_package(PCL REQUIRED COMPONENTS common features search kdtree surface)
+add_executable(flue_bench_mesh mesh_bench.cc)
+target_include_directories(flue_bench_mesh PRIVATE ${PROJECT_SOURCE_DIR})
+target_include_directories(flue_bench_mesh SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+target_link_libraries(flue_bench_mesh PRIVATE flue_warnings flue_reconstruction flue_simulation
+  ${PCL_LIBRARIES})

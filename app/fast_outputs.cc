@@ -1,5 +1,6 @@
 #include "app/fast_outputs.h"
 
+#include <chrono>
 #include <filesystem>
 
 #include <nlohmann/json.hpp>
@@ -10,6 +11,7 @@
 #include "io/mesh.h"
 #include "io/pose_file.h"
 #include "reconstruction/height_field_mesh.h"
+#include "reconstruction/texture.h"
 #include "reconstruction/trajectory_error.h"
 
 namespace flue::app {
@@ -99,6 +101,17 @@ FastOutputSummary WriteFastOutputs(const std::string& out_dir, const io::Dataset
   io::WritePly(out_dir + "/mesh.ply", mesh);
   out.mesh_vertices = mesh.vertices.size();
   out.mesh_faces = mesh.faces.size();
+  const auto texture_start = std::chrono::steady_clock::now();
+  const recon::ColourImageSource images = [&](int k) {
+    return flight.cameras[0].frames.Load(
+        flight.stereo_pairs[map.keyframes[static_cast<std::size_t>(k)].pair].frame0);
+  };
+  const recon::TexturedWall texture =
+      recon::TextureWall(mesh, mesh_summary, map.keyframes, map.rig.cam0, images, {});
+  recon::WriteTexturedObj(out_dir + "/mesh_textured", mesh, texture);
+  for (const int k : texture.face_keyframe) out.textured_faces += k >= 0 ? 1 : 0;
+  const double texture_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - texture_start).count();
   io::WriteColmapText(out_dir + "/sparse", SparseModel(flight, map));
 
   const recon::FastMapSummary& s = map.summary;
@@ -115,6 +128,10 @@ FastOutputSummary WriteFastOutputs(const std::string& out_dir, const io::Dataset
                {"faces", out.mesh_faces},
                {"grid", {mesh_summary.grid_columns, mesh_summary.grid_rows}},
                {"seconds", mesh_summary.seconds}};
+  j["texture"] = {{"rule", "each triangle from the keyframe where it projects largest"},
+                  {"textured_faces", out.textured_faces},
+                  {"atlas_px", {texture.atlas.cols, texture.atlas.rows}},
+                  {"seconds", texture_seconds}};
   std::size_t loops = 0;
   for (const recon::KeyframeLink& l : s.tracks.links) loops += l.loop ? 1 : 0;
   j["links"] = {{"verified", s.tracks.links.size()},

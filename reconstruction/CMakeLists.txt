@@ -13,6 +13,7 @@ add_library(flue_reconstruction
   tracks.cc
   colour_vignetting.cc
   deviation.cc
+  texture.cc
   thin_plate_spline.cc
   unwrap.cc
   vignetting.cc

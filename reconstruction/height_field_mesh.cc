@@ -88,6 +88,7 @@ io::Mesh HeightFieldMesh(const std::vector<Eigen::Vector3d>& points,
       const double theta = grid.NodeTheta(i), v = grid.NodeV(j);
       const double r = sum.axis.RadiusAt(v) + grid.NodeValue(i, j);
       index[node(i, j)] = static_cast<int>(mesh.vertices.size());
+      sum.vertex_node.emplace_back(i, j);
       mesh.vertices.push_back(
           (world_from_chimney * Eigen::Vector3d(r * std::cos(theta), r * std::sin(theta), v))
               .cast<float>());
@@ -109,6 +110,8 @@ io::Mesh HeightFieldMesh(const std::vector<Eigen::Vector3d>& points,
       if (a < 0 || b < 0 || c < 0 || d < 0) continue;
       mesh.faces.emplace_back(a, c, b);
       mesh.faces.emplace_back(b, c, d);
+      sum.face_cell.emplace_back(i, j);
+      sum.face_cell.emplace_back(i, j);
     }
   sum.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return mesh;

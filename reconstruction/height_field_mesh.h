@@ -33,6 +33,10 @@ struct HeightFieldMeshSummary {
   int grid_columns = 0, grid_rows = 0;
   std::size_t points = 0, outliers = 0;
   double seconds = 0;
+  // Where the mesh sits on the grid (for a texture atlas laid out like it):
+  // each vertex's node (column, row), each face's cell (its lower-left node);
+  // face 2k is a cell's lower-left triangle, 2k + 1 its upper-right one.
+  std::vector<Eigen::Vector2i> vertex_node, face_cell;
 };
 
 // `points` in the world frame, optional per-point colours (empty or one each).

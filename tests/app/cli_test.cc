@@ -308,14 +308,18 @@ TEST(Cli, FastReconstructionWritesTrajectoryMapAndAModelColmapReads) {
                            temp);
   ASSERT_EQ(fast.exit_code, 0) << fast.err;
   for (const char* file :
-       {"trajectory.tum", "trajectory.csv", "map_points.ply", "mesh.ply", "summary.json",
-        "sparse/cameras.txt", "sparse/images.txt", "sparse/points3D.txt"})
+       {"trajectory.tum", "trajectory.csv", "map_points.ply", "mesh.ply", "mesh_textured.obj",
+        "mesh_textured.mtl", "mesh_textured.png", "summary.json", "sparse/cameras.txt",
+        "sparse/images.txt", "sparse/points3D.txt"})
     EXPECT_TRUE(fs::exists(temp.path() / "fast" / file)) << file;
   const nlohmann::json summary =
       nlohmann::json::parse(io::testing::ReadFile(temp / "fast/summary.json"));
   const int keyframes = summary.at("keyframes").get<int>();
   EXPECT_GE(keyframes, 5);
   EXPECT_EQ(summary.at("bundle_adjustment").size(), 3u);
+  // Nearly every face of the mesh found a keyframe that saw it whole.
+  EXPECT_GE(summary.at("texture").at("textured_faces").get<double>(),
+            0.95 * summary.at("mesh").at("faces").get<double>());
   EXPECT_LT(summary.at("ate_m").at("refined").get<double>(),
             summary.at("ate_m").at("onboard").get<double>());
   // COLMAP itself reads the sparse model: every keyframe's two images registered.

@@ -1,0 +1,147 @@
+#include "reconstruction/texture.h"
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "io/error.h"
+#include "io/text_table.h"
+
+namespace flue::recon {
+namespace {
+
+// Projected area (px^2) of a face in a keyframe's cam0, 0 when it is not fully
+// seen from the front.
+double ProjectedArea(const io::Mesh& mesh, const Eigen::Vector3i& f, const Keyframe& k,
+                     const io::Camera& cam0) {
+  const Eigen::Isometry3d cam0_from_world = k.world_from_cam0.inverse();
+  Eigen::Vector2d p[3];
+  Eigen::Vector3d q[3];
+  for (int c = 0; c < 3; ++c) {
+    q[c] = cam0_from_world * mesh.vertices[static_cast<std::size_t>(f[c])].cast<double>();
+    const auto pixel = q[c].z() > 0 ? cam0.Project(q[c]) : std::nullopt;
+    if (!pixel || !cam0.Contains(*pixel)) return 0;
+    p[c] = *pixel;
+  }
+  // Facing: the face's normal (faces face the axis) toward the camera.
+  const Eigen::Vector3d normal = (q[1] - q[0]).cross(q[2] - q[0]);
+  if (normal.dot(-q[0]) <= 0) return 0;
+  const Eigen::Vector2d e1 = p[1] - p[0], e2 = p[2] - p[0];
+  return 0.5 * std::abs(e1.x() * e2.y() - e1.y() * e2.x());
+}
+
+}  // namespace
+
+std::string TextureOptions::Check() const {
+  if (texels_per_cell < 2 || texels_per_cell > 256) return "texels per cell must be 2-256";
+  return {};
+}
+
+TexturedWall TextureWall(const io::Mesh& mesh, const HeightFieldMeshSummary& grid,
+                         const std::vector<Keyframe>& keyframes, const io::Camera& cam0,
+                         const ColourImageSource& images, const TextureOptions& o) {
+  if (const std::string error = o.Check(); !error.empty()) throw InputError(error);
+  if (grid.vertex_node.size() != mesh.vertices.size() || grid.face_cell.size() != mesh.faces.size())
+    throw InputError("texture: the mesh and its grid summary do not belong together");
+  const int k = o.texels_per_cell, columns = grid.grid_columns, rows = grid.grid_rows;
+  TexturedWall out;
+  out.atlas =
+      cv::Mat(std::max(1, (rows - 1) * k), std::max(1, columns * k), CV_8UC3, cv::Scalar::all(128));
+  const double width = columns * k, height = std::max(1, (rows - 1) * k);
+  // The paper's rule, per face.
+  out.face_keyframe.assign(mesh.faces.size(), -1);
+  for (std::size_t f = 0; f < mesh.faces.size(); ++f) {
+    double best = 0;
+    for (std::size_t kf = 0; kf < keyframes.size(); ++kf) {
+      const double area = ProjectedArea(mesh, mesh.faces[f], keyframes[kf], cam0);
+      if (area > best) {
+        best = area;
+        out.face_keyframe[f] = static_cast<int>(kf);
+      }
+    }
+  }
+  // Corners' texture coordinates: node (i, j) at (i k, j k) texels from the
+  // bottom left; a cell in the last column reaches u = 1 rather than back to 0.
+  out.face_uv.resize(mesh.faces.size());
+  for (std::size_t f = 0; f < mesh.faces.size(); ++f)
+    for (int c = 0; c < 3; ++c) {
+      const Eigen::Vector2i node = grid.vertex_node[static_cast<std::size_t>(mesh.faces[f][c])];
+      const int i = node.x() < grid.face_cell[f].x() ? node.x() + columns : node.x();
+      out.face_uv[f][static_cast<std::size_t>(c)] = Eigen::Vector2f(
+          static_cast<float>(i * k / width), static_cast<float>(node.y() * k / height));
+    }
+  // Texels, keyframe by keyframe so each image is decoded once.
+  std::map<int, std::vector<std::size_t>> by_keyframe;
+  for (std::size_t f = 0; f < mesh.faces.size(); ++f)
+    if (out.face_keyframe[f] >= 0) by_keyframe[out.face_keyframe[f]].push_back(f);
+  for (const auto& [kf, faces] : by_keyframe) {
+    const cv::Mat image = images(kf);
+    const Eigen::Isometry3d cam0_from_world =
+        keyframes[static_cast<std::size_t>(kf)].world_from_cam0.inverse();
+    for (const std::size_t f : faces) {
+      const Eigen::Vector3i& face = mesh.faces[f];
+      Eigen::Vector3d v[3];
+      Eigen::Vector2d uv[3];
+      for (int c = 0; c < 3; ++c) {
+        v[c] = cam0_from_world * mesh.vertices[static_cast<std::size_t>(face[c])].cast<double>();
+        uv[c] = Eigen::Vector2d(out.face_uv[f][static_cast<std::size_t>(c)].x() * width,
+                                (1 - out.face_uv[f][static_cast<std::size_t>(c)].y()) * height);
+      }
+      // Texels whose centre lies in the face's triangle in the atlas.
+      const double area =
+          (uv[1] - uv[0]).x() * (uv[2] - uv[0]).y() - (uv[2] - uv[0]).x() * (uv[1] - uv[0]).y();
+      if (area == 0) continue;
+      const int x0 = static_cast<int>(std::floor(std::min({uv[0].x(), uv[1].x(), uv[2].x()})));
+      const int x1 = static_cast<int>(std::ceil(std::max({uv[0].x(), uv[1].x(), uv[2].x()})));
+      const int y0 = static_cast<int>(std::floor(std::min({uv[0].y(), uv[1].y(), uv[2].y()})));
+      const int y1 = static_cast<int>(std::ceil(std::max({uv[0].y(), uv[1].y(), uv[2].y()})));
+      for (int y = std::max(0, y0); y < std::min(out.atlas.rows, y1); ++y)
+        for (int x = x0; x < x1; ++x) {
+          const Eigen::Vector2d t(x + 0.5, y + 0.5);
+          double w[3];
+          for (int c = 0; c < 3; ++c) {
+            const Eigen::Vector2d& a = uv[(c + 1) % 3];
+            const Eigen::Vector2d& b = uv[(c + 2) % 3];
+            w[c] = ((b - a).x() * (t - a).y() - (t - a).x() * (b - a).y()) / area;
+          }
+          if (w[0] < -1e-9 || w[1] < -1e-9 || w[2] < -1e-9) continue;
+          const Eigen::Vector3d p = w[0] * v[0] + w[1] * v[1] + w[2] * v[2];
+          const auto pixel = cam0.Project(p);
+          if (!pixel) continue;
+          cv::Mat texel;
+          cv::getRectSubPix(
+              image, cv::Size(1, 1),
+              cv::Point2f(static_cast<float>(pixel->x()), static_cast<float>(pixel->y())), texel);
+          const int xx = ((x % out.atlas.cols) + out.atlas.cols) % out.atlas.cols;
+          out.atlas.at<cv::Vec3b>(y, xx) = texel.at<cv::Vec3b>(0, 0);
+        }
+    }
+  }
+  return out;
+}
+
+void WriteTexturedObj(const std::string& base, const io::Mesh& mesh, const TexturedWall& texture) {
+  const std::string name = std::filesystem::path(base).filename().string();
+  if (!cv::imwrite(base + ".png", texture.atlas)) throw IoError(base + ".png: cannot write");
+  std::ofstream mtl = io::OpenForWriting(base + ".mtl");
+  mtl << "newmtl wall\nKa 1 1 1\nKd 1 1 1\nKs 0 0 0\nillum 1\nmap_Kd " << name << ".png\n";
+  io::CloseChecked(mtl, base + ".mtl");
+  std::ofstream obj = io::OpenForWriting(base + ".obj");
+  obj << "# flue fast reconstruction: textured wall\nmtllib " << name << ".mtl\nusemtl wall\n";
+  for (const Eigen::Vector3f& v : mesh.vertices)
+    obj << "v " << v.x() << ' ' << v.y() << ' ' << v.z() << '\n';
+  for (const auto& corners : texture.face_uv)
+    for (const Eigen::Vector2f& t : corners) obj << "vt " << t.x() << ' ' << t.y() << '\n';
+  for (std::size_t f = 0; f < mesh.faces.size(); ++f) {
+    obj << 'f';
+    for (int c = 0; c < 3; ++c) obj << ' ' << mesh.faces[f][c] + 1 << '/' << 3 * f + c + 1;
+    obj << '\n';
+  }
+  io::CloseChecked(obj, base + ".obj");
+}
+
+}  // namespace flue::recon

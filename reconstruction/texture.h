@@ -1,0 +1,49 @@
+#pragma once
+
+// Texture for the height-field wall mesh, by the paper's rule: each triangle
+// from the keyframe in which it projects with the largest area (in front of the
+// camera, inside the image, facing it). The atlas is laid out like the wall
+// grid itself (cell (i, j) is a square of texels), so neighbouring triangles
+// stay neighbours in the atlas and a seam appears only where the chosen
+// keyframe changes.
+
+#include <array>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <opencv2/core/mat.hpp>
+
+#include "io/camera.h"
+#include "io/mesh.h"
+#include "reconstruction/height_field_mesh.h"
+#include "reconstruction/tracks.h"
+
+namespace flue::recon {
+
+struct TextureOptions {
+  int texels_per_cell = 8;  // atlas texels along a grid cell's side
+  std::string Check() const;
+};
+
+struct TexturedWall {
+  std::vector<std::array<Eigen::Vector2f, 3>> face_uv;  // OBJ convention: (0, 0) bottom left
+  std::vector<int> face_keyframe;                       // -1: no keyframe saw it (grey)
+  cv::Mat atlas;                                        // BGR
+};
+
+// Keyframe k's raw cam0 image, 8-bit BGR.
+using ColourImageSource = std::function<cv::Mat(int keyframe)>;
+
+// `grid` is the summary HeightFieldMesh returned with `mesh`. Throws
+// flue::InputError when they do not belong together or options are invalid.
+TexturedWall TextureWall(const io::Mesh& mesh, const HeightFieldMeshSummary& grid,
+                         const std::vector<Keyframe>& keyframes, const io::Camera& cam0,
+                         const ColourImageSource& images, const TextureOptions& options);
+
+// BASE.obj (v, vt, f v/vt), BASE.mtl and BASE.png, as MeshLab, Blender and
+// CloudCompare read them. Throws flue::IoError when writing fails.
+void WriteTexturedObj(const std::string& base, const io::Mesh& mesh, const TexturedWall& texture);
+
+}  // namespace flue::recon

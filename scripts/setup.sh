@@ -86,9 +86,11 @@ case "$action" in
       echo "setup.sh: reusing the sample flight in $sample"
     fi
     "$build_dir/app/flue" check "$sample"
-    # The wall of the ground-truth mesh, unwrapped (the fast reconstruction's
-    # mesh takes its place once that stage exists).
-    "$build_dir/app/flue" unwrap "$sample/ground_truth/mesh.ply" --cone --mm-per-px 4 \
+    # The on-site reconstruction (its ATE against the simulator's truth in the
+    # summary), then its wall mesh unwrapped into orthoimages.
+    "$build_dir/app/flue" fast "$sample" --truth "$sample/ground_truth/trajectory.csv" \
+      --out "$build_dir/sample_fast"
+    "$build_dir/app/flue" unwrap "$build_dir/sample_fast/mesh.ply" --cone --mm-per-px 4 \
       --out "$build_dir/sample_wall"
     ;;
   test)

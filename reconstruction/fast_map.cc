@@ -83,11 +83,12 @@ FastMap BuildFastMap(const io::Dataset& flight, const FastMapOptions& o) {
   const auto matching = std::chrono::steady_clock::now();
   TrackOptions track_options = o.tracks;
   if (!track_options.progress) track_options.progress = o.progress;
-  const GreyImageSource images = [&](int k) {
+  const GreyImageSource images = [&](int k, int camera) {
+    const io::StereoPair& pair =
+        flight.stereo_pairs[map.keyframes[static_cast<std::size_t>(k)].pair];
     cv::Mat grey;
-    cv::cvtColor(
-        frames0.Load(flight.stereo_pairs[map.keyframes[static_cast<std::size_t>(k)].pair].frame0),
-        grey, cv::COLOR_BGR2GRAY);
+    cv::cvtColor(camera == 0 ? frames0.Load(pair.frame0) : frames1.Load(pair.frame1), grey,
+                 cv::COLOR_BGR2GRAY);
     // The LED's fall-off and the vignetting stay put in the image while the wall
     // moves: high-pass the image so Lucas-Kanade follows the wall, not the light.
     cv::Mat grey_f, low;

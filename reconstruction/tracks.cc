@@ -18,11 +18,12 @@ class ImageCache {
  public:
   ImageCache(const GreyImageSource& source, std::size_t capacity)
       : source_(source), capacity_(capacity) {}
-  const cv::Mat& Get(int k) {
-    auto it = images_.find(k);
+  const cv::Mat& Get(int k, int camera) {
+    const int key = 2 * k + camera;
+    auto it = images_.find(key);
     if (it != images_.end()) return it->second;
     if (images_.size() >= capacity_) images_.erase(images_.begin());  // the oldest keyframe
-    return images_.emplace(k, source_(k)).first->second;
+    return images_.emplace(key, source_(k, camera)).first->second;
   }
 
  private:
@@ -110,6 +111,45 @@ PairResult MatchPair(const Keyframe& a, const Keyframe& b, const cv::Mat& image_
   return out;
 }
 
+// The verified matches also found in b's cam1: flow from a's cam0 image started
+// where the PnP motion and the rig put each point.
+std::vector<std::pair<int, Eigen::Vector2d>> FindInCam1(
+    const Keyframe& a, const std::vector<std::pair<int, Eigen::Vector2d>>& found,
+    const Eigen::Isometry3d& b_from_a, const cv::Mat& image_a, const cv::Mat& image_b1,
+    const io::StereoRig& rig, const TrackOptions& o) {
+  std::vector<int> feature;
+  std::vector<cv::Point2f> from, to;
+  for (const auto& [i, pixel] : found) {
+    const Eigen::Vector3d q =
+        rig.cam1_from_cam0 * (b_from_a * a.features.point_cam0[static_cast<std::size_t>(i)]);
+    const auto predicted = q.z() > 0 ? rig.cam1.Project(q) : std::nullopt;
+    if (!predicted || !rig.cam1.Contains(*predicted)) continue;
+    feature.push_back(i);
+    const Eigen::Vector2d& p0 = a.features.pixel0[static_cast<std::size_t>(i)];
+    from.emplace_back(static_cast<float>(p0.x()), static_cast<float>(p0.y()));
+    to.emplace_back(static_cast<float>(predicted->x()), static_cast<float>(predicted->y()));
+  }
+  std::vector<std::pair<int, Eigen::Vector2d>> out;
+  if (feature.empty()) return out;
+  const std::vector<cv::Point2f> predicted = to;
+  std::vector<uchar> ok, back_ok;
+  std::vector<float> error;
+  const cv::Size window(o.window_px, o.window_px);
+  const cv::TermCriteria stop(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 30, 0.01);
+  cv::calcOpticalFlowPyrLK(image_a, image_b1, from, to, ok, error, window, o.pyramid_levels, stop,
+                           cv::OPTFLOW_USE_INITIAL_FLOW);
+  std::vector<cv::Point2f> back = from;
+  cv::calcOpticalFlowPyrLK(image_b1, image_a, to, back, back_ok, error, window, o.pyramid_levels,
+                           stop, cv::OPTFLOW_USE_INITIAL_FLOW);
+  for (std::size_t m = 0; m < feature.size(); ++m) {
+    if (!ok[m] || !back_ok[m] || cv::norm(back[m] - from[m]) > o.max_back_error_px) continue;
+    if (cv::norm(to[m] - predicted[m]) > o.cam1_max_px) continue;
+    const Eigen::Vector2d pixel(to[m].x, to[m].y);
+    if (rig.cam1.Contains(pixel)) out.emplace_back(feature[m], pixel);
+  }
+  return out;
+}
+
 bool LoopCandidate(const Keyframe& a, const Keyframe& b, const TrackOptions& o) {
   const Eigen::Vector3d ca = a.world_from_cam0.translation(), cb = b.world_from_cam0.translation();
   if ((ca - cb).norm() > o.loop_max_distance_m) return false;
@@ -132,6 +172,7 @@ std::string TrackOptions::Check() const {
     return "inlier fraction must be in [0, 1]";
   if (ransac_iterations < 1) return "at least one RANSAC iteration";
   if (loops_per_keyframe < 0) return "loop candidates per keyframe must not be negative";
+  if (!(cam1_max_px > 0)) return "cam1 tolerance must be positive";
   return {};
 }
 
@@ -149,7 +190,7 @@ TrackSet BuildTracks(const std::vector<Keyframe>& keyframes, const io::StereoRig
       by_keyframe[static_cast<std::size_t>(k)].push_back(
           {k, static_cast<int>(i), {{k, 0, f.pixel0[i]}, {k, 1, f.pixel1[i]}}});
   }
-  ImageCache cache(images, static_cast<std::size_t>(o.neighbours) + 8);
+  ImageCache cache(images, 2 * static_cast<std::size_t>(o.neighbours + o.loops_per_keyframe) + 8);
   for (int a = 0; a < n; ++a) {
     const Keyframe& ka = keyframes[static_cast<std::size_t>(a)];
     // Neighbours, then the nearest loop candidates later in the flight.
@@ -170,8 +211,8 @@ TrackSet BuildTracks(const std::vector<Keyframe>& keyframes, const io::StereoRig
       const bool near = b - a <= o.neighbours;
       ++out.attempted_pairs;
       out.loop_pairs += near ? 0 : 1;
-      const cv::Mat image_a = cache.Get(a);  // shallow copies: the cache may evict
-      const cv::Mat image_b = cache.Get(b);
+      const cv::Mat image_a = cache.Get(a, 0);  // shallow copies: the cache may evict
+      const cv::Mat image_b = cache.Get(b, 0);
       const PairResult m = MatchPair(ka, kb, image_a, image_b, rig.cam0,
                                      (near ? o.search_radius : o.loop_search_radius) * width,
                                      near ? o.min_inliers : o.loop_min_inliers, o);
@@ -181,6 +222,13 @@ TrackSet BuildTracks(const std::vector<Keyframe>& keyframes, const io::StereoRig
       for (const auto& [i, pixel] : m.found)
         by_keyframe[static_cast<std::size_t>(a)][static_cast<std::size_t>(i)]
             .observations.push_back({b, 0, pixel});
+      if (o.cam1_observations) {
+        const cv::Mat image_b1 = cache.Get(b, 1);
+        for (const auto& [i, pixel] :
+             FindInCam1(ka, m.found, m.b_from_a, image_a, image_b1, rig, o))
+          by_keyframe[static_cast<std::size_t>(a)][static_cast<std::size_t>(i)]
+              .observations.push_back({b, 1, pixel});
+      }
     }
     ReportProgress(o.progress, {"matching", static_cast<std::size_t>(a + 1), keyframes.size()});
   }

@@ -7,8 +7,10 @@
 // predicted in b's cam0 by the prior, found there by pyramidal Lucas-Kanade
 // started at the prediction (descriptors alone mismatch on grainy, repetitive
 // masonry), kept when the flow runs back to where it started, and the pair is
-// verified by PnP RANSAC of a's stereo points against the found pixels. A track
-// is one keyframe's stereo point with every observation found of it.
+// verified by PnP RANSAC of a's stereo points against the found pixels. The
+// inliers are then also found in b's cam1 (flow started where the verified
+// motion puts them), so b observes each point in stereo too. A track is one
+// keyframe's stereo point with every observation found of it.
 
 #include <cstddef>
 #include <cstdint>
@@ -48,6 +50,8 @@ struct TrackOptions {
   double min_inlier_fraction = 0.6;  // of the flow candidates; below: aliasing, not a match
   int loop_min_inliers = 30;         // loop closures must be sure: a wrong one bends the map
   int ransac_iterations = 200;
+  double cam1_max_px = 2.0;  // cam1 flow within this of the verified prediction
+  bool cam1_observations = true;
   ProgressCallback progress;  // stage "matching"
   std::string Check() const;
 };
@@ -78,9 +82,9 @@ struct TrackSet {
   std::size_t attempted_pairs = 0, loop_pairs = 0;
 };
 
-// Keyframe k's raw cam0 image, 8-bit grey; called in keyframe order, with
-// look-backs for loop closures.
-using GreyImageSource = std::function<cv::Mat(int keyframe)>;
+// Keyframe k's raw image of `camera` (0, 1), 8-bit grey; called in keyframe
+// order, with look-backs for loop closures.
+using GreyImageSource = std::function<cv::Mat(int keyframe, int camera)>;
 
 // Throws flue::InputError for invalid options, flue::Cancelled.
 TrackSet BuildTracks(const std::vector<Keyframe>& keyframes, const io::StereoRig& rig,

@@ -37,6 +37,9 @@ void AddFastCommand(CLI::App& app, CommandContext& context) {
       ->capture_default_str();
   cmd->add_flag("!--no-intrinsics", options->bundle.refine_intrinsics,
                 "Skip the bundle adjustment pass that refines the cameras' intrinsics");
+  cmd->add_flag("--cam1-tracks", options->tracks.cam1_observations,
+                "Also follow tracks into the other keyframes' cam1 (experimental: better on the "
+                "mock-up, worse on the industrial sample)");
   cmd->callback([=, &context] {
     context.run = [=, &context] {
       const auto start = std::chrono::steady_clock::now();

@@ -7,10 +7,10 @@
 // predicted in b's cam0 by the prior, found there by pyramidal Lucas-Kanade
 // started at the prediction (descriptors alone mismatch on grainy, repetitive
 // masonry), kept when the flow runs back to where it started, and the pair is
-// verified by PnP RANSAC of a's stereo points against the found pixels. The
-// inliers are then also found in b's cam1 (flow started where the verified
-// motion puts them), so b observes each point in stereo too. A track is one
-// keyframe's stereo point with every observation found of it.
+// verified by PnP RANSAC of a's stereo points against the found pixels. On
+// request the inliers are also found in b's cam1 (flow started where the
+// verified motion puts them), so b observes each point in stereo too. A track
+// is one keyframe's stereo point with every observation found of it.
 
 #include <cstddef>
 #include <cstdint>
@@ -50,8 +50,10 @@ struct TrackOptions {
   double min_inlier_fraction = 0.6;  // of the flow candidates; below: aliasing, not a match
   int loop_min_inliers = 30;         // loop closures must be sure: a wrong one bends the map
   int ransac_iterations = 200;
-  double cam1_max_px = 2.0;  // cam1 flow within this of the verified prediction
-  bool cam1_observations = true;
+  // Also observe in b's cam1. Measured: mock-up ATE 10.0 -> 7.3 mm, but the
+  // industrial sample 28.8 -> 43.8 mm (the cam0-to-cam1 flow is noisier), so off.
+  bool cam1_observations = false;
+  double cam1_max_px = 2.0;   // cam1 flow within this of the verified prediction
   ProgressCallback progress;  // stage "matching"
   std::string Check() const;
 };

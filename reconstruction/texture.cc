@@ -1,12 +1,12 @@
 #include "reconstruction/texture.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <map>
 
 #include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
 
 #include "io/error.h"
 #include "io/text_table.h"
@@ -32,6 +32,25 @@ double ProjectedArea(const io::Mesh& mesh, const Eigen::Vector3i& f, const Keyfr
   if (normal.dot(-q[0]) <= 0) return 0;
   const Eigen::Vector2d e1 = p[1] - p[0], e2 = p[2] - p[0];
   return 0.5 * std::abs(e1.x() * e2.y() - e1.y() * e2.x());
+}
+
+// The 8-bit BGR image at (x, y), bilinear, edges replicated (as cv::getRectSubPix
+// does, without a Mat per texel).
+cv::Vec3b Bilinear(const cv::Mat& image, double x, double y) {
+  x = std::clamp(x, 0.0, image.cols - 1.0);
+  y = std::clamp(y, 0.0, image.rows - 1.0);
+  const int x0 = static_cast<int>(x), y0 = static_cast<int>(y);
+  const int x1 = std::min(x0 + 1, image.cols - 1), y1 = std::min(y0 + 1, image.rows - 1);
+  const double fx = x - x0, fy = y - y0;
+  const cv::Vec3b& a = image.at<cv::Vec3b>(y0, x0);
+  const cv::Vec3b& b = image.at<cv::Vec3b>(y0, x1);
+  const cv::Vec3b& c = image.at<cv::Vec3b>(y1, x0);
+  const cv::Vec3b& d = image.at<cv::Vec3b>(y1, x1);
+  cv::Vec3b out;
+  for (int k = 0; k < 3; ++k)
+    out[k] = cv::saturate_cast<uchar>((1 - fy) * ((1 - fx) * a[k] + fx * b[k]) +
+                                      fy * ((1 - fx) * c[k] + fx * d[k]));
+  return out;
 }
 
 }  // namespace
@@ -112,12 +131,9 @@ TexturedWall TextureWall(const io::Mesh& mesh, const HeightFieldMeshSummary& gri
           const Eigen::Vector3d p = w[0] * v[0] + w[1] * v[1] + w[2] * v[2];
           const auto pixel = cam0.Project(p);
           if (!pixel) continue;
-          cv::Mat texel;
-          cv::getRectSubPix(
-              image, cv::Size(1, 1),
-              cv::Point2f(static_cast<float>(pixel->x()), static_cast<float>(pixel->y())), texel);
+          const cv::Vec3b texel = Bilinear(image, pixel->x(), pixel->y());
           const int xx = ((x % out.atlas.cols) + out.atlas.cols) % out.atlas.cols;
-          out.atlas.at<cv::Vec3b>(y, xx) = texel.at<cv::Vec3b>(0, 0);
+          out.atlas.at<cv::Vec3b>(y, xx) = texel;
         }
     }
   }

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <optional>
 
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/eigen.hpp>
@@ -38,6 +39,31 @@ struct PairResult {
   Eigen::Isometry3d b_from_a = Eigen::Isometry3d::Identity();
 };
 
+// Lucas-Kanade from `from` in `image_a`, started at `predicted` in `image_b`.
+// A point is found when its flow runs back to within max_back_error_px of where
+// it started and ends within `radius_px` of its prediction; nullopt otherwise.
+std::vector<std::optional<Eigen::Vector2d>> FlowNearPrediction(
+    const cv::Mat& image_a, const cv::Mat& image_b, const std::vector<cv::Point2f>& from,
+    const std::vector<cv::Point2f>& predicted, double radius_px, const TrackOptions& o) {
+  std::vector<std::optional<Eigen::Vector2d>> found(from.size());
+  if (from.empty()) return found;
+  std::vector<cv::Point2f> to = predicted, back = from;
+  std::vector<uchar> ok, back_ok;
+  std::vector<float> error;
+  const cv::Size window(o.window_px, o.window_px);
+  const cv::TermCriteria stop(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 30, 0.01);
+  cv::calcOpticalFlowPyrLK(image_a, image_b, from, to, ok, error, window, o.pyramid_levels, stop,
+                           cv::OPTFLOW_USE_INITIAL_FLOW);
+  cv::calcOpticalFlowPyrLK(image_b, image_a, to, back, back_ok, error, window, o.pyramid_levels,
+                           stop, cv::OPTFLOW_USE_INITIAL_FLOW);
+  for (std::size_t m = 0; m < from.size(); ++m) {
+    if (!ok[m] || !back_ok[m] || cv::norm(back[m] - from[m]) > o.max_back_error_px) continue;
+    if (cv::norm(to[m] - predicted[m]) > radius_px) continue;
+    found[m] = Eigen::Vector2d(to[m].x, to[m].y);
+  }
+  return found;
+}
+
 PairResult MatchPair(const Keyframe& a, const Keyframe& b, const cv::Mat& image_a,
                      const cv::Mat& image_b, const io::Camera& cam0, double radius_px,
                      int min_inliers, const TrackOptions& o) {
@@ -55,26 +81,15 @@ PairResult MatchPair(const Keyframe& a, const Keyframe& b, const cv::Mat& image_
     to.emplace_back(static_cast<float>(predicted->x()), static_cast<float>(predicted->y()));
   }
   if (static_cast<int>(feature.size()) < o.min_inliers) return out;
-  const std::vector<cv::Point2f> predicted = to;
-  std::vector<uchar> ok, back_ok;
-  std::vector<float> error;
-  const cv::Size window(o.window_px, o.window_px);
-  const cv::TermCriteria stop(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 30, 0.01);
-  cv::calcOpticalFlowPyrLK(image_a, image_b, from, to, ok, error, window, o.pyramid_levels, stop,
-                           cv::OPTFLOW_USE_INITIAL_FLOW);
-  std::vector<cv::Point2f> back = from;
-  cv::calcOpticalFlowPyrLK(image_b, image_a, to, back, back_ok, error, window, o.pyramid_levels,
-                           stop, cv::OPTFLOW_USE_INITIAL_FLOW);
+  const std::vector<std::optional<Eigen::Vector2d>> flow =
+      FlowNearPrediction(image_a, image_b, from, to, radius_px, o);
   // Stereo points of a (cam0 frame) against normalised rays of b's pixels.
   std::vector<cv::Point3f> object;
   std::vector<cv::Point2f> image;
   std::vector<std::pair<int, Eigen::Vector2d>> candidates;
   for (std::size_t m = 0; m < feature.size(); ++m) {
-    if (!ok[m] || !back_ok[m]) continue;
-    if (cv::norm(back[m] - from[m]) > o.max_back_error_px) continue;
-    if (cv::norm(to[m] - predicted[m]) > radius_px) continue;
-    const Eigen::Vector2d pixel(to[m].x, to[m].y);
-    if (!cam0.Contains(pixel)) continue;
+    if (!flow[m] || !cam0.Contains(*flow[m])) continue;
+    const Eigen::Vector2d& pixel = *flow[m];
     const Eigen::Vector3d ray = cam0.Unproject(pixel);
     const Eigen::Vector3d& p = a.features.point_cam0[static_cast<std::size_t>(feature[m])];
     object.emplace_back(static_cast<float>(p.x()), static_cast<float>(p.y()),
@@ -130,23 +145,10 @@ std::vector<std::pair<int, Eigen::Vector2d>> FindInCam1(
     to.emplace_back(static_cast<float>(predicted->x()), static_cast<float>(predicted->y()));
   }
   std::vector<std::pair<int, Eigen::Vector2d>> out;
-  if (feature.empty()) return out;
-  const std::vector<cv::Point2f> predicted = to;
-  std::vector<uchar> ok, back_ok;
-  std::vector<float> error;
-  const cv::Size window(o.window_px, o.window_px);
-  const cv::TermCriteria stop(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 30, 0.01);
-  cv::calcOpticalFlowPyrLK(image_a, image_b1, from, to, ok, error, window, o.pyramid_levels, stop,
-                           cv::OPTFLOW_USE_INITIAL_FLOW);
-  std::vector<cv::Point2f> back = from;
-  cv::calcOpticalFlowPyrLK(image_b1, image_a, to, back, back_ok, error, window, o.pyramid_levels,
-                           stop, cv::OPTFLOW_USE_INITIAL_FLOW);
-  for (std::size_t m = 0; m < feature.size(); ++m) {
-    if (!ok[m] || !back_ok[m] || cv::norm(back[m] - from[m]) > o.max_back_error_px) continue;
-    if (cv::norm(to[m] - predicted[m]) > o.cam1_max_px) continue;
-    const Eigen::Vector2d pixel(to[m].x, to[m].y);
-    if (rig.cam1.Contains(pixel)) out.emplace_back(feature[m], pixel);
-  }
+  const std::vector<std::optional<Eigen::Vector2d>> flow =
+      FlowNearPrediction(image_a, image_b1, from, to, o.cam1_max_px, o);
+  for (std::size_t m = 0; m < feature.size(); ++m)
+    if (flow[m] && rig.cam1.Contains(*flow[m])) out.emplace_back(feature[m], *flow[m]);
   return out;
 }
 

@@ -1,5 +1,6 @@
 #include "app/render/shader_program.h"
 
+#include <algorithm>
 #include <vector>
 
 #include "app/render/shaders.h"
@@ -7,6 +8,16 @@
 
 namespace flue::render {
 namespace {
+
+// The driver's log of a shader or program (glGet{Shader,Program}iv and InfoLog
+// share their signatures).
+std::string InfoLog(GLuint id, PFNGLGETSHADERIVPROC get_iv, PFNGLGETSHADERINFOLOGPROC get_log) {
+  GLint length = 0;
+  get_iv(id, GL_INFO_LOG_LENGTH, &length);
+  std::vector<char> log(static_cast<std::size_t>(std::max(length, 1)), '\0');
+  get_log(id, length, nullptr, log.data());
+  return log.data();
+}
 
 GLuint Compile(const GlFunctions& gl, GLenum type, const std::string& file) {
   const char* source = EmbeddedShader(file);
@@ -17,15 +28,11 @@ GLuint Compile(const GlFunctions& gl, GLenum type, const std::string& file) {
   GLint ok = GL_FALSE;
   gl.GetShaderiv(shader, GL_COMPILE_STATUS, &ok);
   if (ok != GL_TRUE) {
-    GLint length = 0;
-    gl.GetShaderiv(shader, GL_INFO_LOG_LENGTH, &length);
-    std::vector<char> log(static_cast<std::size_t>(std::max(length, 1)), '\0');
-    gl.GetShaderInfoLog(shader, length, nullptr, log.data());
-    gl.DeleteShader(shader);
     std::string message = "shaders/";
     message += file;
     message += " does not compile: ";
-    message += log.data();
+    message += InfoLog(shader, gl.GetShaderiv, gl.GetShaderInfoLog);
+    gl.DeleteShader(shader);
     throw Error(message);
   }
   return shader;
@@ -53,15 +60,11 @@ ShaderProgram::ShaderProgram(const GlFunctions& gl, const std::string& vertex_fi
   GLint ok = GL_FALSE;
   gl.GetProgramiv(program_, GL_LINK_STATUS, &ok);
   if (ok != GL_TRUE) {
-    GLint length = 0;
-    gl.GetProgramiv(program_, GL_INFO_LOG_LENGTH, &length);
-    std::vector<char> log(static_cast<std::size_t>(std::max(length, 1)), '\0');
-    gl.GetProgramInfoLog(program_, length, nullptr, log.data());
-    gl.DeleteProgram(program_);
     std::string message = "shaders ";
     message += vertex_file + " + " + fragment_file;
     message += " do not link: ";
-    message += log.data();
+    message += InfoLog(program_, gl.GetProgramiv, gl.GetProgramInfoLog);
+    gl.DeleteProgram(program_);
     throw Error(message);
   }
 }

@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include "io/pose_file.h"
 #include "simulation/simulator.h"
 
 namespace flue::io::testing {
@@ -68,6 +69,21 @@ std::map<std::string, std::pair<std::uintmax_t, fs::file_time_type>> Snapshot(co
     files[entry.path().string()] = {size, entry.last_write_time()};
   }
   return files;
+}
+
+SimulatedFlight SimulateMockup(const std::string& dir, int width, int height, int frames,
+                               const std::string& poses_path) {
+  sim::SimulateOptions s;
+  s.out_dir = dir;
+  s.frames = frames;
+  s.width = width;
+  s.height = height;
+  s.mesh_spacing_m = 0;
+  sim::Simulate(s);
+  DatasetOptions d;
+  d.root = dir;
+  d.poses_path = poses_path;
+  return {dir, LoadDataset(d), ReadPoseFile(dir + "/ground_truth/trajectory.csv")};
 }
 
 }  // namespace flue::io::testing

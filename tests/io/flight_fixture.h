@@ -8,6 +8,9 @@
 #include <map>
 #include <string>
 
+#include "io/dataset.h"
+#include "io/trajectory.h"
+
 namespace flue::io::testing {
 
 class TempDir {
@@ -30,6 +33,16 @@ void ReplaceInFile(const std::string& path, const std::string& from, const std::
 
 // Copies the tiny clean flight (8 stereo pairs, 96x60 px) to `dir`.
 void CopyTinyFlight(const std::filesystem::path& dir);
+
+// A mock-up flight simulated into `dir` (no ground-truth mesh), loaded, with its
+// true trajectory. `frames` 0: the whole helix. `poses_path` as DatasetOptions.
+struct SimulatedFlight {
+  std::string root;
+  Dataset flight;
+  Trajectory truth;
+};
+SimulatedFlight SimulateMockup(const std::string& dir, int width, int height, int frames = 0,
+                               const std::string& poses_path = "");
 
 // Every file below `dir` with its size and modification time: equal snapshots
 // before and after mean nothing was written.

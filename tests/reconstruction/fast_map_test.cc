@@ -36,16 +36,10 @@ TrajectoryError KeyframeError(const io::Dataset& flight, const FastMap& map,
 // 2 Hz noise, drift) against the map after each bundle-adjustment pass.
 TEST(FastMap, BundleAdjustmentBeatsTheOnboardEstimateOnTheMockup) {
   io::testing::TempDir dir;
-  sim::SimulateOptions s;
-  s.out_dir = dir / "flight";
-  s.width = 640;
-  s.height = 400;
-  s.mesh_spacing_m = 0;
-  sim::Simulate(s);
-  io::DatasetOptions d;
-  d.root = s.out_dir;
-  const io::Dataset flight = io::LoadDataset(d);
-  const io::Trajectory truth = io::ReadPoseFile(s.out_dir + "/ground_truth/trajectory.csv");
+  const io::testing::SimulatedFlight sim_flight =
+      io::testing::SimulateMockup(dir / "flight", 640, 400);
+  const io::Dataset& flight = sim_flight.flight;
+  const io::Trajectory& truth = sim_flight.truth;
   const FastMap map = BuildFastMap(flight, {});
   const FastMapSummary& m = map.summary;
   std::size_t loops = 0;
@@ -159,18 +153,10 @@ TEST(FastMap, BundleAdjustmentBeatsTheOnboardEstimateOnTheMockup) {
 
 TEST(FastMap, NoPosesIsAClearError) {
   io::testing::TempDir dir;
-  sim::SimulateOptions s;
-  s.out_dir = dir / "flight";
-  s.frames = 3;
-  s.width = 320;
-  s.height = 200;
-  s.mesh_spacing_m = 0;
-  sim::Simulate(s);
-  io::DatasetOptions d;
-  d.root = s.out_dir;
-  d.poses_path = "none";
+  const io::testing::SimulatedFlight sim_flight =
+      io::testing::SimulateMockup(dir / "flight", 320, 200, 3, "none");
   try {
-    BuildFastMap(io::LoadDataset(d), {});
+    BuildFastMap(sim_flight.flight, {});
     FAIL() << "no error";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("no poses"), std::string::npos) << e.what();

@@ -19,17 +19,10 @@ namespace {
 // range along its ray equals the distance to where the true ray meets the wall.
 TEST(StereoFeatures, TriangulatedPointsLieOnTheTrueWall) {
   io::testing::TempDir dir;
-  sim::SimulateOptions s;
-  s.out_dir = dir / "flight";
-  s.frames = 4;
-  s.width = 640;
-  s.height = 400;
-  s.mesh_spacing_m = 0;
-  sim::Simulate(s);
-  io::DatasetOptions d;
-  d.root = s.out_dir;
-  const io::Dataset flight = io::LoadDataset(d);
-  const io::Trajectory truth = io::ReadPoseFile(s.out_dir + "/ground_truth/trajectory.csv");
+  const io::testing::SimulatedFlight sim_flight =
+      io::testing::SimulateMockup(dir / "flight", 640, 400, 4);
+  const io::Dataset& flight = sim_flight.flight;
+  const io::Trajectory& truth = sim_flight.truth;
   const io::StereoRig rig = *flight.Rig();
   const io::StereoRectification rect = io::RectifyStereo(rig, {});
   const sim::Chimney chimney(sim::PresetParams("mockup"), {});

@@ -148,7 +148,10 @@ WallOrthoimageSummary RenderWallOrthoimage(const io::Mesh& mesh, const std::stri
   const Clock::time_point start = Clock::now();
   if (const std::string error = o.Check(); !error.empty()) throw InputError(error);
   if (const std::string error = mesh.Check(); !error.empty()) throw InputError("mesh: " + error);
-  if (mesh.faces.empty()) throw InputError("the mesh has no faces to unwrap");
+  if (mesh.faces.empty())
+    throw InputError(
+        "the mesh has no faces (a point cloud?); unwrap a surface mesh such as flue fast's "
+        "mesh.ply");
   WallOrthoimageSummary summary;
 
   ReportProgress(o.progress, {"axis", 0, 1});

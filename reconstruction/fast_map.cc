@@ -76,9 +76,18 @@ FastMap BuildFastMap(const io::Dataset& flight, const FastMapOptions& o) {
   }
   summary.seconds_features = SecondsSince(start);
   summary.keyframes = map.keyframes.size();
-  if (map.keyframes.size() < 2)
-    throw InputError(flight.root + ": fewer than two usable keyframes (" +
-                     std::to_string(summary.skipped.size()) + " frames skipped)");
+  if (map.keyframes.size() < 2) {
+    std::string message = flight.root;
+    message += ": fewer than two usable keyframes (";
+    message += std::to_string(summary.skipped.size());
+    message += " frames skipped";
+    if (!summary.skipped.empty()) {
+      message += ", e.g. ";
+      message += summary.skipped.front();
+    }
+    message += "); check that the flight moves and the cameras see a textured wall";
+    throw InputError(message);
+  }
 
   const auto matching = std::chrono::steady_clock::now();
   TrackOptions track_options = o.tracks;

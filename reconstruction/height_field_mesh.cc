@@ -41,7 +41,10 @@ io::Mesh HeightFieldMesh(const std::vector<Eigen::Vector3d>& points,
     samples.push_back({std::atan2(c.y(), c.x()), c.z(), offset});
     if (!colours.empty()) sample_colours.push_back(colours[k]);
   }
-  if (samples.size() < 20) throw InputError("height-field mesh: fewer than 20 points on the wall");
+  if (samples.size() < 20)
+    throw InputError(
+        "height-field mesh: fewer than 20 points within the wall band of the fitted axis; the "
+        "points do not look like a chimney wall");
   WallGridOptions g;
   g.cell_m = o.cell_m;
   g.smoothing_m = o.smoothing_m;

@@ -192,6 +192,14 @@ TEST(WallOrthoimage, BadInputIsAClearError) {
   io::testing::TempDir dir;
   io::Mesh empty;
   EXPECT_THROW(RenderWallOrthoimage(empty, dir / "x", {}), InputError);
+  io::Mesh cloud;  // map_points.ply given by mistake: points, no faces
+  cloud.vertices.assign(30, Eigen::Vector3f(1, 0, 0));
+  try {
+    RenderWallOrthoimage(cloud, dir / "y", {});
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("point cloud"), std::string::npos) << e.what();
+  }
   WallOrthoimageOptions o;
   o.mm_per_px = 0;
   EXPECT_EQ(o.Check(), "--mm-per-px must be positive");

@@ -50,4 +50,11 @@ struct ColmapModel {
 // flue::IoError when writing fails, flue::InputError for dangling indices.
 void WriteColmapText(const std::string& dir, const ColmapModel& model);
 
+// Reads a text model written by COLMAP or by any tool that follows its format:
+// ids in any order, mapped to indices; camera models SIMPLE_PINHOLE, PINHOLE,
+// SIMPLE_RADIAL, RADIAL (as radtan with p1 = p2 = 0), OPENCV and OPENCV_FISHEYE.
+// Throws flue::IoError for a missing file, flue::InputError naming the file and
+// line for anything malformed, another camera model, or an id that is missing.
+ColmapModel ReadColmapText(const std::string& dir);
+
 }  // namespace flue::io

@@ -37,6 +37,9 @@ void AddSimulateCommand(CLI::App& app, CommandContext& context) {
   cmd->add_option("--blur", options->blur_samples, "Motion-blur samples per frame (1: none)")
       ->capture_default_str();
   cmd->add_flag("!--no-noise", options->noise, "Render without sensor noise");
+  cmd->add_flag("!--no-led", options->led,
+                "Uniform light instead of the drone's LED, so that only the lens vignetting "
+                "darkens the corners (the ground truth for devignetting)");
   cmd->callback([options, size, &context] {
     context.run = [options, size, &context] {
       ParseSize("--size", *size, options->width, options->height);

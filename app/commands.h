@@ -27,6 +27,7 @@ void ParseSize(const std::string& option, const std::string& text, int& width, i
 
 void AddCheckCommand(CLI::App& app, CommandContext& context);
 void AddFastCommand(CLI::App& app, CommandContext& context);
+void AddDevignetteCommand(CLI::App& app, CommandContext& context);
 void AddSimulateCommand(CLI::App& app, CommandContext& context);
 void AddPlanCommand(CLI::App& app, CommandContext& context);
 void AddMissionCommand(CLI::App& app, CommandContext& context);

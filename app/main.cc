@@ -28,6 +28,7 @@ int Run(int argc, char** argv) {
   app::CommandContext context;
   app::AddCheckCommand(cli, context);
   app::AddFastCommand(cli, context);
+  app::AddDevignetteCommand(cli, context);
   app::AddSimulateCommand(cli, context);
   app::AddPlanCommand(cli, context);
   app::AddMissionCommand(cli, context);

@@ -7,7 +7,11 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <nlohmann/json.hpp>
+
 #include "io/error.h"
+#include "io/json_file.h"
+#include "io/text_table.h"
 
 namespace flue::recon {
 
@@ -66,6 +70,31 @@ void ColourVignetting::Apply(const cv::Mat& in, cv::Mat& out) const {
       }
     }
   });
+}
+
+namespace {
+constexpr const char* kChannelNames[3] = {"blue", "green", "red"};
+}  // namespace
+
+void WriteColourVignettingJson(const std::string& path, const ColourVignetting& vignetting) {
+  nlohmann::json j;
+  j["channel_order"] = "BGR, as OpenCV stores the images";
+  for (int c = 0; c < 3; ++c)
+    j["channels"][kChannelNames[c]] = nlohmann::json::parse(VignettingJsonText(vignetting.channel(c)));
+  io::WriteJsonFile(path, j);
+}
+
+ColourVignetting ReadColourVignettingJson(const std::string& path) {
+  try {
+    const nlohmann::json j = nlohmann::json::parse(io::ReadTextFile(path));
+    const auto channel = [&](int c) {
+      return VignettingFromJsonText(j.at("channels").at(kChannelNames[c]).dump(),
+                                    path + " (" + kChannelNames[c] + ")");
+    };
+    return ColourVignetting({channel(0), channel(1), channel(2)});
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(path + ": not a flue colour vignetting model: " + e.what());
+  }
 }
 
 ColourVignetting FitColourVignetting(int width, int height,

@@ -35,6 +35,11 @@ class ColourVignetting {
   cv::Mat gain_q8_;  // CV_16UC3, 8.8 fixed point
 };
 
+// One file per camera: {"channels": {"blue": model, "green": ..., "red": ...}},
+// each model as WriteVignettingJson writes it. flue::IoError, flue::InputError.
+void WriteColourVignettingJson(const std::string& path, const ColourVignetting& vignetting);
+ColourVignetting ReadColourVignettingJson(const std::string& path);
+
 ColourVignetting FitColourVignetting(int width, int height,
                                      const std::vector<ColourObservation>& obs,
                                      const VignettingFitOptions& options,

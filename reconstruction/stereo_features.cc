@@ -112,8 +112,17 @@ StereoFeatures ExtractStereoFeatures(const cv::Mat& image0, const cv::Mat& image
   const int disparities = ((d_max - d_min) / 16 + 1) * 16;
   cv::Ptr<cv::StereoSGBM> sgbm = cv::StereoSGBM::create(d_min, disparities, 5, 8 * 25, 32 * 25, 1,
                                                         0, 5, 100, 2, cv::StereoSGBM::MODE_SGBM);
-  cv::Mat disparity16;
-  sgbm->compute(left, right, disparity16);
+  // SGBM leaves the first min + num disparities columns empty (their search
+  // would leave the image). Pad both images by that much, so that every pixel
+  // whose match lies inside cam1 gets a disparity: unpadded, the band was a
+  // third of the image at a 0.3 m minimum depth, and no map point, mesh or
+  // vignetting observation came from it.
+  const int pad = d_min + disparities;
+  cv::Mat left_padded, right_padded, disparity_padded;
+  cv::copyMakeBorder(left, left_padded, 0, 0, pad, 0, cv::BORDER_CONSTANT, cv::Scalar(0));
+  cv::copyMakeBorder(right, right_padded, 0, 0, pad, 0, cv::BORDER_CONSTANT, cv::Scalar(0));
+  sgbm->compute(left_padded, right_padded, disparity_padded);
+  const cv::Mat disparity16 = disparity_padded(cv::Rect(pad, 0, left.cols, left.rows));
   std::vector<cv::Point2f> corners;
   cv::goodFeaturesToTrack(smooth, corners, o.max_features, o.corner_quality,
                           std::max(1.0, o.min_distance * left.cols), cv::noArray(), 5);

@@ -191,41 +191,55 @@ void VignettingModel::Apply(const cv::Mat& in, cv::Mat& out) const {
   });
 }
 
-void WriteVignettingJson(const std::string& path, const VignettingModel& model) {
+namespace {
+
+nlohmann::json ModelJson(const VignettingModel& model) {
   const ThinPlateSpline& s = model.spline();
   const Eigen::VectorXd& x = s.parameters();
   const Eigen::VectorXd c = s.Coefficients();
-  nlohmann::json j = {
-      {"model",
-       "thin-plate spline f(u) = sum c_i phi(|u - d_i|) + v (1, u); phi = r^2 ln r; "
-       "coordinates divided by the longer image side; attenuation = min f / f"},
-      {"width", s.width()},
-      {"height", s.height()},
-      {"rows", s.rows()},
-      {"cols", s.cols()},
-      {"parameters", std::vector<double>(x.data(), x.data() + x.size())},
-      {"coefficients", std::vector<double>(c.data(), c.data() + c.size())},
-      {"affine", {x[x.size() - 3], x[x.size() - 2], x[x.size() - 1]}}};
-  io::WriteJsonFile(path, j);
+  return {{"model",
+           "thin-plate spline f(u) = sum c_i phi(|u - d_i|) + v (1, u); phi = r^2 ln r; "
+           "coordinates divided by the longer image side; attenuation = min f / f"},
+          {"width", s.width()},
+          {"height", s.height()},
+          {"rows", s.rows()},
+          {"cols", s.cols()},
+          {"parameters", std::vector<double>(x.data(), x.data() + x.size())},
+          {"coefficients", std::vector<double>(c.data(), c.data() + c.size())},
+          {"affine", {x[x.size() - 3], x[x.size() - 2], x[x.size() - 1]}}};
+}
+
+VignettingModel ModelFromJson(const nlohmann::json& j, const std::string& place) {
+  ThinPlateSpline s(j.at("width").get<int>(), j.at("height").get<int>(), j.at("rows").get<int>(),
+                    j.at("cols").get<int>());
+  const auto p = j.at("parameters").get<std::vector<double>>();
+  if (static_cast<int>(p.size()) != s.Parameters()) {
+    throw InputError(place + ": " + std::to_string(p.size()) + " parameters for a " +
+                     std::to_string(s.rows()) + "x" + std::to_string(s.cols()) +
+                     " grid (expected " + std::to_string(s.Parameters()) + ")");
+  }
+  s.SetParameters(Eigen::Map<const Eigen::VectorXd>(p.data(), static_cast<Eigen::Index>(p.size())));
+  return VignettingModel(std::move(s));
+}
+
+}  // namespace
+
+std::string VignettingJsonText(const VignettingModel& model) { return ModelJson(model).dump(); }
+
+VignettingModel VignettingFromJsonText(const std::string& text, const std::string& place) {
+  try {
+    return ModelFromJson(nlohmann::json::parse(text), place);
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(place + ": not a flue vignetting model: " + e.what());
+  }
+}
+
+void WriteVignettingJson(const std::string& path, const VignettingModel& model) {
+  io::WriteJsonFile(path, ModelJson(model));
 }
 
 VignettingModel ReadVignettingJson(const std::string& path) {
-  try {
-    const auto j = nlohmann::json::parse(io::ReadTextFile(path));
-    ThinPlateSpline s(j.at("width").get<int>(), j.at("height").get<int>(), j.at("rows").get<int>(),
-                      j.at("cols").get<int>());
-    const auto p = j.at("parameters").get<std::vector<double>>();
-    if (static_cast<int>(p.size()) != s.Parameters()) {
-      throw InputError(path + ": " + std::to_string(p.size()) + " parameters for a " +
-                       std::to_string(s.rows()) + "x" + std::to_string(s.cols()) +
-                       " grid (expected " + std::to_string(s.Parameters()) + ")");
-    }
-    s.SetParameters(
-        Eigen::Map<const Eigen::VectorXd>(p.data(), static_cast<Eigen::Index>(p.size())));
-    return VignettingModel(std::move(s));
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(path + ": not a flue vignetting model: " + e.what());
-  }
+  return VignettingFromJsonText(io::ReadTextFile(path), path);
 }
 
 cv::Rect CentreCrop(int width, int height) {

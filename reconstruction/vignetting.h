@@ -72,6 +72,9 @@ class VignettingModel {
 // flue::IoError when writing fails; flue::InputError for a malformed file.
 void WriteVignettingJson(const std::string& path, const VignettingModel& model);
 VignettingModel ReadVignettingJson(const std::string& path);
+// The same JSON object as text, and back (`place` names it in errors).
+std::string VignettingJsonText(const VignettingModel& model);
+VignettingModel VignettingFromJsonText(const std::string& text, const std::string& place);
 
 // The centred crop of an image that drops the darkest corners, scaled from the
 // paper's 1920x1200 -> 1775x1100 to the image's size.

@@ -42,6 +42,10 @@ std::vector<std::vector<io::FrameRecord>> RenderFlight(
   ImageFormation formation;
   formation.noise = o.noise;
   formation.blur_samples = o.blur_samples;
+  if (!o.led) {  // uniform light of the LED's strength at the standoff
+    formation.led_power = 0;
+    formation.ambient = 1;
+  }
   std::vector<RayTable> rays;
   std::vector<cv::Mat> gains;
   for (std::size_t c = 0; c < rig.size(); ++c) {
@@ -201,6 +205,7 @@ SimulateSummary Simulate(const SimulateOptions& o) {
                      {"mesh_vertices", summary.mesh_vertices},
                      {"mesh_faces", summary.mesh_faces},
                      {"noise", o.noise},
+                     {"led", o.led},
                      {"blur_samples", o.blur_samples}});
   return summary;
 }

@@ -72,8 +72,9 @@ std::map<std::string, std::pair<std::uintmax_t, fs::file_time_type>> Snapshot(co
 }
 
 SimulatedFlight SimulateMockup(const std::string& dir, int width, int height, int frames,
-                               const std::string& poses_path) {
+                               const std::string& poses_path, bool led) {
   sim::SimulateOptions s;
+  s.led = led;
   s.out_dir = dir;
   s.frames = frames;
   s.width = width;

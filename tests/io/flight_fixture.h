@@ -35,14 +35,15 @@ void ReplaceInFile(const std::string& path, const std::string& from, const std::
 void CopyTinyFlight(const std::filesystem::path& dir);
 
 // A mock-up flight simulated into `dir` (no ground-truth mesh), loaded, with its
-// true trajectory. `frames` 0: the whole helix. `poses_path` as DatasetOptions.
+// true trajectory. `frames` 0: the whole helix. `poses_path` as DatasetOptions;
+// `led` false lights the wall uniformly.
 struct SimulatedFlight {
   std::string root;
   Dataset flight;
   Trajectory truth;
 };
 SimulatedFlight SimulateMockup(const std::string& dir, int width, int height, int frames = 0,
-                               const std::string& poses_path = "");
+                               const std::string& poses_path = "", bool led = true);
 
 // Every file below `dir` with its size and modification time: equal snapshots
 // before and after mean nothing was written.

@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <chrono>
+#include <exception>
 #include <filesystem>
+#include <optional>
 #include <unordered_map>
 
 #include <nlohmann/json.hpp>
@@ -156,19 +158,33 @@ std::vector<std::array<recon::VignettingModel, 3>> FitRound(
     }
     begin = end;
   }
-  std::vector<std::array<recon::VignettingModel, 3>> models;
   for (std::size_t k = 0; k < cameras; ++k) {
-    const io::Camera& camera = flight.cameras[k].calibration.camera;
     if (scales[k][0].empty())
       throw InputError(flight.cameras[k].folder +
                        ": no map point is seen here and elsewhere; its vignetting cannot be "
                        "estimated (does the model cover this camera?)");
-    CameraDevignetting& r = report[k];
-    r.observations = scales[k][0].size();
-    models.push_back({recon::FitVignetting(camera.width(), camera.height(), scales[k][0], fit, &r.fits[0]),
-                      recon::FitVignetting(camera.width(), camera.height(), scales[k][1], fit, &r.fits[1]),
-                      recon::FitVignetting(camera.width(), camera.height(), scales[k][2], fit, &r.fits[2])});
+    report[k].observations = scales[k][0].size();
   }
+  // The camera-channel fits are independent: in parallel.
+  std::vector<std::optional<recon::VignettingModel>> fitted(3 * cameras);
+  std::vector<std::exception_ptr> failed(3 * cameras);
+  cv::parallel_for_(cv::Range(0, static_cast<int>(3 * cameras)), [&](const cv::Range& range) {
+    for (int i = range.start; i < range.end; ++i) {
+      const auto k = static_cast<std::size_t>(i / 3), c = static_cast<std::size_t>(i % 3);
+      const io::Camera& camera = flight.cameras[k].calibration.camera;
+      try {
+        fitted[static_cast<std::size_t>(i)] = recon::FitVignetting(
+            camera.width(), camera.height(), scales[k][c], fit, &report[k].fits[c]);
+      } catch (...) {
+        failed[static_cast<std::size_t>(i)] = std::current_exception();
+      }
+    }
+  });
+  for (const std::exception_ptr& e : failed)
+    if (e) std::rethrow_exception(e);
+  std::vector<std::array<recon::VignettingModel, 3>> models;
+  for (std::size_t k = 0; k < cameras; ++k)
+    models.push_back({*fitted[3 * k], *fitted[3 * k + 1], *fitted[3 * k + 2]});
   return models;
 }
 

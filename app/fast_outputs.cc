@@ -144,6 +144,7 @@ FastOutputSummary WriteFastOutputs(const std::string& out_dir, const io::Dataset
                                       {"final_rms_px", p.final_rms_px},
                                       {"iterations", p.iterations},
                                       {"seconds", p.seconds},
+                                      {"kept", p.accepted},
                                       {"ceres", p.report}});
   j["observations"] = {{"used", s.bundle.observations}, {"outliers", s.bundle.outliers}};
   for (const io::Camera* c : {&map.rig.cam0, &map.rig.cam1}) {

@@ -153,6 +153,8 @@ std::string BundleOptions::Check() const {
     return "prior sigmas must not be negative";
   if (max_iterations < 1) return "at least one iteration";
   if (threads < 1) return "at least one thread";
+  if (!(min_intrinsics_gain >= 0 && min_intrinsics_gain < 1))
+    return "the intrinsics pass's required gain is a fraction in [0, 1)";
   return {};
 }
 
@@ -266,12 +268,26 @@ BundleSummary AdjustBundle(std::vector<Keyframe>& keyframes, const TrackSet& tra
     solver.num_threads = o.threads;
     ProgressForwarder forward(o.progress, o.max_iterations);
     solver.callbacks.push_back(&forward);
+    // The intrinsics pass is kept only when the data asks for it (see
+    // BundleOptions::min_intrinsics_gain): before it, everything is saved.
+    const auto saved_rotation = rotation;
+    const auto saved_translation = translation;
+    const auto saved_points = points;
+    const auto saved_intrinsics = intrinsics;
     ceres::Solver::Summary s;
     ceres::Solve(solver, &problem, &s);
     if (forward.cancelled()) throw Cancelled();
     p.final_rms_px = rms();
     p.iterations = static_cast<int>(s.iterations.size());
     p.report = s.BriefReport();
+    if (stage == 2 && p.final_rms_px > (1 - o.min_intrinsics_gain) * p.initial_rms_px) {
+      rotation = saved_rotation;
+      translation = saved_translation;
+      points = saved_points;
+      intrinsics = saved_intrinsics;
+      p.accepted = false;
+      summary.intrinsics_refined = false;
+    }
     p.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     for (std::size_t k = 0; k < n; ++k) {
       Eigen::Isometry3d cam0_from_world = Eigen::Isometry3d::Identity();
@@ -298,7 +314,8 @@ BundleSummary AdjustBundle(std::vector<Keyframe>& keyframes, const TrackSet& tra
     cam0_from_world.translation() = translation[k];
     keyframes[k].world_from_cam0 = cam0_from_world.inverse();
   }
-  if (o.refine_intrinsics) {
+  summary.intrinsics_refined = summary.intrinsics_refined && o.refine_intrinsics;
+  if (summary.intrinsics_refined) {
     rig.cam0 = FromBlock(rig.cam0, intrinsics[0]);
     rig.cam1 = FromBlock(rig.cam1, intrinsics[1]);
   }

@@ -28,6 +28,11 @@ namespace flue::recon {
 
 struct BundleOptions {
   bool refine_intrinsics = true;      // run the second pass
+  // ... and keep it only when it lowers the reprojection rms by this fraction:
+  // a calibration that is already right gains nothing, and its refinement then
+  // absorbs errors of the structure instead (measured on the mock-up after the
+  // SGBM band fix: rms 0.288 -> 0.287 px while the ATE went 7.9 -> 10.1 mm).
+  double min_intrinsics_gain = 0.02;
   double loss_px = 1.0;               // Cauchy loss scale
   double outlier_px = 3.0;            // dropped after the first pass
   double prior_translation_m = 0.02;  // sigma of the onboard relative motion; 0: not used
@@ -45,11 +50,13 @@ struct BundlePass {
   double seconds = 0;
   std::string report;                              // Ceres' BriefReport
   std::vector<Eigen::Isometry3d> world_from_cam0;  // every keyframe after the pass
+  bool accepted = true;  // false: undone (the intrinsics pass that gained too little)
 };
 
 struct BundleSummary {
   std::vector<BundlePass> passes;
   std::size_t points = 0, observations = 0, outliers = 0;
+  bool intrinsics_refined = true;  // the intrinsics pass ran and was kept
 };
 
 // Refines `keyframes[k].world_from_cam0` and `rig`'s cameras in place and

@@ -90,6 +90,8 @@ case "$action" in
     # summary), then its wall mesh unwrapped into orthoimages.
     "$build_dir/app/flue" fast "$sample" --truth "$sample/ground_truth/trajectory.csv" \
       --out "$build_dir/sample_fast"
+    "$build_dir/app/flue" devignette "$sample" --model "$build_dir/sample_fast/sparse" \
+      --out "$build_dir/sample_devignette"
     "$build_dir/app/flue" unwrap "$build_dir/sample_fast/mesh.ply" --cone --mm-per-px 4 \
       --out "$build_dir/sample_wall"
     ;;

@@ -62,12 +62,17 @@ TEST(FastMap, BundleAdjustmentBeatsTheOnboardEstimateOnTheMockup) {
   }
   EXPECT_LT(m.bundle.passes.back().final_rms_px, 0.5);
   EXPECT_GE(loops, 1u);  // the helix's turns overlap
-  // The issue asks for <= 0.3 x onboard and <= 2 cm; measured 10.0 mm (0.34 x),
-  // 7.3 mm (0.25 x) with TrackOptions::cam1_observations.
-  EXPECT_LE(ate.back(), 0.02);
-  EXPECT_LE(ate.back(), 0.4 * onboard.rmse_m);
+  // What the map ends with: the intrinsics pass is kept only when it gains.
+  std::vector<Eigen::Isometry3d> final_poses;
+  for (const Keyframe& k : map.keyframes) final_poses.push_back(k.world_from_cam0);
+  const double final_ate = KeyframeError(flight, map, final_poses, truth).rmse_m;
+  std::printf("  final: ATE %.1f mm (%.2f x onboard), intrinsics pass %s\n", 1000 * final_ate,
+              final_ate / onboard.rmse_m, m.bundle.intrinsics_refined ? "kept" : "undone");
+  // The issue asks for <= 0.3 x onboard and <= 2 cm; measured 7.9 mm (0.27 x).
+  EXPECT_LE(final_ate, 0.02);
+  EXPECT_LE(final_ate, 0.3 * onboard.rmse_m);
   // With the calibration exact (as simulated), refining intrinsics must not hurt.
-  EXPECT_LE(ate[2], ate[1] * 1.1);
+  EXPECT_LE(final_ate, ate[1] * 1.1);
 
   // The height-field mesh of all keyframes' dense (SGBM) stereo points, in the
   // true frame.
@@ -145,10 +150,11 @@ TEST(FastMap, BundleAdjustmentBeatsTheOnboardEstimateOnTheMockup) {
       "the true wall %.1f mm; completeness %.1f %% of %zu seen samples\n",
       points.size(), mesh.vertices.size(), mesh.faces.size(), hs.seconds, mean_mm,
       100 * completeness, seen);
-  // The issue asks for <= 10 mm (measured 11.8; 8.6 with cam1 observations) and
-  // >= 95 % completeness (measured 56 %: the mesh covers where SGBM found points).
-  EXPECT_LE(mean_mm, 15.0);
-  EXPECT_GE(completeness, 0.5);
+  // The issue asks for <= 10 mm (measured 7.3 since SGBM's empty band is padded
+  // away; 11.8 before) and >= 95 % completeness (measured 74 %, 56 % before: the
+  // mesh covers where SGBM found points).
+  EXPECT_LE(mean_mm, 10.0);
+  EXPECT_GE(completeness, 0.7);
 }
 
 TEST(FastMap, NoPosesIsAClearError) {

@@ -134,10 +134,15 @@ std::vector<std::array<recon::VignettingModel, 3>> FitRound(
     const std::vector<std::array<recon::VignettingModel, 3>>* current,
     const recon::VignettingFitOptions& fit, std::vector<CameraDevignetting>& report) {
   const std::size_t cameras = flight.cameras.size();
+  // Gains from the models' per-pixel maps (the spline itself costs 35
+  // logarithms per evaluation, and this runs for every observation, channel and round).
   const auto gain = [&](const Sample& s, int channel) {
     if (!current) return 1.0;
-    return 1.0 / (*current)[static_cast<std::size_t>(s.camera)][static_cast<std::size_t>(channel)]
-                     .Attenuation(s.pixel.x(), s.pixel.y());
+    const cv::Mat& map =
+        (*current)[static_cast<std::size_t>(s.camera)][static_cast<std::size_t>(channel)].GainMap();
+    const int x = std::clamp(static_cast<int>(std::lround(s.pixel.x())), 0, map.cols - 1);
+    const int y = std::clamp(static_cast<int>(std::lround(s.pixel.y())), 0, map.rows - 1);
+    return static_cast<double>(map.at<float>(y, x));
   };
   std::vector<std::array<std::vector<recon::VignettingObservation>, 3>> scales(cameras);
   std::size_t begin = 0;

@@ -9,6 +9,7 @@
 #include "io/dataset.h"
 #include "io/error.h"
 #include "io/pose_file.h"
+#include "io/stopwatch.h"
 #include "reconstruction/fast_map.h"
 
 namespace flue::app {
@@ -50,8 +51,7 @@ void AddFastCommand(CLI::App& app, CommandContext& context) {
       if (!truth_path->empty()) truth = io::ReadPoseFile(*truth_path);
       options->progress = context.progress->Callback();
       const recon::FastMap map = recon::BuildFastMap(flight, *options);
-      const double seconds =
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      const double seconds = SecondsSince(start);
       const FastOutputSummary s = WriteFastOutputs(*out_dir, flight, map, truth, seconds);
       context.progress->Finish();
       for (const std::string& skipped : map.summary.skipped)

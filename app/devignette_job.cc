@@ -16,16 +16,13 @@
 #include "io/error.h"
 #include "io/json_file.h"
 #include "io/kalibr.h"
+#include "io/stopwatch.h"
 #include "io/text_table.h"
 
 namespace flue::app {
 namespace {
 
 namespace fs = std::filesystem;
-
-double SecondsSince(std::chrono::steady_clock::time_point t) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
-}
 
 struct Sample {
   int point = 0;
@@ -89,7 +86,8 @@ std::vector<Sample> SampleObservations(const io::Dataset& flight, const io::Colm
                        "x" + std::to_string(lens.height()) + " px, the image " +
                        std::to_string(pixels.cols) + "x" + std::to_string(pixels.rows) +
                        " (colour expected)");
-    const int patch = std::max(1, static_cast<int>(std::lround(o.patch_fraction * pixels.cols)) | 1);
+    const int patch =
+        std::max(1, static_cast<int>(std::lround(o.patch_fraction * pixels.cols)) | 1);
     const int half = patch / 2;
     cv::Mat sums;  // box means in O(1)
     cv::integral(pixels, sums, CV_64F);
@@ -103,7 +101,8 @@ std::vector<Sample> SampleObservations(const io::Dataset& flight, const io::Colm
       if (x < half || y < half || x >= pixels.cols - half || y >= pixels.rows - half) continue;
       const auto* top = sums.ptr<cv::Vec3d>(y - half);
       const auto* bottom = sums.ptr<cv::Vec3d>(y + half + 1);
-      const cv::Vec3d sum = bottom[x + half + 1] - bottom[x - half] - top[x + half + 1] + top[x - half];
+      const cv::Vec3d sum =
+          bottom[x + half + 1] - bottom[x - half] - top[x + half + 1] + top[x - half];
       const Eigen::Vector3d colour =
           Eigen::Vector3d(sum[0], sum[1], sum[2]) / static_cast<double>(patch * patch);
       if (colour.maxCoeff() >= o.saturated_level || colour.minCoeff() <= 0) {
@@ -153,12 +152,13 @@ std::vector<std::array<recon::VignettingModel, 3>> FitRound(
     if (end - begin >= 2) {
       for (int c = 0; c < 3; ++c) {
         values.clear();
-        for (std::size_t i = begin; i < end; ++i) values.push_back(samples[i].colour[c] * gain(samples[i], c));
+        for (std::size_t i = begin; i < end; ++i)
+          values.push_back(samples[i].colour[c] * gain(samples[i], c));
         const auto mid = values.begin() + static_cast<std::ptrdiff_t>(values.size() / 2);
         std::nth_element(values.begin(), mid, values.end());
         for (std::size_t i = begin; i < end; ++i)
-          scales[static_cast<std::size_t>(samples[i].camera)][static_cast<std::size_t>(c)].push_back(
-              {samples[i].pixel, *mid / samples[i].colour[c]});
+          scales[static_cast<std::size_t>(samples[i].camera)][static_cast<std::size_t>(c)]
+              .push_back({samples[i].pixel, *mid / samples[i].colour[c]});
       }
     }
     begin = end;
@@ -245,7 +245,8 @@ std::size_t WriteCorrectedFlight(const io::Dataset& flight,
     io::PinholeIntrinsics k_new = camera.intrinsics();
     k_new.cx -= crop.x;
     k_new.cy -= crop.y;
-    calibration.camera = io::Camera(crop.width, crop.height, k_new, camera.model(), camera.coeffs());
+    calibration.camera =
+        io::Camera(crop.width, crop.height, k_new, camera.model(), camera.coeffs());
     const fs::path folder = fs::path(dir) / stream.folder;
     fs::create_directories(folder / "data");
     fs::copy_file(fs::path(flight.root) / stream.folder / "data.csv", folder / "data.csv",
@@ -274,7 +275,8 @@ std::size_t WriteCorrectedFlight(const io::Dataset& flight,
 
 std::string DevignetteOptions::Check() const {
   if (model_dir.empty()) return "a COLMAP text model of the flight is needed (--model)";
-  if (!(patch_fraction > 0 && patch_fraction < 0.5)) return "the colour patch is 0-0.5 of the width";
+  if (!(patch_fraction > 0 && patch_fraction < 0.5))
+    return "the colour patch is 0-0.5 of the width";
   if (max_points < 1) return "at least one map point";
   if (reference_rounds < 1) return "at least one fitting round";
   if (saturated_level < 1 || saturated_level > 256) return "the saturation level is 1-256";
@@ -356,9 +358,8 @@ FlightVignetting Devignette(const io::Dataset& flight, const std::string& out_di
   j["reference_rounds"] = o.reference_rounds;
   for (std::size_t k = 0; k < summary.cameras.size(); ++k) {
     const CameraDevignetting& c = summary.cameras[k];
-    nlohmann::json cam = {{"name", c.name},
-                          {"observations", c.observations},
-                          {"min_attenuation", c.min_attenuation}};
+    nlohmann::json cam = {
+        {"name", c.name}, {"observations", c.observations}, {"min_attenuation", c.min_attenuation}};
     const char* names[3] = {"blue", "green", "red"};
     for (int ch = 0; ch < 3; ++ch) {
       const recon::VignettingFitSummary& f = c.fits[static_cast<std::size_t>(ch)];
@@ -370,22 +371,21 @@ FlightVignetting Devignette(const io::Dataset& flight, const std::string& out_di
     j["cameras"].push_back(cam);
   }
   j["colour_distance"] = {
-      {"measure", "Manhattan distance between the 8-bit colours of every pair of observations "
-                  "of a point (Nieuwenhuisen et al., Fig. 21)"},
+      {"measure",
+       "Manhattan distance between the 8-bit colours of every pair of observations "
+       "of a point (Nieuwenhuisen et al., Fig. 21)"},
       {"pairs", before.size()},
       {"median_before", summary.median_distance_before},
       {"median_after", summary.median_distance_after},
-      {"reduction",
-       summary.median_distance_before > 0
-           ? 1 - summary.median_distance_after / summary.median_distance_before
-           : 0.0}};
+      {"reduction", summary.median_distance_before > 0
+                        ? 1 - summary.median_distance_after / summary.median_distance_before
+                        : 0.0}};
   j["seconds"] = {{"observations", summary.seconds_observations},
                   {"fit", summary.seconds_fit},
                   {"apply", summary.seconds_apply}};
   if (o.apply) {
-    j["corrected_flight"] = {{"folder", "flight"},
-                             {"images", summary.corrected_images},
-                             {"cropped", o.crop}};
+    j["corrected_flight"] = {
+        {"folder", "flight"}, {"images", summary.corrected_images}, {"cropped", o.crop}};
   }
   io::WriteJsonFile(out_dir + "/summary.json", j);
   return result;

@@ -10,6 +10,7 @@
 #include "io/json_file.h"
 #include "io/mesh.h"
 #include "io/pose_file.h"
+#include "io/stopwatch.h"
 #include "reconstruction/height_field_mesh.h"
 #include "reconstruction/texture.h"
 #include "reconstruction/trajectory_error.h"
@@ -110,8 +111,7 @@ FastOutputSummary WriteFastOutputs(const std::string& out_dir, const io::Dataset
       recon::TextureWall(mesh, mesh_summary, map.keyframes, map.rig.cam0, images, {});
   recon::WriteTexturedObj(out_dir + "/mesh_textured", mesh, texture);
   for (const int k : texture.face_keyframe) out.textured_faces += k >= 0 ? 1 : 0;
-  const double texture_seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - texture_start).count();
+  const double texture_seconds = SecondsSince(texture_start);
   io::WriteColmapText(out_dir + "/sparse", SparseModel(flight, map));
 
   const recon::FastMapSummary& s = map.summary;

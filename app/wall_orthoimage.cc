@@ -16,6 +16,7 @@
 #include "io/deep_zoom.h"
 #include "io/error.h"
 #include "io/json_file.h"
+#include "io/stopwatch.h"
 #include "reconstruction/deviation.h"
 #include "reconstruction/unwrap.h"
 
@@ -23,10 +24,6 @@ namespace flue::app {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-double SecondsSince(Clock::time_point start) {
-  return std::chrono::duration<double>(Clock::now() - start).count();
-}
 
 // The rendered wall, tile by tile as the writers ask for regions. Writers go
 // through the image row-major, so tiles above the requested region are dropped:

@@ -10,6 +10,7 @@
 
 #include "io/image_header.h"
 #include "io/rigid.h"
+#include "io/stopwatch.h"
 #include "io/text_table.h"
 
 namespace flue::io {
@@ -285,7 +286,7 @@ FlightReport CheckFlight(const FlightCheckOptions& options) {
   CheckStereo(dataset, report);
   CheckRig(dataset, report);
   CheckPoseCoverage(dataset, report);
-  report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  report.seconds = SecondsSince(start);
   return report;
 }
 

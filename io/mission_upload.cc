@@ -14,6 +14,7 @@
 
 #include "io/error.h"
 #include "io/mavlink.h"
+#include "io/stopwatch.h"
 
 namespace flue::io {
 
@@ -214,8 +215,7 @@ class Uploader {
                         std::to_string(requested_.size()) + " of " +
                         std::to_string(mission_.items.size()) + " items");
         }
-        summary_.seconds =
-            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        summary_.seconds = SecondsSince(start);
         return summary_;
       }
     }

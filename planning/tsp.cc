@@ -8,6 +8,7 @@
 #include <random>
 
 #include "io/error.h"
+#include "io/stopwatch.h"
 
 namespace flue::plan {
 
@@ -320,7 +321,7 @@ TspSummary SolveTsp(const Eigen::MatrixXd& cost, const TspOptions& options) {
   } else {
     s = IteratedLocalSearch(cost, options);
   }
-  s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  s.seconds = SecondsSince(start);
   return s;
 }
 

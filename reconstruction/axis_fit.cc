@@ -9,6 +9,7 @@
 #include <ceres/sphere_manifold.h>
 
 #include "io/error.h"
+#include "io/stopwatch.h"
 
 namespace flue::recon {
 
@@ -166,7 +167,7 @@ ChimneyAxis FitChimneyAxis(const std::vector<Eigen::Vector3d>& all, const AxisFi
   }
   s.inlier_fraction = static_cast<double>(inliers) / static_cast<double>(points.size());
   s.rms_m = inliers ? std::sqrt(sum2 / static_cast<double>(inliers)) : 0;
-  s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  s.seconds = SecondsSince(start);
   if (summary) *summary = s;
   return fit;
 }

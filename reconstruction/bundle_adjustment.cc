@@ -8,6 +8,7 @@
 #include <ceres/rotation.h>
 
 #include "io/error.h"
+#include "io/stopwatch.h"
 
 namespace flue::recon {
 namespace {
@@ -288,7 +289,7 @@ BundleSummary AdjustBundle(std::vector<Keyframe>& keyframes, const TrackSet& tra
       p.accepted = false;
       summary.intrinsics_refined = false;
     }
-    p.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    p.seconds = SecondsSince(start);
     for (std::size_t k = 0; k < n; ++k) {
       Eigen::Isometry3d cam0_from_world = Eigen::Isometry3d::Identity();
       cam0_from_world.linear() = rotation[k].normalized().toRotationMatrix();

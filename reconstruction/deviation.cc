@@ -10,6 +10,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "io/error.h"
+#include "io/stopwatch.h"
 #include "reconstruction/wall_grid.h"
 
 namespace flue::recon {
@@ -101,7 +102,7 @@ std::vector<double> DeviationLayer(const io::Mesh& mesh, const std::vector<doubl
   std::vector<double> deviation(radial_m.size());
   for (std::size_t i = 0; i < deviation.size(); ++i)
     deviation[i] = radial_m[i] - smooth[static_cast<Eigen::Index>(i)];
-  sum.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  sum.seconds = SecondsSince(start);
   return deviation;
 }
 
@@ -135,7 +136,7 @@ std::vector<double> WallDeviation(const UnwrappedMesh& unwrapped, const ChimneyA
   std::vector<double> deviation(vertices);
   for (std::size_t k = 0; k < vertices; ++k)
     deviation[k] = samples[k].value - grid.At(samples[k].theta, samples[k].v);
-  sum.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  sum.seconds = SecondsSince(start);
   return deviation;
 }
 

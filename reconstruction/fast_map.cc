@@ -6,15 +6,10 @@
 #include <opencv2/imgproc.hpp>
 
 #include "io/error.h"
+#include "io/stopwatch.h"
 
 namespace flue::recon {
-namespace {
-
-double SecondsSince(std::chrono::steady_clock::time_point t) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
-}
-
-}  // namespace
+namespace {}  // namespace
 
 std::string FastMapOptions::Check() const {
   if (!(keyframe_translation_m > 0) || !(keyframe_rotation_deg > 0))

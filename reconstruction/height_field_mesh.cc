@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "io/error.h"
+#include "io/stopwatch.h"
 #include "reconstruction/wall_grid.h"
 
 namespace flue::recon {
@@ -116,7 +117,7 @@ io::Mesh HeightFieldMesh(const std::vector<Eigen::Vector3d>& points,
       sum.face_cell.emplace_back(i, j);
       sum.face_cell.emplace_back(i, j);
     }
-  sum.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  sum.seconds = SecondsSince(start);
   return mesh;
 }
 

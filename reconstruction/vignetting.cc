@@ -11,6 +11,7 @@
 
 #include "io/error.h"
 #include "io/json_file.h"
+#include "io/stopwatch.h"
 #include "io/text_table.h"
 
 namespace flue::recon {
@@ -122,7 +123,7 @@ VignettingModel FitVignetting(int width, int height, const std::vector<Vignettin
   s.downweighted = static_cast<double>((weights.array() < 0.5).count()) / static_cast<double>(n);
   spline.SetParameters(x);
   s.extrapolated = SparseCells(spline, obs, o.min_observations_per_cell);
-  s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  s.seconds = SecondsSince(start);
   if (summary) *summary = s;
   return VignettingModel(std::move(spline));
 }

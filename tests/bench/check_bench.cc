@@ -18,6 +18,7 @@
 #include "io/flight_check.h"
 #include "io/frame_index.h"
 #include "io/pose_file.h"
+#include "io/stopwatch.h"
 #include "simulation/simulator.h"
 
 namespace {
@@ -26,10 +27,6 @@ namespace fs = std::filesystem;
 
 int pairs = 10000;
 fs::path flight;
-
-double Seconds(const std::chrono::steady_clock::time_point& start) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
 
 // A full-size sample, then data.csv rows for `pairs` frames per camera, each
 // image a hard link to one of the two rendered frames (a real file to open).
@@ -113,7 +110,7 @@ int main(int argc, char** argv) {
   // The summary the issue asks for, from fresh timings in this run.
   auto start = std::chrono::steady_clock::now();
   const flue::io::FlightReport report = RunCheck();
-  const double check_s = Seconds(start);
+  const double check_s = flue::SecondsSince(start);
   start = std::chrono::steady_clock::now();
   const int sample = std::min(100, pairs);
   for (int i = 0; i < sample; ++i) {
@@ -122,7 +119,7 @@ int main(int argc, char** argv) {
         (flight / "mav0/cam0/data" / (std::to_string(t) + ".png")).string(), cv::IMREAD_UNCHANGED);
     benchmark::DoNotOptimize(image.data);
   }
-  const double decode_all_s = Seconds(start) / sample * 2.0 * pairs;
+  const double decode_all_s = flue::SecondsSince(start) / sample * 2.0 * pairs;
   std::printf("\nflue check, %d stereo pairs (%zu images, %zu poses): %.2f s (goal < 5 s: %s)\n",
               pairs, 2 * static_cast<std::size_t>(pairs), report.poses, check_s,
               check_s < 5 ? "met" : "MISSED");

@@ -10,15 +10,12 @@
 
 #include <opencv2/core.hpp>
 
+#include "io/stopwatch.h"
 #include "reconstruction/vignetting.h"
 
 namespace {
 
 using Clock = std::chrono::steady_clock;
-double Since(Clock::time_point t) {
-  return std::chrono::duration<double>(Clock::now() - t).count();
-}
-
 }  // namespace
 
 int main() {
@@ -33,7 +30,7 @@ int main() {
   }
   auto start = Clock::now();
   const flue::recon::VignettingModel model = flue::recon::FitVignetting(w, h, obs, {});
-  const double fit_s = Since(start);
+  const double fit_s = flue::SecondsSince(start);
   std::printf("estimation, 32000 observations, 1920x1200: %.3f s (goal <= 1 s: %s)\n", fit_s,
               fit_s <= 1 ? "met" : "MISSED");
 
@@ -42,12 +39,13 @@ int main() {
   const int runs = 50;
   start = Clock::now();
   for (int i = 0; i < runs; ++i) model.Apply(image, out);
-  const double mb_s = runs * image.total() * image.elemSize() / 1e6 / Since(start);
+  const double mb_s = runs * image.total() * image.elemSize() / 1e6 / flue::SecondsSince(start);
   cv::Mat gain3, peer;
   cv::merge(std::vector<cv::Mat>(3, model.GainMap()), gain3);
   start = Clock::now();
   for (int i = 0; i < runs; ++i) cv::multiply(image, gain3, peer, 1.0, CV_8UC3);
-  const double peer_mb_s = runs * image.total() * image.elemSize() / 1e6 / Since(start);
+  const double peer_mb_s =
+      runs * image.total() * image.elemSize() / 1e6 / flue::SecondsSince(start);
   std::printf("apply: %.0f MB/s (goal >= 200 MB/s: %s); peer cv::multiply %.0f MB/s, ratio %.2f\n",
               mb_s, mb_s >= 200 ? "met" : "MISSED", peer_mb_s, mb_s / peer_mb_s);
   return fit_s <= 1 && mb_s >= 200 ? 0 : 1;

@@ -19,6 +19,7 @@
 
 #include "io/dataset.h"
 #include "io/pose_file.h"
+#include "io/stopwatch.h"
 #include "reconstruction/fast_map.h"
 #include "reconstruction/height_field_mesh.h"
 #include "reconstruction/trajectory_error.h"
@@ -28,10 +29,6 @@
 namespace {
 
 using Clock = std::chrono::steady_clock;
-double Since(Clock::time_point t) {
-  return std::chrono::duration<double>(Clock::now() - t).count();
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -89,7 +86,7 @@ int main(int argc, char** argv) {
   auto t = Clock::now();
   recon::HeightFieldMeshSummary hs;
   const io::Mesh ours = recon::HeightFieldMesh(points, colours, {}, &hs);
-  const double ours_s = Since(t);
+  const double ours_s = SecondsSince(t);
   std::vector<Eigen::Vector3d> ours_vertices;
   for (const Eigen::Vector3f& v : ours.vertices) ours_vertices.push_back(v.cast<double>());
 
@@ -129,14 +126,14 @@ int main(int argc, char** argv) {
     p.normal_z = n.z();
     oriented->push_back(p);
   }
-  const double normals_s = Since(t);
+  const double normals_s = SecondsSince(t);
   t = Clock::now();
   pcl::Poisson<pcl::PointNormal> poisson;
   poisson.setDepth(9);  // ~1.3 cm cells over the mock-up's 6 m bounding cube
   poisson.setInputCloud(oriented);
   pcl::PolygonMesh pcl_mesh;
   poisson.reconstruct(pcl_mesh);
-  const double poisson_s = Since(t);
+  const double poisson_s = SecondsSince(t);
   pcl::PointCloud<pcl::PointXYZ> pcl_vertices;
   pcl::fromPCLPointCloud2(pcl_mesh.cloud, pcl_vertices);
   std::vector<Eigen::Vector3d> theirs;

@@ -12,6 +12,7 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include "io/stopwatch.h"
 #include "simulation/chimney.h"
 #include "simulation/flight_path.h"
 #include "simulation/renderer.h"
@@ -21,10 +22,6 @@
 namespace {
 
 using Clock = std::chrono::steady_clock;
-double Since(Clock::time_point t) {
-  return std::chrono::duration<double>(Clock::now() - t).count();
-}
-
 struct Rate {
   double render_pairs_per_s = 0;
   double png_pairs_per_s = 0;
@@ -58,11 +55,11 @@ Rate Measure(const std::string& preset, int width, int height, int pairs) {
     }
   }
   Rate rate;
-  rate.render_pairs_per_s = pairs / Since(start);
+  rate.render_pairs_per_s = pairs / flue::SecondsSince(start);
   const auto png_start = Clock::now();
   std::vector<uchar> buffer;
   for (const cv::Mat& image : images) cv::imencode(".png", image, buffer);
-  rate.png_pairs_per_s = pairs / Since(png_start);
+  rate.png_pairs_per_s = pairs / flue::SecondsSince(png_start);
   return rate;
 }
 
@@ -93,7 +90,7 @@ int main(int argc, char** argv) {
   options.frames = 300;
   const auto start = Clock::now();
   flue::sim::Simulate(options);
-  const double sample_s = Since(start);
+  const double sample_s = flue::SecondsSince(start);
   std::filesystem::remove_all(options.out_dir);
   std::printf(
       "sample flight (industrial, 300 pairs, 960x600, with mesh and ground truth): %.1f s (goal < "

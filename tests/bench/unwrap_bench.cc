@@ -12,6 +12,7 @@
 #include "app/render/wall_tiles.h"
 #include "app/wall_orthoimage.h"
 #include "io/mesh.h"
+#include "io/stopwatch.h"
 #include "reconstruction/unwrap.h"
 #include "simulation/chimney.h"
 #include "simulation/ground_truth.h"
@@ -19,10 +20,6 @@
 namespace {
 
 using Clock = std::chrono::steady_clock;
-double Since(Clock::time_point t) {
-  return std::chrono::duration<double>(Clock::now() - t).count();
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -59,10 +56,10 @@ int main(int argc, char** argv) {
       const auto vertices = render::TileVertices(wall, bins.Faces(c, r), image, rect);
       auto t = Clock::now();
       renderer.Render(vertices, rect.size());
-      gl_s += Since(t);
+      gl_s += SecondsSince(t);
       t = Clock::now();
       render::RasteriseTileCpu(vertices, rect.size());
-      cpu_s += Since(t);
+      cpu_s += SecondsSince(t);
       pixels += rect.area();
     }
   std::printf(
@@ -81,7 +78,8 @@ int main(int argc, char** argv) {
   std::printf(
       "flue unwrap at 4 mm/px: %d x %d px, %.1f s (fit %.1f, deviation %.1f, render and "
       "write %.1f)\n",
-      s.width_px, s.height_px, Since(t), s.seconds_fit, s.seconds_deviation, s.seconds_render);
+      s.width_px, s.height_px, SecondsSince(t), s.seconds_fit, s.seconds_deviation,
+      s.seconds_render);
   std::filesystem::remove_all(out);
   return 0;
 }

@@ -51,12 +51,8 @@ std::vector<Sample> SampleObservations(const io::Dataset& flight, const io::Colm
   std::unordered_map<std::string, std::pair<int, std::size_t>> frame_of;
   for (std::size_t c = 0; c < flight.cameras.size(); ++c) {
     const io::CameraStream& stream = flight.cameras[c];
-    for (std::size_t f = 0; f < stream.frames.size(); ++f) {
-      std::string name = stream.folder;
-      name += "/data/";
-      name += stream.frames.frames()[f].file;
-      frame_of.emplace(std::move(name), std::pair{static_cast<int>(c), f});
-    }
+    for (std::size_t f = 0; f < stream.frames.size(); ++f)
+      frame_of.emplace(stream.RelativePath(f), std::pair{static_cast<int>(c), f});
   }
   // The points, thinned evenly to at most max_points.
   std::vector<std::size_t> points;

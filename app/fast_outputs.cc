@@ -30,10 +30,7 @@ io::ColmapModel SparseModel(const io::Dataset& flight, const recon::FastMap& map
       const io::CameraStream& stream = flight.cameras[static_cast<std::size_t>(c)];
       io::ColmapImage image;
       const std::size_t frame = c == 0 ? pair.frame0 : pair.frame1;
-      std::string name = stream.folder;
-      name += "/data/";
-      name += stream.frames.frames()[frame].file;
-      image.name = name;
+      image.name = stream.RelativePath(frame);
       image.camera = c;
       image.cam_from_world = cam_from_cam0[c] * k.world_from_cam0.inverse();
       model.images.push_back(image);

@@ -21,6 +21,13 @@ std::string DatasetOptions::Check() const {
   return {};
 }
 
+std::string CameraStream::RelativePath(std::size_t i) const {
+  std::string path = folder;
+  path += "/data/";
+  path += frames.frames().at(i).file;
+  return path;
+}
+
 std::optional<StereoRig> Dataset::Rig() const {
   if (cameras.size() < 2 || cameras[0].calibration.name != "cam0" ||
       cameras[1].calibration.name != "cam1") {

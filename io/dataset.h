@@ -41,6 +41,9 @@ struct CameraStream {
   std::string folder;  // "mav0/cam0", relative to the root
   CameraCalibration calibration;
   FrameIndex frames;
+  // Frame i's image relative to the flight root, "mav0/cam0/data/<file>": how
+  // models of the flight (COLMAP's image names) and messages name it.
+  std::string RelativePath(std::size_t i) const;
 };
 
 struct StereoPair {

@@ -2,10 +2,12 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <exception>
 #include <filesystem>
 #include <optional>
 #include <unordered_map>
+#include <unordered_set>
 
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
@@ -24,11 +26,10 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct Sample {
-  int point = 0;
-  int camera = 0;  // index into flight.cameras
-  Eigen::Vector2d pixel;
-  Eigen::Vector3d colour;  // BGR, 8-bit scale
+// Observations of map points (colours BGR, 8-bit scale) and the camera of each.
+struct Samples {
+  std::vector<recon::ColourObservation> obs;
+  std::vector<int> camera;  // index into flight.cameras
 };
 
 io::ColmapModel ReadModel(const std::string& dir) {
@@ -46,8 +47,8 @@ io::ColmapModel ReadModel(const std::string& dir) {
 // the vignetting; the projections reach the neighbouring turns of the spiral.
 // An observation's colour is the mean of a patch, wide enough that the
 // registration error of a projection (a few px) hardly changes it.
-std::vector<Sample> SampleObservations(const io::Dataset& flight, const io::ColmapModel& model,
-                                       const DevignetteOptions& o, DevignetteSummary& summary) {
+Samples SampleObservations(const io::Dataset& flight, const io::ColmapModel& model,
+                           const DevignetteOptions& o, DevignetteSummary& summary) {
   std::unordered_map<std::string, std::pair<int, std::size_t>> frame_of;
   for (std::size_t c = 0; c < flight.cameras.size(); ++c) {
     const io::CameraStream& stream = flight.cameras[c];
@@ -60,7 +61,7 @@ std::vector<Sample> SampleObservations(const io::Dataset& flight, const io::Colm
       std::max<std::size_t>(1, (model.points.size() + o.max_points - 1) / o.max_points);
   for (std::size_t p = 0; p < model.points.size(); p += stride) points.push_back(p);
 
-  std::vector<Sample> out;
+  Samples out;
   std::string unmatched;
   bool matched = false;
   for (std::size_t i = 0; i < model.images.size(); ++i) {
@@ -105,7 +106,8 @@ std::vector<Sample> SampleObservations(const io::Dataset& flight, const io::Colm
         ++summary.dropped_observations;  // clipped: says nothing about the light
         continue;
       }
-      out.push_back({static_cast<int>(p), camera, *pixel, colour});
+      out.obs.push_back({static_cast<int>(p), *pixel, colour});
+      out.camera.push_back(camera);
     }
     ReportProgress(o.progress, {"observations", i + 1, model.images.size()});
   }
@@ -125,40 +127,35 @@ std::vector<Sample> SampleObservations(const io::Dataset& flight, const io::Colm
 // One round: each point's reference is the median of its observations as the
 // current models correct them; each observation's scale is reference / colour.
 std::vector<std::array<recon::VignettingModel, 3>> FitRound(
-    const io::Dataset& flight, const std::vector<Sample>& samples,
+    const io::Dataset& flight, const Samples& samples,
     const std::vector<std::array<recon::VignettingModel, 3>>* current,
     const recon::VignettingFitOptions& fit, std::vector<CameraDevignetting>& report) {
   const std::size_t cameras = flight.cameras.size();
-  // Gains from the models' per-pixel maps (the spline itself costs 35
-  // logarithms per evaluation, and this runs for every observation, channel and round).
-  const auto gain = [&](const Sample& s, int channel) {
-    if (!current) return 1.0;
-    const cv::Mat& map =
-        (*current)[static_cast<std::size_t>(s.camera)][static_cast<std::size_t>(channel)].GainMap();
-    const int x = std::clamp(static_cast<int>(std::lround(s.pixel.x())), 0, map.cols - 1);
-    const int y = std::clamp(static_cast<int>(std::lround(s.pixel.y())), 0, map.rows - 1);
-    return static_cast<double>(map.at<float>(y, x));
-  };
-  std::vector<std::array<std::vector<recon::VignettingObservation>, 3>> scales(cameras);
-  std::size_t begin = 0;
-  std::vector<double> values;
-  while (begin < samples.size()) {  // samples are grouped by point
-    std::size_t end = begin;
-    while (end < samples.size() && samples[end].point == samples[begin].point) ++end;
-    if (end - begin >= 2) {
-      for (int c = 0; c < 3; ++c) {
-        values.clear();
-        for (std::size_t i = begin; i < end; ++i)
-          values.push_back(samples[i].colour[c] * gain(samples[i], c));
-        const auto mid = values.begin() + static_cast<std::ptrdiff_t>(values.size() / 2);
-        std::nth_element(values.begin(), mid, values.end());
-        for (std::size_t i = begin; i < end; ++i)
-          scales[static_cast<std::size_t>(samples[i].camera)][static_cast<std::size_t>(c)]
-              .push_back({samples[i].pixel, *mid / samples[i].colour[c]});
+  std::vector<Eigen::Vector3d> corrected;
+  if (current) {
+    // Gains from the models' per-pixel maps (the spline itself costs 35
+    // logarithms per evaluation, and this runs for every observation, channel and round).
+    for (std::size_t i = 0; i < samples.obs.size(); ++i) {
+      const recon::ColourObservation& ob = samples.obs[i];
+      const auto& models = (*current)[static_cast<std::size_t>(samples.camera[i])];
+      Eigen::Vector3d c;
+      for (int ch = 0; ch < 3; ++ch) {
+        const cv::Mat& map = models[static_cast<std::size_t>(ch)].GainMap();
+        const int x = std::clamp(static_cast<int>(std::lround(ob.pixel.x())), 0, map.cols - 1);
+        const int y = std::clamp(static_cast<int>(std::lround(ob.pixel.y())), 0, map.rows - 1);
+        c[ch] = ob.colour[ch] * map.at<float>(y, x);
       }
+      corrected.push_back(c);
     }
-    begin = end;
   }
+  const std::vector<Eigen::Vector3d> scale =
+      recon::ScalesAgainstMedians(samples.obs, current ? &corrected : nullptr);
+  std::vector<std::array<std::vector<recon::VignettingObservation>, 3>> scales(cameras);
+  for (std::size_t i = 0; i < samples.obs.size(); ++i)
+    for (int c = 0; c < 3; ++c)
+      if (std::isfinite(scale[i][c]))
+        scales[static_cast<std::size_t>(samples.camera[i])][static_cast<std::size_t>(c)].push_back(
+            {samples.obs[i].pixel, scale[i][c]});
   for (std::size_t k = 0; k < cameras; ++k) {
     if (scales[k][0].empty())
       throw InputError(flight.cameras[k].folder +
@@ -198,17 +195,13 @@ double Median(std::vector<double> v) {
 
 // The paper's measure: pairwise Manhattan distances of each point's colours,
 // raw and corrected.
-void ColourDistances(const std::vector<Sample>& samples,
-                     const std::vector<recon::ColourVignetting>& models,
+void ColourDistances(const Samples& samples, const std::vector<recon::ColourVignetting>& models,
                      std::vector<double>& before, std::vector<double>& after) {
-  std::vector<recon::ColourObservation> raw, corrected;
-  for (const Sample& s : samples) {
-    raw.push_back({s.point, s.pixel, s.colour});
-    corrected.push_back(
-        {s.point, s.pixel,
-         s.colour.cwiseProduct(models[static_cast<std::size_t>(s.camera)].Gain(s.pixel))});
-  }
-  before = recon::PairwiseColourDistances(raw);
+  std::vector<recon::ColourObservation> corrected = samples.obs;
+  for (std::size_t i = 0; i < corrected.size(); ++i)
+    corrected[i].colour = corrected[i].colour.cwiseProduct(
+        models[static_cast<std::size_t>(samples.camera[i])].Gain(corrected[i].pixel));
+  before = recon::PairwiseColourDistances(samples.obs);
   after = recon::PairwiseColourDistances(corrected);
 }
 
@@ -272,10 +265,10 @@ std::size_t WriteCorrectedFlight(const io::Dataset& flight,
 std::string DevignetteOptions::Check() const {
   if (model_dir.empty()) return "a COLMAP text model of the flight is needed (--model)";
   if (!(patch_fraction > 0 && patch_fraction < 0.5))
-    return "the colour patch is 0-0.5 of the width";
-  if (max_points < 1) return "at least one map point";
-  if (reference_rounds < 1) return "at least one fitting round";
-  if (saturated_level < 1 || saturated_level > 256) return "the saturation level is 1-256";
+    return "the colour patch (--patch) must be a fraction of the image width in (0, 0.5)";
+  if (max_points < 1) return "at least one map point must be used (--points)";
+  if (reference_rounds < 1) return "at least one fitting round is needed (--rounds)";
+  if (saturated_level < 1 || saturated_level > 256) return "the saturation level must be 1-256";
   return fit.Check();
 }
 
@@ -287,12 +280,11 @@ FlightVignetting Devignette(const io::Dataset& flight, const std::string& out_di
   DevignetteSummary& summary = result.summary;
   auto start = std::chrono::steady_clock::now();
   const io::ColmapModel model = ReadModel(o.model_dir);
-  std::vector<Sample> samples = SampleObservations(flight, model, o, summary);
-  std::stable_sort(samples.begin(), samples.end(),
-                   [](const Sample& a, const Sample& b) { return a.point < b.point; });
-  summary.observations = samples.size();
-  for (std::size_t i = 0; i < samples.size(); ++i)
-    summary.points += (i == 0 || samples[i].point != samples[i - 1].point) ? 1 : 0;
+  const Samples samples = SampleObservations(flight, model, o, summary);
+  summary.observations = samples.obs.size();
+  std::unordered_set<int> points;
+  for (const recon::ColourObservation& ob : samples.obs) points.insert(ob.point);
+  summary.points = points.size();
   summary.seconds_observations = SecondsSince(start);
 
   start = std::chrono::steady_clock::now();

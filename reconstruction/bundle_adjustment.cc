@@ -195,6 +195,10 @@ BundleSummary AdjustBundle(std::vector<Keyframe>& keyframes, const TrackSet& tra
   // Stages: 0 points alone (the stereo starts are noisy), 1 poses and points,
   // 2 intrinsics too.
   const int stages = o.refine_intrinsics ? 3 : 2;
+  decltype(rotation) saved_rotation;  // the state before the intrinsics pass
+  decltype(translation) saved_translation;
+  std::vector<Eigen::Vector3d> saved_points;
+  decltype(intrinsics) saved_intrinsics;
   for (int stage = 0; stage < stages; ++stage) {
     const int pass = stage == 0 ? 0 : stage - 1;
     const auto start = std::chrono::steady_clock::now();
@@ -271,10 +275,12 @@ BundleSummary AdjustBundle(std::vector<Keyframe>& keyframes, const TrackSet& tra
     solver.callbacks.push_back(&forward);
     // The intrinsics pass is kept only when the data asks for it (see
     // BundleOptions::min_intrinsics_gain): before it, everything is saved.
-    const auto saved_rotation = rotation;
-    const auto saved_translation = translation;
-    const auto saved_points = points;
-    const auto saved_intrinsics = intrinsics;
+    if (stage == 2) {
+      saved_rotation = rotation;
+      saved_translation = translation;
+      saved_points = points;
+      saved_intrinsics = intrinsics;
+    }
     ceres::Solver::Summary s;
     ceres::Solve(solver, &problem, &s);
     if (forward.cancelled()) throw Cancelled();

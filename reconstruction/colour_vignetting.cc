@@ -1,13 +1,14 @@
 #include "reconstruction/colour_vignetting.h"
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
 #include <map>
 
+#include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
-
-#include <nlohmann/json.hpp>
 
 #include "io/error.h"
 #include "io/json_file.h"
@@ -15,26 +16,40 @@
 
 namespace flue::recon {
 
-std::array<std::vector<VignettingObservation>, 3> ScalesFromColours(
-    const std::vector<ColourObservation>& obs) {
-  std::map<int, std::vector<const ColourObservation*>> by_point;
-  for (const ColourObservation& o : obs) by_point[o.point].push_back(&o);
-  std::array<std::vector<VignettingObservation>, 3> out;
+std::vector<Eigen::Vector3d> ScalesAgainstMedians(const std::vector<ColourObservation>& obs,
+                                                  const std::vector<Eigen::Vector3d>* reference) {
+  if (reference && reference->size() != obs.size())
+    throw InputError("one reference colour per observation is needed");
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  std::vector<Eigen::Vector3d> out(obs.size(), Eigen::Vector3d::Constant(nan));
+  std::map<int, std::vector<std::size_t>> by_point;
+  for (std::size_t i = 0; i < obs.size(); ++i) by_point[obs[i].point].push_back(i);
+  std::vector<double> values;
   for (const auto& [point, views] : by_point) {
     if (views.size() < 2) continue;  // one view says nothing about vignetting
     for (int c = 0; c < 3; ++c) {
-      std::vector<double> values;
-      for (const ColourObservation* v : views) values.push_back(v->colour[c]);
+      values.clear();
+      for (const std::size_t i : views)
+        values.push_back(reference ? (*reference)[i][c] : obs[i].colour[c]);
       const auto mid = values.begin() + static_cast<std::ptrdiff_t>(values.size() / 2);
       std::nth_element(values.begin(), mid, values.end());
-      const double reference = *mid;
-      if (reference <= 0) continue;
-      for (const ColourObservation* v : views) {
-        if (v->colour[c] > 0)
-          out[static_cast<std::size_t>(c)].push_back({v->pixel, reference / v->colour[c]});
-      }
+      const double median = *mid;
+      if (median <= 0) continue;
+      for (const std::size_t i : views)
+        if (obs[i].colour[c] > 0) out[i][c] = median / obs[i].colour[c];
     }
   }
+  return out;
+}
+
+std::array<std::vector<VignettingObservation>, 3> ScalesFromColours(
+    const std::vector<ColourObservation>& obs) {
+  const std::vector<Eigen::Vector3d> scales = ScalesAgainstMedians(obs);
+  std::array<std::vector<VignettingObservation>, 3> out;
+  for (std::size_t i = 0; i < obs.size(); ++i)
+    for (int c = 0; c < 3; ++c)
+      if (std::isfinite(scales[i][c]))
+        out[static_cast<std::size_t>(c)].push_back({obs[i].pixel, scales[i][c]});
   return out;
 }
 
@@ -80,7 +95,8 @@ void WriteColourVignettingJson(const std::string& path, const ColourVignetting& 
   nlohmann::json j;
   j["channel_order"] = "BGR, as OpenCV stores the images";
   for (int c = 0; c < 3; ++c)
-    j["channels"][kChannelNames[c]] = nlohmann::json::parse(VignettingJsonText(vignetting.channel(c)));
+    j["channels"][kChannelNames[c]] =
+        nlohmann::json::parse(VignettingJsonText(vignetting.channel(c)));
   io::WriteJsonFile(path, j);
 }
 

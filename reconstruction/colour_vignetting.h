@@ -18,7 +18,14 @@ struct ColourObservation {
   Eigen::Vector3d colour{0, 0, 0};  // 8-bit channel values, in the image's channel order
 };
 
-// Per channel: each observation's scale against its point's median (eq. 4-5).
+// Each observation's scale per channel against its point's reference, the
+// median of the point's colours (eq. 4-5): I_r / I(u). With `reference` (one
+// colour per observation, e.g. the colours as a correction makes them), the
+// medians are taken of those instead. NaN for a point seen once or a dark value.
+std::vector<Eigen::Vector3d> ScalesAgainstMedians(
+    const std::vector<ColourObservation>& obs,
+    const std::vector<Eigen::Vector3d>* reference = nullptr);
+// Per channel: the finite scales of ScalesAgainstMedians with their pixels.
 std::array<std::vector<VignettingObservation>, 3> ScalesFromColours(
     const std::vector<ColourObservation>& obs);
 

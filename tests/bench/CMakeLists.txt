@@ -22,7 +22,7 @@ target_compile_definitions(flue_bench_upload PRIVATE
 
 add_executable(flue_bench_devignette devignette_bench.cc)
 target_include_directories(flue_bench_devignette PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(flue_bench_devignette PRIVATE flue_warnings flue_reconstruction)
+target_link_libraries(flue_bench_devignette PRIVATE flue_warnings flue_reconstruction flue_jobs flue_simulation)
 
 add_executable(flue_bench_unwrap unwrap_bench.cc)
 target_include_directories(flue_bench_unwrap PRIVATE ${PROJECT_SOURCE_DIR})

@@ -1,24 +1,33 @@
 // Devignetting speed. Goals (devignetting issue): estimation <= 1 s per camera;
 // applying the gain map >= 200 MB/s (the recording rate). Peer in the same run:
-// OpenCV's cv::multiply of the image by a 3-channel float gain.
+// OpenCV's cv::multiply of the image by a 3-channel float gain. Then the whole
+// flight-level estimate (`flue devignette`: observations, 8 rounds of fits for
+// every camera and channel) on FLIGHT with its COLMAP model, or on a simulated
+// mock-up flight and its fast map when none is given (about 30 s to make).
 //
-//   build/tests/bench/flue_bench_devignette
+//   build/tests/bench/flue_bench_devignette [FLIGHT MODEL_DIR]
 
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <random>
 
 #include <opencv2/core.hpp>
 
+#include "app/devignette_job.h"
+#include "app/fast_outputs.h"
+#include "io/dataset.h"
 #include "io/stopwatch.h"
+#include "reconstruction/fast_map.h"
 #include "reconstruction/vignetting.h"
+#include "simulation/simulator.h"
 
 namespace {
 
 using Clock = std::chrono::steady_clock;
 }  // namespace
 
-int main() {
+int main(int argc, char** argv) {
   const int w = 1920, h = 1200;
   std::mt19937 rng(1);
   std::uniform_real_distribution<double> ux(0, w - 1), uy(0, h - 1), noise(0.97, 1.03);
@@ -48,5 +57,41 @@ int main() {
       runs * image.total() * image.elemSize() / 1e6 / flue::SecondsSince(start);
   std::printf("apply: %.0f MB/s (goal >= 200 MB/s: %s); peer cv::multiply %.0f MB/s, ratio %.2f\n",
               mb_s, mb_s >= 200 ? "met" : "MISSED", peer_mb_s, mb_s / peer_mb_s);
-  return fit_s <= 1 && mb_s >= 200 ? 0 : 1;
+
+  // The flight level.
+  namespace fs = std::filesystem;
+  flue::io::DatasetOptions d;
+  flue::app::DevignetteOptions o;
+  const fs::path scratch = fs::temp_directory_path() / "flue_bench_devignette";
+  if (argc == 3) {
+    d.root = argv[1];
+    o.model_dir = argv[2];
+  } else {
+    fs::remove_all(scratch);
+    flue::sim::SimulateOptions s;
+    s.out_dir = (scratch / "flight").string();
+    s.width = 640;
+    s.height = 400;
+    s.mesh_spacing_m = 0;
+    flue::sim::Simulate(s);
+    d.root = s.out_dir;
+    const flue::io::Dataset flight = flue::io::LoadDataset(d);
+    const flue::recon::FastMap map = flue::recon::BuildFastMap(flight, {});
+    flue::app::WriteFastOutputs((scratch / "fast").string(), flight, map, std::nullopt, 0);
+    o.model_dir = (scratch / "fast" / "sparse").string();
+  }
+  const flue::io::Dataset flight = flue::io::LoadDataset(d);
+  const flue::app::FlightVignetting v =
+      flue::app::Devignette(flight, (scratch / "out").string(), o);
+  const flue::app::DevignetteSummary& r = v.summary;
+  const double per_camera_s = r.seconds_fit / static_cast<double>(r.cameras.size());
+  std::printf(
+      "flight level (%s): %zu observations of %zu points; observations %.2f s, fit %.2f s for "
+      "%zu cameras (%d rounds, the camera-channel fits on all cores): %.2f s per camera (goal "
+      "<= 1 s: %s); colour distance %.1f -> %.1f\n",
+      d.root.c_str(), r.observations, r.points, r.seconds_observations, r.seconds_fit,
+      r.cameras.size(), o.reference_rounds, per_camera_s, per_camera_s <= 1 ? "met" : "MISSED",
+      r.median_distance_before, r.median_distance_after);
+  fs::remove_all(scratch / "out");
+  return fit_s <= 1 && mb_s >= 200 && per_camera_s <= 1 ? 0 : 1;
 }

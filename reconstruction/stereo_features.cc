@@ -73,6 +73,8 @@ std::string StereoFeatureOptions::Check() const {
   if (!(min_correlation > 0 && min_correlation < 1)) return "minimum correlation must be in (0, 1)";
   if (refine_px < 1) return "refinement window must be at least 1 px";
   if (dense_stride_px < 0) return "dense stride must not be negative";
+  if (sgbm_block_px < 3 || sgbm_block_px % 2 == 0) return "SGBM block must be odd, at least 3 px";
+  if (sgbm_prefilter_cap < 1 || sgbm_prefilter_cap > 63) return "SGBM prefilter cap must be 1-63";
   return {};
 }
 
@@ -110,8 +112,11 @@ StereoFeatures ExtractStereoFeatures(const cv::Mat& image0, const cv::Mat& image
   cv::Mat smooth;
   cv::GaussianBlur(left, smooth, cv::Size(), o.smoothing_px);
   const int disparities = ((d_max - d_min) / 16 + 1) * 16;
-  cv::Ptr<cv::StereoSGBM> sgbm = cv::StereoSGBM::create(d_min, disparities, 5, 8 * 25, 32 * 25, 1,
-                                                        0, 5, 100, 2, cv::StereoSGBM::MODE_SGBM);
+  // P1, P2 as OpenCV's documentation suggests for a one-channel image.
+  const int block = o.sgbm_block_px;
+  cv::Ptr<cv::StereoSGBM> sgbm =
+      cv::StereoSGBM::create(d_min, disparities, block, 8 * block * block, 32 * block * block, 1,
+                             o.sgbm_prefilter_cap, 5, 100, 2, cv::StereoSGBM::MODE_SGBM);
   // SGBM leaves the first min + num disparities columns empty (their search
   // would leave the image). Pad both images by that much, so that every pixel
   // whose match lies inside cam1 gets a disparity: unpadded, the band was a

@@ -31,6 +31,13 @@ struct StereoFeatureOptions {
   double min_correlation = 0.3;  // NCC around the SGBM match; only drops its worst
   int refine_px = 2;             // NCC search around the SGBM disparity
   int dense_stride_px = 8;       // also keep SGBM's points on this pixel grid; 0: none
+  // SGBM's matching block (odd) and the clip of its x-derivative prefilter.
+  // OpenCV raises a cap below 15 to 15, so the earlier 0 meant 15. With 63 (the
+  // largest; what OpenCV's samples use) and 7 px instead of 5: on the mock-up the
+  // ATE went 7.9 -> 2.9 mm and the mesh 7.3 -> 5.9 mm, 74 -> 87 % complete; on the
+  // industrial sample the ATE went 1.8 -> 1.5 mm.
+  int sgbm_block_px = 7;
+  int sgbm_prefilter_cap = 63;
   std::string Check() const;
 };
 

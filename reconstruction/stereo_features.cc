@@ -61,6 +61,27 @@ Match Refine(const cv::Mat& left, const cv::Mat& right, int x, int y, double gue
   return m;
 }
 
+// SGBM disparities (16 x px) of `left` for d in [d_min, d_max]. SGBM leaves
+// the first min + num disparities columns empty (their search would leave the
+// image): both images are padded by that much, so that every pixel whose match
+// lies inside the right image gets a disparity. Unpadded, the band was a third
+// of the image at a 0.3 m minimum depth, and no map point, mesh or vignetting
+// observation came from it. P1, P2 as OpenCV's documentation suggests for a
+// one-channel image.
+cv::Mat PaddedSgbm(const cv::Mat& left, const cv::Mat& right, int d_min, int d_max, int block,
+                   int prefilter_cap) {
+  const int disparities = ((d_max - d_min) / 16 + 1) * 16;
+  cv::Ptr<cv::StereoSGBM> sgbm =
+      cv::StereoSGBM::create(d_min, disparities, block, 8 * block * block, 32 * block * block, 1,
+                             prefilter_cap, 5, 100, 2, cv::StereoSGBM::MODE_SGBM);
+  const int pad = d_min + disparities;
+  cv::Mat left_padded, right_padded, disparity_padded;
+  cv::copyMakeBorder(left, left_padded, 0, 0, pad, 0, cv::BORDER_CONSTANT, cv::Scalar(0));
+  cv::copyMakeBorder(right, right_padded, 0, 0, pad, 0, cv::BORDER_CONSTANT, cv::Scalar(0));
+  sgbm->compute(left_padded, right_padded, disparity_padded);
+  return disparity_padded(cv::Rect(pad, 0, left.cols, left.rows)).clone();
+}
+
 }  // namespace
 
 std::string StereoFeatureOptions::Check() const {
@@ -104,30 +125,44 @@ StereoFeatures ExtractStereoFeatures(const cv::Mat& image0, const cv::Mat& image
     cv::flip(left, left, 1);
     cv::flip(right, right, 1);
   }
-  const int d_min = std::max(1, static_cast<int>(std::floor(f * baseline / o.max_depth_m)));
-  const int d_max = static_cast<int>(std::ceil(f * baseline / o.min_depth_m));
+  int d_min = std::max(1, static_cast<int>(std::floor(f * baseline / o.max_depth_m)));
+  int d_max = static_cast<int>(std::ceil(f * baseline / o.min_depth_m));
+  // SGBM's cost grows with the disparity range, and the depth limits allow a
+  // wide one (0.3-8 m: 1-390 px at 960 px) where the wall spans a narrow one.
+  // A pass at a quarter of the size finds that span; the full pass searches it
+  // with a margin.
+  if (o.coarse_range) {
+    cv::Mat left4, right4;
+    cv::pyrDown(left, left4);
+    cv::pyrDown(left4, left4);
+    cv::pyrDown(right, right4);
+    cv::pyrDown(right4, right4);
+    const int c_min = std::max(1, d_min / 4), c_max = d_max / 4 + 1;
+    const cv::Mat coarse = PaddedSgbm(left4, right4, c_min, c_max, 5, o.sgbm_prefilter_cap);
+    std::vector<short> found;
+    for (int y = 0; y < coarse.rows; ++y)
+      for (int x = 0; x < coarse.cols; ++x)
+        if (const short d = coarse.at<short>(y, x); d > (c_min - 1) * 16) found.push_back(d);
+    if (found.size() >= 100) {
+      const auto at = [&](double q) {
+        auto it =
+            found.begin() + static_cast<std::ptrdiff_t>(q * static_cast<double>(found.size() - 1));
+        std::nth_element(found.begin(), it, found.end());
+        return 4.0 * *it / 16.0;
+      };
+      const double lo = at(0.01), hi = at(0.99);
+      const double margin = 8 + 0.1 * (hi - lo);
+      d_min = std::max(d_min, static_cast<int>(std::floor(lo - margin)));
+      d_max = std::min(d_max, static_cast<int>(std::ceil(hi + margin)));
+    }
+  }
 
   // Detection on a lightly smoothed image: corners of the wall's grain, not of
   // the sensor noise.
   cv::Mat smooth;
   cv::GaussianBlur(left, smooth, cv::Size(), o.smoothing_px);
-  const int disparities = ((d_max - d_min) / 16 + 1) * 16;
-  // P1, P2 as OpenCV's documentation suggests for a one-channel image.
-  const int block = o.sgbm_block_px;
-  cv::Ptr<cv::StereoSGBM> sgbm =
-      cv::StereoSGBM::create(d_min, disparities, block, 8 * block * block, 32 * block * block, 1,
-                             o.sgbm_prefilter_cap, 5, 100, 2, cv::StereoSGBM::MODE_SGBM);
-  // SGBM leaves the first min + num disparities columns empty (their search
-  // would leave the image). Pad both images by that much, so that every pixel
-  // whose match lies inside cam1 gets a disparity: unpadded, the band was a
-  // third of the image at a 0.3 m minimum depth, and no map point, mesh or
-  // vignetting observation came from it.
-  const int pad = d_min + disparities;
-  cv::Mat left_padded, right_padded, disparity_padded;
-  cv::copyMakeBorder(left, left_padded, 0, 0, pad, 0, cv::BORDER_CONSTANT, cv::Scalar(0));
-  cv::copyMakeBorder(right, right_padded, 0, 0, pad, 0, cv::BORDER_CONSTANT, cv::Scalar(0));
-  sgbm->compute(left_padded, right_padded, disparity_padded);
-  const cv::Mat disparity16 = disparity_padded(cv::Rect(pad, 0, left.cols, left.rows));
+  const cv::Mat disparity16 =
+      PaddedSgbm(left, right, d_min, d_max, o.sgbm_block_px, o.sgbm_prefilter_cap);
   std::vector<cv::Point2f> corners;
   cv::goodFeaturesToTrack(smooth, corners, o.max_features, o.corner_quality,
                           std::max(1.0, o.min_distance * left.cols), cv::noArray(), 5);

@@ -38,6 +38,10 @@ struct StereoFeatureOptions {
   // industrial sample the ATE went 1.8 -> 1.5 mm.
   int sgbm_block_px = 7;
   int sgbm_prefilter_cap = 63;
+  // Narrow the disparity range by a pass at 1/4 size. Measured: industrial
+  // sample stereo 98 -> 40 s for 150 keyframes (ATE 1.5 -> 1.7 mm), mock-up ATE
+  // 2.9 -> 4.1 mm, mesh 5.9 -> 6.5 mm, completeness unchanged (87 %).
+  bool coarse_range = true;
   std::string Check() const;
 };
 

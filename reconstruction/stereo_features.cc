@@ -96,6 +96,8 @@ std::string StereoFeatureOptions::Check() const {
   if (dense_stride_px < 0) return "dense stride must not be negative";
   if (sgbm_block_px < 3 || sgbm_block_px % 2 == 0) return "SGBM block must be odd, at least 3 px";
   if (sgbm_prefilter_cap < 1 || sgbm_prefilter_cap > 63) return "SGBM prefilter cap must be 1-63";
+  if (!(sgbm_flatten >= 0 && sgbm_flatten < 0.5))
+    return "SGBM flat-field sigma must be in [0, 0.5)";
   return {};
 }
 
@@ -161,8 +163,23 @@ StereoFeatures ExtractStereoFeatures(const cv::Mat& image0, const cv::Mat& image
   // the sensor noise.
   cv::Mat smooth;
   cv::GaussianBlur(left, smooth, cv::Size(), o.smoothing_px);
+  // SGBM's penalties and derivative prefilter are fixed, while the LED's
+  // fall-off and the vignetting leave the image corners with a fraction of the
+  // centre's contrast: SGBM sees them as featureless. It matches images divided
+  // by their local mean (flat-fielded) instead.
+  cv::Mat left_s = left, right_s = right;
+  if (o.sgbm_flatten > 0) {
+    const double sigma = o.sgbm_flatten * left.cols;
+    for (cv::Mat* m : {&left_s, &right_s}) {
+      cv::Mat f, low;
+      m->convertTo(f, CV_32F);
+      cv::GaussianBlur(f, low, cv::Size(), sigma);
+      cv::Mat flat = f / (low + 1.0f) * 128.0f;
+      flat.convertTo(*m, CV_8U);
+    }
+  }
   const cv::Mat disparity16 =
-      PaddedSgbm(left, right, d_min, d_max, o.sgbm_block_px, o.sgbm_prefilter_cap);
+      PaddedSgbm(left_s, right_s, d_min, d_max, o.sgbm_block_px, o.sgbm_prefilter_cap);
   std::vector<cv::Point2f> corners;
   cv::goodFeaturesToTrack(smooth, corners, o.max_features, o.corner_quality,
                           std::max(1.0, o.min_distance * left.cols), cv::noArray(), 5);

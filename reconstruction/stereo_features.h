@@ -42,6 +42,11 @@ struct StereoFeatureOptions {
   // sample stereo 98 -> 40 s for 150 keyframes (ATE 1.5 -> 1.7 mm), mock-up ATE
   // 2.9 -> 4.1 mm, mesh 5.9 -> 6.5 mm, completeness unchanged (87 %).
   bool coarse_range = true;
+  // SGBM matches the images divided by their Gaussian mean of this sigma
+  // (x width; 0: the images as they are). Measured: mock-up completeness 87 ->
+  // 93 %, ATE 4.1 -> 2.8 mm, mesh 6.5 -> 6.1 mm; industrial sample ATE 1.7 ->
+  // 1.1 mm, 170 -> 232 loop closures.
+  double sgbm_flatten = 0.02;
   std::string Check() const;
 };
 

@@ -68,7 +68,7 @@ TEST(FastMap, BundleAdjustmentBeatsTheOnboardEstimateOnTheMockup) {
   const double final_ate = KeyframeError(flight, map, final_poses, truth).rmse_m;
   std::printf("  final: ATE %.1f mm (%.2f x onboard), intrinsics pass %s\n", 1000 * final_ate,
               final_ate / onboard.rmse_m, m.bundle.intrinsics_refined ? "kept" : "undone");
-  // The issue asks for <= 0.3 x onboard and <= 2 cm; measured 4.1 mm (0.14 x).
+  // The issue asks for <= 0.3 x onboard and <= 2 cm; measured 2.8 mm (0.10 x).
   EXPECT_LE(final_ate, 0.02);
   EXPECT_LE(final_ate, 0.3 * onboard.rmse_m);
   // With the calibration exact (as simulated), refining intrinsics must not hurt.
@@ -150,12 +150,12 @@ TEST(FastMap, BundleAdjustmentBeatsTheOnboardEstimateOnTheMockup) {
       "the true wall %.1f mm; completeness %.1f %% of %zu seen samples\n",
       points.size(), mesh.vertices.size(), mesh.faces.size(), hs.seconds, mean_mm,
       100 * completeness, seen);
-  // The issue asks for <= 10 mm (measured 6.5) and >= 95 % completeness
-  // (measured 87 %; 56 % before SGBM's empty band was padded away and its
-  // prefilter cap raised: the mesh covers where SGBM found points, which is
-  // less often at the image edges).
+  // The issue asks for <= 10 mm (measured 6.1) and >= 95 % completeness
+  // (measured 93 %; 56 % before SGBM's empty band was padded away, its prefilter
+  // cap raised and its images flat-fielded: the mesh covers where SGBM found
+  // points, which is less often at the image edges).
   EXPECT_LE(mean_mm, 10.0);
-  EXPECT_GE(completeness, 0.85);
+  EXPECT_GE(completeness, 0.9);
 }
 
 TEST(FastMap, NoPosesIsAClearError) {

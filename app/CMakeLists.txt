@@ -3,7 +3,7 @@ add_subdirectory(render)
 configure_file(version.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/app/version.h @ONLY)
 
 # Jobs that combine the libraries, shared by the command line and the GUI.
-add_library(flue_jobs wall_orthoimage.cc fast_outputs.cc devignette_job.cc)
+add_library(flue_jobs wall_orthoimage.cc fast_outputs.cc devignette_job.cc dense_export.cc dense_job.cc)
 target_include_directories(flue_jobs PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(flue_jobs PUBLIC flue_io flue_render flue_reconstruction
   PRIVATE flue_warnings nlohmann_json::nlohmann_json opencv_imgcodecs)
@@ -18,6 +18,7 @@ add_executable(flue
   cli_plan.cc
   cli_mission.cc
   cli_unwrap.cc
+  cli_dense.cc
   cli_values.cc
   console_progress.cc
 )

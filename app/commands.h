@@ -32,5 +32,6 @@ void AddSimulateCommand(CLI::App& app, CommandContext& context);
 void AddPlanCommand(CLI::App& app, CommandContext& context);
 void AddMissionCommand(CLI::App& app, CommandContext& context);
 void AddUnwrapCommand(CLI::App& app, CommandContext& context);
+void AddDenseCommand(CLI::App& app, CommandContext& context);
 
 }  // namespace flue::app

@@ -33,6 +33,7 @@ int Run(int argc, char** argv) {
   app::AddPlanCommand(cli, context);
   app::AddMissionCommand(cli, context);
   app::AddUnwrapCommand(cli, context);
+  app::AddDenseCommand(cli, context);
 
   try {
     cli.parse(argc, argv);

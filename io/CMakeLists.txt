@@ -4,6 +4,8 @@ add_library(flue_io
   geodesy.cc
   camera.cc
   colmap_model.cc
+  colmap_binary.cc
+  colmap_database.cc
   dataset.cc
   deep_zoom.cc
   flight_check.cc
@@ -20,6 +22,7 @@ add_library(flue_io
   progress.cc
   rigid.cc
   stereo_rig.cc
+  subprocess.cc
   text_table.cc
   tiled_tiff.cc
   tiled_tiff_reader.cc
@@ -30,4 +33,4 @@ target_include_directories(flue_io PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(flue_io
   PUBLIC Eigen3::Eigen opencv_core nlohmann_json::nlohmann_json
   PRIVATE flue_warnings opencv_imgcodecs opencv_imgproc yaml-cpp nlohmann_json::nlohmann_json TIFF::TIFF
-          Threads::Threads)
+          Threads::Threads SQLite::SQLite3)

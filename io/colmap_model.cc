@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <fstream>
 #include <unordered_map>
+#include <unordered_set>
 
 #include "io/error.h"
 #include "io/text_table.h"
@@ -11,40 +12,112 @@
 namespace flue::io {
 namespace {
 
-// COLMAP's model name and parameters, principal point shifted to its convention.
-std::string CameraLine(int id, const Camera& c) {
-  const PinholeIntrinsics& k = c.intrinsics();
-  std::string model;
-  switch (c.model()) {
-    case DistortionModel::kNone:
-      model = "PINHOLE";
-      break;
-    case DistortionModel::kRadTan:
-      model = "OPENCV";
-      break;
-    case DistortionModel::kEquidistant:
-      model = "OPENCV_FISHEYE";
-      break;
-  }
+std::string CameraLine(std::int64_t id, const Camera& c) {
+  const ColmapCamera cc = ToColmapCamera(c);
   std::string line = std::to_string(id);
   line += ' ';
-  line += model;
+  line += cc.model;
   line += ' ';
-  line += std::to_string(c.width());
+  line += std::to_string(cc.width);
   line += ' ';
-  line += std::to_string(c.height());
-  for (const double v : {k.fx, k.fy, k.cx + 0.5, k.cy + 0.5}) {
-    line += ' ';
-    line += FormatDouble(v);
-  }
-  for (const double v : c.coeffs()) {
+  line += std::to_string(cc.height);
+  for (const double v : cc.params) {
     line += ' ';
     line += FormatDouble(v);
   }
   return line;
 }
 
+struct ModelLayout {
+  const char* name;
+  int params;
+};
+constexpr ModelLayout kModels[] = {
+    {"SIMPLE_PINHOLE", 3},
+    {"PINHOLE", 4},
+    {"SIMPLE_RADIAL", 4},
+    {"RADIAL", 5},
+    {"OPENCV", 8},
+    {"OPENCV_FISHEYE", 8},
+    {"FULL_OPENCV", 12},
+    {"FOV", 5},
+    {"SIMPLE_RADIAL_FISHEYE", 4},
+    {"RADIAL_FISHEYE", 5},
+    {"THIN_PRISM_FISHEYE", 12},
+};
+
 }  // namespace
+
+std::string ColmapModelName(int model_id) {
+  return model_id >= 0 && model_id < static_cast<int>(std::size(kModels)) ? kModels[model_id].name
+                                                                          : "";
+}
+
+int ColmapParameterCount(int model_id) {
+  return model_id >= 0 && model_id < static_cast<int>(std::size(kModels)) ? kModels[model_id].params
+                                                                          : 0;
+}
+
+ColmapCamera ToColmapCamera(const Camera& c) {
+  ColmapCamera out;
+  switch (c.model()) {
+    case DistortionModel::kNone:
+      out.model_id = 1;
+      break;
+    case DistortionModel::kRadTan:
+      out.model_id = 4;
+      break;
+    case DistortionModel::kEquidistant:
+      out.model_id = 5;
+      break;
+  }
+  out.model = ColmapModelName(out.model_id);
+  out.width = c.width();
+  out.height = c.height();
+  const PinholeIntrinsics& k = c.intrinsics();
+  out.params = {k.fx, k.fy, k.cx + 0.5, k.cy + 0.5};
+  out.params.insert(out.params.end(), c.coeffs().begin(), c.coeffs().end());
+  return out;
+}
+
+Camera FromColmapCamera(const std::string& model, int width, int height,
+                        const std::vector<double>& p) {
+  struct Layout {
+    bool one_focal;
+    DistortionModel distortion;
+  };
+  static const std::unordered_map<std::string, Layout> kSupported = {
+      {"SIMPLE_PINHOLE", {true, DistortionModel::kNone}},
+      {"PINHOLE", {false, DistortionModel::kNone}},
+      {"SIMPLE_RADIAL", {true, DistortionModel::kRadTan}},
+      {"RADIAL", {true, DistortionModel::kRadTan}},
+      {"OPENCV", {false, DistortionModel::kRadTan}},
+      {"OPENCV_FISHEYE", {false, DistortionModel::kEquidistant}},
+  };
+  const auto it = kSupported.find(model);
+  if (it == kSupported.end())
+    throw InputError("camera model " + model +
+                     " is not supported (SIMPLE_PINHOLE, PINHOLE, SIMPLE_RADIAL, RADIAL, OPENCV, "
+                     "OPENCV_FISHEYE are)");
+  int expected = 0;
+  for (const ModelLayout& m : kModels)
+    if (model == m.name) expected = m.params;
+  if (static_cast<int>(p.size()) != expected)
+    throw InputError(model + " takes " + std::to_string(expected) + " parameters, not " +
+                     std::to_string(p.size()));
+  for (const double v : p)
+    if (!std::isfinite(v)) throw InputError(model + ": a parameter is not finite");
+  const Layout& layout = it->second;
+  PinholeIntrinsics k;
+  std::size_t next = 0;
+  k.fx = p[next++];
+  k.fy = layout.one_focal ? k.fx : p[next++];
+  k.cx = p[next++] - 0.5;  // COLMAP's pixel centres are at +0.5
+  k.cy = p[next++] - 0.5;
+  std::vector<double> coeffs(p.begin() + static_cast<std::ptrdiff_t>(next), p.end());
+  if (layout.distortion == DistortionModel::kRadTan) coeffs.resize(4, 0.0);  // k1 [k2] -> radtan
+  return Camera(width, height, k, layout.distortion, coeffs);
+}
 
 void WriteColmapText(const std::string& dir, const ColmapModel& m) {
   for (const ColmapImage& image : m.images) {
@@ -62,6 +135,23 @@ void WriteColmapText(const std::string& dir, const ColmapModel& m) {
           static_cast<std::size_t>(e.keypoint) >=
               m.images[static_cast<std::size_t>(e.image)].keypoints.size())
         throw InputError("COLMAP model: a point's track refers to a missing image or keypoint");
+  if (!m.camera_ids.empty() && m.camera_ids.size() != m.cameras.size())
+    throw InputError("COLMAP model: camera ids are given for some cameras only");
+  const auto camera_id = [&](std::size_t i) {
+    return m.camera_ids.empty() ? static_cast<std::int64_t>(i + 1) : m.camera_ids[i];
+  };
+  const auto image_id = [&](std::size_t i) {
+    return m.images[i].id != 0 ? m.images[i].id : static_cast<std::int64_t>(i + 1);
+  };
+  {
+    std::unordered_set<std::int64_t> cameras, images;
+    for (std::size_t i = 0; i < m.cameras.size(); ++i)
+      if (!cameras.insert(camera_id(i)).second)
+        throw InputError("COLMAP model: camera id " + std::to_string(camera_id(i)) + " repeats");
+    for (std::size_t i = 0; i < m.images.size(); ++i)
+      if (!images.insert(image_id(i)).second)
+        throw InputError("COLMAP model: image id " + std::to_string(image_id(i)) + " repeats");
+  }
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec) throw IoError(dir + ": cannot create: " + ec.message());
@@ -71,7 +161,7 @@ void WriteColmapText(const std::string& dir, const ColmapModel& m) {
           << "#   CAMERA_ID, MODEL, WIDTH, HEIGHT, PARAMS[]\n"
           << "# Number of cameras: " << m.cameras.size() << "\n";
   for (std::size_t i = 0; i < m.cameras.size(); ++i)
-    cameras << CameraLine(static_cast<int>(i + 1), m.cameras[i]) << "\n";
+    cameras << CameraLine(camera_id(i), m.cameras[i]) << "\n";
   CloseChecked(cameras, dir + "/cameras.txt");
 
   std::size_t observations = 0;
@@ -86,10 +176,10 @@ void WriteColmapText(const std::string& dir, const ColmapModel& m) {
     const ColmapImage& image = m.images[i];
     const Eigen::Quaterniond q(image.cam_from_world.linear());
     const Eigen::Vector3d t = image.cam_from_world.translation();
-    images << i + 1;
+    images << image_id(i);
     for (const double v : {q.w(), q.x(), q.y(), q.z(), t.x(), t.y(), t.z()})
       images << " " << FormatDouble(v);
-    images << " " << image.camera + 1 << " " << image.name << "\n";
+    images << " " << camera_id(static_cast<std::size_t>(image.camera)) << " " << image.name << "\n";
     // The POINTS2D line, empty when the image has no keypoints (COLMAP wants it).
     bool first = true;
     for (const ColmapImage::Keypoint& k : image.keypoints) {
@@ -110,7 +200,8 @@ void WriteColmapText(const std::string& dir, const ColmapModel& m) {
     points << i + 1 << " " << FormatDouble(p.position.x()) << " " << FormatDouble(p.position.y())
            << " " << FormatDouble(p.position.z()) << " " << int{p.rgb[0]} << " " << int{p.rgb[1]}
            << " " << int{p.rgb[2]} << " " << FormatDouble(p.error_px);
-    for (const ColmapPoint::Element& e : p.track) points << " " << e.image + 1 << " " << e.keypoint;
+    for (const ColmapPoint::Element& e : p.track)
+      points << " " << image_id(static_cast<std::size_t>(e.image)) << " " << e.keypoint;
     points << "\n";
   }
   CloseChecked(points, dir + "/points3D.txt");
@@ -164,42 +255,11 @@ std::vector<TextLine> DataLines(const std::string& content, bool keep_blank) {
 }
 
 Camera ParseCamera(const Fields& f) {
-  const std::string model(f.Text(1));
-  const int width = static_cast<int>(f.Int(2)), height = static_cast<int>(f.Int(3));
-  struct Layout {
-    std::size_t params;
-    bool one_focal;
-    DistortionModel distortion;
-  };
-  static const std::unordered_map<std::string, Layout> kModels = {
-      {"SIMPLE_PINHOLE", {3, true, DistortionModel::kNone}},
-      {"PINHOLE", {4, false, DistortionModel::kNone}},
-      {"SIMPLE_RADIAL", {4, true, DistortionModel::kRadTan}},
-      {"RADIAL", {5, true, DistortionModel::kRadTan}},
-      {"OPENCV", {8, false, DistortionModel::kRadTan}},
-      {"OPENCV_FISHEYE", {8, false, DistortionModel::kEquidistant}},
-  };
-  const auto it = kModels.find(model);
-  if (it == kModels.end())
-    f.Fail("camera model " + model +
-           " is not supported (SIMPLE_PINHOLE, PINHOLE, SIMPLE_RADIAL, RADIAL, OPENCV, "
-           "OPENCV_FISHEYE are)");
-  const Layout& layout = it->second;
-  if (f.size() != 4 + layout.params)
-    f.Fail(model + " takes " + std::to_string(layout.params) + " parameters, the line has " +
-           std::to_string(f.size() - 4));
   std::vector<double> p;
   for (std::size_t i = 4; i < f.size(); ++i) p.push_back(f.Double(i));
-  PinholeIntrinsics k;
-  std::size_t next = 0;
-  k.fx = p[next++];
-  k.fy = layout.one_focal ? k.fx : p[next++];
-  k.cx = p[next++] - 0.5;  // COLMAP's pixel centres are at +0.5
-  k.cy = p[next++] - 0.5;
-  std::vector<double> coeffs(p.begin() + static_cast<std::ptrdiff_t>(next), p.end());
-  if (layout.distortion == DistortionModel::kRadTan) coeffs.resize(4, 0.0);  // k1 [k2] -> radtan
   try {
-    return Camera(width, height, k, layout.distortion, coeffs);
+    return FromColmapCamera(std::string(f.Text(1)), static_cast<int>(f.Int(2)),
+                            static_cast<int>(f.Int(3)), p);
   } catch (const InputError& e) {
     f.Fail(e.what());
   }
@@ -220,6 +280,7 @@ ColmapModel ReadColmapText(const std::string& dir) {
     if (!camera_index.emplace(f.Int(0), static_cast<int>(m.cameras.size())).second)
       f.Fail("camera id " + std::string(f.Text(0)) + " appears twice");
     m.cameras.push_back(ParseCamera(f));
+    m.camera_ids.push_back(f.Int(0));
   }
 
   // Point ids are known only from points3D.txt: remember them per keypoint first.
@@ -229,7 +290,8 @@ ColmapModel ReadColmapText(const std::string& dir) {
   for (const TextLine& line : point_lines) {
     const Fields f(points_path, line);
     if (f.size() < 8 || (f.size() - 8) % 2 != 0)
-      f.Fail("a point line is POINT3D_ID X Y Z R G B ERROR followed by (IMAGE_ID, POINT2D_IDX) pairs");
+      f.Fail(
+          "a point line is POINT3D_ID X Y Z R G B ERROR followed by (IMAGE_ID, POINT2D_IDX) pairs");
     if (!point_index.emplace(f.Int(0), static_cast<std::int64_t>(point_index.size())).second)
       f.Fail("point id " + std::string(f.Text(0)) + " appears twice");
   }
@@ -252,6 +314,7 @@ ColmapModel ReadColmapText(const std::string& dir) {
       f.Fail("camera id " + std::string(f.Text(8)) + " is not in cameras.txt");
     image.camera = camera->second;
     image.name = std::string(f.Text(9));
+    image.id = f.Int(0);
     if (!image_index.emplace(f.Int(0), static_cast<int>(m.images.size())).second)
       f.Fail("image id " + std::string(f.Text(0)) + " appears twice");
     if (i + 1 >= image_lines.size()) f.Fail("the POINTS2D line after this image is missing");
@@ -287,9 +350,8 @@ ColmapModel ReadColmapText(const std::string& dir) {
       if (image == image_index.end())
         f.Fail("image id " + std::string(f.Text(k)) + " is not in images.txt");
       const std::int64_t keypoint = f.Int(k + 1);
-      if (keypoint < 0 ||
-          static_cast<std::size_t>(keypoint) >=
-              m.images[static_cast<std::size_t>(image->second)].keypoints.size())
+      if (keypoint < 0 || static_cast<std::size_t>(keypoint) >=
+                              m.images[static_cast<std::size_t>(image->second)].keypoints.size())
         f.Fail("image " + std::string(f.Text(k)) + " has no keypoint " + std::to_string(keypoint));
       p.track.push_back({image->second, static_cast<int>(keypoint)});
     }

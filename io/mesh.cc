@@ -15,6 +15,10 @@ std::string Mesh::Check() const {
     return "mesh has " + std::to_string(colors.size()) + " colours for " +
            std::to_string(vertices.size()) + " vertices";
   }
+  if (!normals.empty() && normals.size() != vertices.size()) {
+    return "mesh has " + std::to_string(normals.size()) + " normals for " +
+           std::to_string(vertices.size()) + " vertices";
+  }
   const int n = static_cast<int>(vertices.size());
   for (std::size_t i = 0; i < faces.size(); ++i) {
     if (faces[i].minCoeff() < 0 || faces[i].maxCoeff() >= n) {
@@ -28,18 +32,26 @@ void WritePly(const std::string& path, const Mesh& mesh) {
   if (const std::string error = mesh.Check(); !error.empty()) throw InputError(path + ": " + error);
   static_assert(std::endian::native == std::endian::little, "PLY writer assumes little endian");
   std::ofstream out = OpenForWriting(path);
-  const bool colour = !mesh.colors.empty();
+  const bool colour = !mesh.colors.empty(), normals = !mesh.normals.empty();
   out << "ply\nformat binary_little_endian 1.0\ncomment written by flue\n";
   out << "element vertex " << mesh.vertices.size() << "\n";
   out << "property float x\nproperty float y\nproperty float z\n";
+  if (normals) out << "property float nx\nproperty float ny\nproperty float nz\n";
   if (colour) out << "property uchar red\nproperty uchar green\nproperty uchar blue\n";
-  out << "element face " << mesh.faces.size() << "\n";
-  out << "property list uchar int vertex_indices\nend_header\n";
+  if (!mesh.faces.empty()) {
+    out << "element face " << mesh.faces.size() << "\n";
+    out << "property list uchar int vertex_indices\n";
+  }
+  out << "end_header\n";
   std::vector<char> buffer;
   buffer.reserve(mesh.vertices.size() * 15);
   for (std::size_t i = 0; i < mesh.vertices.size(); ++i) {
     const char* xyz = reinterpret_cast<const char*>(mesh.vertices[i].data());
     buffer.insert(buffer.end(), xyz, xyz + 12);
+    if (normals) {
+      const char* n = reinterpret_cast<const char*>(mesh.normals[i].data());
+      buffer.insert(buffer.end(), n, n + 12);
+    }
     if (colour) {
       const char* rgb = reinterpret_cast<const char*>(mesh.colors[i].data());
       buffer.insert(buffer.end(), rgb, rgb + 3);
@@ -110,6 +122,9 @@ void StoreVertexValue(Mesh& mesh, std::size_t i, const std::string& name, double
   if (name == "x") mesh.vertices[i].x() = static_cast<float>(v);
   if (name == "y") mesh.vertices[i].y() = static_cast<float>(v);
   if (name == "z") mesh.vertices[i].z() = static_cast<float>(v);
+  if (name == "nx") mesh.normals[i].x() = static_cast<float>(v);
+  if (name == "ny") mesh.normals[i].y() = static_cast<float>(v);
+  if (name == "nz") mesh.normals[i].z() = static_cast<float>(v);
   if (name == "red") mesh.colors[i][0] = static_cast<std::uint8_t>(v);
   if (name == "green") mesh.colors[i][1] = static_cast<std::uint8_t>(v);
   if (name == "blue") mesh.colors[i][2] = static_cast<std::uint8_t>(v);
@@ -167,6 +182,7 @@ Mesh ReadPly(const std::string& path) {
       mesh.vertices.assign(e.count, Eigen::Vector3f::Zero());
       for (const PlyProperty& p : e.properties) {
         if (p.name == "red") mesh.colors.assign(e.count, {0, 0, 0});
+        if (p.name == "nx") mesh.normals.assign(e.count, Eigen::Vector3f::Zero());
       }
     }
     for (std::size_t i = 0; i < e.count; ++i) {

@@ -2,10 +2,11 @@
 
 // Triangle meshes with optional per-vertex colour, and binary PLY (the format
 // MeshLab, CloudCompare and COLMAP read and write).
-//   WritePly: binary_little_endian 1.0, vertex {float x y z [uchar red green blue]},
-//             face {list uchar int vertex_indices}.
+//   WritePly: binary_little_endian 1.0, vertex {float x y z [float nx ny nz]
+//             [uchar red green blue]}, face {list uchar int vertex_indices}; a point
+//             cloud (no faces) has no face element, like COLMAP's fused.ply.
 //   ReadPly:  ascii or binary_little_endian; vertex x y z as float or double,
-//             optional red green blue (uchar) and nx ny nz; faces as lists of 3;
+//             optional red green blue (uchar) and nx ny nz (kept); faces as lists of 3;
 //             other properties are skipped.
 
 #include <cstdint>
@@ -19,6 +20,7 @@ namespace flue::io {
 struct Mesh {
   std::vector<Eigen::Vector3f> vertices;
   std::vector<Eigen::Matrix<std::uint8_t, 3, 1>> colors;  // empty or one per vertex
+  std::vector<Eigen::Vector3f> normals;                   // empty or one per vertex
   std::vector<Eigen::Vector3i> faces;                     // counter-clockwise seen from outside
 
   // Empty when consistent, else what is wrong (colour count, index out of range).

@@ -10,6 +10,7 @@ add_library(flue_reconstruction
   trajectory_error.cc
   bundle_adjustment.cc
   stereo_features.cc
+  dense_fusion.cc
   tracks.cc
   colour_vignetting.cc
   deviation.cc

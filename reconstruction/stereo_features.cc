@@ -28,6 +28,44 @@ cv::Mat RectifiedAlongX(const cv::Mat& grey, const io::RemapTables& maps, bool t
   return out;
 }
 
+// The pair rectified and seen with the baseline along x, cam1 on the right.
+struct AlongX {
+  bool columns = false;  // the rig is rectified to columns: images transposed
+  int sign = 1;          // -1: cam1 was on the left, both images mirrored
+  cv::Mat left, right;   // grey
+  cv::Mat colour;        // rectified cam0 in colour, along x but not mirrored; empty for grey input
+  double f = 0, baseline = 0;
+};
+
+AlongX PrepareAlongX(const cv::Mat& image0, const cv::Mat& image1, const io::StereoRig& rig,
+                     const io::StereoRectification& rect, const StereoFeatureOptions& o,
+                     bool along_x_colour) {
+  if (const std::string error = o.Check(); !error.empty()) throw InputError(error);
+  if (image0.cols != rig.cam0.width() || image0.rows != rig.cam0.height() ||
+      image1.cols != rig.cam1.width() || image1.rows != rig.cam1.height())
+    throw InputError("stereo images do not have the calibrated size");
+  if (rect.maps0.map_x.empty() || rect.maps1.map_x.empty())
+    throw InputError("stereo matching needs a rectification with remap tables");
+  AlongX in;
+  in.columns = rect.axis == io::DisparityAxis::kColumns;
+  const int along = in.columns ? 1 : 0;
+  in.left = RectifiedAlongX(Grey(image0), rect.maps0, in.columns);
+  in.right = RectifiedAlongX(Grey(image1), rect.maps1, in.columns);
+  if (image0.channels() == 3) {
+    cv::remap(image0, in.colour, rect.maps0.map_x, rect.maps0.map_y, cv::INTER_LINEAR);
+    if (in.columns && along_x_colour) in.colour = in.colour.t();
+  }
+  in.f = in.columns ? rect.rectified.intrinsics().fy : rect.rectified.intrinsics().fx;
+  in.baseline = std::abs(rect.cam1_in_rect0[along]);
+  in.sign = rect.cam1_in_rect0[along] > 0 ? 1 : -1;
+  // SGBM wants cam1 on the right (x1 = x0 - d): mirror both when it is left.
+  if (in.sign < 0) {
+    cv::flip(in.left, in.left, 1);
+    cv::flip(in.right, in.right, 1);
+  }
+  return in;
+}
+
 struct Match {
   double disparity = 0;  // x0 - x1 in the along-x images, sub-pixel
   bool ok = false;
@@ -69,11 +107,11 @@ Match Refine(const cv::Mat& left, const cv::Mat& right, int x, int y, double gue
 // observation came from it. P1, P2 as OpenCV's documentation suggests for a
 // one-channel image.
 cv::Mat PaddedSgbm(const cv::Mat& left, const cv::Mat& right, int d_min, int d_max, int block,
-                   int prefilter_cap) {
+                   const StereoFeatureOptions& o) {
   const int disparities = ((d_max - d_min) / 16 + 1) * 16;
-  cv::Ptr<cv::StereoSGBM> sgbm =
-      cv::StereoSGBM::create(d_min, disparities, block, 8 * block * block, 32 * block * block, 1,
-                             prefilter_cap, 5, 100, 2, cv::StereoSGBM::MODE_SGBM);
+  cv::Ptr<cv::StereoSGBM> sgbm = cv::StereoSGBM::create(
+      d_min, disparities, block, 8 * block * block, 32 * block * block, o.sgbm_left_right_px,
+      o.sgbm_prefilter_cap, o.sgbm_uniqueness, o.sgbm_speckle_px, 2, cv::StereoSGBM::MODE_SGBM);
   const int pad = d_min + disparities;
   cv::Mat left_padded, right_padded, disparity_padded;
   cv::copyMakeBorder(left, left_padded, 0, 0, pad, 0, cv::BORDER_CONSTANT, cv::Scalar(0));
@@ -82,51 +120,24 @@ cv::Mat PaddedSgbm(const cv::Mat& left, const cv::Mat& right, int d_min, int d_m
   return disparity_padded(cv::Rect(pad, 0, left.cols, left.rows)).clone();
 }
 
-}  // namespace
-
-std::string StereoFeatureOptions::Check() const {
-  if (max_features < 10) return "at least 10 features per image";
-  if (!(min_distance >= 0 && min_distance < 0.5)) return "corner distance must be in [0, 0.5)";
-  if (!(corner_quality > 0 && corner_quality < 1)) return "corner quality must be in (0, 1)";
-  if (!(smoothing_px >= 0)) return "smoothing must not be negative";
-  if (!(min_depth_m > 0 && max_depth_m > min_depth_m)) return "depth range must be 0 < min < max";
-  if (patch_px < 3 || patch_px % 2 == 0) return "correlation patch must be odd, at least 3 px";
-  if (!(min_correlation > 0 && min_correlation < 1)) return "minimum correlation must be in (0, 1)";
-  if (refine_px < 1) return "refinement window must be at least 1 px";
-  if (dense_stride_px < 0) return "dense stride must not be negative";
-  if (sgbm_block_px < 3 || sgbm_block_px % 2 == 0) return "SGBM block must be odd, at least 3 px";
-  if (sgbm_prefilter_cap < 1 || sgbm_prefilter_cap > 63) return "SGBM prefilter cap must be 1-63";
-  if (!(sgbm_flatten >= 0 && sgbm_flatten < 0.5))
-    return "SGBM flat-field sigma must be in [0, 0.5)";
-  return {};
+// SGBM's penalties and derivative prefilter are fixed, while the LED's
+// fall-off and the vignetting leave the image corners with a fraction of the
+// centre's contrast: SGBM sees them as featureless. It matches images divided
+// by their local mean (flat-fielded) instead, and so does the NCC refinement.
+void FlattenInPlace(cv::Mat& image, const StereoFeatureOptions& o) {
+  if (o.sgbm_flatten <= 0) return;
+  cv::Mat level, low;
+  image.convertTo(level, CV_32F);
+  cv::GaussianBlur(level, low, cv::Size(), o.sgbm_flatten * image.cols);
+  cv::Mat flat = level / (low + 1.0f) * 128.0f;
+  flat.convertTo(image, CV_8U);
 }
 
-StereoFeatures ExtractStereoFeatures(const cv::Mat& image0, const cv::Mat& image1,
-                                     const io::StereoRig& rig, const io::StereoRectification& rect,
-                                     const StereoFeatureOptions& o) {
-  if (const std::string error = o.Check(); !error.empty()) throw InputError(error);
-  if (image0.cols != rig.cam0.width() || image0.rows != rig.cam0.height() ||
-      image1.cols != rig.cam1.width() || image1.rows != rig.cam1.height())
-    throw InputError("stereo images do not have the calibrated size");
-  if (rect.maps0.map_x.empty() || rect.maps1.map_x.empty())
-    throw InputError("stereo features need a rectification with remap tables");
-  const bool columns = rect.axis == io::DisparityAxis::kColumns;
-  const int along = columns ? 1 : 0;
-  cv::Mat left = RectifiedAlongX(Grey(image0), rect.maps0, columns);
-  cv::Mat right = RectifiedAlongX(Grey(image1), rect.maps1, columns);
-  cv::Mat colour;
-  if (image0.channels() == 3) {
-    cv::remap(image0, colour, rect.maps0.map_x, rect.maps0.map_y, cv::INTER_LINEAR);
-    if (columns) colour = colour.t();
-  }
-  const double f = columns ? rect.rectified.intrinsics().fy : rect.rectified.intrinsics().fx;
-  const double baseline = std::abs(rect.cam1_in_rect0[along]);
-  const int sign = rect.cam1_in_rect0[along] > 0 ? 1 : -1;
-  // SGBM wants cam1 on the right (x1 = x0 - d): mirror both when it is left.
-  if (sign < 0) {
-    cv::flip(left, left, 1);
-    cv::flip(right, right, 1);
-  }
+// SGBM disparities (16 x px) of the along-x images, cam1 on the right, within
+// the depth limits; *d_min_out is the smallest disparity searched (values at
+// or below (d_min - 1) * 16 mean "none").
+cv::Mat SgbmDisparity(const cv::Mat& left, const cv::Mat& right, double f, double baseline,
+                      const StereoFeatureOptions& o, int* d_min_out) {
   int d_min = std::max(1, static_cast<int>(std::floor(f * baseline / o.max_depth_m)));
   int d_max = static_cast<int>(std::ceil(f * baseline / o.min_depth_m));
   // SGBM's cost grows with the disparity range, and the depth limits allow a
@@ -140,7 +151,7 @@ StereoFeatures ExtractStereoFeatures(const cv::Mat& image0, const cv::Mat& image
     cv::pyrDown(right, right4);
     cv::pyrDown(right4, right4);
     const int c_min = std::max(1, d_min / 4), c_max = d_max / 4 + 1;
-    const cv::Mat coarse = PaddedSgbm(left4, right4, c_min, c_max, 5, o.sgbm_prefilter_cap);
+    const cv::Mat coarse = PaddedSgbm(left4, right4, c_min, c_max, 5, o);
     std::vector<short> found;
     for (int y = 0; y < coarse.rows; ++y)
       for (int x = 0; x < coarse.cols; ++x)
@@ -159,27 +170,52 @@ StereoFeatures ExtractStereoFeatures(const cv::Mat& image0, const cv::Mat& image
     }
   }
 
+  *d_min_out = d_min;
+  return PaddedSgbm(left, right, d_min, d_max, o.sgbm_block_px, o);
+}
+
+}  // namespace
+
+std::string StereoFeatureOptions::Check() const {
+  if (max_features < 10) return "at least 10 features per image";
+  if (!(min_distance >= 0 && min_distance < 0.5)) return "corner distance must be in [0, 0.5)";
+  if (!(corner_quality > 0 && corner_quality < 1)) return "corner quality must be in (0, 1)";
+  if (!(smoothing_px >= 0)) return "smoothing must not be negative";
+  if (!(min_depth_m > 0 && max_depth_m > min_depth_m)) return "depth range must be 0 < min < max";
+  if (patch_px < 3 || patch_px % 2 == 0) return "correlation patch must be odd, at least 3 px";
+  if (!(min_correlation > 0 && min_correlation < 1)) return "minimum correlation must be in (0, 1)";
+  if (refine_px < 1) return "refinement window must be at least 1 px";
+  if (dense_stride_px < 0) return "dense stride must not be negative";
+  if (sgbm_block_px < 3 || sgbm_block_px % 2 == 0) return "SGBM block must be odd, at least 3 px";
+  if (sgbm_prefilter_cap < 1 || sgbm_prefilter_cap > 63) return "SGBM prefilter cap must be 1-63";
+  if (sgbm_uniqueness < 0 || sgbm_uniqueness > 100) return "SGBM uniqueness must be 0-100 %";
+  if (sgbm_speckle_px < 0) return "SGBM speckle window must not be negative";
+  if (sgbm_left_right_px < -1) return "SGBM left-right check: -1 (off) or a tolerance in px";
+  if (!(sgbm_flatten >= 0 && sgbm_flatten < 0.5))
+    return "SGBM flat-field sigma must be in [0, 0.5)";
+  return {};
+}
+
+StereoFeatures ExtractStereoFeatures(const cv::Mat& image0, const cv::Mat& image1,
+                                     const io::StereoRig& rig, const io::StereoRectification& rect,
+                                     const StereoFeatureOptions& o) {
+  AlongX in = PrepareAlongX(image0, image1, rig, rect, o, true);
+  const bool columns = in.columns;
+  const int along = columns ? 1 : 0;
+  const cv::Mat& left = in.left;
+  const cv::Mat& right = in.right;
+  const cv::Mat& colour = in.colour;
+  const double f = in.f, baseline = in.baseline;
+  const int sign = in.sign;
   // Detection on a lightly smoothed image: corners of the wall's grain, not of
-  // the sensor noise.
+  // the sensor noise (before flat-fielding, which lifts the noise of the dark
+  // corners with their contrast).
   cv::Mat smooth;
   cv::GaussianBlur(left, smooth, cv::Size(), o.smoothing_px);
-  // SGBM's penalties and derivative prefilter are fixed, while the LED's
-  // fall-off and the vignetting leave the image corners with a fraction of the
-  // centre's contrast: SGBM sees them as featureless. It matches images divided
-  // by their local mean (flat-fielded) instead.
-  cv::Mat left_s = left, right_s = right;
-  if (o.sgbm_flatten > 0) {
-    const double sigma = o.sgbm_flatten * left.cols;
-    for (cv::Mat* m : {&left_s, &right_s}) {
-      cv::Mat f, low;
-      m->convertTo(f, CV_32F);
-      cv::GaussianBlur(f, low, cv::Size(), sigma);
-      cv::Mat flat = f / (low + 1.0f) * 128.0f;
-      flat.convertTo(*m, CV_8U);
-    }
-  }
-  const cv::Mat disparity16 =
-      PaddedSgbm(left_s, right_s, d_min, d_max, o.sgbm_block_px, o.sgbm_prefilter_cap);
+  FlattenInPlace(in.left, o);
+  FlattenInPlace(in.right, o);
+  int d_min = 0;
+  const cv::Mat disparity16 = SgbmDisparity(left, right, f, baseline, o, &d_min);
   std::vector<cv::Point2f> corners;
   cv::goodFeaturesToTrack(smooth, corners, o.max_features, o.corner_quality,
                           std::max(1.0, o.min_distance * left.cols), cv::noArray(), 5);
@@ -239,6 +275,39 @@ StereoFeatures ExtractStereoFeatures(const cv::Mat& image0, const cv::Mat& image
         out.dense_rgb.push_back(rgb);
       }
   }
+  return out;
+}
+
+RectifiedDepth ComputeRectifiedDepth(const cv::Mat& image0, const cv::Mat& image1,
+                                     const io::StereoRig& rig,
+                                     const io::StereoRectification& rectification,
+                                     const StereoFeatureOptions& options) {
+  AlongX in = PrepareAlongX(image0, image1, rig, rectification, options, false);
+  FlattenInPlace(in.left, options);
+  FlattenInPlace(in.right, options);
+  int d_min = 0;
+  const cv::Mat disparity16 = SgbmDisparity(in.left, in.right, in.f, in.baseline, options, &d_min);
+  cv::Mat disparity;
+  disparity16.convertTo(disparity, CV_32F, 1.0 / 16);
+  // Surfaces beyond the depth limit pile up at the smallest disparity
+  // searched; the first pixel above it is not trusted either.
+  disparity.setTo(std::numeric_limits<float>::quiet_NaN(), disparity16 <= (d_min + 1) * 16);
+  cv::Mat depth(disparity.size(), CV_32F);
+  const float fb = static_cast<float>(in.f * in.baseline);
+  for (int y = 0; y < depth.rows; ++y) {
+    const float* d = disparity.ptr<float>(y);
+    float* z = depth.ptr<float>(y);
+    for (int x = 0; x < depth.cols; ++x)
+      z[x] = d[x] > 0 ? fb / d[x] : std::numeric_limits<float>::quiet_NaN();  // NaN stays NaN
+  }
+  if (in.sign < 0) cv::flip(depth, depth, 1);
+  if (in.columns) depth = depth.t();
+  RectifiedDepth out;
+  out.depth_m = depth;
+  out.colour = in.colour;
+  if (out.colour.empty())
+    cv::remap(Grey(image0), out.colour, rectification.maps0.map_x, rectification.maps0.map_y,
+              cv::INTER_LINEAR);
   return out;
 }
 

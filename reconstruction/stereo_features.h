@@ -38,6 +38,11 @@ struct StereoFeatureOptions {
   // industrial sample the ATE went 1.8 -> 1.5 mm.
   int sgbm_block_px = 7;
   int sgbm_prefilter_cap = 63;
+  // SGBM's match filters: uniqueness margin (%), speckle regions smaller than
+  // this many px are dropped (0: off), left-right check tolerance (px, -1: off).
+  int sgbm_uniqueness = 5;
+  int sgbm_speckle_px = 100;
+  int sgbm_left_right_px = 1;
   // Narrow the disparity range by a pass at 1/4 size. Measured: industrial
   // sample stereo 98 -> 40 s for 150 keyframes (ATE 1.5 -> 1.7 mm), mock-up ATE
   // 2.9 -> 4.1 mm, mesh 5.9 -> 6.5 mm, completeness unchanged (87 %).
@@ -67,6 +72,21 @@ struct StereoFeatures {
 // Throws flue::InputError for images whose size differs from the calibration or
 // a rectification without remap tables.
 StereoFeatures ExtractStereoFeatures(const cv::Mat& image0, const cv::Mat& image1,
+                                     const io::StereoRig& rig,
+                                     const io::StereoRectification& rectification,
+                                     const StereoFeatureOptions& options);
+
+// Dense depth of rectified cam0 from the same SGBM pass (coarse range,
+// flat-fielding, padding) as the features: metres along rectified cam0's z,
+// NaN where SGBM found no match, at SGBM's 1/16 px disparity steps. (Refining
+// each disparity by NCC over 9 x 9 px changed nothing on the mock-up: the
+// error there is the images' noise, not the steps.) `colour` is rectified cam0
+// (BGR, or grey for grey input). Same errors as above.
+struct RectifiedDepth {
+  cv::Mat depth_m;  // CV_32F, the rectified camera's size
+  cv::Mat colour;   // CV_8UC3 or CV_8UC1, same size
+};
+RectifiedDepth ComputeRectifiedDepth(const cv::Mat& image0, const cv::Mat& image1,
                                      const io::StereoRig& rig,
                                      const io::StereoRectification& rectification,
                                      const StereoFeatureOptions& options);

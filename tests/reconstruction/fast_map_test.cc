@@ -3,16 +3,15 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <unordered_map>
 
 #include <gtest/gtest.h>
 
 #include "../io/flight_fixture.h"
+#include "../io/wall_truth.h"
 #include "io/error.h"
 #include "io/pose_file.h"
 #include "reconstruction/height_field_mesh.h"
 #include "reconstruction/trajectory_error.h"
-#include "simulation/chimney.h"
 #include "simulation/simulator.h"
 
 namespace flue::recon {
@@ -87,64 +86,15 @@ TEST(FastMap, BundleAdjustmentBeatsTheOnboardEstimateOnTheMockup) {
   const io::Mesh mesh = HeightFieldMesh(points, colours, {}, &hs);
   const Eigen::Isometry3d truth_from_map =
       KeyframeError(flight, map, m.bundle.passes.back().world_from_cam0, truth).truth_from_estimate;
-  const sim::Chimney chimney(sim::PresetParams("mockup"), {});
-  const auto true_radius = [&](double theta, double z) {
-    return chimney.PointAt(theta, z).head<2>().norm() + chimney.Surface(theta, z).depth_m;
-  };
-  double sum = 0;
-  std::unordered_map<std::int64_t, std::vector<Eigen::Vector3d>> cells;
-  const auto key = [](const Eigen::Vector3d& p) {
-    const Eigen::Vector3i c = (p / 0.03).array().floor().cast<int>();
-    return (static_cast<std::int64_t>(c.x()) * 73856093) ^
-           (static_cast<std::int64_t>(c.y()) * 19349663) ^
-           (static_cast<std::int64_t>(c.z()) * 83492791);
-  };
-  for (const Eigen::Vector3f& v : mesh.vertices) {
-    const Eigen::Vector3d p = truth_from_map * v.cast<double>();
-    sum += std::abs(p.head<2>().norm() - true_radius(std::atan2(p.y(), p.x()), p.z()));
-    cells[key(p)].push_back(p);
-  }
-  const double mean_mm = 1000 * sum / static_cast<double>(mesh.vertices.size());
-  // Completeness: true wall points some keyframe saw, within 3 cm of the mesh.
   const Eigen::Isometry3d body_from_cam0 = flight.cameras[0].calibration.cam_from_body.inverse();
-  std::vector<Eigen::Isometry3d> cam0_from_world;
+  std::vector<Eigen::Isometry3d> true_world_from_cam0;
   for (const Keyframe& k : map.keyframes)
-    cam0_from_world.push_back(
-        (truth.At(k.t_ns, 1'000'000'000).world_from_body * body_from_cam0).inverse());
-  std::size_t seen = 0, covered = 0;
-  for (double z = 0.05; z < 4.35; z += 0.02)
-    for (double theta = 0; theta < 2 * M_PI; theta += 0.01) {
-      Eigen::Vector3d p = chimney.PointAt(theta, z);
-      p.head<2>() *= 1 + chimney.Surface(theta, z).depth_m / p.head<2>().norm();
-      bool visible = false;
-      for (const Eigen::Isometry3d& c : cam0_from_world) {
-        // Seen by the stereo pair: in both images, nearer than 2.5 m.
-        const Eigen::Vector3d q = c * p, q1 = flight.Rig()->cam1_from_cam0 * q;
-        const auto px = q.z() > 0 ? flight.Rig()->cam0.Project(q) : std::nullopt;
-        const auto px1 = q1.z() > 0 ? flight.Rig()->cam1.Project(q1) : std::nullopt;
-        if (px && px1 && flight.Rig()->cam0.Contains(*px) && flight.Rig()->cam1.Contains(*px1) &&
-            q.z() < 2.5) {
-          visible = true;
-          break;
-        }
-      }
-      if (!visible) continue;
-      ++seen;
-      bool near = false;
-      const Eigen::Vector3i c0 = (p / 0.03).array().floor().cast<int>();
-      for (int dx = -1; dx <= 1 && !near; ++dx)
-        for (int dy = -1; dy <= 1 && !near; ++dy)
-          for (int dz = -1; dz <= 1 && !near; ++dz) {
-            const auto it =
-                cells.find(key(0.03 * (c0 + Eigen::Vector3i(dx, dy, dz)).cast<double>() +
-                               Eigen::Vector3d::Constant(0.015)));
-            if (it == cells.end()) continue;
-            for (const Eigen::Vector3d& q : it->second) near = near || (q - p).norm() < 0.03;
-          }
-      covered += near ? 1 : 0;
-    }
-  const double completeness =
-      static_cast<double>(covered) / static_cast<double>(std::max<std::size_t>(1, seen));
+    true_world_from_cam0.push_back(truth.At(k.t_ns, 1'000'000'000).world_from_body *
+                                   body_from_cam0);
+  const io::testing::WallAccuracy accuracy =
+      io::testing::MockupWallAccuracy(mesh, truth_from_map, *flight.Rig(), true_world_from_cam0);
+  const double mean_mm = accuracy.mean_mm, completeness = accuracy.completeness;
+  const std::size_t seen = accuracy.seen;
   std::printf(
       "height-field mesh: %zu points -> %zu vertices, %zu faces in %.2f s; mean distance to "
       "the true wall %.1f mm; completeness %.1f %% of %zu seen samples\n",

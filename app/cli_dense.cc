@@ -1,0 +1,104 @@
+// flue dense: the off-site dense reconstruction (COLMAP with known poses).
+
+#include <iostream>
+#include <map>
+#include <memory>
+
+#include "app/commands.h"
+#include "app/dense_job.h"
+#include "io/dataset.h"
+
+namespace flue::app {
+
+void AddDenseCommand(CLI::App& app, CommandContext& context) {
+  auto flight_dir = std::make_shared<std::string>();
+  auto workspace = std::make_shared<std::string>();
+  auto poses = std::make_shared<std::string>();
+  auto options = std::make_shared<DenseJobOptions>();
+  std::string stages;
+  for (const std::string& n : DenseStageNames(true)) stages += (stages.empty() ? "" : ", ") + n;
+  CLI::App* cmd = app.add_subcommand(
+      "dense",
+      "Dense reconstruction in a COLMAP workspace with the flight's known poses: export, "
+      "feature_extractor, matcher, point_triangulator, bundle_adjuster, image_undistorter, then "
+      "patch_match_stereo + stereo_fusion where COLMAP has CUDA, else flue's CPU stereo "
+      "(cpu_stereo), poisson_mesher, import. Resumable: a rerun continues at the first stage "
+      "not completed; each COLMAP stage logs to WORKSPACE/logs/STAGE.log. Give it the "
+      "devignetted, cropped flight (`flue devignette --apply --crop`) and the refined poses "
+      "(`flue fast`'s trajectory.tum).");
+  cmd->add_option("FLIGHT", *flight_dir, "Flight folder (as `flue check` reads it)")->required();
+  cmd->add_option("--out", *workspace, "Workspace folder (created; reused to resume)")->required();
+  cmd->add_option("--poses", *poses,
+                  "Known poses (world_from_body, EuRoC CSV or TUM), e.g. `flue fast`'s "
+                  "trajectory.tum; default the flight's own")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--from", options->from, "Rerun from this stage (" + stages + ")");
+  cmd->add_option("--until", options->until, "Stop after this stage");
+  cmd->add_option("--every", options->every_nth, "Export every Nth stereo pair")
+      ->capture_default_str();
+  cmd->add_option("--colmap", options->colmap, "The COLMAP program")->capture_default_str();
+  const std::map<std::string, DenseBackend> backends = {{"auto", DenseBackend::kAuto},
+                                                        {"colmap", DenseBackend::kColmap},
+                                                        {"cpu", DenseBackend::kCpu}};
+  cmd->add_option("--backend", options->backend,
+                  "Dense stereo: colmap (patch_match_stereo, needs CUDA), cpu (flue's SGBM "
+                  "stereo with the known poses), auto (colmap when it has CUDA)")
+      ->transform(CLI::CheckedTransformer(backends, CLI::ignore_case))
+      ->capture_default_str();
+  cmd->add_option("--threads", options->threads, "Threads for COLMAP and the CPU path")
+      ->capture_default_str();
+  cmd->add_option("--poisson-depth", options->poisson_depth, "COLMAP PoissonMeshing.depth")
+      ->capture_default_str();
+  cmd->add_option("--poisson-trim", options->poisson_trim, "COLMAP PoissonMeshing.trim")
+      ->capture_default_str();
+  cmd->add_option("--cpu-every", options->cpu_every_nth,
+                  "CPU path: use every Nth stereo pair of the flight")
+      ->capture_default_str();
+  cmd->add_option("--voxel", options->fusion.voxel_m,
+                  "CPU path: fused points on a grid this fine, m (0: every pixel)")
+      ->capture_default_str();
+  cmd->add_option("--stride", options->fusion.stride_px, "CPU path: every n-th depth pixel")
+      ->capture_default_str();
+  cmd->add_option("--uniqueness", options->fusion.stereo.sgbm_uniqueness,
+                  "CPU path: SGBM uniqueness margin, %")
+      ->capture_default_str();
+  cmd->add_option("--speckle", options->fusion.stereo.sgbm_speckle_px,
+                  "CPU path: SGBM drops speckles smaller than this, px (0: off)")
+      ->capture_default_str();
+  cmd->add_option("--max-depth", options->fusion.stereo.max_depth_m,
+                  "CPU path: no depth beyond this, m")
+      ->capture_default_str();
+  cmd->add_option("--neighbours", options->fusion.neighbours,
+                  "CPU path: pairs either side that check a depth")
+      ->capture_default_str();
+  cmd->add_option("--consistent", options->fusion.min_consistent,
+                  "CPU path: how many of them must agree")
+      ->capture_default_str();
+  cmd->add_option("--depth-error", options->fusion.max_relative_error,
+                  "CPU path: agreement, relative depth difference")
+      ->capture_default_str();
+  cmd->callback([=, &context] {
+    context.run = [=, &context] {
+      io::DatasetOptions d;
+      d.root = *flight_dir;
+      d.poses_path = *poses;
+      const io::Dataset flight = io::LoadDataset(d);
+      options->progress = context.progress->Callback();
+      options->on_stage = [&context](const std::string& line) {
+        context.progress->Finish();
+        std::cerr << line << "\n";
+      };
+      const DenseJobSummary s = RunDenseJob(flight, *workspace, *options);
+      context.progress->Finish();
+      std::cout << "COLMAP " << (s.cuda ? "with" : "without")
+                << " CUDA; dense stereo: " << s.backend << "\n";
+      for (const DenseStageRecord& r : s.stages)
+        std::cout << "  " << r.name << ": " << (r.ran ? "ran" : "done before") << ", " << r.seconds
+                  << " s" << (r.log.empty() ? "" : " (" + r.log + ")") << "\n";
+      if (!s.summary_path.empty()) std::cout << "wrote " << s.summary_path << "\n";
+      return kExitOk;
+    };
+  });
+}
+
+}  // namespace flue::app

@@ -1,0 +1,34 @@
+#pragma once
+
+// Accuracy of a reconstructed mesh of the simulated mock-up against its true
+// wall (the simulator's chimney, relief included), as the issues define it:
+//   mean distance: mean over the mesh's vertices of the radial distance to
+//                  the true wall, millimetres;
+//   completeness:  of the true wall points that some given stereo pair saw (in
+//                  both images, nearer than `max_depth_m`), the fraction within
+//                  3 cm of a mesh vertex.
+
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "io/mesh.h"
+#include "io/stereo_rig.h"
+
+namespace flue::io::testing {
+
+struct WallAccuracy {
+  double mean_mm = 0;
+  double completeness = 0;
+  std::size_t seen = 0;  // true wall samples seen by a pair
+};
+
+// `truth_from_mesh` maps mesh coordinates into the simulator's frame;
+// `true_world_from_cam0` are the true poses of the pairs that saw the wall.
+WallAccuracy MockupWallAccuracy(const Mesh& mesh, const Eigen::Isometry3d& truth_from_mesh,
+                                const StereoRig& rig,
+                                const std::vector<Eigen::Isometry3d>& true_world_from_cam0,
+                                double max_depth_m = 2.5,
+                                std::vector<Eigen::Vector2d>* missed_theta_z = nullptr);
+
+}  // namespace flue::io::testing

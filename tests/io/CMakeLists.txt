@@ -12,6 +12,7 @@ flue_test(flue_io_tests
   tiled_tiff_test.cc
   deep_zoom_test.cc
   colmap_model_test.cc
+  subprocess_test.cc
   fake_vehicle.cc
   flight_check_test.cc
   flight_fixture.cc

@@ -1,8 +1,12 @@
 #include "io/colmap_model.h"
 
+#include <fstream>
+
 #include <gtest/gtest.h>
 
 #include "io/error.h"
+#include "io/subprocess.h"
+#include "io/text_table.h"
 #include "tests/io/flight_fixture.h"
 
 namespace flue::io {
@@ -21,8 +25,8 @@ ColmapModel TwoImageModel() {
     ColmapImage image;
     image.name = "mav0/cam" + std::to_string(i) + "/data/17.png";
     image.camera = i;
-    image.cam_from_world =
-        Eigen::Translation3d(0.1 * i, -0.2, 1.5) * Eigen::AngleAxisd(0.3 + i, Eigen::Vector3d(1, 2, 3).normalized());
+    image.cam_from_world = Eigen::Translation3d(0.1 * i, -0.2, 1.5) *
+                           Eigen::AngleAxisd(0.3 + i, Eigen::Vector3d(1, 2, 3).normalized());
     image.keypoints = {{{10.25, 20.5}, 0}, {{100, 200}, -1}, {{300.75, 12}, 1}};
     m.images.push_back(image);
   }
@@ -62,6 +66,64 @@ TEST(ColmapModel, TextRoundTripKeepsEverything) {
   ASSERT_EQ(out.points[1].track.size(), 2u);
   EXPECT_EQ(out.points[1].track[1].image, 1);
   EXPECT_EQ(out.points[1].track[1].keypoint, 2);
+}
+
+// COLMAP itself converts the text model to its binary one, which is read
+// back: ids (not from 1, not in order) and every value survive.
+TEST(ColmapModel, ReadsTheBinaryModelCOLMAPWrites) {
+  ASSERT_FALSE(FindProgram("colmap").empty()) << "colmap is not installed (scripts/setup.sh)";
+  TempDir dir;
+  ColmapModel in = TwoImageModel();
+  in.camera_ids = {5, 2};
+  in.images[0].id = 7;
+  in.images[1].id = 3;
+  WriteColmapText(dir / "text", in);
+  std::filesystem::create_directories(dir / "bin");
+  ProcessOptions p;
+  p.argv = {"colmap",        "model_converter", "--input_path",  dir / "text",
+            "--output_path", dir / "bin",       "--output_type", "BIN"};
+  ASSERT_TRUE(RunProcess(p).ok());
+  const ColmapModel out = ReadColmapModel(dir / "bin");  // prefers the .bin files
+  ASSERT_EQ(out.cameras.size(), 2u);
+  ASSERT_EQ(out.images.size(), 2u);
+  ASSERT_EQ(out.points.size(), 2u);
+  for (std::size_t i = 0; i < 2; ++i) {
+    const ColmapImage& a = out.images[i];
+    const ColmapImage& b = a.id == 7 ? in.images[0] : in.images[1];
+    EXPECT_EQ(a.name, b.name);
+    EXPECT_EQ(out.camera_ids[static_cast<std::size_t>(a.camera)],
+              in.camera_ids[static_cast<std::size_t>(b.camera)]);
+    const Camera& ca = out.cameras[static_cast<std::size_t>(a.camera)];
+    const Camera& cb = in.cameras[static_cast<std::size_t>(b.camera)];
+    EXPECT_EQ(ca.model(), cb.model());
+    EXPECT_NEAR(ca.intrinsics().cx, cb.intrinsics().cx, 1e-9);
+    EXPECT_EQ(ca.coeffs(), cb.coeffs());
+    EXPECT_TRUE(a.cam_from_world.isApprox(b.cam_from_world, 1e-12));
+    ASSERT_EQ(a.keypoints.size(), 3u);
+    EXPECT_NEAR((a.keypoints[2].pixel - b.keypoints[2].pixel).norm(), 0, 1e-9);
+    EXPECT_EQ(a.keypoints[1].point, -1);
+  }
+  for (const ColmapPoint& point : out.points) {
+    const ColmapPoint& truth = point.position.x() > 0 ? in.points[0] : in.points[1];
+    EXPECT_EQ(point.position, truth.position);
+    EXPECT_EQ(point.rgb, truth.rgb);
+    ASSERT_EQ(point.track.size(), 2u);
+    for (const ColmapPoint::Element& e : point.track) {
+      const ColmapImage& image = out.images[static_cast<std::size_t>(e.image)];
+      EXPECT_EQ(&out.points[static_cast<std::size_t>(
+                    image.keypoints[static_cast<std::size_t>(e.keypoint)].point)],
+                &point);
+    }
+  }
+  // A truncated file names itself and the record.
+  const std::string images = ReadTextFile(dir / "bin/images.bin");
+  std::ofstream(dir / "bin/images.bin", std::ios::binary) << images.substr(0, images.size() - 5);
+  try {
+    ReadColmapBinary(dir / "bin");
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("images.bin, image"), std::string::npos) << e.what();
+  }
 }
 
 // As COLMAP writes it: ids not in order and not from 1, an image without

@@ -19,6 +19,7 @@ add_executable(flue
   cli_mission.cc
   cli_unwrap.cc
   cli_dense.cc
+  cli_jobs.cc
   cli_values.cc
   console_progress.cc
 )

@@ -32,6 +32,9 @@ void AddDenseCommand(CLI::App& app, CommandContext& context) {
                   "Known poses (world_from_body, EuRoC CSV or TUM), e.g. `flue fast`'s "
                   "trajectory.tum; default the flight's own")
       ->check(CLI::ExistingFile);
+  cmd->add_option("--project", options->project_db,
+                  "Project database (SQLite, created if missing) that records the job, its "
+                  "stages and logs; `flue jobs` lists them");
   cmd->add_option("--from", options->from, "Rerun from this stage (" + stages + ")");
   cmd->add_option("--until", options->until, "Stop after this stage");
   cmd->add_option("--every", options->every_nth, "Export every Nth stereo pair")
@@ -44,6 +47,17 @@ void AddDenseCommand(CLI::App& app, CommandContext& context) {
                   "Dense stereo: colmap (patch_match_stereo, needs CUDA), cpu (flue's SGBM "
                   "stereo with the known poses), auto (colmap when it has CUDA)")
       ->transform(CLI::CheckedTransformer(backends, CLI::ignore_case))
+      ->capture_default_str();
+  cmd->add_option("--bands", options->bands,
+                  "Split the flight into this many bands of camera height, each a complete job "
+                  "in WORKSPACE/band_K, merged at the end (see docs/dense_cluster.md)")
+      ->capture_default_str();
+  cmd->add_option("--band", options->band,
+                  "Run only band K (1..N; one task of a cluster job array); the merge runs "
+                  "when every band is done")
+      ->capture_default_str();
+  cmd->add_option("--band-overlap", options->band_overlap_m,
+                  "Bands share the views this far above and below their limits, m")
       ->capture_default_str();
   cmd->add_option("--threads", options->threads, "Threads for COLMAP and the CPU path")
       ->capture_default_str();

@@ -33,5 +33,6 @@ void AddPlanCommand(CLI::App& app, CommandContext& context);
 void AddMissionCommand(CLI::App& app, CommandContext& context);
 void AddUnwrapCommand(CLI::App& app, CommandContext& context);
 void AddDenseCommand(CLI::App& app, CommandContext& context);
+void AddJobsCommand(CLI::App& app, CommandContext& context);
 
 }  // namespace flue::app

@@ -36,8 +36,49 @@ std::string Joined(const std::vector<std::string>& names, std::size_t max) {
 
 }  // namespace
 
+std::vector<PosedPair> SelectPairs(const io::Dataset& flight, int every_nth, const HeightBand& band,
+                                   std::vector<std::string>* skipped) {
+  std::vector<PosedPair> out;
+  const Eigen::Isometry3d body_from_cam0 = flight.cameras[0].calibration.cam_from_body.inverse();
+  for (std::size_t p = 0; p < flight.stereo_pairs.size();
+       p += static_cast<std::size_t>(every_nth)) {
+    const io::StereoPair& pair = flight.stereo_pairs[p];
+    const io::PoseSample pose0 = flight.BodyPoseAtFrame(0, pair.frame0);
+    const io::PoseSample pose1 = flight.BodyPoseAtFrame(1, pair.frame1);
+    if (pose0.status != io::PoseLookup::kOk || pose1.status != io::PoseLookup::kOk) {
+      if (skipped != nullptr)
+        skipped->push_back(flight.cameras[pose0.status != io::PoseLookup::kOk ? 0 : 1].RelativePath(
+            pose0.status != io::PoseLookup::kOk ? pair.frame0 : pair.frame1));
+      continue;
+    }
+    const Eigen::Isometry3d world_from_cam0 = pose0.world_from_body * body_from_cam0;
+    if (band.Contains(world_from_cam0.translation().z())) out.push_back({p, world_from_cam0});
+  }
+  return out;
+}
+
+std::vector<HeightBand> SplitIntoBands(const io::Dataset& flight, int bands, double overlap_m) {
+  const std::vector<PosedPair> all = SelectPairs(flight, 1, {}, nullptr);
+  if (all.empty()) throw InputError(flight.root + ": no stereo pair has a pose");
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (const PosedPair& p : all) {
+    lo = std::min(lo, p.world_from_cam0.translation().z());
+    hi = std::max(hi, p.world_from_cam0.translation().z());
+  }
+  std::vector<HeightBand> out;
+  const double step = (hi - lo) / bands;
+  for (int k = 0; k < bands; ++k) {
+    HeightBand b;
+    b.min_m = k == 0 ? -std::numeric_limits<double>::infinity() : lo + k * step - overlap_m;
+    b.max_m =
+        k == bands - 1 ? std::numeric_limits<double>::infinity() : lo + (k + 1) * step + overlap_m;
+    out.push_back(b);
+  }
+  return out;
+}
+
 DenseExport ExportFlight(const io::Dataset& flight, const std::string& workspace, int every_nth,
-                         const ProgressCallback& progress) {
+                         const HeightBand& band, const ProgressCallback& progress) {
   if (flight.cameras.size() < 2 || !flight.Rig())
     throw InputError(flight.root + ": the dense job needs the two calibrated cameras of the rig");
   if (flight.trajectory.empty())
@@ -50,35 +91,25 @@ DenseExport ExportFlight(const io::Dataset& flight, const std::string& workspace
     fs::create_directories(fs::path(workspace) / "images" / ("cam" + std::to_string(c)), ec);
     if (ec) throw IoError(workspace + "/images: cannot create: " + ec.message());
   }
-  const std::size_t pairs = flight.stereo_pairs.size();
-  for (std::size_t p = 0; p < pairs; p += static_cast<std::size_t>(every_nth)) {
-    ReportProgress(progress, {"export", p, pairs});
-    const io::StereoPair& pair = flight.stereo_pairs[p];
-    io::ColmapImage images[2];
-    bool posed = true;
+  const std::vector<PosedPair> pairs = SelectPairs(flight, every_nth, band, &out.skipped);
+  for (std::size_t k = 0; k < pairs.size(); ++k) {
+    ReportProgress(progress, {"export", k, pairs.size()});
+    const io::StereoPair& pair = flight.stereo_pairs[pairs[k].pair];
     for (int c = 0; c < 2; ++c) {
       const std::size_t frame = c == 0 ? pair.frame0 : pair.frame1;
       const io::CameraStream& stream = flight.cameras[static_cast<std::size_t>(c)];
-      const io::PoseSample pose = flight.BodyPoseAtFrame(static_cast<std::size_t>(c), frame);
-      if (pose.status != io::PoseLookup::kOk) {
-        out.skipped.push_back(stream.RelativePath(frame));
-        posed = false;
-        continue;
-      }
-      images[c].name = "cam" + std::to_string(c) + "/" +
-                       fs::path(stream.frames.PathOf(frame)).filename().string();
-      images[c].camera = c;
-      images[c].cam_from_world = stream.calibration.cam_from_body * pose.world_from_body.inverse();
-    }
-    if (!posed) continue;
-    for (int c = 0; c < 2; ++c) {
-      const std::size_t frame = c == 0 ? pair.frame0 : pair.frame1;
-      LinkOrCopy(flight.cameras[static_cast<std::size_t>(c)].frames.PathOf(frame),
-                 fs::path(workspace) / "images" / images[c].name);
-      out.model.images.push_back(images[c]);
+      io::ColmapImage image;
+      image.name = "cam" + std::to_string(c) + "/" +
+                   fs::path(stream.frames.PathOf(frame)).filename().string();
+      image.camera = c;
+      image.cam_from_world =
+          stream.calibration.cam_from_body *
+          flight.BodyPoseAtFrame(static_cast<std::size_t>(c), frame).world_from_body.inverse();
+      LinkOrCopy(stream.frames.PathOf(frame), fs::path(workspace) / "images" / image.name);
+      out.model.images.push_back(image);
     }
   }
-  ReportProgress(progress, {"export", pairs, pairs});
+  ReportProgress(progress, {"export", pairs.size(), pairs.size()});
   if (out.model.images.size() < 4)
     throw InputError(flight.root + ": fewer than two stereo pairs with a pose to export (" +
                      std::to_string(out.skipped.size()) +

@@ -3,6 +3,7 @@
 // The workspace side of `flue dense` (see dense_job.h): exporting a flight's
 // frames with their known poses, and the files COLMAP is given.
 
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -20,11 +21,31 @@ struct DenseExport {
   std::vector<std::string> skipped;  // frames without a pose, relative to the flight
 };
 
-// Copies (or hard-links) the frames of every Nth stereo pair. Throws
+// A band of camera heights (world z of cam0's centre), metres.
+struct HeightBand {
+  double min_m = -std::numeric_limits<double>::infinity();
+  double max_m = std::numeric_limits<double>::infinity();
+  bool Contains(double z) const { return z >= min_m && z <= max_m; }
+};
+
+// Every Nth stereo pair (index into flight.stereo_pairs) whose cam0 has a pose
+// inside `band`; the frames without a pose are added to `skipped`.
+struct PosedPair {
+  std::size_t pair = 0;
+  Eigen::Isometry3d world_from_cam0 = Eigen::Isometry3d::Identity();
+};
+std::vector<PosedPair> SelectPairs(const io::Dataset& flight, int every_nth, const HeightBand& band,
+                                   std::vector<std::string>* skipped);
+
+// `bands` bands of equal height over the cameras' heights, each widened by
+// `overlap_m` on both sides (so neighbouring bands share views).
+std::vector<HeightBand> SplitIntoBands(const io::Dataset& flight, int bands, double overlap_m);
+
+// Copies (or hard-links) the frames of every Nth stereo pair in `band`. Throws
 // flue::InputError for a flight without poses, two cameras or any pair with a
 // pose; flue::IoError when writing fails.
 DenseExport ExportFlight(const io::Dataset& flight, const std::string& workspace, int every_nth,
-                         const ProgressCallback& progress);
+                         const HeightBand& band, const ProgressCallback& progress);
 
 // The export's model with COLMAP's ids from the database that
 // feature_extractor filled, whose cameras are set to the calibration. Throws

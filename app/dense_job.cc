@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <regex>
 #include <unordered_map>
 
@@ -16,6 +18,7 @@
 #include "io/error.h"
 #include "io/json_file.h"
 #include "io/mesh.h"
+#include "io/project_db.h"
 #include "io/stopwatch.h"
 #include "io/subprocess.h"
 #include "reconstruction/trajectory_error.h"
@@ -41,6 +44,7 @@ nlohmann::json ReadJson(const std::string& path) {
 struct State {
   std::string flight;
   int every_nth = 0;
+  std::string band;  // BandText of the camera heights exported
   std::string backend;
   nlohmann::json completed = nlohmann::json::object();  // stage -> {seconds, finished}
 };
@@ -52,6 +56,7 @@ State LoadState(const std::string& path) {
   try {
     s.flight = j.at("flight").get<std::string>();
     s.every_nth = j.at("every_nth").get<int>();
+    s.band = j.value("band", "all");
     s.backend = j.value("backend", "");
     s.completed = j.at("completed");
   } catch (const nlohmann::json::exception& e) {
@@ -65,6 +70,7 @@ void SaveState(const std::string& path, const State& s) {
   nlohmann::json j;
   j["flight"] = s.flight;
   j["every_nth"] = s.every_nth;
+  j["band"] = s.band;
   j["backend"] = s.backend;
   j["completed"] = s.completed;
   // Written to a temporary file and renamed, so a kill never leaves half a file.
@@ -72,6 +78,14 @@ void SaveState(const std::string& path, const State& s) {
   std::error_code ec;
   fs::rename(path + ".tmp", path, ec);
   if (ec) throw IoError(path + ": cannot write: " + ec.message());
+}
+
+std::string BandText(const HeightBand& b) {
+  if (!std::isfinite(b.min_m) && !std::isfinite(b.max_m)) return "all heights";
+  const auto text = [](double v) {
+    return std::isfinite(v) ? std::to_string(std::lround(v * 1000)) + " mm" : std::string("any");
+  };
+  return "heights " + text(b.min_m) + " to " + text(b.max_m);
 }
 
 // "[12/80]" (feature extraction, undistortion, fusion) or "view 12 / 80"
@@ -116,8 +130,9 @@ CentreMatch MatchCentres(const io::ColmapModel& exported, const io::ColmapModel&
 
 class Job {
  public:
-  Job(const io::Dataset& flight, std::string workspace, const DenseJobOptions& o)
-      : flight_(flight), ws_(std::move(workspace)), o_(o) {}
+  Job(const io::Dataset& flight, std::string workspace, const DenseJobOptions& o,
+      const HeightBand& band)
+      : flight_(flight), ws_(std::move(workspace)), o_(o), band_(band) {}
 
   DenseJobSummary Run();
 
@@ -143,6 +158,7 @@ class Job {
   const io::Dataset& flight_;
   std::string ws_;
   const DenseJobOptions& o_;
+  HeightBand band_;
   DenseJobSummary summary_;
   std::string threads_;
 };
@@ -197,7 +213,7 @@ bool Job::DetectCuda() {
 void Job::RunStage(const std::string& name) {
   const std::string db = Path("database.db");
   if (name == "export") {
-    const DenseExport e = ExportFlight(flight_, ws_, o_.every_nth, o_.progress);
+    const DenseExport e = ExportFlight(flight_, ws_, o_.every_nth, band_, o_.progress);
     if (!e.skipped.empty() && o_.on_stage)
       o_.on_stage("export: " + std::to_string(e.skipped.size()) + " frames without a pose skipped");
   } else if (name == "feature_extractor") {
@@ -332,20 +348,13 @@ void Job::RunCpuStereo() {
   // more views per wall point is what fills the cloud), at its known pose.
   const std::optional<io::StereoRig> rig = flight_.Rig();
   if (!rig) throw InputError(flight_.root + ": the flight has no stereo rig");
-  const Eigen::Isometry3d body_from_cam0 = flight_.cameras[0].calibration.cam_from_body.inverse();
+  const std::vector<PosedPair> pairs = SelectPairs(flight_, o_.cpu_every_nth, band_, nullptr);
   std::vector<Eigen::Isometry3d> world_from_cam0;
-  std::vector<const io::StereoPair*> pairs;
-  for (std::size_t p = 0; p < flight_.stereo_pairs.size();
-       p += static_cast<std::size_t>(o_.cpu_every_nth)) {
-    const io::StereoPair& pair = flight_.stereo_pairs[p];
-    const io::PoseSample pose = flight_.BodyPoseAtFrame(0, pair.frame0);
-    if (pose.status != io::PoseLookup::kOk) continue;
-    world_from_cam0.push_back(pose.world_from_body * body_from_cam0);
-    pairs.push_back(&pair);
-  }
+  for (const PosedPair& p : pairs) world_from_cam0.push_back(p.world_from_cam0);
   const recon::StereoPairSource images = [&](std::size_t k) {
-    return std::make_pair(flight_.cameras[0].frames.Load(pairs[k]->frame0),
-                          flight_.cameras[1].frames.Load(pairs[k]->frame1));
+    const io::StereoPair& pair = flight_.stereo_pairs[pairs[k].pair];
+    return std::make_pair(flight_.cameras[0].frames.Load(pair.frame0),
+                          flight_.cameras[1].frames.Load(pair.frame1));
   };
   recon::DenseFusionOptions fusion = o_.fusion;
   fusion.threads = o_.threads;
@@ -388,6 +397,11 @@ void Job::Import() {
   const std::string check = Path("sparse/refined/flue_check.json");
   if (fs::exists(check)) j["refinement_check"] = ReadJson(check);
   j["dense_input_model"] = fs::relative(DenseInputModel(), ws_).string();
+  if (std::isfinite(band_.min_m) || std::isfinite(band_.max_m))
+    j["band"] = {{"camera_min_z_m",
+                  std::isfinite(band_.min_m) ? nlohmann::json(band_.min_m) : nlohmann::json()},
+                 {"camera_max_z_m",
+                  std::isfinite(band_.max_m) ? nlohmann::json(band_.max_m) : nlohmann::json()}};
   for (std::size_t c = 0; c < refined.cameras.size(); ++c) {
     const io::ColmapCamera cc = io::ToColmapCamera(refined.cameras[c]);
     j["refined_cameras"].push_back({{"id", refined.camera_ids.empty() ? 0 : refined.camera_ids[c]},
@@ -416,13 +430,16 @@ DenseJobSummary Job::Run() {
   State state = LoadState(state_path);
   const std::string root = fs::weakly_canonical(flight_.root).string();
   const bool fresh = o_.from == "export" || state.completed.empty();
-  if (!fresh && (state.flight != root || state.every_nth != o_.every_nth))
+  const std::string band = BandText(band_);
+  if (!fresh && (state.flight != root || state.every_nth != o_.every_nth || state.band != band))
     throw InputError(ws_ + " holds the export of " + state.flight + " (every " +
-                     std::to_string(state.every_nth) + ". pair), not of " + root + " (every " +
-                     std::to_string(o_.every_nth) +
-                     ". pair): use another workspace, or --from export to replace it");
+                     std::to_string(state.every_nth) + ". pair, cameras at " + state.band +
+                     "), not of " + root + " (every " + std::to_string(o_.every_nth) +
+                     ". pair, cameras at " + band +
+                     "): use another workspace, or --from export to replace it");
   state.flight = root;
   state.every_nth = o_.every_nth;
+  state.band = band;
   summary_.cuda = DetectCuda();
   const bool cpu =
       o_.backend == DenseBackend::kCpu || (o_.backend == DenseBackend::kAuto && !summary_.cuda);
@@ -454,6 +471,13 @@ DenseJobSummary Job::Run() {
     if (std::find(names.begin(), names.end(), other) == names.end()) state.completed.erase(other);
   SaveState(state_path, state);
 
+  // The project database, when given, records the job and its stages as they go.
+  std::optional<io::ProjectDatabase> project;
+  std::int64_t job = 0;
+  if (!o_.project_db.empty()) {
+    project.emplace(o_.project_db);
+    job = project->StartJob("dense", fs::weakly_canonical(ws_).string(), root);
+  }
   for (std::size_t i = 0; i <= until; ++i) {
     const std::string& name = names[i];
     DenseStageRecord record;
@@ -461,25 +485,43 @@ DenseJobSummary Job::Run() {
     if (state.completed.contains(name)) {
       record.seconds = state.completed[name].value("seconds", 0.0);
       if (o_.on_stage) o_.on_stage(name + ": done before, kept");
+      if (project) project->FinishStage(project->StartStage(job, name, {}), "kept", record.seconds);
       summary_.stages.push_back(record);
       continue;
     }
     for (std::size_t later = i + 1; later < names.size(); ++later)
       state.completed.erase(names[later]);
     if (o_.on_stage) o_.on_stage(name);
+    const std::string log = Path("logs/" + name + ".log");
+    const std::int64_t stage = project ? project->StartStage(job, name, log) : 0;
     const auto start = SteadyClock::now();
     try {
-      RunStage(name);
+      try {
+        RunStage(name);
+      } catch (const Cancelled&) {
+        throw;
+      } catch (const Error& e) {
+        // Everything a stage's check throws names the stage (and its log).
+        if (std::string_view(e.what()).starts_with("dense stage ")) throw;
+        Fail(name, e.what());
+      }
     } catch (const Cancelled&) {
+      if (project) {
+        project->FinishStage(stage, "cancelled", SecondsSince(start));
+        project->FinishJob(job, "cancelled");
+      }
       throw;
     } catch (const Error& e) {
-      // Everything a stage's check throws names the stage (and its log).
-      if (std::string_view(e.what()).starts_with("dense stage ")) throw;
-      Fail(name, e.what());
+      if (project) {
+        project->FinishStage(stage, "failed", SecondsSince(start), e.what());
+        project->FinishJob(job, "failed", e.what());
+      }
+      throw;
     }
     record.ran = true;
     record.seconds = SecondsSince(start);
-    if (fs::exists(Path("logs/" + name + ".log"))) record.log = "logs/" + name + ".log";
+    if (fs::exists(log)) record.log = "logs/" + name + ".log";
+    if (project) project->FinishStage(stage, "done", record.seconds);
     state.completed[name] = {
         {"seconds", record.seconds},
         {"finished_unix_s",
@@ -488,6 +530,7 @@ DenseJobSummary Job::Run() {
     SaveState(state_path, state);
     summary_.stages.push_back(record);
   }
+  if (project) project->FinishJob(job, "done");
   return summary_;
 }
 
@@ -498,6 +541,9 @@ std::string DenseJobOptions::Check() const {
   if (every_nth < 1) return "--every: N must be at least 1";
   if (cpu_every_nth < 1) return "--cpu-every: N must be at least 1";
   if (threads < 1) return "--threads: at least 1";
+  if (bands < 1) return "--bands: at least 1";
+  if (band < 0 || band > bands) return "--band: 1 to --bands (0: all)";
+  if (!(band_overlap_m >= 0)) return "--band-overlap must not be negative";
   if (!(pair_depth_m > 0)) return "pair depth must be positive";
   if (max_pairs_per_image < 1) return "at least one pair per image";
   if (poisson_depth < 5 || poisson_depth > 16) return "--poisson-depth: 5 to 16";
@@ -521,9 +567,128 @@ std::vector<std::string> DenseStageNames(bool cpu) {
   return names;
 }
 
+std::string BandWorkspace(const std::string& workspace, int band) {
+  return workspace + "/band_" + std::to_string(band);
+}
+
+std::string MergeDenseBands(const std::string& workspace, int bands, double overlap_m) {
+  struct Band {
+    double min_m = -std::numeric_limits<double>::infinity();
+    double max_m = std::numeric_limits<double>::infinity();
+  };
+  std::vector<Band> limits(static_cast<std::size_t>(bands));
+  for (int k = 1; k <= bands; ++k) {
+    const std::string path = BandWorkspace(workspace, k) + "/summary.json";
+    if (!fs::exists(path))
+      throw Error("merging the dense bands: band " + std::to_string(k) + " has no " + path +
+                  " (run it with --band " + std::to_string(k) + ")");
+    const nlohmann::json j = ReadJson(path);
+    if (j.contains("band")) {
+      const nlohmann::json& b = j["band"];
+      Band& l = limits[static_cast<std::size_t>(k - 1)];
+      if (!b["camera_min_z_m"].is_null()) l.min_m = b["camera_min_z_m"].get<double>();
+      if (!b["camera_max_z_m"].is_null()) l.max_m = b["camera_max_z_m"].get<double>();
+    }
+  }
+  io::Mesh mesh, cloud;
+  nlohmann::json summary;
+  for (int k = 1; k <= bands; ++k) {
+    // Band k keeps heights from the middle of its overlap with band k - 1 to
+    // the middle of its overlap with band k + 1.
+    const std::size_t i = static_cast<std::size_t>(k - 1);
+    const double lo = k == 1 ? -std::numeric_limits<double>::infinity()
+                             : 0.5 * (limits[i].min_m + limits[i - 1].max_m);
+    const double hi = k == bands ? std::numeric_limits<double>::infinity()
+                                 : 0.5 * (limits[i].max_m + limits[i + 1].min_m);
+    const std::string dir = BandWorkspace(workspace, k) + "/dense/";
+    const io::Mesh band_mesh = io::ReadPly(dir + "meshed-poisson.ply");
+    std::vector<int> index(band_mesh.vertices.size(), -1);
+    std::size_t faces = 0;
+    for (const Eigen::Vector3i& f : band_mesh.faces) {
+      const double z = (band_mesh.vertices[static_cast<std::size_t>(f[0])].z() +
+                        band_mesh.vertices[static_cast<std::size_t>(f[1])].z() +
+                        band_mesh.vertices[static_cast<std::size_t>(f[2])].z()) /
+                       3;
+      if (z < lo || z >= hi) continue;
+      Eigen::Vector3i g;
+      for (int c = 0; c < 3; ++c) {
+        const auto v = static_cast<std::size_t>(f[c]);
+        if (index[v] < 0) {
+          index[v] = static_cast<int>(mesh.vertices.size());
+          mesh.vertices.push_back(band_mesh.vertices[v]);
+          if (!band_mesh.colors.empty()) mesh.colors.push_back(band_mesh.colors[v]);
+        }
+        g[c] = index[v];
+      }
+      mesh.faces.push_back(g);
+      ++faces;
+    }
+    const io::Mesh band_cloud = io::ReadPly(dir + "fused.ply");
+    std::size_t points = 0;
+    for (std::size_t v = 0; v < band_cloud.vertices.size(); ++v) {
+      const double z = band_cloud.vertices[v].z();
+      if (z < lo || z >= hi) continue;
+      cloud.vertices.push_back(band_cloud.vertices[v]);
+      if (!band_cloud.normals.empty()) cloud.normals.push_back(band_cloud.normals[v]);
+      if (!band_cloud.colors.empty()) cloud.colors.push_back(band_cloud.colors[v]);
+      ++points;
+    }
+    summary["bands"].push_back({{"band", k},
+                                {"keeps_z_m",
+                                 {std::isfinite(lo) ? nlohmann::json(lo) : nlohmann::json(),
+                                  std::isfinite(hi) ? nlohmann::json(hi) : nlohmann::json()}},
+                                {"faces", faces},
+                                {"fused_points", points}});
+  }
+  if (!mesh.colors.empty() && mesh.colors.size() != mesh.vertices.size()) mesh.colors.clear();
+  fs::create_directories(workspace + "/dense");
+  // Two array tasks may finish together: each file appears whole or not at all.
+  for (const auto& [name, m] :
+       {std::pair<std::string, const io::Mesh*>{"meshed-poisson.ply", &mesh},
+        {"fused.ply", &cloud}}) {
+    const std::string path = workspace + "/dense/" + name;
+    io::WritePly(path + ".tmp", *m);
+    fs::rename(path + ".tmp", path);
+  }
+  summary["overlap_m"] = overlap_m;
+  summary["mesh"] = {{"path", "dense/meshed-poisson.ply"},
+                     {"vertices", mesh.vertices.size()},
+                     {"faces", mesh.faces.size()}};
+  summary["fused_points"] = cloud.vertices.size();
+  io::WriteJsonFile(workspace + "/summary.json", summary);
+  return workspace + "/summary.json";
+}
+
 DenseJobSummary RunDenseJob(const io::Dataset& flight, const std::string& workspace,
                             const DenseJobOptions& options) {
-  return Job(flight, workspace, options).Run();
+  if (options.bands <= 1) return Job(flight, workspace, options, {}).Run();
+  if (const std::string e = options.Check(); !e.empty()) throw InputError(e);
+  const std::vector<HeightBand> bands =
+      SplitIntoBands(flight, options.bands, options.band_overlap_m);
+  DenseJobSummary all;
+  for (int k = 1; k <= options.bands; ++k) {
+    if (options.band > 0 && k != options.band) continue;
+    if (options.on_stage)
+      options.on_stage("band " + std::to_string(k) + " of " + std::to_string(options.bands) + ": " +
+                       BandText(bands[static_cast<std::size_t>(k - 1)]));
+    DenseJobSummary s =
+        Job(flight, BandWorkspace(workspace, k), options, bands[static_cast<std::size_t>(k - 1)])
+            .Run();
+    all.cuda = s.cuda;
+    all.backend = s.backend;
+    for (DenseStageRecord& r : s.stages) {
+      r.name = "band " + std::to_string(k) + " " + r.name;
+      all.stages.push_back(std::move(r));
+    }
+  }
+  // The merge, once every band is done (a job array's last task, or a run
+  // of all bands).
+  bool complete = true;
+  for (int k = 1; k <= options.bands; ++k)
+    complete = complete && fs::exists(BandWorkspace(workspace, k) + "/summary.json");
+  if (complete && (options.until.empty() || options.until == "import"))
+    all.summary_path = MergeDenseBands(workspace, options.bands, options.band_overlap_m);
+  return all;
 }
 
 }  // namespace flue::app

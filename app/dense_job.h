@@ -63,6 +63,15 @@ struct DenseJobOptions {
       10;  // COLMAP's PoissonMeshing.trim (its default): drops the closed surface's caps
   int cpu_every_nth = 1;             // the CPU path uses every Nth stereo pair of the flight
   recon::DenseFusionOptions fusion;  // the CPU path
+  // Beyond one machine: the flight split into `bands` bands of camera height
+  // (equal shares of the heights flown), each widened by band_overlap_m on
+  // both sides and run as a complete job in WORKSPACE/band_K (K = 1..bands),
+  // then merged. `band` > 0 runs only band K (one task of a job array); the
+  // merge runs once all bands are done. See docs/dense_cluster.md.
+  int bands = 1;
+  int band = 0;
+  double band_overlap_m = 0.5;
+  std::string project_db;  // the project's SQLite file to record the job in; empty: none
   ProgressCallback progress;
   std::function<void(const std::string&)> on_stage;  // "starting X", "X skipped (done)", ...
   std::string Check() const;
@@ -81,6 +90,15 @@ struct DenseJobSummary {
   std::string backend;       // "colmap" or "cpu"
   std::string summary_path;  // WORKSPACE/summary.json once import ran
 };
+
+// WORKSPACE/band_K.
+std::string BandWorkspace(const std::string& workspace, int band);
+
+// Joins the bands' meshes and fused points into WORKSPACE/dense/meshed-poisson.ply
+// and fused.ply: each band keeps the faces (points) between the middles of
+// its overlaps with its neighbours. Writes WORKSPACE/summary.json and returns
+// its path. Throws flue::Error naming a band whose results are missing.
+std::string MergeDenseBands(const std::string& workspace, int bands, double overlap_m);
 
 // The stage names in order for a backend ("cpu" or "colmap").
 std::vector<std::string> DenseStageNames(bool cpu);

@@ -34,6 +34,7 @@ int Run(int argc, char** argv) {
   app::AddMissionCommand(cli, context);
   app::AddUnwrapCommand(cli, context);
   app::AddDenseCommand(cli, context);
+  app::AddJobsCommand(cli, context);
 
   try {
     cli.parse(argc, argv);

@@ -19,6 +19,7 @@ add_library(flue_io
   mission_upload.cc
   pose_file.cc
   problem.cc
+  project_db.cc
   progress.cc
   rigid.cc
   stereo_rig.cc

@@ -15,6 +15,7 @@
 #include "io/colmap_model.h"
 #include "io/error.h"
 #include "io/mesh.h"
+#include "io/project_db.h"
 #include "io/subprocess.h"
 #include "io/text_table.h"
 #include "tests/io/flight_fixture.h"
@@ -132,7 +133,8 @@ TEST(DenseJob, AKilledRunResumesAtTheStageItWasIn) {
   // `flue dense` as a user runs it, killed (SIGTERM to its process group)
   // while COLMAP's feature_extractor runs.
   io::ProcessOptions p;
-  p.argv = {FLUE_BINARY, "dense", sim.root, "--out", ws, "--every", "1"};
+  const std::string project = dir / "project.db";
+  p.argv = {FLUE_BINARY, "dense", sim.root, "--out", ws, "--every", "1", "--project", project};
   p.log_path = dir / "flue.log";
   p.grace_s = 0;
   EXPECT_THROW(
@@ -143,11 +145,32 @@ TEST(DenseJob, AKilledRunResumesAtTheStageItWasIn) {
   ASSERT_TRUE(before["completed"].contains("export"));
   ASSERT_FALSE(before["completed"].contains("feature_extractor"));
 
+  {
+    // The killed job's process is gone: the project database says so.
+    const io::ProjectDatabase db(project);
+    ASSERT_EQ(db.Jobs().size(), 1u);
+    EXPECT_EQ(db.Jobs()[0].status, "interrupted");
+    const std::vector<io::StageRecord> stages = db.Stages(db.Jobs()[0].id);
+    ASSERT_EQ(stages.size(), 2u);
+    EXPECT_EQ(stages[0].status, "done");
+    EXPECT_EQ(stages[1].name, "feature_extractor");
+    EXPECT_EQ(stages[1].status, "interrupted");
+  }
+
   DenseJobOptions o;
   o.every_nth = 1;
   o.until = "matcher";
+  o.project_db = project;
   const DenseJobSummary s = RunDenseJob(sim.flight, ws, o);
   EXPECT_EQ(Ran(s), (std::vector<std::string>{"feature_extractor", "matcher"}));
+  const io::ProjectDatabase db(project);
+  ASSERT_EQ(db.Jobs().size(), 2u);
+  EXPECT_EQ(db.Jobs()[0].status, "done");
+  const std::vector<io::StageRecord> stages = db.Stages(db.Jobs()[0].id);
+  ASSERT_EQ(stages.size(), 3u);
+  EXPECT_EQ(stages[0].status, "kept");
+  EXPECT_EQ(stages[1].status, "done");
+  EXPECT_EQ(stages[1].log, ws + "/logs/feature_extractor.log");
   const nlohmann::json after = ReadJson(ws + "/flue_dense.json");
   EXPECT_EQ(after["completed"]["export"], before["completed"]["export"]);  // not redone
   EXPECT_TRUE(after["completed"].contains("matcher"));
@@ -171,6 +194,7 @@ TEST(DenseJob, FailuresNameTheStageAndItsLog) {
   }
 
   o.colmap = FakeColmap(dir, "echo 'Processed file [1/8]'\necho 'out of memory' >&2\nexit 3");
+  o.project_db = dir / "project.db";
   try {
     RunDenseJob(sim.flight, ws, o);
     FAIL() << "no error";
@@ -180,6 +204,15 @@ TEST(DenseJob, FailuresNameTheStageAndItsLog) {
     EXPECT_NE(m.find("exited with code 3"), std::string::npos) << m;
     EXPECT_NE(m.find("out of memory"), std::string::npos) << m;
     EXPECT_NE(m.find(ws + "/logs/feature_extractor.log"), std::string::npos) << m;
+  }
+  {
+    const io::ProjectDatabase db(o.project_db);
+    const io::JobRecord job = db.Jobs().at(0);
+    EXPECT_EQ(job.status, "failed");
+    EXPECT_NE(job.message.find("dense stage feature_extractor"), std::string::npos);
+    const std::vector<io::StageRecord> stages = db.Stages(job.id);
+    ASSERT_EQ(stages.size(), 2u);
+    EXPECT_EQ(stages[1].status, "failed");
   }
   // What the earlier stage made is kept.
   EXPECT_TRUE(ReadJson(ws + "/flue_dense.json")["completed"].contains("export"));
@@ -204,6 +237,67 @@ TEST(DenseJob, FailuresNameTheStageAndItsLog) {
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("--from export"), std::string::npos) << e.what();
   }
+}
+
+}  // namespace
+}  // namespace flue::app
+
+namespace flue::app {
+namespace {
+
+// Two height bands as two tasks of a job array: each a complete workspace
+// with only its cameras, the merge once both are done.
+TEST(DenseJob, HeightBandsRunAsSeparateJobsAndMerge) {
+  TempDir dir;
+  const SimulatedFlight sim =
+      SimulateMockup(dir / "flight", 640, 400, 0, dir / "flight/ground_truth/trajectory.csv");
+  DenseJobOptions o;
+  o.every_nth = 4;  // to COLMAP; every pair to the CPU path (every second: 88 -> 65 % complete)
+  o.poisson_depth = 8;
+  o.bands = 2;
+  o.band_overlap_m = 0.3;
+  const std::string ws = dir / "ws";
+  o.band = 2;
+  EXPECT_TRUE(RunDenseJob(sim.flight, ws, o).summary_path.empty());  // band 1 is not done
+  EXPECT_FALSE(fs::exists(ws + "/dense/meshed-poisson.ply"));
+  o.band = 1;
+  const DenseJobSummary s = RunDenseJob(sim.flight, ws, o);
+  ASSERT_EQ(s.summary_path, ws + "/summary.json");
+
+  // Each band exported only the cameras in its height range (plus overlap).
+  double top_of_1 = -1e9, bottom_of_2 = 1e9;
+  for (int k = 1; k <= 2; ++k) {
+    const io::ColmapModel m = io::ReadColmapText(BandWorkspace(ws, k) + "/sparse/export");
+    ASSERT_GE(m.images.size(), 8u);
+    for (const io::ColmapImage& image : m.images) {
+      const double z = image.cam_from_world.inverse().translation().z();
+      if (k == 1) top_of_1 = std::max(top_of_1, z);
+      if (k == 2) bottom_of_2 = std::min(bottom_of_2, z);
+    }
+  }
+  EXPECT_LT(bottom_of_2, top_of_1);               // they overlap...
+  EXPECT_LT(top_of_1 - bottom_of_2, 0.6 + 0.25);  // ...by about 2 x 0.3 m (and a cam1 offset)
+
+  const nlohmann::json merged = ReadJson(ws + "/summary.json");
+  const io::Mesh mesh = io::ReadPly(ws + "/dense/meshed-poisson.ply");
+  std::size_t faces = 0;
+  for (const nlohmann::json& b : merged["bands"]) faces += b["faces"].get<std::size_t>();
+  EXPECT_EQ(mesh.faces.size(), faces);
+  const double cut = merged["bands"][0]["keeps_z_m"][1].get<double>();
+  EXPECT_EQ(merged["bands"][1]["keeps_z_m"][0].get<double>(), cut);
+  std::vector<Eigen::Isometry3d> cams;
+  const Eigen::Isometry3d body_from_cam0 =
+      sim.flight.cameras[0].calibration.cam_from_body.inverse();
+  for (const io::StereoPair& p : sim.flight.stereo_pairs)
+    cams.push_back(sim.flight.BodyPoseAtFrame(0, p.frame0).world_from_body * body_from_cam0);
+  const io::testing::WallAccuracy a =
+      io::testing::MockupWallAccuracy(mesh, Eigen::Isometry3d::Identity(), *sim.flight.Rig(), cams);
+  std::printf(
+      "merged bands (cut at z = %.2f m): %zu faces, mean distance %.2f mm, completeness "
+      "%.1f %%\n",
+      cut, mesh.faces.size(), a.mean_mm, 100 * a.completeness);
+  EXPECT_LE(a.mean_mm, 10.0);
+  EXPECT_GE(a.completeness, 0.8);
 }
 
 }  // namespace

@@ -6,30 +6,15 @@
 #include <sqlite3.h>
 
 #include "io/error.h"
+#include "io/sqlite_statement.h"
 
 namespace flue::io {
 namespace {
 
-class Statement {
+class Statement : public SqliteStatement {
  public:
-  Statement(sqlite3* db, const std::string& path, const char* sql) : path_(path) {
-    if (sqlite3_prepare_v2(db, sql, -1, &stmt_, nullptr) != SQLITE_OK)
-      throw InputError(path + ": not a COLMAP database (" + sqlite3_errmsg(db) + ")");
-  }
-  Statement(const Statement&) = delete;
-  Statement& operator=(const Statement&) = delete;
-  ~Statement() { sqlite3_finalize(stmt_); }
-  sqlite3_stmt* get() { return stmt_; }
-  bool Step() {
-    const int rc = sqlite3_step(stmt_);
-    if (rc == SQLITE_ROW) return true;
-    if (rc == SQLITE_DONE) return false;
-    throw IoError(path_ + ": " + sqlite3_errmsg(sqlite3_db_handle(stmt_)));
-  }
-
- private:
-  std::string path_;
-  sqlite3_stmt* stmt_ = nullptr;
+  Statement(sqlite3* db, const std::string& path, const char* sql)
+      : SqliteStatement(db, path, sql, "a COLMAP database") {}
 };
 
 }  // namespace

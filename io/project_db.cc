@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include "io/error.h"
+#include "io/sqlite_statement.h"
 
 namespace flue::io {
 namespace {
@@ -16,44 +17,11 @@ double NowUnixS() {
   return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
 }
 
-class Statement {
+// Every statement's error names the file as a project database.
+class Statement : public SqliteStatement {
  public:
-  Statement(sqlite3* db, const std::string& path, const char* sql) : db_(db), path_(path) {
-    if (sqlite3_prepare_v2(db, sql, -1, &stmt_, nullptr) != SQLITE_OK)
-      throw InputError(path + ": not a flue project database (" + sqlite3_errmsg(db) + ")");
-  }
-  Statement(const Statement&) = delete;
-  Statement& operator=(const Statement&) = delete;
-  ~Statement() { sqlite3_finalize(stmt_); }
-  Statement& Bind(int i, const std::string& v) {
-    sqlite3_bind_text(stmt_, i, v.c_str(), -1, SQLITE_TRANSIENT);
-    return *this;
-  }
-  Statement& Bind(int i, double v) {
-    sqlite3_bind_double(stmt_, i, v);
-    return *this;
-  }
-  Statement& Bind(int i, std::int64_t v) {
-    sqlite3_bind_int64(stmt_, i, v);
-    return *this;
-  }
-  bool Step() {
-    const int rc = sqlite3_step(stmt_);
-    if (rc == SQLITE_ROW) return true;
-    if (rc == SQLITE_DONE) return false;
-    throw IoError(path_ + ": " + sqlite3_errmsg(db_));
-  }
-  std::string Text(int i) {
-    const unsigned char* t = sqlite3_column_text(stmt_, i);
-    return t != nullptr ? reinterpret_cast<const char*>(t) : "";
-  }
-  double Double(int i) { return sqlite3_column_double(stmt_, i); }
-  std::int64_t Int(int i) { return sqlite3_column_int64(stmt_, i); }
-
- private:
-  sqlite3* db_;
-  std::string path_;
-  sqlite3_stmt* stmt_ = nullptr;
+  Statement(sqlite3* db, const std::string& path, const char* sql)
+      : SqliteStatement(db, path, sql, "a flue project database") {}
 };
 
 // A process that recorded "running" and is gone was killed.

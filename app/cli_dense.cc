@@ -47,7 +47,7 @@ void AddDenseCommand(CLI::App& app, CommandContext& context) {
                   "Dense stereo: colmap (patch_match_stereo, needs CUDA), cpu (flue's SGBM "
                   "stereo with the known poses), auto (colmap when it has CUDA)")
       ->transform(CLI::CheckedTransformer(backends, CLI::ignore_case))
-      ->capture_default_str();
+      ->option_text("auto|colmap|cpu (default auto)");
   cmd->add_option("--bands", options->bands,
                   "Split the flight into this many bands of camera height, each a complete job "
                   "in WORKSPACE/band_K, merged at the end (see docs/dense_cluster.md)")

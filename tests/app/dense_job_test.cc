@@ -302,3 +302,54 @@ TEST(DenseJob, HeightBandsRunAsSeparateJobsAndMerge) {
 
 }  // namespace
 }  // namespace flue::app
+
+namespace flue::app {
+namespace {
+
+// Where COLMAP has CUDA its dense stages run instead of flue's, and their
+// output is checked too: this COLMAP is the real one for everything but its
+// banner (it claims CUDA) and patch_match_stereo, which writes nothing and
+// exits 0.
+TEST(DenseJob, ColmapDenseStagesWithoutOutputFail) {
+  const std::string colmap = io::FindProgram("colmap");
+  ASSERT_FALSE(colmap.empty()) << "colmap is not installed (./scripts/setup.sh installs it)";
+  TempDir dir;
+  const SimulatedFlight sim = SimulateMockup(dir / "flight", 640, 400, 24);
+  const std::string fake = dir / "colmap_with_cuda";
+  io::testing::WriteFile(fake,
+                         "#!/bin/sh\ncase \"$1\" in\n"
+                         "  -h) echo 'COLMAP 3.8 -- (Commit Unknown on Unknown with CUDA)';;\n"
+                         "  patch_match_stereo) echo 'Processing view 1 / 9';;\n"
+                         "  *) exec " +
+                             colmap + " \"$@\";;\nesac\n");
+  fs::permissions(fake, fs::perms::owner_all);
+  DenseJobOptions o;
+  o.colmap = fake;
+  o.every_nth = 1;
+  const std::string ws = dir / "ws";
+  try {
+    RunDenseJob(sim.flight, ws, o);
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("dense stage patch_match_stereo: no geometric depth maps"), std::string::npos)
+        << m;
+    EXPECT_NE(m.find(ws + "/logs/patch_match_stereo.log"), std::string::npos) << m;
+  }
+  const nlohmann::json state = ReadJson(ws + "/flue_dense.json");
+  EXPECT_EQ(state["backend"], "colmap");
+  EXPECT_TRUE(state["completed"].contains("image_undistorter"));
+  EXPECT_FALSE(state["completed"].contains("patch_match_stereo"));
+  EXPECT_NE(io::ReadTextFile(ws + "/logs/patch_match_stereo.log").find("--workspace_path"),
+            std::string::npos);
+
+  // The same workspace with COLMAP without CUDA: the sparse stages are kept
+  // and flue's CPU path takes over the dense ones.
+  o.colmap = "colmap";
+  o.until = "cpu_stereo";
+  EXPECT_EQ(Ran(RunDenseJob(sim.flight, ws, o)), (std::vector<std::string>{"cpu_stereo"}));
+  EXPECT_GT(io::ReadPly(ws + "/dense/fused.ply").vertices.size(), 10000u);
+}
+
+}  // namespace
+}  // namespace flue::app

@@ -39,6 +39,9 @@ void AddDenseCommand(CLI::App& app, CommandContext& context) {
   cmd->add_option("--until", options->until, "Stop after this stage");
   cmd->add_option("--every", options->every_nth, "Export every Nth stereo pair")
       ->capture_default_str();
+  cmd->add_option("--pairs-per-image", options->max_pairs_per_image,
+                  "Matcher: each image is matched with at most this many overlapping ones")
+      ->capture_default_str();
   cmd->add_option("--colmap", options->colmap, "The COLMAP program")->capture_default_str();
   const std::map<std::string, DenseBackend> backends = {{"auto", DenseBackend::kAuto},
                                                         {"colmap", DenseBackend::kColmap},

@@ -39,6 +39,14 @@ nlohmann::json ReadJson(const std::string& path) {
   }
 }
 
+std::string BandText(const HeightBand& b) {
+  if (!std::isfinite(b.min_m) && !std::isfinite(b.max_m)) return "all heights";
+  const auto text = [](double v) {
+    return std::isfinite(v) ? std::to_string(std::lround(v * 1000)) + " mm" : std::string("any");
+  };
+  return "heights " + text(b.min_m) + " to " + text(b.max_m);
+}
+
 // What flue_dense.json records: which flight and export the workspace holds,
 // and the stages completed, in order.
 struct State {
@@ -56,7 +64,7 @@ State LoadState(const std::string& path) {
   try {
     s.flight = j.at("flight").get<std::string>();
     s.every_nth = j.at("every_nth").get<int>();
-    s.band = j.value("band", "all");
+    s.band = j.value("band", BandText({}));
     s.backend = j.value("backend", "");
     s.completed = j.at("completed");
   } catch (const nlohmann::json::exception& e) {
@@ -78,14 +86,6 @@ void SaveState(const std::string& path, const State& s) {
   std::error_code ec;
   fs::rename(path + ".tmp", path, ec);
   if (ec) throw IoError(path + ": cannot write: " + ec.message());
-}
-
-std::string BandText(const HeightBand& b) {
-  if (!std::isfinite(b.min_m) && !std::isfinite(b.max_m)) return "all heights";
-  const auto text = [](double v) {
-    return std::isfinite(v) ? std::to_string(std::lround(v * 1000)) + " mm" : std::string("any");
-  };
-  return "heights " + text(b.min_m) + " to " + text(b.max_m);
 }
 
 // "[12/80]" (feature extraction, undistortion, fusion) or "view 12 / 80"
@@ -432,10 +432,9 @@ DenseJobSummary Job::Run() {
   const bool fresh = o_.from == "export" || state.completed.empty();
   const std::string band = BandText(band_);
   if (!fresh && (state.flight != root || state.every_nth != o_.every_nth || state.band != band))
-    throw InputError(ws_ + " holds the export of " + state.flight + " (every " +
-                     std::to_string(state.every_nth) + ". pair, cameras at " + state.band +
-                     "), not of " + root + " (every " + std::to_string(o_.every_nth) +
-                     ". pair, cameras at " + band +
+    throw InputError(ws_ + " holds the export of " + state.flight + " (--every " +
+                     std::to_string(state.every_nth) + ", cameras at " + state.band + "), not of " +
+                     root + " (--every " + std::to_string(o_.every_nth) + ", cameras at " + band +
                      "): use another workspace, or --from export to replace it");
   state.flight = root;
   state.every_nth = o_.every_nth;

@@ -39,6 +39,9 @@ void AddDenseCommand(CLI::App& app, CommandContext& context) {
   cmd->add_option("--until", options->until, "Stop after this stage");
   cmd->add_option("--every", options->every_nth, "Export every Nth stereo pair")
       ->capture_default_str();
+  cmd->add_option("--sift-features", options->sift_features,
+                  "feature_extractor: at most this many SIFT features per image")
+      ->capture_default_str();
   cmd->add_option("--pairs-per-image", options->max_pairs_per_image,
                   "Matcher: each image is matched with at most this many overlapping ones")
       ->capture_default_str();

@@ -221,7 +221,8 @@ void Job::RunStage(const std::string& name) {
     Colmap(name, {"feature_extractor", "--database_path", db, "--image_path", Path("images"),
                   "--ImageReader.single_camera_per_folder", "1", "--ImageReader.camera_model",
                   io::ToColmapCamera(Exported().cameras[0]).model, "--SiftExtraction.use_gpu", "0",
-                  "--SiftExtraction.num_threads", threads_});
+                  "--SiftExtraction.num_threads", threads_, "--SiftExtraction.max_num_features",
+                  std::to_string(o_.sift_features)});
     const io::ColmapModel known = KnownModel(Exported(), db);
     io::WriteColmapText(Path("sparse/known"), known);
   } else if (name == "matcher") {
@@ -544,7 +545,8 @@ std::string DenseJobOptions::Check() const {
   if (band < 0 || band > bands) return "--band: 1 to --bands (0: all)";
   if (!(band_overlap_m >= 0)) return "--band-overlap must not be negative";
   if (!(pair_depth_m > 0)) return "pair depth must be positive";
-  if (max_pairs_per_image < 1) return "at least one pair per image";
+  if (max_pairs_per_image < 1) return "--pairs-per-image: at least 1";
+  if (sift_features < 100) return "--sift-features: at least 100";
   if (poisson_depth < 5 || poisson_depth > 16) return "--poisson-depth: 5 to 16";
   if (!(poisson_trim >= 0)) return "--poisson-trim must not be negative";
   if (const std::string e = fusion.Check(); !e.empty()) return "CPU stereo: " + e;

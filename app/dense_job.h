@@ -52,6 +52,7 @@ struct DenseJobOptions {
   std::string until;                           // stop after this stage; empty: the last
   DenseBackend backend = DenseBackend::kAuto;  // kAuto: COLMAP's when it has CUDA
   int threads = 2;                             // for COLMAP and the CPU path
+  int sift_features = 8192;   // COLMAP's SiftExtraction.max_num_features (its default)
   double pair_depth_m = 1.5;  // views overlap where their axes meet the wall this far out
   int max_pairs_per_image = 20;
   // bundle_adjuster's refinement is not used by the dense stages when it moves

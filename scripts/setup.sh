@@ -95,12 +95,13 @@ case "$action" in
     "$build_dir/app/flue" unwrap "$build_dir/sample_fast/mesh.ply" --cone --mm-per-px 4 \
       --out "$build_dir/sample_wall"
     # The dense job on the devignetted, cropped flight with the refined poses
-    # (resumes if interrupted; thinned so the demo stays in minutes: 8 matched
-    # pairs per image, every 2nd pair to the CPU stereo, 1 cm fusion grid),
+    # (resumes if interrupted; thinned so the demo stays in minutes: 2048 SIFT
+    # features and 3 matched pairs per image, every 2nd pair to the CPU stereo,
+    # a 1 cm fusion grid),
     # then its mesh unwrapped on the fast mesh's pixel grid.
     "$build_dir/app/flue" dense "$build_dir/sample_devignette/flight" \
       --poses "$build_dir/sample_fast/trajectory.tum" --out "$build_dir/sample_dense" \
-      --pairs-per-image 8 --cpu-every 2 --voxel 0.01 --poisson-depth 10 \
+      --sift-features 2048 --pairs-per-image 3 --cpu-every 2 --voxel 0.01 --poisson-depth 10 \
       --project "$build_dir/sample_project.db"
     "$build_dir/app/flue" unwrap "$build_dir/sample_dense/dense/meshed-poisson.ply" --mm-per-px 4 \
       --axis-from "$build_dir/sample_wall/wall.json" --out "$build_dir/sample_wall_dense"

@@ -61,10 +61,15 @@ void AddUnwrapCommand(CLI::App& app, CommandContext& context) {
       const WallOrthoimageSummary s = RenderWallOrthoimage(mesh, *out_dir, *options);
       context.progress->Finish();
       std::cout << "unwrapped " << s.faces << " faces (" << s.seam_faces
-                << " across the seam): axis radius " << s.axis.radius_m << " m, "
-                << 100 * s.fit.inlier_fraction << " % inliers; wall " << s.width_px << " x "
-                << s.height_px << " px at " << s.mm_per_px << " mm/px, " << s.tiles_rendered
-                << " GL tiles in " << s.seconds_total << " s; wrote " << *out_dir << "/wall.json\n";
+                << " across the seam): axis radius " << s.axis.radius_m << " m, ";
+      if (axis_from->empty()) {
+        std::cout << 100 * s.fit.inlier_fraction << " % inliers";
+      } else {
+        std::cout << "axis from " << *axis_from;
+      }
+      std::cout << "; wall " << s.width_px << " x " << s.height_px << " px at " << s.mm_per_px
+                << " mm/px, " << s.tiles_rendered << " GL tiles in " << s.seconds_total
+                << " s; wrote " << *out_dir << "/wall.json\n";
       return kExitOk;
     };
   });

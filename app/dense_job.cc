@@ -218,13 +218,13 @@ void Job::RunStage(const std::string& name) {
       o_.on_stage("export: " + std::to_string(e.skipped.size()) + " frames without a pose skipped");
   } else if (name == "feature_extractor") {
     fs::remove(db);  // a rerun starts from a clean database
+    const io::ColmapModel exported = Exported();
     Colmap(name, {"feature_extractor", "--database_path", db, "--image_path", Path("images"),
                   "--ImageReader.single_camera_per_folder", "1", "--ImageReader.camera_model",
-                  io::ToColmapCamera(Exported().cameras[0]).model, "--SiftExtraction.use_gpu", "0",
+                  io::ToColmapCamera(exported.cameras[0]).model, "--SiftExtraction.use_gpu", "0",
                   "--SiftExtraction.num_threads", threads_, "--SiftExtraction.max_num_features",
                   std::to_string(o_.sift_features)});
-    const io::ColmapModel known = KnownModel(Exported(), db);
-    io::WriteColmapText(Path("sparse/known"), known);
+    io::WriteColmapText(Path("sparse/known"), KnownModel(exported, db));
   } else if (name == "matcher") {
     const std::size_t pairs =
         WriteMatchPairs(Exported(), Path("pairs.txt"), o_.pair_depth_m, o_.max_pairs_per_image);
@@ -283,15 +283,16 @@ void Job::RunStage(const std::string& name) {
       RunCpuStereo();
     }
     // stereo_fusion without depth maps writes an empty PLY and exits 0.
-    const io::Mesh fused = io::ReadPly(Path("dense/fused.ply"));
-    if (fused.vertices.empty()) Fail(name, "dense/fused.ply has no points");
+    if (!fs::exists(Path("dense/fused.ply")) ||
+        io::ReadPlyCounts(Path("dense/fused.ply")).vertices == 0)
+      Fail(name, "dense/fused.ply has no points");
   } else if (name == "poisson_mesher") {
     Colmap(name, {"poisson_mesher", "--input_path", Path("dense/fused.ply"), "--output_path",
                   Path("dense/meshed-poisson.ply"), "--PoissonMeshing.depth",
                   std::to_string(o_.poisson_depth), "--PoissonMeshing.trim",
                   std::to_string(o_.poisson_trim), "--PoissonMeshing.num_threads", threads_});
     if (!fs::exists(Path("dense/meshed-poisson.ply")) ||
-        io::ReadPly(Path("dense/meshed-poisson.ply")).faces.empty())
+        io::ReadPlyCounts(Path("dense/meshed-poisson.ply")).faces == 0)
       Fail(name, "dense/meshed-poisson.ply has no faces");
   } else if (name == "import") {
     Import();
@@ -409,12 +410,12 @@ void Job::Import() {
                                     {"model", cc.model},
                                     {"params", cc.params}});
   }
-  const io::Mesh fused = io::ReadPly(Path("dense/fused.ply"));
-  const io::Mesh mesh = io::ReadPly(Path("dense/meshed-poisson.ply"));
-  j["fused_points"] = fused.vertices.size();
-  j["mesh"] = {{"path", "dense/meshed-poisson.ply"},
-               {"vertices", mesh.vertices.size()},
-               {"faces", mesh.faces.size()}};
+  // Counts from the headers: the fused cloud of a real flight is hundreds of MB.
+  const io::PlyCounts fused = io::ReadPlyCounts(Path("dense/fused.ply"));
+  const io::PlyCounts mesh = io::ReadPlyCounts(Path("dense/meshed-poisson.ply"));
+  j["fused_points"] = fused.vertices;
+  j["mesh"] = {
+      {"path", "dense/meshed-poisson.ply"}, {"vertices", mesh.vertices}, {"faces", mesh.faces}};
   const State state = LoadState(Path(kStateFile));
   j["stages"] = state.completed;
   io::WriteJsonFile(Path("summary.json"), j);

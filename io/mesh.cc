@@ -130,16 +130,17 @@ void StoreVertexValue(Mesh& mesh, std::size_t i, const std::string& name, double
   if (name == "blue") mesh.colors[i][2] = static_cast<std::uint8_t>(v);
 }
 
-}  // namespace
+struct PlyHeader {
+  bool ascii = false;
+  std::vector<PlyElement> elements;
+};
 
-Mesh ReadPly(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ": cannot open for reading (missing or unreadable)");
+// Reads the header up to end_header; `in` is left at the first data byte.
+PlyHeader ReadPlyHeader(std::istream& in, const std::string& path) {
   std::string line;
   if (!std::getline(in, line) || Trim(line) != "ply") throw InputError(path + ": not a PLY file");
   bool header_ends = false;
-  bool ascii = false;
-  std::vector<PlyElement> elements;
+  PlyHeader header;
   for (int number = 2; std::getline(in, line); ++number) {
     std::istringstream words{std::string(Trim(line))};
     std::string keyword;
@@ -149,7 +150,7 @@ Mesh ReadPly(const std::string& path) {
       std::string format;
       words >> format;
       if (format == "ascii") {
-        ascii = true;
+        header.ascii = true;
       } else if (format != "binary_little_endian") {
         throw InputError(at + "PLY format '" + format +
                          "' is not supported (use ascii or binary_little_endian)");
@@ -158,9 +159,9 @@ Mesh ReadPly(const std::string& path) {
       PlyElement e;
       words >> e.name >> e.count;
       if (!words) throw InputError(at + "malformed element line");
-      elements.push_back(e);
+      header.elements.push_back(e);
     } else if (keyword == "property") {
-      if (elements.empty()) throw InputError(at + "property before any element");
+      if (header.elements.empty()) throw InputError(at + "property before any element");
       PlyProperty p;
       words >> p.type;
       if (p.type == "list") words >> p.list_size >> p.type;
@@ -168,13 +169,39 @@ Mesh ReadPly(const std::string& path) {
       if (!words || TypeSize(p.type) == 0 || (!p.list_size.empty() && TypeSize(p.list_size) == 0)) {
         throw InputError(at + "malformed property line");
       }
-      elements.back().properties.push_back(p);
+      header.elements.back().properties.push_back(p);
     } else if (keyword == "end_header") {
       header_ends = true;
       break;
     }
   }
   if (!header_ends) throw InputError(path + ": the PLY header has no end_header (truncated?)");
+  return header;
+}
+
+std::ifstream OpenPly(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path + ": cannot open for reading (missing or unreadable)");
+  return in;
+}
+
+}  // namespace
+
+PlyCounts ReadPlyCounts(const std::string& path) {
+  std::ifstream in = OpenPly(path);
+  PlyCounts counts;
+  for (const PlyElement& e : ReadPlyHeader(in, path).elements) {
+    if (e.name == "vertex") counts.vertices = e.count;
+    if (e.name == "face") counts.faces = e.count;
+  }
+  return counts;
+}
+
+Mesh ReadPly(const std::string& path) {
+  std::ifstream in = OpenPly(path);
+  const PlyHeader header = ReadPlyHeader(in, path);
+  const bool ascii = header.ascii;
+  const std::vector<PlyElement>& elements = header.elements;
   Mesh mesh;
   for (const PlyElement& e : elements) {
     const bool vertex = e.name == "vertex", face = e.name == "face";

@@ -32,4 +32,12 @@ void WritePly(const std::string& path, const Mesh& mesh);
 // flue::InputError naming the file and what is wrong for a malformed PLY.
 Mesh ReadPly(const std::string& path);
 
+// The element counts a PLY header declares, without reading the data (a
+// stage's output check on a 400 MB point cloud). Same errors as ReadPly for
+// the header.
+struct PlyCounts {
+  std::size_t vertices = 0, faces = 0;
+};
+PlyCounts ReadPlyCounts(const std::string& path);
+
 }  // namespace flue::io

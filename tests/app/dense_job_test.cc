@@ -6,6 +6,7 @@
 
 #include <chrono>
 #include <filesystem>
+#include <functional>
 #include <thread>
 
 #include <gtest/gtest.h>
@@ -44,6 +45,18 @@ std::string FakeColmap(const TempDir& dir, const std::string& body) {
                              body + "\n");
   fs::permissions(path, fs::perms::owner_all);
   return path;
+}
+
+// The message of the error of type E that `run` throws; a test failure if it throws none.
+template <typename E>
+std::string MessageOf(const std::function<void()>& run) {
+  try {
+    run();
+  } catch (const E& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "no error";
+  return {};
 }
 
 std::vector<std::string> Ran(const DenseJobSummary& s) {
@@ -183,28 +196,22 @@ TEST(DenseJob, FailuresNameTheStageAndItsLog) {
   DenseJobOptions o;
   o.every_nth = 1;
   const std::string ws = dir / "ws";
+  const auto run = [&](const io::Dataset& flight) {
+    return [&, f = &flight] { RunDenseJob(*f, ws, o); };
+  };
 
   o.colmap = dir / "no_such_colmap";
-  try {
-    RunDenseJob(sim.flight, ws, o);
-    FAIL() << "no error";
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("program not found"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("--colmap"), std::string::npos) << e.what();
-  }
+  std::string m = MessageOf<InputError>(run(sim.flight));
+  EXPECT_NE(m.find("program not found"), std::string::npos) << m;
+  EXPECT_NE(m.find("--colmap"), std::string::npos) << m;
 
   o.colmap = FakeColmap(dir, "echo 'Processed file [1/8]'\necho 'out of memory' >&2\nexit 3");
   o.project_db = dir / "project.db";
-  try {
-    RunDenseJob(sim.flight, ws, o);
-    FAIL() << "no error";
-  } catch (const Error& e) {
-    const std::string m = e.what();
-    EXPECT_NE(m.find("dense stage feature_extractor"), std::string::npos) << m;
-    EXPECT_NE(m.find("exited with code 3"), std::string::npos) << m;
-    EXPECT_NE(m.find("out of memory"), std::string::npos) << m;
-    EXPECT_NE(m.find(ws + "/logs/feature_extractor.log"), std::string::npos) << m;
-  }
+  m = MessageOf<Error>(run(sim.flight));
+  EXPECT_NE(m.find("dense stage feature_extractor"), std::string::npos) << m;
+  EXPECT_NE(m.find("exited with code 3"), std::string::npos) << m;
+  EXPECT_NE(m.find("out of memory"), std::string::npos) << m;
+  EXPECT_NE(m.find(ws + "/logs/feature_extractor.log"), std::string::npos) << m;
   {
     const io::ProjectDatabase db(o.project_db);
     const io::JobRecord job = db.Jobs().at(0);
@@ -220,23 +227,15 @@ TEST(DenseJob, FailuresNameTheStageAndItsLog) {
 
   // Exit code 0 but no database: an empty output is a failure too.
   o.colmap = FakeColmap(dir, "exit 0");
-  try {
-    RunDenseJob(sim.flight, ws, o);
-    FAIL() << "no error";
-  } catch (const Error& e) {
-    const std::string m = e.what();
-    EXPECT_NE(m.find("dense stage feature_extractor"), std::string::npos) << m;
-    EXPECT_NE(m.find("database"), std::string::npos) << m;
-  }
+  m = MessageOf<Error>(run(sim.flight));
+  EXPECT_NE(m.find("dense stage feature_extractor"), std::string::npos) << m;
+  EXPECT_NE(m.find("database"), std::string::npos) << m;
 
   // A workspace of another flight is refused, not overwritten.
   const SimulatedFlight other = SimulateMockup(dir / "other", 320, 200, 8);
-  try {
-    RunDenseJob(other.flight, ws, o);
-    FAIL() << "no error";
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("--from export"), std::string::npos) << e.what();
-  }
+  m = MessageOf<InputError>(run(other.flight));
+  EXPECT_NE(m.find("--from export"), std::string::npos) << m;
+  EXPECT_EQ(io::ReadColmapText(ws + "/sparse/export").images.size(), 16u);
 }
 
 }  // namespace
@@ -327,15 +326,10 @@ TEST(DenseJob, ColmapDenseStagesWithoutOutputFail) {
   o.colmap = fake;
   o.every_nth = 1;
   const std::string ws = dir / "ws";
-  try {
-    RunDenseJob(sim.flight, ws, o);
-    FAIL() << "no error";
-  } catch (const Error& e) {
-    const std::string m = e.what();
-    EXPECT_NE(m.find("dense stage patch_match_stereo: no geometric depth maps"), std::string::npos)
-        << m;
-    EXPECT_NE(m.find(ws + "/logs/patch_match_stereo.log"), std::string::npos) << m;
-  }
+  const std::string m = MessageOf<Error>([&] { RunDenseJob(sim.flight, ws, o); });
+  EXPECT_NE(m.find("dense stage patch_match_stereo: no geometric depth maps"), std::string::npos)
+      << m;
+  EXPECT_NE(m.find(ws + "/logs/patch_match_stereo.log"), std::string::npos) << m;
   const nlohmann::json state = ReadJson(ws + "/flue_dense.json");
   EXPECT_EQ(state["backend"], "colmap");
   EXPECT_TRUE(state["completed"].contains("image_undistorter"));

@@ -31,6 +31,22 @@ Eigen::Matrix3d RectifyingRotation(const Eigen::Vector3d& baseline_dir,
   return rect_from_cam0;
 }
 
+// Largest |x| and |y| (pixels from the centre, at focal length `focal`) of
+// `camera`'s border pixels seen through `target_from_camera`.
+Eigen::Vector2d BorderExtent(const Camera& camera, const Eigen::Matrix3d& target_from_camera,
+                             double focal) {
+  Eigen::Vector2d extent = Eigen::Vector2d::Zero();
+  const auto add = [&](double x, double y) {
+    const Eigen::Vector3d r = target_from_camera * camera.Unproject({x, y});
+    if (r.z() <= 1e-6 * r.norm()) return;  // beyond 90 degrees: no pinhole holds it
+    extent = extent.cwiseMax(Eigen::Vector2d(std::abs(r.x() / r.z()), std::abs(r.y() / r.z())));
+  };
+  const double w = camera.width() - 0.5, h = camera.height() - 0.5;
+  for (double x = -0.5; x <= w; x += 1) add(x, -0.5), add(x, h);
+  for (double y = -0.5; y <= h; y += 1) add(-0.5, y), add(w, y);
+  return focal * extent;
+}
+
 }  // namespace
 
 StereoRectification RectifyStereo(const StereoRig& rig, const RectificationOptions& options) {
@@ -60,11 +76,19 @@ StereoRectification RectifyStereo(const StereoRig& rig, const RectificationOptio
   out.rect1_from_cam1 = out.rect0_from_cam0 * cam1_r_cam0.transpose();
   out.cam1_in_rect0 = out.rect0_from_cam0 * c1;
 
-  const int width = options.width > 0 ? options.width : rig.cam0.width();
-  const int height = options.height > 0 ? options.height : rig.cam0.height();
+  int width = options.width > 0 ? options.width : rig.cam0.width();
+  int height = options.height > 0 ? options.height : rig.cam0.height();
   const auto& k0 = rig.cam0.intrinsics();
   const auto& k1 = rig.cam1.intrinsics();
   const double focal = options.focal_scale * std::min({k0.fx, k0.fy, k1.fx, k1.fy});
+  if (options.cover_input) {
+    // Pixel centres run from 0 to size - 1 around the centre (size - 1) / 2.
+    const Eigen::Vector2d extent =
+        BorderExtent(rig.cam0, out.rect0_from_cam0, focal)
+            .cwiseMax(BorderExtent(rig.cam1, out.rect1_from_cam1, focal));
+    width = std::max(width, static_cast<int>(std::ceil(2 * extent.x())) + 1);
+    height = std::max(height, static_cast<int>(std::ceil(2 * extent.y())) + 1);
+  }
   out.rectified = Camera(width, height, {focal, focal, (width - 1) / 2.0, (height - 1) / 2.0});
   if (options.compute_maps) {
     out.maps0 = UndistortRectifyMaps(rig.cam0, out.rect0_from_cam0, out.rectified);

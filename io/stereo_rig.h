@@ -34,6 +34,11 @@ struct RectificationOptions {
   // Focal length of the rectified cameras relative to the smaller input focal
   // length; < 1 keeps more of the distorted border. Range (0, 4].
   double focal_scale = 1.0;
+  // Grow the rectified images (focal length and centre kept) until every pixel
+  // of both input images lands inside them. Without it a distorted lens's
+  // border, or a rig's relative rotation, falls outside: harmless where other
+  // views cover it, lost at the edge of a flight's coverage.
+  bool cover_input = false;
   // Also compute cv::remap tables (costs one projection per pixel).
   bool compute_maps = true;
 };

@@ -68,7 +68,11 @@ io::Mesh FuseStereoDepth(const io::StereoRig& rig,
   const std::size_t n = world_from_cam0.size();
   if (n < 2)
     throw InputError("dense fusion needs at least 2 stereo pairs, got " + std::to_string(n));
-  const io::StereoRectification rect = io::RectifyStereo(rig);
+  // Every input pixel gets a depth: the edges of a flight's coverage are seen
+  // by no other view that could fill them in.
+  io::RectificationOptions rectification;
+  rectification.cover_input = true;
+  const io::StereoRectification rect = io::RectifyStereo(rig, rectification);
   const io::Camera& camera = rect.rectified;
   const Eigen::Matrix3d cam0_from_rect0 = rect.rect0_from_cam0.transpose();
   DenseFusionSummary s;

@@ -126,11 +126,13 @@ TEST(DenseJob, ColmapWithKnownPosesThenCpuStereoMeetsTheMockupTruth) {
       "dense mesh: %zu vertices, %zu faces; mean distance to the true wall %.2f mm; "
       "completeness %.1f %% of %zu seen samples\n",
       mesh.vertices.size(), mesh.faces.size(), a.mean_mm, 100 * a.completeness, a.seen);
-  // The issue asks for <= 5 mm (measured 3.0) and >= 95 % (measured 93.3 %:
-  // the mock-up's door, whose only texture is a 2 mm grain, finer than these
-  // 2.6 mm pixels, comes out at the wall's level, 3 cm in front of it).
+  // The issue asks for <= 5 mm and >= 95 % (measured 3.0 mm, 96.1 %). Most of
+  // what is missing is the mock-up's door, whose only texture is a 2 mm grain,
+  // finer than these 2.6 mm pixels: it comes out at the wall's level, 3 cm in
+  // front of it. The rest are the strips where the helix starts and ends, seen
+  // by one stereo pair only, which no neighbour can confirm.
   EXPECT_LE(a.mean_mm, 5.0);
-  EXPECT_GE(a.completeness, 0.9);
+  EXPECT_GE(a.completeness, 0.95);
 
   // A rerun finds everything done; --from reruns that stage and what follows.
   EXPECT_TRUE(Ran(RunDenseJob(sim.flight, ws, o)).empty());

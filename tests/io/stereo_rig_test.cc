@@ -91,6 +91,32 @@ TEST(StereoRig, RemapTablesPointAtTheSourcePixel) {
   }
 }
 
+// Every pixel of both inputs, border included, lands inside the grown
+// rectified images; without the option the distorted border does not.
+TEST(StereoRig, CoverInputKeepsEveryInputPixel) {
+  const StereoRig rig = VerticalRig();
+  const auto outside = [&](const StereoRectification& rect) {
+    int n = 0;
+    for (const auto& [camera, rect_from_cam] :
+         {std::pair{&rig.cam0, rect.rect0_from_cam0}, std::pair{&rig.cam1, rect.rect1_from_cam1}})
+      for (int v = 0; v < camera->height(); ++v)
+        for (int u = 0; u < camera->width(); u += (v == 0 || v == camera->height() - 1) ? 1 : 639) {
+          const auto p = rect.rectified.Project(rect_from_cam * camera->Unproject({u, v}));
+          n += p && rect.rectified.Contains(*p) ? 0 : 1;
+        }
+    return n;
+  };
+  const StereoRectification plain = RectifyStereo(rig, {.compute_maps = false});
+  const StereoRectification grown =
+      RectifyStereo(rig, {.cover_input = true, .compute_maps = false});
+  EXPECT_GT(outside(plain), 100);
+  EXPECT_EQ(outside(grown), 0);
+  EXPECT_EQ(grown.rectified.intrinsics().fx, plain.rectified.intrinsics().fx);
+  EXPECT_GT(grown.rectified.width(), 640);
+  EXPECT_LT(grown.rectified.width(), 800);  // grown by the border, not more
+  EXPECT_NEAR(grown.rectified.intrinsics().cx, (grown.rectified.width() - 1) / 2.0, 1e-12);
+}
+
 TEST(StereoRig, ZeroBaselineIsRejected) {
   StereoRig rig = VerticalRig();
   rig.cam1_from_cam0.translation().setZero();

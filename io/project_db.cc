@@ -1,7 +1,10 @@
 #include "io/project_db.h"
 
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
+#include <cmath>
+#include <filesystem>
 
 #include <signal.h>
 #include <sqlite3.h>
@@ -31,6 +34,28 @@ bool Alive(std::int64_t pid) {
 
 }  // namespace
 
+const std::vector<std::string>& DefectCategories() {
+  static const std::vector<std::string> categories = {
+      "crack", "missing_brick", "spalling", "joint", "deposit", "corrosion", "other"};
+  return categories;
+}
+
+std::string DefectRecord::Check() const {
+  const auto& c = DefectCategories();
+  if (std::find(c.begin(), c.end(), category) == c.end()) {
+    std::string known;
+    for (const std::string& k : c) known += (known.empty() ? "" : ", ") + k;
+    return "unknown defect category '" + category + "' (known: " + known + ")";
+  }
+  if (severity < 1 || severity > kMaxSeverity)
+    return "defect severity must be 1.." + std::to_string(kMaxSeverity) + ", got " +
+           std::to_string(severity);
+  if (!std::isfinite(u_m) || !std::isfinite(v_m)) return "defect position must be finite";
+  if (!(width_m >= 0) || !(height_m >= 0)) return "defect box size must not be negative";
+  if ((width_m > 0) != (height_m > 0)) return "a defect box needs both a width and a height";
+  return {};
+}
+
 ProjectDatabase::ProjectDatabase(const std::string& path) : path_(path) {
   if (sqlite3_open_v2(path.c_str(), &db_, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, nullptr) !=
       SQLITE_OK) {
@@ -50,6 +75,12 @@ ProjectDatabase::ProjectDatabase(const std::string& path) : path_(path) {
         "CREATE TABLE IF NOT EXISTS stages (id INTEGER PRIMARY KEY, job INTEGER NOT NULL "
         "REFERENCES jobs(id), name TEXT NOT NULL, status TEXT NOT NULL, log TEXT, message TEXT, "
         "seconds REAL, started REAL)");
+    Exec("CREATE TABLE IF NOT EXISTS inputs (name TEXT PRIMARY KEY, path TEXT NOT NULL)");
+    Exec(
+        "CREATE TABLE IF NOT EXISTS defects (id INTEGER PRIMARY KEY, u REAL NOT NULL, "
+        "v REAL NOT NULL, width REAL NOT NULL, height REAL NOT NULL, category TEXT NOT NULL, "
+        "severity INTEGER NOT NULL, note TEXT, image TEXT, created REAL, removed INTEGER "
+        "NOT NULL DEFAULT 0)");
   } catch (...) {
     sqlite3_close(db_);
     throw;
@@ -140,6 +171,99 @@ std::vector<StageRecord> ProjectDatabase::Stages(std::int64_t job) const {
     out.push_back(std::move(r));
   }
   return out;
+}
+
+namespace {
+std::filesystem::path FolderOf(const std::string& db_path) {
+  return std::filesystem::absolute(db_path).parent_path();
+}
+}  // namespace
+
+void ProjectDatabase::SetInput(const std::string& name, const std::string& path) {
+  if (name.empty()) throw InputError("a project input needs a name");
+  const std::filesystem::path absolute = std::filesystem::absolute(path).lexically_normal();
+  const std::filesystem::path relative = absolute.lexically_relative(FolderOf(path_));
+  Statement s(db_, path_, "INSERT OR REPLACE INTO inputs (name, path) VALUES (?, ?)");
+  s.Bind(1, name).Bind(2, relative.empty() ? absolute.string() : relative.string()).Step();
+}
+
+std::map<std::string, std::string> ProjectDatabase::Inputs() const {
+  Statement s(db_, path_, "SELECT name, path FROM inputs");
+  std::map<std::string, std::string> out;
+  while (s.Step()) {
+    const std::filesystem::path p = s.Text(1);
+    out[s.Text(0)] = (p.is_absolute() ? p : (FolderOf(path_) / p).lexically_normal()).string();
+  }
+  return out;
+}
+
+std::int64_t ProjectDatabase::AddDefect(const DefectRecord& d) {
+  if (const std::string e = d.Check(); !e.empty()) throw InputError(e);
+  Statement s(db_, path_,
+              "INSERT INTO defects (u, v, width, height, category, severity, note, image, "
+              "created) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)");
+  s.Bind(1, d.u_m).Bind(2, d.v_m).Bind(3, d.width_m).Bind(4, d.height_m).Bind(5, d.category);
+  s.Bind(6, std::int64_t{d.severity}).Bind(7, d.note).Bind(8, d.image);
+  s.Bind(9, d.created_unix_s > 0 ? d.created_unix_s : NowUnixS()).Step();
+  return sqlite3_last_insert_rowid(db_);
+}
+
+void ProjectDatabase::UpdateDefect(const DefectRecord& d) {
+  if (const std::string e = d.Check(); !e.empty()) throw InputError(e);
+  Defect(d.id);  // names an unknown id
+  Statement s(db_, path_,
+              "UPDATE defects SET u = ?, v = ?, width = ?, height = ?, category = ?, "
+              "severity = ?, note = ?, image = ? WHERE id = ?");
+  s.Bind(1, d.u_m).Bind(2, d.v_m).Bind(3, d.width_m).Bind(4, d.height_m).Bind(5, d.category);
+  s.Bind(6, std::int64_t{d.severity}).Bind(7, d.note).Bind(8, d.image).Bind(9, d.id).Step();
+}
+
+void ProjectDatabase::SetRemoved(std::int64_t id, bool removed) {
+  Defect(id);
+  Statement s(db_, path_, "UPDATE defects SET removed = ? WHERE id = ?");
+  s.Bind(1, std::int64_t{removed ? 1 : 0}).Bind(2, id).Step();
+}
+
+void ProjectDatabase::RemoveDefect(std::int64_t id) { SetRemoved(id, true); }
+void ProjectDatabase::RestoreDefect(std::int64_t id) { SetRemoved(id, false); }
+
+namespace {
+constexpr const char* kDefectColumns =
+    "SELECT id, u, v, width, height, category, severity, note, image, created, removed "
+    "FROM defects ";
+
+DefectRecord DefectFrom(SqliteStatement& s) {
+  DefectRecord d;
+  d.id = s.Int(0);
+  d.u_m = s.Double(1);
+  d.v_m = s.Double(2);
+  d.width_m = s.Double(3);
+  d.height_m = s.Double(4);
+  d.category = s.Text(5);
+  d.severity = static_cast<int>(s.Int(6));
+  d.note = s.Text(7);
+  d.image = s.Text(8);
+  d.created_unix_s = s.Double(9);
+  d.removed = s.Int(10) != 0;
+  return d;
+}
+}  // namespace
+
+std::vector<DefectRecord> ProjectDatabase::Defects(bool with_removed) const {
+  Statement s(
+      db_, path_,
+      (std::string(kDefectColumns) + (with_removed ? "" : "WHERE removed = 0 ") + "ORDER BY id")
+          .c_str());
+  std::vector<DefectRecord> out;
+  while (s.Step()) out.push_back(DefectFrom(s));
+  return out;
+}
+
+DefectRecord ProjectDatabase::Defect(std::int64_t id) const {
+  Statement s(db_, path_, (std::string(kDefectColumns) + "WHERE id = ?").c_str());
+  s.Bind(1, id);
+  if (!s.Step()) throw InputError(path_ + ": no defect " + std::to_string(id));
+  return DefectFrom(s);
 }
 
 }  // namespace flue::io

@@ -6,8 +6,14 @@
 // (one `flue dense` run, ...) has stages; each stage has a status, its time
 // and its log file. A process that dies leaves its rows "running"; Jobs()
 // reports those whose process is gone as "interrupted".
+//
+// A project also names its inputs (the wall, the flight, its poses, the mesh),
+// stored relative to the database's folder so that a project folder can move,
+// and holds the operator's defects. Removing a defect marks it removed, so
+// that undo restores it with its id.
 
 #include <cstdint>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -36,6 +42,30 @@ struct StageRecord {
   double seconds = 0;
 };
 
+// Defect categories, in the order a GUI offers them.
+const std::vector<std::string>& DefectCategories();
+inline constexpr int kMaxSeverity = 5;  // severity 1 (note it) .. 5 (act now)
+
+struct DefectRecord {
+  std::int64_t id = 0;
+  // Position on the unwrapped wall (u, v in metres, the wall.json grid); a box
+  // when width_m and height_m are positive, a point when both are 0, its centre
+  // at (u_m, v_m).
+  double u_m = 0, v_m = 0;
+  double width_m = 0, height_m = 0;
+  std::string category = "crack";
+  int severity = 3;
+  std::string note;
+  std::string image;  // the source image chosen as the inspection view, empty for none
+  double created_unix_s = 0;
+  bool removed = false;
+
+  bool IsBox() const { return width_m > 0 && height_m > 0; }
+  // Empty when valid, else what is wrong (unknown category, severity out of
+  // range, a negative or half-given box size, a non-finite position).
+  std::string Check() const;
+};
+
 class ProjectDatabase {
  public:
   // Opens or creates the file and its tables. flue::IoError when it cannot,
@@ -55,8 +85,24 @@ class ProjectDatabase {
   std::vector<JobRecord> Jobs() const;  // newest first
   std::vector<StageRecord> Stages(std::int64_t job) const;
 
+  // Inputs by name ("wall", "flight", "poses", "mesh", ...). A relative path is
+  // taken relative to the working directory and stored relative to the
+  // database's folder; Inputs() returns them as usable paths again.
+  void SetInput(const std::string& name, const std::string& path);
+  std::map<std::string, std::string> Inputs() const;
+
+  // Each change is committed at once. flue::InputError for an invalid defect
+  // or an unknown id.
+  std::int64_t AddDefect(const DefectRecord& defect);  // returns the new id
+  void UpdateDefect(const DefectRecord& defect);       // by id, removed flag kept
+  void RemoveDefect(std::int64_t id);
+  void RestoreDefect(std::int64_t id);
+  std::vector<DefectRecord> Defects(bool with_removed = false) const;  // by id
+  DefectRecord Defect(std::int64_t id) const;
+
  private:
   void Exec(const char* sql) const;
+  void SetRemoved(std::int64_t id, bool removed);
   std::string path_;
   sqlite3* db_ = nullptr;
 };

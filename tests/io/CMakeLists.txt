@@ -13,6 +13,7 @@ flue_test(flue_io_tests
   deep_zoom_test.cc
   colmap_model_test.cc
   subprocess_test.cc
+  project_db_test.cc
   fake_vehicle.cc
   flight_check_test.cc
   flight_fixture.cc

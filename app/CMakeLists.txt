@@ -8,6 +8,12 @@ target_include_directories(flue_jobs PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(flue_jobs PUBLIC flue_io flue_render flue_reconstruction
   PRIVATE flue_warnings nlohmann_json::nlohmann_json opencv_imgcodecs)
 
+# The review GUI's logic without GL: wall grid, viewport, tiles, source images.
+add_library(flue_review review/review_model.cc)
+target_include_directories(flue_review PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(flue_review PUBLIC flue_io flue_jobs flue_reconstruction
+  PRIVATE flue_warnings nlohmann_json::nlohmann_json)
+
 # The command-line layer: options in, library call, exit code out.
 add_executable(flue
   main.cc

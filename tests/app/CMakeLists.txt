@@ -11,3 +11,7 @@ flue_test(flue_jobs_tests wall_orthoimage_test.cc devignette_test.cc dense_job_t
 target_link_libraries(flue_jobs_tests PRIVATE flue_jobs nlohmann_json::nlohmann_json)
 target_compile_definitions(flue_jobs_tests PRIVATE FLUE_BINARY="$<TARGET_FILE:flue>")
 add_dependencies(flue_jobs_tests flue)
+
+# The review GUI's logic without a display.
+flue_test(flue_review_tests review_model_test.cc ../io/flight_fixture.cc)
+target_link_libraries(flue_review_tests PRIVATE flue_review nlohmann_json::nlohmann_json)

@@ -1,0 +1,238 @@
+#include "app/review/review_model.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+
+#include <nlohmann/json.hpp>
+
+#include "app/wall_orthoimage.h"
+#include "io/error.h"
+#include "io/text_table.h"
+
+namespace flue::review {
+namespace fs = std::filesystem;
+
+Eigen::Vector2d WallGrid::UvAt(const Eigen::Vector2d& image_px) const {
+  return {u_min_m + image_px.x() * MetresPerPx(), v_max_m - image_px.y() * MetresPerPx()};
+}
+
+Eigen::Vector2d WallGrid::ImageAt(const Eigen::Vector2d& uv) const {
+  return {(uv.x() - u_min_m) / MetresPerPx(), (v_max_m - uv.y()) / MetresPerPx()};
+}
+
+double WallGrid::ThetaDeg(const Eigen::Vector2d& uv) const {
+  double t = std::fmod(uv.x() / axis.RadiusAt(uv.y()) * 180 / M_PI, 360.0);
+  return t < 0 ? t + 360 : t;
+}
+
+Eigen::Vector3d WallGrid::ChimneyPoint(const Eigen::Vector2d& uv, double radial_m) const {
+  const double r = axis.RadiusAt(uv.y());
+  const double theta = uv.x() / r;
+  return {(r + radial_m) * std::cos(theta), (r + radial_m) * std::sin(theta), uv.y()};
+}
+
+Eigen::Vector3d WallGrid::WorldPoint(const Eigen::Vector2d& uv, double radial_m) const {
+  return axis.ChimneyFromWorld().inverse() * ChimneyPoint(uv, radial_m);
+}
+
+Eigen::Vector3d WallGrid::WorldInwardNormal(const Eigen::Vector2d& uv) const {
+  const double theta = uv.x() / axis.RadiusAt(uv.y());
+  // A cone's wall leans by the taper: its normal tilts along the axis.
+  const Eigen::Vector3d n(-std::cos(theta), -std::sin(theta), axis.taper);
+  return axis.ChimneyFromWorld().linear().transpose() * n.normalized();
+}
+
+WallGrid ReadWallGrid(const std::string& folder_or_json) {
+  const fs::path given(folder_or_json);
+  const fs::path json_path = fs::is_directory(given) ? given / "wall.json" : given;
+  if (!fs::exists(json_path))
+    throw InputError(json_path.string() + ": no such file (a `flue unwrap` output folder?)");
+  WallGrid g;
+  g.folder = json_path.parent_path().string();
+  g.axis = app::ReadWallAxis(json_path.string());
+  try {
+    const nlohmann::json j = nlohmann::json::parse(io::ReadTextFile(json_path.string()));
+    g.mm_per_px = j.at("mm_per_px").get<double>();
+    g.width_px = j.at("width_px").get<int>();
+    g.height_px = j.at("height_px").get<int>();
+    g.u_min_m = j.at("u_min_m").get<double>();
+    g.v_min_m = j.at("v_min_m").get<double>();
+    g.v_max_m = j.at("v_max_m").get<double>();
+    g.deviation_range_mm = j.at("deviation").value("false_colour_range_mm", 10.0);
+    const nlohmann::json& layers = j.at("layers");
+    const auto layer = [&](const char* key) {
+      return layers.contains(key) ? (fs::path(g.folder) / layers[key].get<std::string>()).string()
+                                  : std::string();
+    };
+    g.colour_dzi = layer("colour_dzi");
+    g.deviation_dzi = layer("deviation_dzi");
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(json_path.string() + ": not a flue wall.json (" + e.what() + ")");
+  }
+  if (!(g.mm_per_px > 0) || g.width_px <= 0 || g.height_px <= 0)
+    throw InputError(json_path.string() + ": the wall's size or scale is not positive");
+  return g;
+}
+
+Eigen::Vector2i DeepZoomInfo::LevelSize(int level) const {
+  Eigen::Vector2i s(width, height);
+  for (int l = max_level; l > level; --l) s = (s.array() + 1) / 2;
+  return s;
+}
+
+double DeepZoomInfo::LevelScale(int level) const { return std::ldexp(1.0, level - max_level); }
+
+std::string DeepZoomInfo::TilePath(int level, int col, int row) const {
+  return files_dir + "/" + std::to_string(level) + "/" + std::to_string(col) + "_" +
+         std::to_string(row) + "." + format;
+}
+
+namespace {
+
+// The value of attribute `name` in `element`'s start tag, either quote.
+std::optional<std::string> Attribute(const std::string& xml, const std::string& element,
+                                     const std::string& name) {
+  const std::regex tag("<\\s*(?:\\w+:)?" + element + "\\b([^>]*)>");
+  std::smatch m;
+  if (!std::regex_search(xml, m, tag)) return std::nullopt;
+  const std::string attributes = m[1].str();
+  const std::regex attribute("\\b" + name + "\\s*=\\s*(?:\"([^\"]*)\"|'([^']*)')");
+  if (!std::regex_search(attributes, m, attribute)) return std::nullopt;
+  return m[1].matched ? m[1].str() : m[2].str();
+}
+
+}  // namespace
+
+DeepZoomInfo ReadDeepZoomInfo(const std::string& dzi_path) {
+  if (!fs::exists(dzi_path)) throw InputError(dzi_path + ": no such Deep Zoom image");
+  const std::string xml = io::ReadTextFile(dzi_path);
+  DeepZoomInfo d;
+  const auto number = [&](const char* element, const char* name) {
+    const std::optional<std::string> text = Attribute(xml, element, name);
+    const std::optional<std::int64_t> v = text ? io::ParseInt64(*text) : std::nullopt;
+    if (!v || *v < 0 || *v > (1 << 30))
+      throw InputError(dzi_path + ": not a Deep Zoom image (no valid " + element + " " + name +
+                       ")");
+    return static_cast<int>(*v);
+  };
+  d.tile_px = number("Image", "TileSize");
+  d.overlap = number("Image", "Overlap");
+  d.width = number("Size", "Width");
+  d.height = number("Size", "Height");
+  const std::optional<std::string> format = Attribute(xml, "Image", "Format");
+  if (!format || format->empty() || d.tile_px == 0 || d.width == 0 || d.height == 0)
+    throw InputError(dzi_path + ": not a Deep Zoom image (Format, TileSize or Size missing)");
+  d.format = *format;
+  d.max_level = static_cast<int>(std::ceil(std::log2(std::max(d.width, d.height))));
+  const fs::path p(dzi_path);
+  d.files_dir = (p.parent_path() / (p.stem().string() + "_files")).string();
+  return d;
+}
+
+Eigen::Vector2d Viewport::ImageAt(const Eigen::Vector2d& screen) const {
+  return centre + (screen - screen_px / 2) / zoom;
+}
+
+Eigen::Vector2d Viewport::ScreenAt(const Eigen::Vector2d& image) const {
+  return (image - centre) * zoom + screen_px / 2;
+}
+
+void Viewport::Pan(const Eigen::Vector2d& screen_delta) { centre -= screen_delta / zoom; }
+
+void Viewport::ZoomAbout(const Eigen::Vector2d& screen, double factor, double min_zoom,
+                         double max_zoom) {
+  const Eigen::Vector2d anchor = ImageAt(screen);
+  zoom = std::clamp(zoom * factor, min_zoom, max_zoom);
+  centre = anchor - (screen - screen_px / 2) / zoom;
+}
+
+void Viewport::Fit(const Eigen::Vector2i& image_size) {
+  centre = image_size.cast<double>() / 2;
+  zoom = std::min(screen_px.x() / image_size.x(), screen_px.y() / image_size.y());
+}
+
+int LevelFor(const DeepZoomInfo& dzi, double zoom) {
+  // Level L has 2^(L - max) level pixels per image pixel.
+  const int level = dzi.max_level + static_cast<int>(std::ceil(std::log2(zoom) - 1e-9));
+  return std::clamp(level, 0, dzi.max_level);
+}
+
+Eigen::AlignedBox2d TileImageRect(const DeepZoomInfo& dzi, const TileKey& key) {
+  const Eigen::Vector2i size = dzi.LevelSize(key.level);
+  const Eigen::Vector2i cell(key.col, key.row);
+  Eigen::Vector2d lo = (cell * dzi.tile_px).cast<double>();
+  Eigen::Vector2d hi = ((cell.array() + 1) * dzi.tile_px).min(size.array()).matrix().cast<double>();
+  for (int k = 0; k < 2; ++k) {  // the overlap is in the file wherever a neighbour is
+    if (cell[k] > 0) lo[k] -= dzi.overlap;
+    if (hi[k] < size[k]) hi[k] = std::min<double>(hi[k] + dzi.overlap, size[k]);
+  }
+  const double to_image = 1 / dzi.LevelScale(key.level);
+  return {lo * to_image, hi * to_image};
+}
+
+std::vector<TileDraw> VisibleTiles(const DeepZoomInfo& dzi, const Viewport& view) {
+  const int level = LevelFor(dzi, view.zoom);
+  const double scale = dzi.LevelScale(level);
+  const Eigen::Vector2i size = dzi.LevelSize(level);
+  const Eigen::Vector2d lo = view.ImageAt({0, 0}) * scale,
+                        hi = view.ImageAt(view.screen_px) * scale;
+  const auto first = [&](double x) {
+    return std::max(0, static_cast<int>(std::floor(x / dzi.tile_px)));
+  };
+  const auto last = [&](double x, int n) {
+    return std::min((n - 1) / dzi.tile_px, static_cast<int>(std::floor(x / dzi.tile_px)));
+  };
+  std::vector<TileDraw> out;
+  if (hi.x() <= 0 || hi.y() <= 0 || lo.x() >= size.x() || lo.y() >= size.y()) return out;
+  for (int row = first(lo.y()); row <= last(hi.y(), size.y()); ++row)
+    for (int col = first(lo.x()); col <= last(hi.x(), size.x()); ++col) {
+      const TileKey key{level, col, row};
+      out.push_back({key, TileImageRect(dzi, key)});
+    }
+  return out;
+}
+
+std::vector<SourceView> ImagesSeeing(const io::Dataset& flight, const Eigen::Vector3d& point,
+                                     const Eigen::Vector3d& inward_normal,
+                                     const SourceViewOptions& o) {
+  std::vector<SourceView> views;
+  const double cos_max = std::cos(o.max_angle_deg * M_PI / 180);
+  for (std::size_t c = 0; c < flight.cameras.size(); ++c) {
+    const io::CameraStream& stream = flight.cameras[c];
+    const io::Camera& camera = stream.calibration.camera;
+    const Eigen::Isometry3d body_from_cam = stream.calibration.cam_from_body.inverse();
+    const Eigen::Vector2d centre(camera.width() / 2.0, camera.height() / 2.0);
+    for (std::size_t f = 0; f < stream.frames.size(); ++f) {
+      const io::PoseSample pose = flight.BodyPoseAtFrame(c, f);
+      if (pose.status != io::PoseLookup::kOk) continue;
+      SourceView v;
+      v.world_from_cam = pose.world_from_body * body_from_cam;
+      const Eigen::Vector3d to_camera = v.world_from_cam.translation() - point;
+      v.distance_m = to_camera.norm();
+      if (!(v.distance_m > 1e-6) || v.distance_m > o.max_distance_m) continue;
+      const double cos_angle = inward_normal.dot(to_camera) / v.distance_m;
+      if (cos_angle < cos_max) continue;
+      const Eigen::Vector3d in_cam = v.world_from_cam.inverse() * point;
+      if (in_cam.z() <= 0) continue;
+      const std::optional<Eigen::Vector2d> px = camera.Project(in_cam);
+      if (!px || !camera.Contains(*px)) continue;
+      v.camera = c;
+      v.frame = f;
+      v.path = stream.frames.PathOf(f);
+      v.pixel = *px;
+      v.angle_deg = std::acos(std::min(1.0, cos_angle)) * 180 / M_PI;
+      const double r = (*px - centre).norm() / centre.norm();
+      v.score = cos_angle * (1 - 0.5 * r * r);
+      views.push_back(std::move(v));
+    }
+  }
+  std::sort(views.begin(), views.end(),
+            [](const SourceView& a, const SourceView& b) { return a.score > b.score; });
+  if (views.size() > o.max_views) views.resize(o.max_views);
+  return views;
+}
+
+}  // namespace flue::review

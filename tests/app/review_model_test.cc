@@ -1,0 +1,223 @@
+#include "app/review/review_model.h"
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "../io/flight_fixture.h"
+#include "io/deep_zoom.h"
+#include "io/error.h"
+#include "reconstruction/unwrap.h"
+
+namespace flue::review {
+namespace {
+
+using io::testing::TempDir;
+
+// A tilted, tapering axis away from the origin: every frame change shows.
+WallGrid TiltedWall() {
+  WallGrid g;
+  g.axis.base = {0.3, -0.2, 0.1};
+  g.axis.axis = Eigen::Vector3d(0.05, -0.03, 1).normalized();
+  g.axis.radius_m = 2.75;
+  g.axis.taper = -0.0056;
+  g.mm_per_px = 4;
+  g.u_min_m = 0;
+  g.v_min_m = 0;
+  g.v_max_m = 12;
+  g.width_px = static_cast<int>(2 * M_PI * 2.75 / 0.004);
+  g.height_px = 3000;
+  return g;
+}
+
+TEST(ReviewModel, WallPointsUnwrapToTheirOwnPixel) {
+  const WallGrid g = TiltedWall();
+  io::Mesh mesh;
+  std::vector<Eigen::Vector2d> uvs;
+  for (const Eigen::Vector2d& px : {Eigen::Vector2d(10.5, 20.5), Eigen::Vector2d(2000.25, 1500.75),
+                                    Eigen::Vector2d(4000, 2999)}) {
+    const Eigen::Vector2d uv = g.UvAt(px);
+    EXPECT_LT((g.ImageAt(uv) - px).norm(), 1e-9);
+    uvs.push_back(uv);
+    mesh.vertices.push_back(g.WorldPoint(uv, 0.01).cast<float>());
+  }
+  mesh.faces.emplace_back(0, 1, 2);
+  // The unwrap that made the image maps the 3D points back to (u, v).
+  const recon::UnwrappedMesh unwrapped = recon::UnwrapMesh(mesh, g.axis);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_NEAR(unwrapped.uv[i].x(), uvs[i].x(), 2e-5) << i;  // float vertices: ~10 um
+    EXPECT_NEAR(unwrapped.uv[i].y(), uvs[i].y(), 2e-5) << i;
+    EXPECT_NEAR(unwrapped.radial_m[i], 0.01, 2e-5) << i;
+  }
+  // Height and angle for the readout.
+  const Eigen::Vector2d uv(0.5 * M_PI * g.axis.RadiusAt(6), 6);
+  EXPECT_NEAR(g.ThetaDeg(uv), 90, 1e-9);
+  // The inward normal points from the wall to the axis.
+  const Eigen::Vector3d p = g.WorldPoint(uv);
+  const Eigen::Vector3d towards_axis = g.WorldPoint(uv, -1) - p;
+  EXPECT_GT(g.WorldInwardNormal(uv).dot(towards_axis.normalized()), 0.9999);
+}
+
+TEST(ReviewModel, ReadsWallJsonAndRefusesOtherFiles) {
+  TempDir dir;
+  nlohmann::json j = {
+      {"format", "flue unwrapped wall 1"},
+      {"axis",
+       {{"base_m", {0, 0, 0}},
+        {"direction", {0, 0, 1}},
+        {"radius_m", 1.8},
+        {"taper", 0},
+        {"height_m", 4.4}}},
+      {"mm_per_px", 2.0},
+      {"width_px", 5655},
+      {"height_px", 2200},
+      {"u_min_m", 0.0},
+      {"v_min_m", 0.0},
+      {"v_max_m", 4.4},
+      {"deviation", {{"false_colour_range_mm", 8.0}}},
+      {"layers", {{"colour_dzi", "colour.dzi"}, {"deviation_dzi", "deviation.dzi"}}}};
+  std::ofstream(dir / "wall.json") << j.dump();
+  const WallGrid g = ReadWallGrid(dir.path().string());
+  EXPECT_EQ(g.width_px, 5655);
+  EXPECT_DOUBLE_EQ(g.deviation_range_mm, 8.0);
+  EXPECT_EQ(std::filesystem::path(g.colour_dzi).filename(), "colour.dzi");
+  EXPECT_EQ(std::filesystem::path(g.colour_dzi).parent_path(), dir.path());
+  EXPECT_DOUBLE_EQ(g.UvAt({0, 0}).y(), 4.4);  // the top row is the highest
+
+  j.erase("mm_per_px");
+  std::ofstream(dir / "wall.json") << j.dump();
+  try {
+    ReadWallGrid(dir / "wall.json");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("wall.json: not a flue wall.json"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_THROW(ReadWallGrid(dir / "nothing"), InputError);
+}
+
+TEST(ReviewModel, TilesCoverTheViewAtTheLevelTheZoomNeeds) {
+  TempDir dir;
+  cv::Mat image(600, 1000, CV_8UC3);
+  cv::randu(image, 0, 255);
+  io::DeepZoomOptions o;
+  o.tile_px = 254;
+  o.overlap = 1;
+  o.format = "png";
+  io::WriteDeepZoom(dir / "wall", image, o);
+  const DeepZoomInfo dzi = ReadDeepZoomInfo(dir / "wall.dzi");
+  EXPECT_EQ(dzi.max_level, 10);  // ceil(log2(1000))
+  EXPECT_EQ(dzi.LevelSize(9), Eigen::Vector2i(500, 300));
+  EXPECT_EQ(dzi.LevelSize(0), Eigen::Vector2i(1, 1));
+
+  Viewport view;
+  view.screen_px = {800, 500};
+  view.Fit({1000, 600});
+  EXPECT_NEAR(view.zoom, 0.8, 1e-12);
+  EXPECT_EQ(LevelFor(dzi, view.zoom), 10);  // 0.8 needs the full level
+  view.zoom = 0.5;
+  EXPECT_EQ(LevelFor(dzi, view.zoom), 9);
+  view.zoom = 0.3;
+  EXPECT_EQ(LevelFor(dzi, view.zoom), 9);  // 0.25 would be too coarse
+  EXPECT_EQ(LevelFor(dzi, 4.0), 10);       // zoomed in: the finest there is
+
+  // Zoomed in on the image's middle: only the tiles under the screen, each
+  // file exactly the size of its rectangle, and together covering the view.
+  view.zoom = 2;
+  view.centre = {500, 300};
+  const std::vector<TileDraw> tiles = VisibleTiles(dzi, view);
+  ASSERT_FALSE(tiles.empty());
+  Eigen::AlignedBox2d covered;
+  for (const TileDraw& t : tiles) {
+    EXPECT_EQ(t.key.level, 10);
+    const cv::Mat file = cv::imread(dzi.TilePath(t.key.level, t.key.col, t.key.row));
+    ASSERT_FALSE(file.empty()) << dzi.TilePath(t.key.level, t.key.col, t.key.row);
+    EXPECT_DOUBLE_EQ(t.image_rect.sizes().x(), file.cols);
+    EXPECT_DOUBLE_EQ(t.image_rect.sizes().y(), file.rows);
+    covered.extend(t.image_rect);
+  }
+  EXPECT_LE(tiles.size(), 4u);  // 400x250 image px from 254 px tiles
+  EXPECT_TRUE(covered.contains(Eigen::Vector2d(300, 175)));
+  EXPECT_TRUE(covered.contains(Eigen::Vector2d(700, 425)));
+  // The whole image at level 9: every tile of that level, scaled by 2.
+  view.Fit({1000, 600});
+  view.zoom = 0.45;
+  const std::vector<TileDraw> all = VisibleTiles(dzi, view);
+  EXPECT_EQ(all.size(), 4u);  // 500x300 in 254 px tiles: 2x2
+  EXPECT_DOUBLE_EQ(all.back().image_rect.max().x(), 1000);
+  // Panned off the image: nothing.
+  view.Pan({-5000, 0});
+  EXPECT_TRUE(VisibleTiles(dzi, view).empty());
+}
+
+TEST(ReviewModel, ZoomKeepsThePointUnderTheCursor) {
+  Viewport view;
+  view.centre = {1234, 567};
+  view.zoom = 0.37;
+  const Eigen::Vector2d cursor(100, 700);
+  const Eigen::Vector2d before = view.ImageAt(cursor);
+  view.ZoomAbout(cursor, 2.5);
+  EXPECT_LT((view.ImageAt(cursor) - before).norm(), 1e-9);
+  EXPECT_NEAR(view.zoom, 0.925, 1e-12);
+  view.Pan({10, -20});  // dragging right moves the image right
+  EXPECT_LT((view.ScreenAt(before) - (cursor + Eigen::Vector2d(10, -20))).norm(), 1e-9);
+}
+
+TEST(ReviewModel, DeepZoomWithoutSizeIsRefused) {
+  TempDir dir;
+  std::ofstream(dir / "bad.dzi") << "<Image TileSize='254' Overlap='1' Format='jpg'></Image>";
+  try {
+    ReadDeepZoomInfo(dir / "bad.dzi");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("no valid Size Width"), std::string::npos) << e.what();
+  }
+  // Single quotes and another attribute order are the same format.
+  std::ofstream(dir / "ok.dzi") << "<?xml version='1.0'?><Image Format='png' TileSize='512' "
+                                   "Overlap='0' xmlns='http://schemas.microsoft.com/deepzoom/2008'>"
+                                   "<Size Height='300' Width='700'/></Image>";
+  const DeepZoomInfo d = ReadDeepZoomInfo(dir / "ok.dzi");
+  EXPECT_EQ(d.width, 700);
+  EXPECT_EQ(d.height, 300);
+  EXPECT_EQ(d.tile_px, 512);
+  EXPECT_EQ(d.format, "png");
+}
+
+// A point straight ahead of one camera on the mock-up flight: that frame (or
+// a neighbour) is the best view, the point near its image centre, and the
+// list is ordered and reprojects.
+TEST(ReviewModel, TheBestSourceViewLooksStraightAtThePoint) {
+  TempDir dir;
+  const io::testing::SimulatedFlight sim =
+      io::testing::SimulateMockup(dir / "flight", 320, 200, 24, "", false);
+  const io::Dataset& flight = sim.flight;
+  const std::size_t k = 12;
+  const io::CameraStream& cam0 = flight.cameras[0];
+  const Eigen::Isometry3d world_from_cam =
+      flight.BodyPoseAtFrame(0, k).world_from_body * cam0.calibration.cam_from_body.inverse();
+  const Eigen::Vector3d axis = world_from_cam.linear().col(2);
+  const Eigen::Vector3d point = world_from_cam.translation() + 1.5 * axis;
+  const std::vector<SourceView> views = ImagesSeeing(flight, point, -axis);
+  ASSERT_GE(views.size(), 3u);
+  EXPECT_EQ(views[0].camera, 0u);
+  EXPECT_LE(std::abs(static_cast<int>(views[0].frame) - static_cast<int>(k)), 1);
+  EXPECT_LT(views[0].angle_deg, 5);
+  EXPECT_LT((views[0].pixel - Eigen::Vector2d(160, 100)).norm(), 30);
+  for (std::size_t i = 1; i < views.size(); ++i) EXPECT_GE(views[i - 1].score, views[i].score);
+  for (const SourceView& v : views) {
+    const auto px =
+        flight.cameras[v.camera].calibration.camera.Project(v.world_from_cam.inverse() * point);
+    ASSERT_TRUE(px);
+    EXPECT_LT((*px - v.pixel).norm(), 1e-9);
+    EXPECT_TRUE(std::filesystem::exists(v.path)) << v.path;
+  }
+  // Seen from behind the wall: nobody.
+  EXPECT_TRUE(ImagesSeeing(flight, point, axis).empty());
+}
+
+}  // namespace
+}  // namespace flue::review

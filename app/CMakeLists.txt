@@ -26,10 +26,11 @@ add_executable(flue
   cli_unwrap.cc
   cli_dense.cc
   cli_jobs.cc
+  cli_project.cc
   cli_values.cc
   console_progress.cc
 )
 target_include_directories(flue PRIVATE ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/generated)
-target_link_libraries(flue PRIVATE flue_warnings flue_io flue_simulation flue_planning flue_jobs CLI11::CLI11 spdlog::spdlog
+target_link_libraries(flue PRIVATE flue_warnings flue_io flue_simulation flue_planning flue_jobs flue_review CLI11::CLI11 spdlog::spdlog
                                    nlohmann_json::nlohmann_json)
 install(TARGETS flue RUNTIME DESTINATION bin)

@@ -34,5 +34,7 @@ void AddMissionCommand(CLI::App& app, CommandContext& context);
 void AddUnwrapCommand(CLI::App& app, CommandContext& context);
 void AddDenseCommand(CLI::App& app, CommandContext& context);
 void AddJobsCommand(CLI::App& app, CommandContext& context);
+void AddProjectCommand(CLI::App& app, CommandContext& context);
+void AddDefectsCommand(CLI::App& app, CommandContext& context);
 
 }  // namespace flue::app

@@ -35,6 +35,8 @@ int Run(int argc, char** argv) {
   app::AddUnwrapCommand(cli, context);
   app::AddDenseCommand(cli, context);
   app::AddJobsCommand(cli, context);
+  app::AddProjectCommand(cli, context);
+  app::AddDefectsCommand(cli, context);
 
   try {
     cli.parse(argc, argv);

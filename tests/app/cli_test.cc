@@ -208,6 +208,91 @@ TEST(Cli, PlanReinspectOrdersTheDefectsAndNamesOneOffTheWall) {
 namespace flue::app {
 namespace {
 
+// What flue-review writes, by command: a project on an unwrapped mock-up wall,
+// defects added, listed, changed, removed and restored, then exported in the
+// chimney frame and planned for reinspection.
+TEST(Cli, ProjectDefectsRoundTripIntoAReinspectionPlan) {
+  io::testing::TempDir temp;
+  ASSERT_EQ(Flue("-q simulate --preset mockup --out " + (temp / "f") +
+                     " --frames 2 --size 64x40 --mesh-spacing 0.05",
+                 temp)
+                .exit_code,
+            0);
+  ASSERT_EQ(Flue("-q unwrap " + (temp / "f/ground_truth/mesh.ply") + " --out " + (temp / "w") +
+                     " --mm-per-px 20 --no-dzi",
+                 temp)
+                .exit_code,
+            0);
+  const std::string db = temp / "p/project.db";
+  std::filesystem::create_directories(temp.path() / "p");
+  const Result none = Flue("defects list " + db, temp);
+  EXPECT_EQ(none.exit_code, 2);
+  EXPECT_NE(none.err.find("no such project"), std::string::npos) << none.err;
+  const Result project =
+      Flue("project " + db + " --wall " + (temp / "w") + " --flight " + (temp / "f") + " --poses " +
+               (temp / "f/ground_truth/trajectory.csv"),
+           temp);
+  ASSERT_EQ(project.exit_code, 0) << project.err;
+  EXPECT_NE(project.out.find("wall"), std::string::npos) << project.out;
+  const Result bad_wall = Flue("project " + db + " --wall " + (temp / "f"), temp);
+  EXPECT_EQ(bad_wall.exit_code, 2);
+  EXPECT_NE(bad_wall.err.find("wall.json"), std::string::npos) << bad_wall.err;
+
+  // A quarter turn round the 1.8 m mock-up, 2 m up; a box 1 m further round.
+  const double r = 1.8 * 1.0270;  // the octagon's mean radius is a little over its inradius
+  const std::string u1 = std::to_string(M_PI / 2 * r), u2 = std::to_string(M_PI / 2 * r + 1);
+  const Result a = Flue("defects add " + db + " --u " + u1 +
+                            " --v 2.0 --category crack --severity 4 --note 'hairline crack'",
+                        temp);
+  ASSERT_EQ(a.exit_code, 0) << a.err;
+  EXPECT_EQ(a.out, "defect 1 added\n");
+  ASSERT_EQ(Flue("defects add " + db + " --u " + u2 +
+                     " --v 3.0 --box 0.3x0.15 --category "
+                     "missing_brick",
+                 temp)
+                .exit_code,
+            0);
+  const Result bad = Flue("defects add " + db + " --u 1 --v 1 --category scratch", temp);
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("unknown defect category 'scratch'"), std::string::npos) << bad.err;
+  EXPECT_EQ(bad.out, "");
+  EXPECT_EQ(Flue("defects add " + db + " --u 1 --v 1 --box 0.3", temp).exit_code, 2);
+
+  EXPECT_EQ(Flue("defects rm " + db + " 1", temp).exit_code, 0);
+  auto listed = nlohmann::json::parse(Flue("defects list --json " + db, temp).out);
+  ASSERT_EQ(listed.size(), 1u);
+  EXPECT_EQ(listed[0]["id"], 2);
+  EXPECT_EQ(Flue("defects restore " + db + " 1", temp).exit_code, 0);
+  EXPECT_EQ(Flue("defects set " + db + " 2 --severity 5 --note 'two bricks'", temp).exit_code, 0);
+  EXPECT_EQ(Flue("defects rm " + db + " 9", temp).exit_code, 2);
+  listed = nlohmann::json::parse(Flue("defects list --json --min-severity 5 " + db, temp).out);
+  ASSERT_EQ(listed.size(), 1u);
+  EXPECT_EQ(listed[0]["note"], "two bricks");
+  EXPECT_EQ(listed[0]["box_m"][0], 0.3);
+  const Result table = Flue("defects list " + db, temp);
+  EXPECT_NE(table.out.find("hairline crack"), std::string::npos) << table.out;
+  EXPECT_NE(table.out.find("2 defect(s)"), std::string::npos) << table.out;
+
+  ASSERT_EQ(Flue("defects export " + db + " --out " + (temp / "defects.json"), temp).exit_code, 0);
+  const auto exported = nlohmann::json::parse(io::testing::ReadFile(temp / "defects.json"));
+  ASSERT_EQ(exported["defects"].size(), 2u);
+  const auto& p = exported["defects"][0]["position_m"];
+  // Round the axis by a quarter turn: on +y of the wall's frame, 2 m up.
+  EXPECT_NEAR(p[0].get<double>(), 0, 0.05);
+  EXPECT_NEAR(p[1].get<double>(), r, 0.1);
+  EXPECT_NEAR(p[2].get<double>(), 2.0, 1e-9);
+  EXPECT_NEAR(exported["defects"][0]["theta_deg"].get<double>(), 90, 3);
+  const Result plan =
+      Flue("-q plan reinspect " + (temp / "defects.json") + " --out " + (temp / "r") +
+               " --octagonal --inradius-bottom 1.8 --inradius-top 1.8 --height "
+               "4.4 --standoff 1.0 --margin 0.4 --start 0,0,0.5",
+           temp);
+  ASSERT_EQ(plan.exit_code, 0) << plan.err;
+  EXPECT_EQ(
+      nlohmann::json::parse(io::testing::ReadFile(temp / "r/reinspection.json"))["poses"].size(),
+      2u);
+}
+
 TEST(Cli, MissionUploadToNobodyFailsClearly) {
   io::testing::TempDir temp;
   io::testing::WriteFile(temp / "d.json",

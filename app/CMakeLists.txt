@@ -9,7 +9,7 @@ target_link_libraries(flue_jobs PUBLIC flue_io flue_render flue_reconstruction
   PRIVATE flue_warnings nlohmann_json::nlohmann_json opencv_imgcodecs)
 
 # The review GUI's logic without GL: wall grid, viewport, tiles, source images.
-add_library(flue_review review/review_model.cc)
+add_library(flue_review review/review_model.cc review/review_session.cc)
 target_include_directories(flue_review PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(flue_review PUBLIC flue_io flue_jobs flue_reconstruction
   PRIVATE flue_warnings nlohmann_json::nlohmann_json)
@@ -34,3 +34,14 @@ target_include_directories(flue PRIVATE ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BI
 target_link_libraries(flue PRIVATE flue_warnings flue_io flue_simulation flue_planning flue_jobs flue_review CLI11::CLI11 spdlog::spdlog
                                    nlohmann_json::nlohmann_json)
 install(TARGETS flue RUNTIME DESTINATION bin)
+
+# The review GUI: GLFW + Dear ImGui (Debian's libimgui-dev, with its GLFW and
+# OpenGL 3 backends) + OpenGL.
+find_package(OpenGL REQUIRED)
+find_package(PkgConfig REQUIRED)
+find_package(glfw3 3.3 REQUIRED)
+pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
+add_executable(flue-review review/review_app.cc)
+target_link_libraries(flue-review PRIVATE flue_warnings flue_review PkgConfig::IMGUI glfw OpenGL::GL
+  CLI11::CLI11 opencv_imgcodecs opencv_imgproc)
+install(TARGETS flue-review RUNTIME DESTINATION bin)

@@ -174,7 +174,11 @@ Eigen::AlignedBox2d TileImageRect(const DeepZoomInfo& dzi, const TileKey& key) {
 }
 
 std::vector<TileDraw> VisibleTiles(const DeepZoomInfo& dzi, const Viewport& view) {
-  const int level = LevelFor(dzi, view.zoom);
+  return VisibleTiles(dzi, view, LevelFor(dzi, view.zoom));
+}
+
+std::vector<TileDraw> VisibleTiles(const DeepZoomInfo& dzi, const Viewport& view, int level) {
+  level = std::clamp(level, 0, dzi.max_level);
   const double scale = dzi.LevelScale(level);
   const Eigen::Vector2i size = dzi.LevelSize(level);
   const Eigen::Vector2d lo = view.ImageAt({0, 0}) * scale,

@@ -100,6 +100,8 @@ struct TileDraw {
 int LevelFor(const DeepZoomInfo& dzi, double zoom);
 // The tiles of LevelFor(zoom) that intersect the viewport, row by row.
 std::vector<TileDraw> VisibleTiles(const DeepZoomInfo& dzi, const Viewport& view);
+// The same at a given level (a coarser one to show while finer tiles load).
+std::vector<TileDraw> VisibleTiles(const DeepZoomInfo& dzi, const Viewport& view, int level);
 // The same tile's rectangle.
 Eigen::AlignedBox2d TileImageRect(const DeepZoomInfo& dzi, const TileKey& key);
 

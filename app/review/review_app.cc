@@ -1,0 +1,786 @@
+// flue-review PROJECT: the operator's review of an unwrapped chimney wall
+// (GLFW + Dear ImGui + OpenGL). Tiles stream from the wall's Deep Zoom
+// pyramids through a bounded texture cache; defects go to the project's
+// database as they are made. --script replays a session (the same actions as
+// the mouse) for tests, demos and benchmarks.
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <list>
+#include <map>
+#include <set>
+#include <sstream>
+#include <unordered_map>
+
+#include <CLI/CLI.hpp>
+#include <GLFW/glfw3.h>
+#include <imgui.h>
+#include <imgui_stdlib.h>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "app/review/review_session.h"
+#include "backends/imgui_impl_glfw.h"
+#include "backends/imgui_impl_opengl3.h"
+#include "io/error.h"
+
+namespace flue::review {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double PeakRssMb() {
+  std::ifstream status("/proc/self/status");
+  std::string line;
+  while (std::getline(status, line))
+    if (line.rfind("VmHWM:", 0) == 0) return std::stod(line.substr(6)) / 1024;
+  return 0;
+}
+
+struct Texture {
+  GLuint id = 0;
+  int width = 0, height = 0;
+};
+
+Texture Upload(const cv::Mat& bgr) {
+  cv::Mat rgba;
+  cv::cvtColor(bgr, rgba, bgr.channels() == 1 ? cv::COLOR_GRAY2RGBA : cv::COLOR_BGR2RGBA);
+  Texture t{0, rgba.cols, rgba.rows};
+  glGenTextures(1, &t.id);
+  glBindTexture(GL_TEXTURE_2D, t.id);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+  glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+  glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA, rgba.cols, rgba.rows, 0, GL_RGBA, GL_UNSIGNED_BYTE,
+               rgba.data);
+  return t;
+}
+
+void Release(Texture& t) {
+  if (t.id != 0) glDeleteTextures(1, &t.id);
+  t.id = 0;
+}
+
+// Tile textures, least recently used dropped beyond `capacity`: memory stays
+// bounded however large the pyramid. A tile that cannot be read is remembered
+// as missing and drawn as a grey square.
+class TileCache {
+ public:
+  explicit TileCache(std::size_t capacity) : capacity_(capacity) {}
+  ~TileCache() {
+    for (auto& [path, entry] : entries_) Release(entry.first);
+  }
+
+  // Nullptr when not loaded yet (and `may_load` is false) or missing.
+  const Texture* Get(const std::string& path, bool may_load) {
+    if (const auto it = entries_.find(path); it != entries_.end()) {
+      order_.splice(order_.begin(), order_, it->second.second);
+      return &it->second.first;
+    }
+    if (!may_load || missing_.contains(path)) return nullptr;
+    const cv::Mat image = cv::imread(path, cv::IMREAD_COLOR);
+    ++loads_;
+    if (image.empty()) {
+      missing_.insert(path);
+      return nullptr;
+    }
+    order_.push_front(path);
+    auto& entry = entries_[path];
+    entry = {Upload(image), order_.begin()};
+    while (entries_.size() > capacity_) {
+      auto victim = entries_.find(order_.back());
+      Release(victim->second.first);
+      entries_.erase(victim);
+      order_.pop_back();
+    }
+    return &entry.first;
+  }
+  bool IsMissing(const std::string& path) const { return missing_.contains(path); }
+  const std::set<std::string>& missing() const { return missing_; }
+  std::size_t loads() const { return loads_; }
+  std::size_t size() const { return entries_.size(); }
+
+ private:
+  std::size_t capacity_;
+  std::list<std::string> order_;  // most recent first
+  std::unordered_map<std::string, std::pair<Texture, std::list<std::string>::iterator>> entries_;
+  std::set<std::string> missing_;
+  std::size_t loads_ = 0;
+};
+
+ImU32 SeverityColour(int severity) {
+  static const ImU32 colours[] = {IM_COL32(60, 200, 60, 255), IM_COL32(160, 220, 40, 255),
+                                  IM_COL32(250, 200, 0, 255), IM_COL32(255, 120, 0, 255),
+                                  IM_COL32(255, 30, 30, 255)};
+  return colours[std::clamp(severity, 1, 5) - 1];
+}
+constexpr ImU32 kSelected = IM_COL32(0, 200, 255, 255);
+
+// A round step of at least `min` from 1, 2, 5 x 10^k.
+double NiceStep(double min) {
+  const double base = std::pow(10, std::floor(std::log10(min)));
+  for (const double m : {1.0, 2.0, 5.0, 10.0})
+    if (m * base >= min) return m * base;
+  return 10 * base;
+}
+
+ImVec2 Im(const Eigen::Vector2d& v) {
+  return {static_cast<float>(v.x()), static_cast<float>(v.y())};
+}
+
+struct Options {
+  std::string project;
+  std::string script;
+  int width = 1280, height = 800;
+  std::size_t cache_tiles = 512;
+  int loads_per_frame = 24;
+};
+
+class App {
+ public:
+  explicit App(Options o) : o_(std::move(o)), cache_(o_.cache_tiles) { Open(o_.project); }
+
+  int Run(GLFWwindow* window) {
+    window_ = window;
+    if (!o_.script.empty()) LoadScript();
+    while (!glfwWindowShouldClose(window) && !quit_) {
+      glfwPollEvents();
+      const auto frame_start = Clock::now();
+      RunScript();
+      if (quit_) break;
+      ImGui_ImplOpenGL3_NewFrame();
+      ImGui_ImplGlfw_NewFrame();
+      ImGui::NewFrame();
+      const ImVec2 display = ImGui::GetIO().DisplaySize;
+      if (session_) session_->view.screen_px = {display.x, display.y};
+      if (bench_frames_left_ > 0 && session_) session_->view.Pan(bench_step_);
+      HandleInput();
+      DrawWall();
+      DrawPanels();
+      ImGui::Render();
+      int fb_w = 0, fb_h = 0;
+      glfwGetFramebufferSize(window, &fb_w, &fb_h);
+      glViewport(0, 0, fb_w, fb_h);
+      glClearColor(0.12f, 0.12f, 0.13f, 1);
+      glClear(GL_COLOR_BUFFER_BIT);
+      ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+      if (!screenshot_.empty()) WriteScreenshot(fb_w, fb_h);
+      glfwSwapBuffers(window);
+      if (bench_frames_left_ > 0) BenchFrame(frame_start);
+      if (wait_frames_ > 0) --wait_frames_;
+    }
+    return exit_code_;
+  }
+
+ private:
+  void Open(const std::string& path) {
+    try {
+      session_ = std::make_unique<ReviewSession>(path);
+      if (!session_->FlightProblem().empty()) Message(session_->FlightProblem());
+      note_ = session_->form.note;
+    } catch (const std::exception& e) {
+      session_.reset();
+      open_error_ = e.what();
+      std::cerr << "flue-review: " << open_error_ << "\n";
+      exit_code_ = 2;
+    }
+  }
+
+  void Message(const std::string& text) {
+    messages_.push_back(text);
+    if (messages_.size() > 8) messages_.erase(messages_.begin());
+    std::cerr << "flue-review: " << text << "\n";
+  }
+
+  // Runs `f`, showing what it throws instead of ending the session.
+  template <typename F>
+  void Guarded(F&& f) {
+    try {
+      f();
+    } catch (const std::exception& e) {
+      Message(e.what());
+    }
+  }
+
+  // --- input -------------------------------------------------------------
+  void HandleInput() {
+    if (!session_) return;
+    ImGuiIO& io = ImGui::GetIO();
+    ReviewSession& s = *session_;
+    const Eigen::Vector2d mouse(io.MousePos.x, io.MousePos.y);
+    if (!io.WantCaptureMouse) {
+      if (io.MouseWheel != 0) s.view.ZoomAbout(mouse, std::pow(1.25, io.MouseWheel));
+      const bool pan_drag =
+          ImGui::IsMouseDragging(ImGuiMouseButton_Middle) ||
+          (s.mode == MarkMode::kPan && ImGui::IsMouseDragging(ImGuiMouseButton_Left));
+      if (pan_drag) s.view.Pan({io.MouseDelta.x, io.MouseDelta.y});
+      if (ImGui::IsMouseClicked(ImGuiMouseButton_Left)) drag_start_ = mouse;
+      if (ImGui::IsMouseReleased(ImGuiMouseButton_Left) && drag_start_) {
+        const bool moved = (mouse - *drag_start_).norm() > 3;
+        if (s.mode == MarkMode::kBox && moved)
+          Guarded([&] { s.Box(*drag_start_, mouse); });
+        else if (!moved)
+          Guarded([&] { s.Click(mouse); });
+        drag_start_.reset();
+      }
+      if (ImGui::IsMouseClicked(ImGuiMouseButton_Right))
+        Guarded([&] { s.Inspect(s.view.ImageAt(mouse)); });
+      cursor_ = mouse;
+    } else {
+      cursor_.reset();
+    }
+    if (!io.WantCaptureKeyboard) {
+      if (io.KeyCtrl && ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Z)))
+        Guarded([&] { s.Undo(); });
+      if (ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Delete)))
+        Guarded([&] { s.RemoveSelected(); });
+      if (ImGui::IsKeyPressed(GLFW_KEY_F)) s.view.Fit({s.wall().width_px, s.wall().height_px});
+    }
+  }
+
+  // --- the wall ------------------------------------------------------------
+  void DrawLayer(ImDrawList* draw, const DeepZoomInfo& dzi, float opacity, int& budget) {
+    if (opacity <= 0) return;
+    const ImU32 tint = IM_COL32(255, 255, 255, static_cast<int>(255 * opacity));
+    const ReviewSession& s = *session_;
+    // A coarser level first, so that panning shows something while the fine
+    // tiles load (few tiles: an eighth of the resolution).
+    const int fine = LevelFor(dzi, s.view.zoom);
+    std::vector<TileDraw> tiles;
+    if (fine >= 3) tiles = VisibleTiles(dzi, s.view, fine - 3);
+    for (const TileDraw& t : VisibleTiles(dzi, s.view, fine)) tiles.push_back(t);
+    for (const TileDraw& t : tiles) {
+      const std::string path = dzi.TilePath(t.key.level, t.key.col, t.key.row);
+      const bool may_load = budget > 0 || !screenshot_.empty();
+      const std::size_t before = cache_.loads();
+      const Texture* tex = cache_.Get(path, may_load);
+      budget -= static_cast<int>(cache_.loads() - before);
+      const ImVec2 a = Im(s.view.ScreenAt(t.image_rect.min())),
+                   b = Im(s.view.ScreenAt(t.image_rect.max()));
+      if (tex != nullptr)
+        draw->AddImage(reinterpret_cast<ImTextureID>(static_cast<std::intptr_t>(tex->id)), a, b,
+                       {0, 0}, {1, 1}, tint);
+      else if (cache_.IsMissing(path)) {
+        draw->AddRectFilled(a, b, IM_COL32(90, 90, 90, 255));
+        draw->AddLine(a, b, IM_COL32(160, 60, 60, 255));
+        if (reported_missing_.insert(path).second) Message("missing tile: " + path);
+      }
+    }
+  }
+
+  void DrawGrid(ImDrawList* draw) {
+    const ReviewSession& s = *session_;
+    const WallGrid& w = s.wall();
+    const double px_per_m = s.view.zoom / w.MetresPerPx();
+    const Eigen::Vector2d top_left = w.UvAt(s.view.ImageAt({0, 0}));
+    const Eigen::Vector2d bottom_right = w.UvAt(s.view.ImageAt(s.view.screen_px));
+    const ImU32 line = IM_COL32(255, 255, 255, 70), label = IM_COL32(255, 255, 255, 200);
+    // Heights.
+    const double dv = NiceStep(90 / px_per_m);
+    for (double v = std::ceil(bottom_right.y() / dv) * dv; v <= top_left.y(); v += dv) {
+      const double y = s.view.ScreenAt(w.ImageAt({0, v})).y();
+      draw->AddLine({0, static_cast<float>(y)},
+                    {static_cast<float>(s.view.screen_px.x()), static_cast<float>(y)}, line);
+      char text[32];
+      std::snprintf(text, sizeof text, "%.*f m", dv < 1 ? 2 : 0, std::abs(v) < 1e-9 ? 0.0 : v);
+      draw->AddText({4, static_cast<float>(y) - 14}, label, text);
+    }
+    // Angles, at the radius of the view's middle height.
+    const double v_mid = (top_left.y() + bottom_right.y()) / 2;
+    const double r = w.axis.RadiusAt(v_mid);
+    const double deg_px = px_per_m * r * M_PI / 180;
+    double dt = NiceStep(120 / deg_px);
+    if (dt > 90) dt = 90;
+    for (double t = std::ceil(top_left.x() / r * 180 / M_PI / dt) * dt;
+         t * M_PI / 180 * r <= bottom_right.x(); t += dt) {
+      const double x = s.view.ScreenAt(w.ImageAt({t * M_PI / 180 * r, v_mid})).x();
+      draw->AddLine({static_cast<float>(x), 0},
+                    {static_cast<float>(x), static_cast<float>(s.view.screen_px.y())}, line);
+      char text[32];
+      std::snprintf(text, sizeof text, "%.0f deg", std::fmod(t, 360.0));
+      draw->AddText({static_cast<float>(x) + 3, 22}, label, text);
+    }
+    // Scale bar.
+    const double bar_m = NiceStep(80 / px_per_m);
+    const float bar_px = static_cast<float>(bar_m * px_per_m);
+    const float y = static_cast<float>(s.view.screen_px.y()) - 40;
+    draw->AddRectFilled({16, y - 4}, {16 + bar_px, y + 4}, IM_COL32(255, 255, 255, 230));
+    char text[32];
+    if (bar_m < 1)
+      std::snprintf(text, sizeof text, "%.0f mm", bar_m * 1000);
+    else
+      std::snprintf(text, sizeof text, "%.0f m", bar_m);
+    draw->AddText({16, y - 22}, IM_COL32(255, 255, 255, 255), text);
+  }
+
+  void DrawDefects(ImDrawList* draw) {
+    const ReviewSession& s = *session_;
+    for (const io::DefectRecord& d : s.defects()) {
+      const bool selected = s.selected == d.id;
+      const ImU32 colour = selected ? kSelected : SeverityColour(d.severity);
+      const Eigen::Vector2d c = s.view.ScreenAt(s.DefectImagePx(d));
+      if (d.IsBox()) {
+        const Eigen::Vector2d half =
+            Eigen::Vector2d(d.width_m, d.height_m) / s.wall().MetresPerPx() * s.view.zoom / 2;
+        draw->AddRect(Im(c - half), Im(c + half), colour, 0, 0, selected ? 3.f : 2.f);
+      }
+      draw->AddCircleFilled(Im(c), 5, colour);
+      draw->AddCircle(Im(c), 10, colour, 0, selected ? 3.f : 2.f);
+      draw->AddText(Im(c + Eigen::Vector2d(12, -7)), colour, std::to_string(d.id).c_str());
+    }
+    if (s.inspected()) {
+      const ImVec2 p = Im(s.view.ScreenAt(*s.inspected()));
+      draw->AddLine({p.x - 8, p.y}, {p.x + 8, p.y}, kSelected, 2);
+      draw->AddLine({p.x, p.y - 8}, {p.x, p.y + 8}, kSelected, 2);
+    }
+    if (drag_start_ && s.mode == MarkMode::kBox && cursor_)
+      draw->AddRect(Im(*drag_start_), Im(*cursor_), SeverityColour(s.form.severity), 0, 0, 1.5f);
+  }
+
+  void DrawWall() {
+    ImDrawList* draw = ImGui::GetBackgroundDrawList();
+    if (!session_) return;
+    int budget = o_.loads_per_frame;
+    if (session_->colour()) DrawLayer(draw, *session_->colour(), session_->colour_opacity, budget);
+    if (session_->deviation())
+      DrawLayer(draw, *session_->deviation(), session_->deviation_opacity, budget);
+    if (session_->show_grid) DrawGrid(draw);
+    DrawDefects(draw);
+  }
+
+  // --- panels --------------------------------------------------------------
+  void DrawPanels() {
+    if (!session_) {
+      ImGui::SetNextWindowPos({20, 20}, ImGuiCond_Always);
+      ImGui::Begin("flue-review", nullptr, ImGuiWindowFlags_AlwaysAutoResize);
+      ImGui::TextColored({1, 0.4f, 0.4f, 1}, "Cannot open the project:");
+      ImGui::TextWrapped("%s", open_error_.c_str());
+      ImGui::InputText("project", &reopen_path_);
+      if (ImGui::Button("Open")) Open(reopen_path_);
+      ImGui::End();
+      return;
+    }
+    ReviewSession& s = *session_;
+    const WallGrid& w = s.wall();
+    // Status bar: the cursor's place on the wall.
+    ImGui::SetNextWindowPos({0, 0}, ImGuiCond_Always);
+    ImGui::SetNextWindowSize({static_cast<float>(s.view.screen_px.x()), 0}, ImGuiCond_Always);
+    ImGui::Begin("status", nullptr,
+                 ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_NoInputs |
+                     ImGuiWindowFlags_NoBackground | ImGuiWindowFlags_NoSavedSettings);
+    if (cursor_) {
+      const Eigen::Vector2d uv = w.UvAt(s.view.ImageAt(*cursor_));
+      ImGui::Text("u %.3f m   v %.3f m   theta %.1f deg   height %.3f m   %.2f mm/screen px",
+                  uv.x(), uv.y(), w.ThetaDeg(uv), uv.y(), w.mm_per_px / s.view.zoom);
+    } else {
+      ImGui::Text("%s   %.2f mm/screen px", s.project_path().c_str(), w.mm_per_px / s.view.zoom);
+    }
+    ImGui::End();
+
+    ImGui::SetNextWindowPos({static_cast<float>(s.view.screen_px.x()) - 340, 30},
+                            ImGuiCond_FirstUseEver);
+    ImGui::SetNextWindowSize({330, static_cast<float>(s.view.screen_px.y()) - 40},
+                             ImGuiCond_FirstUseEver);
+    ImGui::Begin("Review");
+    if (ImGui::CollapsingHeader("Layers", ImGuiTreeNodeFlags_DefaultOpen)) {
+      if (s.colour()) ImGui::SliderFloat("colour", &s.colour_opacity, 0, 1);
+      if (s.deviation()) {
+        ImGui::SliderFloat("deviation", &s.deviation_opacity, 0, 1);
+        ImGui::Text("deviation: +-%.0f mm, + deeper", w.deviation_range_mm);
+      }
+      ImGui::Checkbox("height grid", &s.show_grid);
+      if (ImGui::Button("Fit (F)")) s.view.Fit({w.width_px, w.height_px});
+    }
+    if (ImGui::CollapsingHeader("Mark", ImGuiTreeNodeFlags_DefaultOpen)) {
+      int mode = static_cast<int>(s.mode);
+      ImGui::RadioButton("pan", &mode, 0);
+      ImGui::SameLine();
+      ImGui::RadioButton("point", &mode, 1);
+      ImGui::SameLine();
+      ImGui::RadioButton("box", &mode, 2);
+      s.mode = static_cast<MarkMode>(mode);
+      CategoryCombo("category", s.form.category);
+      ImGui::SliderInt("severity", &s.form.severity, 1, io::kMaxSeverity);
+      ImGui::InputText("note", &s.form.note);
+      if (ImGui::Button("Undo (Ctrl+Z)")) Guarded([&] { s.Undo(); });
+      ImGui::SameLine();
+      ImGui::Text("%zu step(s)", s.UndoDepth());
+    }
+    if (ImGui::CollapsingHeader("Defects", ImGuiTreeNodeFlags_DefaultOpen)) DefectList(s);
+    if (ImGui::CollapsingHeader("Source images", ImGuiTreeNodeFlags_DefaultOpen)) SourceImages(s);
+    if (ImGui::CollapsingHeader("Jobs")) Jobs(s);
+    if (!messages_.empty() && ImGui::CollapsingHeader("Messages", ImGuiTreeNodeFlags_DefaultOpen))
+      for (const std::string& m : messages_) ImGui::TextWrapped("%s", m.c_str());
+    ImGui::End();
+  }
+
+  static void CategoryCombo(const char* label, std::string& category) {
+    if (ImGui::BeginCombo(label, category.c_str())) {
+      for (const std::string& c : io::DefectCategories())
+        if (ImGui::Selectable(c.c_str(), c == category)) category = c;
+      ImGui::EndCombo();
+    }
+  }
+
+  void DefectList(ReviewSession& s) {
+    ImGui::SetNextItemWidth(140);
+    if (ImGui::BeginCombo("##filter", filter_.empty() ? "all categories" : filter_.c_str())) {
+      if (ImGui::Selectable("all categories", filter_.empty())) filter_.clear();
+      for (const std::string& c : io::DefectCategories())
+        if (ImGui::Selectable(c.c_str(), c == filter_)) filter_ = c;
+      ImGui::EndCombo();
+    }
+    ImGui::SameLine();
+    ImGui::SetNextItemWidth(100);
+    ImGui::SliderInt("min sev", &min_severity_, 1, io::kMaxSeverity);
+    ImGui::BeginChild("defects", {0, 140}, true);
+    for (const io::DefectRecord& d : s.defects()) {
+      if ((!filter_.empty() && d.category != filter_) || d.severity < min_severity_) continue;
+      char text[256];
+      std::snprintf(text, sizeof text, "%lld  %s  sev %d  %.2f, %.2f m  %s",
+                    static_cast<long long>(d.id), d.category.c_str(), d.severity, d.u_m, d.v_m,
+                    d.note.c_str());
+      if (ImGui::Selectable(text, s.selected == d.id)) Guarded([&] { s.SelectDefect(d.id); });
+    }
+    ImGui::EndChild();
+    if (s.selected) {
+      const auto it = std::find_if(s.defects().begin(), s.defects().end(),
+                                   [&](const io::DefectRecord& d) { return d.id == *s.selected; });
+      if (it != s.defects().end()) {
+        io::DefectRecord edit = *it;
+        bool changed = false;
+        std::string category = edit.category;
+        CategoryCombo("##edit category", category);
+        changed |= category != edit.category;
+        edit.category = category;
+        changed |= ImGui::SliderInt("##edit severity", &edit.severity, 1, io::kMaxSeverity);
+        ImGui::InputText("##edit note", &edit_note_);
+        if (ImGui::IsItemDeactivatedAfterEdit()) {
+          edit.note = edit_note_;
+          changed = true;
+        } else if (!ImGui::IsItemActive()) {
+          edit_note_ = edit.note;
+        }
+        if (changed) Guarded([&] { s.UpdateSelected(edit); });
+        if (ImGui::Button("Remove (Del)")) Guarded([&] { s.RemoveSelected(); });
+        if (!edit.image.empty()) ImGui::TextWrapped("inspection view: %s", edit.image.c_str());
+      }
+    }
+  }
+
+  void SourceImages(ReviewSession& s) {
+    if (s.flight() == nullptr) {
+      ImGui::TextWrapped("%s", s.FlightProblem().c_str());
+      return;
+    }
+    if (s.views().empty()) {
+      ImGui::TextWrapped(s.inspected() ? "No image saw this point."
+                                       : "Right-click the wall (or select a defect) for the "
+                                         "images that saw it.");
+      return;
+    }
+    for (std::size_t k = 0; k < s.views().size(); ++k) {
+      const SourceView& v = s.views()[k];
+      char text[200];
+      std::snprintf(text, sizeof text, "%s frame %zu  %.1f deg  %.2f m",
+                    s.flight()->cameras[v.camera].calibration.name.c_str(), v.frame, v.angle_deg,
+                    v.distance_m);
+      if (ImGui::Selectable(text, shown_view_ == k)) shown_view_ = k;
+    }
+    if (shown_view_ >= s.views().size()) shown_view_ = 0;
+    const SourceView& v = s.views()[shown_view_];
+    if (shown_path_ != v.path) {
+      Release(shown_image_);
+      shown_path_ = v.path;
+      cv::Mat image = cv::imread(v.path, cv::IMREAD_COLOR);
+      if (image.empty()) {
+        Message(v.path + ": cannot read the image");
+      } else {
+        shown_scale_ = std::min(1.0, 310.0 / image.cols);
+        cv::resize(image, image, {}, shown_scale_, shown_scale_, cv::INTER_AREA);
+        shown_image_ = Upload(image);
+      }
+    }
+    if (shown_image_.id != 0) {
+      const ImVec2 origin = ImGui::GetCursorScreenPos();
+      ImGui::Image(
+          reinterpret_cast<ImTextureID>(static_cast<std::intptr_t>(shown_image_.id)),
+          {static_cast<float>(shown_image_.width), static_cast<float>(shown_image_.height)});
+      const ImVec2 p{origin.x + static_cast<float>(v.pixel.x() * shown_scale_),
+                     origin.y + static_cast<float>(v.pixel.y() * shown_scale_)};
+      ImGui::GetWindowDrawList()->AddCircle(p, 8, kSelected, 0, 2);
+    }
+    ImGui::TextWrapped("%s", v.path.c_str());
+    if (s.selected && ImGui::Button("Use as inspection view"))
+      Guarded([&] { s.ChooseView(shown_view_); });
+  }
+
+  void Jobs(ReviewSession& s) {
+    Guarded([&] {
+      for (const io::JobRecord& j : s.db().Jobs())
+        ImGui::Text("job %lld: %s %s", static_cast<long long>(j.id), j.kind.c_str(),
+                    j.status.c_str());
+    });
+  }
+
+  // --- script --------------------------------------------------------------
+  void LoadScript() {
+    std::ifstream in(o_.script);
+    if (!in) {
+      std::cerr << "flue-review: " << o_.script << ": cannot open the script\n";
+      exit_code_ = 2;
+      quit_ = true;
+      return;
+    }
+    std::string line;
+    while (std::getline(in, line)) script_.push_back(line);
+  }
+
+  void ScriptError(const std::string& text) {
+    std::cerr << "flue-review: " << o_.script << ":" << script_line_ << ": " << text << "\n";
+    exit_code_ = 2;
+    quit_ = true;
+  }
+
+  // Runs script lines until one needs frames drawn first.
+  void RunScript() {
+    while (wait_frames_ == 0 && bench_frames_left_ == 0 && screenshot_.empty() &&
+           script_line_ < script_.size() && !quit_) {
+      const std::string line = script_[script_line_++];
+      std::istringstream in(line);
+      std::string command;
+      if (!(in >> command) || command[0] == '#') continue;
+      try {
+        Execute(command, in);
+      } catch (const std::exception& e) {
+        ScriptError(e.what());
+      }
+    }
+  }
+
+  template <typename T>
+  static T Read(std::istringstream& in, const char* what) {
+    T v{};
+    if (!(in >> v)) throw InputError(std::string("expected ") + what);
+    return v;
+  }
+
+  ReviewSession& Session() {
+    if (!session_) throw InputError("no project is open (" + open_error_ + ")");
+    return *session_;
+  }
+
+  void Execute(const std::string& command, std::istringstream& in) {
+    if (command == "quit") {
+      quit_ = true;
+    } else if (command == "frames") {
+      wait_frames_ = Read<int>(in, "a frame count");
+    } else if (command == "screenshot") {
+      screenshot_ = Read<std::string>(in, "a PNG path");
+    } else if (command == "expect-open") {
+      if (!session_) throw InputError("the project did not open: " + open_error_);
+    } else if (command == "fit") {
+      Session().view.Fit({Session().wall().width_px, Session().wall().height_px});
+    } else if (command == "view") {  // view U V MM_PER_SCREEN_PX: centre and scale
+      const double u = Read<double>(in, "u in metres"), v = Read<double>(in, "v in metres");
+      const double mm = Read<double>(in, "mm per screen pixel");
+      ReviewSession& s = Session();
+      s.view.centre = s.wall().ImageAt({u, v});
+      s.view.zoom = s.wall().mm_per_px / mm;
+    } else if (command == "pan") {
+      const double dx = Read<double>(in, "dx"), dy = Read<double>(in, "dy");
+      Session().view.Pan({dx, dy});
+    } else if (command == "zoom") {
+      const double f = Read<double>(in, "a factor");
+      ReviewSession& s = Session();
+      s.view.ZoomAbout(s.view.screen_px / 2, f);
+    } else if (command == "layer") {
+      const std::string name = Read<std::string>(in, "colour or deviation");
+      const float opacity = Read<float>(in, "an opacity 0..1");
+      if (name == "colour")
+        Session().colour_opacity = opacity;
+      else if (name == "deviation")
+        Session().deviation_opacity = opacity;
+      else
+        throw InputError("layer '" + name + "': expected colour or deviation");
+    } else if (command == "grid") {
+      Session().show_grid = Read<std::string>(in, "on or off") == "on";
+    } else if (command == "mode") {
+      const std::string m = Read<std::string>(in, "pan, point or box");
+      Session().mode = m == "point" ? MarkMode::kPoint
+                       : m == "box" ? MarkMode::kBox
+                                    : MarkMode::kPan;
+      if (m != "pan" && m != "point" && m != "box")
+        throw InputError("mode '" + m + "': expected pan, point or box");
+    } else if (command == "category") {
+      Session().form.category = Read<std::string>(in, "a category");
+    } else if (command == "severity") {
+      Session().form.severity = Read<int>(in, "a severity");
+    } else if (command == "note") {
+      std::string rest;
+      std::getline(in >> std::ws, rest);
+      Session().form.note = rest;
+    } else if (command == "click") {  // screen pixels, as the mouse
+      const double x = Read<double>(in, "x"), y = Read<double>(in, "y");
+      Session().Click({x, y});
+    } else if (command == "drag") {
+      const double x0 = Read<double>(in, "x0"), y0 = Read<double>(in, "y0");
+      const double x1 = Read<double>(in, "x1"), y1 = Read<double>(in, "y1");
+      ReviewSession& s = Session();
+      if (s.mode == MarkMode::kBox)
+        s.Box({x0, y0}, {x1, y1});
+      else
+        s.view.Pan({x1 - x0, y1 - y0});
+    } else if (command == "inspect") {
+      const double x = Read<double>(in, "x"), y = Read<double>(in, "y");
+      ReviewSession& s = Session();
+      std::cout << s.Inspect(s.view.ImageAt({x, y})).size() << " image(s) saw it\n";
+    } else if (command == "choose-image") {
+      shown_view_ = Read<std::size_t>(in, "an index");
+      Session().ChooseView(shown_view_);
+    } else if (command == "select") {
+      Session().SelectDefect(Read<std::int64_t>(in, "a defect id"));
+    } else if (command == "remove") {
+      Session().RemoveSelected();
+    } else if (command == "undo") {
+      if (!Session().Undo()) throw InputError("nothing to undo");
+    } else if (command == "bench-pan") {  // bench-pan FRAMES DX DY
+      bench_frames_left_ = Read<int>(in, "a frame count");
+      bench_frames_ = bench_frames_left_;
+      bench_step_ = {Read<double>(in, "dx"), Read<double>(in, "dy")};
+      bench_times_.clear();
+      bench_loads_ = cache_.loads();
+    } else {
+      throw InputError("unknown command '" + command + "'");
+    }
+  }
+
+  void BenchFrame(Clock::time_point start) {
+    glFinish();
+    bench_times_.push_back(std::chrono::duration<double>(Clock::now() - start).count());
+    if (--bench_frames_left_ > 0) return;
+    std::vector<double> t = bench_times_;
+    std::sort(t.begin(), t.end());
+    double sum = 0;
+    for (const double x : t) sum += x;
+    const double mean = sum / static_cast<double>(t.size());
+    std::printf(
+        "pan: %d frames, %.1f frames/s (mean %.1f ms, median %.1f ms, worst %.1f ms), %zu tiles "
+        "loaded, %zu cached, peak RSS %.0f MB\n",
+        bench_frames_, 1 / mean, 1000 * mean, 1000 * t[t.size() / 2], 1000 * t.back(),
+        cache_.loads() - bench_loads_, cache_.size(), PeakRssMb());
+    std::fflush(stdout);
+  }
+
+  void WriteScreenshot(int width, int height) {
+    cv::Mat rgba(height, width, CV_8UC4);
+    glPixelStorei(GL_PACK_ALIGNMENT, 1);
+    glReadPixels(0, 0, width, height, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data);
+    cv::Mat bgr;
+    cv::cvtColor(rgba, bgr, cv::COLOR_RGBA2BGR);
+    cv::flip(bgr, bgr, 0);
+    if (!cv::imwrite(screenshot_, bgr)) Message(screenshot_ + ": cannot write the screenshot");
+    screenshot_.clear();
+  }
+
+  Options o_;
+  GLFWwindow* window_ = nullptr;
+  std::unique_ptr<ReviewSession> session_;
+  std::string open_error_, reopen_path_;
+  TileCache cache_;
+  std::set<std::string> reported_missing_;
+  std::vector<std::string> messages_;
+  std::optional<Eigen::Vector2d> drag_start_, cursor_;
+  std::string filter_, note_, edit_note_;
+  int min_severity_ = 1;
+  std::size_t shown_view_ = 0;
+  std::string shown_path_;
+  Texture shown_image_;
+  double shown_scale_ = 1;
+  // script
+  std::vector<std::string> script_;
+  std::size_t script_line_ = 0;
+  int wait_frames_ = 0;
+  std::string screenshot_;
+  bool quit_ = false;
+  int exit_code_ = 0;
+  int bench_frames_ = 0, bench_frames_left_ = 0;
+  Eigen::Vector2d bench_step_{0, 0};
+  std::vector<double> bench_times_;
+  std::size_t bench_loads_ = 0;
+};
+
+}  // namespace
+}  // namespace flue::review
+
+int main(int argc, char** argv) {
+  flue::review::Options o;
+  CLI::App cli(
+      "flue-review: review an unwrapped chimney wall, mark defects and see the images that saw "
+      "them. Defects are saved in the project's database as they are made.\n\nMouse: drag pans "
+      "(middle button always), wheel zooms, left click marks in point mode or selects, drag in "
+      "box mode marks a box, right click lists the source images. Keys: Ctrl+Z undo, Del "
+      "removes the selected defect, F fits the wall.",
+      "flue-review");
+  cli.add_option("PROJECT", o.project, "Project database (`flue project DB --wall DIR ...`)")
+      ->required();
+  cli.add_option("--script", o.script,
+                 "Replay a session: one command per line (view U V MM_PER_PX, pan DX DY, zoom F, "
+                 "layer colour|deviation OPACITY, mode pan|point|box, category C, severity N, "
+                 "note TEXT, click X Y, drag X0 Y0 X1 Y1, inspect X Y, choose-image K, select ID, "
+                 "remove, undo, frames N, screenshot FILE.png, bench-pan FRAMES DX DY, quit)");
+  std::string size = "1280x800";
+  cli.add_option("--size", size, "Window size WIDTHxHEIGHT")->capture_default_str();
+  cli.add_option("--cache-tiles", o.cache_tiles, "Tile textures kept")->capture_default_str();
+  CLI11_PARSE(cli, argc, argv);
+  if (std::sscanf(size.c_str(), "%dx%d", &o.width, &o.height) != 2 || o.width <= 0 ||
+      o.height <= 0) {
+    std::cerr << "flue-review: --size '" << size << "': expected WIDTHxHEIGHT\n";
+    return 2;
+  }
+
+  glfwSetErrorCallback([](int code, const char* text) {
+    std::cerr << "flue-review: GLFW error " << code << ": " << text << "\n";
+  });
+  if (!glfwInit()) {
+    std::cerr << "flue-review: cannot open a window (no display? run under a desktop, or "
+                 "xvfb-run for scripts)\n";
+    return 1;
+  }
+  glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
+  glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 3);
+  glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
+  glfwWindowHint(GLFW_RESIZABLE, GLFW_TRUE);
+  GLFWwindow* window = glfwCreateWindow(o.width, o.height, "flue-review", nullptr, nullptr);
+  if (window == nullptr) {
+    std::cerr << "flue-review: cannot create an OpenGL 3.3 window\n";
+    glfwTerminate();
+    return 1;
+  }
+  glfwMakeContextCurrent(window);
+  glfwSwapInterval(o.script.empty() ? 1 : 0);  // scripts and benchmarks run unthrottled
+  IMGUI_CHECKVERSION();
+  ImGui::CreateContext();
+  ImGui::GetIO().IniFilename = nullptr;  // no imgui.ini next to the user's files
+  ImGui::StyleColorsDark();
+  ImGui_ImplGlfw_InitForOpenGL(window, true);
+  ImGui_ImplOpenGL3_Init("#version 330 core");
+  int rc = 0;
+  {
+    flue::review::App app(o);
+    rc = app.Run(window);
+  }
+  ImGui_ImplOpenGL3_Shutdown();
+  ImGui_ImplGlfw_Shutdown();
+  ImGui::DestroyContext();
+  glfwDestroyWindow(window);
+  glfwTerminate();
+  return rc;
+}

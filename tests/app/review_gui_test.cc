@@ -1,0 +1,191 @@
+// flue-review as a user starts it: under a virtual X display with Mesa, on a
+// project made by the flue commands, replaying scripted sessions.
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <sys/wait.h>
+
+#include "../io/flight_fixture.h"
+#include "app/review/review_model.h"
+#include "io/project_db.h"
+
+namespace flue::review {
+namespace {
+
+namespace fs = std::filesystem;
+using io::testing::TempDir;
+
+struct Result {
+  int exit_code = -1;
+  std::string out, err;
+};
+
+Result Run(const std::string& command, const TempDir& temp) {
+  const std::string err_file = temp / "stderr.txt";
+  Result r;
+  FILE* pipe = popen((command + " 2>" + err_file).c_str(), "r");
+  if (pipe == nullptr) return r;
+  std::array<char, 4096> buffer;
+  while (const std::size_t n = fread(buffer.data(), 1, buffer.size(), pipe))
+    r.out.append(buffer.data(), n);
+  const int status = pclose(pipe);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.err = io::testing::ReadFile(err_file);
+  return r;
+}
+
+Result Flue(const std::string& args, const TempDir& temp) {
+  return Run(std::string(FLUE_BINARY) + " " + args, temp);
+}
+
+// flue-review under Xvfb (1280x800 window) with a script.
+Result Review(const std::string& project, const std::string& script_text, const TempDir& temp) {
+  const std::string script = temp / "session.txt";
+  io::testing::WriteFile(script, script_text);
+  return Run("xvfb-run -a -s '-screen 0 1600x1000x24' " + std::string(FLUE_REVIEW_BINARY) + " " +
+                 project + " --size 1280x800 --script " + script,
+             temp);
+}
+
+cv::Vec3b At(const cv::Mat& bgr, int x, int y) { return bgr.at<cv::Vec3b>(y, x); }
+bool Near(const cv::Vec3b& bgr, int r, int g, int b) {
+  return std::abs(bgr[2] - r) <= 12 && std::abs(bgr[1] - g) <= 12 && std::abs(bgr[0] - b) <= 12;
+}
+
+class ReviewGui : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    ASSERT_EQ(Flue("-q simulate --preset mockup --out " + (temp_ / "f") +
+                       " --frames 6 --size 160x100 --mesh-spacing 0.05",
+                   temp_)
+                  .exit_code,
+              0);
+    ASSERT_EQ(Flue("-q unwrap " + (temp_ / "f/ground_truth/mesh.ply") + " --out " + (temp_ / "w") +
+                       " --mm-per-px 10",
+                   temp_)
+                  .exit_code,
+              0);
+    db_ = temp_ / "project.db";
+    const Result p =
+        Flue("project " + db_ + " --wall " + (temp_ / "w") + " --flight " + (temp_ / "f") +
+                 " --poses " + (temp_ / "f/ground_truth/trajectory.csv"),
+             temp_);
+    ASSERT_EQ(p.exit_code, 0) << p.err;
+  }
+  TempDir temp_;
+  std::string db_;
+};
+
+// A defect added by command shows at its pixel; one added by a scripted
+// click lands in the database at the clicked wall point and is drawn there.
+TEST_F(ReviewGui, ScriptedSessionAddsADefectAndDrawsTheMarkers) {
+  // Centre the view on (3.0, 2.0) m at 2 mm per screen pixel (zoom 5): a wall
+  // point (du, dv) metres away is drawn 500 * (du, -dv) pixels from the centre.
+  ASSERT_EQ(Flue("defects add " + db_ + " --u 3.2 --v 1.9 --severity 5 --category spalling", temp_)
+                .exit_code,
+            0);
+  const Result r = Review(db_,
+                          "expect-open\n"
+                          "view 3.0 2.0 2\n"
+                          "grid off\n"
+                          "frames 2\n"
+                          "screenshot " +
+                              (temp_ / "before.png") +
+                              "\n"
+                              "mode point\n"
+                              "category crack\n"
+                              "severity 2\n"
+                              "note seen in the script\n"
+                              "click 640 400\n"
+                              "frames 2\n"
+                              "screenshot " +
+                              (temp_ / "after.png") +
+                              "\n"
+                              "quit\n",
+                          temp_);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const io::ProjectDatabase db(db_);
+  const std::vector<io::DefectRecord> d = db.Defects();
+  ASSERT_EQ(d.size(), 2u);
+  EXPECT_EQ(d[1].category, "crack");
+  EXPECT_EQ(d[1].severity, 2);
+  EXPECT_EQ(d[1].note, "seen in the script");
+  const WallGrid wall = ReadWallGrid(temp_ / "w");
+  // The window's centre pixel (640, 400) covers image pixel centre +- 0.1 px.
+  EXPECT_NEAR(d[1].u_m, 3.0, 0.002);
+  EXPECT_NEAR(d[1].v_m, 2.0, 0.002);
+  EXPECT_FALSE(d[1].IsBox());
+
+  const cv::Mat before = cv::imread(temp_ / "before.png"), after = cv::imread(temp_ / "after.png");
+  ASSERT_EQ(before.cols, 1280);
+  ASSERT_EQ(before.rows, 800);
+  // Severity 5 is red: the command's defect at (640 + 100, 400 + 50).
+  EXPECT_TRUE(Near(At(before, 740, 450), 255, 30, 30)) << At(before, 740, 450);
+  EXPECT_FALSE(Near(At(before, 770, 450), 255, 30, 30));  // a marker, not a red wall
+  EXPECT_FALSE(Near(At(before, 640, 400), 0, 200, 255));
+  // The new defect is selected (cyan) at the centre; the other stays red.
+  EXPECT_TRUE(Near(At(after, 640, 400), 0, 200, 255)) << At(after, 640, 400);
+  EXPECT_TRUE(Near(At(after, 740, 450), 255, 30, 30));
+}
+
+// Undo and remove go to the database at once; a missing tile is reported and
+// drawn grey while the rest of the wall keeps working.
+TEST_F(ReviewGui, UndoRemoveAndAMissingTile) {
+  const DeepZoomInfo dzi = ReadDeepZoomInfo(temp_ / "w/colour.dzi");
+  const std::string tile = dzi.TilePath(dzi.max_level, 1, 1);
+  ASSERT_TRUE(fs::remove(tile)) << tile;
+  const Result r = Review(db_,
+                          "fit\n"
+                          "zoom 4\n"
+                          "mode point\n"
+                          "click 300 300\n"
+                          "click 350 300\n"
+                          "undo\n"
+                          "mode pan\n"
+                          "view 3.0 2.0 10\n"
+                          "mode box\n"
+                          "drag 600 350 700 450\n"
+                          "select 1\n"
+                          "remove\n"
+                          "view 3.8 3.4 10\n"
+                          "frames 3\n"
+                          "quit\n",
+                          temp_);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const io::ProjectDatabase db(db_);
+  const std::vector<io::DefectRecord> d = db.Defects(true);
+  ASSERT_EQ(d.size(), 3u);
+  EXPECT_TRUE(d[0].removed);  // removed
+  EXPECT_TRUE(d[1].removed);  // undone
+  EXPECT_FALSE(d[2].removed);
+  EXPECT_TRUE(d[2].IsBox());  // 100 px at 10 mm/px: 1 m square
+  EXPECT_NEAR(d[2].width_m, 1.0, 1e-6);
+  EXPECT_NEAR(d[2].height_m, 1.0, 1e-6);
+  EXPECT_NEAR(d[2].u_m, 3.1, 1e-6);  // centred at x 650, 10 px right of the centre
+  EXPECT_NEAR(d[2].v_m, 2.0, 1e-6);
+  EXPECT_NE(r.err.find("missing tile: " + tile), std::string::npos) << r.err;
+}
+
+TEST_F(ReviewGui, AMissingProjectOrABadScriptIsNamed) {
+  const Result missing =
+      Review(temp_ / "nothing.db", "frames 1\nscreenshot " + (temp_ / "m.png") + "\nquit\n", temp_);
+  EXPECT_EQ(missing.exit_code, 2);
+  EXPECT_NE(missing.err.find("nothing.db: no such project"), std::string::npos) << missing.err;
+  EXPECT_TRUE(fs::exists(temp_ / "m.png"));  // the window showed the message and kept running
+  io::testing::WriteFile(temp_ / "corrupt.db", "not a database at all, just text\n");
+  const Result corrupt = Review(temp_ / "corrupt.db", "quit\n", temp_);
+  EXPECT_EQ(corrupt.exit_code, 2);
+  EXPECT_NE(corrupt.err.find("not a flue project database"), std::string::npos) << corrupt.err;
+  const Result bad = Review(db_, "fit\nwiggle 3\nquit\n", temp_);
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("session.txt:2: unknown command 'wiggle'"), std::string::npos) << bad.err;
+  EXPECT_TRUE(io::ProjectDatabase(db_).Defects().empty());
+}
+
+}  // namespace
+}  // namespace flue::review

@@ -250,29 +250,45 @@ class App {
     if (opacity <= 0) return;
     const ImU32 tint = IM_COL32(255, 255, 255, static_cast<int>(255 * opacity));
     const ReviewSession& s = *session_;
-    // A coarser level first, so that panning shows something while the fine
-    // tiles load (few tiles: an eighth of the resolution).
     const int fine = LevelFor(dzi, s.view.zoom);
-    std::vector<TileDraw> tiles;
-    if (fine >= 3) tiles = VisibleTiles(dzi, s.view, fine - 3);
-    for (const TileDraw& t : VisibleTiles(dzi, s.view, fine)) tiles.push_back(t);
-    for (const TileDraw& t : tiles) {
-      const std::string path = dzi.TilePath(t.key.level, t.key.col, t.key.row);
-      const bool may_load = budget > 0 || !screenshot_.empty();
+    const std::vector<TileDraw> tiles = VisibleTiles(dzi, s.view, fine);
+    // The fine tiles, loading at most `budget` per frame so that a pan never
+    // stalls on decoding.
+    std::vector<const Texture*> textures(tiles.size());
+    bool complete = true;
+    for (std::size_t i = 0; i < tiles.size(); ++i) {
+      const std::string path = dzi.TilePath(fine, tiles[i].key.col, tiles[i].key.row);
       const std::size_t before = cache_.loads();
-      const Texture* tex = cache_.Get(path, may_load);
+      textures[i] = cache_.Get(path, budget > 0 || !screenshot_.empty());
       budget -= static_cast<int>(cache_.loads() - before);
-      const ImVec2 a = Im(s.view.ScreenAt(t.image_rect.min())),
-                   b = Im(s.view.ScreenAt(t.image_rect.max()));
-      if (tex != nullptr)
-        draw->AddImage(reinterpret_cast<ImTextureID>(static_cast<std::intptr_t>(tex->id)), a, b,
-                       {0, 0}, {1, 1}, tint);
-      else if (cache_.IsMissing(path)) {
-        draw->AddRectFilled(a, b, IM_COL32(90, 90, 90, 255));
-        draw->AddLine(a, b, IM_COL32(160, 60, 60, 255));
-        if (reported_missing_.insert(path).second) Message("missing tile: " + path);
-      }
+      complete = complete && (textures[i] != nullptr || cache_.IsMissing(path));
     }
+    // Where fine tiles are still loading, an eighth of the resolution under
+    // them (1/64 of the tiles, always loaded).
+    if (!complete && fine >= 3)
+      for (const TileDraw& t : VisibleTiles(dzi, s.view, fine - 3))
+        if (const Texture* tex = cache_.Get(dzi.TilePath(t.key.level, t.key.col, t.key.row), true))
+          DrawTile(draw, *tex, t, tint);
+    for (std::size_t i = 0; i < tiles.size(); ++i) {
+      if (textures[i] != nullptr) {
+        DrawTile(draw, *textures[i], tiles[i], tint);
+        continue;
+      }
+      const std::string path = dzi.TilePath(fine, tiles[i].key.col, tiles[i].key.row);
+      if (!cache_.IsMissing(path)) continue;
+      const ImVec2 a = Im(s.view.ScreenAt(tiles[i].image_rect.min()));
+      const ImVec2 b = Im(s.view.ScreenAt(tiles[i].image_rect.max()));
+      draw->AddRectFilled(a, b, IM_COL32(90, 90, 90, 255));
+      draw->AddLine(a, b, IM_COL32(160, 60, 60, 255));
+      if (reported_missing_.insert(path).second) Message("missing tile: " + path);
+    }
+  }
+
+  void DrawTile(ImDrawList* draw, const Texture& tex, const TileDraw& t, ImU32 tint) const {
+    const Viewport& view = session_->view;
+    draw->AddImage(reinterpret_cast<ImTextureID>(static_cast<std::intptr_t>(tex.id)),
+                   Im(view.ScreenAt(t.image_rect.min())), Im(view.ScreenAt(t.image_rect.max())),
+                   {0, 0}, {1, 1}, tint);
   }
 
   void DrawGrid(ImDrawList* draw) {

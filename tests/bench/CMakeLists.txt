@@ -38,3 +38,10 @@ target_include_directories(flue_bench_mesh PRIVATE ${PROJECT_SOURCE_DIR})
 target_include_directories(flue_bench_mesh SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_link_libraries(flue_bench_mesh PRIVATE flue_warnings flue_reconstruction flue_simulation
   ${PCL_LIBRARIES})
+
+add_executable(flue_bench_review review_bench.cc)
+target_include_directories(flue_bench_review PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(flue_bench_review PRIVATE flue_warnings flue_io nlohmann_json::nlohmann_json
+  opencv_imgcodecs opencv_imgproc)
+target_compile_definitions(flue_bench_review PRIVATE FLUE_REVIEW_BINARY="$<TARGET_FILE:flue-review>")
+add_dependencies(flue_bench_review flue-review)

@@ -163,15 +163,25 @@ Eigen::Vector3d ParsePoint(const std::string& text, const std::string& flag) {
 }
 
 // defects.json as the simulator and the review tool write it:
-// {"defects": [{"id": 1, "position_m": [x, y, z], ...}, ...]}.
+// {"defects": [{"id": 1, "position_m": [x, y, z], ...}, ...]}, each with an
+// optional "inspection_pose": {"position_m": [x, y, z], "yaw_rad": a}.
 std::vector<plan::DefectTarget> ReadDefects(const std::string& path) {
   std::vector<plan::DefectTarget> defects;
   try {
     const auto json = nlohmann::json::parse(io::ReadTextFile(path));
     for (const auto& d : json.at("defects")) {
       const auto& p = d.at("position_m");
-      defects.push_back({d.at("id").get<int>(),
-                         {p.at(0).get<double>(), p.at(1).get<double>(), p.at(2).get<double>()}});
+      plan::DefectTarget t;
+      t.id = d.at("id").get<int>();
+      t.position_m = {p.at(0).get<double>(), p.at(1).get<double>(), p.at(2).get<double>()};
+      if (d.contains("inspection_pose")) {  // the view flue-review's operator chose
+        const auto& v = d["inspection_pose"];
+        const auto& q = v.at("position_m");
+        t.view_position_m =
+            Eigen::Vector3d(q.at(0).get<double>(), q.at(1).get<double>(), q.at(2).get<double>());
+        t.view_yaw_rad = v.at("yaw_rad").get<double>();
+      }
+      defects.push_back(t);
     }
   } catch (const nlohmann::json::exception& e) {
     throw InputError(

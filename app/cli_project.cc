@@ -86,6 +86,7 @@ nlohmann::json DefectJson(const io::DefectRecord& d) {
                       {"created_unix_s", d.created_unix_s}};
   if (d.IsBox()) j["box_m"] = {d.width_m, d.height_m};
   if (!d.image.empty()) j["image"] = d.image;
+  if (d.view_pose) j["view_pose"] = *d.view_pose;
   if (d.removed) j["removed"] = true;
   return j;
 }
@@ -137,6 +138,10 @@ int RunDefectsExport(const DefectArgs& a) {
     const Eigen::Vector3d p = wall.ChimneyPoint({d.u_m, d.v_m});
     j["position_m"] = {p.x(), p.y(), p.z()};
     j["theta_deg"] = wall.ThetaDeg({d.u_m, d.v_m});
+    if (d.view_pose) {
+      const auto& v = *d.view_pose;
+      j["inspection_pose"] = {{"position_m", {v[0], v[1], v[2]}}, {"yaw_rad", v[3]}};
+    }
     out["defects"].push_back(j);
   }
   io::WriteJsonFile(a.out, out);

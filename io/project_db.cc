@@ -53,6 +53,9 @@ std::string DefectRecord::Check() const {
   if (!std::isfinite(u_m) || !std::isfinite(v_m)) return "defect position must be finite";
   if (!(width_m >= 0) || !(height_m >= 0)) return "defect box size must not be negative";
   if ((width_m > 0) != (height_m > 0)) return "a defect box needs both a width and a height";
+  if (view_pose)
+    for (const double x : *view_pose)
+      if (!std::isfinite(x)) return "a defect's inspection pose must be finite";
   return {};
 }
 
@@ -80,7 +83,7 @@ ProjectDatabase::ProjectDatabase(const std::string& path) : path_(path) {
         "CREATE TABLE IF NOT EXISTS defects (id INTEGER PRIMARY KEY, u REAL NOT NULL, "
         "v REAL NOT NULL, width REAL NOT NULL, height REAL NOT NULL, category TEXT NOT NULL, "
         "severity INTEGER NOT NULL, note TEXT, image TEXT, created REAL, removed INTEGER "
-        "NOT NULL DEFAULT 0)");
+        "NOT NULL DEFAULT 0, view_x REAL, view_y REAL, view_z REAL, view_yaw REAL)");
   } catch (...) {
     sqlite3_close(db_);
     throw;
@@ -174,6 +177,16 @@ std::vector<StageRecord> ProjectDatabase::Stages(std::int64_t job) const {
 }
 
 namespace {
+// Four values from `first`: the pose, or NULLs.
+void BindViewPose(SqliteStatement& s, int first, const std::optional<std::array<double, 4>>& pose) {
+  for (int k = 0; k < 4; ++k) {
+    if (pose)
+      s.Bind(first + k, (*pose)[static_cast<std::size_t>(k)]);
+    else
+      sqlite3_bind_null(s.get(), first + k);
+  }
+}
+
 std::filesystem::path FolderOf(const std::string& db_path) {
   return std::filesystem::absolute(db_path).parent_path();
 }
@@ -201,10 +214,13 @@ std::int64_t ProjectDatabase::AddDefect(const DefectRecord& d) {
   if (const std::string e = d.Check(); !e.empty()) throw InputError(e);
   Statement s(db_, path_,
               "INSERT INTO defects (u, v, width, height, category, severity, note, image, "
-              "created) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)");
+              "created, view_x, view_y, view_z, view_yaw) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, "
+              "?, ?, ?)");
   s.Bind(1, d.u_m).Bind(2, d.v_m).Bind(3, d.width_m).Bind(4, d.height_m).Bind(5, d.category);
   s.Bind(6, std::int64_t{d.severity}).Bind(7, d.note).Bind(8, d.image);
-  s.Bind(9, d.created_unix_s > 0 ? d.created_unix_s : NowUnixS()).Step();
+  s.Bind(9, d.created_unix_s > 0 ? d.created_unix_s : NowUnixS());
+  BindViewPose(s, 10, d.view_pose);
+  s.Step();
   return sqlite3_last_insert_rowid(db_);
 }
 
@@ -213,9 +229,12 @@ void ProjectDatabase::UpdateDefect(const DefectRecord& d) {
   Defect(d.id);  // names an unknown id
   Statement s(db_, path_,
               "UPDATE defects SET u = ?, v = ?, width = ?, height = ?, category = ?, "
-              "severity = ?, note = ?, image = ? WHERE id = ?");
+              "severity = ?, note = ?, image = ?, view_x = ?, view_y = ?, view_z = ?, "
+              "view_yaw = ? WHERE id = ?");
   s.Bind(1, d.u_m).Bind(2, d.v_m).Bind(3, d.width_m).Bind(4, d.height_m).Bind(5, d.category);
-  s.Bind(6, std::int64_t{d.severity}).Bind(7, d.note).Bind(8, d.image).Bind(9, d.id).Step();
+  s.Bind(6, std::int64_t{d.severity}).Bind(7, d.note).Bind(8, d.image);
+  BindViewPose(s, 9, d.view_pose);
+  s.Bind(13, d.id).Step();
 }
 
 void ProjectDatabase::SetRemoved(std::int64_t id, bool removed) {
@@ -229,8 +248,8 @@ void ProjectDatabase::RestoreDefect(std::int64_t id) { SetRemoved(id, false); }
 
 namespace {
 constexpr const char* kDefectColumns =
-    "SELECT id, u, v, width, height, category, severity, note, image, created, removed "
-    "FROM defects ";
+    "SELECT id, u, v, width, height, category, severity, note, image, created, removed, "
+    "view_x, view_y, view_z, view_yaw FROM defects ";
 
 DefectRecord DefectFrom(SqliteStatement& s) {
   DefectRecord d;
@@ -245,6 +264,8 @@ DefectRecord DefectFrom(SqliteStatement& s) {
   d.image = s.Text(8);
   d.created_unix_s = s.Double(9);
   d.removed = s.Int(10) != 0;
+  if (sqlite3_column_type(s.get(), 11) != SQLITE_NULL)
+    d.view_pose = std::array<double, 4>{s.Double(11), s.Double(12), s.Double(13), s.Double(14)};
   return d;
 }
 }  // namespace

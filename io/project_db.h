@@ -12,8 +12,10 @@
 // and holds the operator's defects. Removing a defect marks it removed, so
 // that undo restores it with its id.
 
+#include <array>
 #include <cstdint>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -57,6 +59,9 @@ struct DefectRecord {
   int severity = 3;
   std::string note;
   std::string image;  // the source image chosen as the inspection view, empty for none
+  // The inspection pose that image defines: its camera's centre (x, y, z, m)
+  // and the heading of its optical axis (yaw, rad from +x), chimney frame.
+  std::optional<std::array<double, 4>> view_pose;
   double created_unix_s = 0;
   bool removed = false;
 

@@ -80,14 +80,22 @@ InspectionPose PoseFor(const DefectTarget& d, const ReinspectionOptions& o) {
   }
   InspectionPose pose;
   pose.defect_id = d.id;
-  pose.position_m = d.position_m + o.standoff_m * Eigen::Vector3d(normal.x(), normal.y(), 0);
-  pose.yaw_rad = std::atan2(-normal.y(), -normal.x());  // facing the wall
+  if (d.view_position_m) {
+    if (!d.view_position_m->allFinite() || !std::isfinite(d.view_yaw_rad))
+      throw InputError("the chosen view of " + name + " is not a finite pose");
+    pose.position_m = *d.view_position_m;
+    pose.yaw_rad = d.view_yaw_rad;
+  } else {
+    pose.position_m = d.position_m + o.standoff_m * Eigen::Vector3d(normal.x(), normal.y(), 0);
+    pose.yaw_rad = std::atan2(-normal.y(), -normal.x());  // facing the wall
+  }
   const double clearance = ClearanceM(o.chimney, pose.position_m);
   if (clearance < o.safety_margin_m) {
     throw InputError("the pose for " + name + " at " + Where(pose.position_m) + " is " +
                      io::FormatDouble(std::round(clearance * 100) / 100) +
                      " m from the wall, less than the " + io::FormatDouble(o.safety_margin_m) +
-                     " m safety margin (reduce --standoff)");
+                     " m safety margin (" +
+                     (d.view_position_m ? "choose another view" : "reduce --standoff") + ")");
   }
   return pose;
 }

@@ -21,8 +21,15 @@
 namespace flue::plan {
 
 struct DefectTarget {
+  DefectTarget() = default;
+  DefectTarget(int id_, const Eigen::Vector3d& position) : id(id_), position_m(position) {}
   int id = 0;
   Eigen::Vector3d position_m{0, 0, 0};  // on the wall, chimney frame
+  // The camera pose the operator chose (the pose of a source image, as in the
+  // paper): flown as given instead of the standoff pose, after the same
+  // safety check. Chimney frame; yaw of the camera axis from +x.
+  std::optional<Eigen::Vector3d> view_position_m;
+  double view_yaw_rad = 0;
 };
 
 struct ReinspectionOptions {

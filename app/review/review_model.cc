@@ -213,6 +213,7 @@ std::vector<SourceView> ImagesSeeing(const io::Dataset& flight, const Eigen::Vec
       const io::PoseSample pose = flight.BodyPoseAtFrame(c, f);
       if (pose.status != io::PoseLookup::kOk) continue;
       SourceView v;
+      v.world_from_body = pose.world_from_body;
       v.world_from_cam = pose.world_from_body * body_from_cam;
       const Eigen::Vector3d to_camera = v.world_from_cam.translation() - point;
       v.distance_m = to_camera.norm();

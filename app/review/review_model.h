@@ -115,6 +115,7 @@ struct SourceView {
   double angle_deg = 0;  // between the view ray and the wall normal
   double score = 0;      // higher is better: frontal and central
   Eigen::Isometry3d world_from_cam = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d world_from_body = Eigen::Isometry3d::Identity();  // the vehicle then
 };
 
 struct SourceViewOptions {

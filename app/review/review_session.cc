@@ -170,6 +170,11 @@ void ReviewSession::ChooseView(std::size_t k) {
   const fs::path root = flight_ ? fs::path(flight_->root) : fs::path();
   const fs::path relative = path.lexically_relative(root);
   d.image = !relative.empty() && *relative.begin() != ".." ? relative.string() : path.string();
+  const Eigen::Isometry3d chimney_from_world = wall_.axis.ChimneyFromWorld();
+  const Eigen::Vector3d at = chimney_from_world * views_[k].world_from_body.translation();
+  const Eigen::Vector3d axis =
+      chimney_from_world.linear() * views_[k].world_from_cam.linear().col(2);
+  d.view_pose = std::array<double, 4>{at.x(), at.y(), at.z(), std::atan2(axis.y(), axis.x())};
   UpdateSelected(d);
 }
 

@@ -61,7 +61,10 @@ class ReviewSession {
   const std::vector<SourceView>& Inspect(const Eigen::Vector2d& image_px);
   const std::vector<SourceView>& views() const { return views_; }
   const std::optional<Eigen::Vector2d>& inspected() const { return inspected_; }
-  // Makes view k the selected defect's inspection image.
+  // Makes view k the selected defect's inspection image and its pose the
+  // defect's inspection pose: where the vehicle was, and the heading of the
+  // camera's axis, in the wall's chimney frame (as in the paper, the chosen
+  // image defines the pose the reinspection flies).
   void ChooseView(std::size_t k);
 
   void SelectDefect(std::int64_t id);  // and centre it

@@ -2,6 +2,7 @@
 // project made by the flue commands, replaying scripted sessions.
 
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 
@@ -12,6 +13,7 @@
 
 #include "../io/flight_fixture.h"
 #include "app/review/review_model.h"
+#include "io/dataset.h"
 #include "io/project_db.h"
 
 namespace flue::review {
@@ -169,6 +171,55 @@ TEST_F(ReviewGui, UndoRemoveAndAMissingTile) {
   EXPECT_NEAR(d[2].u_m, 3.1, 1e-6);  // centred at x 650, 10 px right of the centre
   EXPECT_NEAR(d[2].v_m, 2.0, 1e-6);
   EXPECT_NE(r.err.find("missing tile: " + tile), std::string::npos) << r.err;
+}
+
+// The paper's way to a reinspection pose: select a defect, pick the image
+// that shows it best; that image's pose is flown.
+TEST_F(ReviewGui, TheChosenImageDefinesTheInspectionPose) {
+  io::DatasetOptions o;
+  o.root = temp_ / "f";
+  o.poses_path = temp_ / "f/ground_truth/trajectory.csv";
+  const io::Dataset flight = io::LoadDataset(o);
+  const Eigen::Isometry3d world_from_cam = flight.BodyPoseAtFrame(0, 3).world_from_body *
+                                           flight.cameras[0].calibration.cam_from_body.inverse();
+  // Where frame 3's optical axis meets the wall, in the wall's (u, v).
+  const WallGrid wall = ReadWallGrid(temp_ / "w");
+  const Eigen::Isometry3d chimney_from_world = wall.axis.ChimneyFromWorld();
+  Eigen::Vector3d p = chimney_from_world * world_from_cam.translation();
+  const Eigen::Vector3d ray = chimney_from_world.linear() * world_from_cam.linear().col(2);
+  while (p.head<2>().norm() < wall.axis.RadiusAt(p.z())) p += 0.001 * ray;
+  double theta = std::atan2(p.y(), p.x());
+  if (theta < 0) theta += 2 * M_PI;
+  const double u = theta * wall.axis.RadiusAt(p.z()), v = p.z();
+  ASSERT_EQ(
+      Flue("defects add " + db_ + " --u " + std::to_string(u) + " --v " + std::to_string(v), temp_)
+          .exit_code,
+      0);
+  const Result r = Review(db_, "select 1\ninspect 640 400\nchoose-image 0\nquit\n", temp_);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("image(s) saw it"), std::string::npos) << r.out;
+  const io::DefectRecord d = io::ProjectDatabase(db_).Defect(1);
+  EXPECT_EQ(d.image.rfind("mav0/cam", 0), 0u) << d.image;  // relative to the flight
+  ASSERT_TRUE(d.view_pose);
+  // The best view is frame 3 or a neighbour: the vehicle within a step of it.
+  const Eigen::Vector3d body =
+      chimney_from_world * flight.BodyPoseAtFrame(0, 3).world_from_body.translation();
+  EXPECT_LT(
+      (Eigen::Vector3d((*d.view_pose)[0], (*d.view_pose)[1], (*d.view_pose)[2]) - body).norm(),
+      0.35);
+  EXPECT_LT(std::abs(std::remainder((*d.view_pose)[3] - std::atan2(ray.y(), ray.x()), 2 * M_PI)),
+            0.2);
+  // Exported and planned: the plan flies that pose.
+  ASSERT_EQ(Flue("defects export " + db_ + " --out " + (temp_ / "d.json"), temp_).exit_code, 0);
+  const Result plan = Flue("-q plan reinspect " + (temp_ / "d.json") + " --out " + (temp_ / "r") +
+                               " --octagonal --inradius-bottom 1.8 --inradius-top 1.8 --height 4.4"
+                               " --margin 0.4 --start 0,0,0.5",
+                           temp_);
+  ASSERT_EQ(plan.exit_code, 0) << plan.err;
+  const auto j = nlohmann::json::parse(io::testing::ReadFile(temp_ / "r/reinspection.json"));
+  ASSERT_EQ(j["poses"].size(), 1u);
+  EXPECT_NEAR(j["poses"][0]["position_m"][0].get<double>(), (*d.view_pose)[0], 1e-9);
+  EXPECT_NEAR(j["poses"][0]["yaw_rad"].get<double>(), (*d.view_pose)[3], 1e-9);
 }
 
 TEST_F(ReviewGui, AMissingProjectOrABadScriptIsNamed) {

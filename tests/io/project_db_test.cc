@@ -35,6 +35,7 @@ TEST(ProjectDatabase, DefectsSurviveReopeningAndRemovalIsUndoable) {
     box.width_m = 0.25;
     box.height_m = 0.12;
     box.image = "cam0/data/123.png";
+    box.view_pose = std::array<double, 4>{0.5, -1.0, 3.0, 1.25};
     b = db.AddDefect(box);
   }  // closed without anything else: every change was committed when made
   ProjectDatabase db(path);
@@ -49,6 +50,9 @@ TEST(ProjectDatabase, DefectsSurviveReopeningAndRemovalIsUndoable) {
   EXPECT_TRUE(d[1].IsBox());
   EXPECT_EQ(d[1].category, "missing_brick");
   EXPECT_EQ(d[1].image, "cam0/data/123.png");
+  ASSERT_TRUE(d[1].view_pose);
+  EXPECT_EQ((*d[1].view_pose)[3], 1.25);
+  EXPECT_FALSE(d[0].view_pose);
 
   db.RemoveDefect(a);
   ASSERT_EQ(db.Defects().size(), 1u);

@@ -67,6 +67,26 @@ TEST(Reinspection, DefectsOffTheWallAndUnsafePosesAreNamed) {
   }
 }
 
+// A view the operator chose (a source image's camera pose) is flown as given,
+// and refused like any pose when it breaks the margin.
+TEST(Reinspection, AChosenViewIsFlownAsGivenIfSafe) {
+  const ReinspectionOptions o = Zollverein();
+  DefectTarget d = OnWall(3, 90, 30, o.chimney);
+  d.view_position_m = Eigen::Vector3d(0.3, 1.1, 29.6);
+  d.view_yaw_rad = 1.4;
+  const InspectionPose pose = PoseFor(d, o);
+  EXPECT_EQ(pose.defect_id, 3);
+  EXPECT_EQ(pose.position_m, *d.view_position_m);
+  EXPECT_DOUBLE_EQ(pose.yaw_rad, 1.4);
+  d.view_position_m = Eigen::Vector3d(0.0, 2.3, 30);  // 0.3 m from the wall
+  try {
+    PoseFor(d, o);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("choose another view"), std::string::npos) << e.what();
+  }
+}
+
 TEST(Reinspection, OrderIsTheFastestTour) {
   const ReinspectionOptions o = Zollverein();
   std::vector<DefectTarget> defects;

@@ -11,6 +11,8 @@
 #include <nlohmann/json.hpp>
 
 #include "app/commands.h"
+#include "app/reinspection_job.h"
+#include "app/review/review_model.h"
 #include "io/error.h"
 #include "io/json_file.h"
 #include "io/kalibr.h"
@@ -156,6 +158,7 @@ struct ReinspectArgs {
   std::string start = "0,0,1";
   std::string land;
   bool octagonal = false;
+  int min_severity = 1;
 };
 
 Eigen::Vector3d ParsePoint(const std::string& text, const std::string& flag) {
@@ -197,21 +200,12 @@ int RunReinspect(ReinspectArgs& args) {
   if (!args.land.empty()) o.landing_m = ParsePoint(args.land, "--land");
   args.frame.origin = ParseOrigin(args.origin);
   SetAutopilot(args.autopilot, args.frame);
-  const std::vector<plan::DefectTarget> defects = ReadDefects(args.defects_file);
+  const std::vector<plan::DefectTarget> defects =
+      review::IsProjectDatabase(args.defects_file)
+          ? review::DefectTargets(args.defects_file, args.min_severity)
+          : ReadDefects(args.defects_file);
   const plan::ReinspectionPlan plan = plan::PlanReinspection(defects, o);
-  std::filesystem::create_directories(args.out_dir);
-  const std::filesystem::path out(args.out_dir);
-  io::WriteQgcPlan((out / "reinspect.plan").string(),
-                   plan::ReinspectionMission(plan, o, args.frame));
-  nlohmann::json j = {
-      {"flight_time_s", plan.flight_time_s}, {"optimal", plan.optimal}, {"method", plan.method}};
-  for (const plan::InspectionPose& p : plan.poses) {
-    j["poses"].push_back({{"defect_id", p.defect_id},
-                          {"position_m", {p.position_m.x(), p.position_m.y(), p.position_m.z()}},
-                          {"yaw_rad", p.yaw_rad}});
-  }
-  const std::string summary = (out / "reinspection.json").string();
-  io::WriteJsonFile(summary, j);
+  WriteReinspection(args.out_dir, plan, o, args.frame);
   std::printf("reinspection: %zu defects, order", plan.poses.size());
   for (const plan::InspectionPose& p : plan.poses) std::printf(" %d", p.defect_id);
   std::printf(", %.1f s of flight (%s%s); wrote %s/reinspect.plan and reinspection.json\n",
@@ -247,7 +241,8 @@ void AddReinspectCommand(CLI::App& plan_cmd, CommandContext& context) {
                                           "Plan the reinspection flight: a pose per defect, the "
                                           "fastest visiting order, a QGroundControl "
                                           "plan and reinspection.json");
-  cmd->add_option("DEFECTS", args->defects_file, "defects.json (chimney frame)")
+  cmd->add_option("DEFECTS", args->defects_file,
+                  "defects.json (chimney frame), or a review project (its wall's frame)")
       ->required()
       ->check(CLI::ExistingFile);
   cmd->add_option("--out", args->out_dir, "Output folder")->required();
@@ -261,6 +256,8 @@ void AddReinspectCommand(CLI::App& plan_cmd, CommandContext& context) {
   cmd->add_option("--start", args->start, "Start X,Y,Z in the chimney frame, m")
       ->capture_default_str();
   cmd->add_option("--land", args->land, "Landing spot X,Y,Z (default: below the start)");
+  cmd->add_option("--min-severity", args->min_severity,
+                  "From a project: only defects this severe or worse");
   AddMissionFrameOptions(*cmd, args->origin, args->frame, args->autopilot);
   cmd->callback([args, &context] { context.run = [args] { return RunReinspect(*args); }; });
 }

@@ -12,11 +12,10 @@
 // The observations come from a COLMAP text model of the flight: `flue fast`'s
 // sparse/ or COLMAP's own, whose image names are paths below the flight root
 // (mav0/cam0/data/<t>.png). Each map point is projected into every image of
-// the model; an observation's colour is the mean of a patch there. The reference of a point is the median of its
-// observations as the paper has it, re-estimated from the corrected
-// observations a few times: a point seen only nearby in the image says little
-// about the vignetting against its own median, but chained through the
-// re-estimated references the fit integrates it.
+// the model; an observation's colour is the mean of a patch there. The reference of a point is the
+// median of its observations as the paper has it, re-estimated from the corrected observations a
+// few times: a point seen only nearby in the image says little about the vignetting against its own
+// median, but chained through the re-estimated references the fit integrates it.
 
 #include <string>
 #include <vector>
@@ -35,10 +34,10 @@ struct DevignetteOptions {
   // Fits, each with references from the last fit's correction. Measured on the
   // simulated mock-up: RMS error 2.2 % after 1, 1.2 % after 3, 0.65 % after 8.
   int reference_rounds = 8;
-  int saturated_level = 250;    // an observation with a channel at or above this is dropped
-  bool apply = false;           // write the corrected flight
-  bool crop = false;            // ... cropped to recon::CentreCrop
-  ProgressCallback progress;    // stages "observations", "fitting", "correcting"
+  int saturated_level = 250;  // an observation with a channel at or above this is dropped
+  bool apply = false;         // write the corrected flight
+  bool crop = false;          // ... cropped to recon::CentreCrop
+  ProgressCallback progress;  // stages "observations", "fitting", "correcting"
   std::string Check() const;
 };
 
@@ -51,7 +50,7 @@ struct CameraDevignetting {
 
 struct DevignetteSummary {
   std::size_t points = 0, observations = 0;
-  std::size_t unmatched_images = 0;  // images of the model not in the flight
+  std::size_t unmatched_images = 0;      // images of the model not in the flight
   std::size_t dropped_observations = 0;  // outside the image or saturated
   std::vector<CameraDevignetting> cameras;
   double median_distance_before = 0, median_distance_after = 0;  // Manhattan, 8-bit

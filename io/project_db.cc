@@ -84,6 +84,10 @@ ProjectDatabase::ProjectDatabase(const std::string& path) : path_(path) {
         "v REAL NOT NULL, width REAL NOT NULL, height REAL NOT NULL, category TEXT NOT NULL, "
         "severity INTEGER NOT NULL, note TEXT, image TEXT, created REAL, removed INTEGER "
         "NOT NULL DEFAULT 0, view_x REAL, view_y REAL, view_z REAL, view_yaw REAL)");
+    // Columns added since the table first shipped.
+    for (const char* column : {"view_x", "view_y", "view_z", "view_yaw"})
+      if (!HasColumn("defects", column))
+        Exec(("ALTER TABLE defects ADD COLUMN " + std::string(column) + " REAL").c_str());
   } catch (...) {
     sqlite3_close(db_);
     throw;
@@ -91,6 +95,13 @@ ProjectDatabase::ProjectDatabase(const std::string& path) : path_(path) {
 }
 
 ProjectDatabase::~ProjectDatabase() { sqlite3_close(db_); }
+
+bool ProjectDatabase::HasColumn(const char* table, const char* column) const {
+  Statement s(db_, path_, ("PRAGMA table_info(" + std::string(table) + ")").c_str());
+  while (s.Step())
+    if (s.Text(1) == column) return true;
+  return false;
+}
 
 void ProjectDatabase::Exec(const char* sql) const {
   char* error = nullptr;

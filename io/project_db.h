@@ -107,6 +107,7 @@ class ProjectDatabase {
 
  private:
   void Exec(const char* sql) const;
+  bool HasColumn(const char* table, const char* column) const;
   void SetRemoved(std::int64_t id, bool removed);
   std::string path_;
   sqlite3* db_ = nullptr;

@@ -240,4 +240,42 @@ std::vector<SourceView> ImagesSeeing(const io::Dataset& flight, const Eigen::Vec
   return views;
 }
 
+bool IsProjectDatabase(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  char magic[16] = {};
+  in.read(magic, sizeof magic);
+  return in && std::string(magic, sizeof magic) == std::string("SQLite format 3\0", 16);
+}
+
+std::vector<plan::DefectTarget> DefectTargets(const WallGrid& wall,
+                                              const std::vector<io::DefectRecord>& defects) {
+  std::vector<plan::DefectTarget> out;
+  for (const io::DefectRecord& d : defects) {
+    if (d.removed) continue;
+    plan::DefectTarget t(static_cast<int>(d.id), wall.ChimneyPoint({d.u_m, d.v_m}));
+    if (d.view_pose) {
+      const auto& v = *d.view_pose;
+      t.view_position_m = Eigen::Vector3d(v[0], v[1], v[2]);
+      t.view_yaw_rad = v[3];
+    }
+    out.push_back(t);
+  }
+  return out;
+}
+
+std::vector<plan::DefectTarget> DefectTargets(const std::string& project_path, int min_severity) {
+  const io::ProjectDatabase db(project_path);
+  const auto inputs = db.Inputs();
+  if (!inputs.contains("wall"))
+    throw InputError(project_path + ": the project names no wall (`flue project " + project_path +
+                     " --wall DIR`); defect positions need its axis");
+  std::vector<io::DefectRecord> defects;
+  for (const io::DefectRecord& d : db.Defects())
+    if (d.severity >= min_severity) defects.push_back(d);
+  if (defects.empty())
+    throw InputError(project_path + ": no defects of severity " + std::to_string(min_severity) +
+                     " or more to reinspect");
+  return DefectTargets(ReadWallGrid(inputs.at("wall")), defects);
+}
+
 }  // namespace flue::review

@@ -19,6 +19,8 @@
 #include <Eigen/Geometry>
 
 #include "io/dataset.h"
+#include "io/project_db.h"
+#include "planning/reinspection.h"
 #include "reconstruction/axis_fit.h"
 
 namespace flue::review {
@@ -132,5 +134,18 @@ struct SourceViewOptions {
 std::vector<SourceView> ImagesSeeing(const io::Dataset& flight, const Eigen::Vector3d& point,
                                      const Eigen::Vector3d& inward_normal,
                                      const SourceViewOptions& options = {});
+
+// True when `path` is an SQLite file (a review project rather than a
+// defects.json).
+bool IsProjectDatabase(const std::string& path);
+
+// The project's defects (not removed, at least `min_severity`) as planning
+// targets: positions on the fitted wall in the wall's chimney frame, with the
+// chosen inspection pose where there is one. flue::InputError when the project
+// names no wall or has no such defects.
+std::vector<plan::DefectTarget> DefectTargets(const std::string& project_path,
+                                              int min_severity = 1);
+std::vector<plan::DefectTarget> DefectTargets(const WallGrid& wall,
+                                              const std::vector<io::DefectRecord>& defects);
 
 }  // namespace flue::review

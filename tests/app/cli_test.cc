@@ -291,6 +291,16 @@ TEST(Cli, ProjectDefectsRoundTripIntoAReinspectionPlan) {
   EXPECT_EQ(
       nlohmann::json::parse(io::testing::ReadFile(temp / "r/reinspection.json"))["poses"].size(),
       2u);
+  // The project itself plans the same (no export step).
+  const Result direct =
+      Flue("-q plan reinspect " + db + " --out " + (temp / "r2") + " --min-severity 5" +
+               " --octagonal --inradius-bottom 1.8 --inradius-top 1.8 --height 4.4 --standoff 1.0 "
+               "--margin 0.4 --start 0,0,0.5",
+           temp);
+  ASSERT_EQ(direct.exit_code, 0) << direct.err;
+  const auto only = nlohmann::json::parse(io::testing::ReadFile(temp / "r2/reinspection.json"));
+  ASSERT_EQ(only["poses"].size(), 1u);  // severity 5 only
+  EXPECT_EQ(only["poses"][0]["defect_id"], 2);
 }
 
 TEST(Cli, MissionUploadToNobodyFailsClearly) {

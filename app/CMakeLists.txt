@@ -43,6 +43,6 @@ find_package(PkgConfig REQUIRED)
 find_package(glfw3 3.3 REQUIRED)
 pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
 add_executable(flue-review review/review_app.cc)
-target_link_libraries(flue-review PRIVATE flue_warnings flue_review PkgConfig::IMGUI glfw OpenGL::GL
+target_link_libraries(flue-review PRIVATE flue_warnings flue_review flue_jobs flue_planning PkgConfig::IMGUI glfw OpenGL::GL
   CLI11::CLI11 opencv_imgcodecs opencv_imgproc)
 install(TARGETS flue-review RUNTIME DESTINATION bin)

@@ -5,6 +5,7 @@
 // the mouse) for tests, demos and benchmarks.
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -13,8 +14,10 @@
 #include <iostream>
 #include <list>
 #include <map>
+#include <mutex>
 #include <set>
 #include <sstream>
+#include <thread>
 #include <unordered_map>
 
 #include <CLI/CLI.hpp>
@@ -24,15 +27,20 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "app/reinspection_job.h"
 #include "app/review/review_session.h"
 #include "backends/imgui_impl_glfw.h"
 #include "backends/imgui_impl_opengl3.h"
 #include "io/error.h"
+#include "io/mission_upload.h"
+#include "planning/mission_builder.h"
+#include "planning/reinspection.h"
 
 namespace flue::review {
 namespace {
 
 using Clock = std::chrono::steady_clock;
+namespace fs = std::filesystem;
 
 double PeakRssMb() {
   std::ifstream status("/proc/self/status");
@@ -146,6 +154,11 @@ struct Options {
 class App {
  public:
   explicit App(Options o) : o_(std::move(o)), cache_(o_.cache_tiles) { Open(o_.project); }
+  ~App() {
+    if (missions_.upload.joinable()) missions_.upload.join();
+  }
+  App(const App&) = delete;
+  App& operator=(const App&) = delete;
 
   int Run(GLFWwindow* window) {
     window_ = window;
@@ -351,6 +364,17 @@ class App {
       draw->AddCircle(Im(c), 10, colour, 0, selected ? 3.f : 2.f);
       draw->AddText(Im(c + Eigen::Vector2d(12, -7)), colour, std::to_string(d.id).c_str());
     }
+    if (missions_.plan) {  // the visiting order on the wall
+      std::vector<ImVec2> path;
+      for (const plan::InspectionPose& p : missions_.plan->poses)
+        for (const io::DefectRecord& d : s.defects())
+          if (d.id == p.defect_id) path.push_back(Im(s.view.ScreenAt(s.DefectImagePx(d))));
+      for (std::size_t i = 0; i + 1 < path.size(); ++i)
+        draw->AddLine(path[i], path[i + 1], IM_COL32(255, 255, 255, 160), 1.5f);
+      for (std::size_t i = 0; i < path.size(); ++i)
+        draw->AddText({path[i].x + 12, path[i].y + 4}, IM_COL32(255, 255, 255, 220),
+                      ("#" + std::to_string(i + 1)).c_str());
+    }
     if (s.inspected()) {
       const ImVec2 p = Im(s.view.ScreenAt(*s.inspected()));
       draw->AddLine({p.x - 8, p.y}, {p.x + 8, p.y}, kSelected, 2);
@@ -431,6 +455,7 @@ class App {
     }
     if (ImGui::CollapsingHeader("Defects", ImGuiTreeNodeFlags_DefaultOpen)) DefectList(s);
     if (ImGui::CollapsingHeader("Source images", ImGuiTreeNodeFlags_DefaultOpen)) SourceImages(s);
+    if (ImGui::CollapsingHeader("Reinspection mission")) MissionsPanel(s);
     if (ImGui::CollapsingHeader("Jobs")) Jobs(s);
     if (!messages_.empty() && ImGui::CollapsingHeader("Messages", ImGuiTreeNodeFlags_DefaultOpen))
       for (const std::string& m : messages_) ImGui::TextWrapped("%s", m.c_str());
@@ -536,6 +561,137 @@ class App {
     ImGui::TextWrapped("%s", v.path.c_str());
     if (s.selected && ImGui::Button("Use as inspection view"))
       Guarded([&] { s.ChooseView(shown_view_); });
+  }
+
+  // The defects the list shows (its filter), as planning targets.
+  std::vector<io::DefectRecord> Shown(const ReviewSession& s) const {
+    std::vector<io::DefectRecord> out;
+    for (const io::DefectRecord& d : s.defects())
+      if ((filter_.empty() || d.category == filter_) && d.severity >= min_severity_)
+        out.push_back(d);
+    return out;
+  }
+
+  // Plans the shown defects on the wall's chimney (a cone through the fitted
+  // radii; an octagon's inradius is its fitted mean radius over the mean of
+  // sqrt(1 + x^2) along a panel, 1.028).
+  void PlanMission(ReviewSession& s) {
+    Missions& m = missions_;
+    const WallGrid& w = s.wall();
+    plan::ReinspectionOptions& o = m.options;
+    const double t = std::tan(M_PI / 8);
+    const double octagon = (t / 2 * std::sqrt(1 + t * t) + std::asinh(t) / 2) / t;
+    const double scale = m.octagonal ? 1 / octagon : 1.0;
+    o.chimney.section = m.octagonal ? io::ChimneySection::kOctagonal : io::ChimneySection::kRound;
+    o.chimney.height_m = w.v_max_m;
+    o.chimney.inradius_bottom_m = w.axis.RadiusAt(0) * scale;
+    o.chimney.inradius_top_m = w.axis.RadiusAt(w.v_max_m) * scale;
+    o.standoff_m = m.standoff_m;
+    o.safety_margin_m = m.margin_m;
+    o.speed_mps = m.speed_mps;
+    o.hover_s = m.hover_s;
+    double lat = 0, lon = 0, alt = 0;
+    char extra = 0;
+    if (std::sscanf(m.origin.c_str(), "%lf,%lf,%lf%c", &lat, &lon, &alt, &extra) != 3)
+      throw InputError("origin '" + m.origin + "': expected LAT,LON,ALT");
+    m.frame.origin = {lat, lon, alt};
+    m.frame.autopilot = m.ardupilot ? io::Autopilot::kArduPilot : io::Autopilot::kPx4;
+    m.plan.reset();
+    const std::vector<io::DefectRecord> shown = Shown(s);
+    if (shown.empty()) throw InputError("no defects to plan (the list's filter shows none)");
+    m.plan = plan::PlanReinspection(DefectTargets(w, shown), o);
+  }
+
+  std::string ExportMission(const std::string& dir) {
+    if (!missions_.plan) throw InputError("plan the mission first");
+    const app::ReinspectionFiles f =
+        app::WriteReinspection(dir, *missions_.plan, missions_.options, missions_.frame);
+    Message("wrote " + f.plan + " and " + f.summary);
+    return f.plan;
+  }
+
+  // Uploads on a worker thread so the window stays live; `wait` (scripts)
+  // blocks until it is done and returns its result.
+  void UploadMission(bool wait) {
+    Missions& m = missions_;
+    if (!m.plan) throw InputError("plan the mission first");
+    if (m.uploading) throw InputError("an upload is running");
+    if (m.upload.joinable()) m.upload.join();
+    const io::Mission mission = plan::ReinspectionMission(*m.plan, m.options, m.frame);
+    m.uploading = true;
+    m.upload_fraction = 0;
+    m.upload = std::thread([this, mission, address = m.address] {
+      std::string result;
+      try {
+        io::UploadOptions u;
+        u.timeout = std::chrono::milliseconds(500);
+        u.retries = 3;
+        u.progress = [this](const Progress& p) {
+          if (p.total > 0)
+            missions_.upload_fraction = static_cast<double>(p.done) / static_cast<double>(p.total);
+          return true;
+        };
+        const auto link = io::OpenMavlinkLink(address);
+        const io::UploadSummary sum = io::UploadMission(mission, *link, u);
+        char text[160];
+        std::snprintf(text, sizeof text, "uploaded %zu items to %s in %.2f s (accepted)", sum.items,
+                      address.c_str(), sum.seconds);
+        result = text;
+      } catch (const std::exception& e) {
+        result = e.what();
+        if (result.rfind("upload", 0) != 0) result = "upload failed: " + result;
+      }
+      std::lock_guard<std::mutex> lock(missions_.result_mutex);
+      missions_.upload_result = result;
+      missions_.uploading = false;
+    });
+    if (wait) {
+      m.upload.join();
+      const std::string result = TakeUploadResult();
+      Message(result);
+      if (result.rfind("uploaded ", 0) != 0) throw Error(result);
+    }
+  }
+
+  std::string TakeUploadResult() {
+    std::lock_guard<std::mutex> lock(missions_.result_mutex);
+    std::string r;
+    std::swap(r, missions_.upload_result);
+    return r;
+  }
+
+  void MissionsPanel(ReviewSession& s) {
+    Missions& m = missions_;
+    ImGui::TextWrapped("Plans the defects the list shows.");
+    ImGui::Checkbox("octagonal section", &m.octagonal);
+    ImGui::SliderFloat("standoff m", &m.standoff_m, 0.5f, 3.0f);
+    ImGui::SliderFloat("margin m", &m.margin_m, 0.2f, 1.5f);
+    ImGui::SliderFloat("speed m/s", &m.speed_mps, 0.2f, 3.0f);
+    ImGui::SliderFloat("hover s", &m.hover_s, 0.0f, 30.0f);
+    ImGui::InputText("origin", &m.origin);
+    ImGui::Checkbox("ArduPilot (else PX4)", &m.ardupilot);
+    if (ImGui::Button("Plan")) Guarded([&] { PlanMission(s); });
+    if (m.plan) {
+      std::string order;
+      for (const plan::InspectionPose& p : m.plan->poses)
+        order += " " + std::to_string(p.defect_id);
+      ImGui::TextWrapped("order:%s; %.1f s of flight (%s%s)", order.c_str(), m.plan->flight_time_s,
+                         m.plan->method.c_str(), m.plan->optimal ? ", optimal" : "");
+      if (ImGui::Button("Export .plan"))
+        Guarded([&] {
+          ExportMission((fs::path(s.project_path()).parent_path() / "reinspection").string());
+        });
+      ImGui::InputText("vehicle", &m.address);
+      if (m.uploading) {
+        ImGui::ProgressBar(static_cast<float>(m.upload_fraction.load()));
+      } else if (ImGui::Button("Upload")) {
+        Guarded([&] { UploadMission(false); });
+      }
+    }
+    if (!m.uploading) {
+      const std::string result = TakeUploadResult();
+      if (!result.empty()) Message(result);
+    }
   }
 
   void Jobs(ReviewSession& s) {
@@ -667,6 +823,20 @@ class App {
       Session().RemoveSelected();
     } else if (command == "undo") {
       if (!Session().Undo()) throw InputError("nothing to undo");
+    } else if (command == "plan") {
+      PlanMission(Session());
+      std::string order;
+      for (const plan::InspectionPose& p : missions_.plan->poses)
+        order += " " + std::to_string(p.defect_id);
+      std::printf("reinspection order:%s, %.1f s of flight\n", order.c_str(),
+                  missions_.plan->flight_time_s);
+    } else if (command == "octagonal") {
+      missions_.octagonal = Read<std::string>(in, "on or off") == "on";
+    } else if (command == "export-plan") {
+      ExportMission(Read<std::string>(in, "a folder"));
+    } else if (command == "upload") {
+      missions_.address = Read<std::string>(in, "udp:HOST:PORT");
+      UploadMission(true);
     } else if (command == "bench-pan") {  // bench-pan FRAMES DX DY
       bench_frames_left_ = Read<int>(in, "a frame count");
       bench_frames_ = bench_frames_left_;
@@ -720,6 +890,22 @@ class App {
   std::string shown_path_;
   Texture shown_image_;
   double shown_scale_ = 1;
+  // missions
+  struct Missions {
+    bool octagonal = false;
+    float standoff_m = 1.5f, margin_m = 0.6f, speed_mps = 1.0f, hover_s = 5.0f;
+    std::string origin = "51.4865,7.0434,0";  // LAT,LON,ALT of the floor centre
+    bool ardupilot = false;
+    std::string address = "udp:127.0.0.1:14550";
+    std::optional<plan::ReinspectionPlan> plan;
+    plan::ReinspectionOptions options;
+    plan::MissionFrame frame;
+    std::thread upload;
+    std::atomic<bool> uploading{false};
+    std::atomic<double> upload_fraction{0};
+    std::mutex result_mutex;
+    std::string upload_result;  // set by the upload thread
+  } missions_;
   // script
   std::vector<std::string> script_;
   std::size_t script_line_ = 0;
@@ -747,11 +933,13 @@ int main(int argc, char** argv) {
       "flue-review");
   cli.add_option("PROJECT", o.project, "Project database (`flue project DB --wall DIR ...`)")
       ->required();
-  cli.add_option("--script", o.script,
-                 "Replay a session: one command per line (view U V MM_PER_PX, pan DX DY, zoom F, "
-                 "layer colour|deviation OPACITY, mode pan|point|box, category C, severity N, "
-                 "note TEXT, click X Y, drag X0 Y0 X1 Y1, inspect X Y, choose-image K, select ID, "
-                 "remove, undo, frames N, screenshot FILE.png, bench-pan FRAMES DX DY, quit)");
+  cli.add_option(
+      "--script", o.script,
+      "Replay a session: one command per line (view U V MM_PER_PX, pan DX DY, zoom F, "
+      "layer colour|deviation OPACITY, mode pan|point|box, category C, severity N, "
+      "note TEXT, click X Y, drag X0 Y0 X1 Y1, inspect X Y, choose-image K, select ID, "
+      "remove, undo, octagonal on|off, plan, export-plan DIR, upload udp:HOST:PORT, frames N, "
+      "screenshot FILE.png, bench-pan FRAMES DX DY, quit)");
   std::string size = "1280x800";
   cli.add_option("--size", size, "Window size WIDTHxHEIGHT")->capture_default_str();
   cli.add_option("--cache-tiles", o.cache_tiles, "Tile textures kept")->capture_default_str();

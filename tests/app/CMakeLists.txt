@@ -17,8 +17,9 @@ flue_test(flue_review_tests review_model_test.cc ../io/flight_fixture.cc)
 target_link_libraries(flue_review_tests PRIVATE flue_review nlohmann_json::nlohmann_json)
 
 # flue-review itself under Xvfb: scripted sessions, screenshots, bad input.
-flue_test(flue_review_gui_tests review_gui_test.cc ../io/flight_fixture.cc)
+flue_test(flue_review_gui_tests review_gui_test.cc ../io/flight_fixture.cc ../io/fake_vehicle.cc)
 target_link_libraries(flue_review_gui_tests PRIVATE flue_review nlohmann_json::nlohmann_json)
 target_compile_definitions(flue_review_gui_tests PRIVATE FLUE_BINARY="$<TARGET_FILE:flue>"
-  FLUE_REVIEW_BINARY="$<TARGET_FILE:flue-review>")
+  FLUE_REVIEW_BINARY="$<TARGET_FILE:flue-review>"
+  FLUE_FAKE_VEHICLE="${PROJECT_SOURCE_DIR}/tests/app/vehicle/fake_vehicle.mjs")
 add_dependencies(flue_review_gui_tests flue flue-review)

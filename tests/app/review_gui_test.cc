@@ -11,9 +11,11 @@
 #include <opencv2/imgcodecs.hpp>
 #include <sys/wait.h>
 
+#include "../io/fake_vehicle.h"
 #include "../io/flight_fixture.h"
 #include "app/review/review_model.h"
 #include "io/dataset.h"
+#include "io/mission.h"
 #include "io/project_db.h"
 
 namespace flue::review {
@@ -220,6 +222,39 @@ TEST_F(ReviewGui, TheChosenImageDefinesTheInspectionPose) {
   ASSERT_EQ(j["poses"].size(), 1u);
   EXPECT_NEAR(j["poses"][0]["position_m"][0].get<double>(), (*d.view_pose)[0], 1e-9);
   EXPECT_NEAR(j["poses"][0]["yaw_rad"].get<double>(), (*d.view_pose)[3], 1e-9);
+}
+
+// The missions panel: the shown defects planned on the wall's chimney,
+// exported, and uploaded to a (fake, node-mavlink) vehicle, which stores the
+// exported plan's items; a vehicle that does not answer is named.
+TEST_F(ReviewGui, ReinspectionIsPlannedExportedAndUploaded) {
+  for (const char* d : {"--u 1.0 --v 2.0 --severity 4", "--u 6.0 --v 3.0 --severity 2",
+                        "--u 9.0 --v 1.0 --severity 5"})
+    ASSERT_EQ(Flue("defects add " + db_ + " " + d, temp_).exit_code, 0);
+  if (!io::testing::HaveNodeMavlink())
+    GTEST_SKIP() << "node-mavlink not installed: run scripts/setup.sh";
+  io::testing::FakeVehicle vehicle({}, temp_ / "stored.json");
+  ASSERT_TRUE(vehicle.ready());
+  const Result r = Review(db_,
+                          "octagonal on\nplan\nexport-plan " + (temp_ / "m") + "\nupload " +
+                              vehicle.address() + "\nquit\n",
+                          temp_);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("reinspection order:"), std::string::npos) << r.out;
+  const auto summary = nlohmann::json::parse(io::testing::ReadFile(temp_ / "m/reinspection.json"));
+  ASSERT_EQ(summary["poses"].size(), 3u);
+  const io::Mission plan = io::ReadQgcPlan(temp_ / "m/reinspect.plan");
+  const auto stored = nlohmann::json::parse(io::testing::ReadFile(temp_ / "stored.json"));
+  ASSERT_EQ(stored.size(), plan.items.size());
+  for (std::size_t i = 0; i < plan.items.size(); ++i)
+    EXPECT_EQ(stored[i]["command"], plan.items[i].command) << i;
+  EXPECT_NE(r.err.find("uploaded " + std::to_string(plan.items.size()) + " items"),
+            std::string::npos)
+      << r.err;
+
+  const Result nobody = Review(db_, "plan\nupload udp:127.0.0.1:9\nquit\n", temp_);
+  EXPECT_EQ(nobody.exit_code, 2);
+  EXPECT_NE(nobody.err.find("no answer from system 1"), std::string::npos) << nobody.err;
 }
 
 TEST_F(ReviewGui, AMissingProjectOrABadScriptIsNamed) {

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 #include <regex>
+#include <unordered_map>
 
 #include <nlohmann/json.hpp>
 
@@ -238,6 +239,115 @@ std::vector<SourceView> ImagesSeeing(const io::Dataset& flight, const Eigen::Vec
             [](const SourceView& a, const SourceView& b) { return a.score > b.score; });
   if (views.size() > o.max_views) views.resize(o.max_views);
   return views;
+}
+
+Eigen::Vector3d OrbitCamera::Eye() const {
+  // A horizontal frame around `up`.
+  const Eigen::Vector3d z = up.normalized();
+  Eigen::Vector3d x = z.unitOrthogonal();
+  if (std::abs(z.dot(Eigen::Vector3d::UnitZ())) > 0.5)
+    x = (Eigen::Vector3d::UnitX() - z.x() * z).normalized();
+  const Eigen::Vector3d y = z.cross(x);
+  const double yaw = yaw_deg * M_PI / 180, pitch = pitch_deg * M_PI / 180;
+  const Eigen::Vector3d dir =
+      std::cos(pitch) * (std::cos(yaw) * x + std::sin(yaw) * y) + std::sin(pitch) * z;
+  return target + distance_m * dir;
+}
+
+Eigen::Matrix4d OrbitCamera::ClipFromWorld(double aspect) const {
+  const Eigen::Vector3d eye = Eye();
+  const Eigen::Vector3d f = (target - eye).normalized();
+  Eigen::Vector3d side = f.cross(up.normalized());
+  if (side.norm() < 1e-9) side = f.unitOrthogonal();
+  side.normalize();
+  const Eigen::Vector3d u = side.cross(f);
+  Eigen::Matrix4d view = Eigen::Matrix4d::Identity();
+  view.block<1, 3>(0, 0) = side.transpose();
+  view.block<1, 3>(1, 0) = u.transpose();
+  view.block<1, 3>(2, 0) = -f.transpose();
+  view(0, 3) = -side.dot(eye);
+  view(1, 3) = -u.dot(eye);
+  view(2, 3) = f.dot(eye);
+  const double t = 1 / std::tan(fov_deg * M_PI / 360);
+  Eigen::Matrix4d projection = Eigen::Matrix4d::Zero();
+  projection(0, 0) = t / aspect;
+  projection(1, 1) = t;
+  projection(2, 2) = (far_m + near_m) / (near_m - far_m);
+  projection(2, 3) = 2 * far_m * near_m / (near_m - far_m);
+  projection(3, 2) = -1;
+  return projection * view;
+}
+
+std::optional<Eigen::Vector2d> OrbitCamera::ScreenAt(const Eigen::Vector3d& world,
+                                                     const Eigen::Vector2d& screen_px) const {
+  const Eigen::Vector4d clip = ClipFromWorld(screen_px.x() / screen_px.y()) * world.homogeneous();
+  if (clip.w() <= 1e-9) return std::nullopt;
+  const Eigen::Vector2d ndc = clip.head<2>() / clip.w();
+  return Eigen::Vector2d((ndc.x() + 1) / 2 * screen_px.x(), (1 - ndc.y()) / 2 * screen_px.y());
+}
+
+void OrbitCamera::Frame(const WallGrid& wall) {
+  const Eigen::Isometry3d world_from_chimney = wall.axis.ChimneyFromWorld().inverse();
+  const double height = wall.v_max_m - wall.v_min_m;
+  target = world_from_chimney * Eigen::Vector3d(0, 0, wall.v_min_m + height / 2);
+  up = world_from_chimney.linear() * Eigen::Vector3d::UnitZ();
+  distance_m = 0.6 * height / std::tan(fov_deg * M_PI / 360) + 2 * wall.axis.radius_m;
+  far_m = 4 * distance_m;
+  near_m = distance_m / 1000;
+}
+
+io::Mesh PreviewMesh(const io::Mesh& mesh, std::size_t max_faces, double* cell_m) {
+  if (mesh.faces.size() <= max_faces) {
+    if (cell_m != nullptr) *cell_m = 0;
+    return mesh;
+  }
+  Eigen::AlignedBox3f box;
+  for (const Eigen::Vector3f& v : mesh.vertices) box.extend(v);
+  // Faces scale with the inverse square of the cell: start from that guess.
+  double cell = box.sizes().maxCoeff() / 1000.0 *
+                std::sqrt(static_cast<double>(mesh.faces.size()) / static_cast<double>(max_faces));
+  const bool colour = mesh.colors.size() == mesh.vertices.size();
+  for (;;) {
+    std::unordered_map<std::int64_t, int> cluster;
+    std::vector<int> of(mesh.vertices.size());
+    std::vector<Eigen::Vector3d> sum;
+    std::vector<Eigen::Vector3d> colour_sum;
+    std::vector<int> count;
+    for (std::size_t i = 0; i < mesh.vertices.size(); ++i) {
+      const Eigen::Vector3i c =
+          ((mesh.vertices[i] - box.min()).cast<double>() / cell).array().floor().cast<int>();
+      const std::int64_t key = (static_cast<std::int64_t>(c.x()) << 42) ^
+                               (static_cast<std::int64_t>(c.y()) << 21) ^ c.z();
+      const auto [it, added] = cluster.emplace(key, static_cast<int>(sum.size()));
+      if (added) {
+        sum.emplace_back(Eigen::Vector3d::Zero());
+        colour_sum.emplace_back(Eigen::Vector3d::Zero());
+        count.push_back(0);
+      }
+      of[i] = it->second;
+      sum[static_cast<std::size_t>(it->second)] += mesh.vertices[i].cast<double>();
+      if (colour) colour_sum[static_cast<std::size_t>(it->second)] += mesh.colors[i].cast<double>();
+      ++count[static_cast<std::size_t>(it->second)];
+    }
+    io::Mesh out;
+    for (const Eigen::Vector3i& f : mesh.faces) {
+      const Eigen::Vector3i g(of[static_cast<std::size_t>(f[0])],
+                              of[static_cast<std::size_t>(f[1])],
+                              of[static_cast<std::size_t>(f[2])]);
+      if (g[0] != g[1] && g[1] != g[2] && g[0] != g[2]) out.faces.push_back(g);
+    }
+    if (out.faces.size() > max_faces) {
+      cell *= 1.3;
+      continue;
+    }
+    for (std::size_t k = 0; k < sum.size(); ++k) {
+      out.vertices.push_back((sum[k] / count[k]).cast<float>());
+      if (colour)
+        out.colors.push_back((colour_sum[k] / count[k]).array().round().cast<std::uint8_t>());
+    }
+    if (cell_m != nullptr) *cell_m = cell;
+    return out;
+  }
 }
 
 bool IsProjectDatabase(const std::string& path) {

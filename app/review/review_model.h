@@ -19,6 +19,7 @@
 #include <Eigen/Geometry>
 
 #include "io/dataset.h"
+#include "io/mesh.h"
 #include "io/project_db.h"
 #include "planning/reinspection.h"
 #include "reconstruction/axis_fit.h"
@@ -134,6 +135,30 @@ struct SourceViewOptions {
 std::vector<SourceView> ImagesSeeing(const io::Dataset& flight, const Eigen::Vector3d& point,
                                      const Eigen::Vector3d& inward_normal,
                                      const SourceViewOptions& options = {});
+
+// The 3D view's camera: orbiting `target` (world frame) at `distance_m`,
+// `yaw_deg` about the chimney axis `up`, `pitch_deg` above the horizontal.
+struct OrbitCamera {
+  Eigen::Vector3d target{0, 0, 0};
+  Eigen::Vector3d up{0, 0, 1};
+  double yaw_deg = -90, pitch_deg = 20, distance_m = 20;
+  double fov_deg = 50, near_m = 0.05, far_m = 500;
+
+  Eigen::Vector3d Eye() const;
+  // OpenGL clip from world (column-major when copied as floats).
+  Eigen::Matrix4d ClipFromWorld(double aspect) const;
+  // Window pixels (x right, y down) of a world point; nullopt behind the eye.
+  std::optional<Eigen::Vector2d> ScreenAt(const Eigen::Vector3d& world,
+                                          const Eigen::Vector2d& screen_px) const;
+  // Looks at the whole chimney from outside, above its middle.
+  void Frame(const WallGrid& wall);
+};
+
+// A mesh small enough to draw in the overview: vertices clustered on a grid
+// (the cell grown until at most `max_faces` faces stay), faces that collapse
+// dropped, colours averaged. Hand-written: OpenMesh's decimater keeps quality
+// but takes seconds on millions of faces; an overview needs neither.
+io::Mesh PreviewMesh(const io::Mesh& mesh, std::size_t max_faces, double* cell_m = nullptr);
 
 // True when `path` is an SQLite file (a review project rather than a
 // defects.json).

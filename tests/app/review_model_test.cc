@@ -187,6 +187,60 @@ TEST(ReviewModel, DeepZoomWithoutSizeIsRefused) {
   EXPECT_EQ(d.format, "png");
 }
 
+TEST(ReviewModel, OrbitCameraLooksAtItsTargetWithTheAxisUp) {
+  const WallGrid g = TiltedWall();
+  OrbitCamera cam;
+  cam.Frame(g);
+  const Eigen::Vector2d screen(1280, 800);
+  const auto centre = cam.ScreenAt(cam.target, screen);
+  ASSERT_TRUE(centre);
+  EXPECT_LT((*centre - screen / 2).norm(), 1e-6);
+  // Up the axis is up the screen; the whole wall is in view.
+  const auto higher = cam.ScreenAt(cam.target + cam.up, screen);
+  ASSERT_TRUE(higher);
+  EXPECT_LT(higher->y(), centre->y() - 10);
+  for (const double u : {0.0, 4.0, 8.0, 12.0, 16.0})
+    for (const double v : {g.v_min_m, g.v_max_m}) {
+      const auto p = cam.ScreenAt(g.WorldPoint({u, v}), screen);
+      ASSERT_TRUE(p);
+      EXPECT_TRUE(p->x() > 0 && p->x() < screen.x() && p->y() > 0 && p->y() < screen.y())
+          << u << " " << v << ": " << p->transpose();
+    }
+  // Behind the eye: nothing.
+  EXPECT_FALSE(cam.ScreenAt(cam.Eye() + (cam.Eye() - cam.target), screen));
+}
+
+TEST(ReviewModel, PreviewMeshKeepsTheShapeWithFewerFaces) {
+  // A 4 m x 2 m curved sheet of 200 x 100 x 2 faces.
+  io::Mesh mesh;
+  const int nx = 201, ny = 101;
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i) {
+      const double t = i * 0.02 / 2.0;
+      mesh.vertices.emplace_back(2 * std::cos(t), 2 * std::sin(t), j * 0.02);
+      mesh.colors.emplace_back(static_cast<std::uint8_t>(i % 256), 100, 50);
+    }
+  for (int j = 0; j + 1 < ny; ++j)
+    for (int i = 0; i + 1 < nx; ++i) {
+      const int a = j * nx + i;
+      mesh.faces.emplace_back(a, a + 1, a + nx + 1);
+      mesh.faces.emplace_back(a, a + nx + 1, a + nx);
+    }
+  double cell = 0;
+  const io::Mesh small = PreviewMesh(mesh, 5000, &cell);
+  EXPECT_LE(small.faces.size(), 5000u);
+  EXPECT_GE(small.faces.size(), 1000u);
+  EXPECT_EQ(small.colors.size(), small.vertices.size());
+  EXPECT_TRUE(small.Check().empty()) << small.Check();
+  EXPECT_GT(cell, 0.02);
+  for (const Eigen::Vector3f& v : small.vertices) {  // still on the sheet
+    EXPECT_NEAR(std::hypot(v.x(), v.y()), 2.0, cell);
+    EXPECT_GE(v.z(), -1e-6);
+    EXPECT_LE(v.z(), 2.0 + 1e-6);
+  }
+  EXPECT_EQ(PreviewMesh(mesh, 100000).faces.size(), mesh.faces.size());  // small enough already
+}
+
 // A point straight ahead of one camera on the mock-up flight: that frame (or
 // a neighbour) is the best view, the point near its image centre, and the
 // list is ordered and reprojects.

@@ -42,7 +42,7 @@ find_package(OpenGL REQUIRED)
 find_package(PkgConfig REQUIRED)
 find_package(glfw3 3.3 REQUIRED)
 pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
-add_executable(flue-review review/review_app.cc)
-target_link_libraries(flue-review PRIVATE flue_warnings flue_review flue_jobs flue_planning PkgConfig::IMGUI glfw OpenGL::GL
+add_executable(flue-review review/review_app.cc review/review_scene.cc)
+target_link_libraries(flue-review PRIVATE flue_warnings flue_review flue_jobs flue_planning flue_render PkgConfig::IMGUI glfw OpenGL::GL
   CLI11::CLI11 opencv_imgcodecs opencv_imgproc)
 install(TARGETS flue-review RUNTIME DESTINATION bin)

@@ -71,6 +71,7 @@ GlFunctions::GlFunctions(const GlContext& context) {
   Load(context, "glUseProgram", UseProgram);
   Load(context, "glGetUniformLocation", GetUniformLocation);
   Load(context, "glUniform2f", Uniform2f);
+  Load(context, "glUniformMatrix4fv", UniformMatrix4fv);
 }
 
 void ThrowOnGlError(const GlFunctions& gl, const char* where) {

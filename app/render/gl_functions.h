@@ -67,6 +67,7 @@ struct GlFunctions {
   PFNGLUSEPROGRAMPROC UseProgram = nullptr;
   PFNGLGETUNIFORMLOCATIONPROC GetUniformLocation = nullptr;
   PFNGLUNIFORM2FPROC Uniform2f = nullptr;
+  PFNGLUNIFORMMATRIX4FVPROC UniformMatrix4fv = nullptr;
 };
 
 // Throws flue::Error "GL error 0x... in <where>" when the context has one pending.

@@ -28,10 +28,12 @@
 #include <opencv2/imgproc.hpp>
 
 #include "app/reinspection_job.h"
+#include "app/review/review_scene.h"
 #include "app/review/review_session.h"
 #include "backends/imgui_impl_glfw.h"
 #include "backends/imgui_impl_opengl3.h"
 #include "io/error.h"
+#include "io/mesh.h"
 #include "io/mission_upload.h"
 #include "planning/mission_builder.h"
 #include "planning/reinspection.h"
@@ -183,6 +185,11 @@ class App {
       glViewport(0, 0, fb_w, fb_h);
       glClearColor(0.12f, 0.12f, 0.13f, 1);
       glClear(GL_COLOR_BUFFER_BIT);
+      if (view3d_ && scene_)
+        Guarded([&] {
+          scene_->Draw(orbit_.ClipFromWorld(static_cast<double>(fb_w) / std::max(1, fb_h)), fb_w,
+                       fb_h);
+        });
       ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
       if (!screenshot_.empty()) WriteScreenshot(fb_w, fb_h);
       glfwSwapBuffers(window);
@@ -228,6 +235,16 @@ class App {
     ImGuiIO& io = ImGui::GetIO();
     ReviewSession& s = *session_;
     const Eigen::Vector2d mouse(io.MousePos.x, io.MousePos.y);
+    if (view3d_) {  // orbit: drag turns, wheel moves in and out
+      if (!io.WantCaptureMouse) {
+        if (ImGui::IsMouseDragging(ImGuiMouseButton_Left)) {
+          orbit_.yaw_deg -= 0.3 * io.MouseDelta.x;
+          orbit_.pitch_deg = std::clamp(orbit_.pitch_deg + 0.3 * io.MouseDelta.y, -89.0, 89.0);
+        }
+        if (io.MouseWheel != 0) orbit_.distance_m *= std::pow(0.85, io.MouseWheel);
+      }
+      return;
+    }
     if (!io.WantCaptureMouse) {
       if (io.MouseWheel != 0) s.view.ZoomAbout(mouse, std::pow(1.25, io.MouseWheel));
       const bool pan_drag =
@@ -384,9 +401,86 @@ class App {
       draw->AddRect(Im(*drag_start_), Im(*cursor_), SeverityColour(s.form.severity), 0, 0, 1.5f);
   }
 
+  // Loads the project's mesh into the 3D view once; false (and a message)
+  // when there is none or it cannot be read.
+  bool EnsureScene() {
+    if (scene_loaded_) return scene_ != nullptr;
+    scene_loaded_ = true;
+    ReviewSession& s = *session_;
+    orbit_.Frame(s.wall());
+    if (s.flight() != nullptr) {
+      const io::Dataset& f = *s.flight();
+      const Eigen::Isometry3d body_from_cam = f.cameras[0].calibration.cam_from_body.inverse();
+      for (std::size_t i = 0; i < f.cameras[0].frames.size(); i += 10) {
+        const io::PoseSample p = f.BodyPoseAtFrame(0, i);
+        if (p.status == io::PoseLookup::kOk)
+          trajectory_.push_back((p.world_from_body * body_from_cam).translation());
+      }
+    }
+    if (s.mesh_path().empty()) {
+      Message(
+          "the project names no mesh (`flue project DB --mesh FILE`): the 3D view shows "
+          "defects and paths only");
+    } else {
+      try {
+        double cell = 0;
+        const io::Mesh mesh = io::ReadPly(s.mesh_path());
+        const io::Mesh preview = PreviewMesh(mesh, 400000, &cell);
+        auto scene = std::make_unique<Scene3d>(
+            [](const char* name) { return reinterpret_cast<void*>(glfwGetProcAddress(name)); });
+        scene->SetMesh(preview);
+        scene_ = std::move(scene);
+        char text[200];
+        if (cell > 0)
+          std::snprintf(text, sizeof text,
+                        "3D view: %zu of %zu faces (vertices clustered in %.0f mm)",
+                        preview.faces.size(), mesh.faces.size(), cell * 1000);
+        else
+          std::snprintf(text, sizeof text, "3D view: all %zu faces", mesh.faces.size());
+        Message(text);
+      } catch (const std::exception& e) {
+        Message(std::string("3D view: ") + e.what());
+      }
+    }
+    return scene_ != nullptr;
+  }
+
+  void Draw3dOverlay(ImDrawList* draw) {
+    const ReviewSession& s = *session_;
+    const Eigen::Vector2d screen = s.view.screen_px;
+    const auto at = [&](const Eigen::Vector3d& p) { return orbit_.ScreenAt(p, screen); };
+    for (std::size_t i = 0; i + 1 < trajectory_.size(); ++i) {
+      const auto a = at(trajectory_[i]), b = at(trajectory_[i + 1]);
+      if (a && b) draw->AddLine(Im(*a), Im(*b), IM_COL32(120, 180, 255, 140));
+    }
+    if (missions_.plan) {
+      const Eigen::Isometry3d world_from_chimney = s.wall().axis.ChimneyFromWorld().inverse();
+      std::optional<Eigen::Vector2d> last;
+      for (const plan::InspectionPose& p : missions_.plan->poses) {
+        const auto q = at(world_from_chimney * p.position_m);
+        if (q && last) draw->AddLine(Im(*last), Im(*q), IM_COL32(255, 255, 255, 220), 2);
+        if (q) draw->AddCircle(Im(*q), 4, IM_COL32(255, 255, 255, 220));
+        last = q;
+      }
+    }
+    for (const io::DefectRecord& d : s.defects()) {
+      const auto q = at(s.wall().WorldPoint({d.u_m, d.v_m}));
+      if (!q) continue;
+      const ImU32 colour = s.selected == d.id ? kSelected : SeverityColour(d.severity);
+      draw->AddCircleFilled(Im(*q), 5, colour);
+      draw->AddCircle(Im(*q), 10, colour, 0, 2);
+      draw->AddText(Im(*q + Eigen::Vector2d(12, -7)), colour, std::to_string(d.id).c_str());
+    }
+  }
+
   void DrawWall() {
     ImDrawList* draw = ImGui::GetBackgroundDrawList();
     if (!session_) return;
+    if (view3d_) {
+      EnsureScene();
+      Draw3dOverlay(draw);
+      return;
+    }
     int budget = o_.loads_per_frame;
     if (session_->colour()) DrawLayer(draw, *session_->colour(), session_->colour_opacity, budget);
     if (session_->deviation())
@@ -436,6 +530,8 @@ class App {
         ImGui::Text("deviation: +-%.0f mm, + deeper", w.deviation_range_mm);
       }
       ImGui::Checkbox("height grid", &s.show_grid);
+      ImGui::SameLine();
+      ImGui::Checkbox("3D view", &view3d_);
       if (ImGui::Button("Fit (F)")) s.view.Fit({w.width_px, w.height_px});
     }
     if (ImGui::CollapsingHeader("Mark", ImGuiTreeNodeFlags_DefaultOpen)) {
@@ -823,6 +919,15 @@ class App {
       Session().RemoveSelected();
     } else if (command == "undo") {
       if (!Session().Undo()) throw InputError("nothing to undo");
+    } else if (command == "view3d") {
+      view3d_ = Read<std::string>(in, "on or off") == "on";
+      if (view3d_) EnsureScene();
+    } else if (command == "orbit") {  // orbit YAW PITCH DISTANCE (deg, deg, m)
+      Session();
+      EnsureScene();
+      orbit_.yaw_deg = Read<double>(in, "yaw in degrees");
+      orbit_.pitch_deg = Read<double>(in, "pitch in degrees");
+      orbit_.distance_m = Read<double>(in, "distance in metres");
     } else if (command == "plan") {
       PlanMission(Session());
       std::string order;
@@ -890,6 +995,12 @@ class App {
   std::string shown_path_;
   Texture shown_image_;
   double shown_scale_ = 1;
+  // 3D view
+  bool view3d_ = false;
+  OrbitCamera orbit_;
+  std::unique_ptr<Scene3d> scene_;
+  bool scene_loaded_ = false;                // tried: scene_ set, or the reason in messages
+  std::vector<Eigen::Vector3d> trajectory_;  // every 10th camera position, world
   // missions
   struct Missions {
     bool octagonal = false;
@@ -933,13 +1044,13 @@ int main(int argc, char** argv) {
       "flue-review");
   cli.add_option("PROJECT", o.project, "Project database (`flue project DB --wall DIR ...`)")
       ->required();
-  cli.add_option(
-      "--script", o.script,
-      "Replay a session: one command per line (view U V MM_PER_PX, pan DX DY, zoom F, "
-      "layer colour|deviation OPACITY, mode pan|point|box, category C, severity N, "
-      "note TEXT, click X Y, drag X0 Y0 X1 Y1, inspect X Y, choose-image K, select ID, "
-      "remove, undo, octagonal on|off, plan, export-plan DIR, upload udp:HOST:PORT, frames N, "
-      "screenshot FILE.png, bench-pan FRAMES DX DY, quit)");
+  cli.add_option("--script", o.script,
+                 "Replay a session: one command per line (view U V MM_PER_PX, pan DX DY, zoom F, "
+                 "layer colour|deviation OPACITY, mode pan|point|box, category C, severity N, "
+                 "note TEXT, click X Y, drag X0 Y0 X1 Y1, inspect X Y, choose-image K, select ID, "
+                 "remove, undo, view3d on|off, orbit YAW PITCH DIST, octagonal on|off, plan, "
+                 "export-plan DIR, upload udp:HOST:PORT, frames N, "
+                 "screenshot FILE.png, bench-pan FRAMES DX DY, quit)");
   std::string size = "1280x800";
   cli.add_option("--size", size, "Window size WIDTHxHEIGHT")->capture_default_str();
   cli.add_option("--cache-tiles", o.cache_tiles, "Tile textures kept")->capture_default_str();

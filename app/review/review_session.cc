@@ -19,6 +19,7 @@ ReviewSession::ReviewSession(const std::string& project_path) : project_path_(pr
     throw InputError(project_path + ": the project names no wall (`flue project " + project_path +
                      " --wall DIR`)");
   wall_ = ReadWallGrid(inputs.at("wall"));
+  if (inputs.contains("mesh")) mesh_path_ = inputs.at("mesh");
   if (!wall_.colour_dzi.empty()) colour_ = ReadDeepZoomInfo(wall_.colour_dzi);
   if (!wall_.deviation_dzi.empty()) deviation_ = ReadDeepZoomInfo(wall_.deviation_dzi);
   if (!colour_ && !deviation_)

@@ -32,6 +32,7 @@ class ReviewSession {
   const io::Dataset* flight() const { return flight_ ? &*flight_ : nullptr; }
   const std::string& FlightProblem() const { return flight_problem_; }
   const std::string& project_path() const { return project_path_; }
+  const std::string& mesh_path() const { return mesh_path_; }  // empty: none named
   io::ProjectDatabase& db() { return *db_; }
 
   Viewport view;
@@ -80,7 +81,7 @@ class ReviewSession {
   std::int64_t Add(io::DefectRecord d);
   void Refresh();
 
-  std::string project_path_;
+  std::string project_path_, mesh_path_;
   std::unique_ptr<io::ProjectDatabase> db_;
   WallGrid wall_;
   std::optional<DeepZoomInfo> colour_, deviation_;

@@ -257,6 +257,39 @@ TEST_F(ReviewGui, ReinspectionIsPlannedExportedAndUploaded) {
   EXPECT_NE(nobody.err.find("no answer from system 1"), std::string::npos) << nobody.err;
 }
 
+// The 3D view: the project's mesh drawn, each defect's marker where the
+// orbit camera projects its wall point.
+TEST_F(ReviewGui, The3dViewDrawsTheMeshAndTheMarkers) {
+  ASSERT_EQ(
+      Flue("project " + db_ + " --mesh " + (temp_ / "f/ground_truth/mesh.ply"), temp_).exit_code,
+      0);
+  ASSERT_EQ(Flue("defects add " + db_ + " --u 2.0 --v 2.5 --severity 5", temp_).exit_code, 0);
+  const Result r = Review(
+      db_, "view3d on\norbit -70 15 12\nframes 2\nscreenshot " + (temp_ / "3d.png") + "\nquit\n",
+      temp_);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("3D view: "), std::string::npos) << r.err;
+  const cv::Mat shot = cv::imread(temp_ / "3d.png");
+  ASSERT_EQ(shot.cols, 1280);
+  OrbitCamera orbit;
+  orbit.Frame(ReadWallGrid(temp_ / "w"));
+  orbit.yaw_deg = -70;
+  orbit.pitch_deg = 15;
+  orbit.distance_m = 12;
+  const WallGrid wall = ReadWallGrid(temp_ / "w");
+  const auto marker = orbit.ScreenAt(wall.WorldPoint({2.0, 2.5}), {1280, 800});
+  ASSERT_TRUE(marker);
+  const int x = static_cast<int>(std::lround(marker->x())),
+            y = static_cast<int>(std::lround(marker->y()));
+  ASSERT_TRUE(x >= 0 && x < 1280 && y >= 0 && y < 800) << marker->transpose();
+  EXPECT_TRUE(Near(At(shot, x, y), 255, 30, 30)) << At(shot, x, y);
+  // The chimney fills the middle of the view (the target, the axis's
+  // middle, projects there): not the background.
+  EXPECT_FALSE(Near(At(shot, 640, 400), 31, 31, 33)) << At(shot, 640, 400);
+  // A column far left of the chimney is background.
+  EXPECT_TRUE(Near(At(shot, 60, 400), 31, 31, 33)) << At(shot, 60, 400);
+}
+
 TEST_F(ReviewGui, AMissingProjectOrABadScriptIsNamed) {
   const Result missing =
       Review(temp_ / "nothing.db", "frames 1\nscreenshot " + (temp_ / "m.png") + "\nquit\n", temp_);

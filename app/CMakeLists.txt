@@ -36,13 +36,13 @@ target_link_libraries(flue PRIVATE flue_warnings flue_io flue_simulation flue_pl
                                    nlohmann_json::nlohmann_json)
 install(TARGETS flue RUNTIME DESTINATION bin)
 
-# The review GUI: GLFW + Dear ImGui (Debian's libimgui-dev, with its GLFW and
-# OpenGL 3 backends) + OpenGL.
-find_package(OpenGL REQUIRED)
+# The review GUI: GLFW (window, input) + Dear ImGui (Debian's libimgui-dev and
+# its GLFW backend); GL through flue_render's loader, so that the same GUI also
+# renders headless on OSMesa (--offscreen).
 find_package(PkgConfig REQUIRED)
 find_package(glfw3 3.3 REQUIRED)
 pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
-add_executable(flue-review review/review_app.cc review/review_scene.cc)
-target_link_libraries(flue-review PRIVATE flue_warnings flue_review flue_jobs flue_planning flue_render PkgConfig::IMGUI glfw OpenGL::GL
+add_executable(flue-review review/review_app.cc review/review_scene.cc review/gui_renderer.cc)
+target_link_libraries(flue-review PRIVATE flue_warnings flue_review flue_jobs flue_planning flue_render PkgConfig::IMGUI glfw
   CLI11::CLI11 opencv_imgcodecs opencv_imgproc)
 install(TARGETS flue-review RUNTIME DESTINATION bin)

@@ -109,7 +109,7 @@ case "$action" in
     # The review project: the dense wall, the flight with the refined poses
     # (source images), the fast mesh (3D view); a defect marked by command, the
     # reinspection planned from the project, and flue-review replaying a short
-    # session into a screenshot (under a virtual display without a desktop).
+    # session into a screenshot (headless on OSMesa without a desktop).
     db="$build_dir/sample_project.db"
     "$build_dir/app/flue" project "$db" --wall "$build_dir/sample_wall_dense" --flight "$sample" \
       --poses "$build_dir/sample_fast/trajectory.tum" --mesh "$build_dir/sample_fast/mesh.ply"
@@ -121,9 +121,9 @@ case "$action" in
     "$build_dir/app/flue" plan reinspect "$db" --out "$build_dir/sample_reinspect"
     printf 'fit\nselect 1\nfit\nframes 3\nscreenshot %s\nquit\n' "$build_dir/sample_review.png" \
       > "$build_dir/sample_review.txt"
-    review=("$build_dir/app/flue-review")
-    [[ -n "${DISPLAY:-}" ]] || review=(xvfb-run -a -s "-screen 0 1600x1000x24" "${review[@]}")
-    "${review[@]}" "$db" --script "$build_dir/sample_review.txt"
+    review=("$build_dir/app/flue-review" "$db" --script "$build_dir/sample_review.txt")
+    [[ -n "${DISPLAY:-}" ]] || review+=(--offscreen)  # headless on OSMesa
+    "${review[@]}"
     echo "setup.sh: \`$build_dir/app/flue-review $db\` opens the project; its screenshot: $build_dir/sample_review.png"
     ;;
   test)

@@ -72,6 +72,17 @@ GlFunctions::GlFunctions(const GlContext& context) {
   Load(context, "glGetUniformLocation", GetUniformLocation);
   Load(context, "glUniform2f", Uniform2f);
   Load(context, "glUniformMatrix4fv", UniformMatrix4fv);
+  Load(context, "glUniform1i", Uniform1i);
+  Load(context, "glGenTextures", GenTextures);
+  Load(context, "glDeleteTextures", DeleteTextures);
+  Load(context, "glBindTexture", BindTexture);
+  Load(context, "glActiveTexture", ActiveTexture);
+  Load(context, "glTexImage2D", TexImage2D);
+  Load(context, "glTexParameteri", TexParameteri);
+  Load(context, "glScissor", Scissor);
+  Load(context, "glBlendEquation", BlendEquation);
+  Load(context, "glBlendFuncSeparate", BlendFuncSeparate);
+  Load(context, "glDrawElements", DrawElements);
 }
 
 void ThrowOnGlError(const GlFunctions& gl, const char* where) {

@@ -68,6 +68,18 @@ struct GlFunctions {
   PFNGLGETUNIFORMLOCATIONPROC GetUniformLocation = nullptr;
   PFNGLUNIFORM2FPROC Uniform2f = nullptr;
   PFNGLUNIFORMMATRIX4FVPROC UniformMatrix4fv = nullptr;
+  PFNGLUNIFORM1IPROC Uniform1i = nullptr;
+  // Textures, blending and indexed drawing (flue-review's GUI renderer).
+  PFNGLGENTEXTURESPROC GenTextures = nullptr;
+  PFNGLDELETETEXTURESPROC DeleteTextures = nullptr;
+  PFNGLBINDTEXTUREPROC BindTexture = nullptr;
+  PFNGLACTIVETEXTUREPROC ActiveTexture = nullptr;
+  PFNGLTEXIMAGE2DPROC TexImage2D = nullptr;
+  PFNGLTEXPARAMETERIPROC TexParameteri = nullptr;
+  PFNGLSCISSORPROC Scissor = nullptr;
+  PFNGLBLENDEQUATIONPROC BlendEquation = nullptr;
+  PFNGLBLENDFUNCSEPARATEPROC BlendFuncSeparate = nullptr;
+  PFNGLDRAWELEMENTSPROC DrawElements = nullptr;
 };
 
 // Throws flue::Error "GL error 0x... in <where>" when the context has one pending.

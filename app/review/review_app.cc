@@ -21,6 +21,7 @@
 #include <unordered_map>
 
 #include <CLI/CLI.hpp>
+#define GLFW_INCLUDE_NONE  // GL comes through flue's loader (gui_renderer)
 #include <GLFW/glfw3.h>
 #include <imgui.h>
 #include <imgui_stdlib.h>
@@ -28,10 +29,11 @@
 #include <opencv2/imgproc.hpp>
 
 #include "app/reinspection_job.h"
+#include "app/render/gl_context.h"
+#include "app/review/gui_renderer.h"
 #include "app/review/review_scene.h"
 #include "app/review/review_session.h"
 #include "backends/imgui_impl_glfw.h"
-#include "backends/imgui_impl_opengl3.h"
 #include "io/error.h"
 #include "io/mesh.h"
 #include "io/mission_upload.h"
@@ -53,28 +55,16 @@ double PeakRssMb() {
 }
 
 struct Texture {
-  GLuint id = 0;
+  unsigned id = 0;
   int width = 0, height = 0;
 };
 
-Texture Upload(const cv::Mat& bgr) {
-  cv::Mat rgba;
-  cv::cvtColor(bgr, rgba, bgr.channels() == 1 ? cv::COLOR_GRAY2RGBA : cv::COLOR_BGR2RGBA);
-  Texture t{0, rgba.cols, rgba.rows};
-  glGenTextures(1, &t.id);
-  glBindTexture(GL_TEXTURE_2D, t.id);
-  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
-  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
-  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
-  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
-  glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
-  glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA, rgba.cols, rgba.rows, 0, GL_RGBA, GL_UNSIGNED_BYTE,
-               rgba.data);
-  return t;
+Texture Upload(GuiRenderer& renderer, const cv::Mat& bgr) {
+  return {renderer.CreateTexture(bgr), bgr.cols, bgr.rows};
 }
 
-void Release(Texture& t) {
-  if (t.id != 0) glDeleteTextures(1, &t.id);
+void Release(GuiRenderer* renderer, Texture& t) {
+  if (renderer != nullptr && t.id != 0) renderer->DeleteTexture(t.id);
   t.id = 0;
 }
 
@@ -84,8 +74,12 @@ void Release(Texture& t) {
 class TileCache {
  public:
   explicit TileCache(std::size_t capacity) : capacity_(capacity) {}
-  ~TileCache() {
-    for (auto& [path, entry] : entries_) Release(entry.first);
+  ~TileCache() { Clear(); }
+  void set_renderer(GuiRenderer* renderer) { renderer_ = renderer; }
+  void Clear() {
+    for (auto& [path, entry] : entries_) Release(renderer_, entry.first);
+    entries_.clear();
+    order_.clear();
   }
 
   // Nullptr when not loaded yet (and `may_load` is false) or missing.
@@ -103,10 +97,10 @@ class TileCache {
     }
     order_.push_front(path);
     auto& entry = entries_[path];
-    entry = {Upload(image), order_.begin()};
+    entry = {Upload(*renderer_, image), order_.begin()};
     while (entries_.size() > capacity_) {
       auto victim = entries_.find(order_.back());
-      Release(victim->second.first);
+      Release(renderer_, victim->second.first);
       entries_.erase(victim);
       order_.pop_back();
     }
@@ -119,6 +113,7 @@ class TileCache {
 
  private:
   std::size_t capacity_;
+  GuiRenderer* renderer_ = nullptr;
   std::list<std::string> order_;  // most recent first
   std::unordered_map<std::string, std::pair<Texture, std::list<std::string>::iterator>> entries_;
   std::set<std::string> missing_;
@@ -145,12 +140,98 @@ ImVec2 Im(const Eigen::Vector2d& v) {
   return {static_cast<float>(v.x()), static_cast<float>(v.y())};
 }
 
+// Where frames go: a GLFW window (events, a swap chain) or, headless, an
+// OSMesa context with a framebuffer object (scripts only).
+class Platform {
+ public:
+  virtual ~Platform() = default;
+  virtual bool ShouldClose() = 0;
+  // Events and ImGui's display size, time step and input for the next frame.
+  virtual void NewFrame() = 0;
+  virtual Eigen::Vector2i FramebufferSize() = 0;
+  virtual void Present() = 0;
+  virtual void* ProcAddress(const char* name) = 0;
+  virtual bool headless() const = 0;
+};
+
+class WindowPlatform final : public Platform {
+ public:
+  WindowPlatform(int width, int height, bool vsync) {
+    glfwSetErrorCallback([](int code, const char* text) {
+      std::cerr << "flue-review: GLFW error " << code << ": " << text << "\n";
+    });
+    if (!glfwInit())
+      throw Error(
+          "cannot open a window (no display? run under a desktop, or use --offscreen with "
+          "--script)");
+    glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
+    glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 3);
+    glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
+    glfwWindowHint(GLFW_RESIZABLE, GLFW_TRUE);
+    window_ = glfwCreateWindow(width, height, "flue-review", nullptr, nullptr);
+    if (window_ == nullptr) {
+      glfwTerminate();
+      throw Error("cannot create an OpenGL 3.3 window");
+    }
+    glfwMakeContextCurrent(window_);
+    glfwSwapInterval(vsync ? 1 : 0);
+    ImGui_ImplGlfw_InitForOpenGL(window_, true);
+  }
+  ~WindowPlatform() override {
+    ImGui_ImplGlfw_Shutdown();
+    glfwDestroyWindow(window_);
+    glfwTerminate();
+  }
+  WindowPlatform(const WindowPlatform&) = delete;
+  WindowPlatform& operator=(const WindowPlatform&) = delete;
+  bool ShouldClose() override { return glfwWindowShouldClose(window_) != 0; }
+  void NewFrame() override {
+    glfwPollEvents();
+    ImGui_ImplGlfw_NewFrame();
+  }
+  Eigen::Vector2i FramebufferSize() override {
+    int w = 0, h = 0;
+    glfwGetFramebufferSize(window_, &w, &h);
+    return {w, h};
+  }
+  void Present() override { glfwSwapBuffers(window_); }
+  void* ProcAddress(const char* name) override {
+    return reinterpret_cast<void*>(glfwGetProcAddress(name));
+  }
+  bool headless() const override { return false; }
+
+ private:
+  GLFWwindow* window_ = nullptr;
+};
+
+class OffscreenPlatform final : public Platform {
+ public:
+  OffscreenPlatform(int width, int height)
+      : context_(render::CreateGlContext(render::GlBackend::kOsMesa)), size_(width, height) {}
+  bool ShouldClose() override { return false; }
+  void NewFrame() override {
+    ImGuiIO& io = ImGui::GetIO();
+    io.DisplaySize = ImVec2(static_cast<float>(size_.x()), static_cast<float>(size_.y()));
+    io.DisplayFramebufferScale = ImVec2(1, 1);
+    io.DeltaTime = 1.0f / 60;
+  }
+  Eigen::Vector2i FramebufferSize() override { return size_; }
+  void Present() override {}
+  void* ProcAddress(const char* name) override { return context_->ProcAddress(name); }
+  bool headless() const override { return true; }
+
+ private:
+  std::unique_ptr<render::GlContext> context_;
+  Eigen::Vector2i size_;
+};
+
 struct Options {
   std::string project;
   std::string script;
   int width = 1280, height = 800;
   std::size_t cache_tiles = 512;
   int loads_per_frame = 24;
+  bool offscreen = false;
 };
 
 class App {
@@ -162,16 +243,26 @@ class App {
   App(const App&) = delete;
   App& operator=(const App&) = delete;
 
-  int Run(GLFWwindow* window) {
-    window_ = window;
+  int Run(Platform& platform) {
+    platform_ = &platform;
+    renderer_ = std::make_unique<GuiRenderer>(
+        [&platform](const char* name) { return platform.ProcAddress(name); });
+    cache_.set_renderer(renderer_.get());
+    const Eigen::Vector2i size = platform.FramebufferSize();
+    std::unique_ptr<GuiRenderer::Offscreen> target;
+    if (platform.headless())
+      target = std::make_unique<GuiRenderer::Offscreen>(*renderer_, size.x(), size.y());
     if (!o_.script.empty()) LoadScript();
-    while (!glfwWindowShouldClose(window) && !quit_) {
-      glfwPollEvents();
+    while (!platform.ShouldClose() && !quit_) {
+      platform.NewFrame();
       const auto frame_start = Clock::now();
       RunScript();
       if (quit_) break;
-      ImGui_ImplOpenGL3_NewFrame();
-      ImGui_ImplGlfw_NewFrame();
+      if (platform.headless() && script_line_ >= script_.size() && wait_frames_ == 0 &&
+          bench_frames_left_ == 0 && screenshot_.empty()) {
+        std::cerr << "flue-review: the script ended without quit; headless, so stopping\n";
+        break;
+      }
       ImGui::NewFrame();
       const ImVec2 display = ImGui::GetIO().DisplaySize;
       if (session_) session_->view.screen_px = {display.x, display.y};
@@ -180,22 +271,24 @@ class App {
       DrawWall();
       DrawPanels();
       ImGui::Render();
-      int fb_w = 0, fb_h = 0;
-      glfwGetFramebufferSize(window, &fb_w, &fb_h);
-      glViewport(0, 0, fb_w, fb_h);
-      glClearColor(0.12f, 0.12f, 0.13f, 1);
-      glClear(GL_COLOR_BUFFER_BIT);
+      const Eigen::Vector2i fb = platform.FramebufferSize();
+      renderer_->Clear(fb.x(), fb.y());
       if (view3d_ && scene_)
         Guarded([&] {
-          scene_->Draw(orbit_.ClipFromWorld(static_cast<double>(fb_w) / std::max(1, fb_h)), fb_w,
-                       fb_h);
+          scene_->Draw(orbit_.ClipFromWorld(static_cast<double>(fb.x()) / std::max(1, fb.y())),
+                       fb.x(), fb.y());
         });
-      ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
-      if (!screenshot_.empty()) WriteScreenshot(fb_w, fb_h);
-      glfwSwapBuffers(window);
+      renderer_->Render(ImGui::GetDrawData(), fb.x(), fb.y());
+      if (!screenshot_.empty()) WriteScreenshot(fb.x(), fb.y());
+      platform.Present();
       if (bench_frames_left_ > 0) BenchFrame(frame_start);
       if (wait_frames_ > 0) --wait_frames_;
     }
+    // GL objects go while the context lives.
+    target.reset();
+    Release(renderer_.get(), shown_image_);
+    scene_.reset();
+    cache_.Clear();
     return exit_code_;
   }
 
@@ -262,7 +355,7 @@ class App {
       }
       if (ImGui::IsMouseClicked(ImGuiMouseButton_Right))
         Guarded([&] { s.Inspect(s.view.ImageAt(mouse)); });
-      cursor_ = mouse;
+      if (ImGui::IsMousePosValid()) cursor_ = mouse;
     } else {
       cursor_.reset();
     }
@@ -427,7 +520,7 @@ class App {
         const io::Mesh mesh = io::ReadPly(s.mesh_path());
         const io::Mesh preview = PreviewMesh(mesh, 400000, &cell);
         auto scene = std::make_unique<Scene3d>(
-            [](const char* name) { return reinterpret_cast<void*>(glfwGetProcAddress(name)); });
+            [this](const char* name) { return platform_->ProcAddress(name); });
         scene->SetMesh(preview);
         scene_ = std::move(scene);
         char text[200];
@@ -634,7 +727,7 @@ class App {
     if (shown_view_ >= s.views().size()) shown_view_ = 0;
     const SourceView& v = s.views()[shown_view_];
     if (shown_path_ != v.path) {
-      Release(shown_image_);
+      Release(renderer_.get(), shown_image_);
       shown_path_ = v.path;
       cv::Mat image = cv::imread(v.path, cv::IMREAD_COLOR);
       if (image.empty()) {
@@ -642,7 +735,7 @@ class App {
       } else {
         shown_scale_ = std::min(1.0, 310.0 / image.cols);
         cv::resize(image, image, {}, shown_scale_, shown_scale_, cv::INTER_AREA);
-        shown_image_ = Upload(image);
+        shown_image_ = Upload(*renderer_, image);
       }
     }
     if (shown_image_.id != 0) {
@@ -954,7 +1047,7 @@ class App {
   }
 
   void BenchFrame(Clock::time_point start) {
-    glFinish();
+    renderer_->Finish();
     bench_times_.push_back(std::chrono::duration<double>(Clock::now() - start).count());
     if (--bench_frames_left_ > 0) return;
     std::vector<double> t = bench_times_;
@@ -971,18 +1064,14 @@ class App {
   }
 
   void WriteScreenshot(int width, int height) {
-    cv::Mat rgba(height, width, CV_8UC4);
-    glPixelStorei(GL_PACK_ALIGNMENT, 1);
-    glReadPixels(0, 0, width, height, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data);
-    cv::Mat bgr;
-    cv::cvtColor(rgba, bgr, cv::COLOR_RGBA2BGR);
-    cv::flip(bgr, bgr, 0);
-    if (!cv::imwrite(screenshot_, bgr)) Message(screenshot_ + ": cannot write the screenshot");
+    if (!cv::imwrite(screenshot_, renderer_->ReadPixels(width, height)))
+      Message(screenshot_ + ": cannot write the screenshot");
     screenshot_.clear();
   }
 
   Options o_;
-  GLFWwindow* window_ = nullptr;
+  Platform* platform_ = nullptr;
+  std::unique_ptr<GuiRenderer> renderer_;  // before everything that holds GL objects
   std::unique_ptr<ReviewSession> session_;
   std::string open_error_, reopen_path_;
   TileCache cache_;
@@ -1054,6 +1143,8 @@ int main(int argc, char** argv) {
   std::string size = "1280x800";
   cli.add_option("--size", size, "Window size WIDTHxHEIGHT")->capture_default_str();
   cli.add_option("--cache-tiles", o.cache_tiles, "Tile textures kept")->capture_default_str();
+  cli.add_flag("--offscreen", o.offscreen,
+               "With --script: render headless on OSMesa, no display needed (batch mode)");
   CLI11_PARSE(cli, argc, argv);
   if (std::sscanf(size.c_str(), "%dx%d", &o.width, &o.height) != 2 || o.width <= 0 ||
       o.height <= 0) {
@@ -1061,41 +1152,28 @@ int main(int argc, char** argv) {
     return 2;
   }
 
-  glfwSetErrorCallback([](int code, const char* text) {
-    std::cerr << "flue-review: GLFW error " << code << ": " << text << "\n";
-  });
-  if (!glfwInit()) {
-    std::cerr << "flue-review: cannot open a window (no display? run under a desktop, or "
-                 "xvfb-run for scripts)\n";
-    return 1;
+  if (o.offscreen && o.script.empty()) {
+    std::cerr << "flue-review: --offscreen needs --script (there is no one to click)\n";
+    return 2;
   }
-  glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
-  glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 3);
-  glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
-  glfwWindowHint(GLFW_RESIZABLE, GLFW_TRUE);
-  GLFWwindow* window = glfwCreateWindow(o.width, o.height, "flue-review", nullptr, nullptr);
-  if (window == nullptr) {
-    std::cerr << "flue-review: cannot create an OpenGL 3.3 window\n";
-    glfwTerminate();
-    return 1;
-  }
-  glfwMakeContextCurrent(window);
-  glfwSwapInterval(o.script.empty() ? 1 : 0);  // scripts and benchmarks run unthrottled
   IMGUI_CHECKVERSION();
   ImGui::CreateContext();
   ImGui::GetIO().IniFilename = nullptr;  // no imgui.ini next to the user's files
   ImGui::StyleColorsDark();
-  ImGui_ImplGlfw_InitForOpenGL(window, true);
-  ImGui_ImplOpenGL3_Init("#version 330 core");
   int rc = 0;
-  {
+  try {
+    std::unique_ptr<flue::review::Platform> platform;
+    if (o.offscreen)
+      platform = std::make_unique<flue::review::OffscreenPlatform>(o.width, o.height);
+    else  // scripts and benchmarks run unthrottled
+      platform =
+          std::make_unique<flue::review::WindowPlatform>(o.width, o.height, o.script.empty());
     flue::review::App app(o);
-    rc = app.Run(window);
+    rc = app.Run(*platform);
+  } catch (const std::exception& e) {
+    std::cerr << "flue-review: " << e.what() << "\n";
+    rc = 1;
   }
-  ImGui_ImplOpenGL3_Shutdown();
-  ImGui_ImplGlfw_Shutdown();
   ImGui::DestroyContext();
-  glfwDestroyWindow(window);
-  glfwTerminate();
   return rc;
 }

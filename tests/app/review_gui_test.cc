@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <sys/wait.h>
 
 #include "../io/fake_vehicle.h"
@@ -29,7 +30,7 @@ struct Result {
   std::string out, err;
 };
 
-Result Run(const std::string& command, const TempDir& temp) {
+Result Shell(const std::string& command, const TempDir& temp) {
   const std::string err_file = temp / "stderr.txt";
   Result r;
   FILE* pipe = popen((command + " 2>" + err_file).c_str(), "r");
@@ -44,16 +45,20 @@ Result Run(const std::string& command, const TempDir& temp) {
 }
 
 Result Flue(const std::string& args, const TempDir& temp) {
-  return Run(std::string(FLUE_BINARY) + " " + args, temp);
+  return Shell(std::string(FLUE_BINARY) + " " + args, temp);
 }
 
-// flue-review under Xvfb (1280x800 window) with a script.
-Result Review(const std::string& project, const std::string& script_text, const TempDir& temp) {
+// flue-review under Xvfb (1280x800 window) with a script; `offscreen`: on
+// OSMesa with no display at all.
+Result Review(const std::string& project, const std::string& script_text, const TempDir& temp,
+              bool offscreen = false) {
   const std::string script = temp / "session.txt";
   io::testing::WriteFile(script, script_text);
-  return Run("xvfb-run -a -s '-screen 0 1600x1000x24' " + std::string(FLUE_REVIEW_BINARY) + " " +
-                 project + " --size 1280x800 --script " + script,
-             temp);
+  const std::string args = " " + project + " --size 1280x800 --script " + script;
+  if (offscreen)
+    return Shell("env -u DISPLAY " + std::string(FLUE_REVIEW_BINARY) + args + " --offscreen", temp);
+  return Shell("xvfb-run -a -s '-screen 0 1600x1000x24' " + std::string(FLUE_REVIEW_BINARY) + args,
+               temp);
 }
 
 cv::Vec3b At(const cv::Mat& bgr, int x, int y) { return bgr.at<cv::Vec3b>(y, x); }
@@ -288,6 +293,32 @@ TEST_F(ReviewGui, The3dViewDrawsTheMeshAndTheMarkers) {
   EXPECT_FALSE(Near(At(shot, 640, 400), 31, 31, 33)) << At(shot, 640, 400);
   // A column far left of the chimney is background.
   EXPECT_TRUE(Near(At(shot, 60, 400), 31, 31, 33)) << At(shot, 60, 400);
+}
+
+// Batch mode: the same session headless on OSMesa (no display) draws the
+// same picture as the window under Xvfb.
+TEST_F(ReviewGui, OffscreenBatchDrawsWhatTheWindowDraws) {
+  ASSERT_EQ(Flue("defects add " + db_ + " --u 3.2 --v 1.9 --severity 5", temp_).exit_code, 0);
+  const std::string script = "view 3.0 2.0 2\nlayer deviation 0.3\nframes 2\nscreenshot ";
+  const Result window = Review(db_, script + (temp_ / "window.png") + "\nquit\n", temp_);
+  ASSERT_EQ(window.exit_code, 0) << window.err;
+  const Result batch = Review(db_, script + (temp_ / "batch.png") + "\nquit\n", temp_, true);
+  ASSERT_EQ(batch.exit_code, 0) << batch.err;
+  const cv::Mat a = cv::imread(temp_ / "window.png"), b = cv::imread(temp_ / "batch.png");
+  ASSERT_EQ(a.size(), b.size());
+  cv::Mat diff;
+  cv::absdiff(a, b, diff);
+  cv::Mat grey;
+  cv::cvtColor(diff, grey, cv::COLOR_BGR2GRAY);
+  // The status line shows the pointer, which only the window has.
+  const cv::Mat below_status = grey.rowRange(30, grey.rows);
+  EXPECT_LT(cv::countNonZero(below_status > 2), below_status.total() / 1000);
+  EXPECT_TRUE(Near(At(b, 740, 450), 255, 30, 30)) << At(b, 740, 450);  // the marker
+  // Without --script there is nobody to click: refused.
+  EXPECT_EQ(
+      Shell("env -u DISPLAY " + std::string(FLUE_REVIEW_BINARY) + " " + db_ + " --offscreen", temp_)
+          .exit_code,
+      2);
 }
 
 TEST_F(ReviewGui, AMissingProjectOrABadScriptIsNamed) {

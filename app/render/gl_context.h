@@ -6,6 +6,7 @@
 // framebuffer is not used. Room for an EGL surfaceless backend, since Mesa 25
 // dropped OSMesa: one more implementation of GlContext.
 
+#include <functional>
 #include <memory>
 #include <string>
 
@@ -40,6 +41,20 @@ class GlContext {
  private:
   GlBackend backend_;
   std::string description_;
+};
+
+// A context someone else created and made current (the review GUI's GLFW
+// window, or an OSMesa context it renders into): entry points through
+// `proc_address`; MakeCurrent does nothing.
+class BorrowedGlContext final : public GlContext {
+ public:
+  BorrowedGlContext(GlBackend backend, std::function<void*(const char*)> proc_address)
+      : GlContext(backend), proc_(std::move(proc_address)) {}
+  void* ProcAddress(const char* name) const override { return proc_(name); }
+  void MakeCurrent() override {}
+
+ private:
+  std::function<void*(const char*)> proc_;
 };
 
 // Creates a current context. Throws flue::Error naming the backend and what to

@@ -12,24 +12,12 @@
 #include "io/error.h"
 
 namespace flue::review {
-namespace {
-
-class ProcContext : public render::GlContext {
- public:
-  explicit ProcContext(std::function<void*(const char*)> proc)
-      : GlContext(render::GlBackend::kGlfw), proc_(std::move(proc)) {}
-  void* ProcAddress(const char* name) const override { return proc_(name); }
-  void MakeCurrent() override {}
-
- private:
-  std::function<void*(const char*)> proc_;
-};
-
-}  // namespace
 
 struct GuiRenderer::Gl {
   explicit Gl(std::function<void*(const char*)> proc)
-      : context(std::move(proc)), f(context), program(f, "review_gui.vert", "review_gui.frag") {
+      : context(render::GlBackend::kGlfw, std::move(proc)),
+        f(context),
+        program(f, "review_gui.vert", "review_gui.frag") {
     f.GenVertexArrays(1, &vao);
     f.GenBuffers(1, &vbo);
     f.GenBuffers(1, &ibo);
@@ -40,7 +28,7 @@ struct GuiRenderer::Gl {
     f.DeleteVertexArrays(1, &vao);
     if (font != 0) f.DeleteTextures(1, &font);
   }
-  ProcContext context;
+  render::BorrowedGlContext context;
   render::GlFunctions f;
   render::ShaderProgram program;
   GLuint vao = 0, vbo = 0, ibo = 0, font = 0;

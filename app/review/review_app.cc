@@ -37,6 +37,7 @@
 #include "io/error.h"
 #include "io/mesh.h"
 #include "io/mission_upload.h"
+#include "io/stopwatch.h"
 #include "planning/mission_builder.h"
 #include "planning/reinspection.h"
 
@@ -45,14 +46,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 namespace fs = std::filesystem;
-
-double PeakRssMb() {
-  std::ifstream status("/proc/self/status");
-  std::string line;
-  while (std::getline(status, line))
-    if (line.rfind("VmHWM:", 0) == 0) return std::stod(line.substr(6)) / 1024;
-  return 0;
-}
 
 struct Texture {
   unsigned id = 0;

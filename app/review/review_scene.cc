@@ -9,25 +9,11 @@
 #include "app/render/shader_program.h"
 
 namespace flue::review {
-namespace {
-
-// The window's context as flue's loader expects one.
-class ProcContext : public render::GlContext {
- public:
-  explicit ProcContext(std::function<void*(const char*)> proc)
-      : GlContext(render::GlBackend::kGlfw), proc_(std::move(proc)) {}
-  void* ProcAddress(const char* name) const override { return proc_(name); }
-  void MakeCurrent() override {}
-
- private:
-  std::function<void*(const char*)> proc_;
-};
-
-}  // namespace
-
 struct Scene3d::Gl {
   explicit Gl(std::function<void*(const char*)> proc)
-      : context(std::move(proc)), f(context), program(f, "review_scene.vert", "review_scene.frag") {
+      : context(render::GlBackend::kGlfw, std::move(proc)),
+        f(context),
+        program(f, "review_scene.vert", "review_scene.frag") {
     f.GenVertexArrays(1, &vao);
     f.GenBuffers(1, &vbo);
   }
@@ -35,7 +21,7 @@ struct Scene3d::Gl {
     f.DeleteBuffers(1, &vbo);
     f.DeleteVertexArrays(1, &vao);
   }
-  ProcContext context;
+  render::BorrowedGlContext context;
   render::GlFunctions f;
   render::ShaderProgram program;
   GLuint vao = 0, vbo = 0;

@@ -19,27 +19,10 @@ namespace {
 namespace fs = std::filesystem;
 using io::testing::TempDir;
 
-struct Result {
-  int exit_code = -1;
-  std::string out;  // stdout
-  std::string err;  // stderr
-};
+using Result = io::testing::CommandResult;
 
-// Runs `command` (already quoted for the shell; test-controlled paths).
 Result RunCommand(const std::string& command_line, const TempDir& temp) {
-  const std::string err_file = temp / "stderr.txt";
-  const std::string command = command_line + " 2>" + err_file;
-  Result result;
-  FILE* pipe = popen(command.c_str(), "r");
-  if (!pipe) return result;
-  std::array<char, 4096> buffer;
-  while (const std::size_t n = fread(buffer.data(), 1, buffer.size(), pipe)) {
-    result.out.append(buffer.data(), n);
-  }
-  const int status = pclose(pipe);
-  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  result.err = io::testing::ReadFile(err_file);
-  return result;
+  return io::testing::RunShell(command_line, temp);
 }
 
 // Runs flue with `args`.

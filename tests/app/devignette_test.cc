@@ -1,14 +1,13 @@
 // Devignetting a simulated flight from the fast reconstruction's map, against
 // the simulator's known lens vignetting.
 
-#include "app/devignette_job.h"
-
 #include <filesystem>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "app/devignette_job.h"
 #include "app/fast_outputs.h"
 #include "io/colmap_model.h"
 #include "io/dataset.h"
@@ -58,7 +57,8 @@ AttenuationError Compare(const recon::VignettingModel& estimate, const sim::Vign
     for (int u = 0; u < w; u += kStep) {
       const double relative = estimate.Attenuation(u, v) / (scale * truth.At(u, v)) - 1;
       e.rms += relative * relative;
-      if (crop.contains(cv::Point(u, v))) e.max_in_crop = std::max(e.max_in_crop, std::abs(relative));
+      if (crop.contains(cv::Point(u, v)))
+        e.max_in_crop = std::max(e.max_in_crop, std::abs(relative));
     }
   }
   e.rms = std::sqrt(e.rms / static_cast<double>(n));
@@ -132,8 +132,10 @@ TEST_F(DevignetteFlight, RecoversTheLensVignettingFromTheFastMap) {
   // What the operator opens: the attenuation images and the histogram.
   EXPECT_EQ(cv::imread(*dir_ / "out/attenuation_cam0.png", cv::IMREAD_UNCHANGED).depth(), CV_16U);
   EXPECT_FALSE(cv::imread(*dir_ / "out/colour_distances.png").empty());
-  const recon::ColourVignetting back = recon::ReadColourVignettingJson(*dir_ / "out/vignetting_cam1.json");
-  EXPECT_NEAR(back.channel(1).Attenuation(10, 20), v.cameras[1].channel(1).Attenuation(10, 20), 1e-9);
+  const recon::ColourVignetting back =
+      recon::ReadColourVignettingJson(*dir_ / "out/vignetting_cam1.json");
+  EXPECT_NEAR(back.channel(1).Attenuation(10, 20), v.cameras[1].channel(1).Attenuation(10, 20),
+              1e-9);
 }
 
 TEST_F(DevignetteFlight, AModelOfAnotherFlightIsRefusedByName) {

@@ -25,27 +25,11 @@ namespace {
 namespace fs = std::filesystem;
 using io::testing::TempDir;
 
-struct Result {
-  int exit_code = -1;
-  std::string out, err;
-};
-
-Result Shell(const std::string& command, const TempDir& temp) {
-  const std::string err_file = temp / "stderr.txt";
-  Result r;
-  FILE* pipe = popen((command + " 2>" + err_file).c_str(), "r");
-  if (pipe == nullptr) return r;
-  std::array<char, 4096> buffer;
-  while (const std::size_t n = fread(buffer.data(), 1, buffer.size(), pipe))
-    r.out.append(buffer.data(), n);
-  const int status = pclose(pipe);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.err = io::testing::ReadFile(err_file);
-  return r;
-}
+using Result = io::testing::CommandResult;
+using io::testing::RunShell;
 
 Result Flue(const std::string& args, const TempDir& temp) {
-  return Shell(std::string(FLUE_BINARY) + " " + args, temp);
+  return RunShell(std::string(FLUE_BINARY) + " " + args, temp);
 }
 
 // flue-review under Xvfb (1280x800 window) with a script; `offscreen`: on
@@ -56,9 +40,10 @@ Result Review(const std::string& project, const std::string& script_text, const 
   io::testing::WriteFile(script, script_text);
   const std::string args = " " + project + " --size 1280x800 --script " + script;
   if (offscreen)
-    return Shell("env -u DISPLAY " + std::string(FLUE_REVIEW_BINARY) + args + " --offscreen", temp);
-  return Shell("xvfb-run -a -s '-screen 0 1600x1000x24' " + std::string(FLUE_REVIEW_BINARY) + args,
-               temp);
+    return RunShell("env -u DISPLAY " + std::string(FLUE_REVIEW_BINARY) + args + " --offscreen",
+                    temp);
+  return RunShell(
+      "xvfb-run -a -s '-screen 0 1600x1000x24' " + std::string(FLUE_REVIEW_BINARY) + args, temp);
 }
 
 cv::Vec3b At(const cv::Mat& bgr, int x, int y) { return bgr.at<cv::Vec3b>(y, x); }
@@ -316,7 +301,8 @@ TEST_F(ReviewGui, OffscreenBatchDrawsWhatTheWindowDraws) {
   EXPECT_TRUE(Near(At(b, 740, 450), 255, 30, 30)) << At(b, 740, 450);  // the marker
   // Without --script there is nobody to click: refused.
   EXPECT_EQ(
-      Shell("env -u DISPLAY " + std::string(FLUE_REVIEW_BINARY) + " " + db_ + " --offscreen", temp_)
+      RunShell("env -u DISPLAY " + std::string(FLUE_REVIEW_BINARY) + " " + db_ + " --offscreen",
+               temp_)
           .exit_code,
       2);
 }

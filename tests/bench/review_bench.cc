@@ -23,6 +23,7 @@
 #include "io/deep_zoom.h"
 #include "io/json_file.h"
 #include "io/project_db.h"
+#include "io/stopwatch.h"
 
 namespace {
 
@@ -30,14 +31,6 @@ namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 constexpr int kWidth = 19000, kHeight = 12000;
 constexpr double kMmPerPx = 0.9;
-
-double PeakRssMb() {
-  std::ifstream status("/proc/self/status");
-  std::string line;
-  while (std::getline(status, line))
-    if (line.rfind("VmHWM:", 0) == 0) return std::stod(line.substr(6)) / 1024;
-  return 0;
-}
 
 // Brickwork with mortar joints and noise: JPEG tiles of realistic size.
 cv::Mat Bricks(const cv::Rect& r, bool deviation) {

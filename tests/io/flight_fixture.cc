@@ -1,10 +1,13 @@
 #include "flight_fixture.h"
 
+#include <array>
+#include <cstdio>
 #include <fstream>
 #include <random>
 #include <sstream>
 
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 
 #include "io/pose_file.h"
 #include "simulation/simulator.h"
@@ -85,6 +88,20 @@ SimulatedFlight SimulateMockup(const std::string& dir, int width, int height, in
   d.root = dir;
   d.poses_path = poses_path;
   return {dir, LoadDataset(d), ReadPoseFile(dir + "/ground_truth/trajectory.csv")};
+}
+
+CommandResult RunShell(const std::string& command, const TempDir& temp) {
+  const std::string err_file = temp / "stderr.txt";
+  CommandResult r;
+  FILE* pipe = popen((command + " 2>" + err_file).c_str(), "r");
+  if (pipe == nullptr) return r;
+  std::array<char, 4096> buffer;
+  while (const std::size_t n = fread(buffer.data(), 1, buffer.size(), pipe))
+    r.out.append(buffer.data(), n);
+  const int status = pclose(pipe);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.err = ReadFile(err_file);
+  return r;
 }
 
 }  // namespace flue::io::testing

@@ -45,6 +45,15 @@ struct SimulatedFlight {
 SimulatedFlight SimulateMockup(const std::string& dir, int width, int height, int frames = 0,
                                const std::string& poses_path = "", bool led = true);
 
+// A shell command's exit code, stdout and stderr (stderr through a file in
+// `temp`). The command is quoted for the shell already: test-controlled paths.
+struct CommandResult {
+  int exit_code = -1;
+  std::string out;
+  std::string err;
+};
+CommandResult RunShell(const std::string& command, const TempDir& temp);
+
 // Every file below `dir` with its size and modification time: equal snapshots
 // before and after mean nothing was written.
 std::map<std::string, std::pair<std::uintmax_t, std::filesystem::file_time_type>> Snapshot(

@@ -158,7 +158,7 @@ struct ReinspectArgs {
   std::string start = "0,0,1";
   std::string land;
   bool octagonal = false;
-  int min_severity = 1;
+  io::DefectFilter filter;  // of a project's defects
 };
 
 Eigen::Vector3d ParsePoint(const std::string& text, const std::string& flag) {
@@ -202,7 +202,7 @@ int RunReinspect(ReinspectArgs& args) {
   SetAutopilot(args.autopilot, args.frame);
   const std::vector<plan::DefectTarget> defects =
       review::IsProjectDatabase(args.defects_file)
-          ? review::DefectTargets(args.defects_file, args.min_severity)
+          ? review::DefectTargets(args.defects_file, args.filter)
           : ReadDefects(args.defects_file);
   const plan::ReinspectionPlan plan = plan::PlanReinspection(defects, o);
   WriteReinspection(args.out_dir, plan, o, args.frame);
@@ -256,7 +256,7 @@ void AddReinspectCommand(CLI::App& plan_cmd, CommandContext& context) {
   cmd->add_option("--start", args->start, "Start X,Y,Z in the chimney frame, m")
       ->capture_default_str();
   cmd->add_option("--land", args->land, "Landing spot X,Y,Z (default: below the start)");
-  cmd->add_option("--min-severity", args->min_severity,
+  cmd->add_option("--min-severity", args->filter.min_severity,
                   "From a project: only defects this severe or worse");
   AddMissionFrameOptions(*cmd, args->origin, args->frame, args->autopilot);
   cmd->callback([args, &context] { context.run = [args] { return RunReinspect(*args); }; });

@@ -48,13 +48,6 @@ int RunProject(const ProjectArgs& a) {
   return kExitOk;
 }
 
-io::ProjectDatabase OpenExisting(const std::string& path) {
-  if (!fs::exists(path))
-    throw InputError(path + ": no such project (create it with `flue project " + path +
-                     " --wall DIR`)");
-  return io::ProjectDatabase(path);
-}
-
 // "0.25x0.12" in metres.
 void ParseBox(const std::string& text, io::DefectRecord& d) {
   char x = 0, extra = 0;
@@ -68,8 +61,7 @@ struct DefectArgs {
   io::DefectRecord defect;
   std::string box;
   std::vector<std::int64_t> ids;
-  std::string category_filter;
-  int min_severity = 1;
+  io::DefectFilter filter;
   bool removed = false, json = false;
   std::string out;
   // set: which fields were given
@@ -92,12 +84,10 @@ nlohmann::json DefectJson(const io::DefectRecord& d) {
 }
 
 int RunDefectsList(const DefectArgs& a) {
-  const io::ProjectDatabase db = OpenExisting(a.project);
+  const std::unique_ptr<io::ProjectDatabase> db = review::OpenProject(a.project);
   std::vector<io::DefectRecord> shown;
-  for (const io::DefectRecord& d : db.Defects(a.removed))
-    if ((a.category_filter.empty() || d.category == a.category_filter) &&
-        d.severity >= a.min_severity)
-      shown.push_back(d);
+  for (const io::DefectRecord& d : db->Defects(a.removed))
+    if (a.filter.Matches(d)) shown.push_back(d);
   if (a.json) {
     nlohmann::json j = nlohmann::json::array();
     for (const io::DefectRecord& d : shown) j.push_back(DefectJson(d));
@@ -123,17 +113,13 @@ int RunDefectsList(const DefectArgs& a) {
 
 // defects.json in the chimney frame, as `flue plan reinspect` reads it.
 int RunDefectsExport(const DefectArgs& a) {
-  const io::ProjectDatabase db = OpenExisting(a.project);
-  const auto inputs = db.Inputs();
-  if (!inputs.contains("wall"))
-    throw InputError(a.project + ": the project has no wall (`flue project " + a.project +
-                     " --wall DIR`); defect positions need its axis");
-  const review::WallGrid wall = review::ReadWallGrid(inputs.at("wall"));
+  const std::unique_ptr<io::ProjectDatabase> db = review::OpenProject(a.project);
+  const review::WallGrid wall = review::ProjectWall(*db, a.project);
   nlohmann::json out = {{"frame",
                          "chimney: the wall's fitted axis is z, from its lowest point; "
                          "theta from +x (wall.json)"},
                         {"defects", nlohmann::json::array()}};
-  for (const io::DefectRecord& d : db.Defects()) {
+  for (const io::DefectRecord& d : db->Defects()) {
     nlohmann::json j = DefectJson(d);
     const Eigen::Vector3d p = wall.ChimneyPoint({d.u_m, d.v_m});
     j["position_m"] = {p.x(), p.y(), p.z()};
@@ -195,8 +181,8 @@ void AddDefectsCommand(CLI::App& app, CommandContext& context) {
   add_cmd->callback([add, &context] {
     context.run = [add] {
       if (!add->box.empty()) ParseBox(add->box, add->defect);
-      io::ProjectDatabase db = OpenExisting(add->project);
-      const std::int64_t id = db.AddDefect(add->defect);
+      const std::unique_ptr<io::ProjectDatabase> db = review::OpenProject(add->project);
+      const std::int64_t id = db->AddDefect(add->defect);
       std::cout << "defect " << id << " added\n";
       return kExitOk;
     };
@@ -205,8 +191,8 @@ void AddDefectsCommand(CLI::App& app, CommandContext& context) {
   auto list = std::make_shared<DefectArgs>();
   CLI::App* list_cmd = defects->add_subcommand("list", "List the defects, oldest first");
   list_cmd->add_option("PROJECT", list->project, "Project database")->required();
-  list_cmd->add_option("--category", list->category_filter, "Only this category");
-  list_cmd->add_option("--min-severity", list->min_severity, "Only this severe or worse");
+  list_cmd->add_option("--category", list->filter.category, "Only this category");
+  list_cmd->add_option("--min-severity", list->filter.min_severity, "Only this severe or worse");
   list_cmd->add_flag("--removed", list->removed, "Include removed defects");
   list_cmd->add_flag("--json", list->json, "JSON instead of a table");
   list_cmd->callback([list, &context] { context.run = [list] { return RunDefectsList(*list); }; });
@@ -218,13 +204,13 @@ void AddDefectsCommand(CLI::App& app, CommandContext& context) {
   AddDefectFields(*set_cmd, *set);
   set_cmd->callback([set, &context] {
     context.run = [set] {
-      io::ProjectDatabase db = OpenExisting(set->project);
-      io::DefectRecord d = db.Defect(set->ids.at(0));
+      const std::unique_ptr<io::ProjectDatabase> db = review::OpenProject(set->project);
+      io::DefectRecord d = db->Defect(set->ids.at(0));
       if (set->category->count() > 0) d.category = set->defect.category;
       if (set->severity->count() > 0) d.severity = set->defect.severity;
       if (set->note->count() > 0) d.note = set->defect.note;
       if (set->image->count() > 0) d.image = set->defect.image;
-      db.UpdateDefect(d);
+      db->UpdateDefect(d);
       std::cout << "defect " << d.id << " updated\n";
       return kExitOk;
     };
@@ -239,12 +225,12 @@ void AddDefectsCommand(CLI::App& app, CommandContext& context) {
     rm_cmd->add_option("IDS", rm->ids, "Defect ids")->required();
     rm_cmd->callback([rm, restore, &context] {
       context.run = [rm, restore] {
-        io::ProjectDatabase db = OpenExisting(rm->project);
+        const std::unique_ptr<io::ProjectDatabase> db = review::OpenProject(rm->project);
         for (const std::int64_t id : rm->ids) {
           if (restore)
-            db.RestoreDefect(id);
+            db->RestoreDefect(id);
           else
-            db.RemoveDefect(id);
+            db->RemoveDefect(id);
           std::cout << "defect " << id << (restore ? " restored\n" : " removed\n");
         }
         return kExitOk;

@@ -37,13 +37,8 @@ struct LevelWriter {
     if (ec) throw IoError(dir.string() + ": cannot create: " + ec.message());
     return dir;
   }
-  // A tile reaches `overlap` pixels into each neighbour that exists.
   cv::Rect TileRect(int col, int row, const cv::Size& level) const {
-    const int x0 = std::max(0, col * o.tile_px - o.overlap),
-              y0 = std::max(0, row * o.tile_px - o.overlap);
-    const int x1 = std::min(level.width, (col + 1) * o.tile_px + o.overlap);
-    const int y1 = std::min(level.height, (row + 1) * o.tile_px + o.overlap);
-    return {x0, y0, x1 - x0, y1 - y0};
+    return DeepZoomTileRect(col, row, level, o.tile_px, o.overlap);
   }
   void Write(const fs::path& dir, int col, int row, const cv::Mat& tile) const {
     const std::string path =
@@ -71,6 +66,17 @@ struct LevelWriter {
 
 }  // namespace
 
+int DeepZoomMaxLevel(const cv::Size& size) {
+  return static_cast<int>(std::ceil(std::log2(std::max(size.width, size.height))));
+}
+
+cv::Rect DeepZoomTileRect(int col, int row, const cv::Size& level_size, int tile_px, int overlap) {
+  const int x0 = std::max(0, col * tile_px - overlap), y0 = std::max(0, row * tile_px - overlap);
+  const int x1 = std::min(level_size.width, (col + 1) * tile_px + overlap);
+  const int y1 = std::min(level_size.height, (row + 1) * tile_px + overlap);
+  return {x0, y0, x1 - x0, y1 - y0};
+}
+
 DeepZoomSummary WriteDeepZoom(const std::string& base, const cv::Size& size, int type,
                               const RegionSource& source, const DeepZoomOptions& o) {
   if (const std::string error = o.Check(); !error.empty()) throw InputError(error);
@@ -82,7 +88,7 @@ DeepZoomSummary WriteDeepZoom(const std::string& base, const cv::Size& size, int
                                ? std::vector<int>{cv::IMWRITE_JPEG_QUALITY, o.jpeg_quality}
                                : std::vector<int>{},
                            &summary};
-  const int max_level = static_cast<int>(std::ceil(std::log2(std::max(size.width, size.height))));
+  const int max_level = DeepZoomMaxLevel(size);
   const fs::path dir = writer.Directory(max_level);
   // Even tile origins (tile_px is even or the level has one tile) let each tile
   // halve on its own into the next level.

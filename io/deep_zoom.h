@@ -29,6 +29,12 @@ struct DeepZoomSummary {
   std::size_t tiles = 0;
 };
 
+// The pyramid's geometry, shared by the writer and the viewers that read it:
+// the full-resolution level's number, and the pixels of tile (col, row) in a
+// level of `level_size`, reaching `overlap` pixels into each neighbour that exists.
+int DeepZoomMaxLevel(const cv::Size& size);
+cv::Rect DeepZoomTileRect(int col, int row, const cv::Size& level_size, int tile_px, int overlap);
+
 // Hands over the pixels of `region` (inside the image) as an 8-bit grey or BGR
 // image of the region's size.
 using RegionSource = std::function<cv::Mat(const cv::Rect& region)>;

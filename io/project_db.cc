@@ -237,7 +237,6 @@ std::int64_t ProjectDatabase::AddDefect(const DefectRecord& d) {
 
 void ProjectDatabase::UpdateDefect(const DefectRecord& d) {
   if (const std::string e = d.Check(); !e.empty()) throw InputError(e);
-  Defect(d.id);  // names an unknown id
   Statement s(db_, path_,
               "UPDATE defects SET u = ?, v = ?, width = ?, height = ?, category = ?, "
               "severity = ?, note = ?, image = ?, view_x = ?, view_y = ?, view_z = ?, "
@@ -246,12 +245,17 @@ void ProjectDatabase::UpdateDefect(const DefectRecord& d) {
   s.Bind(6, std::int64_t{d.severity}).Bind(7, d.note).Bind(8, d.image);
   BindViewPose(s, 9, d.view_pose);
   s.Bind(13, d.id).Step();
+  RequireChanged(d.id);
+}
+
+void ProjectDatabase::RequireChanged(std::int64_t id) const {
+  if (sqlite3_changes(db_) == 0) throw InputError(path_ + ": no defect " + std::to_string(id));
 }
 
 void ProjectDatabase::SetRemoved(std::int64_t id, bool removed) {
-  Defect(id);
   Statement s(db_, path_, "UPDATE defects SET removed = ? WHERE id = ?");
   s.Bind(1, std::int64_t{removed ? 1 : 0}).Bind(2, id).Step();
+  RequireChanged(id);
 }
 
 void ProjectDatabase::RemoveDefect(std::int64_t id) { SetRemoved(id, true); }

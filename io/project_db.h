@@ -71,6 +71,15 @@ struct DefectRecord {
   std::string Check() const;
 };
 
+// Which defects a list shows: one category (empty: all) and a least severity.
+struct DefectFilter {
+  std::string category;
+  int min_severity = 1;
+  bool Matches(const DefectRecord& d) const {
+    return (category.empty() || d.category == category) && d.severity >= min_severity;
+  }
+};
+
 class ProjectDatabase {
  public:
   // Opens or creates the file and its tables. flue::IoError when it cannot,
@@ -109,6 +118,7 @@ class ProjectDatabase {
   void Exec(const char* sql) const;
   bool HasColumn(const char* table, const char* column) const;
   void SetRemoved(std::int64_t id, bool removed);
+  void RequireChanged(std::int64_t id) const;  // after an UPDATE by id
   std::string path_;
   sqlite3* db_ = nullptr;
 };

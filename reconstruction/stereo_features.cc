@@ -304,19 +304,16 @@ RectifiedDepth ComputeRectifiedDepth(const cv::Mat& image0, const cv::Mat& image
   if (in.columns) depth = depth.t();
   // Rectified pixels that cam0 never saw (cover_input grows the rectified
   // image past a distorted border) matched the remap's black fill.
-  const cv::Mat& map_x = rectification.maps0.map_x;
-  const cv::Mat& map_y = rectification.maps0.map_y;
-  if (map_x.type() == CV_32FC1 && map_x.size() == depth.size()) {
-    const float w = static_cast<float>(rig.cam0.width()) - 0.5f;
-    const float h = static_cast<float>(rig.cam0.height()) - 0.5f;
-    for (int y = 0; y < depth.rows; ++y) {
-      const float* mx = map_x.ptr<float>(y);
-      const float* my = map_y.ptr<float>(y);
-      float* z = depth.ptr<float>(y);
-      for (int x = 0; x < depth.cols; ++x)
-        if (!(mx[x] >= -0.5f && mx[x] <= w && my[x] >= -0.5f && my[x] <= h))
-          z[x] = std::numeric_limits<float>::quiet_NaN();
-    }
+  // (PrepareAlongX made sure the remap tables exist; they have depth's size.)
+  const float w = static_cast<float>(rig.cam0.width()) - 0.5f;
+  const float h = static_cast<float>(rig.cam0.height()) - 0.5f;
+  for (int y = 0; y < depth.rows; ++y) {
+    const float* mx = rectification.maps0.map_x.ptr<float>(y);
+    const float* my = rectification.maps0.map_y.ptr<float>(y);
+    float* z = depth.ptr<float>(y);
+    for (int x = 0; x < depth.cols; ++x)
+      if (!(mx[x] >= -0.5f && mx[x] <= w && my[x] >= -0.5f && my[x] <= h))
+        z[x] = std::numeric_limits<float>::quiet_NaN();
   }
   RectifiedDepth out;
   out.depth_m = depth;

@@ -290,7 +290,6 @@ class App {
     try {
       session_ = std::make_unique<ReviewSession>(path);
       if (!session_->FlightProblem().empty()) Message(session_->FlightProblem());
-      note_ = session_->form.note;
     } catch (const std::exception& e) {
       session_.reset();
       open_error_ = e.what();
@@ -654,18 +653,19 @@ class App {
 
   void DefectList(ReviewSession& s) {
     ImGui::SetNextItemWidth(140);
-    if (ImGui::BeginCombo("##filter", filter_.empty() ? "all categories" : filter_.c_str())) {
-      if (ImGui::Selectable("all categories", filter_.empty())) filter_.clear();
+    std::string& category = filter_.category;
+    if (ImGui::BeginCombo("##filter", category.empty() ? "all categories" : category.c_str())) {
+      if (ImGui::Selectable("all categories", category.empty())) category.clear();
       for (const std::string& c : io::DefectCategories())
-        if (ImGui::Selectable(c.c_str(), c == filter_)) filter_ = c;
+        if (ImGui::Selectable(c.c_str(), c == category)) category = c;
       ImGui::EndCombo();
     }
     ImGui::SameLine();
     ImGui::SetNextItemWidth(100);
-    ImGui::SliderInt("min sev", &min_severity_, 1, io::kMaxSeverity);
+    ImGui::SliderInt("min sev", &filter_.min_severity, 1, io::kMaxSeverity);
     ImGui::BeginChild("defects", {0, 140}, true);
     for (const io::DefectRecord& d : s.defects()) {
-      if ((!filter_.empty() && d.category != filter_) || d.severity < min_severity_) continue;
+      if (!filter_.Matches(d)) continue;
       char text[256];
       std::snprintf(text, sizeof text, "%lld  %s  sev %d  %.2f, %.2f m  %s",
                     static_cast<long long>(d.id), d.category.c_str(), d.severity, d.u_m, d.v_m,
@@ -749,8 +749,7 @@ class App {
   std::vector<io::DefectRecord> Shown(const ReviewSession& s) const {
     std::vector<io::DefectRecord> out;
     for (const io::DefectRecord& d : s.defects())
-      if ((filter_.empty() || d.category == filter_) && d.severity >= min_severity_)
-        out.push_back(d);
+      if (filter_.Matches(d)) out.push_back(d);
     return out;
   }
 
@@ -876,12 +875,16 @@ class App {
     }
   }
 
+  // Read from the database once a second, not every frame: a running dense
+  // job updates it meanwhile.
   void Jobs(ReviewSession& s) {
-    Guarded([&] {
-      for (const io::JobRecord& j : s.db().Jobs())
-        ImGui::Text("job %lld: %s %s", static_cast<long long>(j.id), j.kind.c_str(),
-                    j.status.c_str());
-    });
+    if (jobs_read_ == Clock::time_point() || Clock::now() - jobs_read_ > std::chrono::seconds(1)) {
+      jobs_read_ = Clock::now();
+      Guarded([&] { jobs_ = s.db().Jobs(); });
+    }
+    for (const io::JobRecord& j : jobs_)
+      ImGui::Text("job %lld: %s %s", static_cast<long long>(j.id), j.kind.c_str(),
+                  j.status.c_str());
   }
 
   // --- script --------------------------------------------------------------
@@ -1071,8 +1074,10 @@ class App {
   std::set<std::string> reported_missing_;
   std::vector<std::string> messages_;
   std::optional<Eigen::Vector2d> drag_start_, cursor_;
-  std::string filter_, note_, edit_note_;
-  int min_severity_ = 1;
+  std::vector<io::JobRecord> jobs_;
+  Clock::time_point jobs_read_;
+  io::DefectFilter filter_;  // what the defect list shows, and the missions panel plans
+  std::string edit_note_;
   std::size_t shown_view_ = 0;
   std::string shown_path_;
   Texture shown_image_;

@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "app/wall_orthoimage.h"
+#include "io/deep_zoom.h"
 #include "io/error.h"
 #include "io/text_table.h"
 
@@ -127,7 +128,7 @@ DeepZoomInfo ReadDeepZoomInfo(const std::string& dzi_path) {
   if (!format || format->empty() || d.tile_px == 0 || d.width == 0 || d.height == 0)
     throw InputError(dzi_path + ": not a Deep Zoom image (Format, TileSize or Size missing)");
   d.format = *format;
-  d.max_level = static_cast<int>(std::ceil(std::log2(std::max(d.width, d.height))));
+  d.max_level = io::DeepZoomMaxLevel({d.width, d.height});
   const fs::path p(dzi_path);
   d.files_dir = (p.parent_path() / (p.stem().string() + "_files")).string();
   return d;
@@ -163,15 +164,10 @@ int LevelFor(const DeepZoomInfo& dzi, double zoom) {
 
 Eigen::AlignedBox2d TileImageRect(const DeepZoomInfo& dzi, const TileKey& key) {
   const Eigen::Vector2i size = dzi.LevelSize(key.level);
-  const Eigen::Vector2i cell(key.col, key.row);
-  Eigen::Vector2d lo = (cell * dzi.tile_px).cast<double>();
-  Eigen::Vector2d hi = ((cell.array() + 1) * dzi.tile_px).min(size.array()).matrix().cast<double>();
-  for (int k = 0; k < 2; ++k) {  // the overlap is in the file wherever a neighbour is
-    if (cell[k] > 0) lo[k] -= dzi.overlap;
-    if (hi[k] < size[k]) hi[k] = std::min<double>(hi[k] + dzi.overlap, size[k]);
-  }
+  const cv::Rect r =
+      io::DeepZoomTileRect(key.col, key.row, {size.x(), size.y()}, dzi.tile_px, dzi.overlap);
   const double to_image = 1 / dzi.LevelScale(key.level);
-  return {lo * to_image, hi * to_image};
+  return {Eigen::Vector2d(r.x, r.y) * to_image, Eigen::Vector2d(r.br().x, r.br().y) * to_image};
 }
 
 std::vector<TileDraw> VisibleTiles(const DeepZoomInfo& dzi, const Viewport& view) {
@@ -373,19 +369,31 @@ std::vector<plan::DefectTarget> DefectTargets(const WallGrid& wall,
   return out;
 }
 
-std::vector<plan::DefectTarget> DefectTargets(const std::string& project_path, int min_severity) {
-  const io::ProjectDatabase db(project_path);
+std::unique_ptr<io::ProjectDatabase> OpenProject(const std::string& path) {
+  if (!fs::exists(path))
+    throw InputError(path + ": no such project (create it with `flue project " + path +
+                     " --wall DIR`)");
+  return std::make_unique<io::ProjectDatabase>(path);
+}
+
+WallGrid ProjectWall(const io::ProjectDatabase& db, const std::string& project_path) {
   const auto inputs = db.Inputs();
   if (!inputs.contains("wall"))
     throw InputError(project_path + ": the project names no wall (`flue project " + project_path +
-                     " --wall DIR`); defect positions need its axis");
+                     " --wall DIR`)");
+  return ReadWallGrid(inputs.at("wall"));
+}
+
+std::vector<plan::DefectTarget> DefectTargets(const std::string& project_path,
+                                              const io::DefectFilter& filter) {
+  const std::unique_ptr<io::ProjectDatabase> db = OpenProject(project_path);
   std::vector<io::DefectRecord> defects;
-  for (const io::DefectRecord& d : db.Defects())
-    if (d.severity >= min_severity) defects.push_back(d);
+  for (const io::DefectRecord& d : db->Defects())
+    if (filter.Matches(d)) defects.push_back(d);
   if (defects.empty())
-    throw InputError(project_path + ": no defects of severity " + std::to_string(min_severity) +
-                     " or more to reinspect");
-  return DefectTargets(ReadWallGrid(inputs.at("wall")), defects);
+    throw InputError(project_path + ": no defects of severity " +
+                     std::to_string(filter.min_severity) + " or more to reinspect");
+  return DefectTargets(ProjectWall(*db, project_path), defects);
 }
 
 }  // namespace flue::review

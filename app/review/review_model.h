@@ -12,6 +12,7 @@
 // which is the frame of the poses the mesh was made from.
 
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -164,12 +165,18 @@ io::Mesh PreviewMesh(const io::Mesh& mesh, std::size_t max_faces, double* cell_m
 // defects.json).
 bool IsProjectDatabase(const std::string& path);
 
-// The project's defects (not removed, at least `min_severity`) as planning
+// An existing project; flue::InputError saying how to create one when there is
+// none (ProjectDatabase itself would create it).
+std::unique_ptr<io::ProjectDatabase> OpenProject(const std::string& path);
+// The wall a project names; flue::InputError saying how to set one.
+WallGrid ProjectWall(const io::ProjectDatabase& db, const std::string& project_path);
+
+// The project's defects (not removed, those `filter` shows) as planning
 // targets: positions on the fitted wall in the wall's chimney frame, with the
 // chosen inspection pose where there is one. flue::InputError when the project
 // names no wall or has no such defects.
 std::vector<plan::DefectTarget> DefectTargets(const std::string& project_path,
-                                              int min_severity = 1);
+                                              const io::DefectFilter& filter = {});
 std::vector<plan::DefectTarget> DefectTargets(const WallGrid& wall,
                                               const std::vector<io::DefectRecord>& defects);
 

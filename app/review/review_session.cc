@@ -10,15 +10,9 @@ namespace flue::review {
 namespace fs = std::filesystem;
 
 ReviewSession::ReviewSession(const std::string& project_path) : project_path_(project_path) {
-  if (!fs::exists(project_path))
-    throw InputError(project_path + ": no such project (create it with `flue project " +
-                     project_path + " --wall DIR`)");
-  db_ = std::make_unique<io::ProjectDatabase>(project_path);
+  db_ = OpenProject(project_path);
+  wall_ = ProjectWall(*db_, project_path);
   const auto inputs = db_->Inputs();
-  if (!inputs.contains("wall"))
-    throw InputError(project_path + ": the project names no wall (`flue project " + project_path +
-                     " --wall DIR`)");
-  wall_ = ReadWallGrid(inputs.at("wall"));
   if (inputs.contains("mesh")) mesh_path_ = inputs.at("mesh");
   if (!wall_.colour_dzi.empty()) colour_ = ReadDeepZoomInfo(wall_.colour_dzi);
   if (!wall_.deviation_dzi.empty()) deviation_ = ReadDeepZoomInfo(wall_.deviation_dzi);

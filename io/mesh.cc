@@ -70,73 +70,128 @@ void WritePly(const std::string& path, const Mesh& mesh) {
 
 namespace {
 
+enum class PlyType { kNone, kInt8, kUint8, kInt16, kUint16, kInt32, kUint32, kFloat32, kFloat64 };
+
+PlyType ParseType(const std::string& t) {
+  if (t == "char" || t == "int8") return PlyType::kInt8;
+  if (t == "uchar" || t == "uint8") return PlyType::kUint8;
+  if (t == "short" || t == "int16") return PlyType::kInt16;
+  if (t == "ushort" || t == "uint16") return PlyType::kUint16;
+  if (t == "int" || t == "int32") return PlyType::kInt32;
+  if (t == "uint" || t == "uint32") return PlyType::kUint32;
+  if (t == "float" || t == "float32") return PlyType::kFloat32;
+  if (t == "double" || t == "float64") return PlyType::kFloat64;
+  return PlyType::kNone;
+}
+
+int TypeSize(PlyType t) {
+  switch (t) {
+    case PlyType::kInt8:
+    case PlyType::kUint8:
+      return 1;
+    case PlyType::kInt16:
+    case PlyType::kUint16:
+      return 2;
+    case PlyType::kInt32:
+    case PlyType::kUint32:
+    case PlyType::kFloat32:
+      return 4;
+    case PlyType::kFloat64:
+      return 8;
+    case PlyType::kNone:
+      break;
+  }
+  return 0;
+}
+
+double Decode(const char* p, PlyType t) {
+  auto get = [p](auto v) {
+    std::memcpy(&v, p, sizeof(v));
+    return static_cast<double>(v);
+  };
+  switch (t) {
+    case PlyType::kInt8:
+      return get(std::int8_t{});
+    case PlyType::kUint8:
+      return get(std::uint8_t{});
+    case PlyType::kInt16:
+      return get(std::int16_t{});
+    case PlyType::kUint16:
+      return get(std::uint16_t{});
+    case PlyType::kInt32:
+      return get(std::int32_t{});
+    case PlyType::kUint32:
+      return get(std::uint32_t{});
+    case PlyType::kFloat32:
+      return get(float{});
+    default:
+      return get(double{});
+  }
+}
+
+// What a vertex property is for.
+enum class Role { kSkip, kX, kY, kZ, kNx, kNy, kNz, kRed, kGreen, kBlue, kFaceIndices };
+
+Role RoleOf(const std::string& element, const std::string& name) {
+  if (element == "face")
+    return name == "vertex_indices" || name == "vertex_index" ? Role::kFaceIndices : Role::kSkip;
+  if (element != "vertex") return Role::kSkip;
+  static const std::pair<const char*, Role> kRoles[] = {
+      {"x", Role::kX},     {"y", Role::kY},         {"z", Role::kZ},
+      {"nx", Role::kNx},   {"ny", Role::kNy},       {"nz", Role::kNz},
+      {"red", Role::kRed}, {"green", Role::kGreen}, {"blue", Role::kBlue}};
+  for (const auto& [n, role] : kRoles)
+    if (name == n) return role;
+  return Role::kSkip;
+}
+
 struct PlyProperty {
   std::string name;
-  std::string type;       // scalar type, or the item type of a list
-  std::string list_size;  // non-empty for a list
+  PlyType type = PlyType::kNone;       // scalar type, or the item type of a list
+  PlyType list_size = PlyType::kNone;  // set for a list
+  Role role = Role::kSkip;
 };
 
 struct PlyElement {
   std::string name;
   std::size_t count = 0;
   std::vector<PlyProperty> properties;
-};
-
-int TypeSize(const std::string& t) {
-  if (t == "char" || t == "uchar" || t == "int8" || t == "uint8") return 1;
-  if (t == "short" || t == "ushort" || t == "int16" || t == "uint16") return 2;
-  if (t == "int" || t == "uint" || t == "float" || t == "int32" || t == "uint32" ||
-      t == "float32") {
-    return 4;
+  bool Has(Role role) const {
+    for (const PlyProperty& p : properties)
+      if (p.role == role) return true;
+    return false;
   }
-  if (t == "double" || t == "float64") return 8;
-  return 0;
-}
-
-double Decode(const char* p, const std::string& t) {
-  auto get = [p](auto v) {
-    std::memcpy(&v, p, sizeof(v));
-    return static_cast<double>(v);
-  };
-  if (t == "char" || t == "int8") return get(std::int8_t{});
-  if (t == "uchar" || t == "uint8") return get(std::uint8_t{});
-  if (t == "short" || t == "int16") return get(std::int16_t{});
-  if (t == "ushort" || t == "uint16") return get(std::uint16_t{});
-  if (t == "int" || t == "int32") return get(std::int32_t{});
-  if (t == "uint" || t == "uint32") return get(std::uint32_t{});
-  if (t == "float" || t == "float32") return get(float{});
-  return get(double{});
-}
-
-// Reads one value, binary or ascii; false at the end of the data.
-bool NextValue(std::istream& in, bool ascii, const std::string& type, double* value) {
-  if (ascii) return static_cast<bool>(in >> *value);
-  char bytes[8];
-  const int size = TypeSize(type);
-  if (!in.read(bytes, size)) return false;
-  *value = Decode(bytes, type);
-  return true;
-}
-
-void StoreVertexValue(Mesh& mesh, std::size_t i, const std::string& name, double v) {
-  if (name == "x") mesh.vertices[i].x() = static_cast<float>(v);
-  if (name == "y") mesh.vertices[i].y() = static_cast<float>(v);
-  if (name == "z") mesh.vertices[i].z() = static_cast<float>(v);
-  if (name == "nx") mesh.normals[i].x() = static_cast<float>(v);
-  if (name == "ny") mesh.normals[i].y() = static_cast<float>(v);
-  if (name == "nz") mesh.normals[i].z() = static_cast<float>(v);
-  if (name == "red") mesh.colors[i][0] = static_cast<std::uint8_t>(v);
-  if (name == "green") mesh.colors[i][1] = static_cast<std::uint8_t>(v);
-  if (name == "blue") mesh.colors[i][2] = static_cast<std::uint8_t>(v);
-}
+  // Bytes per item in binary, or 0 when a list makes items vary.
+  std::size_t BinaryItemSize() const {
+    std::size_t size = 0;
+    for (const PlyProperty& p : properties) {
+      if (p.list_size != PlyType::kNone) return 0;
+      size += static_cast<std::size_t>(TypeSize(p.type));
+    }
+    return size;
+  }
+};
 
 struct PlyHeader {
   bool ascii = false;
   std::vector<PlyElement> elements;
+  std::streamoff data_start = 0;
+  const PlyElement* Find(const std::string& name) const {
+    for (const PlyElement& e : elements)
+      if (e.name == name) return &e;
+    return nullptr;
+  }
 };
 
-// Reads the header up to end_header; `in` is left at the first data byte.
-PlyHeader ReadPlyHeader(std::istream& in, const std::string& path) {
+std::ifstream OpenPly(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path + ": cannot open for reading (missing or unreadable)");
+  return in;
+}
+
+// Reads the header up to end_header.
+PlyHeader ReadPlyHeader(const std::string& path) {
+  std::ifstream in = OpenPly(path);
   std::string line;
   if (!std::getline(in, line) || Trim(line) != "ply") throw InputError(path + ": not a PLY file");
   bool header_ends = false;
@@ -163,12 +218,17 @@ PlyHeader ReadPlyHeader(std::istream& in, const std::string& path) {
     } else if (keyword == "property") {
       if (header.elements.empty()) throw InputError(at + "property before any element");
       PlyProperty p;
-      words >> p.type;
-      if (p.type == "list") words >> p.list_size >> p.type;
+      std::string type, list_size;
+      words >> type;
+      if (type == "list") words >> list_size >> type;
       words >> p.name;
-      if (!words || TypeSize(p.type) == 0 || (!p.list_size.empty() && TypeSize(p.list_size) == 0)) {
+      p.type = ParseType(type);
+      if (!list_size.empty()) p.list_size = ParseType(list_size);
+      if (!words || p.type == PlyType::kNone ||
+          (!list_size.empty() && p.list_size == PlyType::kNone)) {
         throw InputError(at + "malformed property line");
       }
+      p.role = RoleOf(header.elements.back().name, p.name);
       header.elements.back().properties.push_back(p);
     } else if (keyword == "end_header") {
       header_ends = true;
@@ -176,21 +236,193 @@ PlyHeader ReadPlyHeader(std::istream& in, const std::string& path) {
     }
   }
   if (!header_ends) throw InputError(path + ": the PLY header has no end_header (truncated?)");
+  header.data_start = in.tellg();
   return header;
 }
 
-std::ifstream OpenPly(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ": cannot open for reading (missing or unreadable)");
-  return in;
+// The data section, read through a buffer.
+class PlyCursor {
+ public:
+  PlyCursor(const std::string& path, const PlyHeader& header)
+      : path_(path), in_(OpenPly(path)), ascii_(header.ascii) {
+    in_.seekg(header.data_start);
+  }
+
+  double Next(PlyType type, const std::string& element) {
+    if (ascii_) {
+      double v = 0;
+      if (!(in_ >> v)) Truncated(element);
+      return v;
+    }
+    const auto size = static_cast<std::size_t>(TypeSize(type));
+    if (end_ - pos_ < size && !Fill(size)) Truncated(element);
+    const double v = Decode(buffer_.data() + pos_, type);
+    pos_ += size;
+    return v;
+  }
+
+  // Past every item of `e`.
+  void Skip(const PlyElement& e) {
+    const std::size_t item = e.BinaryItemSize();
+    if (ascii_ || item == 0) {
+      ForEachItem(e, [](std::size_t, const PlyProperty&, double) {});
+      return;
+    }
+    std::size_t bytes = item * e.count;
+    const std::size_t buffered = std::min(bytes, end_ - pos_);
+    pos_ += buffered;
+    bytes -= buffered;
+    if (bytes > 0) in_.seekg(static_cast<std::streamoff>(bytes), std::ios::cur);
+  }
+
+  // Calls value(item, property, v) for every scalar and every list entry of `e`.
+  template <class Value>
+  void ForEachItem(const PlyElement& e, Value&& value) {
+    for (std::size_t i = 0; i < e.count; ++i)
+      for (const PlyProperty& p : e.properties) {
+        if (p.list_size == PlyType::kNone) {
+          value(i, p, Next(p.type, e.name));
+          continue;
+        }
+        const double n = Next(p.list_size, e.name);
+        if (!(n >= 0)) Truncated(e.name);
+        for (int k = 0; k < static_cast<int>(n); ++k) value(i, p, Next(p.type, e.name));
+        if (p.role == Role::kFaceIndices && n != 3)
+          throw InputError(path_ + ": face " + std::to_string(i) + " is not a triangle");
+      }
+  }
+
+ private:
+  [[noreturn]] void Truncated(const std::string& element) const {
+    throw InputError(path_ + ": truncated " + element + " data");
+  }
+  bool Fill(std::size_t need) {
+    std::memmove(buffer_.data(), buffer_.data() + pos_, end_ - pos_);
+    end_ -= pos_;
+    pos_ = 0;
+    in_.read(buffer_.data() + end_, static_cast<std::streamsize>(buffer_.size() - end_));
+    end_ += static_cast<std::size_t>(in_.gcount());
+    return end_ >= need;
+  }
+
+  std::string path_;
+  std::ifstream in_;
+  bool ascii_;
+  std::vector<char> buffer_ = std::vector<char>(1 << 20);
+  std::size_t pos_ = 0, end_ = 0;
+};
+
+// Reads element `name` in blocks of at most `block_size` items, skipping the
+// elements before it; `flush(first, count)` takes each block.
+template <class Value, class Flush>
+void ReadElementBlocks(const std::string& path, const PlyHeader& header, const std::string& name,
+                       std::size_t block_size, Value&& value, Flush&& flush) {
+  PlyCursor cursor(path, header);
+  for (const PlyElement& e : header.elements) {
+    if (e.name != name) {
+      cursor.Skip(e);
+      continue;
+    }
+    std::size_t first = 0;
+    cursor.ForEachItem(e, [&](std::size_t i, const PlyProperty& p, double v) {
+      if (i - first == block_size) {
+        flush(first, block_size);
+        first = i;
+      }
+      value(i - first, p, v);
+    });
+    if (e.count > 0) flush(first, e.count - first);
+    return;
+  }
+}
+
+// Vertex blocks into `block` (vertices, colours and normals as the file has them).
+void ReadVertexBlocks(const std::string& path, const PlyHeader& header, std::size_t block_size,
+                      const std::function<void(std::size_t first, Mesh& block)>& take) {
+  const PlyElement* e = header.Find("vertex");
+  if (e == nullptr) return;
+  Mesh block;
+  const std::size_t n = std::min(block_size, e->count);
+  const auto reset = [&] {
+    block.vertices.assign(n, Eigen::Vector3f::Zero());
+    if (e->Has(Role::kRed)) block.colors.assign(n, {0, 0, 0});
+    if (e->Has(Role::kNx)) block.normals.assign(n, Eigen::Vector3f::Zero());
+  };
+  reset();
+  ReadElementBlocks(
+      path, header, "vertex", block_size,
+      [&](std::size_t i, const PlyProperty& p, double v) {
+        const auto f = static_cast<float>(v);
+        switch (p.role) {
+          case Role::kX:
+            block.vertices[i].x() = f;
+            break;
+          case Role::kY:
+            block.vertices[i].y() = f;
+            break;
+          case Role::kZ:
+            block.vertices[i].z() = f;
+            break;
+          case Role::kNx:
+            block.normals[i].x() = f;
+            break;
+          case Role::kNy:
+            block.normals[i].y() = f;
+            break;
+          case Role::kNz:
+            block.normals[i].z() = f;
+            break;
+          case Role::kRed:
+            block.colors[i][0] = static_cast<std::uint8_t>(v);
+            break;
+          case Role::kGreen:
+            block.colors[i][1] = static_cast<std::uint8_t>(v);
+            break;
+          case Role::kBlue:
+            block.colors[i][2] = static_cast<std::uint8_t>(v);
+            break;
+          default:
+            break;
+        }
+      },
+      [&](std::size_t first, std::size_t count) {
+        block.vertices.resize(count);
+        if (!block.colors.empty()) block.colors.resize(count);
+        if (!block.normals.empty()) block.normals.resize(count);
+        take(first, block);
+        if (first + count < e->count) reset();
+      });
+}
+
+void ReadFaceBlocks(
+    const std::string& path, const PlyHeader& header, std::size_t block_size,
+    const std::function<void(std::size_t first, std::vector<Eigen::Vector3i>&)>& take) {
+  const PlyElement* e = header.Find("face");
+  if (e == nullptr) return;
+  std::vector<Eigen::Vector3i> faces(std::min(block_size, e->count), Eigen::Vector3i::Zero());
+  std::size_t last = SIZE_MAX;
+  int corner = 0;
+  ReadElementBlocks(
+      path, header, "face", block_size,
+      [&](std::size_t i, const PlyProperty& p, double v) {
+        if (p.role != Role::kFaceIndices) return;
+        if (i != last) corner = 0;
+        last = i;
+        if (corner < 3) faces[i][corner++] = static_cast<int>(v);
+      },
+      [&](std::size_t first, std::size_t count) {
+        faces.resize(count);
+        take(first, faces);
+        if (first + count < e->count) faces.assign(block_size, Eigen::Vector3i::Zero());
+        last = SIZE_MAX;
+      });
 }
 
 }  // namespace
 
 PlyCounts ReadPlyCounts(const std::string& path) {
-  std::ifstream in = OpenPly(path);
   PlyCounts counts;
-  for (const PlyElement& e : ReadPlyHeader(in, path).elements) {
+  for (const PlyElement& e : ReadPlyHeader(path).elements) {
     if (e.name == "vertex") counts.vertices = e.count;
     if (e.name == "face") counts.faces = e.count;
   }
@@ -198,48 +430,60 @@ PlyCounts ReadPlyCounts(const std::string& path) {
 }
 
 Mesh ReadPly(const std::string& path) {
-  std::ifstream in = OpenPly(path);
-  const PlyHeader header = ReadPlyHeader(in, path);
-  const bool ascii = header.ascii;
-  const std::vector<PlyElement>& elements = header.elements;
+  const PlyHeader header = ReadPlyHeader(path);
   Mesh mesh;
-  for (const PlyElement& e : elements) {
-    const bool vertex = e.name == "vertex", face = e.name == "face";
-    if (vertex) {
-      mesh.vertices.assign(e.count, Eigen::Vector3f::Zero());
-      for (const PlyProperty& p : e.properties) {
-        if (p.name == "red") mesh.colors.assign(e.count, {0, 0, 0});
-        if (p.name == "nx") mesh.normals.assign(e.count, Eigen::Vector3f::Zero());
-      }
-    }
-    for (std::size_t i = 0; i < e.count; ++i) {
-      for (const PlyProperty& p : e.properties) {
-        double v = 0;
-        if (p.list_size.empty()) {
-          if (!NextValue(in, ascii, p.type, &v))
-            throw InputError(path + ": truncated " + e.name + " data");
-          if (vertex) StoreVertexValue(mesh, i, p.name, v);
-          continue;
-        }
-        double n = 0;
-        if (!NextValue(in, ascii, p.list_size, &n))
-          throw InputError(path + ": truncated " + e.name + " data");
-        std::vector<int> items(static_cast<std::size_t>(n));
-        for (int& item : items) {
-          if (!NextValue(in, ascii, p.type, &v))
-            throw InputError(path + ": truncated " + e.name + " data");
-          item = static_cast<int>(v);
-        }
-        if (face && p.name == "vertex_indices") {
-          if (items.size() != 3)
-            throw InputError(path + ": face " + std::to_string(i) + " is not a triangle");
-          mesh.faces.emplace_back(items[0], items[1], items[2]);
-        }
-      }
-    }
-  }
+  ReadVertexBlocks(path, header, SIZE_MAX, [&](std::size_t, Mesh& block) {
+    mesh.vertices = std::move(block.vertices);
+    mesh.colors = std::move(block.colors);
+    mesh.normals = std::move(block.normals);
+  });
+  ReadFaceBlocks(path, header, SIZE_MAX, [&](std::size_t, std::vector<Eigen::Vector3i>& faces) {
+    mesh.faces = std::move(faces);
+  });
   if (const std::string error = mesh.Check(); !error.empty()) throw InputError(path + ": " + error);
   return mesh;
+}
+
+void MeshInMemory::ForEachVertexBlock(const VertexBlock& block) const {
+  if (!mesh_.vertices.empty()) block(0, mesh_.vertices, mesh_.colors);
+}
+
+void MeshInMemory::ForEachFaceBlock(const FaceBlock& block) const {
+  if (!mesh_.faces.empty()) block(0, mesh_.faces);
+}
+
+struct PlyMeshBlocks::Layout {
+  PlyHeader header;
+};
+
+PlyMeshBlocks::PlyMeshBlocks(std::string path, std::size_t block_size)
+    : path_(std::move(path)),
+      block_size_(std::max<std::size_t>(block_size, 1)),
+      layout_(std::make_unique<Layout>(Layout{ReadPlyHeader(path_)})) {}
+
+PlyMeshBlocks::~PlyMeshBlocks() = default;
+
+PlyCounts PlyMeshBlocks::counts() const {
+  PlyCounts counts;
+  if (const PlyElement* e = layout_->header.Find("vertex")) counts.vertices = e->count;
+  if (const PlyElement* e = layout_->header.Find("face")) counts.faces = e->count;
+  return counts;
+}
+
+bool PlyMeshBlocks::has_colour() const {
+  const PlyElement* e = layout_->header.Find("vertex");
+  return e != nullptr && e->Has(Role::kRed);
+}
+
+void PlyMeshBlocks::ForEachVertexBlock(const VertexBlock& block) const {
+  ReadVertexBlocks(path_, layout_->header, block_size_,
+                   [&](std::size_t first, Mesh& b) { block(first, b.vertices, b.colors); });
+}
+
+void PlyMeshBlocks::ForEachFaceBlock(const FaceBlock& block) const {
+  ReadFaceBlocks(
+      path_, layout_->header, block_size_,
+      [&](std::size_t first, std::vector<Eigen::Vector3i>& faces) { block(first, faces); });
 }
 
 }  // namespace flue::io

@@ -10,6 +10,8 @@
 //             other properties are skipped.
 
 #include <cstdint>
+#include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -39,5 +41,54 @@ struct PlyCounts {
   std::size_t vertices = 0, faces = 0;
 };
 PlyCounts ReadPlyCounts(const std::string& path);
+
+// A mesh handed out block by block, so a job can work on meshes larger than it
+// may hold (flue unwrap): every pass calls the block function for consecutive
+// vertices (or faces), `first` being the index of the block's first one.
+class MeshBlocks {
+ public:
+  using Rgb = Eigen::Matrix<std::uint8_t, 3, 1>;
+  using VertexBlock = std::function<void(std::size_t first, const std::vector<Eigen::Vector3f>&,
+                                         const std::vector<Rgb>& colours)>;  // colours may be empty
+  using FaceBlock = std::function<void(std::size_t first, const std::vector<Eigen::Vector3i>&)>;
+  virtual ~MeshBlocks() = default;
+  virtual PlyCounts counts() const = 0;
+  virtual bool has_colour() const = 0;
+  virtual void ForEachVertexBlock(const VertexBlock& block) const = 0;
+  virtual void ForEachFaceBlock(const FaceBlock& block) const = 0;
+};
+
+// A mesh in memory, in one block.
+class MeshInMemory : public MeshBlocks {
+ public:
+  explicit MeshInMemory(const Mesh& mesh) : mesh_(mesh) {}
+  PlyCounts counts() const override { return {mesh_.vertices.size(), mesh_.faces.size()}; }
+  bool has_colour() const override { return !mesh_.colors.empty(); }
+  void ForEachVertexBlock(const VertexBlock& block) const override;
+  void ForEachFaceBlock(const FaceBlock& block) const override;
+
+ private:
+  const Mesh& mesh_;
+};
+
+// A PLY file read from disk on every pass, `block_size` elements at a time;
+// only one block is held. The constructor reads the header; the passes throw
+// flue::InputError naming the file for truncated data or a face that is not a
+// triangle (face indices are the caller's to check against counts()).
+class PlyMeshBlocks : public MeshBlocks {
+ public:
+  explicit PlyMeshBlocks(std::string path, std::size_t block_size = 1 << 20);
+  ~PlyMeshBlocks() override;
+  PlyCounts counts() const override;
+  bool has_colour() const override;
+  void ForEachVertexBlock(const VertexBlock& block) const override;
+  void ForEachFaceBlock(const FaceBlock& block) const override;
+
+ private:
+  struct Layout;
+  std::string path_;
+  std::size_t block_size_;
+  std::unique_ptr<Layout> layout_;
+};
 
 }  // namespace flue::io

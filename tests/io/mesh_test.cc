@@ -65,5 +65,51 @@ TEST(Mesh, MalformedPlyIsNamed) {
   EXPECT_THROW(WritePly(dir / "bad.ply", bad), InputError);
 }
 
+TEST(Mesh, PlyInBlocksEqualsTheWholeMesh) {
+  TempDir dir;
+  Mesh mesh;
+  for (int i = 0; i < 50; ++i) {
+    mesh.vertices.emplace_back(static_cast<float>(i), 0.5f * static_cast<float>(i), 1.0f);
+    mesh.colors.push_back({static_cast<std::uint8_t>(i), 7, static_cast<std::uint8_t>(200 - i)});
+  }
+  for (int i = 0; i + 2 < 50; ++i) mesh.faces.emplace_back(i, i + 1, i + 2);
+  WritePly(dir / "m.ply", mesh);
+  for (const std::size_t block :
+       {std::size_t{1}, std::size_t{7}, std::size_t{48}, std::size_t{1000}}) {
+    const PlyMeshBlocks blocks(dir / "m.ply", block);
+    EXPECT_EQ(blocks.counts().vertices, 50u);
+    EXPECT_EQ(blocks.counts().faces, 48u);
+    EXPECT_TRUE(blocks.has_colour());
+    Mesh back;
+    std::size_t calls = 0;
+    blocks.ForEachVertexBlock([&](std::size_t first, const std::vector<Eigen::Vector3f>& v,
+                                  const std::vector<MeshBlocks::Rgb>& c) {
+      EXPECT_EQ(first, back.vertices.size());
+      EXPECT_LE(v.size(), block);
+      back.vertices.insert(back.vertices.end(), v.begin(), v.end());
+      back.colors.insert(back.colors.end(), c.begin(), c.end());
+      ++calls;
+    });
+    blocks.ForEachFaceBlock([&](std::size_t first, const std::vector<Eigen::Vector3i>& f) {
+      EXPECT_EQ(first, back.faces.size());
+      back.faces.insert(back.faces.end(), f.begin(), f.end());
+    });
+    EXPECT_EQ(calls, (50 + block - 1) / block);
+    EXPECT_EQ(back.vertices, mesh.vertices) << block;
+    EXPECT_EQ(back.colors, mesh.colors) << block;
+    EXPECT_EQ(back.faces, mesh.faces) << block;
+  }
+  // Faces after an element of lists that has to be read through, in ascii.
+  testing::WriteFile(dir / "a.ply",
+                     "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+                     "property float z\nelement material 2\nproperty list uchar int ids\n"
+                     "element face 1\nproperty list uchar int vertex_index\nend_header\n"
+                     "0 0 0\n1 0 0\n0 1 0\n2 5 6\n0\n3 2 1 0\n");
+  std::vector<Eigen::Vector3i> faces;
+  PlyMeshBlocks(dir / "a.ply", 1)
+      .ForEachFaceBlock([&](std::size_t, const std::vector<Eigen::Vector3i>& f) { faces = f; });
+  EXPECT_EQ(faces, std::vector<Eigen::Vector3i>{Eigen::Vector3i(2, 1, 0)});
+}
+
 }  // namespace
 }  // namespace flue::io

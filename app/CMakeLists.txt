@@ -3,7 +3,7 @@ add_subdirectory(render)
 configure_file(version.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/app/version.h @ONLY)
 
 # Jobs that combine the libraries, shared by the command line and the GUI.
-add_library(flue_jobs wall_orthoimage.cc fast_outputs.cc devignette_job.cc dense_export.cc dense_job.cc
+add_library(flue_jobs wall_orthoimage.cc wall_rows.cc fast_outputs.cc devignette_job.cc dense_export.cc dense_job.cc
   reinspection_job.cc)
 target_include_directories(flue_jobs PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(flue_jobs PUBLIC flue_io flue_render flue_reconstruction flue_planning

@@ -57,7 +57,8 @@ void AddUnwrapCommand(CLI::App& app, CommandContext& context) {
       options->backend = *backend == "glfw" ? render::GlBackend::kGlfw : render::GlBackend::kOsMesa;
       if (!axis_from->empty()) options->axis = ReadWallAxis(*axis_from);
       options->progress = context.progress->Callback();
-      const io::Mesh mesh = io::ReadPly(*mesh_path);
+      // Read in passes from disk: meshes larger than memory unwrap too.
+      const io::PlyMeshBlocks mesh(*mesh_path);
       const WallOrthoimageSummary s = RenderWallOrthoimage(mesh, *out_dir, *options);
       context.progress->Finish();
       std::cout << "unwrapped " << s.faces << " faces (" << s.seam_faces

@@ -13,12 +13,13 @@
 
 #include "app/render/gl_tile_renderer.h"
 #include "app/render/wall_tiles.h"
+#include "app/wall_rows.h"
 #include "io/deep_zoom.h"
 #include "io/error.h"
 #include "io/json_file.h"
 #include "io/stopwatch.h"
 #include "reconstruction/deviation.h"
-#include "reconstruction/unwrap.h"
+#include "reconstruction/wall_grid.h"
 
 namespace flue::app {
 namespace {
@@ -26,28 +27,37 @@ namespace {
 using Clock = std::chrono::steady_clock;
 
 // The rendered wall, tile by tile as the writers ask for regions. Writers go
-// through the image row-major, so tiles above the requested region are dropped:
-// at most about two rows of tiles are held.
+// through the image row-major, so rows of tiles above the requested region are
+// dropped: at most about two rows of tiles, and their triangles, are held.
 class RenderedWall {
  public:
-  RenderedWall(const render::WallMesh& mesh, const render::WallImage& image,
+  RenderedWall(const WallRowFiles& rows, const render::WallImage& image,
                const render::TileGrid& grid, render::GlTileRenderer& renderer)
-      : mesh_(mesh), image_(image), grid_(grid), bins_(mesh, image, grid), renderer_(renderer) {}
+      : rows_(rows), image_(image), grid_(grid), renderer_(renderer) {}
 
   // Starts a new pass over the image.
-  void Restart() { cache_.clear(); }
+  void Restart() {
+    cache_.clear();
+    loaded_.clear();
+  }
   cv::Mat Colour(const cv::Rect& region) { return Assemble(region, false); }
   cv::Mat Value(const cv::Rect& region) { return Assemble(region, true); }
   std::size_t rendered() const { return rendered_; }
-  std::size_t bin_entries() const { return bins_.entries(); }
 
  private:
+  struct Row {
+    render::WallMesh mesh;
+    render::TileBins bins;
+  };
+
   cv::Mat Assemble(const cv::Rect& region, bool value) {
     cv::Mat out(region.size(), value ? CV_32FC1 : CV_8UC3);
     const int r0 = region.y / grid_.tile_height_px, r1 = (region.br().y - 1) / grid_.tile_height_px;
     const int c0 = region.x / grid_.tile_width_px, c1 = (region.br().x - 1) / grid_.tile_width_px;
     for (auto it = cache_.begin(); it != cache_.end();)
       it = it->first.first < r0 ? cache_.erase(it) : std::next(it);
+    for (auto it = loaded_.begin(); it != loaded_.end();)
+      it = it->first < r0 ? loaded_.erase(it) : std::next(it);
     for (int r = r0; r <= r1; ++r)
       for (int c = c0; c <= c1; ++c) {
         const cv::Rect rect = grid_.TileRect(c, r);
@@ -61,39 +71,133 @@ class RenderedWall {
     const auto key = std::make_pair(r, c);
     auto it = cache_.find(key);
     if (it == cache_.end()) {
+      auto row = loaded_.find(r);
+      if (row == loaded_.end()) {
+        render::WallMesh mesh = rows_.Row(r);
+        render::TileBins bins(mesh, image_, grid_);
+        row = loaded_.emplace(r, Row{std::move(mesh), std::move(bins)}).first;
+      }
       const std::vector<render::TileVertex> vertices =
-          render::TileVertices(mesh_, bins_.Faces(c, r), image_, rect);
+          render::TileVertices(row->second.mesh, row->second.bins.Faces(c, r), image_, rect);
       it = cache_.emplace(key, renderer_.Render(vertices, rect.size())).first;
       ++rendered_;
     }
     return it->second;
   }
 
-  const render::WallMesh& mesh_;
+  const WallRowFiles& rows_;
   const render::WallImage& image_;
   render::TileGrid grid_;
-  render::TileBins bins_;
   render::GlTileRenderer& renderer_;
+  std::map<int, Row> loaded_;
   std::map<std::pair<int, int>, render::TileLayers> cache_;
   std::size_t rendered_ = 0;
 };
 
-render::WallMesh ToWallMesh(const io::Mesh& mesh, const recon::UnwrappedMesh& unwrapped,
-                            const std::vector<double>& deviation_m) {
-  render::WallMesh wall;
-  wall.uv_m = unwrapped.uv;
-  wall.faces = unwrapped.faces;
-  const std::size_t n = unwrapped.uv.size();
-  wall.radial_m.resize(n);
-  wall.value.resize(n);
-  if (!mesh.colors.empty()) wall.rgb.resize(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    const auto source = static_cast<std::size_t>(unwrapped.source_vertex[i]);
-    wall.radial_m[i] = static_cast<float>(unwrapped.radial_m[i]);
-    wall.value[i] = static_cast<float>(1000 * deviation_m[source]);
-    if (!mesh.colors.empty()) wall.rgb[i] = mesh.colors[source];
-  }
-  return wall;
+// Per input vertex, what the face pass needs once the deviation is known.
+struct UnwrappedVertex {
+  double theta = 0, v_m = 0;
+  float radial_m = 0, value = 0;
+  std::uint8_t rgb[3] = {128, 128, 128};
+};
+
+[[noreturn]] void NotFinite(std::size_t vertex, const Eigen::Vector3f& p) {
+  throw InputError("mesh: vertex " + std::to_string(vertex) + " is not finite (" +
+                   std::to_string(p.x()) + ", " + std::to_string(p.y()) + ", " +
+                   std::to_string(p.z()) + "); remove it or fix the mesh");
+}
+
+// Every `stride`-th vertex, as FitChimneyAxis would subsample them.
+std::vector<Eigen::Vector3d> AxisFitPoints(const io::MeshBlocks& mesh, std::size_t max_points) {
+  const std::size_t n = mesh.counts().vertices;
+  const std::size_t stride = (n + max_points - 1) / max_points;
+  std::vector<Eigen::Vector3d> points;
+  points.reserve(n / stride + 1);
+  mesh.ForEachVertexBlock([&](std::size_t first, const std::vector<Eigen::Vector3f>& vertices,
+                              const std::vector<io::MeshBlocks::Rgb>&) {
+    for (std::size_t k = 0; k < vertices.size(); ++k) {
+      if (!vertices[k].allFinite()) NotFinite(first + k, vertices[k]);
+      if ((first + k) % stride == 0) points.push_back(vertices[k].cast<double>());
+    }
+  });
+  return points;
+}
+
+// Unwraps every vertex (theta, height, radial offset, colour); `samples` get
+// the wall samples for the deviation layer.
+std::vector<UnwrappedVertex> UnwrapVertices(const io::MeshBlocks& mesh,
+                                            const recon::ChimneyAxis& axis,
+                                            std::vector<recon::WallSample>* samples) {
+  const Eigen::Isometry3d chimney_from_world = axis.ChimneyFromWorld();
+  std::vector<UnwrappedVertex> out(mesh.counts().vertices);
+  samples->resize(out.size());
+  mesh.ForEachVertexBlock([&](std::size_t first, const std::vector<Eigen::Vector3f>& vertices,
+                              const std::vector<io::MeshBlocks::Rgb>& colours) {
+    for (std::size_t k = 0; k < vertices.size(); ++k) {
+      if (!vertices[k].allFinite()) NotFinite(first + k, vertices[k]);
+      const Eigen::Vector3d p = chimney_from_world * vertices[k].cast<double>();
+      double t = std::atan2(p.y(), p.x());
+      if (t < 0) t += 2 * M_PI;
+      const double radial = std::hypot(p.x(), p.y()) - axis.RadiusAt(p.z());
+      UnwrappedVertex& u = out[first + k];
+      u.theta = t;
+      u.v_m = p.z();
+      u.radial_m = static_cast<float>(radial);
+      if (!colours.empty())
+        for (int c = 0; c < 3; ++c) u.rgb[c] = colours[k][c];
+      (*samples)[first + k] = {t, p.z(), radial};
+    }
+  });
+  return out;
+}
+
+// The face pass: each face unwrapped (twice across the seam: once with the
+// small-theta corners a turn on, once with the large-theta corners a turn
+// back) and sorted into the row files. Returns the faces that crossed the seam.
+std::size_t SortFaces(const io::MeshBlocks& mesh, const std::vector<UnwrappedVertex>& vertices,
+                      const recon::ChimneyAxis& axis, WallRowFiles& rows,
+                      const ProgressCallback& progress) {
+  const std::size_t n = vertices.size(), total = mesh.counts().faces;
+  std::size_t seam = 0;
+  const auto corner = [&](int i, int turns) {
+    const UnwrappedVertex& u = vertices[static_cast<std::size_t>(i)];
+    const double radius = axis.RadiusAt(u.v_m);
+    WallCorner c;
+    c.uv_m = {u.theta * radius + turns * 2 * M_PI * radius, u.v_m};
+    c.radial_m = u.radial_m;
+    c.value = u.value;
+    for (int k = 0; k < 3; ++k) c.rgb[k] = u.rgb[k];
+    return c;
+  };
+  mesh.ForEachFaceBlock([&](std::size_t first, const std::vector<Eigen::Vector3i>& faces) {
+    ReportProgress(progress, {"bins", first, total});
+    for (std::size_t k = 0; k < faces.size(); ++k) {
+      const Eigen::Vector3i& f = faces[k];
+      if (f.minCoeff() < 0 || static_cast<std::size_t>(f.maxCoeff()) >= n)
+        throw InputError("mesh: face " + std::to_string(first + k) +
+                         " refers to a vertex that does not exist (the mesh has " +
+                         std::to_string(n) + ")");
+      const double theta[3] = {vertices[f[0]].theta, vertices[f[1]].theta, vertices[f[2]].theta};
+      if (std::max({theta[0], theta[1], theta[2]}) - std::min({theta[0], theta[1], theta[2]}) <=
+          M_PI) {
+        const WallCorner c[3] = {corner(f[0], 0), corner(f[1], 0), corner(f[2], 0)};
+        rows.Add(c);
+        continue;
+      }
+      ++seam;
+      WallCorner ahead[3], behind[3];
+      for (int j = 0; j < 3; ++j) {
+        const bool small = theta[j] < M_PI;
+        ahead[j] = corner(f[j], small ? 1 : 0);
+        behind[j] = corner(f[j], small ? 0 : -1);
+      }
+      rows.Add(ahead);
+      rows.Add(behind);
+    }
+  });
+  ReportProgress(progress, {"bins", total, total});
+  rows.Finish();
+  return seam;
 }
 
 nlohmann::json AxisJson(const recon::ChimneyAxis& axis) {
@@ -142,46 +246,53 @@ std::string WallOrthoimageOptions::Check() const {
 
 WallOrthoimageSummary RenderWallOrthoimage(const io::Mesh& mesh, const std::string& out_dir,
                                            const WallOrthoimageOptions& o) {
+  if (const std::string error = mesh.Check(); !error.empty()) throw InputError("mesh: " + error);
+  return RenderWallOrthoimage(io::MeshInMemory(mesh), out_dir, o);
+}
+
+WallOrthoimageSummary RenderWallOrthoimage(const io::MeshBlocks& mesh, const std::string& out_dir,
+                                           const WallOrthoimageOptions& o) {
   const Clock::time_point start = Clock::now();
   if (const std::string error = o.Check(); !error.empty()) throw InputError(error);
-  if (const std::string error = mesh.Check(); !error.empty()) throw InputError("mesh: " + error);
-  if (mesh.faces.empty())
+  const io::PlyCounts counts = mesh.counts();
+  if (counts.vertices == 0) throw InputError("the mesh to unwrap is empty");
+  if (counts.faces == 0)
     throw InputError(
         "the mesh has no faces (a point cloud?); unwrap a surface mesh such as flue fast's "
         "mesh.ply");
   WallOrthoimageSummary summary;
 
   ReportProgress(o.progress, {"axis", 0, 1});
-  std::vector<Eigen::Vector3d> points;
-  points.reserve(mesh.vertices.size());
-  for (const Eigen::Vector3f& v : mesh.vertices) points.push_back(v.cast<double>());
   recon::AxisFitOptions fit;
   fit.cone = o.cone;
-  summary.axis = o.axis ? *o.axis : recon::FitChimneyAxis(points, fit, &summary.fit);
-  const recon::UnwrappedMesh unwrapped = recon::UnwrapMesh(mesh, summary.axis);
-  summary.faces = mesh.faces.size();
-  summary.seam_faces = unwrapped.seam_faces;
+  summary.axis =
+      o.axis ? *o.axis
+             : recon::FitChimneyAxis(AxisFitPoints(mesh, fit.max_points), fit, &summary.fit);
+  std::vector<recon::WallSample> samples;
+  std::vector<UnwrappedVertex> vertices = UnwrapVertices(mesh, summary.axis, &samples);
+  summary.faces = counts.faces;
   summary.seconds_fit = SecondsSince(start);
 
   ReportProgress(o.progress, {"deviation", 0, 1});
   const Clock::time_point deviation_start = Clock::now();
-  const render::WallMesh wall =
-      ToWallMesh(mesh, unwrapped,
-                 recon::WallDeviation(unwrapped, summary.axis, mesh.vertices.size(), o.deviation,
-                                      &summary.deviation));
+  double v_min = 0, v_max = 0;
+  {
+    const std::vector<double> deviation_m =
+        recon::WallDeviation(samples, summary.axis.radius_m, o.deviation, &summary.deviation);
+    for (std::size_t i = 0; i < vertices.size(); ++i) {
+      vertices[i].value = static_cast<float>(1000 * deviation_m[i]);
+      v_min = std::min(v_min, vertices[i].v_m);
+      v_max = std::max(v_max, vertices[i].v_m);
+    }
+    samples = {};
+  }
   summary.seconds_deviation = SecondsSince(deviation_start);
 
-  double v_min = 0, v_max = 0;
-  for (const Eigen::Vector2d& uv : wall.uv_m) {
-    v_min = std::min(v_min, uv.y());
-    v_max = std::max(v_max, uv.y());
-  }
-  summary.mm_per_px = o.width_px > 0 ? 1000 * unwrapped.width_m / o.width_px : o.mm_per_px;
-  if (unwrapped.width_m / summary.mm_per_px * 1000 > 2e9 ||
-      (v_max - v_min) / summary.mm_per_px * 1000 > 2e9)
+  const double width_m = 2 * M_PI * summary.axis.radius_m;
+  summary.mm_per_px = o.width_px > 0 ? 1000 * width_m / o.width_px : o.mm_per_px;
+  if (width_m / summary.mm_per_px * 1000 > 2e9 || (v_max - v_min) / summary.mm_per_px * 1000 > 2e9)
     throw InputError("the wall is too large for this scale; choose a coarser --mm-per-px");
-  const render::WallImage image =
-      render::FitWallImage(unwrapped.width_m, v_min, v_max, summary.mm_per_px);
+  const render::WallImage image = render::FitWallImage(width_m, v_min, v_max, summary.mm_per_px);
   summary.width_px = image.width_px;
   summary.height_px = image.height_px;
 
@@ -190,12 +301,14 @@ WallOrthoimageSummary RenderWallOrthoimage(const io::Mesh& mesh, const std::stri
   std::error_code ec;
   fs::create_directories(out_dir, ec);
   if (ec) throw IoError(out_dir + ": cannot create: " + ec.message());
+  const render::TileGrid grid{o.tile.width, o.tile.height, image.width_px, image.height_px};
+  WallRowFiles rows(out_dir + "/.rows", image, grid, mesh.has_colour());
+  summary.seam_faces = SortFaces(mesh, vertices, summary.axis, rows, o.progress);
+  vertices = {};
   const std::unique_ptr<render::GlContext> context = render::CreateGlContext(o.backend);
   summary.gl = context->description();
   render::GlTileRenderer renderer(*context, o.tile);
-  ReportProgress(o.progress, {"bins", 0, 1});
-  RenderedWall rendered(wall, image, {o.tile.width, o.tile.height, image.width_px, image.height_px},
-                        renderer);
+  RenderedWall rendered(rows, image, grid, renderer);
 
   const nlohmann::json description = {{"mm_per_px", summary.mm_per_px},
                                       {"u_min_m", image.u_min_m},
@@ -276,10 +389,10 @@ WallOrthoimageSummary RenderWallOrthoimage(const io::Mesh& mesh, const std::stri
                     {"grid_cell_m", o.deviation.grid_cell_m},
                     {"false_colour_range_mm", o.range_mm},
                     {"sign", "+ deeper (away from the axis)"}};
-  j["mesh"] = {{"vertices", mesh.vertices.size()},
+  j["mesh"] = {{"vertices", counts.vertices},
                {"faces", summary.faces},
                {"seam_faces", summary.seam_faces},
-               {"has_colour", !mesh.colors.empty()}};
+               {"has_colour", mesh.has_colour()}};
   j["fit"] = {{"given", o.axis.has_value()},
               {"inlier_fraction", summary.fit.inlier_fraction},
               {"rms_m", summary.fit.rms_m}};
@@ -287,7 +400,7 @@ WallOrthoimageSummary RenderWallOrthoimage(const io::Mesh& mesh, const std::stri
                  {"backend", render::ToString(o.backend)},
                  {"tile_px", {o.tile.width, o.tile.height}},
                  {"tiles_rendered", summary.tiles_rendered},
-                 {"face_tile_entries", rendered.bin_entries()}};
+                 {"face_row_entries", rows.entries()}};
   j["seconds"] = {{"fit", summary.seconds_fit},
                   {"deviation", summary.seconds_deviation},
                   {"render_and_write", summary.seconds_render},

@@ -60,6 +60,14 @@ struct WallOrthoimageSummary {
 // flue::InputError naming the file when it is not one.
 recon::ChimneyAxis ReadWallAxis(const std::string& wall_json);
 
+// The mesh is read in passes (axis, vertices, faces): the job holds each
+// vertex's unwrapped coordinates (about 40 bytes) and one or two rows of tiles'
+// triangles, sorted by row into temporary files under `out_dir`/.rows, so a
+// PLY larger than memory unwraps through io::PlyMeshBlocks. Also throws
+// flue::InputError naming a vertex that is not finite or a face that refers to
+// no vertex.
+WallOrthoimageSummary RenderWallOrthoimage(const io::MeshBlocks& mesh, const std::string& out_dir,
+                                           const WallOrthoimageOptions& options);
 WallOrthoimageSummary RenderWallOrthoimage(const io::Mesh& mesh, const std::string& out_dir,
                                            const WallOrthoimageOptions& options);
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <random>
 
 #include <ceres/ceres.h>
@@ -111,10 +112,18 @@ ChimneyAxis FitChimneyAxis(const std::vector<Eigen::Vector3d>& all, const AxisFi
       best_radius = radius;
     }
   }
-  if (best_count < points.size() / 5)
-    throw InputError(
-        "the wall points fit no cylinder (best RANSAC support below 20 %); check that they are "
-        "the chimney wall and that the axis guess points roughly along it");
+  if (best_count < points.size() / 5) {
+    double sum2 = 0;
+    for (const Eigen::Vector2d& q : flat) sum2 += std::pow((q - best_centre).norm() - best_radius, 2);
+    char message[320];
+    std::snprintf(message, sizeof message,
+                  "the wall points fit no cylinder: the best circle holds %.1f %% of them within "
+                  "%.3g m (20 %% needed), RMS radial residual %.3g m; check that they are the "
+                  "chimney wall and that the axis guess points roughly along it",
+                  100.0 * static_cast<double>(best_count) / static_cast<double>(points.size()),
+                  o.inlier_threshold_m, std::sqrt(sum2 / static_cast<double>(flat.size())));
+    throw InputError(message);
+  }
   double h_min = 1e300;
   for (const Eigen::Vector3d& p : points) h_min = std::min(h_min, p.dot(a0));
   const Eigen::Vector3d base0 = best_centre.x() * e1 + best_centre.y() * e2 + h_min * a0;

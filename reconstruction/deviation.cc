@@ -11,7 +11,6 @@
 
 #include "io/error.h"
 #include "io/stopwatch.h"
-#include "reconstruction/wall_grid.h"
 
 namespace flue::recon {
 
@@ -106,21 +105,14 @@ std::vector<double> DeviationLayer(const io::Mesh& mesh, const std::vector<doubl
   return deviation;
 }
 
-std::vector<double> WallDeviation(const UnwrappedMesh& unwrapped, const ChimneyAxis& axis,
-                                  std::size_t vertices, const DeviationOptions& o,
-                                  DeviationSummary* summary) {
+std::vector<double> WallDeviation(const std::vector<WallSample>& samples, double radius_m,
+                                  const DeviationOptions& o, DeviationSummary* summary) {
   const auto start = std::chrono::steady_clock::now();
   if (const std::string error = o.Check(); !error.empty()) throw InputError(error);
-  if (vertices == 0 || vertices > unwrapped.uv.size())
-    throw InputError("wall deviation: no vertices to work on");
+  if (samples.empty()) throw InputError("wall deviation: no vertices to work on");
   DeviationSummary local;
   DeviationSummary& sum = summary != nullptr ? *summary : local;
   sum = {};
-  std::vector<WallSample> samples(vertices);
-  for (std::size_t k = 0; k < vertices; ++k) {
-    const Eigen::Vector2d& uv = unwrapped.uv[k];
-    samples[k] = {uv.x() / std::max(axis.RadiusAt(uv.y()), 1e-9), uv.y(), unwrapped.radial_m[k]};
-  }
   WallGridOptions g;
   g.cell_m = o.grid_cell_m;
   g.smoothing_m = o.smoothing_m;
@@ -128,13 +120,13 @@ std::vector<double> WallDeviation(const UnwrappedMesh& unwrapped, const ChimneyA
   g.robust_passes = o.robust_passes;
   g.max_cg_iterations = o.max_cg_iterations;
   g.cg_tolerance = o.cg_tolerance;
-  const WallGrid grid(samples, axis.radius_m, g);
+  const WallGrid grid(samples, radius_m, g);
   sum.grid_columns = grid.columns();
   sum.grid_rows = grid.rows();
   sum.cg_iterations = grid.cg_iterations();
   sum.outliers = grid.outliers();
-  std::vector<double> deviation(vertices);
-  for (std::size_t k = 0; k < vertices; ++k)
+  std::vector<double> deviation(samples.size());
+  for (std::size_t k = 0; k < samples.size(); ++k)
     deviation[k] = samples[k].value - grid.At(samples[k].theta, samples[k].v);
   sum.seconds = SecondsSince(start);
   return deviation;

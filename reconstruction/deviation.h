@@ -30,6 +30,7 @@
 #include "io/mesh.h"
 #include "reconstruction/axis_fit.h"
 #include "reconstruction/unwrap.h"
+#include "reconstruction/wall_grid.h"
 
 namespace flue::recon {
 
@@ -59,11 +60,11 @@ std::vector<double> DeviationLayer(const io::Mesh& mesh, const std::vector<doubl
                                    const DeviationOptions& options = {},
                                    DeviationSummary* summary = nullptr);
 
-// The same per source vertex of `unwrapped` (the first `vertices` of it, those
-// of the input mesh), `axis` the one it was unwrapped with. Throws
-// flue::InputError for an empty wall or invalid options.
-std::vector<double> WallDeviation(const UnwrappedMesh& unwrapped, const ChimneyAxis& axis,
-                                  std::size_t vertices, const DeviationOptions& options = {},
+// The same per wall sample (a vertex's theta, height and radial offset from
+// the fitted surface), on a grid whose theta spacing is `grid_cell_m` at
+// `radius_m`. Throws flue::InputError for no samples or invalid options.
+std::vector<double> WallDeviation(const std::vector<WallSample>& samples, double radius_m,
+                                  const DeviationOptions& options = {},
                                   DeviationSummary* summary = nullptr);
 
 // The deviation layer for the eye: CV_32FC1 millimetres to BGR with the turbo

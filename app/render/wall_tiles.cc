@@ -67,27 +67,37 @@ cv::Rect TileGrid::TileRect(int column, int row) const {
           std::min(tile_height_px, image_height_px - y)};
 }
 
+bool CoveredPixels(const WallImage& image, const Eigen::Vector2d* uv_m, int n, cv::Rect* pixels) {
+  Eigen::Vector2d lo(std::numeric_limits<double>::max(), std::numeric_limits<double>::max());
+  Eigen::Vector2d hi = -lo;
+  for (int k = 0; k < n; ++k) {
+    const Eigen::Vector2d p = image.PixelFromUv(uv_m[k]);
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  int x0, x1, y0, y1;
+  CentreRange(lo.x(), hi.x(), &x0, &x1);
+  CentreRange(lo.y(), hi.y(), &y0, &y1);
+  x0 = std::max(x0, 0);
+  y0 = std::max(y0, 0);
+  x1 = std::min(x1, image.width_px - 1);
+  y1 = std::min(y1, image.height_px - 1);
+  if (x0 > x1 || y0 > y1) return false;
+  *pixels = cv::Rect(x0, y0, x1 - x0 + 1, y1 - y0 + 1);
+  return true;
+}
+
 TileBins::TileBins(const WallMesh& mesh, const WallImage& image, const TileGrid& grid)
     : grid_(grid) {
   if (grid.tile_width_px <= 0 || grid.tile_height_px <= 0)
     throw InputError("tiles must be at least one pixel");
   bins_.resize(static_cast<std::size_t>(grid.columns()) * grid.rows());
   for (std::size_t f = 0; f < mesh.faces.size(); ++f) {
-    Eigen::Vector2d lo(std::numeric_limits<double>::max(), std::numeric_limits<double>::max());
-    Eigen::Vector2d hi = -lo;
-    for (int k = 0; k < 3; ++k) {
-      const Eigen::Vector2d p = image.PixelFromUv(mesh.uv_m[mesh.faces[f][k]]);
-      lo = lo.cwiseMin(p);
-      hi = hi.cwiseMax(p);
-    }
-    int x0, x1, y0, y1;
-    CentreRange(lo.x(), hi.x(), &x0, &x1);
-    CentreRange(lo.y(), hi.y(), &y0, &y1);
-    x0 = std::max(x0, 0);
-    y0 = std::max(y0, 0);
-    x1 = std::min(x1, image.width_px - 1);
-    y1 = std::min(y1, image.height_px - 1);
-    if (x0 > x1 || y0 > y1) continue;  // covers no pixel centre
+    const Eigen::Vector2d corners[3] = {mesh.uv_m[mesh.faces[f][0]], mesh.uv_m[mesh.faces[f][1]],
+                                        mesh.uv_m[mesh.faces[f][2]]};
+    cv::Rect covered;
+    if (!CoveredPixels(image, corners, 3, &covered)) continue;
+    const int x0 = covered.x, y0 = covered.y, x1 = covered.br().x - 1, y1 = covered.br().y - 1;
     for (int r = y0 / grid.tile_height_px; r <= y1 / grid.tile_height_px; ++r)
       for (int c = x0 / grid.tile_width_px; c <= x1 / grid.tile_width_px; ++c) {
         bins_[static_cast<std::size_t>(r) * grid.columns() + c].push_back(

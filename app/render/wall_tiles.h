@@ -52,7 +52,11 @@ struct TileGrid {
   cv::Rect TileRect(int column, int row) const;
 };
 
-// Each tile's faces: those whose bounding box touches the tile.
+// The pixels whose centres lie in the bounding box of the `n` points (u, v in
+// metres), clipped to the image: what a triangle may cover. False when none.
+bool CoveredPixels(const WallImage& image, const Eigen::Vector2d* uv_m, int n, cv::Rect* pixels);
+
+// Each tile's faces: those whose bounding box touches the tile (CoveredPixels).
 class TileBins {
  public:
   TileBins(const WallMesh& mesh, const WallImage& image, const TileGrid& grid);

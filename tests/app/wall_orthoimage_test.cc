@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
+#include <limits>
 #include <optional>
 
 #include <gtest/gtest.h>
@@ -206,6 +208,72 @@ TEST(WallOrthoimage, BadInputIsAClearError) {
   o.mm_per_px = 2;
   o.tile = {8, 8};
   EXPECT_EQ(o.Check(), "tiles must be at least 16 x 16 px");
+}
+
+// The same wall through the PLY read in small blocks from disk as from memory:
+// a mesh larger than memory takes the same path.
+TEST(WallOrthoimage, AMeshStreamedFromDiskGivesTheSameWall) {
+  sim::ChimneyParams params = sim::PresetParams("industrial");
+  params.z_min_m = 0;
+  params.z_max_m = 1.0;
+  const io::Mesh mesh = sim::WallMesh(sim::Chimney(params, {}), 0.01, {});
+  io::testing::TempDir dir;
+  io::WritePly(dir / "wall.ply", mesh);
+  WallOrthoimageOptions o;
+  o.mm_per_px = 4;
+  o.tile = {300, 100};  // several rows of tiles
+  o.deep_zoom = false;
+  const WallOrthoimageSummary memory = RenderWallOrthoimage(mesh, dir / "memory", o);
+  const WallOrthoimageSummary disk =
+      RenderWallOrthoimage(io::PlyMeshBlocks(dir / "wall.ply", 777), dir / "disk", o);
+  EXPECT_EQ(disk.seam_faces, memory.seam_faces);
+  EXPECT_GT(memory.seam_faces, 0u);
+  EXPECT_FALSE(std::filesystem::exists(dir / "disk/.rows"));  // temporary files removed
+  for (const char* layer : {"colour.tif", "deviation_mm.tif"}) {
+    io::TiledTiffReader a(dir / "memory/" + layer), b(dir / "disk/" + layer);
+    const cv::Rect all(0, 0, memory.width_px, memory.height_px);
+    const cv::Mat x = a.ReadRegion(0, all), y = b.ReadRegion(0, all);
+    EXPECT_EQ(cv::norm(x != y, cv::NORM_L1), cv::norm(x != x, cv::NORM_L1)) << layer;  // NaN != NaN
+    if (x.type() == CV_32FC1) {
+      cv::Mat valid = x == x;
+      EXPECT_GT(cv::countNonZero(valid), all.area() * 9 / 10);
+    }
+  }
+}
+
+TEST(WallOrthoimage, BadVerticesAndFacesAreNamed) {
+  sim::ChimneyParams params = sim::PresetParams("industrial");
+  params.z_min_m = 0;
+  params.z_max_m = 0.5;
+  io::Mesh mesh = sim::WallMesh(sim::Chimney(params, {}), 0.05, {});
+  io::testing::TempDir dir;
+  const auto message = [&](const io::Mesh& m) {
+    try {
+      RenderWallOrthoimage(io::MeshInMemory(m), dir / "x", {});
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  io::Mesh nan = mesh;
+  nan.vertices[5].y() = std::numeric_limits<float>::quiet_NaN();
+  EXPECT_NE(message(nan).find("vertex 5 is not finite"), std::string::npos) << message(nan);
+  io::Mesh dangling = mesh;
+  dangling.faces[2][1] = static_cast<int>(mesh.vertices.size());
+  EXPECT_NE(message(dangling).find("face 2 refers to a vertex that does not exist"),
+            std::string::npos)
+      << message(dangling);
+  // Not a chimney: a flat wall. The message gives the residual.
+  io::Mesh flat;
+  for (int i = 0; i < 40; ++i)
+    for (int j = 0; j < 40; ++j)
+      flat.vertices.emplace_back(0.1f * static_cast<float>(i), 0.0f, 0.1f * static_cast<float>(j));
+  for (int i = 0; i + 1 < 40; ++i)
+    for (int j = 0; j + 1 < 40; ++j)
+      flat.faces.emplace_back(i * 40 + j, i * 40 + j + 1, i * 40 + j + 40);
+  const std::string fit = message(flat);
+  EXPECT_NE(fit.find("fit no cylinder"), std::string::npos) << fit;
+  EXPECT_NE(fit.find("RMS radial residual"), std::string::npos) << fit;
 }
 
 }  // namespace

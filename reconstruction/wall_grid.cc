@@ -1,6 +1,7 @@
 #include "reconstruction/wall_grid.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include <Eigen/IterativeLinearSolvers>
@@ -88,9 +89,13 @@ WallGrid::WallGrid(const std::vector<WallSample>& samples, double radius_m,
         outliers_ += outlier ? 1 : 0;
       }
     }
-    // Normal equations of sum_k w_k (B_k s - value_k)^2 + s^T (mu L) s.
-    std::vector<Eigen::Triplet<double>> entries = smoothness;
-    entries.reserve(smoothness.size() + 16 * samples.size());
+    // Normal equations of sum_k w_k (B_k s - value_k)^2 + s^T (mu L) s. Each
+    // sample touches its cell's four nodes: the 4 x 4 blocks are summed per cell
+    // first, so the triplets stay a few per node, not 16 per sample (10M samples
+    // would be 4 GB of them).
+    std::vector<std::array<double, 16>> block(static_cast<std::size_t>(nodes));
+    std::vector<std::array<std::size_t, 4>> cell(static_cast<std::size_t>(nodes));
+    std::vector<char> used(static_cast<std::size_t>(nodes), 0);
     Eigen::VectorXd rhs = Eigen::VectorXd::Zero(nodes);
     support_.assign(static_cast<std::size_t>(nodes), 0.0);
     for (std::size_t k = 0; k < samples.size(); ++k) {
@@ -98,13 +103,25 @@ WallGrid::WallGrid(const std::vector<WallSample>& samples, double radius_m,
       std::size_t node[4];
       double b[4];
       Corners(samples[k].theta, samples[k].v, node, b);
-      for (int p = 0; p < 4; ++p) {
-        const auto np = static_cast<Eigen::Index>(node[p]);
-        support_[node[p]] += b[p];
-        rhs[np] += weight[k] * b[p] * samples[k].value;
-        for (int q = 0; q < 4; ++q)
-          entries.emplace_back(np, static_cast<Eigen::Index>(node[q]), weight[k] * b[p] * b[q]);
+      if (!used[node[0]]) {
+        used[node[0]] = 1;
+        block[node[0]].fill(0.0);
+        cell[node[0]] = {node[0], node[1], node[2], node[3]};
       }
+      std::array<double, 16>& a = block[node[0]];
+      for (int p = 0; p < 4; ++p) {
+        support_[node[p]] += b[p];
+        rhs[static_cast<Eigen::Index>(node[p])] += weight[k] * b[p] * samples[k].value;
+        for (int q = 0; q < 4; ++q) a[4 * p + q] += weight[k] * b[p] * b[q];
+      }
+    }
+    std::vector<Eigen::Triplet<double>> entries = smoothness;
+    for (std::size_t c = 0; c < block.size(); ++c) {
+      if (!used[c]) continue;
+      for (int p = 0; p < 4; ++p)
+        for (int q = 0; q < 4; ++q)
+          entries.emplace_back(static_cast<Eigen::Index>(cell[c][p]),
+                               static_cast<Eigen::Index>(cell[c][q]), block[c][4 * p + q]);
     }
     Eigen::SparseMatrix<double> system(nodes, nodes);
     system.setFromTriplets(entries.begin(), entries.end());

@@ -7,7 +7,7 @@ add_dependencies(flue_cli_tests flue)
 
 # The unwrap job on simulated ground truth (library level, OSMesa).
 flue_test(flue_jobs_tests wall_orthoimage_test.cc devignette_test.cc dense_job_test.cc
-  ../io/flight_fixture.cc ../io/wall_truth.cc
+  ../io/flight_fixture.cc ../io/wall_truth.cc ../io/defect_contrast.cc
   SERIAL "DenseJob.ColmapWithKnownPosesThenCpuStereoMeetsTheMockupTruth")
 target_link_libraries(flue_jobs_tests PRIVATE flue_jobs nlohmann_json::nlohmann_json)
 target_compile_definitions(flue_jobs_tests PRIVATE FLUE_BINARY="$<TARGET_FILE:flue>")

@@ -13,12 +13,15 @@
 #include <nlohmann/json.hpp>
 #include <signal.h>
 
+#include "../io/defect_contrast.h"
+#include "app/wall_orthoimage.h"
 #include "io/colmap_model.h"
 #include "io/error.h"
 #include "io/mesh.h"
 #include "io/project_db.h"
 #include "io/subprocess.h"
 #include "io/text_table.h"
+#include "simulation/chimney.h"
 #include "tests/io/flight_fixture.h"
 #include "tests/io/wall_truth.h"
 
@@ -133,6 +136,24 @@ TEST(DenseJob, ColmapWithKnownPosesThenCpuStereoMeetsTheMockupTruth) {
   // by one stereo pair only, which no neighbour can confirm.
   EXPECT_LE(a.mean_mm, 5.0);
   EXPECT_GE(a.completeness, 0.95);
+
+  // Issue 6 on the dense mesh: the defects in its deviation layer, unwrapped
+  // on the true axis (defects.json's grid).
+  WallOrthoimageOptions wall;
+  wall.mm_per_px = 2;
+  wall.deep_zoom = false;
+  wall.axis = io::testing::TrueAxis(sim::Chimney(sim::PresetParams("mockup"), {}).MeanRadius(2.0));
+  RenderWallOrthoimage(mesh, dir / "wall", wall);
+  for (const io::testing::DefectContrast& d :
+       io::testing::DefectContrasts(dir / "wall", sim.root + "/ground_truth/defects.json")) {
+    std::printf(
+        "  defect %d (%s, %.1f mm deep, %.1f mm wide): %.0f %% covered, %+.2f mm against "
+        "sigma %.2f mm = %.1f sigma\n",
+        d.id, d.type.c_str(), d.depth_mm, d.width_mm, 100 * d.covered, d.signal_mm, d.sigma_mm,
+        d.Sigmas());
+    if (d.covered < 0.8 || d.type != "missing_brick") continue;
+    EXPECT_GE(d.signal_mm, 3 * d.sigma_mm) << "defect " << d.id;
+  }
 
   // A rerun finds everything done; --from reruns that stage and what follows.
   EXPECT_TRUE(Ran(RunDenseJob(sim.flight, ws, o)).empty());

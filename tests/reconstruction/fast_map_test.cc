@@ -6,12 +6,15 @@
 
 #include <gtest/gtest.h>
 
+#include "../io/defect_contrast.h"
 #include "../io/flight_fixture.h"
 #include "../io/wall_truth.h"
+#include "app/wall_orthoimage.h"
 #include "io/error.h"
 #include "io/pose_file.h"
 #include "reconstruction/height_field_mesh.h"
 #include "reconstruction/trajectory_error.h"
+#include "simulation/chimney.h"
 #include "simulation/simulator.h"
 
 namespace flue::recon {
@@ -106,6 +109,29 @@ TEST(FastMap, BundleAdjustmentBeatsTheOnboardEstimateOnTheMockup) {
   // points, which is less often at the image edges).
   EXPECT_LE(mean_mm, 10.0);
   EXPECT_GE(completeness, 0.9);
+
+  // Issue 6: the carved-out bricks (>= 2 cm deep) stand out in the deviation
+  // layer of this mesh, unwrapped on the true axis (defects.json's grid).
+  io::Mesh in_truth = mesh;
+  for (Eigen::Vector3f& v : in_truth.vertices)
+    v = (truth_from_map * v.cast<double>()).cast<float>();
+  app::WallOrthoimageOptions wall;
+  wall.mm_per_px = 4;
+  wall.deep_zoom = false;
+  wall.axis = io::testing::TrueAxis(sim::Chimney(sim::PresetParams("mockup"), {}).MeanRadius(2.0));
+  app::RenderWallOrthoimage(in_truth, dir / "wall", wall);
+  int bricks = 0;
+  for (const io::testing::DefectContrast& d :
+       io::testing::DefectContrasts(dir / "wall", sim_flight.root + "/ground_truth/defects.json")) {
+    std::printf(
+        "  defect %d (%s, %.1f mm deep): %.0f %% covered, %+.1f mm against sigma %.1f mm "
+        "= %.1f sigma\n",
+        d.id, d.type.c_str(), d.depth_mm, 100 * d.covered, d.signal_mm, d.sigma_mm, d.Sigmas());
+    if (d.type != "missing_brick" || d.depth_mm < 20 || d.covered < 0.8) continue;
+    ++bricks;
+    EXPECT_GE(d.signal_mm, 3 * d.sigma_mm) << "defect " << d.id;
+  }
+  EXPECT_GE(bricks, 2);  // the flight saw them
 }
 
 TEST(FastMap, NoPosesIsAClearError) {

@@ -65,6 +65,7 @@ std::vector<DefectContrast> DefectContrasts(const std::string& wall_dir,
     if (roi.empty()) continue;
     const cv::Mat value = reader.ReadRegion(0, roi);
     std::vector<float> inside, ring;
+    std::vector<cv::Point> inside_at, ring_at;
     std::size_t inside_pixels = 0;
     cv::Mat distance;  // cracks: pixels from the centre line
     if (crack) {
@@ -95,14 +96,39 @@ std::vector<DefectContrast> DefectContrasts(const std::string& wall_dir,
         const float v = value.at<float>(y, x);
         inside_pixels += in ? 1 : 0;
         if (!std::isfinite(v)) continue;
-        if (in) inside.push_back(v);
-        if (around) ring.push_back(v);
+        if (in) {
+          inside.push_back(v);
+          inside_at.emplace_back(x, y);
+        }
+        if (around) {
+          ring.push_back(v);
+          ring_at.emplace_back(x, y);
+        }
       }
     c.covered = inside_pixels > 0 ? static_cast<double>(inside.size()) / inside_pixels : 0;
     if (inside.empty() || ring.size() < 20) {
       out.push_back(c);
       continue;
     }
+    // The local background: a plane through the ring (least squares), so the
+    // wall's slope near an octagon's corner is not counted as noise.
+    cv::Mat a(static_cast<int>(ring.size()), 3, CV_64FC1),
+        b(static_cast<int>(ring.size()), 1, CV_64FC1);
+    for (std::size_t k = 0; k < ring.size(); ++k) {
+      a.at<double>(static_cast<int>(k), 0) = 1;
+      a.at<double>(static_cast<int>(k), 1) = ring_at[k].x;
+      a.at<double>(static_cast<int>(k), 2) = ring_at[k].y;
+      b.at<double>(static_cast<int>(k), 0) = ring[k];
+    }
+    cv::Mat plane;
+    cv::solve(a, b, plane, cv::DECOMP_SVD);
+    const auto background = [&](const cv::Point& q) {
+      return plane.at<double>(0) + plane.at<double>(1) * q.x + plane.at<double>(2) * q.y;
+    };
+    for (std::size_t k = 0; k < ring.size(); ++k)
+      ring[k] = static_cast<float>(ring[k] - background(ring_at[k]));
+    for (std::size_t k = 0; k < inside.size(); ++k)
+      inside[k] = static_cast<float>(inside[k] - background(inside_at[k]));
     const double ring_median = Median(ring);
     std::vector<float> spread;
     for (const float v : ring) spread.push_back(static_cast<float>(std::abs(v - ring_median)));

@@ -8,6 +8,9 @@
 //   inside: a box defect shrunk by 1 cm a side; a crack's pixels within half
 //           its width (at least half a pixel) of its centre line;
 //   ring:   the wall 3-8 cm outside a box, 2-5 cm from a crack's line;
+//   background: the plane through the ring's values (least squares over its
+//           pixels), subtracted from both, so that the wall's own slope (the
+//           layer ramps within ~0.2 m of an octagon's corner) is not noise;
 //   signal: median(inside) - median(ring), + deeper; sigma: 1.4826 MAD(ring).
 
 #include <string>

@@ -161,6 +161,8 @@ struct PlyElement {
       if (p.role == role) return true;
     return false;
   }
+  bool HasColour() const { return Has(Role::kRed) || Has(Role::kGreen) || Has(Role::kBlue); }
+  bool HasNormals() const { return Has(Role::kNx) || Has(Role::kNy) || Has(Role::kNz); }
   // Bytes per item in binary, or 0 when a list makes items vary.
   std::size_t BinaryItemSize() const {
     std::size_t size = 0;
@@ -345,44 +347,21 @@ void ReadVertexBlocks(const std::string& path, const PlyHeader& header, std::siz
   const std::size_t n = std::min(block_size, e->count);
   const auto reset = [&] {
     block.vertices.assign(n, Eigen::Vector3f::Zero());
-    if (e->Has(Role::kRed)) block.colors.assign(n, {0, 0, 0});
-    if (e->Has(Role::kNx)) block.normals.assign(n, Eigen::Vector3f::Zero());
+    if (e->HasColour()) block.colors.assign(n, {0, 0, 0});
+    if (e->HasNormals()) block.normals.assign(n, Eigen::Vector3f::Zero());
   };
   reset();
   ReadElementBlocks(
       path, header, "vertex", block_size,
       [&](std::size_t i, const PlyProperty& p, double v) {
-        const auto f = static_cast<float>(v);
-        switch (p.role) {
-          case Role::kX:
-            block.vertices[i].x() = f;
-            break;
-          case Role::kY:
-            block.vertices[i].y() = f;
-            break;
-          case Role::kZ:
-            block.vertices[i].z() = f;
-            break;
-          case Role::kNx:
-            block.normals[i].x() = f;
-            break;
-          case Role::kNy:
-            block.normals[i].y() = f;
-            break;
-          case Role::kNz:
-            block.normals[i].z() = f;
-            break;
-          case Role::kRed:
-            block.colors[i][0] = static_cast<std::uint8_t>(v);
-            break;
-          case Role::kGreen:
-            block.colors[i][1] = static_cast<std::uint8_t>(v);
-            break;
-          case Role::kBlue:
-            block.colors[i][2] = static_cast<std::uint8_t>(v);
-            break;
-          default:
-            break;
+        // Roles come in runs: x y z, nx ny nz, red green blue.
+        const int role = static_cast<int>(p.role);
+        if (p.role >= Role::kX && p.role <= Role::kZ) {
+          block.vertices[i][role - static_cast<int>(Role::kX)] = static_cast<float>(v);
+        } else if (p.role >= Role::kNx && p.role <= Role::kNz) {
+          block.normals[i][role - static_cast<int>(Role::kNx)] = static_cast<float>(v);
+        } else if (p.role >= Role::kRed && p.role <= Role::kBlue) {
+          block.colors[i][role - static_cast<int>(Role::kRed)] = static_cast<std::uint8_t>(v);
         }
       },
       [&](std::size_t first, std::size_t count) {
@@ -472,7 +451,7 @@ PlyCounts PlyMeshBlocks::counts() const {
 
 bool PlyMeshBlocks::has_colour() const {
   const PlyElement* e = layout_->header.Find("vertex");
-  return e != nullptr && e->Has(Role::kRed);
+  return e != nullptr && e->HasColour();
 }
 
 void PlyMeshBlocks::ForEachVertexBlock(const VertexBlock& block) const {

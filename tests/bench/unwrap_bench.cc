@@ -33,6 +33,18 @@ namespace {
 using Clock = std::chrono::steady_clock;
 namespace fs = std::filesystem;
 
+// The unwrapped mesh as the tile renderers take it, its radial offset (mm) as the value.
+flue::render::WallMesh ToWallMesh(const flue::recon::UnwrappedMesh& unwrapped) {
+  flue::render::WallMesh wall;
+  wall.uv_m = unwrapped.uv;
+  wall.faces = unwrapped.faces;
+  for (std::size_t i = 0; i < unwrapped.uv.size(); ++i) {
+    wall.radial_m.push_back(static_cast<float>(unwrapped.radial_m[i]));
+    wall.value.push_back(static_cast<float>(1000 * unwrapped.radial_m[i]));
+  }
+  return wall;
+}
+
 // Runs `work` in a fresh process, so that its peak RSS is its own.
 bool InChild(const std::function<void()>& work) {
   std::fflush(stdout);
@@ -100,13 +112,7 @@ int PaperScale() {
     const io::Mesh mesh = io::ReadPly(ply);
     const recon::ChimneyAxis axis = app::ReadWallAxis(out + "/wall.json");
     const recon::UnwrappedMesh unwrapped = recon::UnwrapMesh(mesh, axis);
-    render::WallMesh wall;
-    wall.uv_m = unwrapped.uv;
-    wall.faces = unwrapped.faces;
-    for (std::size_t i = 0; i < unwrapped.uv.size(); ++i) {
-      wall.radial_m.push_back(static_cast<float>(unwrapped.radial_m[i]));
-      wall.value.push_back(static_cast<float>(1000 * unwrapped.radial_m[i]));
-    }
+    const render::WallMesh wall = ToWallMesh(unwrapped);
     double v_min = 0, v_max = 0;
     for (const Eigen::Vector2d& uv : wall.uv_m) {
       v_min = std::min(v_min, uv.y());
@@ -161,13 +167,7 @@ int main(int argc, char** argv) {
   recon::ChimneyAxis axis;
   axis.radius_m = 2.75;
   const recon::UnwrappedMesh unwrapped = recon::UnwrapMesh(mesh, axis);
-  render::WallMesh wall;
-  wall.uv_m = unwrapped.uv;
-  wall.faces = unwrapped.faces;
-  for (std::size_t i = 0; i < unwrapped.uv.size(); ++i) {
-    wall.radial_m.push_back(static_cast<float>(unwrapped.radial_m[i]));
-    wall.value.push_back(static_cast<float>(1000 * unwrapped.radial_m[i]));
-  }
+  const render::WallMesh wall = ToWallMesh(unwrapped);
   const render::WallImage image = render::FitWallImage(unwrapped.width_m, 0, 2.0, 2.0);
   const render::TileGrid grid{800, 600, image.width_px, image.height_px};
   const render::TileBins bins(wall, image, grid);

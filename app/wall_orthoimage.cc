@@ -176,7 +176,7 @@ std::size_t SortFaces(const io::MeshBlocks& mesh, const std::vector<UnwrappedVer
       if (f.minCoeff() < 0 || static_cast<std::size_t>(f.maxCoeff()) >= n)
         throw InputError("mesh: face " + std::to_string(first + k) +
                          " refers to a vertex that does not exist (the mesh has " +
-                         std::to_string(n) + ")");
+                         std::to_string(n) + " vertices)");
       const double theta[3] = {vertices[f[0]].theta, vertices[f[1]].theta, vertices[f[2]].theta};
       if (std::max({theta[0], theta[1], theta[2]}) - std::min({theta[0], theta[1], theta[2]}) <=
           M_PI) {

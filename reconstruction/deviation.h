@@ -41,12 +41,22 @@ struct DeviationOptions {
   int max_cg_iterations = 2000;
   double cg_tolerance = 1e-5;  // relative residual
   double grid_cell_m = 0.05;   // WallDeviation's grid; at most smoothing_m / 2
+  // WallDeviation: the section's profile, the lower quartile of the offsets
+  // over the whole height per bin of this arc length (0: none), where it departs from its own
+  // smooth version by more than `profile_threshold_m`, is removed first: a
+  // polygonal chimney's corners, sharper than the smoothing length, go too,
+  // while a round chimney's layer is unchanged. A feature at one theta over
+  // more than half the height (a ladder's rail; a crack that long and
+  // straight) goes with it.
+  double profile_bin_m = 0.02;
+  double profile_threshold_m = 0.002;
   std::string Check() const;
 };
 
 struct DeviationSummary {
   double mean_edge_m = 0;               // DeviationLayer
   int grid_columns = 0, grid_rows = 0;  // WallDeviation
+  int profile_bins = 0;                 // WallDeviation, 0 without the profile
   int cg_iterations = 0;                // over all passes
   std::size_t outliers = 0;             // vertices with weight 0 in the last pass
   double seconds = 0;

@@ -13,6 +13,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "../io/defect_contrast.h"
 #include "../io/flight_fixture.h"
 #include "app/render/wall_tiles.h"
 #include "io/error.h"
@@ -187,6 +188,30 @@ TEST(WallOrthoimage, DefectsAppearWhereTheGroundTruthPutsThem) {
         "  crack median %+.2f mm over the brick faces, background sigma %.2f mm: %.1f sigma\n",
         signal, sigma[0], signal / sigma[0]);
     EXPECT_GE(signal, 3 * sigma[0]) << "defect " << d.id;
+  }
+}
+
+// The defect measure the fast and dense tests use, on the octagonal mock-up's
+// true wall: every defect stands out there, next to a corner too.
+TEST(WallOrthoimage, GroundTruthDefectsStandOutOnTheMockup) {
+  const sim::ChimneyParams params = sim::PresetParams("mockup");
+  const sim::Chimney chimney(params, sim::GenerateDefects(params, 9, 7));
+  io::testing::TempDir dir;
+  sim::WriteDefectsJson(dir / "defects.json", chimney);
+  WallOrthoimageOptions o;
+  o.mm_per_px = 2;
+  o.deep_zoom = false;
+  o.axis = io::testing::TrueAxis(chimney.MeanRadius(2.0));
+  RenderWallOrthoimage(sim::WallMesh(chimney, 0.003, {}), dir / "wall", o);
+  for (const io::testing::DefectContrast& d :
+       io::testing::DefectContrasts(dir / "wall", dir / "defects.json")) {
+    std::printf(
+        "  defect %d (%s, %.1f mm deep, %.1f mm wide): %.0f %% covered, %+.2f mm against "
+        "sigma %.2f mm = %.1f sigma\n",
+        d.id, d.type.c_str(), d.depth_mm, d.width_mm, 100 * d.covered, d.signal_mm, d.sigma_mm,
+        d.Sigmas());
+    EXPECT_GT(d.covered, 0.99);
+    EXPECT_GE(d.signal_mm, 3 * d.sigma_mm) << "defect " << d.id;
   }
 }
 

@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <optional>
 
 #include "io/error.h"
 #include "io/stopwatch.h"
@@ -46,6 +47,14 @@ io::Mesh HeightFieldMesh(const std::vector<Eigen::Vector3d>& points,
     throw InputError(
         "height-field mesh: fewer than 20 points within the wall band of the fitted axis; the "
         "points do not look like a chimney wall");
+  // A polygonal section's corners, sharper than the smoothing length, go into
+  // the profile and the grid fits the rest.
+  std::optional<SectionProfile> profile;
+  if (o.section_profile) {
+    profile.emplace(samples, sum.axis.radius_m,
+                    SectionProfileOptions{std::min(0.02, o.cell_m), 3 * o.smoothing_m, 0.002});
+    for (WallSample& s : samples) s.value -= profile->At(s.theta);
+  }
   WallGridOptions g;
   g.cell_m = o.cell_m;
   g.smoothing_m = o.smoothing_m;
@@ -90,7 +99,8 @@ io::Mesh HeightFieldMesh(const std::vector<Eigen::Vector3d>& points,
           for (int di = -1; di <= 1; ++di) support += grid.Support(i + di, j + dj);
       if (support < o.min_support) continue;
       const double theta = grid.NodeTheta(i), v = grid.NodeV(j);
-      const double r = sum.axis.RadiusAt(v) + grid.NodeValue(i, j);
+      const double r =
+          sum.axis.RadiusAt(v) + grid.NodeValue(i, j) + (profile ? profile->At(theta) : 0.0);
       index[node(i, j)] = static_cast<int>(mesh.vertices.size());
       sum.vertex_node.emplace_back(i, j);
       mesh.vertices.push_back(

@@ -25,6 +25,7 @@ struct HeightFieldMeshOptions {
   double min_support = 0.5;          // bilinear weight from points a node's 3 x 3 cells need
   bool cone = true;                  // fit a tapering axis
   double max_offset_m = 0.3;         // points further from the fitted axis surface are not wall
+  bool section_profile = true;       // keep a polygonal section's corners (SectionProfile)
   std::string Check() const;
 };
 

@@ -148,4 +148,114 @@ double WallGrid::NodeValue(int column, int row) const { return values_[Node(colu
 double WallGrid::NodeTheta(int column) const { return 2 * M_PI * column / columns_; }
 double WallGrid::NodeV(int row) const { return v_min_ + row * row_m_; }
 
+namespace {
+
+// The section's profile: per bin of theta, the lower quartile of the values
+// over the whole height (the wall's face: joints, cracks and pockets lie
+// deeper, so up to 3/4 of a bin's height may be those, where a median would
+// flip between faces and joints where vertical joints line up); empty bins
+// interpolated from their neighbours (periodic). A polygon's corner or an
+// ovality covers all of a bin's height.
+std::vector<double> ProfileBins(const std::vector<WallSample>& samples, int bins) {
+  std::vector<int> bin_of(samples.size());
+  std::vector<std::size_t> start(static_cast<std::size_t>(bins) + 1, 0);
+  for (std::size_t k = 0; k < samples.size(); ++k) {
+    double x = samples[k].theta / (2 * M_PI);
+    x -= std::floor(x);
+    bin_of[k] = std::min(bins - 1, static_cast<int>(x * bins));
+    ++start[static_cast<std::size_t>(bin_of[k]) + 1];
+  }
+  for (int b = 0; b < bins; ++b) start[b + 1] += start[b];
+  std::vector<double> sorted(samples.size());
+  std::vector<std::size_t> fill(start.begin(), start.end() - 1);
+  for (std::size_t k = 0; k < samples.size(); ++k)
+    sorted[fill[static_cast<std::size_t>(bin_of[k])]++] = samples[k].value;
+  std::vector<double> profile(static_cast<std::size_t>(bins), 0.0);
+  std::vector<char> known(static_cast<std::size_t>(bins), 0);
+  for (int b = 0; b < bins; ++b) {
+    const auto first = sorted.begin() + static_cast<long>(start[b]);
+    const auto last = sorted.begin() + static_cast<long>(start[b + 1]);
+    if (first == last) continue;
+    const auto lower = first + (last - first) / 4;
+    std::nth_element(first, lower, last);
+    profile[b] = *lower;
+    known[b] = 1;
+  }
+  // Empty bins: linear between the nearest known bins either side.
+  int any = -1;
+  for (int b = 0; b < bins && any < 0; ++b)
+    if (known[b]) any = b;
+  if (any < 0) return profile;
+  for (int b = 0; b < bins; ++b) {
+    if (known[b]) continue;
+    int lo = b, hi = b, dl = 0, dh = 0;
+    while (!known[(lo + bins) % bins]) --lo, ++dl;
+    while (!known[hi % bins]) ++hi, ++dh;
+    const double a = profile[(lo + bins) % bins], c = profile[hi % bins];
+    profile[b] = a + (c - a) * dl / (dl + dh);
+  }
+  return profile;
+}
+
+// What of the profile the smooth wall cannot follow: the profile minus its
+// moving median over `window` bins averaged twice over as many (a triangle),
+// shrunk by `threshold` towards 0. A polygon's corner departs by centimetres
+// and stays; a ladder's rails (a bin or two) do not pull the median; the
+// bins' own noise (a few bricks' faces per bin on a short section) is below
+// the threshold and leaves nothing, so a round chimney's layer is unchanged.
+std::vector<double> ProfileDetail(const std::vector<double>& profile, double window,
+                                  double threshold) {
+  const int bins = static_cast<int>(profile.size());
+  const int half = std::max(1, static_cast<int>(std::lround(window / 2)));
+  const auto average = [&](const std::vector<double>& in) {
+    std::vector<double> out(in.size(), 0.0);
+    for (int b = 0; b < bins; ++b) {
+      double sum = 0;
+      for (int k = -half; k <= half; ++k)
+        sum += in[static_cast<std::size_t>(((b + k) % bins + bins) % bins)];
+      out[static_cast<std::size_t>(b)] = sum / (2 * half + 1);
+    }
+    return out;
+  };
+  // A moving median first, so that a ladder's rails (a bin or two) do not
+  // pull the smooth profile around them.
+  std::vector<double> median(profile.size());
+  std::vector<double> window_values(static_cast<std::size_t>(2 * half + 1));
+  for (int b = 0; b < bins; ++b) {
+    for (int k = -half; k <= half; ++k)
+      window_values[static_cast<std::size_t>(k + half)] =
+          profile[static_cast<std::size_t>(((b + k) % bins + bins) % bins)];
+    std::nth_element(window_values.begin(), window_values.begin() + half, window_values.end());
+    median[static_cast<std::size_t>(b)] = window_values[static_cast<std::size_t>(half)];
+  }
+  const std::vector<double> smooth = average(average(median));
+  std::vector<double> detail(profile.size());
+  for (std::size_t b = 0; b < profile.size(); ++b) {
+    const double d = profile[b] - smooth[b];
+    detail[b] = std::copysign(std::max(std::abs(d) - threshold, 0.0), d);
+  }
+  return detail;
+}
+
+}  // namespace
+
+SectionProfile::SectionProfile(const std::vector<WallSample>& samples, double radius_m,
+                               const SectionProfileOptions& o) {
+  if (!(radius_m > 0) || !(o.bin_m > 0) || samples.empty())
+    throw InputError("section profile: needs samples, a radius and a bin length");
+  const int bins = std::max(8, static_cast<int>(std::lround(2 * M_PI * radius_m / o.bin_m)));
+  detail_ = ProfileDetail(ProfileBins(samples, bins), o.window_m / o.bin_m, o.threshold);
+}
+
+double SectionProfile::At(double theta) const {
+  const std::vector<double>& profile = detail_;
+  const int bins = static_cast<int>(profile.size());
+  double x = theta / (2 * M_PI);
+  x = (x - std::floor(x)) * bins - 0.5;  // bin centres at (b + 0.5) / bins
+  const int b = static_cast<int>(std::floor(x));
+  const double f = x - b;
+  return (1 - f) * profile[((b % bins) + bins) % bins] +
+         f * profile[((b + 1) % bins + bins) % bins];
+}
+
 }  // namespace flue::recon

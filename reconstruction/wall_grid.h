@@ -57,4 +57,30 @@ class WallGrid {
   std::size_t outliers_ = 0;
 };
 
+struct SectionProfileOptions {
+  double bin_m = 0.02;       // arc length per bin
+  double window_m = 0.6;     // the moving median and averages the detail is taken against
+  double threshold = 0.002;  // departures smaller than this are noise (value units)
+};
+
+// What of a wall's section (its shape across theta, constant with height) a
+// smooth grid cannot follow: a polygon's corners. Per bin of theta, the lower
+// quartile of the samples' values over the whole height (the wall's face:
+// joints, cracks and pockets lie deeper, so up to 3/4 of a bin may be those);
+// minus its moving median over `window_m` averaged twice over as long; shrunk
+// by `threshold` towards 0. A round chimney's profile is smooth and leaves 0.
+// A feature at one theta over more than 3/4 of the height (a ladder's rail; a
+// crack that long and straight) is taken as section too. Throws
+// flue::InputError for no samples or a radius or bin <= 0.
+class SectionProfile {
+ public:
+  SectionProfile(const std::vector<WallSample>& samples, double radius_m,
+                 const SectionProfileOptions& options);
+  double At(double theta) const;  // linear between bin centres, any turn
+  int bins() const { return static_cast<int>(detail_.size()); }
+
+ private:
+  std::vector<double> detail_;
+};
+
 }  // namespace flue::recon

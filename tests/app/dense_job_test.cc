@@ -137,22 +137,26 @@ TEST(DenseJob, ColmapWithKnownPosesThenCpuStereoMeetsTheMockupTruth) {
   EXPECT_LE(a.mean_mm, 5.0);
   EXPECT_GE(a.completeness, 0.95);
 
-  // Issue 6 on the dense mesh: how its defects stand out in the deviation
-  // layer, unwrapped on the true axis (defects.json's grid). Measured, not yet
-  // asserted: the Poisson mesh's 8 mm cells and the octagon's corners leave the
-  // cracks and most bricks below 3 sigma of the local background.
+  // Issue 6 on the dense mesh: its carved-out bricks and spalls stand out in
+  // the deviation layer (unwrapped on the true axis, defects.json's grid;
+  // measured 4.2-26 sigma). Its cracks (2-10 mm wide, 3-6 mm deep) do not yet
+  // (measured 0.2-0.5 sigma): the Poisson mesh's 8 mm cells smooth them away.
   WallOrthoimageOptions wall;
   wall.mm_per_px = 2;
   wall.deep_zoom = false;
   wall.axis = io::testing::TrueAxis(sim::Chimney(sim::PresetParams("mockup"), {}).MeanRadius(2.0));
   RenderWallOrthoimage(mesh, dir / "wall", wall);
   for (const io::testing::DefectContrast& d :
-       io::testing::DefectContrasts(dir / "wall", sim.root + "/ground_truth/defects.json"))
+       io::testing::DefectContrasts(dir / "wall", sim.root + "/ground_truth/defects.json")) {
     std::printf(
         "  defect %d (%s, %.1f mm deep, %.1f mm wide): %.0f %% covered, %+.2f mm against "
         "sigma %.2f mm = %.1f sigma\n",
         d.id, d.type.c_str(), d.depth_mm, d.width_mm, 100 * d.covered, d.signal_mm, d.sigma_mm,
         d.Sigmas());
+    if (d.type != "crack" && d.covered >= 0.7) {
+      EXPECT_GE(d.signal_mm, 3 * d.sigma_mm) << "defect " << d.id;
+    }
+  }
 
   // A rerun finds everything done; --from reruns that stage and what follows.
   EXPECT_TRUE(Ran(RunDenseJob(sim.flight, ws, o)).empty());

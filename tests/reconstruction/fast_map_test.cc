@@ -103,18 +103,19 @@ TEST(FastMap, BundleAdjustmentBeatsTheOnboardEstimateOnTheMockup) {
       "the true wall %.1f mm; completeness %.1f %% of %zu seen samples\n",
       points.size(), mesh.vertices.size(), mesh.faces.size(), hs.seconds, mean_mm,
       100 * completeness, seen);
-  // The issue asks for <= 10 mm (measured 6.1) and >= 95 % completeness
-  // (measured 93 %; 56 % before SGBM's empty band was padded away, its prefilter
+  // The issue asks for <= 10 mm (measured 5.8) and >= 95 % completeness
+  // (measured 93.8 %; 56 % before SGBM's empty band was padded away, its prefilter
   // cap raised and its images flat-fielded: the mesh covers where SGBM found
   // points, which is less often at the image edges).
   EXPECT_LE(mean_mm, 10.0);
   EXPECT_GE(completeness, 0.9);
 
   // Issue 6 asks that carved-out bricks (>= 2 cm deep) stand out in the
-  // deviation layer of this mesh. Measured here, not yet asserted: they do not
-  // (1.2-1.3 sigma of the local background). The mesher's robust threshold
-  // (3 cm) drops the points of bricks deeper than that, and near the octagon's
-  // corners the layer ramps by centimetres. Unwrapped on the true axis, the grid
+  // deviation layer of this mesh. Measured here, not asserted, because it is
+  // not met: of the two the flight sees whole, one stands out (5.9 sigma of the
+  // local background) and the other does not (2.6 sigma). The second is 1 degree
+  // past an octagon corner, where this mesh's 3 cm cells cut the corner. The
+  // third is half outside the coverage. Unwrapped on the true axis, on the grid
   // of defects.json.
   io::Mesh in_truth = mesh;
   for (Eigen::Vector3f& v : in_truth.vertices)

@@ -31,6 +31,7 @@ find_package(CLI11 REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(Threads REQUIRED)
+find_package(tinyobjloader REQUIRED)  # libtinyobjloader-dev
 
 add_subdirectory(io)
 add_subdirectory(reconstruction)

@@ -21,7 +21,9 @@ void AddUnwrapCommand(CLI::App& app, CommandContext& context) {
       "Unwrap a chimney mesh (PLY) into orthoimages of its wall: colour and depth deviation as "
       "pyramidal tiled BigTIFFs (GDAL, QGIS, libvips) and Deep Zoom pyramids (OpenSeadragon), "
       "with wall.json giving the scale and frame.");
-  cmd->add_option("MESH", *mesh_path, "Mesh, PLY (ascii or binary), per-vertex colour optional")
+  cmd->add_option("MESH", *mesh_path,
+                  "Mesh: PLY (ascii or binary; per-vertex colour optional) or OBJ with a texture "
+                  "(flue fast's mesh_textured.obj: colour from its atlas)")
       ->required();
   cmd->add_option("--out", *out_dir, "Output folder")->required();
   CLI::Option* scale =
@@ -57,9 +59,13 @@ void AddUnwrapCommand(CLI::App& app, CommandContext& context) {
       options->backend = *backend == "glfw" ? render::GlBackend::kGlfw : render::GlBackend::kOsMesa;
       if (!axis_from->empty()) options->axis = ReadWallAxis(*axis_from);
       options->progress = context.progress->Callback();
-      // Read in passes from disk: meshes larger than memory unwrap too.
-      const io::PlyMeshBlocks mesh(*mesh_path);
-      const WallOrthoimageSummary s = RenderWallOrthoimage(mesh, *out_dir, *options);
+      // A PLY is read in passes from disk, so meshes larger than memory unwrap
+      // too; an OBJ (flue fast's textured mesh, colour from its atlas) in memory.
+      const bool obj =
+          mesh_path->size() > 4 && (mesh_path->ends_with(".obj") || mesh_path->ends_with(".OBJ"));
+      const WallOrthoimageSummary s =
+          obj ? RenderWallOrthoimage(io::ReadObj(*mesh_path), *out_dir, *options)
+              : RenderWallOrthoimage(io::PlyMeshBlocks(*mesh_path), *out_dir, *options);
       context.progress->Finish();
       std::cout << "unwrapped " << s.faces << " faces (" << s.seam_faces
                 << " across the seam): axis radius " << s.axis.radius_m << " m, ";

@@ -169,8 +169,18 @@ std::size_t SortFaces(const io::MeshBlocks& mesh, const std::vector<UnwrappedVer
     for (int k = 0; k < 3; ++k) c.rgb[k] = u.rgb[k];
     return c;
   };
-  mesh.ForEachFaceBlock([&](std::size_t first, const std::vector<Eigen::Vector3i>& faces) {
+  mesh.ForEachFaceBlock([&](std::size_t first, const std::vector<Eigen::Vector3i>& faces,
+                            const std::vector<Eigen::Vector2f>& corner_uv) {
     ReportProgress(progress, {"bins", first, total});
+    // OBJ's vt has y up; the texture is uploaded top row first.
+    const auto textured = [&](WallCorner c, std::size_t face, int k) {
+      if (!corner_uv.empty()) {
+        const Eigen::Vector2f& t = corner_uv[3 * face + static_cast<std::size_t>(k)];
+        c.tex[0] = t.x();
+        c.tex[1] = 1 - t.y();
+      }
+      return c;
+    };
     for (std::size_t k = 0; k < faces.size(); ++k) {
       const Eigen::Vector3i& f = faces[k];
       if (f.minCoeff() < 0 || static_cast<std::size_t>(f.maxCoeff()) >= n)
@@ -180,7 +190,8 @@ std::size_t SortFaces(const io::MeshBlocks& mesh, const std::vector<UnwrappedVer
       const double theta[3] = {vertices[f[0]].theta, vertices[f[1]].theta, vertices[f[2]].theta};
       if (std::max({theta[0], theta[1], theta[2]}) - std::min({theta[0], theta[1], theta[2]}) <=
           M_PI) {
-        const WallCorner c[3] = {corner(f[0], 0), corner(f[1], 0), corner(f[2], 0)};
+        const WallCorner c[3] = {textured(corner(f[0], 0), k, 0), textured(corner(f[1], 0), k, 1),
+                                 textured(corner(f[2], 0), k, 2)};
         rows.Add(c);
         continue;
       }
@@ -188,8 +199,8 @@ std::size_t SortFaces(const io::MeshBlocks& mesh, const std::vector<UnwrappedVer
       WallCorner ahead[3], behind[3];
       for (int j = 0; j < 3; ++j) {
         const bool small = theta[j] < M_PI;
-        ahead[j] = corner(f[j], small ? 1 : 0);
-        behind[j] = corner(f[j], small ? 0 : -1);
+        ahead[j] = textured(corner(f[j], small ? 1 : 0), k, j);
+        behind[j] = textured(corner(f[j], small ? 0 : -1), k, j);
       }
       rows.Add(ahead);
       rows.Add(behind);
@@ -302,12 +313,19 @@ WallOrthoimageSummary RenderWallOrthoimage(const io::MeshBlocks& mesh, const std
   fs::create_directories(out_dir, ec);
   if (ec) throw IoError(out_dir + ": cannot create: " + ec.message());
   const render::TileGrid grid{o.tile.width, o.tile.height, image.width_px, image.height_px};
-  WallRowFiles rows(out_dir + "/.rows", image, grid, mesh.has_colour());
+  // A textured mesh (flue fast's atlas) takes its colour from the texture.
+  cv::Mat texture;
+  if (const std::string path = mesh.texture(); !path.empty()) {
+    texture = cv::imread(path, cv::IMREAD_COLOR);
+    if (texture.empty()) throw InputError(path + ": cannot read the mesh's texture image");
+  }
+  WallRowFiles rows(out_dir + "/.rows", image, grid, mesh.has_colour(), !texture.empty());
   summary.seam_faces = SortFaces(mesh, vertices, summary.axis, rows, o.progress);
   vertices = {};
   const std::unique_ptr<render::GlContext> context = render::CreateGlContext(o.backend);
   summary.gl = context->description();
   render::GlTileRenderer renderer(*context, o.tile);
+  renderer.SetTexture(texture);
   RenderedWall rendered(rows, image, grid, renderer);
 
   const nlohmann::json description = {{"mm_per_px", summary.mm_per_px},
@@ -392,7 +410,8 @@ WallOrthoimageSummary RenderWallOrthoimage(const io::MeshBlocks& mesh, const std
   j["mesh"] = {{"vertices", counts.vertices},
                {"faces", summary.faces},
                {"seam_faces", summary.seam_faces},
-               {"has_colour", mesh.has_colour()}};
+               {"has_colour", mesh.has_colour()},
+               {"texture", mesh.texture()}};
   j["fit"] = {{"given", o.axis.has_value()},
               {"inlier_fraction", summary.fit.inlier_fraction},
               {"rms_m", summary.fit.rms_m}};

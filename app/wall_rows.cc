@@ -8,8 +8,8 @@
 namespace flue::app {
 
 WallRowFiles::WallRowFiles(std::string dir, const render::WallImage& image,
-                           const render::TileGrid& grid, bool colour)
-    : dir_(std::move(dir)), image_(image), grid_(grid), colour_(colour) {
+                           const render::TileGrid& grid, bool colour, bool textured)
+    : dir_(std::move(dir)), image_(image), grid_(grid), colour_(colour), textured_(textured) {
   std::error_code ec;
   std::filesystem::create_directories(dir_, ec);
   if (ec) throw IoError(dir_ + ": cannot create: " + ec.message());
@@ -63,12 +63,14 @@ render::WallMesh WallRowFiles::Row(int row) const {
   mesh.radial_m.reserve(n);
   mesh.value.reserve(n);
   if (colour_) mesh.rgb.reserve(n);
+  if (textured_) mesh.tex.reserve(n);
   for (std::size_t i = 0; i < n; ++i) {
     const WallCorner& c = corners[i];
     mesh.uv_m.push_back(c.uv_m);
     mesh.radial_m.push_back(c.radial_m);
     mesh.value.push_back(c.value);
     if (colour_) mesh.rgb.emplace_back(c.rgb[0], c.rgb[1], c.rgb[2]);
+    if (textured_) mesh.tex.emplace_back(c.tex[0], c.tex[1]);
   }
   mesh.faces.reserve(n / 3);
   for (std::size_t i = 0; i < n; i += 3) {

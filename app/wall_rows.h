@@ -20,13 +20,14 @@ struct WallCorner {
   float radial_m = 0;
   float value = 0;  // deviation, mm
   std::uint8_t rgb[4] = {128, 128, 128, 255};
+  float tex[2] = {0, 0};  // texture coordinates (render::WallMesh::tex), when textured
 };
 
 class WallRowFiles {
  public:
   // Creates `dir` for the files; flue::IoError when it cannot.
   WallRowFiles(std::string dir, const render::WallImage& image, const render::TileGrid& grid,
-               bool colour);
+               bool colour, bool textured);
   ~WallRowFiles();  // removes the files and `dir`
   WallRowFiles(const WallRowFiles&) = delete;
   WallRowFiles& operator=(const WallRowFiles&) = delete;
@@ -45,7 +46,7 @@ class WallRowFiles {
   std::string dir_;
   render::WallImage image_;
   render::TileGrid grid_;
-  bool colour_;
+  bool colour_, textured_;
   std::vector<std::FILE*> files_;
   std::size_t entries_ = 0;
 };

@@ -1,4 +1,5 @@
 add_library(flue_io
+  obj_mesh.cc
   calibration.cc
   chimney_geometry.cc
   geodesy.cc
@@ -34,4 +35,4 @@ target_include_directories(flue_io PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(flue_io
   PUBLIC Eigen3::Eigen opencv_core nlohmann_json::nlohmann_json
   PRIVATE flue_warnings opencv_imgcodecs opencv_imgproc yaml-cpp nlohmann_json::nlohmann_json TIFF::TIFF
-          Threads::Threads SQLite::SQLite3)
+          Threads::Threads SQLite::SQLite3 tinyobjloader::tinyobjloader)

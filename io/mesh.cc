@@ -19,6 +19,10 @@ std::string Mesh::Check() const {
     return "mesh has " + std::to_string(normals.size()) + " normals for " +
            std::to_string(vertices.size()) + " vertices";
   }
+  if (!corner_uv.empty() && corner_uv.size() != 3 * faces.size()) {
+    return "mesh has " + std::to_string(corner_uv.size()) + " texture coordinates for " +
+           std::to_string(faces.size()) + " faces (3 each)";
+  }
   const int n = static_cast<int>(vertices.size());
   for (std::size_t i = 0; i < faces.size(); ++i) {
     if (faces[i].minCoeff() < 0 || faces[i].maxCoeff() >= n) {
@@ -428,7 +432,7 @@ void MeshInMemory::ForEachVertexBlock(const VertexBlock& block) const {
 }
 
 void MeshInMemory::ForEachFaceBlock(const FaceBlock& block) const {
-  if (!mesh_.faces.empty()) block(0, mesh_.faces);
+  if (!mesh_.faces.empty()) block(0, mesh_.faces, mesh_.corner_uv);
 }
 
 struct PlyMeshBlocks::Layout {
@@ -462,7 +466,7 @@ void PlyMeshBlocks::ForEachVertexBlock(const VertexBlock& block) const {
 void PlyMeshBlocks::ForEachFaceBlock(const FaceBlock& block) const {
   ReadFaceBlocks(
       path_, layout_->header, block_size_,
-      [&](std::size_t first, std::vector<Eigen::Vector3i>& faces) { block(first, faces); });
+      [&](std::size_t first, std::vector<Eigen::Vector3i>& faces) { block(first, faces, {}); });
 }
 
 }  // namespace flue::io

@@ -24,6 +24,10 @@ struct Mesh {
   std::vector<Eigen::Matrix<std::uint8_t, 3, 1>> colors;  // empty or one per vertex
   std::vector<Eigen::Vector3f> normals;                   // empty or one per vertex
   std::vector<Eigen::Vector3i> faces;                     // counter-clockwise seen from outside
+  // A texture: per face corner (3 per face) its texture coordinate as OBJ's vt
+  // (0, 0 the image's bottom left, 1, 1 its top right), and the image's path.
+  std::vector<Eigen::Vector2f> corner_uv;
+  std::string texture;
 
   // Empty when consistent, else what is wrong (colour count, index out of range).
   std::string Check() const;
@@ -33,6 +37,14 @@ struct Mesh {
 void WritePly(const std::string& path, const Mesh& mesh);
 // flue::InputError naming the file and what is wrong for a malformed PLY.
 Mesh ReadPly(const std::string& path);
+
+// Wavefront OBJ through tinyobjloader: positions, faces (polygons
+// triangulated), per-vertex colour where given, and one texture: the first
+// material's map_Kd, relative to the OBJ's folder, with each corner's vt (what
+// flue fast's mesh_textured.obj holds). Throws flue::InputError naming the
+// file for a malformed OBJ, faces without vt beside faces with, or a texture
+// image that does not exist.
+Mesh ReadObj(const std::string& path);
 
 // The element counts a PLY header declares, without reading the data (a
 // stage's output check on a 400 MB point cloud). Same errors as ReadPly for
@@ -50,10 +62,13 @@ class MeshBlocks {
   using Rgb = Eigen::Matrix<std::uint8_t, 3, 1>;
   using VertexBlock = std::function<void(std::size_t first, const std::vector<Eigen::Vector3f>&,
                                          const std::vector<Rgb>& colours)>;  // colours may be empty
-  using FaceBlock = std::function<void(std::size_t first, const std::vector<Eigen::Vector3i>&)>;
+  // corner_uv: 3 per face of the block, or empty without a texture.
+  using FaceBlock = std::function<void(std::size_t first, const std::vector<Eigen::Vector3i>&,
+                                       const std::vector<Eigen::Vector2f>& corner_uv)>;
   virtual ~MeshBlocks() = default;
   virtual PlyCounts counts() const = 0;
   virtual bool has_colour() const = 0;
+  virtual std::string texture() const { return {}; }  // Mesh::texture, or empty
   virtual void ForEachVertexBlock(const VertexBlock& block) const = 0;
   virtual void ForEachFaceBlock(const FaceBlock& block) const = 0;
 };
@@ -64,6 +79,7 @@ class MeshInMemory : public MeshBlocks {
   explicit MeshInMemory(const Mesh& mesh) : mesh_(mesh) {}
   PlyCounts counts() const override { return {mesh_.vertices.size(), mesh_.faces.size()}; }
   bool has_colour() const override { return !mesh_.colors.empty(); }
+  std::string texture() const override { return mesh_.corner_uv.empty() ? "" : mesh_.texture; }
   void ForEachVertexBlock(const VertexBlock& block) const override;
   void ForEachFaceBlock(const FaceBlock& block) const override;
 

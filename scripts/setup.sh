@@ -26,6 +26,7 @@ packages=(
   libeigen3-dev libopencv-dev libceres-dev libpcl-dev libvtk9-dev libopenmesh-dev colmap
   libglfw3-dev libosmesa6-dev libgl-dev libimgui-dev xvfb
   libcli11-dev libspdlog-dev libyaml-cpp-dev nlohmann-json3-dev libsqlite3-dev libtiff-dev
+  libtinyobjloader-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   gdal-bin libvips-tools  # the tests open flue's wall images in the tools users have
 )
@@ -87,12 +88,13 @@ case "$action" in
     fi
     "$build_dir/app/flue" check "$sample"
     # The on-site reconstruction (its ATE against the simulator's truth in the
-    # summary), then its wall mesh unwrapped into orthoimages.
+    # summary), then its textured wall mesh unwrapped into orthoimages (colour
+    # from the atlas).
     "$build_dir/app/flue" fast "$sample" --truth "$sample/ground_truth/trajectory.csv" \
       --out "$build_dir/sample_fast"
     "$build_dir/app/flue" devignette "$sample" --model "$build_dir/sample_fast/sparse" \
       --out "$build_dir/sample_devignette" --apply --crop
-    "$build_dir/app/flue" unwrap "$build_dir/sample_fast/mesh.ply" --cone --mm-per-px 4 \
+    "$build_dir/app/flue" unwrap "$build_dir/sample_fast/mesh_textured.obj" --cone --mm-per-px 4 \
       --out "$build_dir/sample_wall"
     # The dense job on the devignetted, cropped flight with the refined poses
     # (resumes if interrupted; thinned so the demo stays in minutes: 2048 SIFT

@@ -6,11 +6,13 @@ layout(location = 0) in vec2 position_px;
 layout(location = 1) in float depth;   // 0 nearest the axis (what a camera inside sees) .. 1
 layout(location = 2) in vec3 colour;   // normalised 8-bit RGB
 layout(location = 3) in float value;   // the deviation layer, millimetres
+layout(location = 4) in vec2 tex;      // texture coordinates, when a texture is bound
 
 uniform vec2 tile_size_px;
 
 out vec3 v_colour;
 out float v_value;
+out vec2 v_tex;
 
 void main() {
   // y down maps to GL's window y up unflipped: glReadPixels then returns the
@@ -19,4 +21,5 @@ void main() {
   gl_Position = vec4(ndc, 2.0 * depth - 1.0, 1.0);
   v_colour = colour;
   v_value = value;
+  v_tex = tex;
 }

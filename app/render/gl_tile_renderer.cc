@@ -16,7 +16,9 @@ struct GlTileRenderer::Gl {
   GlFunctions f;
   ShaderProgram program;
   cv::Size max_tile;
-  GLint tile_size_uniform = -1;
+  GLint tile_size_uniform = -1, textured_uniform = -1, atlas_uniform = -1;
+  GLuint texture = 0;
+  bool textured = false;
   GLuint framebuffer = 0, vertex_array = 0, vertex_buffer = 0;
   GLuint renderbuffers[3] = {0, 0, 0};  // colour, value, depth
 };
@@ -39,6 +41,8 @@ GlTileRenderer::GlTileRenderer(GlContext& context, const cv::Size& max_tile) {
     throw InputError(message);
   }
   g.tile_size_uniform = g.program.Uniform("tile_size_px");
+  g.textured_uniform = g.program.Uniform("textured");
+  g.atlas_uniform = g.program.Uniform("atlas");
 
   f.GenRenderbuffers(3, g.renderbuffers);
   const GLenum formats[3] = {GL_RGBA8, GL_R32F, GL_DEPTH_COMPONENT32F};
@@ -76,6 +80,8 @@ GlTileRenderer::GlTileRenderer(GlContext& context, const cv::Size& max_tile) {
   f.VertexAttribPointer(2, 3, GL_UNSIGNED_BYTE, GL_TRUE, stride, at(offsetof(TileVertex, rgb)));
   f.EnableVertexAttribArray(3);
   f.VertexAttribPointer(3, 1, GL_FLOAT, GL_FALSE, stride, at(offsetof(TileVertex, value)));
+  f.EnableVertexAttribArray(4);
+  f.VertexAttribPointer(4, 2, GL_FLOAT, GL_FALSE, stride, at(offsetof(TileVertex, s)));
   f.Enable(GL_DEPTH_TEST);
   f.DepthFunc(GL_LESS);
   ThrowOnGlError(f, "setting up the tile renderer");
@@ -88,6 +94,34 @@ GlTileRenderer::~GlTileRenderer() {
   g.f.DeleteVertexArrays(1, &g.vertex_array);
   g.f.DeleteFramebuffers(1, &g.framebuffer);
   g.f.DeleteRenderbuffers(3, g.renderbuffers);
+  if (g.texture != 0) g.f.DeleteTextures(1, &g.texture);
+}
+
+void GlTileRenderer::SetTexture(const cv::Mat& texture) {
+  Gl& g = *gl_;
+  const GlFunctions& f = g.f;
+  g.context.MakeCurrent();
+  g.textured = !texture.empty();
+  if (!g.textured) return;
+  if (texture.type() != CV_8UC3) throw InputError("the wall texture must be 8-bit colour");
+  GLint limit = 0;
+  f.GetIntegerv(GL_MAX_TEXTURE_SIZE, &limit);
+  if (texture.cols > limit || texture.rows > limit)
+    throw InputError("the texture (" + std::to_string(texture.cols) + "x" +
+                     std::to_string(texture.rows) + " px) exceeds the GL limit of " +
+                     std::to_string(limit) + " px a side");
+  if (g.texture == 0) f.GenTextures(1, &g.texture);
+  f.ActiveTexture(GL_TEXTURE0);
+  f.BindTexture(GL_TEXTURE_2D, g.texture);
+  const cv::Mat packed = texture.isContinuous() ? texture : texture.clone();
+  f.PixelStorei(GL_UNPACK_ALIGNMENT, 1);
+  f.TexImage2D(GL_TEXTURE_2D, 0, GL_RGB8, packed.cols, packed.rows, 0, GL_BGR, GL_UNSIGNED_BYTE,
+               packed.data);
+  f.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+  f.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+  f.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+  f.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+  ThrowOnGlError(f, "uploading the wall texture");
 }
 
 TileLayers GlTileRenderer::Render(const std::vector<TileVertex>& vertices,
@@ -109,6 +143,12 @@ TileLayers GlTileRenderer::Render(const std::vector<TileVertex>& vertices,
   f.UseProgram(g.program.id());
   f.Uniform2f(g.tile_size_uniform, static_cast<float>(tile_size.width),
               static_cast<float>(tile_size.height));
+  f.Uniform1i(g.textured_uniform, g.textured ? 1 : 0);
+  if (g.textured) {
+    f.ActiveTexture(GL_TEXTURE0);
+    f.BindTexture(GL_TEXTURE_2D, g.texture);
+    f.Uniform1i(g.atlas_uniform, 0);
+  }
   f.BindVertexArray(g.vertex_array);
   f.BindBuffer(GL_ARRAY_BUFFER, g.vertex_buffer);
   f.BufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(vertices.size() * sizeof(TileVertex)),

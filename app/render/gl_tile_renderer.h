@@ -24,6 +24,10 @@ class GlTileRenderer {
   GlTileRenderer(const GlTileRenderer&) = delete;
   GlTileRenderer& operator=(const GlTileRenderer&) = delete;
 
+  // Colour from `texture` (CV_8UC3 BGR) at each vertex's (s, t) from now on,
+  // linear filtering, clamped at the edges; an empty Mat goes back to vertex
+  // colour. Throws flue::InputError for a texture larger than GL allows.
+  void SetTexture(const cv::Mat& texture);
   // `tile_size` at most `max_tile`. Throws flue::Error on a GL error.
   TileLayers Render(const std::vector<TileVertex>& vertices, const cv::Size& tile_size);
 

@@ -30,6 +30,7 @@ std::string WallMesh::Check() const {
   if (radial_m.size() != n) return "radial offsets do not match the vertices";
   if (!rgb.empty() && rgb.size() != n) return "colours do not match the vertices";
   if (!value.empty() && value.size() != n) return "values do not match the vertices";
+  if (!tex.empty() && tex.size() != n) return "texture coordinates do not match the vertices";
   for (const Eigen::Vector3i& f : faces)
     for (int k = 0; k < 3; ++k)
       if (f[k] < 0 || static_cast<std::size_t>(f[k]) >= n) return "face index out of range";
@@ -126,12 +127,34 @@ std::vector<TileVertex> TileVertices(const WallMesh& mesh, const std::vector<std
       if (!mesh.rgb.empty())
         for (int c = 0; c < 3; ++c) v.rgb[c] = mesh.rgb[i][c];
       v.value = mesh.value.empty() ? std::numeric_limits<float>::quiet_NaN() : mesh.value[i];
+      if (!mesh.tex.empty()) {
+        v.s = mesh.tex[i].x();
+        v.t = mesh.tex[i].y();
+      }
       out.push_back(v);
     }
   return out;
 }
 
-TileLayers RasteriseTileCpu(const std::vector<TileVertex>& vertices, const cv::Size& tile_size) {
+namespace {
+
+// GL_LINEAR with GL_CLAMP_TO_EDGE at (s, t), BGR.
+cv::Vec3d SampleLinear(const cv::Mat& texture, double s, double t) {
+  const double x = s * texture.cols - 0.5, y = t * texture.rows - 0.5;
+  const int x0 = static_cast<int>(std::floor(x)), y0 = static_cast<int>(std::floor(y));
+  const double fx = x - x0, fy = y - y0;
+  const auto at = [&](int xi, int yi) {
+    return cv::Vec3d(texture.at<cv::Vec3b>(std::clamp(yi, 0, texture.rows - 1),
+                                           std::clamp(xi, 0, texture.cols - 1)));
+  };
+  return (1 - fy) * ((1 - fx) * at(x0, y0) + fx * at(x0 + 1, y0)) +
+         fy * ((1 - fx) * at(x0, y0 + 1) + fx * at(x0 + 1, y0 + 1));
+}
+
+}  // namespace
+
+TileLayers RasteriseTileCpu(const std::vector<TileVertex>& vertices, const cv::Size& tile_size,
+                            const cv::Mat* texture) {
   TileLayers out;
   out.colour = cv::Mat(tile_size, CV_8UC3, cv::Scalar::all(0));
   out.value = cv::Mat(tile_size, CV_32FC1, cv::Scalar(std::numeric_limits<float>::quiet_NaN()));
@@ -166,9 +189,17 @@ TileLayers RasteriseTileCpu(const std::vector<TileVertex>& vertices, const cv::S
         if (!(z < stored)) continue;
         stored = z;
         auto& bgr = out.colour.at<cv::Vec3b>(y, x);
-        for (int c = 0; c < 3; ++c) {
-          const double level = w[0] * v[0].rgb[c] + w[1] * v[1].rgb[c] + w[2] * v[2].rgb[c];
-          bgr[2 - c] = static_cast<std::uint8_t>(std::clamp(std::lround(level), 0L, 255L));
+        if (texture != nullptr) {
+          const cv::Vec3d sampled =
+              SampleLinear(*texture, w[0] * v[0].s + w[1] * v[1].s + w[2] * v[2].s,
+                           w[0] * v[0].t + w[1] * v[1].t + w[2] * v[2].t);
+          for (int c = 0; c < 3; ++c)
+            bgr[c] = static_cast<std::uint8_t>(std::clamp(std::lround(sampled[c]), 0L, 255L));
+        } else {
+          for (int c = 0; c < 3; ++c) {
+            const double level = w[0] * v[0].rgb[c] + w[1] * v[1].rgb[c] + w[2] * v[2].rgb[c];
+            bgr[2 - c] = static_cast<std::uint8_t>(std::clamp(std::lround(level), 0L, 255L));
+          }
         }
         out.value.at<float>(y, x) =
             static_cast<float>(w[0] * v[0].value + w[1] * v[1].value + w[2] * v[2].value);

@@ -24,6 +24,10 @@ struct WallMesh {
   std::vector<float> radial_m;        // per vertex, + away from the axis (the depth order)
   std::vector<Eigen::Matrix<std::uint8_t, 3, 1>> rgb;  // per vertex, or empty: grey 128
   std::vector<float> value;                            // per vertex (deviation mm), or empty: NaN
+  // Per vertex, or empty: where the colour comes from in a texture (x right,
+  // y down, 0..1 across the image; GL's convention for an image uploaded top
+  // row first), instead of rgb.
+  std::vector<Eigen::Vector2f> tex;
   std::vector<Eigen::Vector3i> faces;
   // Empty when consistent, else what is wrong.
   std::string Check() const;
@@ -76,6 +80,7 @@ struct TileVertex {
   float depth = 0;     // [0, 1], 0 nearest the axis
   std::uint8_t rgb[4] = {128, 128, 128, 255};
   float value = 0;
+  float s = 0, t = 0;  // texture coordinates (WallMesh::tex), when a texture is bound
 };
 std::vector<TileVertex> TileVertices(const WallMesh& mesh, const std::vector<std::uint32_t>& faces,
                                      const WallImage& image, const cv::Rect& tile);
@@ -87,6 +92,9 @@ struct TileLayers {
 
 // The reference: pixel centres inside or on a triangle's edges, attributes
 // interpolated barycentrically, depth test "less", colour rounded to 8 bits.
-TileLayers RasteriseTileCpu(const std::vector<TileVertex>& vertices, const cv::Size& tile_size);
+// With `texture` (CV_8UC3 BGR), colour is sampled from it at (s, t) as GL's
+// GL_LINEAR with GL_CLAMP_TO_EDGE does: bilinear between texel centres.
+TileLayers RasteriseTileCpu(const std::vector<TileVertex>& vertices, const cv::Size& tile_size,
+                            const cv::Mat* texture = nullptr);
 
 }  // namespace flue::render

@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "../io/defect_contrast.h"
@@ -264,6 +265,51 @@ TEST(WallOrthoimage, AMeshStreamedFromDiskGivesTheSameWall) {
       EXPECT_GT(cv::countNonZero(valid), all.area() * 9 / 10);
     }
   }
+}
+
+// A textured mesh (flue fast's mesh_textured.obj) takes its colour from the
+// texture, not from its vertices: a cylinder whose texture coordinates are
+// its own (theta, height) unwraps into the texture itself.
+TEST(WallOrthoimage, ATexturedMeshTakesItsColourFromTheTexture) {
+  sim::ChimneyParams params = sim::PresetParams("white");  // a plain cylinder, r = 1.8 m
+  params.z_max_m = 0.6;
+  io::Mesh mesh = sim::WallMesh(sim::Chimney(params, {}), 0.01, {});
+  io::testing::TempDir dir;
+  cv::Mat texture(300, 1131, CV_8UC3);
+  for (int y = 0; y < texture.rows; ++y)
+    for (int x = 0; x < texture.cols; ++x)
+      texture.at<cv::Vec3b>(y, x) = cv::Vec3b(static_cast<uchar>(40 + 160 * x / texture.cols),
+                                              static_cast<uchar>(30 + 190 * y / texture.rows),
+                                              static_cast<uchar>(128 + 100 * std::sin(x / 60.0)));
+  ASSERT_TRUE(cv::imwrite(dir / "atlas.png", texture));
+  mesh.texture = dir / "atlas.png";
+  for (const Eigen::Vector3i& f : mesh.faces)
+    for (int k = 0; k < 3; ++k) {
+      const Eigen::Vector3f& p = mesh.vertices[f[k]];
+      double theta = std::atan2(p.y(), p.x());
+      if (theta < 0) theta += 2 * M_PI;
+      mesh.corner_uv.emplace_back(static_cast<float>(theta / (2 * M_PI)),
+                                  static_cast<float>(p.z() / params.z_max_m));  // vt: y up
+    }
+  WallOrthoimageOptions o;
+  o.mm_per_px = 10;
+  o.deep_zoom = false;
+  o.axis = io::testing::TrueAxis(1.8);
+  const WallOrthoimageSummary s = RenderWallOrthoimage(mesh, dir / "wall", o);
+  const cv::Mat colour =
+      io::TiledTiffReader(dir / "wall/colour.tif").ReadRegion(0, {0, 0, s.width_px, s.height_px});
+  cv::Mat expected;
+  cv::resize(texture, expected, colour.size(), 0, 0, cv::INTER_LINEAR);
+  // Away from the seam, whose faces span the texture's width.
+  const cv::Rect inner(3, 1, colour.cols - 6, colour.rows - 2);
+  cv::Mat difference;
+  cv::absdiff(colour(inner), expected(inner), difference);
+  const double mean = cv::mean(difference.reshape(1))[0];
+  std::printf("textured wall %d x %d px: mean |colour - texture| %.2f levels\n", s.width_px,
+              s.height_px, mean);
+  EXPECT_LT(mean, 3.0);  // JPEG
+  std::ifstream in(dir / "wall/wall.json");
+  EXPECT_EQ(nlohmann::json::parse(in)["mesh"]["texture"], dir / "atlas.png");
 }
 
 TEST(WallOrthoimage, BadVerticesAndFacesAreNamed) {

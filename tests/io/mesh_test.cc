@@ -90,7 +90,9 @@ TEST(Mesh, PlyInBlocksEqualsTheWholeMesh) {
       back.colors.insert(back.colors.end(), c.begin(), c.end());
       ++calls;
     });
-    blocks.ForEachFaceBlock([&](std::size_t first, const std::vector<Eigen::Vector3i>& f) {
+    blocks.ForEachFaceBlock([&](std::size_t first, const std::vector<Eigen::Vector3i>& f,
+                                const std::vector<Eigen::Vector2f>& uv) {
+      EXPECT_TRUE(uv.empty());
       EXPECT_EQ(first, back.faces.size());
       back.faces.insert(back.faces.end(), f.begin(), f.end());
     });
@@ -107,8 +109,41 @@ TEST(Mesh, PlyInBlocksEqualsTheWholeMesh) {
                      "0 0 0\n1 0 0\n0 1 0\n2 5 6\n0\n3 2 1 0\n");
   std::vector<Eigen::Vector3i> faces;
   PlyMeshBlocks(dir / "a.ply", 1)
-      .ForEachFaceBlock([&](std::size_t, const std::vector<Eigen::Vector3i>& f) { faces = f; });
+      .ForEachFaceBlock([&](std::size_t, const std::vector<Eigen::Vector3i>& f,
+                            const std::vector<Eigen::Vector2f>&) { faces = f; });
   EXPECT_EQ(faces, std::vector<Eigen::Vector3i>{Eigen::Vector3i(2, 1, 0)});
+}
+
+TEST(Mesh, ObjWithATextureAsFlueFastWritesIt) {
+  TempDir dir;
+  testing::WriteFile(dir / "m.mtl", "newmtl wall\nKd 1 1 1\nmap_Kd atlas.png\n");
+  testing::WriteFile(dir / "atlas.png", "not read here");
+  // A quad face, which the reader triangulates.
+  testing::WriteFile(dir / "m.obj",
+                     "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\n"
+                     "vt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nusemtl wall\nf 1/1 2/2 3/3 4/4\n");
+  const Mesh mesh = ReadObj(dir / "m.obj");
+  ASSERT_EQ(mesh.vertices.size(), 4u);
+  ASSERT_EQ(mesh.faces.size(), 2u);
+  ASSERT_EQ(mesh.corner_uv.size(), 6u);
+  for (int f = 0; f < 2; ++f)  // each corner keeps its own vt (here vt = xy)
+    for (int k = 0; k < 3; ++k)
+      EXPECT_EQ(mesh.corner_uv[3 * f + k], mesh.vertices[mesh.faces[f][k]].head<2>());
+  EXPECT_EQ(mesh.texture, dir / "atlas.png");
+  EXPECT_TRUE(mesh.colors.empty());
+  EXPECT_EQ(MeshInMemory(mesh).texture(), dir / "atlas.png");
+  // A missing texture and a missing file are named.
+  testing::WriteFile(dir / "n.mtl", "newmtl wall\nmap_Kd gone.png\n");
+  testing::WriteFile(dir / "n.obj",
+                     "mtllib n.mtl\nv 0 0 0\nv 1 0 0\nv 1 1 0\nvt 0 0\nvt 1 0\n"
+                     "vt 1 1\nusemtl wall\nf 1/1 2/2 3/3\n");
+  try {
+    ReadObj(dir / "n.obj");
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("gone.png does not exist"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(ReadObj(dir / "absent.obj"), InputError);
 }
 
 }  // namespace

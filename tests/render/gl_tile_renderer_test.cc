@@ -79,6 +79,53 @@ TEST(GlTileRenderer, MatchesTheCpuReferenceOnOverlappingTriangles) {
   }
 }
 
+// The same with colour from a texture (flue fast's atlas): random texture
+// coordinates, magnified and minified, and past the edges (clamped).
+TEST(GlTileRenderer, MatchesTheCpuReferenceWithATexture) {
+  std::mt19937 random(11);
+  std::uniform_real_distribution<double> where(-0.1, 1.1), depth(-0.5, 0.5), st(-0.05, 1.05);
+  cv::Mat texture(97, 131, CV_8UC3);
+  cv::randu(texture, cv::Scalar::all(0), cv::Scalar::all(256));
+  WallMesh mesh;
+  for (int t = 0; t < 300; ++t) {
+    const Eigen::Vector2d centre(where(random), where(random));
+    const Eigen::Vector2f tex_centre(static_cast<float>(st(random)),
+                                     static_cast<float>(st(random)));
+    const float scale = t % 2 == 0 ? 0.05f : 0.5f;
+    for (int k = 0; k < 3; ++k) {
+      mesh.uv_m.push_back(centre + 0.1 * Eigen::Vector2d(where(random), where(random)));
+      mesh.radial_m.push_back(static_cast<float>(depth(random)));
+      mesh.value.push_back(0);
+      mesh.tex.push_back(tex_centre + scale * Eigen::Vector2f(static_cast<float>(where(random)),
+                                                              static_cast<float>(where(random))));
+    }
+    mesh.faces.emplace_back(3 * t, 3 * t + 1, 3 * t + 2);
+  }
+  const WallImage image = FitWallImage(1.0, 0.0, 1.0, 1.25);
+  const TileGrid grid{800, 600, image.width_px, image.height_px};
+  const TileBins bins(mesh, image, grid);
+  auto context = CreateGlContext(GlBackend::kOsMesa);
+  GlTileRenderer renderer(*context, {800, 600});
+  renderer.SetTexture(texture);
+  for (int r = 0; r < grid.rows(); ++r) {
+    const cv::Rect rect = grid.TileRect(0, r);
+    const std::vector<TileVertex> vertices = TileVertices(mesh, bins.Faces(0, r), image, rect);
+    const Agreement a = Compare(renderer.Render(vertices, rect.size()),
+                                RasteriseTileCpu(vertices, rect.size(), &texture));
+    std::printf(
+        "textured tile row %d: %.4f %% of pixels within 1 level, %zu coverage differences\n", r,
+        100 * a.colour_fraction, a.coverage_mismatches);
+    EXPECT_GE(a.colour_fraction, 0.999);
+  }
+  // Back to vertex colour: grey 128 where the mesh has none.
+  renderer.SetTexture({});
+  const cv::Rect rect = grid.TileRect(0, 0);
+  const std::vector<TileVertex> vertices = TileVertices(mesh, bins.Faces(0, 0), image, rect);
+  EXPECT_GE(Compare(renderer.Render(vertices, rect.size()), RasteriseTileCpu(vertices, rect.size()))
+                .colour_fraction,
+            0.999);
+}
+
 // The simulated mock-up's ground-truth wall unwrapped: colour and value
 // layers, seam copies included, tile by tile.
 TEST(GlTileRenderer, MatchesTheCpuReferenceOnTheUnwrappedMockup) {

@@ -11,6 +11,7 @@
 #include <sys/wait.h>
 
 #include "../io/flight_fixture.h"
+#include "io/mesh.h"
 #include "io/tiled_tiff_reader.h"
 
 namespace flue::app {
@@ -336,6 +337,33 @@ TEST(Cli, UnwrapWritesTheWallLayersAndReusesAnAxis) {
   ASSERT_EQ(vips.exit_code, 0) << "vipsheader (libvips-tools): " << vips.err;
   EXPECT_NE(vips.out.find(width + "x" + height + " uchar, 3 bands"), std::string::npos) << vips.out;
   // The same axis again at a width in pixels.
+  // An OBJ with a texture (as flue fast's mesh_textured.obj): colour from it.
+  {
+    const io::Mesh ply = io::ReadPly(mesh);
+    std::string obj = "mtllib wall.mtl\nusemtl wall\n";
+    for (const Eigen::Vector3f& v : ply.vertices)
+      obj += "v " + std::to_string(v.x()) + " " + std::to_string(v.y()) + " " +
+             std::to_string(v.z()) + "\n";
+    obj += "vt 0.5 0.5\n";
+    for (const Eigen::Vector3i& f : ply.faces)
+      obj += "f " + std::to_string(f[0] + 1) + "/1 " + std::to_string(f[1] + 1) + "/1 " +
+             std::to_string(f[2] + 1) + "/1\n";
+    io::testing::WriteFile(temp / "f/wall.obj", obj);
+    io::testing::WriteFile(temp / "f/wall.mtl",
+                           "newmtl wall\nmap_Kd ground_truth/vignetting_cam0.png\n");
+    const Result textured = Flue("-q unwrap " + (temp / "f/wall.obj") + " --out " + (temp / "wt") +
+                                     " --mm-per-px 20 --no-dzi",
+                                 temp);
+    ASSERT_EQ(textured.exit_code, 0) << textured.err;
+    const nlohmann::json j = nlohmann::json::parse(io::testing::ReadFile(temp / "wt/wall.json"));
+    EXPECT_EQ(j.at("mesh").at("texture").get<std::string>(),
+              (temp.path() / "f/ground_truth/vignetting_cam0.png").string());
+    io::testing::WriteFile(temp / "f/wall.mtl", "newmtl wall\nmap_Kd gone.png\n");
+    const Result missing =
+        Flue("-q unwrap " + (temp / "f/wall.obj") + " --out " + (temp / "wm"), temp);
+    EXPECT_EQ(missing.exit_code, 2);
+    EXPECT_NE(missing.err.find("gone.png does not exist"), std::string::npos) << missing.err;
+  }
   const Result again = Flue("-q unwrap " + mesh + " --out " + (temp / "w2") +
                                 " --width 300 --axis-from " + (temp / "w/wall.json") + " --no-dzi",
                             temp);

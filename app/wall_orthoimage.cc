@@ -19,6 +19,7 @@
 #include "io/json_file.h"
 #include "io/stopwatch.h"
 #include "reconstruction/deviation.h"
+#include "reconstruction/unwrap.h"
 #include "reconstruction/wall_grid.h"
 
 namespace flue::app {
@@ -135,25 +136,22 @@ std::vector<UnwrappedVertex> UnwrapVertices(const io::MeshBlocks& mesh,
                               const std::vector<io::MeshBlocks::Rgb>& colours) {
     for (std::size_t k = 0; k < vertices.size(); ++k) {
       if (!vertices[k].allFinite()) NotFinite(first + k, vertices[k]);
-      const Eigen::Vector3d p = chimney_from_world * vertices[k].cast<double>();
-      double t = std::atan2(p.y(), p.x());
-      if (t < 0) t += 2 * M_PI;
-      const double radial = std::hypot(p.x(), p.y()) - axis.RadiusAt(p.z());
+      const recon::WallPoint w =
+          recon::UnwrapPoint(chimney_from_world, axis, vertices[k].cast<double>());
       UnwrappedVertex& u = out[first + k];
-      u.theta = t;
-      u.v_m = p.z();
-      u.radial_m = static_cast<float>(radial);
+      u.theta = w.theta;
+      u.v_m = w.v_m;
+      u.radial_m = static_cast<float>(w.radial_m);
       if (!colours.empty())
         for (int c = 0; c < 3; ++c) u.rgb[c] = colours[k][c];
-      (*samples)[first + k] = {t, p.z(), radial};
+      (*samples)[first + k] = {w.theta, w.v_m, w.radial_m};
     }
   });
   return out;
 }
 
-// The face pass: each face unwrapped (twice across the seam: once with the
-// small-theta corners a turn on, once with the large-theta corners a turn
-// back) and sorted into the row files. Returns the faces that crossed the seam.
+// The face pass: each face unwrapped (twice across the seam, recon::SeamCopies)
+// and sorted into the row files. Returns the faces that crossed the seam.
 std::size_t SortFaces(const io::MeshBlocks& mesh, const std::vector<UnwrappedVertex>& vertices,
                       const recon::ChimneyAxis& axis, WallRowFiles& rows,
                       const ProgressCallback& progress) {
@@ -188,22 +186,14 @@ std::size_t SortFaces(const io::MeshBlocks& mesh, const std::vector<UnwrappedVer
                          " refers to a vertex that does not exist (the mesh has " +
                          std::to_string(n) + " vertices)");
       const double theta[3] = {vertices[f[0]].theta, vertices[f[1]].theta, vertices[f[2]].theta};
-      if (std::max({theta[0], theta[1], theta[2]}) - std::min({theta[0], theta[1], theta[2]}) <=
-          M_PI) {
-        const WallCorner c[3] = {textured(corner(f[0], 0), k, 0), textured(corner(f[1], 0), k, 1),
-                                 textured(corner(f[2], 0), k, 2)};
-        rows.Add(c);
-        continue;
+      int turns[2][3];
+      const int copies = recon::SeamCopies(theta, turns);
+      seam += copies > 1 ? 1 : 0;
+      for (int c = 0; c < copies; ++c) {
+        WallCorner corners[3];
+        for (int j = 0; j < 3; ++j) corners[j] = textured(corner(f[j], turns[c][j]), k, j);
+        rows.Add(corners);
       }
-      ++seam;
-      WallCorner ahead[3], behind[3];
-      for (int j = 0; j < 3; ++j) {
-        const bool small = theta[j] < M_PI;
-        ahead[j] = textured(corner(f[j], small ? 1 : 0), k, j);
-        behind[j] = textured(corner(f[j], small ? 0 : -1), k, j);
-      }
-      rows.Add(ahead);
-      rows.Add(behind);
     }
   });
   ReportProgress(progress, {"bins", total, total});

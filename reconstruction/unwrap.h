@@ -10,6 +10,7 @@
 #include <vector>
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 
 #include "io/mesh.h"
 #include "reconstruction/axis_fit.h"
@@ -28,5 +29,19 @@ struct UnwrappedMesh {
 
 // The mesh in the fit's input frame. Throws flue::InputError for an empty mesh.
 UnwrappedMesh UnwrapMesh(const io::Mesh& mesh, const ChimneyAxis& axis);
+
+// One point of the wall in the chimney frame (`chimney_from_world` =
+// axis.ChimneyFromWorld()): theta in [0, 2 pi), height, radial offset from the
+// fitted surface (+ outward). u = theta * axis.RadiusAt(v_m).
+struct WallPoint {
+  double theta = 0, v_m = 0, radial_m = 0;
+};
+WallPoint UnwrapPoint(const Eigen::Isometry3d& chimney_from_world, const ChimneyAxis& axis,
+                      const Eigen::Vector3d& p);
+
+// How a face with its corners at `theta` is drawn: one copy, or two across the
+// seam (the small-theta corners a turn on, then the large-theta ones a turn
+// back). Fills `turns[copy][corner]` with whole turns to add; returns the copies.
+int SeamCopies(const double (&theta)[3], int (&turns)[2][3]);
 
 }  // namespace flue::recon

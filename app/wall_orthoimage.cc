@@ -278,14 +278,13 @@ WallOrthoimageSummary RenderWallOrthoimage(const io::MeshBlocks& mesh, const std
   const Clock::time_point deviation_start = Clock::now();
   double v_min = 0, v_max = 0;
   {
-    const std::vector<double> deviation_m =
-        recon::WallDeviation(samples, summary.axis.radius_m, o.deviation, &summary.deviation);
+    const std::vector<double> deviation_m = recon::WallDeviation(
+        std::move(samples), summary.axis.radius_m, o.deviation, &summary.deviation);
     for (std::size_t i = 0; i < vertices.size(); ++i) {
       vertices[i].value = static_cast<float>(1000 * deviation_m[i]);
       v_min = std::min(v_min, vertices[i].v_m);
       v_max = std::max(v_max, vertices[i].v_m);
     }
-    samples = {};
   }
   summary.seconds_deviation = SecondsSince(deviation_start);
 
@@ -395,6 +394,7 @@ WallOrthoimageSummary RenderWallOrthoimage(const io::MeshBlocks& mesh, const std
                     {"outlier_vertices", summary.deviation.outliers},
                     {"grid", {summary.deviation.grid_columns, summary.deviation.grid_rows}},
                     {"grid_cell_m", o.deviation.grid_cell_m},
+                    {"section_profile_bins", summary.deviation.profile_bins},
                     {"false_colour_range_mm", o.range_mm},
                     {"sign", "+ deeper (away from the axis)"}};
   j["mesh"] = {{"vertices", counts.vertices},

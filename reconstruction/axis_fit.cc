@@ -114,7 +114,8 @@ ChimneyAxis FitChimneyAxis(const std::vector<Eigen::Vector3d>& all, const AxisFi
   }
   if (best_count < points.size() / 5) {
     double sum2 = 0;
-    for (const Eigen::Vector2d& q : flat) sum2 += std::pow((q - best_centre).norm() - best_radius, 2);
+    for (const Eigen::Vector2d& q : flat)
+      sum2 += std::pow((q - best_centre).norm() - best_radius, 2);
     char message[320];
     std::snprintf(message, sizeof message,
                   "the wall points fit no cylinder: the best circle holds %.1f %% of them within "

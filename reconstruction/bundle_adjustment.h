@@ -27,7 +27,7 @@
 namespace flue::recon {
 
 struct BundleOptions {
-  bool refine_intrinsics = true;      // run the second pass
+  bool refine_intrinsics = true;  // run the second pass
   // ... and keep it only when it lowers the reprojection rms by this fraction:
   // a calibration that is already right gains nothing, and its refinement then
   // absorbs errors of the structure instead (measured on the mock-up after the

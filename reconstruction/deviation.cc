@@ -22,8 +22,6 @@ std::string DeviationOptions::Check() const {
   if (!(cg_tolerance > 0 && cg_tolerance < 1)) return "CG tolerance must be in (0, 1)";
   if (!(grid_cell_m > 0 && grid_cell_m <= smoothing_m / 2))
     return "deviation grid cell must be positive and at most half the smoothing length";
-  if (!(profile_bin_m >= 0)) return "deviation profile bin must be 0 (off) or positive";
-  if (!(profile_threshold_m >= 0)) return "deviation profile threshold must not be negative";
   return {};
 }
 
@@ -107,7 +105,7 @@ std::vector<double> DeviationLayer(const io::Mesh& mesh, const std::vector<doubl
   return deviation;
 }
 
-std::vector<double> WallDeviation(const std::vector<WallSample>& samples, double radius_m,
+std::vector<double> WallDeviation(std::vector<WallSample> samples, double radius_m,
                                   const DeviationOptions& o, DeviationSummary* summary) {
   const auto start = std::chrono::steady_clock::now();
   if (const std::string error = o.Check(); !error.empty()) throw InputError(error);
@@ -122,23 +120,20 @@ std::vector<double> WallDeviation(const std::vector<WallSample>& samples, double
   g.robust_passes = o.robust_passes;
   g.max_cg_iterations = o.max_cg_iterations;
   g.cg_tolerance = o.cg_tolerance;
-  std::vector<WallSample> flattened;
-  if (o.profile_bin_m > 0) {
+  if (o.section_profile) {
     const SectionProfile profile(samples, radius_m,
-                                 {o.profile_bin_m, 3 * o.smoothing_m, o.profile_threshold_m});
+                                 SectionProfileOptions::ForSmoothing(o.smoothing_m));
     sum.profile_bins = profile.bins();
-    flattened = samples;
-    for (WallSample& f : flattened) f.value -= profile.At(f.theta);
+    for (WallSample& s : samples) s.value -= profile.At(s.theta);
   }
-  const std::vector<WallSample>& input = flattened.empty() ? samples : flattened;
-  const WallGrid grid(input, radius_m, g);
+  const WallGrid grid(samples, radius_m, g);
   sum.grid_columns = grid.columns();
   sum.grid_rows = grid.rows();
   sum.cg_iterations = grid.cg_iterations();
   sum.outliers = grid.outliers();
   std::vector<double> deviation(samples.size());
   for (std::size_t k = 0; k < samples.size(); ++k)
-    deviation[k] = input[k].value - grid.At(input[k].theta, input[k].v);
+    deviation[k] = samples[k].value - grid.At(samples[k].theta, samples[k].v);
   sum.seconds = SecondsSince(start);
   return deviation;
 }

@@ -41,15 +41,13 @@ struct DeviationOptions {
   int max_cg_iterations = 2000;
   double cg_tolerance = 1e-5;  // relative residual
   double grid_cell_m = 0.05;   // WallDeviation's grid; at most smoothing_m / 2
-  // WallDeviation: the section's profile, the lower quartile of the offsets
-  // over the whole height per bin of this arc length (0: none), where it departs from its own
-  // smooth version by more than `profile_threshold_m`, is removed first: a
-  // polygonal chimney's corners, sharper than the smoothing length, go too,
-  // while a round chimney's layer is unchanged. A feature at one theta over
-  // more than half the height (a ladder's rail; a crack that long and
-  // straight) goes with it.
-  double profile_bin_m = 0.02;
-  double profile_threshold_m = 0.002;
+  // WallDeviation: remove the section's profile first (recon::SectionProfile,
+  // SectionProfileOptions::ForSmoothing(smoothing_m)), so that a polygonal
+  // chimney's corners, sharper than the smoothing length, go too, while a
+  // round chimney's layer is unchanged. A feature at one theta over more than
+  // 3/4 of the height (a ladder's rail; a crack that long and straight) goes
+  // with it.
+  bool section_profile = true;
   std::string Check() const;
 };
 
@@ -72,8 +70,9 @@ std::vector<double> DeviationLayer(const io::Mesh& mesh, const std::vector<doubl
 
 // The same per wall sample (a vertex's theta, height and radial offset from
 // the fitted surface), on a grid whose theta spacing is `grid_cell_m` at
-// `radius_m`. Throws flue::InputError for no samples or invalid options.
-std::vector<double> WallDeviation(const std::vector<WallSample>& samples, double radius_m,
+// `radius_m`; the samples are taken by value (move them in: the profile is
+// removed in place). Throws flue::InputError for no samples or invalid options.
+std::vector<double> WallDeviation(std::vector<WallSample> samples, double radius_m,
                                   const DeviationOptions& options = {},
                                   DeviationSummary* summary = nullptr);
 

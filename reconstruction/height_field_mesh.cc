@@ -51,8 +51,9 @@ io::Mesh HeightFieldMesh(const std::vector<Eigen::Vector3d>& points,
   // the profile and the grid fits the rest.
   std::optional<SectionProfile> profile;
   if (o.section_profile) {
-    profile.emplace(samples, sum.axis.radius_m,
-                    SectionProfileOptions{std::min(0.02, o.cell_m), 3 * o.smoothing_m, 0.002});
+    SectionProfileOptions p = SectionProfileOptions::ForSmoothing(o.smoothing_m);
+    p.bin_m = std::min(p.bin_m, o.cell_m);
+    profile.emplace(samples, sum.axis.radius_m, p);
     for (WallSample& s : samples) s.value -= profile->At(s.theta);
   }
   WallGridOptions g;

@@ -61,6 +61,11 @@ struct SectionProfileOptions {
   double bin_m = 0.02;       // arc length per bin
   double window_m = 0.6;     // the moving median and averages the detail is taken against
   double threshold = 0.002;  // departures smaller than this are noise (value units)
+  // The defaults for a smooth fit of `smoothing_m` after the profile: a window
+  // three times as long, so what the fit cannot follow is all in the detail.
+  static SectionProfileOptions ForSmoothing(double smoothing_m) {
+    return {0.02, 3 * smoothing_m, 0.002};
+  }
 };
 
 // What of a wall's section (its shape across theta, constant with height) a

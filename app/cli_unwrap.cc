@@ -1,5 +1,7 @@
 // flue unwrap: a chimney mesh as unwrapped wall orthoimages.
 
+#include <cctype>
+#include <filesystem>
 #include <iostream>
 #include <memory>
 
@@ -61,8 +63,9 @@ void AddUnwrapCommand(CLI::App& app, CommandContext& context) {
       options->progress = context.progress->Callback();
       // A PLY is read in passes from disk, so meshes larger than memory unwrap
       // too; an OBJ (flue fast's textured mesh, colour from its atlas) in memory.
-      const bool obj =
-          mesh_path->size() > 4 && (mesh_path->ends_with(".obj") || mesh_path->ends_with(".OBJ"));
+      std::string extension = std::filesystem::path(*mesh_path).extension().string();
+      for (char& c : extension) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+      const bool obj = extension == ".obj";
       const WallOrthoimageSummary s =
           obj ? RenderWallOrthoimage(io::ReadObj(*mesh_path), *out_dir, *options)
               : RenderWallOrthoimage(io::PlyMeshBlocks(*mesh_path), *out_dir, *options);

@@ -294,7 +294,9 @@ class PlyCursor {
         if (!(n >= 0)) Truncated(e.name);
         for (int k = 0; k < static_cast<int>(n); ++k) value(i, p, Next(p.type, e.name));
         if (p.role == Role::kFaceIndices && n != 3)
-          throw InputError(path_ + ": face " + std::to_string(i) + " is not a triangle");
+          throw InputError(path_ + ": face " + std::to_string(i) +
+                           " is not a triangle; triangulate the mesh first (MeshLab: Filters > "
+                           "Polygonal and Quad Mesh > Turn into a Pure-Triangular mesh)");
       }
   }
 

@@ -61,10 +61,12 @@ Mesh ReadObj(const std::string& path) {
   } else {
     if (with_uv != corners)
       throw InputError(path + ": " + std::to_string(corners - with_uv) +
-                       " face corners have no texture coordinate (vt) while others have");
+                       " face corners have no texture coordinate (vt) while others have; "
+                       "export the mesh with texture coordinates on every face, or none");
     mesh.texture = (fs::path(path).parent_path() / texture).string();
     if (!fs::exists(mesh.texture))
-      throw InputError(path + ": its texture " + mesh.texture + " does not exist");
+      throw InputError(path + ": its texture " + mesh.texture +
+                       " does not exist (map_Kd in the .mtl is relative to the OBJ's folder)");
   }
   if (const std::string error = mesh.Check(); !error.empty()) throw InputError(path + ": " + error);
   return mesh;

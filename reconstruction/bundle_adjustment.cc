@@ -16,8 +16,8 @@ namespace {
 // Intrinsics block: fx, fy, cx, cy, then the model's four coefficients.
 constexpr int kIntrinsics = 8;
 
-template <typename T>
-void Distort(io::DistortionModel model, const T* d, const T& x, const T& y, T* xd, T* yd) {
+template <typename T, typename C>
+void Distort(io::DistortionModel model, const C* d, const T& x, const T& y, T* xd, T* yd) {
   switch (model) {
     case io::DistortionModel::kNone:
       *xd = x;
@@ -47,32 +47,81 @@ void Distort(io::DistortionModel model, const T* d, const T& x, const T& y, T* x
   }
 }
 
+// A point in a camera's frame to its pixel, minus the observed pixel. C is the
+// intrinsics' type: a Jet where the pass refines them, double where they are held.
+template <typename T, typename C>
+bool PixelResidual(const Eigen::Matrix<T, 3, 1>& in_cam, io::DistortionModel model,
+                   const C* intrinsics, const Eigen::Vector2d& pixel, T* residual) {
+  if (in_cam.z() <= T(1e-6)) return false;
+  T xd(0), yd(0);
+  Distort(model, intrinsics + 4, in_cam.x() / in_cam.z(), in_cam.y() / in_cam.z(), &xd, &yd);
+  residual[0] = intrinsics[0] * xd + intrinsics[2] - T(pixel.x());
+  residual[1] = intrinsics[1] * yd + intrinsics[3] - T(pixel.y());
+  return true;
+}
+
+// m * v for a transform of numbers and a point of Jets: numbers times Jets, not a
+// cast of m to Jets (which would multiply 12 Jets by Jets for each residual).
+template <typename T>
+Eigen::Matrix<T, 3, 1> Transformed(const Eigen::Isometry3d& m, const Eigen::Matrix<T, 3, 1>& v) {
+  Eigen::Matrix<T, 3, 1> out;
+  for (int i = 0; i < 3; ++i) {
+    out[i] = m.linear()(i, 0) * v[0] + m.linear()(i, 1) * v[1] + m.linear()(i, 2) * v[2] +
+             m.translation()[i];
+  }
+  return out;
+}
+
 // Reprojection into cam0 (cam1_from_cam0 identity) or cam1 of a world point.
+// Each pass differentiates only what it moves (automatic differentiation costs
+// grow with the parameters of a residual): pass "points" the point (3), pass
+// "poses and points" the pose and the point (10), pass "intrinsics" all (18).
 struct Reprojection {
   Reprojection(const Eigen::Vector2d& pixel, io::DistortionModel model,
                const Eigen::Isometry3d& cam_from_cam0)
       : pixel(pixel), model(model), cam_from_cam0(cam_from_cam0) {}
 
   template <typename T>
-  bool operator()(const T* rotation, const T* translation, const T* point, const T* intrinsics,
-                  T* residual) const {
+  Eigen::Matrix<T, 3, 1> InCam(const T* rotation, const T* translation, const T* point) const {
     // cam0_from_world as an Eigen quaternion (x, y, z, w) and a translation.
     const Eigen::Map<const Eigen::Quaternion<T>> q(rotation);
     const Eigen::Map<const Eigen::Matrix<T, 3, 1>> t(translation), p(point);
-    const Eigen::Matrix<T, 3, 1> in_cam0 = q * p + t;
-    const Eigen::Matrix<T, 3, 1> in_cam =
-        cam_from_cam0.linear().cast<T>() * in_cam0 + cam_from_cam0.translation().cast<T>();
-    if (in_cam.z() <= T(1e-6)) return false;
-    T xd(0), yd(0);
-    Distort(model, intrinsics + 4, in_cam.x() / in_cam.z(), in_cam.y() / in_cam.z(), &xd, &yd);
-    residual[0] = intrinsics[0] * xd + intrinsics[2] - T(pixel.x());
-    residual[1] = intrinsics[1] * yd + intrinsics[3] - T(pixel.y());
-    return true;
+    return Transformed(cam_from_cam0, Eigen::Matrix<T, 3, 1>(q * p + t));
+  }
+
+  template <typename T>
+  bool operator()(const T* rotation, const T* translation, const T* point, const T* intrinsics,
+                  T* residual) const {
+    return PixelResidual(InCam(rotation, translation, point), model, intrinsics, pixel, residual);
   }
 
   Eigen::Vector2d pixel;
   io::DistortionModel model;
   Eigen::Isometry3d cam_from_cam0;
+};
+
+// The same with the intrinsics held (passes "points" and "poses and points").
+struct ReprojectionHeldIntrinsics {
+  template <typename T>
+  bool operator()(const T* rotation, const T* translation, const T* point, T* residual) const {
+    return PixelResidual(r.InCam(rotation, translation, point), r.model, intrinsics.data(), r.pixel,
+                         residual);
+  }
+  Reprojection r;
+  std::array<double, kIntrinsics> intrinsics;
+};
+
+// The same with the pose held too (pass "points"): cam_from_world as numbers.
+struct ReprojectionOfPoint {
+  template <typename T>
+  bool operator()(const T* point, T* residual) const {
+    const Eigen::Map<const Eigen::Matrix<T, 3, 1>> p(point);
+    return PixelResidual(Transformed(cam_from_world, Eigen::Matrix<T, 3, 1>(p)), r.model,
+                         intrinsics.data(), r.pixel, residual);
+  }
+  Reprojection r;
+  std::array<double, kIntrinsics> intrinsics;
+  Eigen::Isometry3d cam_from_world;
 };
 
 // The onboard estimate's motion between two keyframes, as a soft constraint.
@@ -200,7 +249,7 @@ BundleSummary AdjustBundle(std::vector<Keyframe>& keyframes, const TrackSet& tra
   std::vector<Eigen::Vector3d> saved_points;
   decltype(intrinsics) saved_intrinsics;
   for (int stage = 0; stage < stages; ++stage) {
-    const int pass = stage == 0 ? 0 : stage - 1;
+    const bool refine_intrinsics = stage == 2;
     const auto start = std::chrono::steady_clock::now();
     ceres::Problem::Options problem_options;
     problem_options.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
@@ -213,13 +262,30 @@ BundleSummary AdjustBundle(std::vector<Keyframe>& keyframes, const TrackSet& tra
       if (!active[i]) continue;
       const ObservationRef& ob = observations[i];
       const int c = ob.camera;
-      auto* cost = new ceres::AutoDiffCostFunction<Reprojection, 2, 4, 3, 3, kIntrinsics>(
-          new Reprojection(ob.pixel, cameras[c]->model(), cam_from_cam0[c]));
       const auto k = static_cast<std::size_t>(ob.keyframe);
-      blocks.push_back(problem.AddResidualBlock(cost, new ceres::CauchyLoss(o.loss_px),
-                                                rotation[k].coeffs().data(), translation[k].data(),
-                                                points[ob.track].data(),
-                                                intrinsics[static_cast<std::size_t>(c)].data()));
+      auto& camera_block = intrinsics[static_cast<std::size_t>(c)];
+      const Reprojection reprojection(ob.pixel, cameras[c]->model(), cam_from_cam0[c]);
+      auto* loss = new ceres::CauchyLoss(o.loss_px);
+      if (stage == 0) {
+        Eigen::Isometry3d cam0_from_world = Eigen::Isometry3d::Identity();
+        cam0_from_world.linear() = rotation[k].normalized().toRotationMatrix();
+        cam0_from_world.translation() = translation[k];
+        blocks.push_back(problem.AddResidualBlock(
+            new ceres::AutoDiffCostFunction<ReprojectionOfPoint, 2, 3>(new ReprojectionOfPoint{
+                reprojection, camera_block, cam_from_cam0[c] * cam0_from_world}),
+            loss, points[ob.track].data()));
+      } else if (!refine_intrinsics) {
+        blocks.push_back(problem.AddResidualBlock(
+            new ceres::AutoDiffCostFunction<ReprojectionHeldIntrinsics, 2, 4, 3, 3>(
+                new ReprojectionHeldIntrinsics{reprojection, camera_block}),
+            loss, rotation[k].coeffs().data(), translation[k].data(), points[ob.track].data()));
+      } else {
+        blocks.push_back(problem.AddResidualBlock(
+            new ceres::AutoDiffCostFunction<Reprojection, 2, 4, 3, 3, kIntrinsics>(
+                new Reprojection(reprojection)),
+            loss, rotation[k].coeffs().data(), translation[k].data(), points[ob.track].data(),
+            camera_block.data()));
+      }
       block_observation.push_back(i);
     }
     if (o.prior_translation_m > 0 && o.prior_rotation_deg > 0) {
@@ -248,7 +314,7 @@ BundleSummary AdjustBundle(std::vector<Keyframe>& keyframes, const TrackSet& tra
     }
     for (auto& block : intrinsics) {
       if (!problem.HasParameterBlock(block.data())) continue;
-      if (pass == 0) {
+      if (!refine_intrinsics) {
         problem.SetParameterBlockConstant(block.data());
       } else if (cameras[&block - intrinsics.data()]->model() == io::DistortionModel::kNone) {
         problem.SetManifold(block.data(), &focal_and_centre_only);

@@ -1,7 +1,10 @@
 #include "reconstruction/fast_map.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <future>
+#include <optional>
 
 #include <opencv2/imgproc.hpp>
 
@@ -37,38 +40,77 @@ FastMap BuildFastMap(const io::Dataset& flight, const FastMapOptions& o) {
   const auto start = std::chrono::steady_clock::now();
   const auto& frames0 = flight.cameras[0].frames;
   const auto& frames1 = flight.cameras[1].frames;
-  std::optional<Eigen::Isometry3d> last;
-  for (std::size_t p = 0; p < flight.stereo_pairs.size(); ++p) {
-    const io::StereoPair& pair = flight.stereo_pairs[p];
-    const io::PoseSample pose = flight.BodyPoseAtFrame(0, pair.frame0);
-    const std::string name = frames0.PathOf(pair.frame0);
-    if (pose.status != io::PoseLookup::kOk) {
-      summary.skipped.push_back(name + ": no pose at this time");
-      continue;
+  const std::size_t n = flight.stereo_pairs.size();
+  std::vector<std::optional<Eigen::Isometry3d>> prior(n);    // world_from_cam0 per pair
+  std::vector<std::pair<std::size_t, std::string>> skipped;  // (pair, why), sorted at the end
+  for (std::size_t p = 0; p < n; ++p) {
+    const io::PoseSample pose = flight.BodyPoseAtFrame(0, flight.stereo_pairs[p].frame0);
+    if (pose.status == io::PoseLookup::kOk) {
+      prior[p] = pose.world_from_body * body_from_cam0;
+    } else {
+      skipped.emplace_back(
+          p, frames0.PathOf(flight.stereo_pairs[p].frame0) + ": no pose at this time");
     }
-    const Eigen::Isometry3d world_from_cam0 = pose.world_from_body * body_from_cam0;
-    if (last) {
-      const Eigen::Isometry3d motion = last->inverse() * world_from_cam0;
+  }
+  // The first pair from `from` on that has moved far enough from the last keyframe.
+  const auto next_candidate = [&](std::size_t from,
+                                  const std::optional<Eigen::Isometry3d>& last) -> std::size_t {
+    for (std::size_t p = from; p < n; ++p) {
+      if (!prior[p]) continue;
+      if (!last) return p;
+      const Eigen::Isometry3d motion = last->inverse() * *prior[p];
       const double angle = Eigen::AngleAxisd(motion.linear()).angle() * 180 / M_PI;
-      if (motion.translation().norm() < o.keyframe_translation_m && angle < o.keyframe_rotation_deg)
-        continue;
+      if (motion.translation().norm() >= o.keyframe_translation_m ||
+          angle >= o.keyframe_rotation_deg)
+        return p;
     }
+    return n;
+  };
+  const auto extract = [&](std::size_t p) {
+    const io::StereoPair& pair = flight.stereo_pairs[p];
     Keyframe k;
     k.pair = p;
     k.t_ns = frames0.frames()[pair.frame0].t_ns;
-    k.world_from_cam0 = world_from_cam0;
-    k.prior_world_from_cam0 = world_from_cam0;
+    k.world_from_cam0 = *prior[p];
+    k.prior_world_from_cam0 = *prior[p];
     k.features = ExtractStereoFeatures(frames0.Load(pair.frame0), frames1.Load(pair.frame1), *rig,
                                        rect, o.features);
+    return k;
+  };
+  // A keyframe is kept when it has enough stereo points; the next one is measured from it.
+  std::optional<Eigen::Isometry3d> last;
+  const auto keep = [&](Keyframe&& k) {
     if (k.features.size() < static_cast<std::size_t>(o.tracks.min_inliers)) {
-      summary.skipped.push_back(name + ": " + std::to_string(k.features.size()) +
-                                " stereo points (textureless wall or no overlap with cam1)");
+      skipped.emplace_back(k.pair, frames0.PathOf(flight.stereo_pairs[k.pair].frame0) + ": " +
+                                       std::to_string(k.features.size()) +
+                                       " stereo points (textureless wall or no overlap with cam1)");
+      return false;
+    }
+    last = k.world_from_cam0;
+    const std::size_t p = k.pair;
+    map.keyframes.push_back(std::move(k));
+    ReportProgress(o.progress, {"keyframes", p + 1, n});
+    return true;
+  };
+  // Two candidates at a time, one per core: the second chosen as if the first is
+  // kept. When the first is not, the second was measured from the wrong keyframe
+  // and is chosen again, so the keyframes are those one at a time would give.
+  for (std::size_t p = next_candidate(0, last); p < n;) {
+    const std::size_t q = next_candidate(p + 1, prior[p]);
+    std::future<Keyframe> second;
+    if (q < n) second = std::async(std::launch::async, extract, q);
+    const bool kept = keep(extract(p));
+    if (!kept) {
+      if (second.valid()) second.wait();
+      p = next_candidate(p + 1, last);
       continue;
     }
-    last = world_from_cam0;
-    map.keyframes.push_back(std::move(k));
-    ReportProgress(o.progress, {"keyframes", p + 1, flight.stereo_pairs.size()});
+    if (second.valid()) keep(second.get());
+    p = q < n ? next_candidate(q + 1, last) : n;
   }
+  std::stable_sort(skipped.begin(), skipped.end(),
+                   [](const auto& a, const auto& b) { return a.first < b.first; });
+  for (auto& entry : skipped) summary.skipped.push_back(std::move(entry.second));
   summary.seconds_features = SecondsSince(start);
   summary.keyframes = map.keyframes.size();
   if (map.keyframes.size() < 2) {

@@ -19,7 +19,7 @@ constexpr std::uint64_t kGrainSalt = 11, kTintSalt = 12, kBlotchSalt = 13, kSoot
                         kRustSalt = 15;
 
 // Angles here come from atan2 or small offsets of it: a floor is enough (fmod is slow).
-double WrapAngle(double theta) { return theta - kTwoPi * std::floor(theta / kTwoPi); }
+double WrapAngle(double theta) { return theta - kTwoPi * FastFloor(theta / kTwoPi); }
 
 // Signed difference a - b wrapped to [-pi, pi).
 double AngleDiff(double a, double b) { return WrapAngle(a - b + M_PI) - M_PI; }
@@ -28,8 +28,7 @@ Eigen::Vector3f Scaled(const Eigen::Vector3f& c, double s) { return c * static_c
 
 // Fine texture (2 mm cells) that feature detectors can hold on to; mean 1.
 double Grain(double amplitude, double arc, double z) {
-  const double u = UniformAt(static_cast<std::int64_t>(std::floor(arc * 500)),
-                             static_cast<std::int64_t>(std::floor(z * 500)), kGrainSalt);
+  const double u = UniformAt(FloorToInt(arc * 500), FloorToInt(z * 500), kGrainSalt);
   return 1 + amplitude * (u - 0.5);
 }
 
@@ -136,7 +135,7 @@ double Chimney::MeanRadius(double z) const { return InRadius(z) * mean_factor_; 
 double Chimney::BaseRadius(double theta, double z) const {
   double r = InRadius(z);
   if (params_.shape == ChimneyShape::kOctagon) {
-    const double phi = theta - std::round(theta / kPanelAngle) * kPanelAngle;
+    const double phi = theta - FastRound(theta / kPanelAngle) * kPanelAngle;
     r /= std::cos(phi);
   }
   if (params_.ovality != 0)
@@ -171,11 +170,11 @@ WallSample Chimney::Masonry(double theta, double z) const {
   WallSample s;
   const Eigen::Vector3f mortar(0.72f, 0.70f, 0.64f);
   const double row_h = p.element_h_m + p.joint_m;
-  const auto row = static_cast<std::int64_t>(std::floor(zl / row_h));
+  const auto row = FloorToInt(zl / row_h);
   const double local_z = zl - row * row_h;
   if (p.masonry == Masonry::kStonework) {
-    const auto panel = static_cast<int>(std::lround(theta / kPanelAngle)) % 8;
-    const double t = InRadius(z) * std::tan(theta - std::round(theta / kPanelAngle) * kPanelAngle);
+    const auto panel = static_cast<int>(FastRound(theta / kPanelAngle)) % 8;
+    const double t = InRadius(z) * std::tan(theta - FastRound(theta / kPanelAngle) * kPanelAngle);
     if (panel == p.rusty_panel) {
       s.albedo =
           Scaled({0.48f, 0.26f, 0.13f},
@@ -191,7 +190,7 @@ WallSample Chimney::Masonry(double theta, double z) const {
     }
     const double pitch = p.element_w_m + p.joint_m;
     const double shifted = t + 10 * pitch + (row % 2 ? pitch / 2 : 0);
-    const auto col = static_cast<std::int64_t>(std::floor(shifted / pitch));
+    const auto col = FloorToInt(shifted / pitch);
     if (shifted - col * pitch < p.joint_m || local_z < p.joint_m) {
       s.depth_m = p.joint_depth_m;
       s.albedo = Scaled(mortar, Grain(p.grain, arc, z));
@@ -208,7 +207,7 @@ WallSample Chimney::Masonry(double theta, double z) const {
   const std::int64_t n = course.bricks;
   const double angular = course.angular;
   const double shifted = theta + (row % 2 ? angular / 2 : 0);
-  const auto brick = static_cast<std::int64_t>(std::floor(shifted / angular));
+  const auto brick = FloorToInt(shifted / angular);
   if ((shifted - brick * angular) * r_course < p.joint_m || local_z < p.joint_m) {
     s.depth_m = p.joint_depth_m;
     s.albedo = Scaled(mortar, Grain(p.grain, arc, z));
@@ -234,7 +233,7 @@ WallSample Chimney::Surface(double theta, double z) const {
     const double ds = AngleDiff(theta, *p.ladder_theta_rad) * radius;
     const bool rail = std::abs(std::abs(ds) - 0.2) < 0.02;
     const double zl = z - p.z_min_m;
-    const bool rung = std::abs(ds) < 0.2 && zl - 0.3 * std::floor(zl / 0.3) < 0.025;
+    const bool rung = std::abs(ds) < 0.2 && zl - 0.3 * FastFloor(zl / 0.3) < 0.025;
     if (rail || rung) {
       s.depth_m = rail ? -0.10 : -0.08;
       s.albedo = Scaled({0.33f, 0.34f, 0.36f}, Grain(p.grain, theta * radius, z));
@@ -312,7 +311,7 @@ std::optional<WallHit> Chimney::Intersect(const Eigen::Vector3d& o,
   double theta = WrapAngle(std::atan2(p.y(), p.x()));
   Eigen::Vector3d normal;
   if (params_.shape == ChimneyShape::kOctagon) {
-    const double centre = std::round(theta / kPanelAngle) * kPanelAngle;
+    const double centre = FastRound(theta / kPanelAngle) * kPanelAngle;
     normal = -Eigen::Vector3d(std::cos(centre), std::sin(centre), 0);
   } else {
     normal = -Eigen::Vector3d(p.x(), p.y(), 0).normalized();

@@ -8,6 +8,17 @@
 
 namespace flue::sim {
 
+// std::floor and std::round without a libm call: baseline x86-64 has no SSE4.1 rounding
+// instruction, so the library functions are calls, several per pixel in the ray caster.
+// Exact for |x| < 2^62 (chimney coordinates and lattice indices are far below).
+inline std::int64_t FloorToInt(double x) {
+  const auto i = static_cast<std::int64_t>(x);  // truncates toward zero
+  return i - (static_cast<double>(i) > x ? 1 : 0);
+}
+inline double FastFloor(double x) { return static_cast<double>(FloorToInt(x)); }
+// Halfway cases away from zero, as std::round.
+inline double FastRound(double x) { return x < 0 ? -FastFloor(-x + 0.5) : FastFloor(x + 0.5); }
+
 // splitmix64 finaliser.
 inline std::uint64_t Mix(std::uint64_t x) {
   x += 0x9e3779b97f4a7c15ULL;
@@ -49,8 +60,8 @@ inline double ApproxGaussian(std::uint64_t h) {
 
 // Smooth value noise in [0, 1] on a unit lattice.
 inline double ValueNoise(double x, double y, std::uint64_t salt) {
-  const double fx = std::floor(x), fy = std::floor(y);
-  const auto ix = static_cast<std::int64_t>(fx), iy = static_cast<std::int64_t>(fy);
+  const std::int64_t ix = FloorToInt(x), iy = FloorToInt(y);
+  const auto fx = static_cast<double>(ix), fy = static_cast<double>(iy);
   const double tx = x - fx, ty = y - fy;
   const double sx = tx * tx * (3 - 2 * tx), sy = ty * ty * (3 - 2 * ty);
   const double a = UniformAt(ix, iy, salt), b = UniformAt(ix + 1, iy, salt);

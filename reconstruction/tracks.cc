@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <future>
 #include <map>
 #include <optional>
 
@@ -19,13 +20,28 @@ class ImageCache {
  public:
   ImageCache(const GreyImageSource& source, std::size_t capacity)
       : source_(source), capacity_(capacity) {}
-  const cv::Mat& Get(int k, int camera) {
-    const int key = 2 * k + camera;
-    auto it = images_.find(key);
-    if (it != images_.end()) return it->second;
-    if (images_.size() >= capacity_) images_.erase(images_.begin());  // the oldest keyframe
-    return images_.emplace(key, source_(k, camera)).first->second;
+  // Makes sure the images of `keys` (2 k + camera) are held, decoding the missing
+  // ones two at a time; evicts the oldest keyframes' images that are not wanted.
+  void Hold(const std::vector<int>& keys) {
+    std::vector<int> missing;
+    for (const int key : keys)
+      if (!images_.count(key) && std::find(missing.begin(), missing.end(), key) == missing.end())
+        missing.push_back(key);
+    for (auto it = images_.begin();
+         it != images_.end() && images_.size() + missing.size() > capacity_;) {
+      it = std::find(keys.begin(), keys.end(), it->first) == keys.end() ? images_.erase(it)
+                                                                        : std::next(it);
+    }
+    const auto load = [&](int key) { return source_(key / 2, key % 2); };
+    for (std::size_t i = 0; i < missing.size(); i += 2) {
+      std::future<cv::Mat> second;
+      if (i + 1 < missing.size()) second = std::async(std::launch::async, load, missing[i + 1]);
+      images_.emplace(missing[i], load(missing[i]));
+      if (second.valid()) images_.emplace(missing[i + 1], second.get());
+    }
   }
+  // An image Hold() was given; safe to call from several threads at once.
+  const cv::Mat& At(int k, int camera) const { return images_.at(2 * k + camera); }
 
  private:
   const GreyImageSource& source_;
@@ -208,29 +224,53 @@ TrackSet BuildTracks(const std::vector<Keyframe>& keyframes, const io::StereoRig
     std::sort(loops.begin(), loops.end());
     for (std::size_t l = 0; l < loops.size() && static_cast<int>(l) < o.loops_per_keyframe; ++l)
       targets.push_back(loops[l].second);
+    std::vector<int> keys = {2 * a};
     for (const int b : targets) {
+      keys.push_back(2 * b);
+      if (o.cam1_observations) keys.push_back(2 * b + 1);
+    }
+    cache.Hold(keys);
+    // The targets are matched two at a time and their results added in order,
+    // so the tracks are those one at a time gives.
+    struct TargetResult {
+      PairResult pair;
+      std::vector<std::pair<int, Eigen::Vector2d>> in_cam1;
+    };
+    const auto match = [&](std::size_t t) {
+      const int b = targets[t];
       const Keyframe& kb = keyframes[static_cast<std::size_t>(b)];
+      const bool near = b - a <= o.neighbours;
+      TargetResult r;
+      r.pair = MatchPair(ka, kb, cache.At(a, 0), cache.At(b, 0), rig.cam0,
+                         (near ? o.search_radius : o.loop_search_radius) * width,
+                         near ? o.min_inliers : o.loop_min_inliers, o);
+      if (o.cam1_observations && !r.pair.found.empty())
+        r.in_cam1 =
+            FindInCam1(ka, r.pair.found, r.pair.b_from_a, cache.At(a, 0), cache.At(b, 1), rig, o);
+      return r;
+    };
+    std::vector<TargetResult> results(targets.size());
+    for (std::size_t t = 0; t < targets.size(); t += 2) {
+      std::future<TargetResult> second;
+      if (t + 1 < targets.size()) second = std::async(std::launch::async, match, t + 1);
+      results[t] = match(t);
+      if (second.valid()) results[t + 1] = second.get();
+    }
+    for (std::size_t t = 0; t < targets.size(); ++t) {
+      const int b = targets[t];
       const bool near = b - a <= o.neighbours;
       ++out.attempted_pairs;
       out.loop_pairs += near ? 0 : 1;
-      const cv::Mat image_a = cache.Get(a, 0);  // shallow copies: the cache may evict
-      const cv::Mat image_b = cache.Get(b, 0);
-      const PairResult m = MatchPair(ka, kb, image_a, image_b, rig.cam0,
-                                     (near ? o.search_radius : o.loop_search_radius) * width,
-                                     near ? o.min_inliers : o.loop_min_inliers, o);
+      const PairResult& m = results[t].pair;
       if (m.found.empty()) continue;
       out.links.push_back(
           {a, b, m.candidates, static_cast<int>(m.found.size()), !near, m.b_from_a});
       for (const auto& [i, pixel] : m.found)
         by_keyframe[static_cast<std::size_t>(a)][static_cast<std::size_t>(i)]
             .observations.push_back({b, 0, pixel});
-      if (o.cam1_observations) {
-        const cv::Mat image_b1 = cache.Get(b, 1);
-        for (const auto& [i, pixel] :
-             FindInCam1(ka, m.found, m.b_from_a, image_a, image_b1, rig, o))
-          by_keyframe[static_cast<std::size_t>(a)][static_cast<std::size_t>(i)]
-              .observations.push_back({b, 1, pixel});
-      }
+      for (const auto& [i, pixel] : results[t].in_cam1)
+        by_keyframe[static_cast<std::size_t>(a)][static_cast<std::size_t>(i)]
+            .observations.push_back({b, 1, pixel});
     }
     ReportProgress(o.progress, {"matching", static_cast<std::size_t>(a + 1), keyframes.size()});
   }

@@ -9,6 +9,7 @@ add_library(flue_reconstruction
   height_field_mesh.cc
   trajectory_error.cc
   bundle_adjustment.cc
+  reprojection_cost.cc
   stereo_features.cc
   dense_fusion.cc
   tracks.cc

@@ -9,120 +9,13 @@
 
 #include "io/error.h"
 #include "io/stopwatch.h"
+#include "reconstruction/reprojection_cost.h"
 
 namespace flue::recon {
 namespace {
 
 // Intrinsics block: fx, fy, cx, cy, then the model's four coefficients.
-constexpr int kIntrinsics = 8;
-
-template <typename T, typename C>
-void Distort(io::DistortionModel model, const C* d, const T& x, const T& y, T* xd, T* yd) {
-  switch (model) {
-    case io::DistortionModel::kNone:
-      *xd = x;
-      *yd = y;
-      return;
-    case io::DistortionModel::kRadTan: {  // OpenCV's k1, k2, p1, p2
-      const T r2 = x * x + y * y;
-      const T radial = T(1) + d[0] * r2 + d[1] * r2 * r2;
-      *xd = x * radial + T(2) * d[2] * x * y + d[3] * (r2 + T(2) * x * x);
-      *yd = y * radial + d[2] * (r2 + T(2) * y * y) + T(2) * d[3] * x * y;
-      return;
-    }
-    case io::DistortionModel::kEquidistant: {  // OpenCV fisheye's k1..k4
-      const T r2 = x * x + y * y;
-      if (r2 < T(1e-16)) {
-        *xd = x;
-        *yd = y;
-        return;
-      }
-      const T r = sqrt(r2);
-      const T theta = atan(r), t2 = theta * theta;
-      const T theta_d = theta * (T(1) + t2 * (d[0] + t2 * (d[1] + t2 * (d[2] + t2 * d[3]))));
-      *xd = x * theta_d / r;
-      *yd = y * theta_d / r;
-      return;
-    }
-  }
-}
-
-// A point in a camera's frame to its pixel, minus the observed pixel. C is the
-// intrinsics' type: a Jet where the pass refines them, double where they are held.
-template <typename T, typename C>
-bool PixelResidual(const Eigen::Matrix<T, 3, 1>& in_cam, io::DistortionModel model,
-                   const C* intrinsics, const Eigen::Vector2d& pixel, T* residual) {
-  if (in_cam.z() <= T(1e-6)) return false;
-  T xd(0), yd(0);
-  Distort(model, intrinsics + 4, in_cam.x() / in_cam.z(), in_cam.y() / in_cam.z(), &xd, &yd);
-  residual[0] = intrinsics[0] * xd + intrinsics[2] - T(pixel.x());
-  residual[1] = intrinsics[1] * yd + intrinsics[3] - T(pixel.y());
-  return true;
-}
-
-// m * v for a transform of numbers and a point of Jets: numbers times Jets, not a
-// cast of m to Jets (which would multiply 12 Jets by Jets for each residual).
-template <typename T>
-Eigen::Matrix<T, 3, 1> Transformed(const Eigen::Isometry3d& m, const Eigen::Matrix<T, 3, 1>& v) {
-  Eigen::Matrix<T, 3, 1> out;
-  for (int i = 0; i < 3; ++i) {
-    out[i] = m.linear()(i, 0) * v[0] + m.linear()(i, 1) * v[1] + m.linear()(i, 2) * v[2] +
-             m.translation()[i];
-  }
-  return out;
-}
-
-// Reprojection into cam0 (cam1_from_cam0 identity) or cam1 of a world point.
-// Each pass differentiates only what it moves (automatic differentiation costs
-// grow with the parameters of a residual): pass "points" the point (3), pass
-// "poses and points" the pose and the point (10), pass "intrinsics" all (18).
-struct Reprojection {
-  Reprojection(const Eigen::Vector2d& pixel, io::DistortionModel model,
-               const Eigen::Isometry3d& cam_from_cam0)
-      : pixel(pixel), model(model), cam_from_cam0(cam_from_cam0) {}
-
-  template <typename T>
-  Eigen::Matrix<T, 3, 1> InCam(const T* rotation, const T* translation, const T* point) const {
-    // cam0_from_world as an Eigen quaternion (x, y, z, w) and a translation.
-    const Eigen::Map<const Eigen::Quaternion<T>> q(rotation);
-    const Eigen::Map<const Eigen::Matrix<T, 3, 1>> t(translation), p(point);
-    return Transformed(cam_from_cam0, Eigen::Matrix<T, 3, 1>(q * p + t));
-  }
-
-  template <typename T>
-  bool operator()(const T* rotation, const T* translation, const T* point, const T* intrinsics,
-                  T* residual) const {
-    return PixelResidual(InCam(rotation, translation, point), model, intrinsics, pixel, residual);
-  }
-
-  Eigen::Vector2d pixel;
-  io::DistortionModel model;
-  Eigen::Isometry3d cam_from_cam0;
-};
-
-// The same with the intrinsics held (passes "points" and "poses and points").
-struct ReprojectionHeldIntrinsics {
-  template <typename T>
-  bool operator()(const T* rotation, const T* translation, const T* point, T* residual) const {
-    return PixelResidual(r.InCam(rotation, translation, point), r.model, intrinsics.data(), r.pixel,
-                         residual);
-  }
-  Reprojection r;
-  std::array<double, kIntrinsics> intrinsics;
-};
-
-// The same with the pose held too (pass "points"): cam_from_world as numbers.
-struct ReprojectionOfPoint {
-  template <typename T>
-  bool operator()(const T* point, T* residual) const {
-    const Eigen::Map<const Eigen::Matrix<T, 3, 1>> p(point);
-    return PixelResidual(Transformed(cam_from_world, Eigen::Matrix<T, 3, 1>(p)), r.model,
-                         intrinsics.data(), r.pixel, residual);
-  }
-  Reprojection r;
-  std::array<double, kIntrinsics> intrinsics;
-  Eigen::Isometry3d cam_from_world;
-};
+constexpr int kIntrinsics = ReprojectionCost::kIntrinsics;
 
 // The onboard estimate's motion between two keyframes, as a soft constraint.
 struct RelativeMotion {
@@ -264,27 +157,21 @@ BundleSummary AdjustBundle(std::vector<Keyframe>& keyframes, const TrackSet& tra
       const int c = ob.camera;
       const auto k = static_cast<std::size_t>(ob.keyframe);
       auto& camera_block = intrinsics[static_cast<std::size_t>(c)];
-      const Reprojection reprojection(ob.pixel, cameras[c]->model(), cam_from_cam0[c]);
+      const auto moves = stage == 0          ? ReprojectionCost::Moves::kPoint
+                         : refine_intrinsics ? ReprojectionCost::Moves::kAll
+                                             : ReprojectionCost::Moves::kPosePoint;
+      auto* cost = new ReprojectionCost(moves, ob.pixel, cameras[c]->model(), cam_from_cam0[c],
+                                        camera_block, rotation[k].normalized(), translation[k]);
       auto* loss = new ceres::CauchyLoss(o.loss_px);
-      if (stage == 0) {
-        Eigen::Isometry3d cam0_from_world = Eigen::Isometry3d::Identity();
-        cam0_from_world.linear() = rotation[k].normalized().toRotationMatrix();
-        cam0_from_world.translation() = translation[k];
-        blocks.push_back(problem.AddResidualBlock(
-            new ceres::AutoDiffCostFunction<ReprojectionOfPoint, 2, 3>(new ReprojectionOfPoint{
-                reprojection, camera_block, cam_from_cam0[c] * cam0_from_world}),
-            loss, points[ob.track].data()));
-      } else if (!refine_intrinsics) {
-        blocks.push_back(problem.AddResidualBlock(
-            new ceres::AutoDiffCostFunction<ReprojectionHeldIntrinsics, 2, 4, 3, 3>(
-                new ReprojectionHeldIntrinsics{reprojection, camera_block}),
-            loss, rotation[k].coeffs().data(), translation[k].data(), points[ob.track].data()));
+      if (moves == ReprojectionCost::Moves::kPoint) {
+        blocks.push_back(problem.AddResidualBlock(cost, loss, points[ob.track].data()));
+      } else if (moves == ReprojectionCost::Moves::kPosePoint) {
+        blocks.push_back(problem.AddResidualBlock(cost, loss, rotation[k].coeffs().data(),
+                                                  translation[k].data(), points[ob.track].data()));
       } else {
-        blocks.push_back(problem.AddResidualBlock(
-            new ceres::AutoDiffCostFunction<Reprojection, 2, 4, 3, 3, kIntrinsics>(
-                new Reprojection(reprojection)),
-            loss, rotation[k].coeffs().data(), translation[k].data(), points[ob.track].data(),
-            camera_block.data()));
+        blocks.push_back(problem.AddResidualBlock(cost, loss, rotation[k].coeffs().data(),
+                                                  translation[k].data(), points[ob.track].data(),
+                                                  camera_block.data()));
       }
       block_observation.push_back(i);
     }

@@ -45,3 +45,8 @@ target_link_libraries(flue_bench_review PRIVATE flue_warnings flue_io nlohmann_j
   opencv_imgcodecs opencv_imgproc)
 target_compile_definitions(flue_bench_review PRIVATE FLUE_REVIEW_BINARY="$<TARGET_FILE:flue-review>")
 add_dependencies(flue_bench_review flue-review)
+
+add_executable(flue_bench_fast fast_bench.cc)
+target_include_directories(flue_bench_fast PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(flue_bench_fast PRIVATE flue_warnings flue_jobs flue_reconstruction flue_simulation
+  opencv_imgcodecs)

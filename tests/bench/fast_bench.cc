@@ -1,0 +1,102 @@
+// `flue fast` at the paper's scale (Nieuwenhuisen et al.: 43,463 vertices and
+// 80,980 textured faces from the mock-up, 5:30 min on a 4-core laptop; goal here
+// <= 30 s on this 2-core machine): the simulated mock-up flight at 960x600 gives
+// a mesh of that size. The whole job as the CLI runs it (load the flight, map,
+// bundle adjustment, mesh, texture, write every output), per stage, each run.
+// Peer in the same run: decoding every image of the flight once (the floor of
+// any reconstruction that reads it).
+//
+//   build/tests/bench/flue_bench_fast [--size WxH] [--runs N]
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "app/fast_outputs.h"
+#include "io/dataset.h"
+#include "io/pose_file.h"
+#include "io/stopwatch.h"
+#include "reconstruction/fast_map.h"
+#include "simulation/simulator.h"
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace flue;
+  sim::SimulateOptions s;
+  s.preset = "mockup";
+  int runs = 3;
+  for (int i = 1; i + 1 < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--size") std::sscanf(argv[i + 1], "%dx%d", &s.width, &s.height);
+    if (a == "--runs") runs = std::max(1, std::stoi(argv[i + 1]));
+  }
+  const std::filesystem::path tmp = std::filesystem::temp_directory_path() / "flue_bench_fast";
+  std::filesystem::remove_all(tmp);
+  s.out_dir = (tmp / "flight").string();
+  s.mesh_spacing_m = 0;
+  const sim::SimulateSummary flown = sim::Simulate(s);
+  std::printf("mock-up flight: %d stereo pairs at %dx%d, %.1f s of flight\n", flown.stereo_pairs,
+              s.width, s.height, flown.duration_s);
+  const io::Trajectory truth = io::ReadPoseFile(s.out_dir + "/ground_truth/trajectory.csv");
+
+  std::vector<double> totals;
+  double decode_s = 0;
+  for (int run = 0; run < runs; ++run) {
+    // The peer: every image of the flight decoded once.
+    io::DatasetOptions d;
+    d.root = s.out_dir;
+    const io::Dataset headers = io::LoadDataset(d);
+    auto t = Clock::now();
+    std::size_t images = 0;
+    for (const io::CameraStream& camera : headers.cameras)
+      for (std::size_t i = 0; i < camera.frames.size(); ++i, ++images)
+        if (camera.frames.Load(i).empty()) return 1;
+    const double decode = SecondsSince(t);
+
+    const std::string out = (tmp / ("out" + std::to_string(run))).string();
+    t = Clock::now();
+    const io::Dataset flight = io::LoadDataset(d);
+    const recon::FastMap map = recon::BuildFastMap(flight, {});
+    const double map_s = SecondsSince(t);
+    const app::FastOutputSummary o = app::WriteFastOutputs(out, flight, map, truth, map_s);
+    const double total = SecondsSince(t);
+    const recon::FastMapSummary& m = map.summary;
+    double bundle_passes = 0;
+    std::string passes;
+    for (const recon::BundlePass& p : m.bundle.passes) {
+      bundle_passes += p.seconds;
+      char text[96];
+      std::snprintf(text, sizeof text, "%s%s %.1f", passes.empty() ? "" : ", ", p.name.c_str(),
+                    p.seconds);
+      passes += text;
+    }
+    std::printf(
+        "run %d: %.1f s whole job (stereo %.1f, matching %.1f, bundle %.1f [%s], mesh + texture + "
+        "outputs %.1f); %zu keyframes, %zu vertices, %zu faces (%zu textured), ATE %.1f -> "
+        "%.1f mm; decoding the flight's %zu images: %.1f s, ratio %.1f\n",
+        run + 1, total, m.seconds_features, m.seconds_matching, m.seconds_bundle, passes.c_str(),
+        total - map_s, m.keyframes, o.mesh_vertices, o.mesh_faces, o.textured_faces,
+        1000 * o.onboard_ate_m.value_or(0), 1000 * o.refined_ate_m.value_or(0), images, decode,
+        total / decode);
+    totals.push_back(total);
+    decode_s = decode;
+  }
+  std::sort(totals.begin(), totals.end());
+  const double median = totals[totals.size() / 2];
+  std::printf(
+      "flue fast, paper scale: median %.1f s of %d runs (fastest %.1f), %.1f x decoding the "
+      "flight (goal <= 30 s: %s)\n",
+      median, runs, totals.front(), median / decode_s, median <= 30 ? "met" : "MISSED");
+  std::filesystem::remove_all(tmp);
+  return median <= 30 ? 0 : 1;
+}

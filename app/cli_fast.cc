@@ -14,6 +14,17 @@
 
 namespace flue::app {
 
+namespace {
+
+// The pass whose result the map holds: an undone intrinsics pass is not it.
+const recon::BundlePass& LastKeptPass(const recon::BundleSummary& bundle) {
+  for (auto it = bundle.passes.rbegin(); it != bundle.passes.rend(); ++it)
+    if (it->accepted) return *it;
+  return bundle.passes.back();
+}
+
+}  // namespace
+
 void AddFastCommand(CLI::App& app, CommandContext& context) {
   auto flight_dir = std::make_shared<std::string>();
   auto out_dir = std::make_shared<std::string>();
@@ -59,11 +70,12 @@ void AddFastCommand(CLI::App& app, CommandContext& context) {
       std::cout << map.summary.keyframes << " keyframes of " << map.summary.pairs
                 << " stereo pairs, " << map.tracks.size() << " tracks, " << s.map_points
                 << " map points, a " << s.mesh_faces << "-face mesh; reprojection rms "
-                << map.summary.bundle.passes.back().final_rms_px << " px";
+                << LastKeptPass(map.summary.bundle).final_rms_px << " px";
       if (s.refined_ate_m)
         std::cout << "; ATE onboard " << 1000 * *s.onboard_ate_m << " mm, refined "
                   << 1000 * *s.refined_ate_m << " mm";
-      std::cout << "; " << seconds << " s; wrote " << *out_dir << "/summary.json\n";
+      std::cout << "; " << seconds << " s (" << SecondsSince(start)
+                << " s with the mesh, texture and files); wrote " << *out_dir << "/summary.json\n";
       return kExitOk;
     };
   });

@@ -2,11 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
-#include <future>
 #include <map>
 #include <optional>
 
 #include <opencv2/calib3d.hpp>
+#include <opencv2/core.hpp>
 #include <opencv2/core/eigen.hpp>
 #include <opencv2/video/tracking.hpp>
 
@@ -21,7 +21,7 @@ class ImageCache {
   ImageCache(const GreyImageSource& source, std::size_t capacity)
       : source_(source), capacity_(capacity) {}
   // Makes sure the images of `keys` (2 k + camera) are held, decoding the missing
-  // ones two at a time; evicts the oldest keyframes' images that are not wanted.
+  // ones in parallel; evicts the oldest keyframes' images that are not wanted.
   void Hold(const std::vector<int>& keys) {
     std::vector<int> missing;
     for (const int key : keys)
@@ -32,13 +32,14 @@ class ImageCache {
       it = std::find(keys.begin(), keys.end(), it->first) == keys.end() ? images_.erase(it)
                                                                         : std::next(it);
     }
-    const auto load = [&](int key) { return source_(key / 2, key % 2); };
-    for (std::size_t i = 0; i < missing.size(); i += 2) {
-      std::future<cv::Mat> second;
-      if (i + 1 < missing.size()) second = std::async(std::launch::async, load, missing[i + 1]);
-      images_.emplace(missing[i], load(missing[i]));
-      if (second.valid()) images_.emplace(missing[i + 1], second.get());
-    }
+    std::vector<cv::Mat> loaded(missing.size());
+    cv::parallel_for_(cv::Range(0, static_cast<int>(missing.size())), [&](const cv::Range& r) {
+      for (int i = r.start; i < r.end; ++i) {
+        const int key = missing[static_cast<std::size_t>(i)];
+        loaded[static_cast<std::size_t>(i)] = source_(key / 2, key % 2);
+      }
+    });
+    for (std::size_t i = 0; i < missing.size(); ++i) images_.emplace(missing[i], loaded[i]);
   }
   // An image Hold() was given; safe to call from several threads at once.
   const cv::Mat& At(int k, int camera) const { return images_.at(2 * k + camera); }
@@ -230,8 +231,8 @@ TrackSet BuildTracks(const std::vector<Keyframe>& keyframes, const io::StereoRig
       if (o.cam1_observations) keys.push_back(2 * b + 1);
     }
     cache.Hold(keys);
-    // The targets are matched two at a time and their results added in order,
-    // so the tracks are those one at a time gives.
+    // The targets are matched in parallel and their results added in order, so
+    // the tracks are those one at a time gives.
     struct TargetResult {
       PairResult pair;
       std::vector<std::pair<int, Eigen::Vector2d>> in_cam1;
@@ -250,12 +251,10 @@ TrackSet BuildTracks(const std::vector<Keyframe>& keyframes, const io::StereoRig
       return r;
     };
     std::vector<TargetResult> results(targets.size());
-    for (std::size_t t = 0; t < targets.size(); t += 2) {
-      std::future<TargetResult> second;
-      if (t + 1 < targets.size()) second = std::async(std::launch::async, match, t + 1);
-      results[t] = match(t);
-      if (second.valid()) results[t + 1] = second.get();
-    }
+    cv::parallel_for_(cv::Range(0, static_cast<int>(targets.size())), [&](const cv::Range& r) {
+      for (int t = r.start; t < r.end; ++t)
+        results[static_cast<std::size_t>(t)] = match(static_cast<std::size_t>(t));
+    });
     for (std::size_t t = 0; t < targets.size(); ++t) {
       const int b = targets[t];
       const bool near = b - a <= o.neighbours;

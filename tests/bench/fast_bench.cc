@@ -24,12 +24,6 @@
 #include "reconstruction/fast_map.h"
 #include "simulation/simulator.h"
 
-namespace {
-
-using Clock = std::chrono::steady_clock;
-
-}  // namespace
-
 int main(int argc, char** argv) {
   using namespace flue;
   sim::SimulateOptions s;
@@ -56,7 +50,7 @@ int main(int argc, char** argv) {
     io::DatasetOptions d;
     d.root = s.out_dir;
     const io::Dataset headers = io::LoadDataset(d);
-    auto t = Clock::now();
+    auto t = std::chrono::steady_clock::now();
     std::size_t images = 0;
     for (const io::CameraStream& camera : headers.cameras)
       for (std::size_t i = 0; i < camera.frames.size(); ++i, ++images)
@@ -64,7 +58,7 @@ int main(int argc, char** argv) {
     const double decode = SecondsSince(t);
 
     const std::string out = (tmp / ("out" + std::to_string(run))).string();
-    t = Clock::now();
+    t = std::chrono::steady_clock::now();
     const io::Dataset flight = io::LoadDataset(d);
     const recon::FastMap map = recon::BuildFastMap(flight, {});
     const double map_s = SecondsSince(t);

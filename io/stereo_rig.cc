@@ -86,8 +86,17 @@ StereoRectification RectifyStereo(const StereoRig& rig, const RectificationOptio
     const Eigen::Vector2d extent =
         BorderExtent(rig.cam0, out.rect0_from_cam0, focal)
             .cwiseMax(BorderExtent(rig.cam1, out.rect1_from_cam1, focal));
-    width = std::max(width, static_cast<int>(std::ceil(2 * extent.x())) + 1);
-    height = std::max(height, static_cast<int>(std::ceil(2 * extent.y())) + 1);
+    const auto grown = [](int size, double half_extent) {
+      const int needed = static_cast<int>(std::ceil(2 * half_extent)) + 1;
+      return needed <= size ? size : needed + (needed - size) % 2;  // even growth
+    };
+    out.core = cv::Rect(0, 0, width, height);
+    width = grown(width, extent.x());
+    height = grown(height, extent.y());
+    out.core.x = (width - out.core.width) / 2;
+    out.core.y = (height - out.core.height) / 2;
+  } else {
+    out.core = cv::Rect(0, 0, width, height);
   }
   out.rectified = Camera(width, height, {focal, focal, (width - 1) / 2.0, (height - 1) / 2.0});
   if (options.compute_maps) {

@@ -37,7 +37,9 @@ struct RectificationOptions {
   // Grow the rectified images (focal length and centre kept) until every pixel
   // of both input images lands inside them. Without it a distorted lens's
   // border, or a rig's relative rotation, falls outside: harmless where other
-  // views cover it, lost at the edge of a flight's coverage.
+  // views cover it, lost at the edge of a flight's coverage. The growth on
+  // each axis is even, so the image of the requested size is a crop of the
+  // grown one at whole pixels (StereoRectification::core).
   bool cover_input = false;
   // Also compute cv::remap tables (costs one projection per pixel).
   bool compute_maps = true;
@@ -53,6 +55,9 @@ struct StereoRectification {
   // Centre of rectified cam1 in rectified cam0 coordinates: (+-B, 0, 0) for kRows,
   // (0, +-B, 0) for kColumns. The sign tells which image is "left".
   Eigen::Vector3d cam1_in_rect0 = Eigen::Vector3d::Zero();
+  // The rectified image of the requested size within `rectified`: the whole
+  // image, or its centre when cover_input grew it (same pixels as without it).
+  cv::Rect core;
   RemapTables maps0;
   RemapTables maps1;
 };

@@ -33,7 +33,12 @@ FastMap BuildFastMap(const io::Dataset& flight, const FastMapOptions& o) {
   FastMap map{{}, {}, {}, *rig, {}};
   FastMapSummary& summary = map.summary;
   summary.pairs = flight.stereo_pairs.size();
-  const io::StereoRectification rect = io::RectifyStereo(*rig, {});
+  // Grown to cover both inputs: the edges of the flight's coverage are seen by
+  // no other keyframe, so the lens's distorted border gives mesh points there
+  // (ExtractStereoFeatures takes its corners from the plain image only).
+  io::RectificationOptions rectification;
+  rectification.cover_input = true;
+  const io::StereoRectification rect = io::RectifyStereo(*rig, rectification);
   const Eigen::Isometry3d body_from_cam0 = flight.cameras[0].calibration.cam_from_body.inverse();
 
   // Keyframes by the prior's motion; frames without a pose are named and skipped.

@@ -35,7 +35,17 @@ struct AlongX {
   cv::Mat left, right;   // grey
   cv::Mat colour;        // rectified cam0 in colour, along x but not mirrored; empty for grey input
   double f = 0, baseline = 0;
+  cv::Rect core;  // the rectification's core, along x (and mirrored with the images)
 };
+
+// Whether rectified pixel (x, y) shows `camera` (and not the remap's black fill
+// beyond its border, where cover_input grew the rectified image).
+bool ShowsCamera(const io::RemapTables& maps, const io::Camera& camera, int x, int y) {
+  if (x < 0 || y < 0 || x >= maps.map_x.cols || y >= maps.map_x.rows) return false;
+  const float mx = maps.map_x.at<float>(y, x), my = maps.map_y.at<float>(y, x);
+  return mx >= -0.5f && mx <= static_cast<float>(camera.width()) - 0.5f && my >= -0.5f &&
+         my <= static_cast<float>(camera.height()) - 0.5f;
+}
 
 AlongX PrepareAlongX(const cv::Mat& image0, const cv::Mat& image1, const io::StereoRig& rig,
                      const io::StereoRectification& rect, const StereoFeatureOptions& o,
@@ -58,10 +68,14 @@ AlongX PrepareAlongX(const cv::Mat& image0, const cv::Mat& image1, const io::Ste
   in.f = in.columns ? rect.rectified.intrinsics().fy : rect.rectified.intrinsics().fx;
   in.baseline = std::abs(rect.cam1_in_rect0[along]);
   in.sign = rect.cam1_in_rect0[along] > 0 ? 1 : -1;
+  in.core = rect.core.empty() ? cv::Rect(0, 0, rect.rectified.width(), rect.rectified.height())
+                              : rect.core;
+  if (in.columns) in.core = cv::Rect(in.core.y, in.core.x, in.core.height, in.core.width);
   // SGBM wants cam1 on the right (x1 = x0 - d): mirror both when it is left.
   if (in.sign < 0) {
     cv::flip(in.left, in.left, 1);
     cv::flip(in.right, in.right, 1);
+    in.core.x = in.left.cols - in.core.x - in.core.width;
   }
   return in;
 }
@@ -124,26 +138,31 @@ cv::Mat PaddedSgbm(const cv::Mat& left, const cv::Mat& right, int d_min, int d_m
 // fall-off and the vignetting leave the image corners with a fraction of the
 // centre's contrast: SGBM sees them as featureless. It matches images divided
 // by their local mean (flat-fielded) instead, and so does the NCC refinement.
-void FlattenInPlace(cv::Mat& image, const StereoFeatureOptions& o) {
+// The mean's sigma is relative to `width`: the core's, so a grown
+// rectification flattens as the plain one does.
+void FlattenInPlace(cv::Mat& image, int width, const StereoFeatureOptions& o) {
   if (o.sgbm_flatten <= 0) return;
   cv::Mat level, low;
   image.convertTo(level, CV_32F);
-  cv::GaussianBlur(level, low, cv::Size(), o.sgbm_flatten * image.cols);
+  cv::GaussianBlur(level, low, cv::Size(), o.sgbm_flatten * width);
   cv::Mat flat = level / (low + 1.0f) * 128.0f;
   flat.convertTo(image, CV_8U);
 }
 
 // SGBM disparities (16 x px) of the along-x images, cam1 on the right, within
 // the depth limits; *d_min_out is the smallest disparity searched (values at
-// or below (d_min - 1) * 16 mean "none").
+// or below (d_min - 1) * 16 mean "none"), *d_max_out the largest.
 cv::Mat SgbmDisparity(const cv::Mat& left, const cv::Mat& right, double f, double baseline,
-                      const StereoFeatureOptions& o, int* d_min_out) {
+                      const StereoFeatureOptions& o, int* d_min_out, int* d_max_out) {
   int d_min = std::max(1, static_cast<int>(std::floor(f * baseline / o.max_depth_m)));
   int d_max = static_cast<int>(std::ceil(f * baseline / o.min_depth_m));
   // SGBM's cost grows with the disparity range, and the depth limits allow a
   // wide one (0.3-8 m: 1-390 px at 960 px) where the wall spans a narrow one.
   // A pass at a quarter of the size finds that span; the full pass searches it
-  // with a margin.
+  // with a margin. Not from the pixels at the bottom of the coarse range:
+  // surfaces beyond the depth limit pile up there, and so do the pixels whose
+  // match lies beyond cam1's border (a band as wide as the disparity, 7-11 % of
+  // the image), which kept the range from narrowing at all.
   if (o.coarse_range) {
     cv::Mat left4, right4;
     cv::pyrDown(left, left4);
@@ -155,7 +174,7 @@ cv::Mat SgbmDisparity(const cv::Mat& left, const cv::Mat& right, double f, doubl
     std::vector<short> found;
     for (int y = 0; y < coarse.rows; ++y)
       for (int x = 0; x < coarse.cols; ++x)
-        if (const short d = coarse.at<short>(y, x); d > (c_min - 1) * 16) found.push_back(d);
+        if (const short d = coarse.at<short>(y, x); d > (c_min + 1) * 16) found.push_back(d);
     if (found.size() >= 100) {
       const auto at = [&](double q) {
         auto it =
@@ -171,6 +190,7 @@ cv::Mat SgbmDisparity(const cv::Mat& left, const cv::Mat& right, double f, doubl
   }
 
   *d_min_out = d_min;
+  *d_max_out = d_max;
   return PaddedSgbm(left, right, d_min, d_max, o.sgbm_block_px, o);
 }
 
@@ -186,6 +206,8 @@ std::string StereoFeatureOptions::Check() const {
   if (!(min_correlation > 0 && min_correlation < 1)) return "minimum correlation must be in (0, 1)";
   if (refine_px < 1) return "refinement window must be at least 1 px";
   if (dense_stride_px < 0) return "dense stride must not be negative";
+  if (!(dense_min_valid > 0 && dense_min_valid <= 1))
+    return "dense points' valid fraction must be in (0, 1]";
   if (sgbm_block_px < 3 || sgbm_block_px % 2 == 0) return "SGBM block must be odd, at least 3 px";
   if (sgbm_prefilter_cap < 1 || sgbm_prefilter_cap > 63) return "SGBM prefilter cap must be 1-63";
   if (sgbm_uniqueness < 0 || sgbm_uniqueness > 100) return "SGBM uniqueness must be 0-100 %";
@@ -212,13 +234,18 @@ StereoFeatures ExtractStereoFeatures(const cv::Mat& image0, const cv::Mat& image
   // corners with their contrast).
   cv::Mat smooth;
   cv::GaussianBlur(left, smooth, cv::Size(), o.smoothing_px);
-  FlattenInPlace(in.left, o);
-  FlattenInPlace(in.right, o);
-  int d_min = 0;
-  const cv::Mat disparity16 = SgbmDisparity(left, right, f, baseline, o, &d_min);
+  FlattenInPlace(in.left, in.core.width, o);
+  FlattenInPlace(in.right, in.core.width, o);
+  int d_min = 0, d_max = 0;
+  const cv::Mat disparity16 = SgbmDisparity(left, right, f, baseline, o, &d_min, &d_max);
+  // Corners only in the core: a rectification grown to cover the input adds
+  // the lens's distorted border, whose corners hurt the bundle adjustment
+  // (mock-up ATE 2.8 -> 4.8 mm with them). Its SGBM points still reach the mesh.
+  cv::Mat core_mask = cv::Mat::zeros(left.size(), CV_8U);
+  core_mask(in.core).setTo(255);
   std::vector<cv::Point2f> corners;
   cv::goodFeaturesToTrack(smooth, corners, o.max_features, o.corner_quality,
-                          std::max(1.0, o.min_distance * left.cols), cv::noArray(), 5);
+                          std::max(1.0, o.min_distance * in.core.width), core_mask, 5);
   StereoFeatures out;
   out.corners = corners.size();
   const Eigen::Matrix3d cam0_from_rect0 = rect.rect0_from_cam0.transpose();
@@ -256,20 +283,52 @@ StereoFeatures ExtractStereoFeatures(const cv::Mat& image0, const cv::Mat& image
     out.rgb.push_back(rgb);
   }
   if (o.dense_stride_px > 0) {
-    for (int y = o.dense_stride_px / 2; y < left.rows; y += o.dense_stride_px)
-      for (int x = o.dense_stride_px / 2; x < left.cols; x += o.dense_stride_px) {
-        const short d16 = disparity16.at<short>(y, x);
-        if (d16 <= (d_min - 1) * 16) continue;
-        const int xr = sign < 0 ? left.cols - 1 - x : x;
+    // One point per block of the grid: the median of the block's valid
+    // disparities, at the mean of their pixels. SGBM's filters leave holes
+    // all over a noisy image; a point per block where a quarter of it matched
+    // reaches the edges of the coverage, which only one keyframe sees.
+    const int block = o.dense_stride_px;
+    const auto need = static_cast<std::size_t>(std::ceil(o.dense_min_valid * block * block));
+    std::vector<short> found;
+    for (int by = 0; by < left.rows; by += block)
+      for (int bx = 0; bx < left.cols; bx += block) {
+        found.clear();
+        double sum_x = 0, sum_y = 0;
+        for (int y = by; y < std::min(by + block, left.rows); ++y)
+          for (int x = bx; x < std::min(bx + block, left.cols); ++x) {
+            // Surfaces beyond the depth limit, and pixels whose match lies
+            // beyond cam1's border, pile up at the smallest disparity searched.
+            const short d16 = disparity16.at<short>(y, x);
+            if (d16 <= (d_min + 1) * 16) continue;
+            // Both pixels must show their camera, not a grown rectification's fill.
+            const int xr = sign < 0 ? left.cols - 1 - x : x;
+            const int x1 = xr - sign * static_cast<int>(std::lround(d16 / 16.0));
+            if (columns ? !ShowsCamera(rect.maps0, rig.cam0, y, xr) ||
+                              !ShowsCamera(rect.maps1, rig.cam1, y, x1)
+                        : !ShowsCamera(rect.maps0, rig.cam0, xr, y) ||
+                              !ShowsCamera(rect.maps1, rig.cam1, x1, y))
+              continue;
+            found.push_back(d16);
+            sum_x += x;
+            sum_y += y;
+          }
+        if (found.empty() || found.size() < need) continue;
+        const auto middle = found.begin() + static_cast<std::ptrdiff_t>(found.size() / 2);
+        std::nth_element(found.begin(), middle, found.end());
+        const double x = sum_x / static_cast<double>(found.size());
+        const double y = sum_y / static_cast<double>(found.size());
+        const double xr = sign < 0 ? left.cols - 1 - x : x;
         const Eigen::Vector2d p0 = columns ? Eigen::Vector2d(y, xr) : Eigen::Vector2d(xr, y);
-        const double z = f * baseline / (d16 / 16.0);
+        const double z = f * baseline / (*middle / 16.0);
         out.dense_cam0.push_back(cam0_from_rect0 * (rect.rectified.Unproject(p0) * z));
+        const int xi = static_cast<int>(std::lround(x)), yi = static_cast<int>(std::lround(y));
+        const int xri = sign < 0 ? left.cols - 1 - xi : xi;
         Eigen::Matrix<std::uint8_t, 3, 1> rgb;
         if (!colour.empty()) {
-          const cv::Vec3b c = colour.at<cv::Vec3b>(y, xr);
+          const cv::Vec3b c = colour.at<cv::Vec3b>(yi, xri);
           rgb = {c[2], c[1], c[0]};
         } else {
-          const std::uint8_t g = left.at<std::uint8_t>(y, x);
+          const std::uint8_t g = left.at<std::uint8_t>(yi, xi);
           rgb = {g, g, g};
         }
         out.dense_rgb.push_back(rgb);
@@ -283,10 +342,12 @@ RectifiedDepth ComputeRectifiedDepth(const cv::Mat& image0, const cv::Mat& image
                                      const io::StereoRectification& rectification,
                                      const StereoFeatureOptions& options) {
   AlongX in = PrepareAlongX(image0, image1, rig, rectification, options, false);
-  FlattenInPlace(in.left, options);
-  FlattenInPlace(in.right, options);
+  FlattenInPlace(in.left, in.core.width, options);
+  FlattenInPlace(in.right, in.core.width, options);
   int d_min = 0;
-  const cv::Mat disparity16 = SgbmDisparity(in.left, in.right, in.f, in.baseline, options, &d_min);
+  int d_max = 0;
+  const cv::Mat disparity16 =
+      SgbmDisparity(in.left, in.right, in.f, in.baseline, options, &d_min, &d_max);
   cv::Mat disparity;
   disparity16.convertTo(disparity, CV_32F, 1.0 / 16);
   // Surfaces beyond the depth limit pile up at the smallest disparity
@@ -305,14 +366,10 @@ RectifiedDepth ComputeRectifiedDepth(const cv::Mat& image0, const cv::Mat& image
   // Rectified pixels that cam0 never saw (cover_input grows the rectified
   // image past a distorted border) matched the remap's black fill.
   // (PrepareAlongX made sure the remap tables exist; they have depth's size.)
-  const float w = static_cast<float>(rig.cam0.width()) - 0.5f;
-  const float h = static_cast<float>(rig.cam0.height()) - 0.5f;
   for (int y = 0; y < depth.rows; ++y) {
-    const float* mx = rectification.maps0.map_x.ptr<float>(y);
-    const float* my = rectification.maps0.map_y.ptr<float>(y);
     float* z = depth.ptr<float>(y);
     for (int x = 0; x < depth.cols; ++x)
-      if (!(mx[x] >= -0.5f && mx[x] <= w && my[x] >= -0.5f && my[x] <= h))
+      if (!ShowsCamera(rectification.maps0, rig.cam0, x, y))
         z[x] = std::numeric_limits<float>::quiet_NaN();
   }
   RectifiedDepth out;

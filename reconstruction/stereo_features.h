@@ -30,7 +30,8 @@ struct StereoFeatureOptions {
   int patch_px = 11;             // correlation window (odd)
   double min_correlation = 0.3;  // NCC around the SGBM match; only drops its worst
   int refine_px = 2;             // NCC search around the SGBM disparity
-  int dense_stride_px = 8;       // also keep SGBM's points on this pixel grid; 0: none
+  int dense_stride_px = 8;       // also keep a point per block of SGBM's on this grid; 0: none
+  double dense_min_valid = 0.25;  // ... where at least this fraction of the block matched
   // SGBM's matching block (odd) and the clip of its x-derivative prefilter.
   // OpenCV raises a cap below 15 to 15, so the earlier 0 meant 15. With 63 (the
   // largest; what OpenCV's samples use) and 7 px instead of 5: on the mock-up the
@@ -62,7 +63,8 @@ struct StereoFeatures {
   std::vector<Eigen::Matrix<std::uint8_t, 3, 1>> rgb;  // colour at pixel0
   std::size_t corners = 0;                             // detected before matching
   // SGBM's points on a regular grid (cam0 frame), for meshing: far denser than
-  // the features, not tracked.
+  // the features, not tracked. One per grid block: the median of the block's
+  // disparities, at the mean of their pixels.
   std::vector<Eigen::Vector3d> dense_cam0;
   std::vector<Eigen::Matrix<std::uint8_t, 3, 1>> dense_rgb;
   std::size_t size() const { return pixel0.size(); }

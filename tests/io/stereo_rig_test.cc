@@ -115,6 +115,17 @@ TEST(StereoRig, CoverInputKeepsEveryInputPixel) {
   EXPECT_GT(grown.rectified.width(), 640);
   EXPECT_LT(grown.rectified.width(), 800);  // grown by the border, not more
   EXPECT_NEAR(grown.rectified.intrinsics().cx, (grown.rectified.width() - 1) / 2.0, 1e-12);
+  // The plain image is the grown one's centre, at whole pixels: a pixel of the
+  // plain image and the same pixel of the core look along one ray.
+  EXPECT_EQ(plain.core, cv::Rect(0, 0, 640, 400));
+  EXPECT_EQ(grown.core.size(), plain.core.size());
+  EXPECT_EQ(grown.core.x, (grown.rectified.width() - 640) / 2);
+  EXPECT_EQ(grown.core.y, (grown.rectified.height() - 400) / 2);
+  for (const Eigen::Vector2d& plain_px : {Eigen::Vector2d(0, 0), Eigen::Vector2d(639, 399)}) {
+    const Eigen::Vector2d grown_px = plain_px + Eigen::Vector2d(grown.core.x, grown.core.y);
+    EXPECT_LT((plain.rectified.Unproject(plain_px) - grown.rectified.Unproject(grown_px)).norm(),
+              1e-12);
+  }
 }
 
 TEST(StereoRig, ZeroBaselineIsRejected) {

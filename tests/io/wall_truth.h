@@ -6,7 +6,10 @@
 //                  the true wall, millimetres;
 //   completeness:  of the true wall points that some given stereo pair saw (in
 //                  both images, nearer than `max_depth_m`), the fraction within
-//                  3 cm of a mesh vertex.
+//                  3 cm of the mesh's surface (its nearest triangle);
+//   completeness_at_vertices: the fraction within 3 cm of a mesh vertex, which
+//                  is stricter for a coarse mesh (between the vertices of a 3 cm
+//                  grid the surface is up to 2.1 cm from any of them).
 
 #include <vector>
 
@@ -20,6 +23,7 @@ namespace flue::io::testing {
 struct WallAccuracy {
   double mean_mm = 0;
   double completeness = 0;
+  double completeness_at_vertices = 0;
   std::size_t seen = 0;  // true wall samples seen by a pair
 };
 
@@ -30,5 +34,11 @@ WallAccuracy MockupWallAccuracy(const Mesh& mesh, const Eigen::Isometry3d& truth
                                 const std::vector<Eigen::Isometry3d>& true_world_from_cam0,
                                 double max_depth_m = 2.5,
                                 std::vector<Eigen::Vector2d>* missed_theta_z = nullptr);
+
+// Distance from `p` to triangle (a, b, c), the closest point found as in
+// Ericson, "Real-Time Collision Detection", 5.1.5 (by the Voronoi regions of
+// the vertices and edges). Exposed for its test.
+double PointTriangleDistance(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
+                             const Eigen::Vector3d& b, const Eigen::Vector3d& c);
 
 }  // namespace flue::io::testing

@@ -34,6 +34,33 @@ TrajectoryError KeyframeError(const io::Dataset& flight, const FastMap& map,
   return AbsoluteTrajectoryError(estimate, reference);
 }
 
+// The completeness metric's point-to-triangle distance against the nearest of
+// a fine barycentric sampling of the triangle, for points around each vertex,
+// edge and the face.
+TEST(WallTruth, PointTriangleDistanceMatchesASampledTriangle) {
+  const Eigen::Vector3d a(0, 0, 0), b(0.03, 0.002, 0), c(0.004, 0.028, 0.006);
+  std::vector<Eigen::Vector3d> samples;
+  const int n = 400;
+  for (int i = 0; i <= n; ++i)
+    for (int j = 0; i + j <= n; ++j)
+      samples.push_back(a + (b - a) * i / double(n) + (c - a) * j / double(n));
+  int checked = 0;
+  for (double u = -0.5; u <= 1.5; u += 0.25)
+    for (double v = -0.5; v <= 1.5; v += 0.25)
+      for (const double h : {-0.02, 0.0, 0.01}) {
+        const Eigen::Vector3d p =
+            a + (b - a) * u + (c - a) * v + h * (b - a).cross(c - a).normalized();
+        double nearest = 1e9;
+        for (const Eigen::Vector3d& s : samples) nearest = std::min(nearest, (s - p).norm());
+        EXPECT_NEAR(io::testing::PointTriangleDistance(p, a, b, c), nearest, 1e-4)
+            << u << " " << v << " " << h;
+        ++checked;
+      }
+  EXPECT_EQ(checked, 243);
+  // A degenerate (collinear) triangle: the nearest of its vertices or less.
+  EXPECT_LE(io::testing::PointTriangleDistance({0.01, 0.01, 0}, a, b, 2 * b), 0.0101);
+}
+
 // The whole mock-up helix at 640x400: the onboard estimate (yaw misregistration,
 // 2 Hz noise, drift) against the map after each bundle-adjustment pass.
 TEST(FastMap, BundleAdjustmentBeatsTheOnboardEstimateOnTheMockup) {
@@ -70,7 +97,7 @@ TEST(FastMap, BundleAdjustmentBeatsTheOnboardEstimateOnTheMockup) {
   const double final_ate = KeyframeError(flight, map, final_poses, truth).rmse_m;
   std::printf("  final: ATE %.1f mm (%.2f x onboard), intrinsics pass %s\n", 1000 * final_ate,
               final_ate / onboard.rmse_m, m.bundle.intrinsics_refined ? "kept" : "undone");
-  // The issue asks for <= 0.3 x onboard and <= 2 cm; measured 2.8 mm (0.10 x).
+  // The issue asks for <= 0.3 x onboard and <= 2 cm; measured 2.9 mm (0.10 x).
   EXPECT_LE(final_ate, 0.02);
   EXPECT_LE(final_ate, 0.3 * onboard.rmse_m);
   // With the calibration exact (as simulated), refining intrinsics must not hurt.
@@ -100,20 +127,24 @@ TEST(FastMap, BundleAdjustmentBeatsTheOnboardEstimateOnTheMockup) {
   const std::size_t seen = accuracy.seen;
   std::printf(
       "height-field mesh: %zu points -> %zu vertices, %zu faces in %.2f s; mean distance to "
-      "the true wall %.1f mm; completeness %.1f %% of %zu seen samples\n",
+      "the true wall %.1f mm; completeness %.2f %% of %zu seen samples (%.2f %% within 3 cm of "
+      "a vertex)\n",
       points.size(), mesh.vertices.size(), mesh.faces.size(), hs.seconds, mean_mm,
-      100 * completeness, seen);
-  // The issue asks for <= 10 mm (measured 5.8) and >= 95 % completeness
-  // (measured 93.8 %; 56 % before SGBM's empty band was padded away, its prefilter
-  // cap raised and its images flat-fielded: the mesh covers where SGBM found
-  // points, which is less often at the image edges).
+      100 * completeness, seen, 100 * accuracy.completeness_at_vertices);
+  // The issue asks for <= 10 mm (measured 5.7) and >= 95 % completeness of the
+  // seen wall within 3 cm of the mesh (measured 96.3 %; 95.1 % within 3 cm of a
+  // vertex). It was 56 % before SGBM's empty band was padded away, its prefilter
+  // cap raised and its images flat-fielded, 95.1 % (93.8 % of vertices) before
+  // the rectification grew to cover the lens's border and the mesh points
+  // became block medians. Most of what is missing is the recessed plain door
+  // (3.4 % of the seen wall), which SGBM carries at the wall's depth.
   EXPECT_LE(mean_mm, 10.0);
-  EXPECT_GE(completeness, 0.9);
+  EXPECT_GE(completeness, 0.95);
 
   // Issue 6 asks that carved-out bricks (>= 2 cm deep) stand out in the
   // deviation layer of this mesh. Measured here, not asserted, because it is
-  // not met: of the two the flight sees whole, one stands out (5.9 sigma of the
-  // local background) and the other does not (2.6 sigma). The second is 1 degree
+  // not met: of the two the flight sees whole, one stands out (5.5 sigma of the
+  // local background) and the other does not (2.9 sigma). The second is 1 degree
   // past an octagon corner, where this mesh's 3 cm cells cut the corner. The
   // third is half outside the coverage. Unwrapped on the true axis, on the grid
   // of defects.json.

@@ -241,11 +241,12 @@ StereoFeatures ExtractStereoFeatures(const cv::Mat& image0, const cv::Mat& image
   // Corners only in the core: a rectification grown to cover the input adds
   // the lens's distorted border, whose corners hurt the bundle adjustment
   // (mock-up ATE 2.8 -> 4.8 mm with them). Its SGBM points still reach the mesh.
-  cv::Mat core_mask = cv::Mat::zeros(left.size(), CV_8U);
-  core_mask(in.core).setTo(255);
+  // (Detected in the core's view of the image, whose derivatives still see the
+  // pixels around it.)
   std::vector<cv::Point2f> corners;
-  cv::goodFeaturesToTrack(smooth, corners, o.max_features, o.corner_quality,
-                          std::max(1.0, o.min_distance * in.core.width), core_mask, 5);
+  cv::goodFeaturesToTrack(smooth(in.core), corners, o.max_features, o.corner_quality,
+                          std::max(1.0, o.min_distance * in.core.width), cv::noArray(), 5);
+  for (cv::Point2f& c : corners) c += cv::Point2f(in.core.tl());
   StereoFeatures out;
   out.corners = corners.size();
   const Eigen::Matrix3d cam0_from_rect0 = rect.rect0_from_cam0.transpose();
@@ -289,6 +290,17 @@ StereoFeatures ExtractStereoFeatures(const cv::Mat& image0, const cv::Mat& image
     // reaches the edges of the coverage, which only one keyframe sees.
     const int block = o.dense_stride_px;
     const auto need = static_cast<std::size_t>(std::ceil(o.dense_min_valid * block * block));
+    // Which rectified pixels show each camera, along x as the disparities are.
+    const auto shows = [&](const io::RemapTables& maps, const io::Camera& camera) {
+      cv::Mat inside_x, inside_y;
+      cv::inRange(maps.map_x, -0.5, camera.width() - 0.5, inside_x);
+      cv::inRange(maps.map_y, -0.5, camera.height() - 0.5, inside_y);
+      cv::Mat inside = inside_x & inside_y;
+      if (columns) inside = inside.t();
+      if (sign < 0) cv::flip(inside, inside, 1);
+      return inside;
+    };
+    const cv::Mat shows0 = shows(rect.maps0, rig.cam0), shows1 = shows(rect.maps1, rig.cam1);
     std::vector<short> found;
     for (int by = 0; by < left.rows; by += block)
       for (int bx = 0; bx < left.cols; bx += block) {
@@ -301,12 +313,8 @@ StereoFeatures ExtractStereoFeatures(const cv::Mat& image0, const cv::Mat& image
             const short d16 = disparity16.at<short>(y, x);
             if (d16 <= (d_min + 1) * 16) continue;
             // Both pixels must show their camera, not a grown rectification's fill.
-            const int xr = sign < 0 ? left.cols - 1 - x : x;
-            const int x1 = xr - sign * static_cast<int>(std::lround(d16 / 16.0));
-            if (columns ? !ShowsCamera(rect.maps0, rig.cam0, y, xr) ||
-                              !ShowsCamera(rect.maps1, rig.cam1, y, x1)
-                        : !ShowsCamera(rect.maps0, rig.cam0, xr, y) ||
-                              !ShowsCamera(rect.maps1, rig.cam1, x1, y))
+            const int x1 = x - static_cast<int>(std::lround(d16 / 16.0));
+            if (!shows0.at<std::uint8_t>(y, x) || x1 < 0 || !shows1.at<std::uint8_t>(y, x1))
               continue;
             found.push_back(d16);
             sum_x += x;

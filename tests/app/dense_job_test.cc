@@ -127,9 +127,12 @@ TEST(DenseJob, ColmapWithKnownPosesThenCpuStereoMeetsTheMockupTruth) {
       io::testing::MockupWallAccuracy(mesh, Eigen::Isometry3d::Identity(), *sim.flight.Rig(), cams);
   std::printf(
       "dense mesh: %zu vertices, %zu faces; mean distance to the true wall %.2f mm; "
-      "completeness %.1f %% of %zu seen samples\n",
-      mesh.vertices.size(), mesh.faces.size(), a.mean_mm, 100 * a.completeness, a.seen);
-  // The issue asks for <= 5 mm and >= 95 % (measured 3.0 mm, 96.1 %). Most of
+      "completeness %.1f %% of %zu seen samples (%.1f %% within 3 cm of a vertex)\n",
+      mesh.vertices.size(), mesh.faces.size(), a.mean_mm, 100 * a.completeness, a.seen,
+      100 * a.completeness_at_vertices);
+  // The issue asks for <= 5 mm and >= 95 % within 3 cm of the mesh (measured
+  // 3.1 mm, 97.0 %; 96.1 % within 3 cm of a vertex before the stereo points'
+  // flat-fielding took the plain image's width, when the mean was 3.0 mm). Most of
   // what is missing is the mock-up's door, whose only texture is a 2 mm grain,
   // finer than these 2.6 mm pixels: it comes out at the wall's level, 3 cm in
   // front of it. The rest are the strips where the helix starts and ends, seen

@@ -131,8 +131,9 @@ TEST(DenseJob, ColmapWithKnownPosesThenCpuStereoMeetsTheMockupTruth) {
       mesh.vertices.size(), mesh.faces.size(), a.mean_mm, 100 * a.completeness, a.seen,
       100 * a.completeness_at_vertices);
   // The issue asks for <= 5 mm and >= 95 % within 3 cm of the mesh (measured
-  // 3.1 mm, 97.0 %; 96.1 % within 3 cm of a vertex before the stereo points'
-  // flat-fielding took the plain image's width, when the mean was 3.0 mm). Most of
+  // 3.1 mm, 97.0 %; it was 3.0 mm and 96.1 % within 3 cm of a vertex before
+  // the stereo changes that came with the fast map's grown rectification, when
+  // only vertices counted). Most of
   // what is missing is the mock-up's door, whose only texture is a 2 mm grain,
   // finer than these 2.6 mm pixels: it comes out at the wall's level, 3 cm in
   // front of it. The rest are the strips where the helix starts and ends, seen

@@ -162,7 +162,7 @@ cv::Mat SgbmDisparity(const cv::Mat& left, const cv::Mat& right, double f, doubl
   // with a margin. Not from the pixels at the bottom of the coarse range:
   // surfaces beyond the depth limit pile up there, and so do the pixels whose
   // match lies beyond cam1's border (a band as wide as the disparity, 7-11 % of
-  // the image), which kept the range from narrowing at all.
+  // the image), which held the range's low end at the depth limit.
   if (o.coarse_range) {
     cv::Mat left4, right4;
     cv::pyrDown(left, left4);

@@ -19,8 +19,11 @@
 namespace flue::recon {
 
 struct HeightFieldMeshOptions {
-  double cell_m = 0.03;              // grid spacing = mesh resolution
-  double smoothing_m = 0.05;         // the surface follows shapes longer than about this
+  double cell_m = 0.03;  // grid spacing = mesh resolution
+  // The surface follows shapes longer than about this: a cell, so that a
+  // carved-out brick (6-8 cm high) shows. Mock-up (FastMap test), 5 -> 3 cm:
+  // bricks 5.5 -> 7.5 and 2.9 -> 3.9 sigma, mesh 5.7 -> 5.8 mm, complete 96.3 %.
+  double smoothing_m = 0.03;
   double robust_threshold_m = 0.03;  // points further from the surface do not shape it
   double min_support = 0.5;          // bilinear weight from points a node's 3 x 3 cells need
   bool cone = true;                  // fit a tapering axis

@@ -142,12 +142,12 @@ TEST(FastMap, BundleAdjustmentBeatsTheOnboardEstimateOnTheMockup) {
   EXPECT_GE(completeness, 0.95);
 
   // Issue 6 asks that carved-out bricks (>= 2 cm deep) stand out in the
-  // deviation layer of this mesh. Measured here, not asserted, because it is
-  // not met: of the two the flight sees whole, one stands out (5.5 sigma of the
-  // local background) and the other does not (2.9 sigma). The second is 1 degree
-  // past an octagon corner, where this mesh's 3 cm cells cut the corner. The
-  // third is half outside the coverage. Unwrapped on the true axis, on the grid
-  // of defects.json.
+  // deviation layer of this mesh: each one the flight covers (70 % of it, as
+  // the dense test counts) by 3 sigma of its local background, the measure
+  // the issue gives for cracks. Measured 7.5 and 3.9 sigma (the second is 1
+  // degree past an octagon corner, where the mesh is noisier); the third brick
+  // is 59 % covered. With the mesher's smoothing at 5 cm they were 5.5 and 2.9.
+  // Unwrapped on the true axis, on the grid of defects.json.
   io::Mesh in_truth = mesh;
   for (Eigen::Vector3f& v : in_truth.vertices)
     v = (truth_from_map * v.cast<double>()).cast<float>();
@@ -156,12 +156,19 @@ TEST(FastMap, BundleAdjustmentBeatsTheOnboardEstimateOnTheMockup) {
   wall.deep_zoom = false;
   wall.axis = io::testing::TrueAxis(sim::Chimney(sim::PresetParams("mockup"), {}).MeanRadius(2.0));
   app::RenderWallOrthoimage(in_truth, dir / "wall", wall);
+  int bricks = 0;
   for (const io::testing::DefectContrast& d :
-       io::testing::DefectContrasts(dir / "wall", sim_flight.root + "/ground_truth/defects.json"))
+       io::testing::DefectContrasts(dir / "wall", sim_flight.root + "/ground_truth/defects.json")) {
     std::printf(
         "  defect %d (%s, %.1f mm deep): %.0f %% covered, %+.1f mm against sigma %.1f mm = %.1f "
         "sigma\n",
         d.id, d.type.c_str(), d.depth_mm, 100 * d.covered, d.signal_mm, d.sigma_mm, d.Sigmas());
+    if (d.type == "missing_brick" && d.covered >= 0.7) {
+      EXPECT_GE(d.Sigmas(), 3.0) << "brick " << d.id;
+      ++bricks;
+    }
+  }
+  EXPECT_GE(bricks, 2);
 }
 
 TEST(FastMap, NoPosesIsAClearError) {

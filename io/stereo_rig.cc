@@ -53,6 +53,9 @@ StereoRectification RectifyStereo(const StereoRig& rig, const RectificationOptio
   if (!(options.focal_scale > 0 && options.focal_scale <= 4)) {
     throw InputError("rectification focal_scale must be in (0, 4]");
   }
+  if (!(options.max_growth >= 1 && options.max_growth <= 4)) {
+    throw InputError("rectification max_growth must be in [1, 4]");
+  }
   if (options.width < 0 || options.height < 0) {
     throw InputError("rectified image size must not be negative");
   }
@@ -86,9 +89,16 @@ StereoRectification RectifyStereo(const StereoRig& rig, const RectificationOptio
     const Eigen::Vector2d extent =
         BorderExtent(rig.cam0, out.rect0_from_cam0, focal)
             .cwiseMax(BorderExtent(rig.cam1, out.rect1_from_cam1, focal));
-    const auto grown = [](int size, double half_extent) {
-      const int needed = static_cast<int>(std::ceil(2 * half_extent)) + 1;
-      return needed <= size ? size : needed + (needed - size) % 2;  // even growth
+    // Even growth, and at most max_growth times the size: a wide-angle lens's
+    // border rays reach far out in a pinhole image (a fisheye's rays near 90
+    // degrees without bound), and what lies beyond is lost as without cover_input.
+    const auto grown = [&](int size, double half_extent) {
+      const double cap = options.max_growth * size;
+      const double needed = std::min(std::ceil(2 * half_extent) + 1, cap);
+      if (needed <= size) return size;
+      auto out_size = static_cast<int>(needed);
+      if ((out_size - size) % 2 != 0) out_size += out_size + 1 <= cap ? 1 : -1;
+      return out_size;
     };
     out.core = cv::Rect(0, 0, width, height);
     width = grown(width, extent.x());

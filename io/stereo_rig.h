@@ -41,6 +41,8 @@ struct RectificationOptions {
   // each axis is even, so the image of the requested size is a crop of the
   // grown one at whole pixels (StereoRectification::core).
   bool cover_input = false;
+  // ... but to at most this many times the size on each axis, [1, 4].
+  double max_growth = 1.5;
   // Also compute cv::remap tables (costs one projection per pixel).
   bool compute_maps = true;
 };

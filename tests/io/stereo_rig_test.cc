@@ -128,6 +128,25 @@ TEST(StereoRig, CoverInputKeepsEveryInputPixel) {
   }
 }
 
+// A fisheye's border rays lie near 90 degrees, far out in a pinhole image:
+// growing stops at max_growth, evenly, with the plain image still centred.
+TEST(StereoRig, CoverInputOfAFisheyeStopsAtItsLimit) {
+  StereoRig rig = VerticalRig();
+  for (Camera* camera : {&rig.cam0, &rig.cam1})
+    *camera =
+        Camera(640, 400, {200, 200, 320, 200}, DistortionModel::kEquidistant, {0.05, -0.01, 0, 0});
+  const StereoRectification grown =
+      RectifyStereo(rig, {.cover_input = true, .compute_maps = false});
+  EXPECT_LE(grown.rectified.width(), 960);
+  EXPECT_LE(grown.rectified.height(), 600);
+  EXPECT_GT(grown.rectified.width(), 900);  // it did want more
+  EXPECT_EQ((grown.rectified.width() - 640) % 2, 0);
+  EXPECT_EQ((grown.rectified.height() - 400) % 2, 0);
+  EXPECT_EQ(grown.core, cv::Rect((grown.rectified.width() - 640) / 2,
+                                 (grown.rectified.height() - 400) / 2, 640, 400));
+  EXPECT_THROW(RectifyStereo(rig, {.cover_input = true, .max_growth = 0.5}), InputError);
+}
+
 TEST(StereoRig, ZeroBaselineIsRejected) {
   StereoRig rig = VerticalRig();
   rig.cam1_from_cam0.translation().setZero();

@@ -10,6 +10,7 @@
 #include "io/dataset.h"
 #include "io/pose_file.h"
 #include "simulation/chimney.h"
+#include "simulation/renderer.h"
 #include "simulation/simulator.h"
 
 namespace flue::recon {
@@ -54,6 +55,39 @@ TEST(StereoFeatures, TriangulatedPointsLieOnTheTrueWall) {
   EXPECT_GT(features, 4u * 150u);
 }
 
+// A grown rectification's features against the true wall: corners outside its
+// core (with a 1 px margin), and the range errors of the mesh points in the
+// grown border (8 px beyond the core) and of the features.
+struct GrownCheck {
+  std::size_t corners_outside_core = 0;
+  std::vector<double> border_errors, feature_errors;
+  void Add(const StereoFeatures& f, const io::StereoRectification& grown,
+           const Eigen::Isometry3d& world_from_cam0, const sim::Chimney& chimney) {
+    const auto in_core = [&](const Eigen::Vector3d& in_cam0, double margin) {
+      const auto px = grown.rectified.Project(grown.rect0_from_cam0 * in_cam0);
+      const cv::Rect& c = grown.core;
+      return px && px->x() >= c.x - margin && px->y() >= c.y - margin &&
+             px->x() <= c.x + c.width - 1 + margin && px->y() <= c.y + c.height - 1 + margin;
+    };
+    const auto error = [&](const Eigen::Vector3d& p, std::vector<double>& errors) {
+      const auto hit = chimney.Intersect(world_from_cam0.translation(),
+                                         world_from_cam0.linear() * p.normalized());
+      if (hit) errors.push_back(std::abs(p.norm() - hit->range_m));
+    };
+    for (const Eigen::Vector3d& p : f.point_cam0) {
+      corners_outside_core += in_core(p, 1) ? 0 : 1;
+      error(p, feature_errors);
+    }
+    for (const Eigen::Vector3d& p : f.dense_cam0)
+      if (!in_core(p, -8)) error(p, border_errors);
+  }
+  static double Median(std::vector<double> v) {
+    if (v.empty()) return 1e9;
+    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+    return v[v.size() / 2];
+  }
+};
+
 // A rectification grown to cover the input (as the fast map uses): corners come
 // from its core (the plain image) only, while the dense points reach into the
 // lens's distorted border and lie on the true wall there as well.
@@ -67,41 +101,70 @@ TEST(StereoFeatures, AGrownRectificationMeshesTheBorderButTracksOnlyTheCore) {
   const io::StereoRectification grown = io::RectifyStereo(rig, {.cover_input = true});
   ASSERT_GT(grown.rectified.width(), plain.rectified.width());
   const sim::Chimney chimney(sim::PresetParams("mockup"), {});
-  std::size_t plain_dense = 0, outside_core = 0, corners_outside_core = 0;
-  std::vector<double> border_errors;
+  std::size_t plain_dense = 0;
+  GrownCheck check;
   for (const io::StereoPair& pair : flight.stereo_pairs) {
     const cv::Mat image0 = flight.cameras[0].frames.Load(pair.frame0);
     const cv::Mat image1 = flight.cameras[1].frames.Load(pair.frame1);
     plain_dense += ExtractStereoFeatures(image0, image1, rig, plain, {}).dense_cam0.size();
-    const StereoFeatures f = ExtractStereoFeatures(image0, image1, rig, grown, {});
     const std::int64_t t = flight.cameras[0].frames.frames()[pair.frame0].t_ns;
-    const Eigen::Isometry3d world_from_cam0 =
-        sim_flight.truth.At(t, 1'000'000'000).world_from_body *
-        flight.cameras[0].calibration.cam_from_body.inverse();
-    const auto in_core = [&](const Eigen::Vector3d& in_cam0, double margin) {
-      const auto px = grown.rectified.Project(grown.rect0_from_cam0 * in_cam0);
-      const cv::Rect& c = grown.core;
-      return px && px->x() >= c.x - margin && px->y() >= c.y - margin &&
-             px->x() <= c.x + c.width - 1 + margin && px->y() <= c.y + c.height - 1 + margin;
-    };
-    for (const Eigen::Vector3d& p : f.point_cam0) corners_outside_core += in_core(p, 1) ? 0 : 1;
-    for (const Eigen::Vector3d& p : f.dense_cam0) {
-      if (in_core(p, -8)) continue;
-      ++outside_core;
-      const auto hit = chimney.Intersect(world_from_cam0.translation(),
-                                         world_from_cam0.linear() * p.normalized());
-      if (hit) border_errors.push_back(std::abs(p.norm() - hit->range_m));
-    }
+    check.Add(ExtractStereoFeatures(image0, image1, rig, grown, {}), grown,
+              sim_flight.truth.At(t, 1'000'000'000).world_from_body *
+                  flight.cameras[0].calibration.cam_from_body.inverse(),
+              chimney);
   }
-  EXPECT_EQ(corners_outside_core, 0u);
-  ASSERT_GT(border_errors.size(), 100u);
-  std::sort(border_errors.begin(), border_errors.end());
-  const double median = border_errors[border_errors.size() / 2];
+  EXPECT_EQ(check.corners_outside_core, 0u);
+  ASSERT_GT(check.border_errors.size(), 100u);
+  const double median = GrownCheck::Median(check.border_errors);
   std::printf(
       "grown rectification: %zu dense points beyond the core (plain: %zu in all), range "
       "error median %.1f mm\n",
-      outside_core, plain_dense, 1000 * median);
+      check.border_errors.size(), plain_dense, 1000 * median);
   EXPECT_LT(median, 0.012);
+}
+
+// A rig from elsewhere: upright cameras with the baseline along image y, so it
+// is rectified to columns, with cam1 below cam0 and above it (the images then
+// mirrored for SGBM). Rendered by the simulator's ray caster in the mock-up.
+TEST(StereoFeatures, UprightRigsRectifyToColumnsWithTheirBorder) {
+  const sim::Chimney chimney(sim::PresetParams("mockup"), {});
+  const io::Camera camera(640, 400, {383, 383, 321.5, 198.5}, io::DistortionModel::kRadTan,
+                          {-0.12, 0.045, 2e-4, -1e-4});
+  // Looking at the wall along world +x from 0.3 m off the axis: x right
+  // (world -y), y down (world -z).
+  Eigen::Isometry3d world_from_cam0 = Eigen::Isometry3d::Identity();
+  world_from_cam0.linear() << 0, 0, 1, -1, 0, 0, 0, -1, 0;
+  world_from_cam0.translation() = Eigen::Vector3d(0.3, 0.1, 2.2);
+  const sim::RayTable rays(camera);
+  sim::ImageFormation formation;
+  const auto render = [&](const Eigen::Isometry3d& world_from_cam, std::uint64_t key) {
+    return sim::ToSensorImage(
+        sim::RenderLinear(chimney, rays, [&](double) { return world_from_cam; }, formation, {}),
+        formation, key);
+  };
+  const cv::Mat image0 = render(world_from_cam0, 1);
+  for (const double below : {1.0, -1.0}) {
+    io::StereoRig rig{camera, camera, Eigen::Isometry3d::Identity()};
+    rig.cam1_from_cam0.translation() =
+        Eigen::Vector3d(0, -0.2 * below, 0);  // cam1 at y = 0.2 below
+    const cv::Mat image1 = render(world_from_cam0 * rig.cam1_from_cam0.inverse(), 2);
+    const io::StereoRectification grown = io::RectifyStereo(rig, {.cover_input = true});
+    ASSERT_EQ(grown.axis, io::DisparityAxis::kColumns);
+    ASSERT_GT(grown.rectified.height(), 400);
+    const StereoFeatures f = ExtractStereoFeatures(image0, image1, rig, grown, {});
+    GrownCheck check;
+    check.Add(f, grown, world_from_cam0, chimney);
+    std::printf(
+        "upright rig, cam1 %s: %zu features (range error median %.1f mm), %zu dense points "
+        "beyond the core (median %.1f mm)\n",
+        below > 0 ? "below" : "above", f.size(), 1000 * GrownCheck::Median(check.feature_errors),
+        check.border_errors.size(), 1000 * GrownCheck::Median(check.border_errors));
+    EXPECT_GT(f.size(), 150u);
+    EXPECT_EQ(check.corners_outside_core, 0u);
+    EXPECT_LT(GrownCheck::Median(check.feature_errors), 0.008);
+    EXPECT_GT(check.border_errors.size(), 50u);
+    EXPECT_LT(GrownCheck::Median(check.border_errors), 0.012);
+  }
 }
 
 }  // namespace

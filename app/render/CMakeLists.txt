@@ -5,7 +5,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 
 file(GLOB FLUE_SHADERS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/shaders/*.vert
-     ${PROJECT_SOURCE_DIR}/shaders/*.frag)
+     ${PROJECT_SOURCE_DIR}/shaders/*.frag ${PROJECT_SOURCE_DIR}/shaders/*.comp)
 string(REPLACE ";" "|" FLUE_SHADER_LIST "${FLUE_SHADERS}")
 set(FLUE_SHADERS_CC ${CMAKE_CURRENT_BINARY_DIR}/embedded_shaders.cc)
 add_custom_command(
@@ -19,11 +19,12 @@ add_custom_command(
 add_library(flue_render
   gl_context.cc
   gl_functions.cc
+  gl_ray_caster.cc
   gl_tile_renderer.cc
   shader_program.cc
   wall_tiles.cc
   ${FLUE_SHADERS_CC}
 )
 target_include_directories(flue_render PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(flue_render PUBLIC flue_io opencv_core
+target_link_libraries(flue_render PUBLIC flue_io flue_simulation opencv_core
   PRIVATE flue_warnings glfw PkgConfig::OSMESA)

@@ -43,28 +43,33 @@ GLuint Compile(const GlFunctions& gl, GLenum type, const std::string& file) {
 ShaderProgram::ShaderProgram(const GlFunctions& gl, const std::string& vertex_file,
                              const std::string& fragment_file)
     : gl_(gl) {
-  const GLuint vertex = Compile(gl, GL_VERTEX_SHADER, vertex_file);
-  GLuint fragment = 0;
+  Link({{GL_VERTEX_SHADER, vertex_file}, {GL_FRAGMENT_SHADER, fragment_file}});
+}
+
+ShaderProgram::ShaderProgram(const GlFunctions& gl, const std::string& compute_file) : gl_(gl) {
+  Link({{GL_COMPUTE_SHADER, compute_file}});
+}
+
+void ShaderProgram::Link(const std::vector<std::pair<GLenum, std::string>>& stages) {
+  std::vector<GLuint> shaders;
   try {
-    fragment = Compile(gl, GL_FRAGMENT_SHADER, fragment_file);
+    for (const auto& [type, file] : stages) shaders.push_back(Compile(gl_, type, file));
   } catch (...) {
-    gl.DeleteShader(vertex);
+    for (const GLuint shader : shaders) gl_.DeleteShader(shader);
     throw;
   }
-  program_ = gl.CreateProgram();
-  gl.AttachShader(program_, vertex);
-  gl.AttachShader(program_, fragment);
-  gl.LinkProgram(program_);
-  gl.DeleteShader(vertex);
-  gl.DeleteShader(fragment);
+  program_ = gl_.CreateProgram();
+  for (const GLuint shader : shaders) gl_.AttachShader(program_, shader);
+  gl_.LinkProgram(program_);
+  for (const GLuint shader : shaders) gl_.DeleteShader(shader);
   GLint ok = GL_FALSE;
-  gl.GetProgramiv(program_, GL_LINK_STATUS, &ok);
+  gl_.GetProgramiv(program_, GL_LINK_STATUS, &ok);
   if (ok != GL_TRUE) {
-    std::string message = "shaders ";
-    message += vertex_file + " + " + fragment_file;
-    message += " do not link: ";
-    message += InfoLog(program_, gl.GetProgramiv, gl.GetProgramInfoLog);
-    gl.DeleteProgram(program_);
+    std::string message = "shaders";
+    for (const auto& stage : stages) message += (message == "shaders" ? " " : " + ") + stage.second;
+    message += stages.size() > 1 ? " do not link: " : " does not link: ";
+    message += InfoLog(program_, gl_.GetProgramiv, gl_.GetProgramInfoLog);
+    gl_.DeleteProgram(program_);
     throw Error(message);
   }
 }

@@ -154,17 +154,22 @@ Eigen::Vector3d Camera::Unproject(const Eigen::Vector2d& pixel) const {
 RemapTables UndistortRectifyMaps(const Camera& camera, const Eigen::Matrix3d& target_from_camera,
                                  const Camera& target) {
   RemapTables tables{cv::Mat(target.height(), target.width(), CV_32FC1),
-                     cv::Mat(target.height(), target.width(), CV_32FC1)};
+                     cv::Mat(target.height(), target.width(), CV_32FC1),
+                     cv::Mat(target.height(), target.width(), CV_8UC1)};
+  const float w = static_cast<float>(camera.width()) - 0.5f;
+  const float h = static_cast<float>(camera.height()) - 0.5f;
   const Eigen::Matrix3d camera_from_target_pixel =
       target_from_camera.transpose() * target.K().inverse();
   cv::parallel_for_(cv::Range(0, target.height()), [&](const cv::Range& rows) {
     for (int v = rows.start; v < rows.end; ++v) {
       auto* mx = tables.map_x.ptr<float>(v);
       auto* my = tables.map_y.ptr<float>(v);
+      auto* shows = tables.shows.ptr<std::uint8_t>(v);
       for (int u = 0; u < target.width(); ++u) {
         const auto pixel = camera.Project(camera_from_target_pixel * Eigen::Vector3d(u, v, 1));
         mx[u] = pixel ? static_cast<float>(pixel->x()) : -1.f;
         my[u] = pixel ? static_cast<float>(pixel->y()) : -1.f;
+        shows[u] = mx[u] >= -0.5f && mx[u] <= w && my[u] >= -0.5f && my[u] <= h ? 255 : 0;
       }
     }
   });

@@ -70,6 +70,9 @@ class Camera {
 struct RemapTables {
   cv::Mat map_x;
   cv::Mat map_y;
+  // CV_8UC1, 255 where the pixel shows the source camera (its source lies
+  // within the image), 0 where cv::remap fills it in.
+  cv::Mat shows;
 };
 RemapTables UndistortRectifyMaps(const Camera& camera, const Eigen::Matrix3d& target_from_camera,
                                  const Camera& target);

@@ -38,15 +38,6 @@ struct AlongX {
   cv::Rect core;  // the rectification's core, along x (and mirrored with the images)
 };
 
-// Whether rectified pixel (x, y) shows `camera` (and not the remap's black fill
-// beyond its border, where cover_input grew the rectified image).
-bool ShowsCamera(const io::RemapTables& maps, const io::Camera& camera, int x, int y) {
-  if (x < 0 || y < 0 || x >= maps.map_x.cols || y >= maps.map_x.rows) return false;
-  const float mx = maps.map_x.at<float>(y, x), my = maps.map_y.at<float>(y, x);
-  return mx >= -0.5f && mx <= static_cast<float>(camera.width()) - 0.5f && my >= -0.5f &&
-         my <= static_cast<float>(camera.height()) - 0.5f;
-}
-
 AlongX PrepareAlongX(const cv::Mat& image0, const cv::Mat& image1, const io::StereoRig& rig,
                      const io::StereoRectification& rect, const StereoFeatureOptions& o,
                      bool along_x_colour) {
@@ -290,17 +281,16 @@ StereoFeatures ExtractStereoFeatures(const cv::Mat& image0, const cv::Mat& image
     // reaches the edges of the coverage, which only one keyframe sees.
     const int block = o.dense_stride_px;
     const auto need = static_cast<std::size_t>(std::ceil(o.dense_min_valid * block * block));
-    // Which rectified pixels show each camera, along x as the disparities are.
-    const auto shows = [&](const io::RemapTables& maps, const io::Camera& camera) {
-      cv::Mat inside_x, inside_y;
-      cv::inRange(maps.map_x, -0.5, camera.width() - 0.5, inside_x);
-      cv::inRange(maps.map_y, -0.5, camera.height() - 0.5, inside_y);
-      cv::Mat inside = inside_x & inside_y;
-      if (columns) inside = inside.t();
-      if (sign < 0) cv::flip(inside, inside, 1);
-      return inside;
+    // Which rectified pixels show each camera (not a grown rectification's
+    // fill), along x as the disparities are.
+    const auto along_x = [&](const cv::Mat& shows) {
+      const cv::Mat out = columns ? cv::Mat(shows.t()) : shows;  // may share the rectification's
+      if (sign > 0) return out;
+      cv::Mat mirrored;  // never in place: the rectification is shared by threads
+      cv::flip(out, mirrored, 1);
+      return mirrored;
     };
-    const cv::Mat shows0 = shows(rect.maps0, rig.cam0), shows1 = shows(rect.maps1, rig.cam1);
+    const cv::Mat shows0 = along_x(rect.maps0.shows), shows1 = along_x(rect.maps1.shows);
     std::vector<short> found;
     for (int by = 0; by < left.rows; by += block)
       for (int bx = 0; bx < left.cols; bx += block) {
@@ -374,12 +364,7 @@ RectifiedDepth ComputeRectifiedDepth(const cv::Mat& image0, const cv::Mat& image
   // Rectified pixels that cam0 never saw (cover_input grows the rectified
   // image past a distorted border) matched the remap's black fill.
   // (PrepareAlongX made sure the remap tables exist; they have depth's size.)
-  for (int y = 0; y < depth.rows; ++y) {
-    float* z = depth.ptr<float>(y);
-    for (int x = 0; x < depth.cols; ++x)
-      if (!ShowsCamera(rectification.maps0, rig.cam0, x, y))
-        z[x] = std::numeric_limits<float>::quiet_NaN();
-  }
+  depth.setTo(std::numeric_limits<float>::quiet_NaN(), rectification.maps0.shows == 0);
   RectifiedDepth out;
   out.depth_m = depth;
   out.colour = in.colour;

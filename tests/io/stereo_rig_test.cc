@@ -89,6 +89,21 @@ TEST(StereoRig, RemapTablesPointAtTheSourcePixel) {
       EXPECT_NEAR(rect.maps1.map_y.at<float>(v, u), source->y(), 1e-3);
     }
   }
+  // `shows` marks the pixels whose source lies in the camera: in a grown
+  // rectification, not the fill beyond the distorted border.
+  const StereoRectification grown = RectifyStereo(rig, {.cover_input = true});
+  int fill = 0;
+  for (int v = 0; v < grown.rectified.height(); ++v)
+    for (int u = 0; u < grown.rectified.width(); ++u) {
+      const float x = grown.maps0.map_x.at<float>(v, u), y = grown.maps0.map_y.at<float>(v, u);
+      const bool inside = x >= -0.5f && x <= 639.5f && y >= -0.5f && y <= 399.5f;
+      ASSERT_EQ(grown.maps0.shows.at<std::uint8_t>(v, u), inside ? 255 : 0) << u << " " << v;
+      fill += inside ? 0 : 1;
+    }
+  EXPECT_GT(fill, 1000);
+  EXPECT_EQ(
+      grown.maps0.shows.at<std::uint8_t>(grown.rectified.height() / 2, grown.rectified.width() / 2),
+      255);
 }
 
 // Every pixel of both inputs, border included, lands inside the grown

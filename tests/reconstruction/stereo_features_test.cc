@@ -123,10 +123,11 @@ TEST(StereoFeatures, AGrownRectificationMeshesTheBorderButTracksOnlyTheCore) {
   EXPECT_LT(median, 0.012);
 }
 
-// A rig from elsewhere: upright cameras with the baseline along image y, so it
-// is rectified to columns, with cam1 below cam0 and above it (the images then
-// mirrored for SGBM). Rendered by the simulator's ray caster in the mock-up.
-TEST(StereoFeatures, UprightRigsRectifyToColumnsWithTheirBorder) {
+// Rigs from elsewhere: upright cameras with cam1 below or above cam0 (the
+// baseline along image y, rectified to columns), left or right of it (rows);
+// above and left, the images are mirrored for SGBM. Rendered by the
+// simulator's ray caster in the mock-up.
+TEST(StereoFeatures, RigsOfOtherLayoutsKeepCornersInTheCoreAndMeshTheBorder) {
   const sim::Chimney chimney(sim::PresetParams("mockup"), {});
   const io::Camera camera(640, 400, {383, 383, 321.5, 198.5}, io::DistortionModel::kRadTan,
                           {-0.12, 0.045, 2e-4, -1e-4});
@@ -143,21 +144,25 @@ TEST(StereoFeatures, UprightRigsRectifyToColumnsWithTheirBorder) {
         formation, key);
   };
   const cv::Mat image0 = render(world_from_cam0, 1);
-  for (const double below : {1.0, -1.0}) {
+  const std::pair<const char*, Eigen::Vector3d> layouts[] = {{"below", {0, 0.2, 0}},
+                                                             {"above", {0, -0.2, 0}},
+                                                             {"left of", {-0.2, 0, 0}},
+                                                             {"right of", {0.2, 0, 0}}};
+  for (const auto& [where, cam1_centre] : layouts) {
     io::StereoRig rig{camera, camera, Eigen::Isometry3d::Identity()};
-    rig.cam1_from_cam0.translation() =
-        Eigen::Vector3d(0, -0.2 * below, 0);  // cam1 at y = 0.2 below
+    rig.cam1_from_cam0.translation() = -cam1_centre;
     const cv::Mat image1 = render(world_from_cam0 * rig.cam1_from_cam0.inverse(), 2);
     const io::StereoRectification grown = io::RectifyStereo(rig, {.cover_input = true});
-    ASSERT_EQ(grown.axis, io::DisparityAxis::kColumns);
+    ASSERT_EQ(grown.axis,
+              cam1_centre.y() != 0 ? io::DisparityAxis::kColumns : io::DisparityAxis::kRows);
     ASSERT_GT(grown.rectified.height(), 400);
     const StereoFeatures f = ExtractStereoFeatures(image0, image1, rig, grown, {});
     GrownCheck check;
     check.Add(f, grown, world_from_cam0, chimney);
     std::printf(
-        "upright rig, cam1 %s: %zu features (range error median %.1f mm), %zu dense points "
+        "upright rig, cam1 %s cam0: %zu features (range error median %.1f mm), %zu dense points "
         "beyond the core (median %.1f mm)\n",
-        below > 0 ? "below" : "above", f.size(), 1000 * GrownCheck::Median(check.feature_errors),
+        where, f.size(), 1000 * GrownCheck::Median(check.feature_errors),
         check.border_errors.size(), 1000 * GrownCheck::Median(check.border_errors));
     EXPECT_GT(f.size(), 150u);
     EXPECT_EQ(check.corners_outside_core, 0u);

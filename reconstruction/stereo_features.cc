@@ -142,9 +142,9 @@ void FlattenInPlace(cv::Mat& image, int width, const StereoFeatureOptions& o) {
 
 // SGBM disparities (16 x px) of the along-x images, cam1 on the right, within
 // the depth limits; *d_min_out is the smallest disparity searched (values at
-// or below (d_min - 1) * 16 mean "none"), *d_max_out the largest.
+// or below (d_min - 1) * 16 mean "none").
 cv::Mat SgbmDisparity(const cv::Mat& left, const cv::Mat& right, double f, double baseline,
-                      const StereoFeatureOptions& o, int* d_min_out, int* d_max_out) {
+                      const StereoFeatureOptions& o, int* d_min_out) {
   int d_min = std::max(1, static_cast<int>(std::floor(f * baseline / o.max_depth_m)));
   int d_max = static_cast<int>(std::ceil(f * baseline / o.min_depth_m));
   // SGBM's cost grows with the disparity range, and the depth limits allow a
@@ -181,7 +181,6 @@ cv::Mat SgbmDisparity(const cv::Mat& left, const cv::Mat& right, double f, doubl
   }
 
   *d_min_out = d_min;
-  *d_max_out = d_max;
   return PaddedSgbm(left, right, d_min, d_max, o.sgbm_block_px, o);
 }
 
@@ -227,8 +226,8 @@ StereoFeatures ExtractStereoFeatures(const cv::Mat& image0, const cv::Mat& image
   cv::GaussianBlur(left, smooth, cv::Size(), o.smoothing_px);
   FlattenInPlace(in.left, in.core.width, o);
   FlattenInPlace(in.right, in.core.width, o);
-  int d_min = 0, d_max = 0;
-  const cv::Mat disparity16 = SgbmDisparity(left, right, f, baseline, o, &d_min, &d_max);
+  int d_min = 0;
+  const cv::Mat disparity16 = SgbmDisparity(left, right, f, baseline, o, &d_min);
   // Corners only in the core: a rectification grown to cover the input adds
   // the lens's distorted border, whose corners hurt the bundle adjustment
   // (mock-up ATE 2.8 -> 4.8 mm with them). Its SGBM points still reach the mesh.
@@ -343,9 +342,7 @@ RectifiedDepth ComputeRectifiedDepth(const cv::Mat& image0, const cv::Mat& image
   FlattenInPlace(in.left, in.core.width, options);
   FlattenInPlace(in.right, in.core.width, options);
   int d_min = 0;
-  int d_max = 0;
-  const cv::Mat disparity16 =
-      SgbmDisparity(in.left, in.right, in.f, in.baseline, options, &d_min, &d_max);
+  const cv::Mat disparity16 = SgbmDisparity(in.left, in.right, in.f, in.baseline, options, &d_min);
   cv::Mat disparity;
   disparity16.convertTo(disparity, CV_32F, 1.0 / 16);
   // Surfaces beyond the depth limit pile up at the smallest disparity

@@ -9,8 +9,13 @@ namespace flue::render {
 namespace {
 
 template <typename Pointer>
-void Load(const GlContext& context, const char* name, Pointer& pointer) {
+void LoadOptional(const GlContext& context, const char* name, Pointer& pointer) {
   pointer = reinterpret_cast<Pointer>(context.ProcAddress(name));
+}
+
+template <typename Pointer>
+void Load(const GlContext& context, const char* name, Pointer& pointer) {
+  LoadOptional(context, name, pointer);
   if (pointer == nullptr) {
     std::string message = "the OpenGL driver lacks ";
     message += name;
@@ -83,6 +88,19 @@ GlFunctions::GlFunctions(const GlContext& context) {
   Load(context, "glBlendEquation", BlendEquation);
   Load(context, "glBlendFuncSeparate", BlendFuncSeparate);
   Load(context, "glDrawElements", DrawElements);
+  LoadOptional(context, "glDispatchCompute", DispatchCompute);
+  LoadOptional(context, "glMemoryBarrier", MemoryBarrier);
+  LoadOptional(context, "glBindBufferBase", BindBufferBase);
+  LoadOptional(context, "glGetBufferSubData", GetBufferSubData);
+  LoadOptional(context, "glClearBufferData", ClearBufferData);
+  LoadOptional(context, "glUniform4i", Uniform4i);
+  LoadOptional(context, "glUniform1f", Uniform1f);
+  LoadOptional(context, "glGetStringi", GetStringi);
+}
+
+bool GlFunctions::HasCompute() const {
+  return DispatchCompute && MemoryBarrier && BindBufferBase && GetBufferSubData &&
+         ClearBufferData && Uniform4i && Uniform1f && GetStringi;
 }
 
 void ThrowOnGlError(const GlFunctions& gl, const char* where) {

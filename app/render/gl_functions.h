@@ -80,6 +80,17 @@ struct GlFunctions {
   PFNGLBLENDEQUATIONPROC BlendEquation = nullptr;
   PFNGLBLENDFUNCSEPARATEPROC BlendFuncSeparate = nullptr;
   PFNGLDRAWELEMENTSPROC DrawElements = nullptr;
+  // Compute shaders and storage buffers (OpenGL 4.3, the GL ray caster): nullptr
+  // where the driver lacks them, which the constructor does not reject.
+  PFNGLDISPATCHCOMPUTEPROC DispatchCompute = nullptr;
+  PFNGLMEMORYBARRIERPROC MemoryBarrier = nullptr;
+  PFNGLBINDBUFFERBASEPROC BindBufferBase = nullptr;
+  PFNGLGETBUFFERSUBDATAPROC GetBufferSubData = nullptr;
+  PFNGLCLEARBUFFERDATAPROC ClearBufferData = nullptr;
+  PFNGLUNIFORM4IPROC Uniform4i = nullptr;
+  PFNGLUNIFORM1FPROC Uniform1f = nullptr;
+  PFNGLGETSTRINGIPROC GetStringi = nullptr;
+  bool HasCompute() const;
 };
 
 // Throws flue::Error "GL error 0x... in <where>" when the context has one pending.

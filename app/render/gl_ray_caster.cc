@@ -12,20 +12,12 @@
 namespace flue::render {
 namespace {
 
-template <typename Pointer>
-void LoadCompute(const GlContext& context, const char* name, Pointer& pointer) {
-  pointer = reinterpret_cast<Pointer>(context.ProcAddress(name));
-  if (pointer == nullptr)
-    throw Error(std::string("the OpenGL driver lacks ") + name +
-                " (the GL ray caster needs OpenGL 4.3 compute shaders)");
-}
-
-bool HasExtension(const GlFunctions& gl, PFNGLGETSTRINGIPROC get_string_i, const char* name) {
+bool HasExtension(const GlFunctions& gl, const char* name) {
   GLint count = 0;
   gl.GetIntegerv(GL_NUM_EXTENSIONS, &count);
   for (GLint i = 0; i < count; ++i) {
     const auto* e =
-        reinterpret_cast<const char*>(get_string_i(GL_EXTENSIONS, static_cast<GLuint>(i)));
+        reinterpret_cast<const char*>(gl.GetStringi(GL_EXTENSIONS, static_cast<GLuint>(i)));
     if (e != nullptr && std::string(e) == name) return true;
   }
   return false;
@@ -37,14 +29,6 @@ struct GlRayCaster::State {
   explicit State(GlContext& c) : context(c), gl(c) {}
   GlContext& context;
   GlFunctions gl;
-  PFNGLDISPATCHCOMPUTEPROC DispatchCompute = nullptr;
-  PFNGLMEMORYBARRIERPROC MemoryBarrier = nullptr;
-  PFNGLBINDBUFFERBASEPROC BindBufferBase = nullptr;
-  PFNGLGETBUFFERSUBDATAPROC GetBufferSubData = nullptr;
-  PFNGLCLEARBUFFERDATAPROC ClearBufferData = nullptr;
-  PFNGLUNIFORM4IPROC Uniform4i = nullptr;
-  PFNGLUNIFORM1FPROC Uniform1f = nullptr;
-  PFNGLGETSTRINGIPROC GetStringi = nullptr;
   std::unique_ptr<ShaderProgram> program;
   // Buffers: params, defects, polylines, rays, gain, image.
   GLuint buffers[6] = {};
@@ -55,7 +39,7 @@ struct GlRayCaster::State {
     // An empty buffer still needs storage to bind.
     gl.BufferData(target, static_cast<GLsizeiptr>(std::max<std::size_t>(bytes, 16)),
                   bytes > 0 ? data : nullptr, GL_DYNAMIC_DRAW);
-    BindBufferBase(target, static_cast<GLuint>(slot), buffer);
+    gl.BindBufferBase(target, static_cast<GLuint>(slot), buffer);
   }
   struct Camera {
     int width = 0, height = 0;
@@ -68,17 +52,12 @@ struct GlRayCaster::State {
 GlRayCaster::GlRayCaster(GlContext& context) : state_(std::make_unique<State>(context)) {
   State& s = *state_;
   context.MakeCurrent();
-  LoadCompute(context, "glDispatchCompute", s.DispatchCompute);
-  LoadCompute(context, "glMemoryBarrier", s.MemoryBarrier);
-  LoadCompute(context, "glBindBufferBase", s.BindBufferBase);
-  LoadCompute(context, "glGetBufferSubData", s.GetBufferSubData);
-  LoadCompute(context, "glClearBufferData", s.ClearBufferData);
-  LoadCompute(context, "glUniform4i", s.Uniform4i);
-  LoadCompute(context, "glUniform1f", s.Uniform1f);
-  LoadCompute(context, "glGetStringi", s.GetStringi);
+  if (!s.gl.HasCompute())
+    throw Error("the OpenGL driver (" + context.description() +
+                ") lacks compute shaders, which the GL ray caster needs (OpenGL 4.3)");
   for (const char* extension : {"GL_ARB_compute_shader", "GL_ARB_shader_storage_buffer_object",
                                 "GL_ARB_gpu_shader_fp64", "GL_ARB_gpu_shader_int64"})
-    if (!HasExtension(s.gl, s.GetStringi, extension))
+    if (!HasExtension(s.gl, extension))
       throw Error(std::string("the OpenGL driver (") + context.description() + ") lacks " +
                   extension + ", which the GL ray caster needs");
   s.program = std::make_unique<ShaderProgram>(s.gl, "ray_cast.comp");
@@ -169,8 +148,8 @@ cv::Mat GlRayCaster::RenderLinear(const sim::Chimney& chimney, int camera_id,
   s.Upload(GL_UNIFORM_BUFFER, 1, s.buffers[1], defects.data(), defects.size() * sizeof(double));
   s.Upload(GL_SHADER_STORAGE_BUFFER, 2, s.buffers[2], points.data(),
            points.size() * sizeof(double));
-  s.BindBufferBase(GL_SHADER_STORAGE_BUFFER, 3, camera.rays);
-  s.BindBufferBase(GL_SHADER_STORAGE_BUFFER, 4, camera.gain);
+  s.gl.BindBufferBase(GL_SHADER_STORAGE_BUFFER, 3, camera.rays);
+  s.gl.BindBufferBase(GL_SHADER_STORAGE_BUFFER, 4, camera.gain);
   const bool use_gain = formation.vignetting && camera.has_gain;
   const std::size_t image_bytes = static_cast<std::size_t>(width) * height * 4 * sizeof(float);
   s.gl.BindBuffer(GL_SHADER_STORAGE_BUFFER, s.buffers[5]);
@@ -180,23 +159,23 @@ cv::Mat GlRayCaster::RenderLinear(const sim::Chimney& chimney, int camera_id,
     s.image_bytes = image_bytes;
   }
   const float zero = 0;
-  s.ClearBufferData(GL_SHADER_STORAGE_BUFFER, GL_R32F, GL_RED, GL_FLOAT, &zero);
-  s.BindBufferBase(GL_SHADER_STORAGE_BUFFER, 5, s.buffers[5]);
+  s.gl.ClearBufferData(GL_SHADER_STORAGE_BUFFER, GL_R32F, GL_RED, GL_FLOAT, &zero);
+  s.gl.BindBufferBase(GL_SHADER_STORAGE_BUFFER, 5, s.buffers[5]);
 
   const cv::Rect all(0, 0, width, height);
   const cv::Rect region = formation.region.empty() ? all : (formation.region & all);
   const GLuint program = s.program->id();
   s.gl.UseProgram(program);
   s.gl.Uniform1i(s.gl.GetUniformLocation(program, "width"), width);
-  s.Uniform4i(s.gl.GetUniformLocation(program, "region"), region.x, region.y, region.width,
-              region.height);
+  s.gl.Uniform4i(s.gl.GetUniformLocation(program, "region"), region.x, region.y, region.width,
+                 region.height);
   s.gl.Uniform1i(s.gl.GetUniformLocation(program, "defect_count"),
                  static_cast<int>(chimney.defects().size()));
   s.gl.Uniform1i(s.gl.GetUniformLocation(program, "use_gain"), use_gain ? 1 : 0);
 
   const double z0 = p.z_min_m;
   const int samples = std::max(1, formation.blur_samples);
-  s.Uniform1f(s.gl.GetUniformLocation(program, "weight"), 1.0f / static_cast<float>(samples));
+  s.gl.Uniform1f(s.gl.GetUniformLocation(program, "weight"), 1.0f / static_cast<float>(samples));
   for (int i = 0; i < samples; ++i) {
     const double dt = samples == 1 ? 0.0 : formation.exposure_s * ((i + 0.5) / samples - 0.5);
     const Eigen::Isometry3d pose = world_from_cam(dt);
@@ -231,14 +210,14 @@ cv::Mat GlRayCaster::RenderLinear(const sim::Chimney& chimney, int camera_id,
     for (int k = 0; k < 3; ++k) params.push_back(pose.translation()[k]);
     params.resize(40, 0.0);  // the block's 10 dvec4
     s.Upload(GL_UNIFORM_BUFFER, 0, s.buffers[0], params.data(), params.size() * sizeof(double));
-    s.DispatchCompute(static_cast<GLuint>((region.width + 7) / 8),
-                      static_cast<GLuint>((region.height + 7) / 8), 1);
-    s.MemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_BUFFER_UPDATE_BARRIER_BIT);
+    s.gl.DispatchCompute(static_cast<GLuint>((region.width + 7) / 8),
+                         static_cast<GLuint>((region.height + 7) / 8), 1);
+    s.gl.MemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_BUFFER_UPDATE_BARRIER_BIT);
   }
   std::vector<float> pixels(static_cast<std::size_t>(width) * height * 4);
   s.gl.BindBuffer(GL_SHADER_STORAGE_BUFFER, s.buffers[5]);
-  s.GetBufferSubData(GL_SHADER_STORAGE_BUFFER, 0, static_cast<GLsizeiptr>(image_bytes),
-                     pixels.data());
+  s.gl.GetBufferSubData(GL_SHADER_STORAGE_BUFFER, 0, static_cast<GLsizeiptr>(image_bytes),
+                        pixels.data());
   ThrowOnGlError(s.gl, "GlRayCaster::RenderLinear");
   cv::Mat out(height, width, CV_32FC3);
   for (int v = 0; v < height; ++v) {

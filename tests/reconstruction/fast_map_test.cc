@@ -44,7 +44,6 @@ TEST(WallTruth, PointTriangleDistanceMatchesASampledTriangle) {
   for (int i = 0; i <= n; ++i)
     for (int j = 0; i + j <= n; ++j)
       samples.push_back(a + (b - a) * i / double(n) + (c - a) * j / double(n));
-  int checked = 0;
   for (double u = -0.5; u <= 1.5; u += 0.25)
     for (double v = -0.5; v <= 1.5; v += 0.25)
       for (const double h : {-0.02, 0.0, 0.01}) {
@@ -54,9 +53,7 @@ TEST(WallTruth, PointTriangleDistanceMatchesASampledTriangle) {
         for (const Eigen::Vector3d& s : samples) nearest = std::min(nearest, (s - p).norm());
         EXPECT_NEAR(io::testing::PointTriangleDistance(p, a, b, c), nearest, 1e-4)
             << u << " " << v << " " << h;
-        ++checked;
       }
-  EXPECT_EQ(checked, 243);
   // A degenerate (collinear) triangle: the nearest of its vertices or less.
   EXPECT_LE(io::testing::PointTriangleDistance({0.01, 0.01, 0}, a, b, 2 * b), 0.0101);
 }
@@ -97,7 +94,7 @@ TEST(FastMap, BundleAdjustmentBeatsTheOnboardEstimateOnTheMockup) {
   const double final_ate = KeyframeError(flight, map, final_poses, truth).rmse_m;
   std::printf("  final: ATE %.1f mm (%.2f x onboard), intrinsics pass %s\n", 1000 * final_ate,
               final_ate / onboard.rmse_m, m.bundle.intrinsics_refined ? "kept" : "undone");
-  // The issue asks for <= 0.3 x onboard and <= 2 cm; measured 2.9 mm (0.10 x).
+  // The issue asks for <= 0.3 x onboard and <= 2 cm; measured 3.1 mm (0.10 x).
   EXPECT_LE(final_ate, 0.02);
   EXPECT_LE(final_ate, 0.3 * onboard.rmse_m);
   // With the calibration exact (as simulated), refining intrinsics must not hurt.

@@ -1,6 +1,7 @@
 #include "simulation/chimney.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include <Eigen/Geometry>
@@ -14,6 +15,12 @@ namespace {
 
 constexpr double kTwoPi = 2 * M_PI;
 constexpr double kPanelAngle = M_PI / 4;  // octagon
+// Outward normals of the octagon's panels, panel i at theta = i pi/4.
+const std::array<Eigen::Vector2d, 8> kPanelNormals = [] {
+  std::array<Eigen::Vector2d, 8> n;
+  for (int i = 0; i < 8; ++i) n[i] = {std::cos(i * kPanelAngle), std::sin(i * kPanelAngle)};
+  return n;
+}();
 // Salts keep the noise fields of different purposes independent.
 constexpr std::uint64_t kGrainSalt = 11, kTintSalt = 12, kBlotchSalt = 13, kSootSalt = 14,
                         kRustSalt = 15;
@@ -104,6 +111,7 @@ Chimney::Chimney(ChimneyParams params, std::vector<Defect> defects)
                                               (params_.element_h_m + params_.joint_m)) +
                     2;
   for (std::int64_t row = 0; row < rows; ++row) courses_.push_back(ComputeCourse(row));
+  octagon_exact_ = params_.shape == ChimneyShape::kOctagon && params_.ovality == 0;
   cos_ovality_ = std::cos(2 * params_.ovality_angle_rad);
   sin_ovality_ = std::sin(2 * params_.ovality_angle_rad);
 }
@@ -163,6 +171,7 @@ Eigen::Vector3d Chimney::PointAt(double theta, double z) const {
   return {r * std::cos(theta), r * std::sin(theta), z};
 }
 
+template <bool kAlbedo>
 WallSample Chimney::Masonry(double theta, double z) const {
   const auto& p = params_;
   const double zl = z - p.z_min_m;
@@ -176,16 +185,20 @@ WallSample Chimney::Masonry(double theta, double z) const {
     const auto panel = static_cast<int>(FastRound(theta / kPanelAngle)) % 8;
     const double t = InRadius(z) * std::tan(theta - FastRound(theta / kPanelAngle) * kPanelAngle);
     if (panel == p.rusty_panel) {
-      s.albedo =
-          Scaled({0.48f, 0.26f, 0.13f},
-                 (0.6 + 0.5 * ValueNoise(t / 0.08, z / 0.08, kRustSalt)) * Grain(p.grain, arc, z));
+      if constexpr (kAlbedo) {
+        s.albedo =
+            Scaled({0.48f, 0.26f, 0.13f}, (0.6 + 0.5 * ValueNoise(t / 0.08, z / 0.08, kRustSalt)) *
+                                              Grain(p.grain, arc, z));
+      }
       return s;
     }
     if (panel == p.door_panel && std::abs(t) < 0.46 && zl < 2.01) {
       const bool gap = std::abs(t) > 0.45 || zl > 2.0;
       s.depth_m = gap ? 0.05 : 0.03;
-      s.albedo = gap ? Eigen::Vector3f(0.1f, 0.1f, 0.1f)
-                     : Scaled({0.30f, 0.31f, 0.33f}, Grain(p.grain, arc, z));
+      if constexpr (kAlbedo) {
+        s.albedo = gap ? Eigen::Vector3f(0.1f, 0.1f, 0.1f)
+                       : Scaled({0.30f, 0.31f, 0.33f}, Grain(p.grain, arc, z));
+      }
       return s;
     }
     const double pitch = p.element_w_m + p.joint_m;
@@ -193,9 +206,10 @@ WallSample Chimney::Masonry(double theta, double z) const {
     const auto col = FloorToInt(shifted / pitch);
     if (shifted - col * pitch < p.joint_m || local_z < p.joint_m) {
       s.depth_m = p.joint_depth_m;
-      s.albedo = Scaled(mortar, Grain(p.grain, arc, z));
+      if constexpr (kAlbedo) s.albedo = Scaled(mortar, Grain(p.grain, arc, z));
       return s;
     }
+    if constexpr (!kAlbedo) return s;
     const double tint = 0.8 + 0.3 * UniformAt(panel * std::int64_t{1000} + row, col, kTintSalt);
     const double blotch = 0.85 + 0.3 * ValueNoise(t / 0.15, z / 0.15, kBlotchSalt + panel);
     s.albedo = Scaled({0.60f, 0.57f, 0.50f}, tint * blotch * Grain(p.grain, arc, z));
@@ -210,21 +224,23 @@ WallSample Chimney::Masonry(double theta, double z) const {
   const auto brick = FloorToInt(shifted / angular);
   if ((shifted - brick * angular) * r_course < p.joint_m || local_z < p.joint_m) {
     s.depth_m = p.joint_depth_m;
-    s.albedo = Scaled(mortar, Grain(p.grain, arc, z));
+    if constexpr (kAlbedo) s.albedo = Scaled(mortar, Grain(p.grain, arc, z));
     return s;
   }
+  if constexpr (!kAlbedo) return s;
   const double tint = 0.75 + 0.35 * UniformAt(row, brick % n, kTintSalt);
   s.albedo = Scaled({0.55f, 0.25f, 0.17f}, tint * Grain(p.grain, arc, z));
   return s;
 }
 
-WallSample Chimney::Surface(double theta, double z) const {
+template <bool kAlbedo>
+WallSample Chimney::Sample(double theta, double z) const {
   theta = WrapAngle(theta);
   const auto& p = params_;
   if (p.plain_white) return {0.0, Eigen::Vector3f(0.8f, 0.8f, 0.8f)};
-  WallSample s = Masonry(theta, z);
+  WallSample s = Masonry<kAlbedo>(theta, z);
   const double radius = MeanRadius(z);
-  if (p.soot) {
+  if (kAlbedo && p.soot) {
     const double amount = std::min(1.0, 0.3 + (z - p.z_min_m) / 8);
     s.albedo *= static_cast<float>(1 - 0.55 * amount *
                                            ValueNoise(theta * radius / 0.8, z / 0.8, kSootSalt));
@@ -236,7 +252,8 @@ WallSample Chimney::Surface(double theta, double z) const {
     const bool rung = std::abs(ds) < 0.2 && zl - 0.3 * FastFloor(zl / 0.3) < 0.025;
     if (rail || rung) {
       s.depth_m = rail ? -0.10 : -0.08;
-      s.albedo = Scaled({0.33f, 0.34f, 0.36f}, Grain(p.grain, theta * radius, z));
+      if constexpr (kAlbedo)
+        s.albedo = Scaled({0.33f, 0.34f, 0.36f}, Grain(p.grain, theta * radius, z));
       return s;
     }
   }
@@ -251,12 +268,12 @@ WallSample Chimney::Surface(double theta, double z) const {
       case DefectType::kCrack:
         if (DistanceToPolyline(at, d.polyline) < d.width_m / 2) {
           s.depth_m += d.depth_m;
-          s.albedo *= 0.25f;
+          if constexpr (kAlbedo) s.albedo *= 0.25f;
         }
         break;
       case DefectType::kMissingBrick:
         s.depth_m = d.depth_m;
-        s.albedo = Scaled({0.35f, 0.30f, 0.27f}, Grain(p.grain, at.x(), z));
+        if constexpr (kAlbedo) s.albedo = Scaled({0.35f, 0.30f, 0.27f}, Grain(p.grain, at.x(), z));
         break;
       case DefectType::kSpalling: {
         const double ea = (d.theta_max - d.theta_min) / 2, ez = (d.z_max - d.z_min) / 2;
@@ -264,7 +281,8 @@ WallSample Chimney::Surface(double theta, double z) const {
             std::pow((t - d.centre.x()) / ea, 2) + std::pow((z - d.centre.y()) / ez, 2);
         if (q < 1) {
           s.depth_m = d.depth_m * (0.6 + 0.4 * ValueNoise(at.x() / 0.02, z / 0.02, d.id));
-          s.albedo = Scaled({0.78f, 0.72f, 0.64f}, Grain(p.grain, at.x(), z));
+          if constexpr (kAlbedo)
+            s.albedo = Scaled({0.78f, 0.72f, 0.64f}, Grain(p.grain, at.x(), z));
         }
         break;
       }
@@ -273,10 +291,41 @@ WallSample Chimney::Surface(double theta, double z) const {
   return s;
 }
 
-std::optional<WallHit> Chimney::Intersect(const Eigen::Vector3d& o,
-                                          const Eigen::Vector3d& d) const {
+WallSample Chimney::Surface(double theta, double z) const { return Sample<true>(theta, z); }
+
+double Chimney::Depth(double theta, double z) const { return Sample<false>(theta, z).depth_m; }
+
+bool Chimney::OctagonExit(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double* range,
+                          double* slope, int* panel) const {
+  // Panel i is the plane n_i . (x, y) = InRadius(z), n_i at i pi/4; from inside, the ray leaves
+  // through the nearest plane it moves towards. Compared as fractions: one division.
+  const auto& p = params_;
+  const double k = (p.inradius_top_m - p.inradius_bottom_m) / p.full_height_m;
+  const double r_origin = InRadius(o.z());
+  double best_num = 0, best_den = 0;
+  *panel = -1;
+  for (int i = 0; i < 8; ++i) {
+    const Eigen::Vector2d& n = kPanelNormals[i];
+    const double den = n.x() * d.x() + n.y() * d.y() - k * d.z();
+    if (den <= 0) continue;
+    const double num = r_origin - (n.x() * o.x() + n.y() * o.y());
+    if (*panel < 0 || num * best_den < best_num * den) {
+      best_num = num;
+      best_den = den;
+      *panel = i;
+    }
+  }
+  if (*panel < 0 || best_num <= 0) return false;
+  *range = best_num / best_den;
+  // d/ds (rho - InRadius / cos phi) at the wall, where cos phi = InRadius / rho.
+  const Eigen::Vector3d hit = o + *range * d;
+  *slope = best_den * std::sqrt(hit.x() * hit.x() + hit.y() * hit.y()) / InRadius(hit.z());
+  return true;
+}
+
+bool Chimney::ShapeExit(const Eigen::Vector3d& o, const Eigen::Vector3d& d, RayHint* hint,
+                        double* range, double* slope) const {
   const double a = d.x() * d.x() + d.y() * d.y();
-  if (a < 1e-12) return std::nullopt;
   const double b = 2 * (o.x() * d.x() + o.y() * d.y());
   const double c0 = o.x() * o.x() + o.y() * o.y();
   // Where the ray leaves a cylinder of radius r (from inside: the larger root).
@@ -284,20 +333,33 @@ std::optional<WallHit> Chimney::Intersect(const Eigen::Vector3d& o,
     const double disc = b * b - 4 * a * (c0 - r * r);
     return disc < 0 ? -1.0 : (-b + std::sqrt(disc)) / (2 * a);
   };
-  // Residual of the base shape along the ray, solved by the secant method from
-  // two cylinder exits: the mean radius, then the radius found there (already
-  // second-order close for a smooth wall).
+  // Residual of the base shape along the ray, solved by the secant method.
   double radius_there = 0;
   auto residual = [&](double s) {
     const Eigen::Vector3d p = o + s * d;
     radius_there = BaseRadiusXY(p.x(), p.y(), p.z());
     return std::sqrt(p.x() * p.x() + p.y() * p.y()) - radius_there;
   };
-  double s0 = cylinder_exit(MeanRadius(std::clamp(o.z(), params_.z_min_m, params_.z_max_m)));
-  if (s0 < 0) return std::nullopt;
-  double g0 = residual(s0);
-  double s1 = cylinder_exit(radius_there);
-  if (s1 < 0 || s1 == s0) s1 = s0 + 0.01;
+  const bool from_hint = hint != nullptr && hint->range_m > 0 && hint->slope > 0;
+  double s0 = 0, g0 = 0, s1 = 0;
+  if (from_hint) {
+    // From the neighbouring rays: their exits extrapolated, then a Newton step with their slope.
+    s0 = hint->previous_range_m > 0 ? 2 * hint->range_m - hint->previous_range_m : hint->range_m;
+    g0 = residual(s0);
+    s1 = s0 - g0 / hint->slope;
+    if (s1 == s0) s1 = s0 + 1e-6;
+  } else {
+    // From two cylinder exits: the mean radius, then the radius found there (already
+    // second-order close for a smooth wall).
+    s0 = cylinder_exit(MeanRadius(std::clamp(o.z(), params_.z_min_m, params_.z_max_m)));
+    if (s0 < 0) {
+      if (hint != nullptr) *hint = {};
+      return false;
+    }
+    g0 = residual(s0);
+    s1 = cylinder_exit(radius_there);
+    if (s1 < 0 || s1 == s0) s1 = s0 + 0.01;
+  }
   double g1 = residual(s1);
   for (int i = 0; i < 12 && std::abs(g1) > 1e-8 && g1 != g0; ++i) {
     const double s2 = s1 - g1 * (s1 - s0) / (g1 - g0);
@@ -306,13 +368,35 @@ std::optional<WallHit> Chimney::Intersect(const Eigen::Vector3d& o,
     s1 = s2;
     g1 = residual(s1);
   }
-  const double s_base = s1;
+  if (from_hint && !(s1 > 0 && std::abs(g1) <= 1e-8)) {
+    // Across a kink of the shape the neighbours mislead: start afresh.
+    *hint = {};
+    return ShapeExit(o, d, hint, range, slope);
+  }
+  *range = s1;
+  *slope = g1 != g0 ? (g1 - g0) / (s1 - s0) : 0;
+  if (hint != nullptr) {
+    hint->previous_range_m = hint->range_m;
+    hint->range_m = *range;
+    hint->slope = *slope;
+  }
+  return true;
+}
+
+std::optional<WallHit> Chimney::Intersect(const Eigen::Vector3d& o, const Eigen::Vector3d& d,
+                                          RayHint* hint) const {
+  const double a = d.x() * d.x() + d.y() * d.y();
+  double s_base = 0, base_slope = 0;
+  int panel = -1;
+  const bool ok = a >= 1e-12 && (octagon_exact_ ? OctagonExit(o, d, &s_base, &base_slope, &panel)
+                                                : ShapeExit(o, d, hint, &s_base, &base_slope));
+  if (!ok) return std::nullopt;
   Eigen::Vector3d p = o + s_base * d;
   double theta = WrapAngle(std::atan2(p.y(), p.x()));
   Eigen::Vector3d normal;
   if (params_.shape == ChimneyShape::kOctagon) {
-    const double centre = FastRound(theta / kPanelAngle) * kPanelAngle;
-    normal = -Eigen::Vector3d(std::cos(centre), std::sin(centre), 0);
+    if (panel < 0) panel = static_cast<int>(FastRound(theta / kPanelAngle)) % 8;
+    normal = -Eigen::Vector3d(kPanelNormals[panel].x(), kPanelNormals[panel].y(), 0);
   } else {
     normal = -Eigen::Vector3d(p.x(), p.y(), 0).normalized();
   }
@@ -320,7 +404,7 @@ std::optional<WallHit> Chimney::Intersect(const Eigen::Vector3d& o,
   // the slope of the base residual from the secant. Where the moved point has
   // another depth the ray met the side of a step (a joint's edge, a ladder
   // rail): bisect f(s) = rho - base - depth between the two points for it.
-  const double slope = std::max(0.2, g1 != g0 ? (g1 - g0) / (s1 - s0) : std::abs(d.dot(normal)));
+  const double slope = std::max(0.2, base_slope != 0 ? base_slope : std::abs(d.dot(normal)));
   WallSample sample = Surface(theta, p.z());
   if (sample.depth_m != 0) {
     const double s_moved = s_base + sample.depth_m / slope;
@@ -332,30 +416,21 @@ std::optional<WallHit> Chimney::Intersect(const Eigen::Vector3d& o,
       theta = theta_moved;
       sample = there;
     } else {
-      auto f = [&](double s, WallSample* out) {
+      auto f = [&](double s) {
         const Eigen::Vector3d q = o + s * d;
         const double th = WrapAngle(std::atan2(q.y(), q.x()));
-        *out = Surface(th, q.z());
         return std::sqrt(q.x() * q.x() + q.y() * q.y()) - BaseRadiusXY(q.x(), q.y(), q.z()) -
-               out->depth_m;
+               Depth(th, q.z());
       };
       // Free space before the wall (f < 0), material after it.
       double lo = std::min(s_base, s_moved), hi = std::max(s_base, s_moved);
-      WallSample at_hi;
-      f(hi, &at_hi);
       for (int i = 0; i < 10; ++i) {  // 1/1024 of the step: ~10 um
         const double mid = 0.5 * (lo + hi);
-        WallSample at_mid;
-        if (f(mid, &at_mid) < 0) {
-          lo = mid;
-        } else {
-          hi = mid;
-          at_hi = at_mid;
-        }
+        (f(mid) < 0 ? lo : hi) = mid;
       }
       p = o + hi * d;
       theta = WrapAngle(std::atan2(p.y(), p.x()));
-      sample = at_hi;
+      sample = Surface(theta, p.z());
     }
   }
   const double s = (p - o).dot(d);

@@ -77,6 +77,14 @@ struct WallHit {
   Eigen::Vector3f albedo;
 };
 
+// What the ray caster knows from the rays before this one in an image row: where they left the
+// base shape and how fast the residual changed there (a start for the next ray's search).
+struct RayHint {
+  double range_m = 0;  // 0: none
+  double previous_range_m = 0;
+  double slope = 0;
+};
+
 class Chimney {
  public:
   Chimney(ChimneyParams params, std::vector<Defect> defects);
@@ -95,11 +103,15 @@ class Chimney {
     return BaseRadius(theta, z) + Surface(theta, z).depth_m;
   }
   WallSample Surface(double theta, double z) const;
+  // Surface(theta, z).depth_m without the albedo (the ray caster's search for a relief step).
+  double Depth(double theta, double z) const;
   Eigen::Vector3d PointAt(double theta, double z) const;
 
   // First wall point along a ray from inside (dir unit length); nullopt when the
-  // ray leaves through the open top or bottom.
-  std::optional<WallHit> Intersect(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir) const;
+  // ray leaves through the open top or bottom. `hint`, when given, is read as the
+  // previous ray's in a row and updated (the same hit to ~10 nm, found faster).
+  std::optional<WallHit> Intersect(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir,
+                                   RayHint* hint = nullptr) const;
 
  private:
   // One course of bricks: a whole number of bricks around the circumference.
@@ -108,12 +120,23 @@ class Chimney {
     std::int64_t bricks = 8;
     double angular = 1;
   };
+  // Where the ray leaves the base shape (range along it, d/ds of the radial residual there):
+  // exactly for an octagon without ovality, by the secant method otherwise.
+  bool OctagonExit(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double* range, double* slope,
+                   int* panel) const;
+  bool ShapeExit(const Eigen::Vector3d& o, const Eigen::Vector3d& d, RayHint* hint, double* range,
+                 double* slope) const;
   Course CourseAt(std::int64_t row) const;  // from courses_ inside the section
   Course ComputeCourse(std::int64_t row) const;
+  // kAlbedo false: the depth only (the albedo is left unset).
+  template <bool kAlbedo>
+  WallSample Sample(double theta, double z) const;
+  template <bool kAlbedo>
   WallSample Masonry(double theta, double z) const;
 
   ChimneyParams params_;
   std::vector<Defect> defects_;
+  bool octagon_exact_ = false;
   double mean_factor_ = 1.0;                  // MeanRadius / inradius for the shape
   double cos_ovality_ = 1, sin_ovality_ = 0;  // of 2 * ovality_angle
   std::vector<Course> courses_;

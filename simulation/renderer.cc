@@ -53,8 +53,9 @@ namespace {
 
 // Radiance reaching the camera along one ray (albedo times LED irradiance), RGB.
 Eigen::Vector3f Shade(const Chimney& chimney, const Eigen::Vector3d& origin,
-                      const Eigen::Vector3d& dir, const ImageFormation& f) {
-  const auto hit = chimney.Intersect(origin, dir);
+                      const Eigen::Vector3d& dir, const ImageFormation& f,
+                      RayHint* hint = nullptr) {
+  const auto hit = chimney.Intersect(origin, dir, hint);
   if (!hit) return Eigen::Vector3f::Zero();
   const double cos_incidence = std::abs(dir.dot(hit->normal));
   const double e = f.led_power * cos_incidence / (hit->range_m * hit->range_m) + f.ambient;
@@ -73,10 +74,11 @@ void RenderOnce(const Chimney& chimney, const RayTable& rays,
     for (int v = range.start; v < range.end; ++v) {
       auto* row = out.ptr<cv::Vec3f>(v);
       const float* g = f.vignetting && !gain.empty() ? gain.ptr<float>(v) : nullptr;
+      RayHint hint;  // along the row
       for (int u = region.x; u < region.x + region.width; ++u) {
         Eigen::Vector3f radiance = Eigen::Vector3f::Zero();
         if (n == 1) {
-          radiance = Shade(chimney, origin, rotation * rays.At(u, v).cast<double>(), f);
+          radiance = Shade(chimney, origin, rotation * rays.At(u, v).cast<double>(), f, &hint);
         } else {
           for (int j = 0; j < n; ++j) {
             for (int i = 0; i < n; ++i) {

@@ -15,6 +15,7 @@ namespace {
 
 constexpr double kTwoPi = 2 * M_PI;
 constexpr double kPanelAngle = M_PI / 4;  // octagon
+constexpr double kPanelsPerRadian = 4 / M_PI;
 // Outward normals of the octagon's panels, panel i at theta = i pi/4.
 const std::array<Eigen::Vector2d, 8> kPanelNormals = [] {
   std::array<Eigen::Vector2d, 8> n;
@@ -25,8 +26,9 @@ const std::array<Eigen::Vector2d, 8> kPanelNormals = [] {
 constexpr std::uint64_t kGrainSalt = 11, kTintSalt = 12, kBlotchSalt = 13, kSootSalt = 14,
                         kRustSalt = 15;
 
+constexpr double kInvTwoPi = 1 / kTwoPi;
 // Angles here come from atan2 or small offsets of it: a floor is enough (fmod is slow).
-double WrapAngle(double theta) { return theta - kTwoPi * FastFloor(theta / kTwoPi); }
+double WrapAngle(double theta) { return theta - kTwoPi * FastFloor(theta * kInvTwoPi); }
 
 // Signed difference a - b wrapped to [-pi, pi).
 double AngleDiff(double a, double b) { return WrapAngle(a - b + M_PI) - M_PI; }
@@ -102,18 +104,49 @@ ChimneyParams PresetParams(const std::string& name) {
 
 Chimney::Chimney(ChimneyParams params, std::vector<Defect> defects)
     : params_(std::move(params)), defects_(std::move(defects)) {
-  if (params_.shape == ChimneyShape::kOctagon) {
+  const auto& p = params_;
+  if (p.shape == ChimneyShape::kOctagon) {
     // Mean of sec(phi) over one panel, |phi| <= pi/8.
     const double h = M_PI / 8;
     mean_factor_ = std::log(1 / std::cos(h) + std::tan(h)) / h;
   }
-  const auto rows = static_cast<std::int64_t>((params_.z_max_m - params_.z_min_m) /
-                                              (params_.element_h_m + params_.joint_m)) +
-                    2;
+  octagon_exact_ = p.shape == ChimneyShape::kOctagon && p.ovality == 0;
+  cos_ovality_ = std::cos(2 * p.ovality_angle_rad);
+  sin_ovality_ = std::sin(2 * p.ovality_angle_rad);
+  radius_per_m_ = (p.inradius_top_m - p.inradius_bottom_m) / p.full_height_m;
+  rows_per_m_ = 1 / (p.element_h_m + p.joint_m);
+  const auto rows = static_cast<std::int64_t>((p.z_max_m - p.z_min_m) * rows_per_m_) + 2;
   for (std::int64_t row = 0; row < rows; ++row) courses_.push_back(ComputeCourse(row));
-  octagon_exact_ = params_.shape == ChimneyShape::kOctagon && params_.ovality == 0;
-  cos_ovality_ = std::cos(2 * params_.ovality_angle_rad);
-  sin_ovality_ = std::sin(2 * params_.ovality_angle_rad);
+  IndexDefects();
+}
+
+void Chimney::IndexDefects() {
+  defect_cells_.clear();
+  if (defects_.size() > 64) return;  // Surface tests each defect
+  const auto& p = params_;
+  cell_rows_ = std::max(1, static_cast<int>(std::ceil((p.z_max_m - p.z_min_m) / kCellM)));
+  defect_cells_.assign(static_cast<std::size_t>(cell_rows_) * kCellColumns, 0);
+  for (std::size_t i = 0; i < defects_.size(); ++i) {
+    const Defect& d = defects_[i];
+    // A cell more on every side: a point on the box's edge may round into the next cell.
+    const int r0 = std::max(0, CellRow(d.z_min) - 1);
+    const int r1 = std::min(cell_rows_ - 1, CellRow(d.z_max) + 1);
+    // Columns of the bounding box, which may reach across theta = 0.
+    const auto c0 = FloorToInt(d.theta_min * (kCellColumns / kTwoPi)) - 1;
+    const auto c1 = FloorToInt(d.theta_max * (kCellColumns / kTwoPi)) + 1;
+    for (int r = r0; r <= r1; ++r) {
+      for (auto c = c0; c <= std::min(c1, c0 + kCellColumns - 1); ++c) {
+        const auto wrapped = ((c % kCellColumns) + kCellColumns) % kCellColumns;
+        defect_cells_[static_cast<std::size_t>(r) * kCellColumns + wrapped] |= std::uint64_t{1}
+                                                                               << i;
+      }
+    }
+  }
+}
+
+int Chimney::CellRow(double z) const {
+  return static_cast<int>(
+      std::clamp<std::int64_t>(FloorToInt((z - params_.z_min_m) / kCellM), -1, cell_rows_));
 }
 
 double Chimney::BaseRadiusXY(double x, double y, double z) const {
@@ -133,17 +166,14 @@ double Chimney::BaseRadiusXY(double x, double y, double z) const {
   return r;
 }
 
-double Chimney::InRadius(double z) const {
-  const auto& p = params_;
-  return p.inradius_bottom_m + (p.inradius_top_m - p.inradius_bottom_m) * z / p.full_height_m;
-}
+double Chimney::InRadius(double z) const { return params_.inradius_bottom_m + radius_per_m_ * z; }
 
 double Chimney::MeanRadius(double z) const { return InRadius(z) * mean_factor_; }
 
 double Chimney::BaseRadius(double theta, double z) const {
   double r = InRadius(z);
   if (params_.shape == ChimneyShape::kOctagon) {
-    const double phi = theta - FastRound(theta / kPanelAngle) * kPanelAngle;
+    const double phi = theta - FastRound(theta * kPanelsPerRadian) * kPanelAngle;
     r /= std::cos(phi);
   }
   if (params_.ovality != 0)
@@ -163,6 +193,7 @@ Chimney::Course Chimney::ComputeCourse(std::int64_t row) const {
   c.bricks =
       std::max<std::int64_t>(8, std::llround(kTwoPi * c.radius / (p.element_w_m + p.joint_m)));
   c.angular = kTwoPi / static_cast<double>(c.bricks);
+  c.per_radian = static_cast<double>(c.bricks) / kTwoPi;
   return c;
 }
 
@@ -179,11 +210,12 @@ WallSample Chimney::Masonry(double theta, double z) const {
   WallSample s;
   const Eigen::Vector3f mortar(0.72f, 0.70f, 0.64f);
   const double row_h = p.element_h_m + p.joint_m;
-  const auto row = FloorToInt(zl / row_h);
+  const auto row = FloorToInt(zl * rows_per_m_);
   const double local_z = zl - row * row_h;
   if (p.masonry == Masonry::kStonework) {
-    const auto panel = static_cast<int>(FastRound(theta / kPanelAngle)) % 8;
-    const double t = InRadius(z) * std::tan(theta - FastRound(theta / kPanelAngle) * kPanelAngle);
+    const double nearest = FastRound(theta * kPanelsPerRadian);
+    const auto panel = static_cast<int>(nearest) % 8;
+    const double t = InRadius(z) * std::tan(theta - nearest * kPanelAngle);
     if (panel == p.rusty_panel) {
       if constexpr (kAlbedo) {
         s.albedo =
@@ -221,14 +253,15 @@ WallSample Chimney::Masonry(double theta, double z) const {
   const std::int64_t n = course.bricks;
   const double angular = course.angular;
   const double shifted = theta + (row % 2 ? angular / 2 : 0);
-  const auto brick = FloorToInt(shifted / angular);
+  const auto brick = FloorToInt(shifted * course.per_radian);
   if ((shifted - brick * angular) * r_course < p.joint_m || local_z < p.joint_m) {
     s.depth_m = p.joint_depth_m;
     if constexpr (kAlbedo) s.albedo = Scaled(mortar, Grain(p.grain, arc, z));
     return s;
   }
   if constexpr (!kAlbedo) return s;
-  const double tint = 0.75 + 0.35 * UniformAt(row, brick % n, kTintSalt);
+  // theta is wrapped, so 0 <= brick <= n (n: the half brick past the seam is brick 0).
+  const double tint = 0.75 + 0.35 * UniformAt(row, brick >= n ? brick - n : brick, kTintSalt);
   s.albedo = Scaled({0.55f, 0.25f, 0.17f}, tint * Grain(p.grain, arc, z));
   return s;
 }
@@ -241,15 +274,15 @@ WallSample Chimney::Sample(double theta, double z) const {
   WallSample s = Masonry<kAlbedo>(theta, z);
   const double radius = MeanRadius(z);
   if (kAlbedo && p.soot) {
-    const double amount = std::min(1.0, 0.3 + (z - p.z_min_m) / 8);
-    s.albedo *= static_cast<float>(1 - 0.55 * amount *
-                                           ValueNoise(theta * radius / 0.8, z / 0.8, kSootSalt));
+    const double amount = std::min(1.0, 0.3 + (z - p.z_min_m) * 0.125);
+    s.albedo *= static_cast<float>(
+        1 - 0.55 * amount * ValueNoise(theta * radius * 1.25, z * 1.25, kSootSalt));  // 0.8 m
   }
   if (p.ladder_theta_rad) {
     const double ds = AngleDiff(theta, *p.ladder_theta_rad) * radius;
     const bool rail = std::abs(std::abs(ds) - 0.2) < 0.02;
     const double zl = z - p.z_min_m;
-    const bool rung = std::abs(ds) < 0.2 && zl - 0.3 * FastFloor(zl / 0.3) < 0.025;
+    const bool rung = std::abs(ds) < 0.2 && zl - 0.3 * FastFloor(zl * (1 / 0.3)) < 0.025;
     if (rail || rung) {
       s.depth_m = rail ? -0.10 : -0.08;
       if constexpr (kAlbedo)
@@ -257,7 +290,20 @@ WallSample Chimney::Sample(double theta, double z) const {
       return s;
     }
   }
-  for (const Defect& d : defects_) {
+  // The defects whose bounding boxes touch this cell of the wall (all without the index).
+  std::uint64_t near = ~std::uint64_t{0};
+  if (!defect_cells_.empty()) {
+    const int row = std::clamp(CellRow(z), 0, cell_rows_ - 1);
+    const auto column =
+        std::min<std::int64_t>(FloorToInt(theta * (kCellColumns / kTwoPi)), kCellColumns - 1);
+    near = defect_cells_[static_cast<std::size_t>(row) * kCellColumns + column];
+  }
+  for (std::size_t i = 0; i < defects_.size(); ++i) {
+    if (i < 64) {
+      if ((near >> i) == 0) break;
+      if (((near >> i) & 1) == 0) continue;
+    }
+    const Defect& d = defects_[i];
     // A defect may reach across theta = 0 (theta_min < 0 or theta_max > 2 pi).
     double t = theta;
     if (t > d.theta_max) t -= kTwoPi;
@@ -299,8 +345,7 @@ bool Chimney::OctagonExit(const Eigen::Vector3d& o, const Eigen::Vector3d& d, do
                           double* slope, int* panel) const {
   // Panel i is the plane n_i . (x, y) = InRadius(z), n_i at i pi/4; from inside, the ray leaves
   // through the nearest plane it moves towards. Compared as fractions: one division.
-  const auto& p = params_;
-  const double k = (p.inradius_top_m - p.inradius_bottom_m) / p.full_height_m;
+  const double k = radius_per_m_;
   const double r_origin = InRadius(o.z());
   double best_num = 0, best_den = 0;
   *panel = -1;
@@ -395,7 +440,7 @@ std::optional<WallHit> Chimney::Intersect(const Eigen::Vector3d& o, const Eigen:
   double theta = WrapAngle(std::atan2(p.y(), p.x()));
   Eigen::Vector3d normal;
   if (params_.shape == ChimneyShape::kOctagon) {
-    if (panel < 0) panel = static_cast<int>(FastRound(theta / kPanelAngle)) % 8;
+    if (panel < 0) panel = static_cast<int>(FastRound(theta * kPanelsPerRadian)) % 8;
     normal = -Eigen::Vector3d(kPanelNormals[panel].x(), kPanelNormals[panel].y(), 0);
   } else {
     normal = -Eigen::Vector3d(p.x(), p.y(), 0).normalized();

@@ -119,6 +119,7 @@ class Chimney {
     double radius = 1;
     std::int64_t bricks = 8;
     double angular = 1;
+    double per_radian = 1;  // 1 / angular
   };
   // Where the ray leaves the base shape (range along it, d/ds of the radial residual there):
   // exactly for an octagon without ovality, by the secant method otherwise.
@@ -133,13 +134,22 @@ class Chimney {
   WallSample Sample(double theta, double z) const;
   template <bool kAlbedo>
   WallSample Masonry(double theta, double z) const;
+  // A grid over (theta, z) with a bit per defect whose bounding box touches the cell.
+  static constexpr int kCellColumns = 64;
+  static constexpr double kCellM = 0.25;
+  void IndexDefects();
+  int CellRow(double z) const;  // -1 below the section, cell_rows_ above it
 
   ChimneyParams params_;
   std::vector<Defect> defects_;
   bool octagon_exact_ = false;
+  double radius_per_m_ = 0;                   // of InRadius along z
+  double rows_per_m_ = 1;                     // courses of masonry
   double mean_factor_ = 1.0;                  // MeanRadius / inradius for the shape
   double cos_ovality_ = 1, sin_ovality_ = 0;  // of 2 * ovality_angle
   std::vector<Course> courses_;
+  std::vector<std::uint64_t> defect_cells_;  // empty: more than 64 defects
+  int cell_rows_ = 0;
 };
 
 // Random defects of every type, placed on the wall with `seed`.

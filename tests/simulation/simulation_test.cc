@@ -197,6 +197,83 @@ TEST(Simulator, RaysHitTheWallWhereTheCameraModelProjects) {
   EXPECT_LT(worst, 1e-3);
 }
 
+// The ray caster's faster searches find the hits of the plain one: the octagon's exit
+// plane against the secant search (the same octagon with a vanishing ovality takes that
+// path), and the secant search started from the row's previous rays against a fresh one.
+TEST(Chimney, FastIntersectionsFindThePlainSearchesHits) {
+  for (const char* preset : {"mockup", "industrial"}) {
+    SCOPED_TRACE(preset);
+    const Scene scene(preset, 480, 300);
+    ChimneyParams nearly = scene.chimney.params();
+    nearly.ovality = nearly.ovality == 0 ? 1e-15 : nearly.ovality;
+    const Chimney secant(nearly, scene.chimney.defects());
+    const RayTable rays(scene.rig[0].camera);
+    double worst = 0;
+    int hits = 0, other_albedo = 0;
+    for (double t : {0.5, 3.0, 7.5}) {
+      const Eigen::Isometry3d world_from_cam = scene.WorldFromCam(0, t);
+      for (int v = 0; v < 300; v += 7) {
+        RayHint hint;
+        for (int u = 0; u < 480; ++u) {
+          const Eigen::Vector3d dir = world_from_cam.linear() * rays.At(u, v).cast<double>();
+          const auto fast = scene.chimney.Intersect(world_from_cam.translation(), dir, &hint);
+          const auto plain = secant.Intersect(world_from_cam.translation(), dir);
+          ASSERT_EQ(fast.has_value(), plain.has_value()) << u << ", " << v;
+          if (!fast) continue;
+          ++hits;
+          worst = std::max(worst, (fast->point - plain->point).norm());
+          // Smooth albedo fields move by a float's last bit; a texture cell or a joint would
+          // change it by far more.
+          other_albedo += (fast->albedo - plain->albedo).cwiseAbs().maxCoeff() > 1e-5f;
+        }
+      }
+    }
+    // The searches stop within 10 nm of the wall (the relief's bisection: 1/1024 of its step).
+    EXPECT_LT(worst, 20e-6);
+    EXPECT_LE(other_albedo, hits / 10000) << other_albedo << " of " << hits;
+    EXPECT_GT(hits, 30000);
+  }
+}
+
+// The grid that finds the defects near a wall point changes no sample: the same defects
+// with 60 more beyond the section (too many to index) give the same wall, near every
+// defect and across the seam.
+TEST(Chimney, DefectIndexChangesNoSample) {
+  for (const char* preset : {"mockup", "industrial"}) {
+    SCOPED_TRACE(preset);
+    const ChimneyParams params = PresetParams(preset);
+    std::vector<Defect> defects = GenerateDefects(params, 9, 3);
+    Defect seam = defects[1];  // one across theta = 0
+    seam.id = 10;
+    const double half = (seam.theta_max - seam.theta_min) / 2;
+    seam.theta_min = -half;
+    seam.theta_max = half;
+    seam.centre.x() = 0;
+    defects.push_back(seam);
+    std::vector<Defect> padded = defects;
+    for (int i = 0; i < 60; ++i) {
+      Defect far = defects[0];
+      far.z_min += 100;
+      far.z_max += 100;
+      padded.push_back(far);
+    }
+    const Chimney indexed(params, defects), plain(params, padded);
+    int differ = 0, samples = 0;
+    for (const Defect& d : defects) {
+      const double dt = d.theta_max - d.theta_min, dz = d.z_max - d.z_min;
+      for (int i = -20; i <= 220; ++i) {
+        for (int j = -20; j <= 220; ++j) {
+          const double theta = d.theta_min + dt * i / 200.0, z = d.z_min + dz * j / 200.0;
+          const WallSample a = indexed.Surface(theta, z), b = plain.Surface(theta, z);
+          differ += a.depth_m != b.depth_m || a.albedo != b.albedo;
+          ++samples;
+        }
+      }
+    }
+    EXPECT_EQ(differ, 0) << "of " << samples;
+  }
+}
+
 TEST(Simulator, VignettingInAWhiteWallMatchesTheGroundTruthModel) {
   TempDir temp;
   SimulateOptions options;

@@ -437,7 +437,7 @@ std::optional<WallHit> Chimney::Intersect(const Eigen::Vector3d& o, const Eigen:
                                                 : ShapeExit(o, d, hint, &s_base, &base_slope));
   if (!ok) return std::nullopt;
   Eigen::Vector3d p = o + s_base * d;
-  double theta = WrapAngle(std::atan2(p.y(), p.x()));
+  double theta = WrapAngle(FastAtan2(p.y(), p.x()));
   Eigen::Vector3d normal;
   if (params_.shape == ChimneyShape::kOctagon) {
     if (panel < 0) panel = static_cast<int>(FastRound(theta * kPanelsPerRadian)) % 8;
@@ -454,7 +454,7 @@ std::optional<WallHit> Chimney::Intersect(const Eigen::Vector3d& o, const Eigen:
   if (sample.depth_m != 0) {
     const double s_moved = s_base + sample.depth_m / slope;
     const Eigen::Vector3d moved = o + s_moved * d;
-    const double theta_moved = WrapAngle(std::atan2(moved.y(), moved.x()));
+    const double theta_moved = WrapAngle(FastAtan2(moved.y(), moved.x()));
     const WallSample there = Surface(theta_moved, moved.z());
     if (there.depth_m == sample.depth_m) {
       p = moved;
@@ -463,7 +463,7 @@ std::optional<WallHit> Chimney::Intersect(const Eigen::Vector3d& o, const Eigen:
     } else {
       auto f = [&](double s) {
         const Eigen::Vector3d q = o + s * d;
-        const double th = WrapAngle(std::atan2(q.y(), q.x()));
+        const double th = WrapAngle(FastAtan2(q.y(), q.x()));
         return std::sqrt(q.x() * q.x() + q.y() * q.y()) - BaseRadiusXY(q.x(), q.y(), q.z()) -
                Depth(th, q.z());
       };
@@ -474,7 +474,7 @@ std::optional<WallHit> Chimney::Intersect(const Eigen::Vector3d& o, const Eigen:
         (f(mid) < 0 ? lo : hi) = mid;
       }
       p = o + hi * d;
-      theta = WrapAngle(std::atan2(p.y(), p.x()));
+      theta = WrapAngle(FastAtan2(p.y(), p.x()));
       sample = Surface(theta, p.z());
     }
   }

@@ -19,6 +19,29 @@ inline double FastFloor(double x) { return static_cast<double>(FloorToInt(x)); }
 // Halfway cases away from zero, as std::round.
 inline double FastRound(double x) { return x < 0 ? -FastFloor(-x + 0.5) : FastFloor(x + 0.5); }
 
+// atan2 to 4e-11 rad (0.1 nm on the wall) without a libm call: the ratio of the smaller to the
+// larger coordinate, atan(a) = a P(a^2) on [0, 1] with P a Chebyshev fit of 12 terms (mpmath's
+// chebyfit of atan(sqrt(s)) / sqrt(s)), evaluated by Estrin's scheme for a short dependency
+// chain; then the octant. atan2(0, 0) is 0.
+inline double FastAtan2(double y, double x) {
+  constexpr double c[12] = {0.9999999999293037,    -0.3333333129088999,  0.19999901102171555,
+                            -0.14283813255743194,  0.11091922963683302,  -0.08974171958363882,
+                            0.07228278345377252,   -0.05395668057137172, 0.033826218952786875,
+                            -0.015828322749149415, 0.00473248419342192,  -0.0006633954571104787};
+  const double ax = std::abs(x), ay = std::abs(y);
+  const double hi = ax > ay ? ax : ay, lo = ax > ay ? ay : ax;
+  if (hi == 0) return 0;
+  const double a = lo / hi;
+  const double s = a * a, s2 = s * s, s4 = s2 * s2, s8 = s4 * s4;
+  const double r0 = (c[0] + c[1] * s) + (c[2] + c[3] * s) * s2;
+  const double r1 = (c[4] + c[5] * s) + (c[6] + c[7] * s) * s2;
+  const double r2 = (c[8] + c[9] * s) + (c[10] + c[11] * s) * s2;
+  double r = a * ((r0 + r1 * s4) + r2 * s8);
+  if (ay > ax) r = M_PI_2 - r;
+  if (x < 0) r = M_PI - r;
+  return y < 0 ? -r : r;
+}
+
 // splitmix64 finaliser.
 inline std::uint64_t Mix(std::uint64_t x) {
   x += 0x9e3779b97f4a7c15ULL;

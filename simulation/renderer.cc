@@ -112,24 +112,26 @@ cv::Mat RenderLinear(const Chimney& chimney, const RayTable& rays, const PoseAt&
 
 cv::Mat ToSensorImage(const cv::Mat& linear, const ImageFormation& f, std::uint64_t noise_key) {
   cv::Mat image(linear.rows, linear.cols, CV_8UC3);
+  const std::uint64_t key = Mix(noise_key);
+  const auto gain = static_cast<float>(255.0 * f.exposure);
+  const auto read2 = static_cast<float>(f.read_noise_dn * f.read_noise_dn);
+  const auto shot = static_cast<float>(f.shot_noise_dn2);
   cv::parallel_for_(cv::Range(0, linear.rows), [&](const cv::Range& range) {
     for (int v = range.start; v < range.end; ++v) {
-      const auto* in = linear.ptr<cv::Vec3f>(v);
-      auto* out = image.ptr<cv::Vec3b>(v);
-      for (int u = 0; u < linear.cols; ++u) {
-        for (int c = 0; c < 3; ++c) {
-          double dn = 255.0 * f.exposure * in[u][c];
-          if (f.noise) {
-            const double sigma =
-                std::sqrt(f.read_noise_dn * f.read_noise_dn + f.shot_noise_dn2 * std::max(0.0, dn));
-            const std::uint64_t pixel = (static_cast<std::uint64_t>(v) * linear.cols + u) * 3 + c;
-            dn += sigma * ApproxGaussian(Hash(noise_key, pixel));
-          }
-          // Non-negative after the clamp, so adding 0.5 and truncating rounds (lround is a libm
-          // call).
-          out[u][c] = static_cast<uchar>(std::clamp(dn, 0.0, 255.0) +
-                                         0.5);  // NOLINT(bugprone-incorrect-roundings)
+      const auto* in = linear.ptr<float>(v);
+      auto* out = image.ptr<uchar>(v);
+      const std::uint64_t first = static_cast<std::uint64_t>(v) * linear.cols * 3;
+      for (int i = 0; i < linear.cols * 3; ++i) {
+        float dn = gain * in[i];
+        if (f.noise) {
+          // Shot and read noise; splitmix64 of the value's index is its own random stream.
+          const float sigma = std::sqrt(read2 + shot * std::max(0.0f, dn));
+          dn += sigma * static_cast<float>(ApproxGaussian(Mix(key ^ (first + i))));
         }
+        // Non-negative after the clamp, so adding 0.5 and truncating rounds (lround is a libm
+        // call).
+        out[i] = static_cast<uchar>(std::clamp(dn, 0.0f, 255.0f) +
+                                    0.5f);  // NOLINT(bugprone-incorrect-roundings)
       }
     }
   });

@@ -12,6 +12,7 @@
 #include "io/pose_file.h"
 #include "simulation/chimney.h"
 #include "simulation/flight_path.h"
+#include "simulation/noise.h"
 #include "simulation/renderer.h"
 #include "simulation/rig.h"
 #include "simulation/simulator.h"
@@ -195,6 +196,25 @@ TEST(Simulator, RaysHitTheWallWhereTheCameraModelProjects) {
     }
   }
   EXPECT_LT(worst, 1e-3);
+}
+
+// The ray caster's atan2 against the library's, all around and on the octants' edges.
+TEST(Noise, FastAtan2MatchesTheLibrary) {
+  double worst = 0;
+  for (int i = 0; i < 100000; ++i) {
+    const double angle = -M_PI + 2 * M_PI * i / 100000.0;
+    for (double r : {1e-3, 1.0, 2.75, 1e4}) {
+      const double x = r * std::cos(angle), y = r * std::sin(angle);
+      worst = std::max(worst, std::abs(FastAtan2(y, x) - std::atan2(y, x)));
+    }
+  }
+  for (double x : {-2.0, -1.0, 0.0, 1.0, 2.0}) {
+    for (double y : {-2.0, -1.0, 0.0, 1.0, 2.0}) {
+      if (x != 0 || y != 0) worst = std::max(worst, std::abs(FastAtan2(y, x) - std::atan2(y, x)));
+    }
+  }
+  EXPECT_LT(worst, 1e-10);
+  EXPECT_EQ(FastAtan2(0, 0), 0);
 }
 
 // The ray caster's faster searches find the hits of the plain one: the octagon's exit

@@ -146,7 +146,7 @@ void Chimney::IndexDefects() {
 
 int Chimney::CellRow(double z) const {
   return static_cast<int>(
-      std::clamp<std::int64_t>(FloorToInt((z - params_.z_min_m) / kCellM), -1, cell_rows_));
+      std::clamp<std::int64_t>(FloorToInt((z - params_.z_min_m) * (1 / kCellM)), -1, cell_rows_));
 }
 
 double Chimney::BaseRadiusXY(double x, double y, double z) const {
@@ -215,7 +215,7 @@ WallSample Chimney::Masonry(double theta, double z) const {
   if (p.masonry == Masonry::kStonework) {
     const double nearest = FastRound(theta * kPanelsPerRadian);
     const auto panel = static_cast<int>(nearest) % 8;
-    const double t = InRadius(z) * std::tan(theta - nearest * kPanelAngle);
+    const double t = InRadius(z) * TanNearZero(theta - nearest * kPanelAngle);
     if (panel == p.rusty_panel) {
       if constexpr (kAlbedo) {
         s.albedo =

@@ -42,6 +42,19 @@ inline double FastAtan2(double y, double x) {
   return y < 0 ? -r : r;
 }
 
+// tan(x) for |x| <= pi/8 + 0.01 (an octagon's panel), to 1.2e-14 relative: x P(x^2), P a
+// Chebyshev fit of 8 terms (mpmath's chebyfit of tan(sqrt(s)) / sqrt(s)). Outside that range
+// it is not tan.
+inline double TanNearZero(double x) {
+  constexpr double c[8] = {0.9999999999999887,   0.33333333334223014,  0.1333333321842446,
+                           0.05396831036726745,  0.021868133815515754, 0.008880808799743511,
+                           0.003467180535652043, 0.0019063690096856926};
+  const double s = x * x, s2 = s * s, s4 = s2 * s2;
+  const double r0 = (c[0] + c[1] * s) + (c[2] + c[3] * s) * s2;
+  const double r1 = (c[4] + c[5] * s) + (c[6] + c[7] * s) * s2;
+  return x * (r0 + r1 * s4);
+}
+
 // splitmix64 finaliser.
 inline std::uint64_t Mix(std::uint64_t x) {
   x += 0x9e3779b97f4a7c15ULL;

@@ -217,6 +217,16 @@ TEST(Noise, FastAtan2MatchesTheLibrary) {
   EXPECT_EQ(FastAtan2(0, 0), 0);
 }
 
+// The octagon's tan on a panel, |x| <= pi/8 (and a little more), against the library's.
+TEST(Noise, TanNearZeroMatchesTheLibraryOnAPanel) {
+  double worst = 0;
+  for (int i = -100000; i <= 100000; ++i) {
+    const double x = (M_PI / 8 + 0.01) * i / 100000.0;
+    worst = std::max(worst, std::abs(TanNearZero(x) - std::tan(x)));
+  }
+  EXPECT_LT(worst, 1e-14);
+}
+
 // The ray caster's faster searches find the hits of the plain one: the octagon's exit
 // plane against the secant search (the same octagon with a vanishing ovality takes that
 // path), and the secant search started from the row's previous rays against a fresh one.

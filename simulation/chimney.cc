@@ -23,6 +23,8 @@ const std::array<Eigen::Vector2d, 8> kPanelNormals = [] {
   return n;
 }();
 // Salts keep the noise fields of different purposes independent.
+// Cells of the coarse noise fields, m.
+constexpr double kSootCellM = 0.8, kRustCellM = 0.08, kBlotchCellM = 0.15;
 constexpr std::uint64_t kGrainSalt = 11, kTintSalt = 12, kBlotchSalt = 13, kSootSalt = 14,
                         kRustSalt = 15;
 
@@ -118,6 +120,20 @@ Chimney::Chimney(ChimneyParams params, std::vector<Defect> defects)
   const auto rows = static_cast<std::int64_t>((p.z_max_m - p.z_min_m) * rows_per_m_) + 2;
   for (std::int64_t row = 0; row < rows; ++row) courses_.push_back(ComputeCourse(row));
   IndexDefects();
+  // The coarse noise fields' lattices over the section (one cell more on every side): x in
+  // metres along the arc (soot) or across a panel (stonework), z the height.
+  const double r_max = std::max(InRadius(p.z_min_m), InRadius(p.z_max_m));
+  auto table = [&](double x_lo, double x_hi, double cell_m, std::uint64_t salt) {
+    const auto i0 = FloorToInt(x_lo / cell_m) - 1, i1 = FloorToInt(x_hi / cell_m) + 2;
+    const auto j0 = FloorToInt(p.z_min_m / cell_m) - 1, j1 = FloorToInt(p.z_max_m / cell_m) + 2;
+    return LatticeTable(i0, j0, i1 - i0 + 1, j1 - j0 + 1, salt);
+  };
+  soot_noise_ = table(0, kTwoPi * r_max * mean_factor_, kSootCellM, kSootSalt);
+  const double half_panel = r_max * std::tan(kPanelAngle / 2);
+  rust_noise_ = table(-half_panel, half_panel, kRustCellM, kRustSalt);
+  for (int panel = 0; panel < 8; ++panel) {
+    blotch_noise_[panel] = table(-half_panel, half_panel, kBlotchCellM, kBlotchSalt + panel);
+  }
 }
 
 void Chimney::IndexDefects() {
@@ -218,9 +234,9 @@ WallSample Chimney::Masonry(double theta, double z) const {
     const double t = InRadius(z) * TanNearZero(theta - nearest * kPanelAngle);
     if (panel == p.rusty_panel) {
       if constexpr (kAlbedo) {
-        s.albedo =
-            Scaled({0.48f, 0.26f, 0.13f}, (0.6 + 0.5 * ValueNoise(t / 0.08, z / 0.08, kRustSalt)) *
-                                              Grain(p.grain, arc, z));
+        s.albedo = Scaled({0.48f, 0.26f, 0.13f},
+                          (0.6 + 0.5 * ValueNoiseOf(t / kRustCellM, z / kRustCellM, rust_noise_)) *
+                              Grain(p.grain, arc, z));
       }
       return s;
     }
@@ -243,7 +259,8 @@ WallSample Chimney::Masonry(double theta, double z) const {
     }
     if constexpr (!kAlbedo) return s;
     const double tint = 0.8 + 0.3 * UniformAt(panel * std::int64_t{1000} + row, col, kTintSalt);
-    const double blotch = 0.85 + 0.3 * ValueNoise(t / 0.15, z / 0.15, kBlotchSalt + panel);
+    const double blotch =
+        0.85 + 0.3 * ValueNoiseOf(t / kBlotchCellM, z / kBlotchCellM, blotch_noise_[panel]);
     s.albedo = Scaled({0.60f, 0.57f, 0.50f}, tint * blotch * Grain(p.grain, arc, z));
     return s;
   }
@@ -276,7 +293,8 @@ WallSample Chimney::Sample(double theta, double z) const {
   if (kAlbedo && p.soot) {
     const double amount = std::min(1.0, 0.3 + (z - p.z_min_m) * 0.125);
     s.albedo *= static_cast<float>(
-        1 - 0.55 * amount * ValueNoise(theta * radius * 1.25, z * 1.25, kSootSalt));  // 0.8 m
+        1 - 0.55 * amount *
+                ValueNoiseOf(theta * radius * (1 / kSootCellM), z * (1 / kSootCellM), soot_noise_));
   }
   if (p.ladder_theta_rad) {
     const double ds = AngleDiff(theta, *p.ladder_theta_rad) * radius;

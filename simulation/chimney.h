@@ -11,12 +11,15 @@
 // positive into the wall (away from the axis) and negative for what stands out
 // of it (a ladder). Unwrapped u = theta * MeanRadius(z), v = z.
 
+#include <array>
 #include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include <Eigen/Core>
+
+#include "simulation/noise.h"
 
 namespace flue::sim {
 
@@ -149,6 +152,8 @@ class Chimney {
   double cos_ovality_ = 1, sin_ovality_ = 0;  // of 2 * ovality_angle
   std::vector<Course> courses_;
   std::vector<std::uint64_t> defect_cells_;  // empty: more than 64 defects
+  LatticeTable soot_noise_, rust_noise_;
+  std::array<LatticeTable, 8> blotch_noise_;  // per panel
   int cell_rows_ = 0;
 };
 

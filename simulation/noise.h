@@ -3,8 +3,10 @@
 // Deterministic pseudo-random numbers keyed by integers (counter-based), so a
 // render gives the same bytes whatever the thread count or pixel order.
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <vector>
 
 namespace flue::sim {
 
@@ -94,15 +96,55 @@ inline double ApproxGaussian(std::uint64_t h) {
   return (sum * (1.0 / 65536.0) - 2.0) * 1.7320508075688772;
 }
 
-// Smooth value noise in [0, 1] on a unit lattice.
-inline double ValueNoise(double x, double y, std::uint64_t salt) {
+// Smooth value noise in [0, 1] on a unit lattice, its cell values from lattice(i, j).
+template <typename Lattice>
+double ValueNoiseOf(double x, double y, const Lattice& lattice) {
   const std::int64_t ix = FloorToInt(x), iy = FloorToInt(y);
   const auto fx = static_cast<double>(ix), fy = static_cast<double>(iy);
   const double tx = x - fx, ty = y - fy;
   const double sx = tx * tx * (3 - 2 * tx), sy = ty * ty * (3 - 2 * ty);
-  const double a = UniformAt(ix, iy, salt), b = UniformAt(ix + 1, iy, salt);
-  const double c = UniformAt(ix, iy + 1, salt), d = UniformAt(ix + 1, iy + 1, salt);
+  const double a = lattice(ix, iy), b = lattice(ix + 1, iy);
+  const double c = lattice(ix, iy + 1), d = lattice(ix + 1, iy + 1);
   return (a + (b - a) * sx) * (1 - sy) + (c + (d - c) * sx) * sy;
 }
+
+inline double ValueNoise(double x, double y, std::uint64_t salt) {
+  return ValueNoiseOf(x, y,
+                      [salt](std::int64_t i, std::int64_t j) { return UniformAt(i, j, salt); });
+}
+
+// UniformAt(i, j, salt) over a rectangle of the lattice, computed once: the ray caster reads a
+// coarse noise field (soot, stains) at every pixel, a few cells an image. Outside the
+// rectangle it is computed, so a table changes no value.
+class LatticeTable {
+ public:
+  LatticeTable() = default;
+  LatticeTable(std::int64_t i0, std::int64_t j0, std::int64_t ni, std::int64_t nj,
+               std::uint64_t salt)
+      : i0_(i0),
+        j0_(j0),
+        ni_(std::max<std::int64_t>(0, ni)),
+        nj_(std::max<std::int64_t>(0, nj)),
+        salt_(salt),
+        values_(static_cast<std::size_t>(ni_ * nj_)) {
+    for (std::int64_t j = 0; j < nj_; ++j) {
+      for (std::int64_t i = 0; i < ni_; ++i) {
+        values_[static_cast<std::size_t>(j * ni_ + i)] = UniformAt(i0 + i, j0 + j, salt);
+      }
+    }
+  }
+  double operator()(std::int64_t i, std::int64_t j) const {
+    const std::int64_t di = i - i0_, dj = j - j0_;
+    if (di >= 0 && di < ni_ && dj >= 0 && dj < nj_) {
+      return values_[static_cast<std::size_t>(dj * ni_ + di)];
+    }
+    return UniformAt(i, j, salt_);
+  }
+
+ private:
+  std::int64_t i0_ = 0, j0_ = 0, ni_ = 0, nj_ = 0;
+  std::uint64_t salt_ = 0;
+  std::vector<double> values_;
+};
 
 }  // namespace flue::sim

@@ -217,6 +217,20 @@ TEST(Noise, FastAtan2MatchesTheLibrary) {
   EXPECT_EQ(FastAtan2(0, 0), 0);
 }
 
+// A lattice table holds the values the hash gives, inside its rectangle and out of it.
+TEST(Noise, LatticeTableChangesNoValue) {
+  const LatticeTable table(-3, 2, 10, 7, 42);
+  int differ = 0;
+  for (double x = -6; x < 10; x += 0.173) {
+    for (double y = -1; y < 12; y += 0.131) {
+      differ += ValueNoiseOf(x, y, table) != ValueNoise(x, y, 42);
+    }
+  }
+  EXPECT_EQ(differ, 0);
+  EXPECT_EQ(table(0, 5), UniformAt(0, 5, 42));
+  EXPECT_EQ(table(100, -100), UniformAt(100, -100, 42));
+}
+
 // The octagon's tan on a panel, |x| <= pi/8 (and a little more), against the library's.
 TEST(Noise, TanNearZeroMatchesTheLibraryOnAPanel) {
   double worst = 0;

@@ -12,3 +12,21 @@ target_include_directories(flue_simulation PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(flue_simulation
   PUBLIC flue_io
   PRIVATE flue_warnings opencv_imgcodecs nlohmann_json::nlohmann_json)
+
+# The ray caster floors coordinates several times a pixel. SSE4.1 (every x86-64
+# CPU since 2008-2011) does it in one instruction, which makes the renderer
+# about a quarter faster; baseline x86-64 needs an exact trick instead
+# (simulation/noise.h). Built for it only when this machine runs it, since the
+# setup script builds where flue runs; the images are the same either way.
+include(CheckCXXSourceRuns)
+set(CMAKE_REQUIRED_FLAGS -msse4.1)
+check_cxx_source_runs([[
+#include <smmintrin.h>
+int main() {
+  volatile double x = -2.5;
+  return _mm_cvtsd_f64(_mm_floor_sd(_mm_setzero_pd(), _mm_set_sd(x))) == -3.0 ? 0 : 1;
+}]] FLUE_SIMULATION_SSE41)
+unset(CMAKE_REQUIRED_FLAGS)
+if(FLUE_SIMULATION_SSE41)
+  target_compile_options(flue_simulation PRIVATE -msse4.1)
+endif()

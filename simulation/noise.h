@@ -10,17 +10,6 @@
 
 namespace flue::sim {
 
-// std::floor and std::round without a libm call: baseline x86-64 has no SSE4.1 rounding
-// instruction, so the library functions are calls, several per pixel in the ray caster.
-// Exact for |x| < 2^62 (chimney coordinates and lattice indices are far below).
-inline std::int64_t FloorToInt(double x) {
-  const auto i = static_cast<std::int64_t>(x);  // truncates toward zero
-  return i - (static_cast<double>(i) > x ? 1 : 0);
-}
-inline double FastFloor(double x) { return static_cast<double>(FloorToInt(x)); }
-// Halfway cases away from zero, as std::round.
-inline double FastRound(double x) { return x < 0 ? -FastFloor(-x + 0.5) : FastFloor(x + 0.5); }
-
 // atan2 to 4e-11 rad (0.1 nm on the wall) without a libm call: the ratio of the smaller to the
 // larger coordinate, atan(a) = a P(a^2) on [0, 1] with P a Chebyshev fit of 12 terms (mpmath's
 // chebyfit of atan(sqrt(s)) / sqrt(s)), evaluated by Estrin's scheme for a short dependency
@@ -96,6 +85,27 @@ inline double ApproxGaussian(std::uint64_t h) {
   return (sum * (1.0 / 65536.0) - 2.0) * 1.7320508075688772;
 }
 
+// std::floor and std::round for the ray caster, several a pixel: one SSE4.1 instruction where
+// this file is compiled for it (CMake builds the simulation library so when this machine has
+// it), else an exact floating-point trick (baseline x86-64 has no rounding instruction and the
+// library's floor is a call). Both are exact, so the images do not depend on the choice; each
+// lives in its own inline namespace, so the two are never one function to the linker.
+#ifdef __SSE4_1__
+inline namespace sse41 {
+inline double FastFloor(double x) { return std::floor(x); }
+#else
+inline namespace portable {
+// Adding and removing 1.5 * 2^52 rounds to an integer (|x| < 2^51; coordinates and lattice
+// indices here are far below).
+inline double FastFloor(double x) {
+  const double nearest = (x + 0x1.8p52) - 0x1.8p52;
+  return nearest > x ? nearest - 1 : nearest;
+}
+#endif
+inline std::int64_t FloorToInt(double x) { return static_cast<std::int64_t>(FastFloor(x)); }
+// Halfway cases away from zero, as std::round.
+inline double FastRound(double x) { return x < 0 ? -FastFloor(-x + 0.5) : FastFloor(x + 0.5); }
+
 // Smooth value noise in [0, 1] on a unit lattice, its cell values from lattice(i, j).
 template <typename Lattice>
 double ValueNoiseOf(double x, double y, const Lattice& lattice) {
@@ -112,6 +122,7 @@ inline double ValueNoise(double x, double y, std::uint64_t salt) {
   return ValueNoiseOf(x, y,
                       [salt](std::int64_t i, std::int64_t j) { return UniformAt(i, j, salt); });
 }
+}  // namespace sse41 or portable
 
 // UniformAt(i, j, salt) over a rectangle of the lattice, computed once: the ray caster reads a
 // coarse noise field (soot, stains) at every pixel, a few cells an image. Outside the

@@ -217,6 +217,21 @@ TEST(Noise, FastAtan2MatchesTheLibrary) {
   EXPECT_EQ(FastAtan2(0, 0), 0);
 }
 
+// The floors of this translation unit (the portable trick, unless the tests are built for
+// SSE4.1) against the library's, on integers, halves and either side of them.
+TEST(Noise, FloorsAndRoundsAreExact) {
+  int differ = 0;
+  for (int i = -3000; i <= 3000; ++i) {
+    for (double x : {i * 0.5, i * 0.5 + 1e-9, i * 0.5 - 1e-9, i * 1234.567, i * 1e-7}) {
+      differ += FastFloor(x) != std::floor(x) || FloorToInt(x) != std::floor(x) ||
+                FastRound(x) != std::round(x);
+    }
+  }
+  EXPECT_EQ(differ, 0);
+  EXPECT_EQ(FloorToInt(1e12 + 0.5), 1000000000000);
+  EXPECT_EQ(FloorToInt(-1e12 - 0.5), -1000000000001);
+}
+
 // A lattice table holds the values the hash gives, inside its rectangle and out of it.
 TEST(Noise, LatticeTableChangesNoValue) {
   const LatticeTable table(-3, 2, 10, 7, 42);

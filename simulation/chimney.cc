@@ -396,12 +396,24 @@ bool Chimney::ShapeExit(const Eigen::Vector3d& o, const Eigen::Vector3d& d, RayH
     const double disc = b * b - 4 * a * (c0 - r * r);
     return disc < 0 ? -1.0 : (-b + std::sqrt(disc)) / (2 * a);
   };
-  // Residual of the base shape along the ray, solved by the secant method.
-  double radius_there = 0;
+  // Residual of the base shape along the ray, solved by the secant method: rho - base radius.
+  // A cone's, with its ovality, has a form without root or division: with w = rho^2 and
+  // base = R (1 + e q / w), rho = base is w^3 = R^2 (w + e q)^2, and near the wall
+  // w^3 - R^2 (w + e q)^2 = 2 rho^5 (rho - base). Scaled by a nearby radius's 2 R^5 it reads
+  // in metres there (to the fifth power of their ratio, corrected for the slope below).
+  const bool polynomial = params_.shape == ChimneyShape::kCone;
+  const double r_ref = InRadius(std::clamp(o.z(), params_.z_min_m, params_.z_max_m));
+  const double h_scale = 0.5 / (r_ref * r_ref * r_ref * r_ref * r_ref);
   auto residual = [&](double s) {
     const Eigen::Vector3d p = o + s * d;
-    radius_there = BaseRadiusXY(p.x(), p.y(), p.z());
-    return std::sqrt(p.x() * p.x() + p.y() * p.y()) - radius_there;
+    const double x = p.x(), y = p.y(), w = x * x + y * y;
+    if (polynomial) {
+      const double r = InRadius(p.z());
+      const double t =
+          w + params_.ovality * ((x * x - y * y) * cos_ovality_ + 2 * x * y * sin_ovality_);
+      return (w * w * w - r * r * t * t) * h_scale;
+    }
+    return std::sqrt(w) - BaseRadiusXY(x, y, p.z());
   };
   const bool from_hint = hint != nullptr && hint->range_m > 0 && hint->slope > 0;
   double s0 = 0, g0 = 0, s1 = 0;
@@ -420,7 +432,8 @@ bool Chimney::ShapeExit(const Eigen::Vector3d& o, const Eigen::Vector3d& d, RayH
       return false;
     }
     g0 = residual(s0);
-    s1 = cylinder_exit(radius_there);
+    const Eigen::Vector3d p0 = o + s0 * d;
+    s1 = cylinder_exit(BaseRadiusXY(p0.x(), p0.y(), p0.z()));
     if (s1 < 0 || s1 == s0) s1 = s0 + 0.01;
   }
   double g1 = residual(s1);
@@ -437,11 +450,26 @@ bool Chimney::ShapeExit(const Eigen::Vector3d& o, const Eigen::Vector3d& d, RayH
     return ShapeExit(o, d, hint, range, slope);
   }
   *range = s1;
-  *slope = g1 != g0 ? (g1 - g0) / (s1 - s0) : 0;
+  const double secant = g1 != g0 ? (g1 - g0) / (s1 - s0) : 0;
   if (hint != nullptr) {
     hint->previous_range_m = hint->range_m;
     hint->range_m = *range;
-    hint->slope = *slope;
+    hint->slope = secant;  // in the residual's own units
+  }
+  *slope = secant;
+  if (polynomial) {
+    // d/ds (rho - base) at the exit, from the derivatives (whatever the search's last step):
+    // base = R (1 + e q / w), q = (x^2 - y^2) cos 2a + 2 x y sin 2a.
+    const Eigen::Vector3d p = o + s1 * d;
+    const double x = p.x(), y = p.y(), w = x * x + y * y, rho = std::sqrt(w);
+    const double e = params_.ovality, r = InRadius(p.z());
+    const double q = (x * x - y * y) * cos_ovality_ + 2 * x * y * sin_ovality_;
+    const double dq =
+        2 * (x * d.x() - y * d.y()) * cos_ovality_ + 2 * (d.x() * y + x * d.y()) * sin_ovality_;
+    const double dw = 2 * (x * d.x() + y * d.y());
+    const double base_slope =
+        radius_per_m_ * d.z() * (1 + e * q / w) + r * e * (dq * w - q * dw) / (w * w);
+    *slope = dw / (2 * rho) - base_slope;
   }
   return true;
 }

@@ -117,6 +117,8 @@ Chimney::Chimney(ChimneyParams params, std::vector<Defect> defects)
   sin_ovality_ = std::sin(2 * p.ovality_angle_rad);
   radius_per_m_ = (p.inradius_top_m - p.inradius_bottom_m) / p.full_height_m;
   rows_per_m_ = 1 / (p.element_h_m + p.joint_m);
+  const double r_mid = InRadius((p.z_min_m + p.z_max_m) / 2);
+  residual_scale_ = 0.5 / (r_mid * r_mid * r_mid * r_mid * r_mid);
   const auto rows = static_cast<std::int64_t>((p.z_max_m - p.z_min_m) * rows_per_m_) + 2;
   for (std::int64_t row = 0; row < rows; ++row) courses_.push_back(ComputeCourse(row));
   IndexDefects();
@@ -360,7 +362,7 @@ WallSample Chimney::Surface(double theta, double z) const { return Sample<true>(
 double Chimney::Depth(double theta, double z) const { return Sample<false>(theta, z).depth_m; }
 
 bool Chimney::OctagonExit(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double* range,
-                          double* slope, int* panel) const {
+                          double* approach, int* panel) const {
   // Panel i is the plane n_i . (x, y) = InRadius(z), n_i at i pi/4; from inside, the ray leaves
   // through the nearest plane it moves towards. Compared as fractions: one division.
   const double k = radius_per_m_;
@@ -380,14 +382,12 @@ bool Chimney::OctagonExit(const Eigen::Vector3d& o, const Eigen::Vector3d& d, do
   }
   if (*panel < 0 || best_num <= 0) return false;
   *range = best_num / best_den;
-  // d/ds (rho - InRadius / cos phi) at the wall, where cos phi = InRadius / rho.
-  const Eigen::Vector3d hit = o + *range * d;
-  *slope = best_den * std::sqrt(hit.x() * hit.x() + hit.y() * hit.y()) / InRadius(hit.z());
+  *approach = best_den;
   return true;
 }
 
 bool Chimney::ShapeExit(const Eigen::Vector3d& o, const Eigen::Vector3d& d, RayHint* hint,
-                        double* range, double* slope) const {
+                        double* range) const {
   const double a = d.x() * d.x() + d.y() * d.y();
   const double b = 2 * (o.x() * d.x() + o.y() * d.y());
   const double c0 = o.x() * o.x() + o.y() * o.y();
@@ -399,11 +399,9 @@ bool Chimney::ShapeExit(const Eigen::Vector3d& o, const Eigen::Vector3d& d, RayH
   // Residual of the base shape along the ray, solved by the secant method: rho - base radius.
   // A cone's, with its ovality, has a form without root or division: with w = rho^2 and
   // base = R (1 + e q / w), rho = base is w^3 = R^2 (w + e q)^2, and near the wall
-  // w^3 - R^2 (w + e q)^2 = 2 rho^5 (rho - base). Scaled by a nearby radius's 2 R^5 it reads
-  // in metres there (to the fifth power of their ratio, corrected for the slope below).
+  // w^3 - R^2 (w + e q)^2 = 2 rho^5 (rho - base). Scaled by the section's 2 R^5 it reads
+  // in metres there (to the fifth power of the radii's ratio: the tolerance only).
   const bool polynomial = params_.shape == ChimneyShape::kCone;
-  const double r_ref = InRadius(std::clamp(o.z(), params_.z_min_m, params_.z_max_m));
-  const double h_scale = 0.5 / (r_ref * r_ref * r_ref * r_ref * r_ref);
   auto residual = [&](double s) {
     const Eigen::Vector3d p = o + s * d;
     const double x = p.x(), y = p.y(), w = x * x + y * y;
@@ -411,17 +409,17 @@ bool Chimney::ShapeExit(const Eigen::Vector3d& o, const Eigen::Vector3d& d, RayH
       const double r = InRadius(p.z());
       const double t =
           w + params_.ovality * ((x * x - y * y) * cos_ovality_ + 2 * x * y * sin_ovality_);
-      return (w * w * w - r * r * t * t) * h_scale;
+      return (w * w * w - r * r * t * t) * residual_scale_;
     }
     return std::sqrt(w) - BaseRadiusXY(x, y, p.z());
   };
-  const bool from_hint = hint != nullptr && hint->range_m > 0 && hint->slope > 0;
+  const bool from_hint = hint != nullptr && hint->range_m > 0 && hint->step_per_residual > 0;
   double s0 = 0, g0 = 0, s1 = 0;
   if (from_hint) {
     // From the neighbouring rays: their exits extrapolated, then a Newton step with their slope.
     s0 = hint->previous_range_m > 0 ? 2 * hint->range_m - hint->previous_range_m : hint->range_m;
     g0 = residual(s0);
-    s1 = s0 - g0 / hint->slope;
+    s1 = s0 - g0 * hint->step_per_residual;
     if (s1 == s0) s1 = s0 + 1e-6;
   } else {
     // From two cylinder exits: the mean radius, then the radius found there (already
@@ -447,40 +445,35 @@ bool Chimney::ShapeExit(const Eigen::Vector3d& o, const Eigen::Vector3d& d, RayH
   if (from_hint && !(s1 > 0 && std::abs(g1) <= 1e-8)) {
     // Across a kink of the shape the neighbours mislead: start afresh.
     *hint = {};
-    return ShapeExit(o, d, hint, range, slope);
+    return ShapeExit(o, d, hint, range);
   }
   *range = s1;
-  const double secant = g1 != g0 ? (g1 - g0) / (s1 - s0) : 0;
   if (hint != nullptr) {
     hint->previous_range_m = hint->range_m;
     hint->range_m = *range;
-    hint->slope = secant;  // in the residual's own units
-  }
-  *slope = secant;
-  if (polynomial) {
-    // d/ds (rho - base) at the exit, from the derivatives (whatever the search's last step):
-    // base = R (1 + e q / w), q = (x^2 - y^2) cos 2a + 2 x y sin 2a.
-    const Eigen::Vector3d p = o + s1 * d;
-    const double x = p.x(), y = p.y(), w = x * x + y * y, rho = std::sqrt(w);
-    const double e = params_.ovality, r = InRadius(p.z());
-    const double q = (x * x - y * y) * cos_ovality_ + 2 * x * y * sin_ovality_;
-    const double dq =
-        2 * (x * d.x() - y * d.y()) * cos_ovality_ + 2 * (d.x() * y + x * d.y()) * sin_ovality_;
-    const double dw = 2 * (x * d.x() + y * d.y());
-    const double base_slope =
-        radius_per_m_ * d.z() * (1 + e * q / w) + r * e * (dq * w - q * dw) / (w * w);
-    *slope = dw / (2 * rho) - base_slope;
+    hint->step_per_residual = g1 != g0 ? (s1 - s0) / (g1 - g0) : 0;
   }
   return true;
+}
+
+double Chimney::BaseSlope(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double s) const {
+  // A central difference of rho - base radius: smooth along a ray within a panel, so 10 um
+  // steps give it to ~1e-10.
+  constexpr double kStep = 1e-5;
+  auto residual = [&](double t) {
+    const Eigen::Vector3d p = o + t * d;
+    return std::sqrt(p.x() * p.x() + p.y() * p.y()) - BaseRadiusXY(p.x(), p.y(), p.z());
+  };
+  return (residual(s + kStep) - residual(s - kStep)) / (2 * kStep);
 }
 
 std::optional<WallHit> Chimney::Intersect(const Eigen::Vector3d& o, const Eigen::Vector3d& d,
                                           RayHint* hint) const {
   const double a = d.x() * d.x() + d.y() * d.y();
-  double s_base = 0, base_slope = 0;
+  double s_base = 0, approach = 0;
   int panel = -1;
-  const bool ok = a >= 1e-12 && (octagon_exact_ ? OctagonExit(o, d, &s_base, &base_slope, &panel)
-                                                : ShapeExit(o, d, hint, &s_base, &base_slope));
+  const bool ok = a >= 1e-12 && (octagon_exact_ ? OctagonExit(o, d, &s_base, &approach, &panel)
+                                                : ShapeExit(o, d, hint, &s_base));
   if (!ok) return std::nullopt;
   Eigen::Vector3d p = o + s_base * d;
   double theta = WrapAngle(FastAtan2(p.y(), p.x()));
@@ -492,12 +485,16 @@ std::optional<WallHit> Chimney::Intersect(const Eigen::Vector3d& o, const Eigen:
     normal = -Eigen::Vector3d(p.x(), p.y(), 0).normalized();
   }
   // The relief (radial depth) moves the hit along the ray by depth / slope, with
-  // the slope of the base residual from the secant. Where the moved point has
+  // the slope of the base residual, d/ds (rho - base). Where the moved point has
   // another depth the ray met the side of a step (a joint's edge, a ladder
   // rail): bisect f(s) = rho - base - depth between the two points for it.
-  const double slope = std::max(0.2, base_slope != 0 ? base_slope : std::abs(d.dot(normal)));
   WallSample sample = Surface(theta, p.z());
   if (sample.depth_m != 0) {
+    // An octagon's panel: d/ds (rho - InRadius / cos phi) with cos phi = InRadius / rho.
+    const double base_slope =
+        octagon_exact_ ? approach * std::sqrt(p.x() * p.x() + p.y() * p.y()) / InRadius(p.z())
+                       : BaseSlope(o, d, s_base);
+    const double slope = std::max(0.2, base_slope != 0 ? base_slope : std::abs(d.dot(normal)));
     const double s_moved = s_base + sample.depth_m / slope;
     const Eigen::Vector3d moved = o + s_moved * d;
     const double theta_moved = WrapAngle(FastAtan2(moved.y(), moved.x()));

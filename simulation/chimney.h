@@ -85,7 +85,7 @@ struct WallHit {
 struct RayHint {
   double range_m = 0;  // 0: none
   double previous_range_m = 0;
-  double slope = 0;
+  double step_per_residual = 0;  // 1 / d(residual)/ds there
 };
 
 class Chimney {
@@ -124,12 +124,14 @@ class Chimney {
     double angular = 1;
     double per_radian = 1;  // 1 / angular
   };
-  // Where the ray leaves the base shape (range along it, d/ds of the radial residual there):
-  // exactly for an octagon without ovality, by the secant method otherwise.
-  bool OctagonExit(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double* range, double* slope,
-                   int* panel) const;
-  bool ShapeExit(const Eigen::Vector3d& o, const Eigen::Vector3d& d, RayHint* hint, double* range,
-                 double* slope) const;
+  // Where the ray leaves the base shape (range along it): exactly for an octagon without
+  // ovality (`approach`: d/ds of the panel plane's distance), by the secant method otherwise.
+  bool OctagonExit(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double* range,
+                   double* approach, int* panel) const;
+  bool ShapeExit(const Eigen::Vector3d& o, const Eigen::Vector3d& d, RayHint* hint,
+                 double* range) const;
+  // d/ds (rho - base radius) along the ray at range s.
+  double BaseSlope(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double s) const;
   Course CourseAt(std::int64_t row) const;  // from courses_ inside the section
   Course ComputeCourse(std::int64_t row) const;
   // kAlbedo false: the depth only (the albedo is left unset).
@@ -148,6 +150,7 @@ class Chimney {
   bool octagon_exact_ = false;
   double radius_per_m_ = 0;                   // of InRadius along z
   double rows_per_m_ = 1;                     // courses of masonry
+  double residual_scale_ = 1;                 // of the cone's polynomial residual
   double mean_factor_ = 1.0;                  // MeanRadius / inradius for the shape
   double cos_ovality_ = 1, sin_ovality_ = 0;  // of 2 * ovality_angle
   std::vector<Course> courses_;

@@ -467,6 +467,11 @@ double Chimney::BaseSlope(const Eigen::Vector3d& o, const Eigen::Vector3d& d, do
   return (residual(s + kStep) - residual(s - kStep)) / (2 * kStep);
 }
 
+void RayBatch::Resize(std::size_t n) {
+  for (auto* v : {&dx, &dy, &dz, &range, &approach}) v->resize(n);
+  panel.resize(n);
+}
+
 std::optional<WallHit> Chimney::Intersect(const Eigen::Vector3d& o, const Eigen::Vector3d& d,
                                           RayHint* hint) const {
   const double a = d.x() * d.x() + d.y() * d.y();
@@ -475,6 +480,60 @@ std::optional<WallHit> Chimney::Intersect(const Eigen::Vector3d& o, const Eigen:
   const bool ok = a >= 1e-12 && (octagon_exact_ ? OctagonExit(o, d, &s_base, &approach, &panel)
                                                 : ShapeExit(o, d, hint, &s_base));
   if (!ok) return std::nullopt;
+  return FromBaseExit(o, d, s_base, approach, panel);
+}
+
+std::optional<WallHit> Chimney::IntersectAt(const Eigen::Vector3d& o, const Eigen::Vector3d& d,
+                                            const RayBatch& batch, std::size_t i) const {
+  return FromBaseExit(o, d, batch.range[i], batch.approach[i], batch.panel[i]);
+}
+
+void Chimney::BaseExits(const Eigen::Vector3d& o, RayBatch* batch) const {
+  // The loops below run over the rays with selects instead of branches, so that a compiler
+  // can vectorise them; each ray's arithmetic is the scalar searches' (the same IEEE
+  // operations either way).
+  const std::size_t n = batch->dx.size();
+  const double* __restrict dx = batch->dx.data();
+  const double* __restrict dy = batch->dy.data();
+  const double* __restrict dz = batch->dz.data();
+  double* __restrict range = batch->range.data();
+  double* __restrict approach = batch->approach.data();
+  int* __restrict panel = batch->panel.data();
+  const double ox = o.x(), oy = o.y(), oz = o.z();
+  if (octagon_exact_) {
+    // OctagonExit, panel by panel over all rays.
+    const double k = radius_per_m_, r_origin = InRadius(oz);
+    for (std::size_t i = 0; i < n; ++i) {
+      range[i] = 0;  // the best numerator until the division below
+      approach[i] = 0;
+      panel[i] = -1;
+    }
+    for (int j = 0; j < 8; ++j) {
+      const double nx = kPanelNormals[j].x(), ny = kPanelNormals[j].y();
+      const double num = r_origin - (nx * ox + ny * oy);
+      for (std::size_t i = 0; i < n; ++i) {
+        const double den = nx * dx[i] + ny * dy[i] - k * dz[i];
+        // Bitwise, not short-circuit: no branch in the loop.
+        const bool take = (den > 0) & ((panel[i] < 0) | (num * approach[i] < range[i] * den));
+        range[i] = take ? num : range[i];
+        approach[i] = take ? den : approach[i];
+        panel[i] = take ? j : panel[i];
+      }
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+      const double a = dx[i] * dx[i] + dy[i] * dy[i];
+      const bool ok = (panel[i] >= 0) & (range[i] > 0) & (a >= 1e-12);
+      range[i] = ok ? range[i] / approach[i] : 0;
+    }
+    return;
+  }
+  // Other shapes: the hinted secant search, one ray after another (Intersect), is faster than
+  // a batch of fixed-length searches (tried).
+  for (std::size_t i = 0; i < n; ++i) range[i] = 0;
+}
+
+std::optional<WallHit> Chimney::FromBaseExit(const Eigen::Vector3d& o, const Eigen::Vector3d& d,
+                                             double s_base, double approach, int panel) const {
   Eigen::Vector3d p = o + s_base * d;
   double theta = WrapAngle(FastAtan2(p.y(), p.x()));
   Eigen::Vector3d normal;

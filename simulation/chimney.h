@@ -88,6 +88,16 @@ struct RayHint {
   double step_per_residual = 0;  // 1 / d(residual)/ds there
 };
 
+// Rays from one origin whose base-shape exits are found together (Chimney::BaseExits): the
+// renderer's image row, in loops a compiler vectorises.
+struct RayBatch {
+  std::vector<double> dx, dy, dz;  // unit directions, set by the caller
+  std::vector<double> range;       // out: > 0 found, 0 intersect that ray alone
+  std::vector<double> approach;    // out: for IntersectAt
+  std::vector<int> panel;          // out: for IntersectAt
+  void Resize(std::size_t n);
+};
+
 class Chimney {
  public:
   Chimney(ChimneyParams params, std::vector<Defect> defects);
@@ -115,6 +125,12 @@ class Chimney {
   // previous ray's in a row and updated (the same hit to ~10 nm, found faster).
   std::optional<WallHit> Intersect(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir,
                                    RayHint* hint = nullptr) const;
+  // The base-shape exits of a batch of rays from `origin` (the same as Intersect's searches find,
+  // to ~10 nm); then IntersectAt with each ray's.
+  void BaseExits(const Eigen::Vector3d& origin, RayBatch* batch) const;
+  // Intersect for a ray whose base-shape exit BaseExits found (batch entry i).
+  std::optional<WallHit> IntersectAt(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir,
+                                     const RayBatch& batch, std::size_t i) const;
 
  private:
   // One course of bricks: a whole number of bricks around the circumference.
@@ -130,6 +146,9 @@ class Chimney {
                    double* approach, int* panel) const;
   bool ShapeExit(const Eigen::Vector3d& o, const Eigen::Vector3d& d, RayHint* hint,
                  double* range) const;
+  // The relief, the albedo and the hit, from the base shape's exit at s_base.
+  std::optional<WallHit> FromBaseExit(const Eigen::Vector3d& o, const Eigen::Vector3d& d,
+                                      double s_base, double approach, int panel) const;
   // d/ds (rho - base radius) along the ray at range s.
   double BaseSlope(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double s) const;
   Course CourseAt(std::int64_t row) const;  // from courses_ inside the section

@@ -52,10 +52,8 @@ RayTable::RayTable(const io::Camera& camera)
 namespace {
 
 // Radiance reaching the camera along one ray (albedo times LED irradiance), RGB.
-Eigen::Vector3f Shade(const Chimney& chimney, const Eigen::Vector3d& origin,
-                      const Eigen::Vector3d& dir, const ImageFormation& f,
-                      RayHint* hint = nullptr) {
-  const auto hit = chimney.Intersect(origin, dir, hint);
+Eigen::Vector3f Shade(const std::optional<WallHit>& hit, const Eigen::Vector3d& dir,
+                      const ImageFormation& f) {
   if (!hit) return Eigen::Vector3f::Zero();
   const double cos_incidence = std::abs(dir.dot(hit->normal));
   const double e = f.led_power * cos_incidence / (hit->range_m * hit->range_m) + f.ambient;
@@ -71,20 +69,36 @@ void RenderOnce(const Chimney& chimney, const RayTable& rays,
   const cv::Rect region = f.region.empty() ? all : (f.region & all);
   const int n = std::max(1, f.supersample);
   cv::parallel_for_(cv::Range(region.y, region.y + region.height), [&](const cv::Range& range) {
+    RayBatch batch;
+    batch.Resize(static_cast<std::size_t>(region.width));
     for (int v = range.start; v < range.end; ++v) {
       auto* row = out.ptr<cv::Vec3f>(v);
       const float* g = f.vignetting && !gain.empty() ? gain.ptr<float>(v) : nullptr;
       RayHint hint;  // along the row
+      if (n == 1) {  // the row's base-shape exits together
+        for (int u = region.x; u < region.x + region.width; ++u) {
+          const Eigen::Vector3d dir = rotation * rays.At(u, v).cast<double>();
+          const auto i = static_cast<std::size_t>(u - region.x);
+          batch.dx[i] = dir.x();
+          batch.dy[i] = dir.y();
+          batch.dz[i] = dir.z();
+        }
+        chimney.BaseExits(origin, &batch);
+      }
       for (int u = region.x; u < region.x + region.width; ++u) {
         Eigen::Vector3f radiance = Eigen::Vector3f::Zero();
         if (n == 1) {
-          radiance = Shade(chimney, origin, rotation * rays.At(u, v).cast<double>(), f, &hint);
+          const auto i = static_cast<std::size_t>(u - region.x);
+          const Eigen::Vector3d dir(batch.dx[i], batch.dy[i], batch.dz[i]);
+          const auto hit = batch.range[i] > 0 ? chimney.IntersectAt(origin, dir, batch, i)
+                                              : chimney.Intersect(origin, dir, &hint);
+          radiance = Shade(hit, dir, f);
         } else {
           for (int j = 0; j < n; ++j) {
             for (int i = 0; i < n; ++i) {
               const Eigen::Vector2d sub(u - 0.5 + (i + 0.5) / n, v - 0.5 + (j + 0.5) / n);
-              radiance +=
-                  Shade(chimney, origin, rotation * rays.camera().Unproject(sub).normalized(), f);
+              const Eigen::Vector3d dir = rotation * rays.camera().Unproject(sub).normalized();
+              radiance += Shade(chimney.Intersect(origin, dir), dir, f);
             }
           }
           radiance /= static_cast<float>(n * n);

@@ -257,8 +257,9 @@ TEST(Noise, TanNearZeroMatchesTheLibraryOnAPanel) {
 }
 
 // The ray caster's faster searches find the hits of the plain one: the octagon's exit
-// plane against the secant search (the same octagon with a vanishing ovality takes that
-// path), and the secant search started from the row's previous rays against a fresh one.
+// plane, one ray at a time and a row's in a batch, against the secant search (the same
+// octagon with a vanishing ovality takes that path), and the secant search started from the
+// row's previous rays against a fresh one.
 TEST(Chimney, FastIntersectionsFindThePlainSearchesHits) {
   for (const char* preset : {"mockup", "industrial"}) {
     SCOPED_TRACE(preset);
@@ -268,29 +269,45 @@ TEST(Chimney, FastIntersectionsFindThePlainSearchesHits) {
     const Chimney secant(nearly, scene.chimney.defects());
     const RayTable rays(scene.rig[0].camera);
     double worst = 0;
-    int hits = 0, other_albedo = 0;
+    int hits = 0, other_albedo = 0, batched = 0;
     for (double t : {0.5, 3.0, 7.5}) {
       const Eigen::Isometry3d world_from_cam = scene.WorldFromCam(0, t);
+      const Eigen::Vector3d origin = world_from_cam.translation();
       for (int v = 0; v < 300; v += 7) {
         RayHint hint;
+        RayBatch batch;  // the row's exits together, as the renderer finds them
+        batch.Resize(480);
         for (int u = 0; u < 480; ++u) {
           const Eigen::Vector3d dir = world_from_cam.linear() * rays.At(u, v).cast<double>();
-          const auto fast = scene.chimney.Intersect(world_from_cam.translation(), dir, &hint);
-          const auto plain = secant.Intersect(world_from_cam.translation(), dir);
-          ASSERT_EQ(fast.has_value(), plain.has_value()) << u << ", " << v;
-          if (!fast) continue;
-          ++hits;
-          worst = std::max(worst, (fast->point - plain->point).norm());
-          // Smooth albedo fields move by a float's last bit; a texture cell or a joint would
-          // change it by far more.
-          other_albedo += (fast->albedo - plain->albedo).cwiseAbs().maxCoeff() > 1e-5f;
+          batch.dx[u] = dir.x();
+          batch.dy[u] = dir.y();
+          batch.dz[u] = dir.z();
+        }
+        scene.chimney.BaseExits(origin, &batch);
+        for (int u = 0; u < 480; ++u) {
+          const Eigen::Vector3d dir(batch.dx[u], batch.dy[u], batch.dz[u]);
+          const auto plain = secant.Intersect(origin, dir);
+          for (const auto& fast :
+               {scene.chimney.Intersect(origin, dir, &hint),
+                batch.range[u] > 0 ? scene.chimney.IntersectAt(origin, dir, batch, u) : plain}) {
+            ASSERT_EQ(fast.has_value(), plain.has_value()) << u << ", " << v;
+            if (!fast) continue;
+            ++hits;
+            worst = std::max(worst, (fast->point - plain->point).norm());
+            // Smooth albedo fields move by a float's last bit; a texture cell or a joint would
+            // change it by far more.
+            other_albedo += (fast->albedo - plain->albedo).cwiseAbs().maxCoeff() > 1e-5f;
+          }
+          batched += batch.range[u] > 0;
         }
       }
     }
     // The searches stop within 10 nm of the wall (the relief's bisection: 1/1024 of its step).
     EXPECT_LT(worst, 20e-6);
     EXPECT_LE(other_albedo, hits / 10000) << other_albedo << " of " << hits;
-    EXPECT_GT(hits, 30000);
+    EXPECT_GT(hits, 60000);
+    // The octagon's exits are found in batches; the cone's one by one.
+    if (std::string(preset) == "mockup") EXPECT_GT(batched, 30000);
   }
 }
 

@@ -35,6 +35,34 @@ double WrapAngle(double theta) { return theta - kTwoPi * FastFloor(theta * kInvT
 // Signed difference a - b wrapped to [-pi, pi).
 double AngleDiff(double a, double b) { return WrapAngle(a - b + M_PI) - M_PI; }
 
+// One panel's plane against the nearest so far, for every ray of a batch (OctagonExit's
+// comparison of fractions num / den). Selects, not branches, so that it vectorises.
+void NearerPanel(std::size_t n, const double* __restrict dx, const double* __restrict dy,
+                 const double* __restrict dz, double nx, double ny, double k, double num,
+                 double panel, double* __restrict best_num, double* __restrict best_den,
+                 double* __restrict best_panel) {
+  for (std::size_t i = 0; i < n; ++i) {
+    const double den = nx * dx[i] + ny * dy[i] - k * dz[i];
+    const double r = best_num[i], q = best_den[i], b = best_panel[i];
+    const bool take = (den > 0) & ((b < 0) | (num * q < r * den));  // bitwise: no branch
+    best_num[i] = take ? num : r;
+    best_den[i] = take ? den : q;
+    best_panel[i] = take ? panel : b;
+  }
+}
+
+// The ranges from the nearest panels' fractions; 0 where a ray leaves through no panel.
+void PanelRanges(std::size_t n, const double* __restrict dx, const double* __restrict dy,
+                 const double* __restrict best_panel, const double* __restrict best_den,
+                 double* __restrict range) {
+  for (std::size_t i = 0; i < n; ++i) {
+    const double a = dx[i] * dx[i] + dy[i] * dy[i];
+    const bool ok = (best_panel[i] >= 0) & (range[i] > 0) & (a >= 1e-12);
+    const double exit = range[i] / best_den[i];  // unused where not ok (0 / 0 there)
+    range[i] = ok ? exit : 0;
+  }
+}
+
 Eigen::Vector3f Scaled(const Eigen::Vector3f& c, double s) { return c * static_cast<float>(s); }
 
 // Fine texture (2 mm cells) that feature detectors can hold on to; mean 1.
@@ -501,30 +529,23 @@ void Chimney::BaseExits(const Eigen::Vector3d& o, RayBatch* batch) const {
   int* __restrict panel = batch->panel.data();
   const double ox = o.x(), oy = o.y(), oz = o.z();
   if (octagon_exact_) {
-    // OctagonExit, panel by panel over all rays.
+    // OctagonExit, panel by panel over all rays; the panel is kept as a double so that every
+    // array in the loop has one width.
     const double k = radius_per_m_, r_origin = InRadius(oz);
+    std::vector<double>& best = batch->scratch;
+    best.assign(n, -1);
+    double* __restrict best_panel = best.data();
     for (std::size_t i = 0; i < n; ++i) {
       range[i] = 0;  // the best numerator until the division below
       approach[i] = 0;
-      panel[i] = -1;
     }
     for (int j = 0; j < 8; ++j) {
       const double nx = kPanelNormals[j].x(), ny = kPanelNormals[j].y();
-      const double num = r_origin - (nx * ox + ny * oy);
-      for (std::size_t i = 0; i < n; ++i) {
-        const double den = nx * dx[i] + ny * dy[i] - k * dz[i];
-        // Bitwise, not short-circuit: no branch in the loop.
-        const bool take = (den > 0) & ((panel[i] < 0) | (num * approach[i] < range[i] * den));
-        range[i] = take ? num : range[i];
-        approach[i] = take ? den : approach[i];
-        panel[i] = take ? j : panel[i];
-      }
+      NearerPanel(n, dx, dy, dz, nx, ny, k, r_origin - (nx * ox + ny * oy), j, range, approach,
+                  best_panel);
     }
-    for (std::size_t i = 0; i < n; ++i) {
-      const double a = dx[i] * dx[i] + dy[i] * dy[i];
-      const bool ok = (panel[i] >= 0) & (range[i] > 0) & (a >= 1e-12);
-      range[i] = ok ? range[i] / approach[i] : 0;
-    }
+    PanelRanges(n, dx, dy, best_panel, approach, range);
+    for (std::size_t i = 0; i < n; ++i) panel[i] = static_cast<int>(best_panel[i]);
     return;
   }
   // Other shapes: the hinted secant search, one ray after another (Intersect), is faster than

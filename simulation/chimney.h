@@ -95,6 +95,7 @@ struct RayBatch {
   std::vector<double> range;       // out: > 0 found, 0 intersect that ray alone
   std::vector<double> approach;    // out: for IntersectAt
   std::vector<int> panel;          // out: for IntersectAt
+  std::vector<double> scratch;
   void Resize(std::size_t n);
 };
 

@@ -12,10 +12,11 @@ target_include_directories(flue_simulation PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(flue_simulation
   PUBLIC flue_io
   PRIVATE flue_warnings opencv_imgcodecs nlohmann_json::nlohmann_json)
-# The ray caster's batch loops (Chimney::BaseExits) select instead of branching; GCC
-# vectorises such loops only when it may assume floating-point operations do not trap
-# (they never do here: no FP exceptions are enabled). Values are unchanged.
-target_compile_options(flue_simulation PRIVATE -fno-trapping-math)
+# The ray caster's batch loops (Chimney::BaseExits) and the sensor's rows select instead
+# of branching; GCC vectorises such loops only when it may assume floating-point
+# operations do not trap and sqrt need not set errno (nothing here enables FP exceptions
+# or reads errno). Values are unchanged.
+target_compile_options(flue_simulation PRIVATE -fno-trapping-math -fno-math-errno)
 
 # The ray caster floors coordinates several times a pixel. SSE4.1 (every x86-64
 # CPU since 2008-2011) does it in one instruction, which makes the renderer

@@ -1,9 +1,11 @@
 #include "simulation/ground_truth.h"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 
 #include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
 #include "io/error.h"
@@ -21,22 +23,27 @@ io::Mesh WallMesh(const Chimney& chimney, double spacing_m, const ProgressCallba
   io::Mesh mesh;
   mesh.vertices.resize(static_cast<std::size_t>(n_theta) * n_z);
   mesh.colors.resize(mesh.vertices.size());
-  for (int j = 0; j < n_z; ++j) {
-    const double z = p.z_min_m + (p.z_max_m - p.z_min_m) * j / (n_z - 1);
-    for (int i = 0; i < n_theta; ++i) {
-      const double theta = 2 * M_PI * i / n_theta;
-      const WallSample s = chimney.Surface(theta, z);
-      const double r = chimney.BaseRadius(theta, z) + s.depth_m;
-      const std::size_t k = static_cast<std::size_t>(j) * n_theta + i;
-      mesh.vertices[k] =
-          Eigen::Vector3f(static_cast<float>(r * std::cos(theta)),
-                          static_cast<float>(r * std::sin(theta)), static_cast<float>(z));
-      const Eigen::Vector3f c = (s.albedo * 255.0f).cwiseMin(255.0f);
-      mesh.colors[k] = c.cast<std::uint8_t>();
-    }
-    if (j % 32 == 0)
-      ReportProgress(progress, {"ground truth mesh", static_cast<std::size_t>(j),
-                                static_cast<std::size_t>(n_z)});
+  // Rows in parallel, 64 at a time with progress between.
+  constexpr int kRowsPerStep = 64;
+  for (int j0 = 0; j0 < n_z; j0 += kRowsPerStep) {
+    cv::parallel_for_(cv::Range(j0, std::min(n_z, j0 + kRowsPerStep)), [&](const cv::Range& rows) {
+      for (int j = rows.start; j < rows.end; ++j) {
+        const double z = p.z_min_m + (p.z_max_m - p.z_min_m) * j / (n_z - 1);
+        for (int i = 0; i < n_theta; ++i) {
+          const double theta = 2 * M_PI * i / n_theta;
+          const WallSample s = chimney.Surface(theta, z);
+          const double r = chimney.BaseRadius(theta, z) + s.depth_m;
+          const std::size_t k = static_cast<std::size_t>(j) * n_theta + i;
+          mesh.vertices[k] =
+              Eigen::Vector3f(static_cast<float>(r * std::cos(theta)),
+                              static_cast<float>(r * std::sin(theta)), static_cast<float>(z));
+          const Eigen::Vector3f c = (s.albedo * 255.0f).cwiseMin(255.0f);
+          mesh.colors[k] = c.cast<std::uint8_t>();
+        }
+      }
+    });
+    ReportProgress(progress, {"ground truth mesh", static_cast<std::size_t>(j0),
+                              static_cast<std::size_t>(n_z)});
   }
   mesh.faces.reserve(2 * static_cast<std::size_t>(n_theta) * (n_z - 1));
   for (int j = 0; j + 1 < n_z; ++j) {

@@ -124,29 +124,57 @@ cv::Mat RenderLinear(const Chimney& chimney, const RayTable& rays, const PoseAt&
   return out;
 }
 
+namespace {
+
+// lowbias32 (C. Wellons, hash-prospector): a 32-bit bijection with good avalanche, in 32-bit
+// multiplies a compiler vectorises (splitmix64's 64-bit ones it cannot on x86-64).
+inline std::uint32_t Hash32(std::uint32_t x) {
+  x ^= x >> 16;
+  x *= 0x7feb352dU;
+  x ^= x >> 15;
+  x *= 0x846ca68bU;
+  x ^= x >> 16;
+  return x;
+}
+
+// One image row's values: exposure, shot and read noise (ApproxGaussian's Irwin-Hall sum of
+// four 16-bit uniforms, from two hashes of the value's index), rounding to 8 bits.
+template <bool kNoise>
+void SensorRow(const float* __restrict in, std::uint8_t* __restrict out, int n, std::uint32_t first,
+               std::uint32_t seed_a, std::uint32_t seed_b, float gain, float read2, float shot) {
+  for (int i = 0; i < n; ++i) {
+    float dn = gain * in[i];
+    if constexpr (kNoise) {
+      const std::uint32_t index = first + static_cast<std::uint32_t>(i);
+      const std::uint32_t a = Hash32(index ^ seed_a), b = Hash32(index ^ seed_b);
+      const auto sum = static_cast<float>(
+          static_cast<std::int32_t>((a & 0xffffU) + (a >> 16) + (b & 0xffffU) + (b >> 16)));
+      const float gaussian = (sum * (1.0f / 65536.0f) - 2.0f) * 1.7320508f;
+      dn += std::sqrt(read2 + shot * std::max(0.0f, dn)) * gaussian;
+    }
+    // Non-negative after the clamp, so adding 0.5 and truncating rounds (lround is a libm call).
+    const float level = std::min(std::max(dn, 0.0f), 255.0f) + 0.5f;
+    out[i] = static_cast<std::uint8_t>(static_cast<std::int32_t>(level));
+  }
+}
+
+}  // namespace
+
 cv::Mat ToSensorImage(const cv::Mat& linear, const ImageFormation& f, std::uint64_t noise_key) {
   cv::Mat image(linear.rows, linear.cols, CV_8UC3);
   const std::uint64_t key = Mix(noise_key);
+  const auto seed_a = static_cast<std::uint32_t>(key),
+             seed_b = static_cast<std::uint32_t>(key >> 32);
   const auto gain = static_cast<float>(255.0 * f.exposure);
   const auto read2 = static_cast<float>(f.read_noise_dn * f.read_noise_dn);
   const auto shot = static_cast<float>(f.shot_noise_dn2);
+  const int n = linear.cols * 3;
   cv::parallel_for_(cv::Range(0, linear.rows), [&](const cv::Range& range) {
     for (int v = range.start; v < range.end; ++v) {
-      const auto* in = linear.ptr<float>(v);
-      auto* out = image.ptr<uchar>(v);
-      const std::uint64_t first = static_cast<std::uint64_t>(v) * linear.cols * 3;
-      for (int i = 0; i < linear.cols * 3; ++i) {
-        float dn = gain * in[i];
-        if (f.noise) {
-          // Shot and read noise; splitmix64 of the value's index is its own random stream.
-          const float sigma = std::sqrt(read2 + shot * std::max(0.0f, dn));
-          dn += sigma * static_cast<float>(ApproxGaussian(Mix(key ^ (first + i))));
-        }
-        // Non-negative after the clamp, so adding 0.5 and truncating rounds (lround is a libm
-        // call).
-        out[i] = static_cast<uchar>(std::clamp(dn, 0.0f, 255.0f) +
-                                    0.5f);  // NOLINT(bugprone-incorrect-roundings)
-      }
+      const auto first = static_cast<std::uint32_t>(v) * static_cast<std::uint32_t>(n);
+      (f.noise ? SensorRow<true> : SensorRow<false>)(linear.ptr<float>(v),
+                                                     image.ptr<std::uint8_t>(v), n, first, seed_a,
+                                                     seed_b, gain, read2, shot);
     }
   });
   return image;

@@ -232,6 +232,34 @@ TEST(Noise, FloorsAndRoundsAreExact) {
   EXPECT_EQ(FloorToInt(-1e12 - 0.5), -1000000000001);
 }
 
+// The sensor's noise on a flat field: mean, standard deviation of the shot and read noise
+// model, and no correlation between neighbouring values, channels or rows.
+TEST(Sensor, NoiseOnAFlatFieldHasTheModelsStatistics) {
+  ImageFormation f;
+  const double level_dn = 100;
+  const cv::Mat flat(600, 960, CV_32FC3, cv::Scalar::all(level_dn / (255.0 * f.exposure)));
+  const cv::Mat image = ToSensorImage(flat, f, 7);
+  cv::Mat values;
+  image.reshape(1).convertTo(values, CV_64F);
+  cv::Scalar mean, stddev;
+  cv::meanStdDev(values, mean, stddev);
+  const double sigma = std::sqrt(f.read_noise_dn * f.read_noise_dn + f.shot_noise_dn2 * level_dn);
+  EXPECT_NEAR(mean[0], level_dn, 0.02);
+  EXPECT_NEAR(stddev[0], std::hypot(sigma, 1 / std::sqrt(12.0)), 0.02 * sigma);  // + rounding
+  auto correlation = [&](const cv::Mat& a, const cv::Mat& b) {
+    cv::Mat da = a - mean[0], db = b - mean[0];
+    return da.dot(db) / std::sqrt(da.dot(da) * db.dot(db));
+  };
+  const int w = values.cols;
+  EXPECT_LT(std::abs(correlation(values.colRange(0, w - 3), values.colRange(3, w))), 0.01);
+  EXPECT_LT(std::abs(correlation(values.colRange(0, w - 1), values.colRange(1, w))), 0.01);
+  EXPECT_LT(std::abs(correlation(values.rowRange(0, 599), values.rowRange(1, 600))), 0.01);
+  // Another frame's key, another noise.
+  cv::Mat other;
+  ToSensorImage(flat, f, 8).reshape(1).convertTo(other, CV_64F);
+  EXPECT_LT(std::abs(correlation(values, other)), 0.01);
+}
+
 // A lattice table holds the values the hash gives, inside its rectangle and out of it.
 TEST(Noise, LatticeTableChangesNoValue) {
   const LatticeTable table(-3, 2, 10, 7, 42);

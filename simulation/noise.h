@@ -59,7 +59,11 @@ inline std::uint64_t Hash(std::uint64_t a, std::uint64_t b, std::uint64_t c = 0)
 }
 
 // Uniform in [0, 1).
-inline double Uniform(std::uint64_t h) { return static_cast<double>(h >> 11) * 0x1.0p-53; }
+// (h >> 11 < 2^53 converts from a signed integer exactly: one instruction, where an unsigned
+// 64-bit conversion is several on x86-64.)
+inline double Uniform(std::uint64_t h) {
+  return static_cast<double>(static_cast<std::int64_t>(h >> 11)) * 0x1.0p-53;
+}
 
 // Uniform in [0, 1) for a lattice cell: one mixing round (texture lookups are
 // the ray caster's hot path; Hash() is for keys that need full avalanche).

@@ -496,7 +496,7 @@ double Chimney::BaseSlope(const Eigen::Vector3d& o, const Eigen::Vector3d& d, do
 }
 
 void RayBatch::Resize(std::size_t n) {
-  for (auto* v : {&dx, &dy, &dz, &range, &approach}) v->resize(n);
+  for (auto* v : {&dx, &dy, &dz, &range, &approach, &theta}) v->resize(n);
   panel.resize(n);
 }
 
@@ -513,7 +513,7 @@ std::optional<WallHit> Chimney::Intersect(const Eigen::Vector3d& o, const Eigen:
 
 std::optional<WallHit> Chimney::IntersectAt(const Eigen::Vector3d& o, const Eigen::Vector3d& d,
                                             const RayBatch& batch, std::size_t i) const {
-  return FromBaseExit(o, d, batch.range[i], batch.approach[i], batch.panel[i]);
+  return FromBaseExit(o, d, batch.range[i], batch.approach[i], batch.panel[i], &batch.theta[i]);
 }
 
 void Chimney::BaseExits(const Eigen::Vector3d& o, RayBatch* batch) const {
@@ -546,17 +546,31 @@ void Chimney::BaseExits(const Eigen::Vector3d& o, RayBatch* batch) const {
     }
     PanelRanges(n, dx, dy, best_panel, approach, range);
     for (std::size_t i = 0; i < n; ++i) panel[i] = static_cast<int>(best_panel[i]);
-    return;
+  } else {
+    // Other shapes: the hinted secant search, one ray after another, is faster than a batch of
+    // fixed-length searches (tried).
+    RayHint hint;
+    for (std::size_t i = 0; i < n; ++i) {
+      const Eigen::Vector3d d(dx[i], dy[i], dz[i]);
+      double s = 0;
+      const bool ok = dx[i] * dx[i] + dy[i] * dy[i] >= 1e-12 && ShapeExit(o, d, &hint, &s);
+      range[i] = ok ? s : 0;
+      approach[i] = 0;
+      panel[i] = -1;
+    }
   }
-  // Other shapes: the hinted secant search, one ray after another (Intersect), is faster than
-  // a batch of fixed-length searches (tried).
-  for (std::size_t i = 0; i < n; ++i) range[i] = 0;
+  // Where the rays meet the base shape, around the axis.
+  double* __restrict theta = batch->theta.data();
+  for (std::size_t i = 0; i < n; ++i) {
+    theta[i] = WrapAngle(FastAtan2(oy + range[i] * dy[i], ox + range[i] * dx[i]));
+  }
 }
 
 std::optional<WallHit> Chimney::FromBaseExit(const Eigen::Vector3d& o, const Eigen::Vector3d& d,
-                                             double s_base, double approach, int panel) const {
+                                             double s_base, double approach, int panel,
+                                             const double* base_theta) const {
   Eigen::Vector3d p = o + s_base * d;
-  double theta = WrapAngle(FastAtan2(p.y(), p.x()));
+  double theta = base_theta ? *base_theta : WrapAngle(FastAtan2(p.y(), p.x()));
   Eigen::Vector3d normal;
   if (params_.shape == ChimneyShape::kOctagon) {
     if (panel < 0) panel = static_cast<int>(FastRound(theta * kPanelsPerRadian)) % 8;

@@ -95,6 +95,7 @@ struct RayBatch {
   std::vector<double> range;       // out: > 0 found, 0 intersect that ray alone
   std::vector<double> approach;    // out: for IntersectAt
   std::vector<int> panel;          // out: for IntersectAt
+  std::vector<double> theta;       // out: of the exit (wrapped), for IntersectAt
   std::vector<double> scratch;
   void Resize(std::size_t n);
 };
@@ -149,7 +150,8 @@ class Chimney {
                  double* range) const;
   // The relief, the albedo and the hit, from the base shape's exit at s_base.
   std::optional<WallHit> FromBaseExit(const Eigen::Vector3d& o, const Eigen::Vector3d& d,
-                                      double s_base, double approach, int panel) const;
+                                      double s_base, double approach, int panel,
+                                      const double* base_theta = nullptr) const;
   // d/ds (rho - base radius) along the ray at range s.
   double BaseSlope(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double s) const;
   Course CourseAt(std::int64_t row) const;  // from courses_ inside the section

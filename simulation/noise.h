@@ -21,16 +21,15 @@ inline double FastAtan2(double y, double x) {
                             -0.015828322749149415, 0.00473248419342192,  -0.0006633954571104787};
   const double ax = std::abs(x), ay = std::abs(y);
   const double hi = ax > ay ? ax : ay, lo = ax > ay ? ay : ax;
-  if (hi == 0) return 0;
-  const double a = lo / hi;
+  const double a = lo / (hi > 0 ? hi : 1);  // a select, not a branch: it vectorises
   const double s = a * a, s2 = s * s, s4 = s2 * s2, s8 = s4 * s4;
   const double r0 = (c[0] + c[1] * s) + (c[2] + c[3] * s) * s2;
   const double r1 = (c[4] + c[5] * s) + (c[6] + c[7] * s) * s2;
   const double r2 = (c[8] + c[9] * s) + (c[10] + c[11] * s) * s2;
-  double r = a * ((r0 + r1 * s4) + r2 * s8);
-  if (ay > ax) r = M_PI_2 - r;
-  if (x < 0) r = M_PI - r;
-  return y < 0 ? -r : r;
+  const double r = a * ((r0 + r1 * s4) + r2 * s8);
+  const double octant = ay > ax ? M_PI_2 - r : r;
+  const double half = x < 0 ? M_PI - octant : octant;
+  return y < 0 ? -half : half;
 }
 
 // tan(x) for |x| <= pi/8 + 0.01 (an octagon's panel), to 1.2e-14 relative: x P(x^2), P a

@@ -153,11 +153,11 @@ TEST(DenseJob, ColmapWithKnownPosesThenCpuStereoMeetsTheMockupTruth) {
   for (const io::testing::DefectContrast& d :
        io::testing::DefectContrasts(dir / "wall", sim.root + "/ground_truth/defects.json")) {
     std::printf(
-        "  defect %d (%s, %.1f mm deep, %.1f mm wide): %.0f %% covered, %+.2f mm against "
-        "sigma %.2f mm = %.1f sigma\n",
-        d.id, d.type.c_str(), d.depth_mm, d.width_mm, 100 * d.covered, d.signal_mm, d.sigma_mm,
-        d.Sigmas());
-    if (d.type != "crack" && d.covered >= 0.7) {
+        "  defect %d (%s, %.1f mm deep, %.1f mm wide): %.0f %% covered (ring %.0f %%), %+.2f mm "
+        "against sigma %.2f mm = %.1f sigma\n",
+        d.id, d.type.c_str(), d.depth_mm, d.width_mm, 100 * d.covered, 100 * d.ring_covered,
+        d.signal_mm, d.sigma_mm, d.Sigmas());
+    if (d.type != "crack" && d.Measurable()) {
       EXPECT_GE(d.signal_mm, 3 * d.sigma_mm) << "defect " << d.id;
     }
   }

@@ -66,7 +66,7 @@ std::vector<DefectContrast> DefectContrasts(const std::string& wall_dir,
     const cv::Mat value = reader.ReadRegion(0, roi);
     std::vector<float> inside, ring;
     std::vector<cv::Point> inside_at, ring_at;
-    std::size_t inside_pixels = 0;
+    std::size_t inside_pixels = 0, ring_pixels = 0;
     cv::Mat distance;  // cracks: pixels from the centre line
     if (crack) {
       cv::Mat off(roi.size(), CV_8UC1, cv::Scalar(255));
@@ -95,6 +95,7 @@ std::vector<DefectContrast> DefectContrasts(const std::string& wall_dir,
         }
         const float v = value.at<float>(y, x);
         inside_pixels += in ? 1 : 0;
+        ring_pixels += around ? 1 : 0;
         if (!std::isfinite(v)) continue;
         if (in) {
           inside.push_back(v);
@@ -106,6 +107,7 @@ std::vector<DefectContrast> DefectContrasts(const std::string& wall_dir,
         }
       }
     c.covered = inside_pixels > 0 ? static_cast<double>(inside.size()) / inside_pixels : 0;
+    c.ring_covered = ring_pixels > 0 ? static_cast<double>(ring.size()) / ring_pixels : 0;
     if (inside.empty() || ring.size() < 20) {
       out.push_back(c);
       continue;

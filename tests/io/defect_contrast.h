@@ -25,8 +25,12 @@ struct DefectContrast {
   std::string type;
   double depth_mm = 0, width_mm = 0;  // width: cracks only
   double covered = 0;                 // fraction of `inside` with a value
+  double ring_covered = 0;            // fraction of the background ring with a value
   double signal_mm = 0, sigma_mm = 0;
   double Sigmas() const { return sigma_mm > 0 ? signal_mm / sigma_mm : 0; }
+  // The mesh holds the defect and the ring its background is fitted on (70 % of each): at the
+  // edge of a flight's coverage a mesh may reach over a defect it has no background for.
+  bool Measurable() const { return covered >= 0.7 && ring_covered >= 0.7; }
 };
 
 std::vector<DefectContrast> DefectContrasts(const std::string& wall_dir,

@@ -94,7 +94,8 @@ TEST(FastMap, BundleAdjustmentBeatsTheOnboardEstimateOnTheMockup) {
   const double final_ate = KeyframeError(flight, map, final_poses, truth).rmse_m;
   std::printf("  final: ATE %.1f mm (%.2f x onboard), intrinsics pass %s\n", 1000 * final_ate,
               final_ate / onboard.rmse_m, m.bundle.intrinsics_refined ? "kept" : "undone");
-  // The issue asks for <= 0.3 x onboard and <= 2 cm; measured 3.1 mm (0.10 x).
+  // The issue asks for <= 0.3 x onboard and <= 2 cm; measured 3.4 mm (0.12 x); 3.1 mm
+  // before the simulator's sensor noise came from other random numbers.
   EXPECT_LE(final_ate, 0.02);
   EXPECT_LE(final_ate, 0.3 * onboard.rmse_m);
   // With the calibration exact (as simulated), refining intrinsics must not hurt.
@@ -129,7 +130,7 @@ TEST(FastMap, BundleAdjustmentBeatsTheOnboardEstimateOnTheMockup) {
       points.size(), mesh.vertices.size(), mesh.faces.size(), hs.seconds, mean_mm,
       100 * completeness, seen, 100 * accuracy.completeness_at_vertices);
   // The issue asks for <= 10 mm (measured 5.7) and >= 95 % completeness of the
-  // seen wall within 3 cm of the mesh (measured 96.3 %; 95.1 % within 3 cm of a
+  // seen wall within 3 cm of the mesh (measured 96.4 %; 95.3 % within 3 cm of a
   // vertex). It was 56 % before SGBM's empty band was padded away, its prefilter
   // cap raised and its images flat-fielded, 95.1 % (93.8 % of vertices) before
   // the rectification grew to cover the lens's border and the mesh points
@@ -139,11 +140,13 @@ TEST(FastMap, BundleAdjustmentBeatsTheOnboardEstimateOnTheMockup) {
   EXPECT_GE(completeness, 0.95);
 
   // Issue 6 asks that carved-out bricks (>= 2 cm deep) stand out in the
-  // deviation layer of this mesh: each one the flight covers (70 % of it, as
-  // the dense test counts) by 3 sigma of its local background, the measure
-  // the issue gives for cracks. Measured 7.5 and 3.9 sigma (the second is 1
-  // degree past an octagon corner, where the mesh is noisier); the third brick
-  // is 59 % covered. With the mesher's smoothing at 5 cm they were 5.5 and 2.9.
+  // deviation layer of this mesh: each one the flight covers (70 % of it and of
+  // the ring around it, as the dense test counts) by 3 sigma of its local
+  // background, the measure the issue gives for cracks. Measured 8.5 and 3.5
+  // sigma (the second is 1 degree past an octagon corner, where the mesh is
+  // noisier); the third brick lies at the top edge of the flight's coverage
+  // (92 % of it in the mesh, 48 % of its ring). With the mesher's smoothing at
+  // 5 cm they were 5.5 and 2.9.
   // Unwrapped on the true axis, on the grid of defects.json.
   io::Mesh in_truth = mesh;
   for (Eigen::Vector3f& v : in_truth.vertices)
@@ -157,10 +160,11 @@ TEST(FastMap, BundleAdjustmentBeatsTheOnboardEstimateOnTheMockup) {
   for (const io::testing::DefectContrast& d :
        io::testing::DefectContrasts(dir / "wall", sim_flight.root + "/ground_truth/defects.json")) {
     std::printf(
-        "  defect %d (%s, %.1f mm deep): %.0f %% covered, %+.1f mm against sigma %.1f mm = %.1f "
-        "sigma\n",
-        d.id, d.type.c_str(), d.depth_mm, 100 * d.covered, d.signal_mm, d.sigma_mm, d.Sigmas());
-    if (d.type == "missing_brick" && d.covered >= 0.7) {
+        "  defect %d (%s, %.1f mm deep): %.0f %% covered (ring %.0f %%), %+.1f mm against sigma "
+        "%.1f mm = %.1f sigma\n",
+        d.id, d.type.c_str(), d.depth_mm, 100 * d.covered, 100 * d.ring_covered, d.signal_mm,
+        d.sigma_mm, d.Sigmas());
+    if (d.type == "missing_brick" && d.Measurable()) {
       EXPECT_GE(d.Sigmas(), 3.0) << "brick " << d.id;
       ++bricks;
     }

@@ -80,7 +80,9 @@ case "$action" in
     sample_args=(--preset industrial --frames 300 --size 960x600 --seed 1)
     stamp="$sample/.flue-sample-args"
     if [[ ! -f "$stamp" || "$(cat "$stamp")" != "$("$build_dir/app/flue" --version) ${sample_args[*]}" ]]; then
-      rm -rf "$sample"
+      # A new sample makes the dense workspace stale: the dense job resumes by
+      # path and stage, and would report the old flight's results as done.
+      rm -rf "$sample" "$build_dir/sample_dense"
       "$build_dir/app/flue" simulate "${sample_args[@]}" --out "$sample"
       echo "$("$build_dir/app/flue" --version) ${sample_args[*]}" > "$stamp"
     else

@@ -22,9 +22,9 @@ const std::array<Eigen::Vector2d, 8> kPanelNormals = [] {
   for (int i = 0; i < 8; ++i) n[i] = {std::cos(i * kPanelAngle), std::sin(i * kPanelAngle)};
   return n;
 }();
-// Salts keep the noise fields of different purposes independent.
 // Cells of the coarse noise fields, m.
 constexpr double kSootCellM = 0.8, kRustCellM = 0.08, kBlotchCellM = 0.15;
+// Salts keep the noise fields of different purposes independent.
 constexpr std::uint64_t kGrainSalt = 11, kTintSalt = 12, kBlotchSalt = 13, kSootSalt = 14,
                         kRustSalt = 15;
 
@@ -391,27 +391,18 @@ double Chimney::Depth(double theta, double z) const { return Sample<false>(theta
 
 bool Chimney::OctagonExit(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double* range,
                           double* approach, int* panel) const {
-  // Panel i is the plane n_i . (x, y) = InRadius(z), n_i at i pi/4; from inside, the ray leaves
-  // through the nearest plane it moves towards. Compared as fractions: one division.
-  const double k = radius_per_m_;
-  const double r_origin = InRadius(o.z());
-  double best_num = 0, best_den = 0;
-  *panel = -1;
-  for (int i = 0; i < 8; ++i) {
-    const Eigen::Vector2d& n = kPanelNormals[i];
-    const double den = n.x() * d.x() + n.y() * d.y() - k * d.z();
-    if (den <= 0) continue;
-    const double num = r_origin - (n.x() * o.x() + n.y() * o.y());
-    if (*panel < 0 || num * best_den < best_num * den) {
-      best_num = num;
-      best_den = den;
-      *panel = i;
-    }
+  // A batch of one: the panel planes' comparison is BaseExits'.
+  double best_panel = -1;
+  *range = 0;  // the best numerator until PanelRanges divides
+  *approach = 0;
+  for (int j = 0; j < 8; ++j) {
+    const double nx = kPanelNormals[j].x(), ny = kPanelNormals[j].y();
+    NearerPanel(1, &d.x(), &d.y(), &d.z(), nx, ny, radius_per_m_,
+                InRadius(o.z()) - (nx * o.x() + ny * o.y()), j, range, approach, &best_panel);
   }
-  if (*panel < 0 || best_num <= 0) return false;
-  *range = best_num / best_den;
-  *approach = best_den;
-  return true;
+  PanelRanges(1, &d.x(), &d.y(), &best_panel, approach, range);
+  *panel = static_cast<int>(best_panel);
+  return *range > 0;
 }
 
 bool Chimney::ShapeExit(const Eigen::Vector3d& o, const Eigen::Vector3d& d, RayHint* hint,
@@ -431,15 +422,13 @@ bool Chimney::ShapeExit(const Eigen::Vector3d& o, const Eigen::Vector3d& d, RayH
   // in metres there (to the fifth power of the radii's ratio: the tolerance only).
   const bool polynomial = params_.shape == ChimneyShape::kCone;
   auto residual = [&](double s) {
+    if (!polynomial) return BaseResidual(o, d, s);
     const Eigen::Vector3d p = o + s * d;
     const double x = p.x(), y = p.y(), w = x * x + y * y;
-    if (polynomial) {
-      const double r = InRadius(p.z());
-      const double t =
-          w + params_.ovality * ((x * x - y * y) * cos_ovality_ + 2 * x * y * sin_ovality_);
-      return (w * w * w - r * r * t * t) * residual_scale_;
-    }
-    return std::sqrt(w) - BaseRadiusXY(x, y, p.z());
+    const double r = InRadius(p.z());
+    const double t =
+        w + params_.ovality * ((x * x - y * y) * cos_ovality_ + 2 * x * y * sin_ovality_);
+    return (w * w * w - r * r * t * t) * residual_scale_;
   };
   const bool from_hint = hint != nullptr && hint->range_m > 0 && hint->step_per_residual > 0;
   double s0 = 0, g0 = 0, s1 = 0;
@@ -484,15 +473,15 @@ bool Chimney::ShapeExit(const Eigen::Vector3d& o, const Eigen::Vector3d& d, RayH
   return true;
 }
 
+double Chimney::BaseResidual(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double s) const {
+  const Eigen::Vector3d p = o + s * d;
+  return std::sqrt(p.x() * p.x() + p.y() * p.y()) - BaseRadiusXY(p.x(), p.y(), p.z());
+}
+
 double Chimney::BaseSlope(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double s) const {
-  // A central difference of rho - base radius: smooth along a ray within a panel, so 10 um
-  // steps give it to ~1e-10.
+  // A central difference: smooth along a ray within a panel, so 10 um steps give it to ~1e-10.
   constexpr double kStep = 1e-5;
-  auto residual = [&](double t) {
-    const Eigen::Vector3d p = o + t * d;
-    return std::sqrt(p.x() * p.x() + p.y() * p.y()) - BaseRadiusXY(p.x(), p.y(), p.z());
-  };
-  return (residual(s + kStep) - residual(s - kStep)) / (2 * kStep);
+  return (BaseResidual(o, d, s + kStep) - BaseResidual(o, d, s - kStep)) / (2 * kStep);
 }
 
 void RayBatch::Resize(std::size_t n) {
@@ -513,6 +502,7 @@ std::optional<WallHit> Chimney::Intersect(const Eigen::Vector3d& o, const Eigen:
 
 std::optional<WallHit> Chimney::IntersectAt(const Eigen::Vector3d& o, const Eigen::Vector3d& d,
                                             const RayBatch& batch, std::size_t i) const {
+  if (!(batch.range[i] > 0)) return std::nullopt;
   return FromBaseExit(o, d, batch.range[i], batch.approach[i], batch.panel[i], &batch.theta[i]);
 }
 
@@ -600,9 +590,7 @@ std::optional<WallHit> Chimney::FromBaseExit(const Eigen::Vector3d& o, const Eig
     } else {
       auto f = [&](double s) {
         const Eigen::Vector3d q = o + s * d;
-        const double th = WrapAngle(FastAtan2(q.y(), q.x()));
-        return std::sqrt(q.x() * q.x() + q.y() * q.y()) - BaseRadiusXY(q.x(), q.y(), q.z()) -
-               Depth(th, q.z());
+        return BaseResidual(o, d, s) - Depth(WrapAngle(FastAtan2(q.y(), q.x())), q.z());
       };
       // Free space before the wall (f < 0), material after it.
       double lo = std::min(s_base, s_moved), hi = std::max(s_base, s_moved);

@@ -92,11 +92,11 @@ struct RayHint {
 // renderer's image row, in loops a compiler vectorises.
 struct RayBatch {
   std::vector<double> dx, dy, dz;  // unit directions, set by the caller
-  std::vector<double> range;       // out: > 0 found, 0 intersect that ray alone
+  std::vector<double> range;       // out: > 0 found, 0 where the ray meets no wall
   std::vector<double> approach;    // out: for IntersectAt
   std::vector<int> panel;          // out: for IntersectAt
   std::vector<double> theta;       // out: of the exit (wrapped), for IntersectAt
-  std::vector<double> scratch;
+  std::vector<double> scratch;     // BaseExits' own
   void Resize(std::size_t n);
 };
 
@@ -130,7 +130,7 @@ class Chimney {
   // The base-shape exits of a batch of rays from `origin` (the same as Intersect's searches find,
   // to ~10 nm); then IntersectAt with each ray's.
   void BaseExits(const Eigen::Vector3d& origin, RayBatch* batch) const;
-  // Intersect for a ray whose base-shape exit BaseExits found (batch entry i).
+  // Intersect for batch entry i after BaseExits (the same hit; nullopt where its range is 0).
   std::optional<WallHit> IntersectAt(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir,
                                      const RayBatch& batch, std::size_t i) const;
 
@@ -152,7 +152,8 @@ class Chimney {
   std::optional<WallHit> FromBaseExit(const Eigen::Vector3d& o, const Eigen::Vector3d& d,
                                       double s_base, double approach, int panel,
                                       const double* base_theta = nullptr) const;
-  // d/ds (rho - base radius) along the ray at range s.
+  // rho - base radius at range s along the ray, and its d/ds.
+  double BaseResidual(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double s) const;
   double BaseSlope(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double s) const;
   Course CourseAt(std::int64_t row) const;  // from courses_ inside the section
   Course ComputeCourse(std::int64_t row) const;

@@ -1,7 +1,9 @@
 #pragma once
 
 // Deterministic pseudo-random numbers keyed by integers (counter-based), so a
-// render gives the same bytes whatever the thread count or pixel order.
+// render gives the same bytes whatever the thread count or pixel order; and the
+// ray caster's fast, exact-enough maths (atan2, tan, floors) that keep libm calls
+// off its per-pixel path.
 
 #include <algorithm>
 #include <cmath>
@@ -80,12 +82,24 @@ inline double Gaussian(std::uint64_t h) {
   return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
 }
 
-// Close to a standard normal (Irwin-Hall sum of four 16-bit uniforms, |x| < 3.5),
-// without transcendental functions: for sensor noise on every pixel.
-inline double ApproxGaussian(std::uint64_t h) {
-  const double sum =
-      static_cast<double>((h & 0xffff) + ((h >> 16) & 0xffff) + ((h >> 32) & 0xffff) + (h >> 48));
-  return (sum * (1.0 / 65536.0) - 2.0) * 1.7320508075688772;
+// lowbias32 (C. Wellons, hash-prospector): a 32-bit bijection with good avalanche, in 32-bit
+// multiplies a compiler vectorises (splitmix64's 64-bit ones it cannot on x86-64).
+inline std::uint32_t Hash32(std::uint32_t x) {
+  x ^= x >> 16;
+  x *= 0x7feb352dU;
+  x ^= x >> 15;
+  x *= 0x846ca68bU;
+  x ^= x >> 16;
+  return x;
+}
+
+// Close to a standard normal (Irwin-Hall sum of the four 16-bit halves of two 32-bit hashes,
+// |x| < 3.5), without transcendental functions: for sensor noise on every value, in float and
+// 32-bit integers so that a row of it vectorises.
+inline float ApproxGaussian(std::uint32_t a, std::uint32_t b) {
+  const auto sum = static_cast<float>(
+      static_cast<std::int32_t>((a & 0xffffU) + (a >> 16) + (b & 0xffffU) + (b >> 16)));
+  return (sum * (1.0f / 65536.0f) - 2.0f) * 1.7320508f;
 }
 
 // std::floor and std::round for the ray caster, several a pixel: one SSE4.1 instruction where

@@ -74,7 +74,6 @@ void RenderOnce(const Chimney& chimney, const RayTable& rays,
     for (int v = range.start; v < range.end; ++v) {
       auto* row = out.ptr<cv::Vec3f>(v);
       const float* g = f.vignetting && !gain.empty() ? gain.ptr<float>(v) : nullptr;
-      RayHint hint;  // along the row
       if (n == 1) {  // the row's base-shape exits together
         for (int u = region.x; u < region.x + region.width; ++u) {
           const Eigen::Vector3d dir = rotation * rays.At(u, v).cast<double>();
@@ -90,9 +89,7 @@ void RenderOnce(const Chimney& chimney, const RayTable& rays,
         if (n == 1) {
           const auto i = static_cast<std::size_t>(u - region.x);
           const Eigen::Vector3d dir(batch.dx[i], batch.dy[i], batch.dz[i]);
-          const auto hit = batch.range[i] > 0 ? chimney.IntersectAt(origin, dir, batch, i)
-                                              : chimney.Intersect(origin, dir, &hint);
-          radiance = Shade(hit, dir, f);
+          radiance = Shade(chimney.IntersectAt(origin, dir, batch, i), dir, f);
         } else {
           for (int j = 0; j < n; ++j) {
             for (int i = 0; i < n; ++i) {
@@ -126,19 +123,8 @@ cv::Mat RenderLinear(const Chimney& chimney, const RayTable& rays, const PoseAt&
 
 namespace {
 
-// lowbias32 (C. Wellons, hash-prospector): a 32-bit bijection with good avalanche, in 32-bit
-// multiplies a compiler vectorises (splitmix64's 64-bit ones it cannot on x86-64).
-inline std::uint32_t Hash32(std::uint32_t x) {
-  x ^= x >> 16;
-  x *= 0x7feb352dU;
-  x ^= x >> 15;
-  x *= 0x846ca68bU;
-  x ^= x >> 16;
-  return x;
-}
-
-// One image row's values: exposure, shot and read noise (ApproxGaussian's Irwin-Hall sum of
-// four 16-bit uniforms, from two hashes of the value's index), rounding to 8 bits.
+// One image row's values: exposure, shot and read noise (ApproxGaussian of two hashes of the
+// value's index), rounding to 8 bits.
 template <bool kNoise>
 void SensorRow(const float* __restrict in, std::uint8_t* __restrict out, int n, std::uint32_t first,
                std::uint32_t seed_a, std::uint32_t seed_b, float gain, float read2, float shot) {
@@ -146,10 +132,7 @@ void SensorRow(const float* __restrict in, std::uint8_t* __restrict out, int n, 
     float dn = gain * in[i];
     if constexpr (kNoise) {
       const std::uint32_t index = first + static_cast<std::uint32_t>(i);
-      const std::uint32_t a = Hash32(index ^ seed_a), b = Hash32(index ^ seed_b);
-      const auto sum = static_cast<float>(
-          static_cast<std::int32_t>((a & 0xffffU) + (a >> 16) + (b & 0xffffU) + (b >> 16)));
-      const float gaussian = (sum * (1.0f / 65536.0f) - 2.0f) * 1.7320508f;
+      const float gaussian = ApproxGaussian(Hash32(index ^ seed_a), Hash32(index ^ seed_b));
       dn += std::sqrt(read2 + shot * std::max(0.0f, dn)) * gaussian;
     }
     // Non-negative after the clamp, so adding 0.5 and truncating rounds (lround is a libm call).

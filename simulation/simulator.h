@@ -32,7 +32,7 @@ struct SimulateOptions {
   int defects = 9;
   double mesh_spacing_m = 0.01;  // ground-truth mesh grid; 0 = no mesh
   bool noise = true;
-  bool led = true;  // false: uniform ambient light (the lens vignetting alone remains)
+  bool led = true;            // false: uniform ambient light (the lens vignetting alone remains)
   int blur_samples = 1;       // > 1 adds motion blur
   ProgressCallback progress;  // stages "rendering", "ground truth mesh"
 

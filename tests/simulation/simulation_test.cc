@@ -284,8 +284,8 @@ TEST(Noise, TanNearZeroMatchesTheLibraryOnAPanel) {
   EXPECT_LT(worst, 1e-14);
 }
 
-// The ray caster's faster searches find the hits of the plain one: the octagon's exit
-// plane, one ray at a time and a row's in a batch, against the secant search (the same
+// The ray caster's faster searches find the hits of the plain one, one ray at a time and a
+// row's in a batch (BaseExits): the octagon's exit plane against the secant search (the same
 // octagon with a vanishing ovality takes that path), and the secant search started from the
 // row's previous rays against a fresh one.
 TEST(Chimney, FastIntersectionsFindThePlainSearchesHits) {
@@ -315,9 +315,8 @@ TEST(Chimney, FastIntersectionsFindThePlainSearchesHits) {
         for (int u = 0; u < 480; ++u) {
           const Eigen::Vector3d dir(batch.dx[u], batch.dy[u], batch.dz[u]);
           const auto plain = secant.Intersect(origin, dir);
-          for (const auto& fast :
-               {scene.chimney.Intersect(origin, dir, &hint),
-                batch.range[u] > 0 ? scene.chimney.IntersectAt(origin, dir, batch, u) : plain}) {
+          for (const auto& fast : {scene.chimney.Intersect(origin, dir, &hint),
+                                   scene.chimney.IntersectAt(origin, dir, batch, u)}) {
             ASSERT_EQ(fast.has_value(), plain.has_value()) << u << ", " << v;
             if (!fast) continue;
             ++hits;
@@ -334,8 +333,8 @@ TEST(Chimney, FastIntersectionsFindThePlainSearchesHits) {
     EXPECT_LT(worst, 20e-6);
     EXPECT_LE(other_albedo, hits / 10000) << other_albedo << " of " << hits;
     EXPECT_GT(hits, 60000);
-    // The octagon's exits are found in batches; the cone's one by one.
-    if (std::string(preset) == "mockup") EXPECT_GT(batched, 30000);
+    // Every ray that meets the wall has its exit from the batch.
+    EXPECT_GE(batched, hits / 2);
   }
 }
 

@@ -29,6 +29,8 @@ constexpr std::uint64_t kGrainSalt = 11, kTintSalt = 12, kBlotchSalt = 13, kSoot
                         kRustSalt = 15;
 
 constexpr double kInvTwoPi = 1 / kTwoPi;
+// The relief's steps up to this long along a ray are bisected on local quadratics.
+constexpr double kLocalStepM = 0.02;
 // Angles here come from atan2 or small offsets of it: a floor is enough (fmod is slow).
 double WrapAngle(double theta) { return theta - kTwoPi * FastFloor(theta * kInvTwoPi); }
 
@@ -60,6 +62,43 @@ void PanelRanges(std::size_t n, const double* __restrict dx, const double* __res
     const bool ok = (best_panel[i] >= 0) & (range[i] > 0) & (a >= 1e-12);
     const double exit = range[i] / best_den[i];  // unused where not ok (0 / 0 there)
     range[i] = ok ? exit : 0;
+  }
+}
+
+// The exits' angles around the axis, wrapped.
+void ExitAngles(std::size_t n, double ox, double oy, const double* __restrict dx,
+                const double* __restrict dy, const double* __restrict range,
+                double* __restrict theta) {
+  for (std::size_t i = 0; i < n; ++i) {
+    theta[i] = WrapAngle(FastAtan2(oy + range[i] * dy[i], ox + range[i] * dx[i]));
+  }
+}
+
+// A round shape's normals at the exits (to the axis), and the residual's derivative there
+// times `scale` / rho^5 (the cone's polynomial residual to the slope of rho - base).
+void RoundNormals(std::size_t n, double ox, double oy, const double* __restrict dx,
+                  const double* __restrict dy, const double* __restrict range, double scale,
+                  bool per_rho5, double* __restrict nx, double* __restrict ny,
+                  double* __restrict slope) {
+  for (std::size_t i = 0; i < n; ++i) {
+    const double x = ox + range[i] * dx[i], y = oy + range[i] * dy[i];
+    const double w = x * x + y * y, inv_rho = 1 / std::sqrt(w);
+    nx[i] = -x * inv_rho;
+    ny[i] = -y * inv_rho;
+    slope[i] *= per_rho5 ? scale * inv_rho / (w * w) : scale;
+  }
+}
+
+// An octagon panel's slope at the exits: d/ds (rho - InRadius / cos phi) with
+// cos phi = InRadius / rho, from the panel plane's approach rate.
+void PanelSlopes(std::size_t n, double ox, double oy, double oz, const double* __restrict dx,
+                 const double* __restrict dy, const double* __restrict dz,
+                 const double* __restrict range, const double* __restrict approach,
+                 double inradius_0, double inradius_per_m, double* __restrict slope) {
+  for (std::size_t i = 0; i < n; ++i) {
+    const double x = ox + range[i] * dx[i], y = oy + range[i] * dy[i];
+    const double z = oz + range[i] * dz[i];
+    slope[i] = approach[i] * std::sqrt(x * x + y * y) / (inradius_0 + inradius_per_m * z);
   }
 }
 
@@ -389,24 +428,8 @@ WallSample Chimney::Surface(double theta, double z) const { return Sample<true>(
 
 double Chimney::Depth(double theta, double z) const { return Sample<false>(theta, z).depth_m; }
 
-bool Chimney::OctagonExit(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double* range,
-                          double* approach, int* panel) const {
-  // A batch of one: the panel planes' comparison is BaseExits'.
-  double best_panel = -1;
-  *range = 0;  // the best numerator until PanelRanges divides
-  *approach = 0;
-  for (int j = 0; j < 8; ++j) {
-    const double nx = kPanelNormals[j].x(), ny = kPanelNormals[j].y();
-    NearerPanel(1, &d.x(), &d.y(), &d.z(), nx, ny, radius_per_m_,
-                InRadius(o.z()) - (nx * o.x() + ny * o.y()), j, range, approach, &best_panel);
-  }
-  PanelRanges(1, &d.x(), &d.y(), &best_panel, approach, range);
-  *panel = static_cast<int>(best_panel);
-  return *range > 0;
-}
-
 bool Chimney::ShapeExit(const Eigen::Vector3d& o, const Eigen::Vector3d& d, RayHint* hint,
-                        double* range) const {
+                        double* range, double* dresidual) const {
   const double a = d.x() * d.x() + d.y() * d.y();
   const double b = 2 * (o.x() * d.x() + o.y() * d.y());
   const double c0 = o.x() * o.x() + o.y() * o.y();
@@ -415,60 +438,69 @@ bool Chimney::ShapeExit(const Eigen::Vector3d& o, const Eigen::Vector3d& d, RayH
     const double disc = b * b - 4 * a * (c0 - r * r);
     return disc < 0 ? -1.0 : (-b + std::sqrt(disc)) / (2 * a);
   };
-  // Residual of the base shape along the ray, solved by the secant method: rho - base radius.
-  // A cone's, with its ovality, has a form without root or division: with w = rho^2 and
-  // base = R (1 + e q / w), rho = base is w^3 = R^2 (w + e q)^2, and near the wall
-  // w^3 - R^2 (w + e q)^2 = 2 rho^5 (rho - base). Scaled by the section's 2 R^5 it reads
-  // in metres there (to the fifth power of the radii's ratio: the tolerance only).
+  // The residual of the base shape along the ray and its derivative, for Newton's method.
+  // A cone's, with its ovality, has a polynomial form: with w = rho^2, q = rho^2 cos 2(theta - a)
+  // and base = R (1 + e q / w), rho = base is w^3 = R^2 t^2 with t = w + e q, and
+  // w^3 - R^2 t^2 = rho^4 (rho - base) (rho + base). Scaled by the section's 2 R^5 it reads in
+  // metres near the wall (to the fifth power of the radii's ratio: the tolerance only).
+  // Other shapes: rho - base radius, its derivative by a central difference.
   const bool polynomial = params_.shape == ChimneyShape::kCone;
-  auto residual = [&](double s) {
-    if (!polynomial) return BaseResidual(o, d, s);
-    const Eigen::Vector3d p = o + s * d;
-    const double x = p.x(), y = p.y(), w = x * x + y * y;
-    const double r = InRadius(p.z());
-    const double t =
-        w + params_.ovality * ((x * x - y * y) * cos_ovality_ + 2 * x * y * sin_ovality_);
+  const double e = params_.ovality, k = radius_per_m_;
+  auto residual = [&](double s, double* derivative) {
+    if (!polynomial) {
+      *derivative = BaseSlope(o, d, s);
+      return BaseResidual(o, d, s);
+    }
+    const double x = o.x() + s * d.x(), y = o.y() + s * d.y();
+    const double w = x * x + y * y, dw = 2 * (x * d.x() + y * d.y());
+    const double r = InRadius(o.z() + s * d.z()), dr = k * d.z();
+    const double q = (x * x - y * y) * cos_ovality_ + 2 * x * y * sin_ovality_;
+    const double dq =
+        2 * ((x * d.x() - y * d.y()) * cos_ovality_ + (x * d.y() + y * d.x()) * sin_ovality_);
+    const double t = w + e * q, dt = dw + e * dq;
+    *derivative = (3 * w * w * dw - 2 * r * t * (dr * t + r * dt)) * residual_scale_;
     return (w * w * w - r * r * t * t) * residual_scale_;
   };
-  const bool from_hint = hint != nullptr && hint->range_m > 0 && hint->step_per_residual > 0;
-  double s0 = 0, g0 = 0, s1 = 0;
+  const bool from_hint = hint != nullptr && hint->range_m > 0;
+  double s = 0;
   if (from_hint) {
-    // From the neighbouring rays: their exits extrapolated, then a Newton step with their slope.
-    s0 = hint->previous_range_m > 0 ? 2 * hint->range_m - hint->previous_range_m : hint->range_m;
-    g0 = residual(s0);
-    s1 = s0 - g0 * hint->step_per_residual;
-    if (s1 == s0) s1 = s0 + 1e-6;
+    // The neighbouring rays' exits extrapolated.
+    s = hint->previous_range_m > 0 ? 2 * hint->range_m - hint->previous_range_m : hint->range_m;
   } else {
-    // From two cylinder exits: the mean radius, then the radius found there (already
-    // second-order close for a smooth wall).
-    s0 = cylinder_exit(MeanRadius(std::clamp(o.z(), params_.z_min_m, params_.z_max_m)));
+    // Two cylinder exits: the mean radius, then the radius found there (already second-order
+    // close for a smooth wall).
+    const double s0 =
+        cylinder_exit(MeanRadius(std::clamp(o.z(), params_.z_min_m, params_.z_max_m)));
     if (s0 < 0) {
       if (hint != nullptr) *hint = {};
       return false;
     }
-    g0 = residual(s0);
     const Eigen::Vector3d p0 = o + s0 * d;
-    s1 = cylinder_exit(BaseRadiusXY(p0.x(), p0.y(), p0.z()));
-    if (s1 < 0 || s1 == s0) s1 = s0 + 0.01;
+    s = cylinder_exit(BaseRadiusXY(p0.x(), p0.y(), p0.z()));
+    if (s < 0) s = s0;
   }
-  double g1 = residual(s1);
-  for (int i = 0; i < 12 && std::abs(g1) > 1e-8 && g1 != g0; ++i) {
-    const double s2 = s1 - g1 * (s1 - s0) / (g1 - g0);
-    s0 = s1;
-    g0 = g1;
-    s1 = s2;
-    g1 = residual(s1);
+  // Converged when a step is below 10 um: the error after it is ~ the curvature times its
+  // square (< 1 nm). From inside, the residual grows along the ray at the exit.
+  bool converged = false;
+  double derivative = 0;
+  for (int i = 0; i < 12 && !converged; ++i) {
+    const double g = residual(s, &derivative);
+    if (!(derivative > 0)) break;
+    const double step = g / derivative;
+    s -= step;
+    converged = std::abs(step) < 1e-5;
   }
-  if (from_hint && !(s1 > 0 && std::abs(g1) <= 1e-8)) {
-    // Across a kink of the shape the neighbours mislead: start afresh.
+  if (!(converged && s > 0)) {
+    if (hint == nullptr) return false;
     *hint = {};
-    return ShapeExit(o, d, hint, range);
+    // Across a kink of the shape the neighbours mislead: start afresh.
+    return from_hint && ShapeExit(o, d, hint, range, dresidual);
   }
-  *range = s1;
+  *range = s;
+  *dresidual = derivative;
   if (hint != nullptr) {
     hint->previous_range_m = hint->range_m;
-    hint->range_m = *range;
-    hint->step_per_residual = g1 != g0 ? (s1 - s0) / (g1 - g0) : 0;
+    hint->range_m = s;
   }
   return true;
 }
@@ -485,99 +517,116 @@ double Chimney::BaseSlope(const Eigen::Vector3d& o, const Eigen::Vector3d& d, do
 }
 
 void RayBatch::Resize(std::size_t n) {
-  for (auto* v : {&dx, &dy, &dz, &range, &approach, &theta}) v->resize(n);
+  for (auto* v : {&dx, &dy, &dz, &range, &theta, &slope, &nx, &ny, &approach}) v->resize(n);
   panel.resize(n);
 }
 
 std::optional<WallHit> Chimney::Intersect(const Eigen::Vector3d& o, const Eigen::Vector3d& d,
                                           RayHint* hint) const {
-  const double a = d.x() * d.x() + d.y() * d.y();
-  double s_base = 0, approach = 0;
-  int panel = -1;
-  const bool ok = a >= 1e-12 && (octagon_exact_ ? OctagonExit(o, d, &s_base, &approach, &panel)
-                                                : ShapeExit(o, d, hint, &s_base));
-  if (!ok) return std::nullopt;
-  return FromBaseExit(o, d, s_base, approach, panel);
+  // A batch of one ray.
+  thread_local RayBatch one;
+  one.Resize(1);
+  one.dx[0] = d.x();
+  one.dy[0] = d.y();
+  one.dz[0] = d.z();
+  RayHint fresh;
+  Exits(o, &one, hint != nullptr ? hint : &fresh);
+  return IntersectAt(o, d, one, 0);
 }
 
 std::optional<WallHit> Chimney::IntersectAt(const Eigen::Vector3d& o, const Eigen::Vector3d& d,
                                             const RayBatch& batch, std::size_t i) const {
   if (!(batch.range[i] > 0)) return std::nullopt;
-  return FromBaseExit(o, d, batch.range[i], batch.approach[i], batch.panel[i], &batch.theta[i]);
+  return FromBaseExit(o, d, batch.range[i], batch.theta[i], batch.slope[i],
+                      {batch.nx[i], batch.ny[i], 0});
 }
 
 void Chimney::BaseExits(const Eigen::Vector3d& o, RayBatch* batch) const {
+  RayHint hint;
+  Exits(o, batch, &hint);
+}
+
+void Chimney::Exits(const Eigen::Vector3d& o, RayBatch* batch, RayHint* hint) const {
   // The loops below run over the rays with selects instead of branches, so that a compiler
-  // can vectorise them; each ray's arithmetic is the scalar searches' (the same IEEE
-  // operations either way).
+  // can vectorise them.
   const std::size_t n = batch->dx.size();
   const double* __restrict dx = batch->dx.data();
   const double* __restrict dy = batch->dy.data();
   const double* __restrict dz = batch->dz.data();
   double* __restrict range = batch->range.data();
   double* __restrict approach = batch->approach.data();
+  double* __restrict slope = batch->slope.data();
+  double* __restrict nx = batch->nx.data();
+  double* __restrict ny = batch->ny.data();
+  double* __restrict theta = batch->theta.data();
   int* __restrict panel = batch->panel.data();
   const double ox = o.x(), oy = o.y(), oz = o.z();
   if (octagon_exact_) {
-    // OctagonExit, panel by panel over all rays; the panel is kept as a double so that every
-    // array in the loop has one width.
+    // The nearest panel plane that the ray leaves through, panel by panel over all rays (the
+    // comparison of fractions num / den); the panel is kept as a double in `theta` until the
+    // end, so that every array in the loop has one width.
     const double k = radius_per_m_, r_origin = InRadius(oz);
-    std::vector<double>& best = batch->scratch;
-    best.assign(n, -1);
-    double* __restrict best_panel = best.data();
+    double* __restrict best_panel = theta;
     for (std::size_t i = 0; i < n; ++i) {
       range[i] = 0;  // the best numerator until the division below
       approach[i] = 0;
+      best_panel[i] = -1;
     }
     for (int j = 0; j < 8; ++j) {
-      const double nx = kPanelNormals[j].x(), ny = kPanelNormals[j].y();
-      NearerPanel(n, dx, dy, dz, nx, ny, k, r_origin - (nx * ox + ny * oy), j, range, approach,
+      const double px = kPanelNormals[j].x(), py = kPanelNormals[j].y();
+      NearerPanel(n, dx, dy, dz, px, py, k, r_origin - (px * ox + py * oy), j, range, approach,
                   best_panel);
     }
     PanelRanges(n, dx, dy, best_panel, approach, range);
-    for (std::size_t i = 0; i < n; ++i) panel[i] = static_cast<int>(best_panel[i]);
-  } else {
-    // Other shapes: the hinted secant search, one ray after another, is faster than a batch of
-    // fixed-length searches (tried).
-    RayHint hint;
     for (std::size_t i = 0; i < n; ++i) {
-      const Eigen::Vector3d d(dx[i], dy[i], dz[i]);
-      double s = 0;
-      const bool ok = dx[i] * dx[i] + dy[i] * dy[i] >= 1e-12 && ShapeExit(o, d, &hint, &s);
-      range[i] = ok ? s : 0;
-      approach[i] = 0;
-      panel[i] = -1;
+      panel[i] = static_cast<int>(best_panel[i]);
+      const int j = panel[i] < 0 ? 0 : panel[i];
+      nx[i] = -kPanelNormals[j].x();
+      ny[i] = -kPanelNormals[j].y();
     }
+    PanelSlopes(n, ox, oy, oz, dx, dy, dz, range, approach, params_.inradius_bottom_m,
+                radius_per_m_, slope);
+    ExitAngles(n, ox, oy, dx, dy, range, theta);
+    return;
   }
-  // Where the rays meet the base shape, around the axis.
-  double* __restrict theta = batch->theta.data();
+  // Other shapes: the hinted search. Each ray starts from the exits of the rays kLanes and
+  // 2 kLanes before it, so that kLanes searches are independent and overlap in the CPU (one
+  // chain of hints along the row waited on every search).
+  constexpr std::size_t kLanes = 4;
+  std::array<RayHint, kLanes> lanes;
+  RayHint* hints = n == 1 ? hint : lanes.data();
   for (std::size_t i = 0; i < n; ++i) {
-    theta[i] = WrapAngle(FastAtan2(oy + range[i] * dy[i], ox + range[i] * dx[i]));
+    const Eigen::Vector3d d(dx[i], dy[i], dz[i]);
+    double s = 0, dresidual = 0;
+    const bool ok = dx[i] * dx[i] + dy[i] * dy[i] >= 1e-12 &&
+                    ShapeExit(o, d, &hints[i % kLanes], &s, &dresidual);
+    range[i] = ok ? s : 0;
+    slope[i] = dresidual;
+  }
+  // The cone's residual has the derivative 2 rho^5 (rho - base)' * scale at the exit.
+  const bool polynomial = params_.shape == ChimneyShape::kCone;
+  RoundNormals(n, ox, oy, dx, dy, range, polynomial ? 1 / (2 * residual_scale_) : 1, polynomial, nx,
+               ny, slope);
+  ExitAngles(n, ox, oy, dx, dy, range, theta);
+  if (params_.shape == ChimneyShape::kOctagon) {
+    for (std::size_t i = 0; i < n; ++i) {  // the panel's normal
+      const int j = static_cast<int>(FastRound(theta[i] * kPanelsPerRadian)) % 8;
+      nx[i] = -kPanelNormals[j].x();
+      ny[i] = -kPanelNormals[j].y();
+    }
   }
 }
 
 std::optional<WallHit> Chimney::FromBaseExit(const Eigen::Vector3d& o, const Eigen::Vector3d& d,
-                                             double s_base, double approach, int panel,
-                                             const double* base_theta) const {
+                                             double s_base, double theta, double base_slope,
+                                             const Eigen::Vector3d& normal) const {
   Eigen::Vector3d p = o + s_base * d;
-  double theta = base_theta ? *base_theta : WrapAngle(FastAtan2(p.y(), p.x()));
-  Eigen::Vector3d normal;
-  if (params_.shape == ChimneyShape::kOctagon) {
-    if (panel < 0) panel = static_cast<int>(FastRound(theta * kPanelsPerRadian)) % 8;
-    normal = -Eigen::Vector3d(kPanelNormals[panel].x(), kPanelNormals[panel].y(), 0);
-  } else {
-    normal = -Eigen::Vector3d(p.x(), p.y(), 0).normalized();
-  }
   // The relief (radial depth) moves the hit along the ray by depth / slope, with
   // the slope of the base residual, d/ds (rho - base). Where the moved point has
   // another depth the ray met the side of a step (a joint's edge, a ladder
   // rail): bisect f(s) = rho - base - depth between the two points for it.
   WallSample sample = Surface(theta, p.z());
   if (sample.depth_m != 0) {
-    // An octagon's panel: d/ds (rho - InRadius / cos phi) with cos phi = InRadius / rho.
-    const double base_slope =
-        octagon_exact_ ? approach * std::sqrt(p.x() * p.x() + p.y() * p.y()) / InRadius(p.z())
-                       : BaseSlope(o, d, s_base);
     const double slope = std::max(0.2, base_slope != 0 ? base_slope : std::abs(d.dot(normal)));
     const double s_moved = s_base + sample.depth_m / slope;
     const Eigen::Vector3d moved = o + s_moved * d;
@@ -588,11 +637,25 @@ std::optional<WallHit> Chimney::FromBaseExit(const Eigen::Vector3d& o, const Eig
       theta = theta_moved;
       sample = there;
     } else {
+      // Free space before the wall (f < 0), material after it. Over a joint's step (~1 cm)
+      // the angle and the base residual along the ray are smooth: quadratics through their
+      // values at both ends and their derivatives at the base exit (to ~0.1 um), so that the
+      // bisection reads only the depth. Longer steps (a ladder, a missing brick) are bisected
+      // on the exact values.
+      const double span = s_moved - s_base;
+      const bool local = std::abs(span) < kLocalStepM;
+      const double dtheta = (p.x() * d.y() - p.y() * d.x()) / (p.x() * p.x() + p.y() * p.y());
+      const double c_theta = (AngleDiff(theta_moved, theta) - dtheta * span) / (span * span);
+      const double c_residual = (BaseResidual(o, d, s_moved) - base_slope * span) / (span * span);
       auto f = [&](double s) {
-        const Eigen::Vector3d q = o + s * d;
-        return BaseResidual(o, d, s) - Depth(WrapAngle(FastAtan2(q.y(), q.x())), q.z());
+        const double t = s - s_base;
+        if (!local) {
+          const Eigen::Vector3d q = o + s * d;
+          return BaseResidual(o, d, s) - Depth(WrapAngle(FastAtan2(q.y(), q.x())), q.z());
+        }
+        return t * (base_slope + c_residual * t) -
+               Depth(theta + t * (dtheta + c_theta * t), o.z() + s * d.z());
       };
-      // Free space before the wall (f < 0), material after it.
       double lo = std::min(s_base, s_moved), hi = std::max(s_base, s_moved);
       for (int i = 0; i < 10; ++i) {  // 1/1024 of the step: ~10 um
         const double mid = 0.5 * (lo + hi);

@@ -81,11 +81,10 @@ struct WallHit {
 };
 
 // What the ray caster knows from the rays before this one in an image row: where they left the
-// base shape and how fast the residual changed there (a start for the next ray's search).
+// base shape (a start for the next ray's search).
 struct RayHint {
   double range_m = 0;  // 0: none
   double previous_range_m = 0;
-  double step_per_residual = 0;  // 1 / d(residual)/ds there
 };
 
 // Rays from one origin whose base-shape exits are found together (Chimney::BaseExits): the
@@ -93,10 +92,11 @@ struct RayHint {
 struct RayBatch {
   std::vector<double> dx, dy, dz;  // unit directions, set by the caller
   std::vector<double> range;       // out: > 0 found, 0 where the ray meets no wall
-  std::vector<double> approach;    // out: for IntersectAt
-  std::vector<int> panel;          // out: for IntersectAt
-  std::vector<double> theta;       // out: of the exit (wrapped), for IntersectAt
-  std::vector<double> scratch;     // BaseExits' own
+  // out, where range > 0: the exit's theta (wrapped); d/ds of (rho - base radius) there; the
+  // base shape's normal there (horizontal, to the axis).
+  std::vector<double> theta, slope, nx, ny;
+  std::vector<double> approach;  // BaseExits' own: an octagon panel plane's d/ds of distance
+  std::vector<int> panel;        // BaseExits' own: the octagon's panel, -1 none
   void Resize(std::size_t n);
 };
 
@@ -124,11 +124,11 @@ class Chimney {
 
   // First wall point along a ray from inside (dir unit length); nullopt when the
   // ray leaves through the open top or bottom. `hint`, when given, is read as the
-  // previous ray's in a row and updated (the same hit to ~10 nm, found faster).
+  // previous ray's in a row and updated (the same hit to ~1 nm, found faster).
   std::optional<WallHit> Intersect(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir,
                                    RayHint* hint = nullptr) const;
   // The base-shape exits of a batch of rays from `origin` (the same as Intersect's searches find,
-  // to ~10 nm); then IntersectAt with each ray's.
+  // to ~1 nm); then IntersectAt with each ray's.
   void BaseExits(const Eigen::Vector3d& origin, RayBatch* batch) const;
   // Intersect for batch entry i after BaseExits (the same hit; nullopt where its range is 0).
   std::optional<WallHit> IntersectAt(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir,
@@ -142,16 +142,16 @@ class Chimney {
     double angular = 1;
     double per_radian = 1;  // 1 / angular
   };
-  // Where the ray leaves the base shape (range along it): exactly for an octagon without
-  // ovality (`approach`: d/ds of the panel plane's distance), by the secant method otherwise.
-  bool OctagonExit(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double* range,
-                   double* approach, int* panel) const;
-  bool ShapeExit(const Eigen::Vector3d& o, const Eigen::Vector3d& d, RayHint* hint,
-                 double* range) const;
+  // The exits of a batch (BaseExits), the cone's searches started from `hint`.
+  void Exits(const Eigen::Vector3d& o, RayBatch* batch, RayHint* hint) const;
+  // Where the ray leaves the base shape (range along it), by Newton's method; `dresidual`: the
+  // derivative there of the residual it solves (Exits turns it into the slope).
+  bool ShapeExit(const Eigen::Vector3d& o, const Eigen::Vector3d& d, RayHint* hint, double* range,
+                 double* dresidual) const;
   // The relief, the albedo and the hit, from the base shape's exit at s_base.
   std::optional<WallHit> FromBaseExit(const Eigen::Vector3d& o, const Eigen::Vector3d& d,
-                                      double s_base, double approach, int panel,
-                                      const double* base_theta = nullptr) const;
+                                      double s_base, double theta, double base_slope,
+                                      const Eigen::Vector3d& normal) const;
   // rho - base radius at range s along the ray, and its d/ds.
   double BaseResidual(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double s) const;
   double BaseSlope(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double s) const;

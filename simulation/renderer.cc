@@ -69,7 +69,7 @@ void RenderOnce(const Chimney& chimney, const RayTable& rays,
   const cv::Rect region = f.region.empty() ? all : (f.region & all);
   const int n = std::max(1, f.supersample);
   cv::parallel_for_(cv::Range(region.y, region.y + region.height), [&](const cv::Range& range) {
-    RayBatch batch;
+    thread_local RayBatch batch;  // kept: a stripe is as short as a row
     batch.Resize(static_cast<std::size_t>(region.width));
     for (int v = range.start; v < range.end; ++v) {
       auto* row = out.ptr<cv::Vec3f>(v);

@@ -29,8 +29,9 @@ constexpr std::uint64_t kGrainSalt = 11, kTintSalt = 12, kBlotchSalt = 13, kSoot
                         kRustSalt = 15;
 
 constexpr double kInvTwoPi = 1 / kTwoPi;
-// The relief's steps up to this long along a ray are bisected on local quadratics.
-constexpr double kLocalStepM = 0.02;
+// The relief's steps up to this long along a ray are bisected on local quadratics, and every
+// step down to this length.
+constexpr double kLocalStepM = 0.02, kBisectedM = 10e-6;
 // Angles here come from atan2 or small offsets of it: a floor is enough (fmod is slow).
 double WrapAngle(double theta) { return theta - kTwoPi * FastFloor(theta * kInvTwoPi); }
 
@@ -479,8 +480,13 @@ bool Chimney::ShapeExit(const Eigen::Vector3d& o, const Eigen::Vector3d& d, RayH
     s = cylinder_exit(BaseRadiusXY(p0.x(), p0.y(), p0.z()));
     if (s < 0) s = s0;
   }
-  // Converged when a step is below 10 um: the error after it is ~ the curvature times its
-  // square (< 1 nm). From inside, the residual grows along the ray at the exit.
+  // Converged when a step is below 0.1 mm: Newton's error after it is at most ~3.5 / m (the
+  // residual's second derivative over twice its first, for rays not grazing the wall) times
+  // the step squared, < 0.04 um. The derivative, from before the last step, is the relief's
+  // slope; a search from the neighbours' exits ends with steps of ~10 um, a fresh one goes on
+  // to 0.1 um so that its slope is as close. From inside, the residual grows along the ray at
+  // the exit.
+  const double converged_step_m = from_hint ? 1e-4 : 1e-7;
   bool converged = false;
   double derivative = 0;
   for (int i = 0; i < 12 && !converged; ++i) {
@@ -488,7 +494,7 @@ bool Chimney::ShapeExit(const Eigen::Vector3d& o, const Eigen::Vector3d& d, RayH
     if (!(derivative > 0)) break;
     const double step = g / derivative;
     s -= step;
-    converged = std::abs(step) < 1e-5;
+    converged = std::abs(step) < converged_step_m;
   }
   if (!(converged && s > 0)) {
     if (hint == nullptr) return false;
@@ -657,7 +663,7 @@ std::optional<WallHit> Chimney::FromBaseExit(const Eigen::Vector3d& o, const Eig
                Depth(theta + t * (dtheta + c_theta * t), o.z() + s * d.z());
       };
       double lo = std::min(s_base, s_moved), hi = std::max(s_base, s_moved);
-      for (int i = 0; i < 10; ++i) {  // 1/1024 of the step: ~10 um
+      for (int i = 0; i < 40 && hi - lo > kBisectedM; ++i) {
         const double mid = 0.5 * (lo + hi);
         (f(mid) < 0 ? lo : hi) = mid;
       }

@@ -124,11 +124,11 @@ class Chimney {
 
   // First wall point along a ray from inside (dir unit length); nullopt when the
   // ray leaves through the open top or bottom. `hint`, when given, is read as the
-  // previous ray's in a row and updated (the same hit to ~1 nm, found faster).
+  // previous ray's in a row and updated (the same hit to ~0.1 um, found faster).
   std::optional<WallHit> Intersect(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir,
                                    RayHint* hint = nullptr) const;
   // The base-shape exits of a batch of rays from `origin` (the same as Intersect's searches find,
-  // to ~1 nm); then IntersectAt with each ray's.
+  // to ~0.1 um); then IntersectAt with each ray's.
   void BaseExits(const Eigen::Vector3d& origin, RayBatch* batch) const;
   // Intersect for batch entry i after BaseExits (the same hit; nullopt where its range is 0).
   std::optional<WallHit> IntersectAt(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir,

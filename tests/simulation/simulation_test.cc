@@ -285,56 +285,71 @@ TEST(Noise, TanNearZeroMatchesTheLibraryOnAPanel) {
 }
 
 // The ray caster's faster searches find the hits of the plain one, one ray at a time and a
-// row's in a batch (BaseExits): the octagon's exit plane against the secant search (the same
-// octagon with a vanishing ovality takes that path), and the secant search started from the
-// row's previous rays against a fresh one.
+// row's in a batch (BaseExits): the octagon's exit plane against Newton's search (the same
+// octagon with a vanishing ovality takes that path), and the search started from the row's
+// previous rays against a fresh one. On a smooth wall the hits are the base shape's exits; on
+// the wall in relief a ray that grazes the edge of a joint may find the other side of it.
 TEST(Chimney, FastIntersectionsFindThePlainSearchesHits) {
   for (const char* preset : {"mockup", "industrial"}) {
-    SCOPED_TRACE(preset);
-    const Scene scene(preset, 480, 300);
-    ChimneyParams nearly = scene.chimney.params();
-    nearly.ovality = nearly.ovality == 0 ? 1e-15 : nearly.ovality;
-    const Chimney secant(nearly, scene.chimney.defects());
-    const RayTable rays(scene.rig[0].camera);
-    double worst = 0;
-    int hits = 0, other_albedo = 0, batched = 0;
-    for (double t : {0.5, 3.0, 7.5}) {
-      const Eigen::Isometry3d world_from_cam = scene.WorldFromCam(0, t);
-      const Eigen::Vector3d origin = world_from_cam.translation();
-      for (int v = 0; v < 300; v += 7) {
-        RayHint hint;
-        RayBatch batch;  // the row's exits together, as the renderer finds them
-        batch.Resize(480);
-        for (int u = 0; u < 480; ++u) {
-          const Eigen::Vector3d dir = world_from_cam.linear() * rays.At(u, v).cast<double>();
-          batch.dx[u] = dir.x();
-          batch.dy[u] = dir.y();
-          batch.dz[u] = dir.z();
-        }
-        scene.chimney.BaseExits(origin, &batch);
-        for (int u = 0; u < 480; ++u) {
-          const Eigen::Vector3d dir(batch.dx[u], batch.dy[u], batch.dz[u]);
-          const auto plain = secant.Intersect(origin, dir);
-          for (const auto& fast : {scene.chimney.Intersect(origin, dir, &hint),
-                                   scene.chimney.IntersectAt(origin, dir, batch, u)}) {
-            ASSERT_EQ(fast.has_value(), plain.has_value()) << u << ", " << v;
-            if (!fast) continue;
-            ++hits;
-            worst = std::max(worst, (fast->point - plain->point).norm());
-            // Smooth albedo fields move by a float's last bit; a texture cell or a joint would
-            // change it by far more.
-            other_albedo += (fast->albedo - plain->albedo).cwiseAbs().maxCoeff() > 1e-5f;
+    for (const bool smooth : {true, false}) {
+      SCOPED_TRACE(std::string(preset) + (smooth ? ", smooth" : ", in relief"));
+      ChimneyParams params = PresetParams(preset);
+      if (smooth) {
+        params.joint_depth_m = 0;
+        params.ladder_theta_rad.reset();
+        params.door_panel = -1;
+      }
+      const Scene scene(params, 480, 300);
+      ChimneyParams nearly = scene.chimney.params();
+      nearly.ovality = nearly.ovality == 0 ? 1e-15 : nearly.ovality;
+      const Chimney plain_search(nearly, scene.chimney.defects());
+      const RayTable rays(scene.rig[0].camera);
+      double worst = 0;
+      int hits = 0, apart = 0, other_albedo = 0, batched = 0;
+      for (double t : {0.5, 3.0, 7.5}) {
+        const Eigen::Isometry3d world_from_cam = scene.WorldFromCam(0, t);
+        const Eigen::Vector3d origin = world_from_cam.translation();
+        for (int v = 0; v < 300; v += 7) {
+          RayHint hint;
+          RayBatch batch;  // the row's exits together, as the renderer finds them
+          batch.Resize(480);
+          for (int u = 0; u < 480; ++u) {
+            const Eigen::Vector3d dir = world_from_cam.linear() * rays.At(u, v).cast<double>();
+            batch.dx[u] = dir.x();
+            batch.dy[u] = dir.y();
+            batch.dz[u] = dir.z();
           }
-          batched += batch.range[u] > 0;
+          scene.chimney.BaseExits(origin, &batch);
+          for (int u = 0; u < 480; ++u) {
+            const Eigen::Vector3d dir(batch.dx[u], batch.dy[u], batch.dz[u]);
+            const auto plain = plain_search.Intersect(origin, dir);
+            for (const auto& fast : {scene.chimney.Intersect(origin, dir, &hint),
+                                     scene.chimney.IntersectAt(origin, dir, batch, u)}) {
+              ASSERT_EQ(fast.has_value(), plain.has_value()) << u << ", " << v;
+              if (!fast) continue;
+              ++hits;
+              const double distance = (fast->point - plain->point).norm();
+              worst = std::max(worst, distance);
+              // The relief's bisection ends within 10 um of a step's side.
+              apart += distance > 20e-6;
+              // Smooth albedo fields move by a float's last bit; a texture cell or a joint
+              // would change it by far more.
+              other_albedo += (fast->albedo - plain->albedo).cwiseAbs().maxCoeff() > 1e-5f;
+            }
+            batched += batch.range[u] > 0;
+          }
         }
       }
+      // Newton's searches stop within 0.04 um of the base shape.
+      if (smooth) {
+        EXPECT_LT(worst, 0.1e-6);
+      }
+      EXPECT_LE(apart, hits / 10000) << apart << " of " << hits << ", worst " << worst;
+      EXPECT_LE(other_albedo, hits / 10000) << other_albedo << " of " << hits;
+      EXPECT_GT(hits, 60000);
+      // Every ray that meets the wall has its exit from the batch.
+      EXPECT_GE(batched, hits / 2);
     }
-    // The searches stop within 10 nm of the wall (the relief's bisection: 1/1024 of its step).
-    EXPECT_LT(worst, 20e-6);
-    EXPECT_LE(other_albedo, hits / 10000) << other_albedo << " of " << hits;
-    EXPECT_GT(hits, 60000);
-    // Every ray that meets the wall has its exit from the batch.
-    EXPECT_GE(batched, hits / 2);
   }
 }
 

@@ -130,8 +130,16 @@ double ValueNoiseOf(double x, double y, const Lattice& lattice) {
   const auto fx = static_cast<double>(ix), fy = static_cast<double>(iy);
   const double tx = x - fx, ty = y - fy;
   const double sx = tx * tx * (3 - 2 * tx), sy = ty * ty * (3 - 2 * ty);
-  const double a = lattice(ix, iy), b = lattice(ix + 1, iy);
-  const double c = lattice(ix, iy + 1), d = lattice(ix + 1, iy + 1);
+  double corners[4];  // (ix, iy), (ix + 1, iy), (ix, iy + 1), (ix + 1, iy + 1)
+  if constexpr (requires { lattice.Corners(ix, iy, corners); }) {
+    lattice.Corners(ix, iy, corners);
+  } else {
+    corners[0] = lattice(ix, iy);
+    corners[1] = lattice(ix + 1, iy);
+    corners[2] = lattice(ix, iy + 1);
+    corners[3] = lattice(ix + 1, iy + 1);
+  }
+  const double a = corners[0], b = corners[1], c = corners[2], d = corners[3];
   return (a + (b - a) * sx) * (1 - sy) + (c + (d - c) * sx) * sy;
 }
 
@@ -167,6 +175,22 @@ class LatticeTable {
       return values_[static_cast<std::size_t>(dj * ni_ + di)];
     }
     return UniformAt(i, j, salt_);
+  }
+  // The values at (i, j), (i + 1, j), (i, j + 1), (i + 1, j + 1), with one range check.
+  void Corners(std::int64_t i, std::int64_t j, double* out) const {
+    const std::int64_t di = i - i0_, dj = j - j0_;
+    if (di >= 0 && di + 1 < ni_ && dj >= 0 && dj + 1 < nj_) {
+      const double* v = values_.data() + dj * ni_ + di;
+      out[0] = v[0];
+      out[1] = v[1];
+      out[2] = v[ni_];
+      out[3] = v[ni_ + 1];
+      return;
+    }
+    out[0] = (*this)(i, j);
+    out[1] = (*this)(i + 1, j);
+    out[2] = (*this)(i, j + 1);
+    out[3] = (*this)(i + 1, j + 1);
   }
 
  private:

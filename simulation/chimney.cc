@@ -22,6 +22,8 @@ const std::array<Eigen::Vector2d, 8> kPanelNormals = [] {
   for (int i = 0; i < 8; ++i) n[i] = {std::cos(i * kPanelAngle), std::sin(i * kPanelAngle)};
   return n;
 }();
+// The ladder's rails: their distance from its axis along the wall and their half width, m.
+constexpr double kRailM = 0.2, kRailHalfWidthM = 0.02;
 // Cells of the coarse noise fields, m.
 constexpr double kSootCellM = 0.8, kRustCellM = 0.08, kBlotchCellM = 0.15;
 // Salts keep the noise fields of different purposes independent.
@@ -368,9 +370,9 @@ WallSample Chimney::Sample(double theta, double z) const {
   }
   if (p.ladder_theta_rad) {
     const double ds = AngleDiff(theta, *p.ladder_theta_rad) * radius;
-    const bool rail = std::abs(std::abs(ds) - 0.2) < 0.02;
+    const bool rail = std::abs(std::abs(ds) - kRailM) < kRailHalfWidthM;
     const double zl = z - p.z_min_m;
-    const bool rung = std::abs(ds) < 0.2 && zl - 0.3 * FastFloor(zl * (1 / 0.3)) < 0.025;
+    const bool rung = std::abs(ds) < kRailM && zl - 0.3 * FastFloor(zl * (1 / 0.3)) < 0.025;
     if (rail || rung) {
       s.depth_m = rail ? -0.10 : -0.08;
       if constexpr (kAlbedo)
@@ -423,6 +425,19 @@ WallSample Chimney::Sample(double theta, double z) const {
     }
   }
   return s;
+}
+
+bool Chimney::MasonryOnlyNear(double theta, double z) const {
+  const auto& p = params_;
+  if (p.plain_white || defect_cells_.empty()) return false;
+  // Cells hold the defects whose boxes come within a cell (0.25 m) of them.
+  const int row = std::clamp(CellRow(z), 0, cell_rows_ - 1);
+  const auto column = std::min<std::int64_t>(FloorToInt(WrapAngle(theta) * (kCellColumns / kTwoPi)),
+                                             kCellColumns - 1);
+  if (defect_cells_[static_cast<std::size_t>(row) * kCellColumns + column] != 0) return false;
+  // A local step of the relief is 2 cm long at most: 5 cm clear of the ladder's rails.
+  return !p.ladder_theta_rad || std::abs(AngleDiff(theta, *p.ladder_theta_rad)) * MeanRadius(z) >
+                                    kRailM + kRailHalfWidthM + 0.05;
 }
 
 WallSample Chimney::Surface(double theta, double z) const { return Sample<true>(theta, z); }
@@ -650,6 +665,8 @@ std::optional<WallHit> Chimney::FromBaseExit(const Eigen::Vector3d& o, const Eig
       // on the exact values.
       const double span = s_moved - s_base;
       const bool local = std::abs(span) < kLocalStepM;
+      // Where neither a defect nor the ladder is near, the depth is the masonry's.
+      const bool masonry_only = local && MasonryOnlyNear(theta, p.z());
       const double dtheta = (p.x() * d.y() - p.y() * d.x()) / (p.x() * p.x() + p.y() * p.y());
       const double c_theta = (AngleDiff(theta_moved, theta) - dtheta * span) / (span * span);
       const double c_residual = (BaseResidual(o, d, s_moved) - base_slope * span) / (span * span);
@@ -659,8 +676,10 @@ std::optional<WallHit> Chimney::FromBaseExit(const Eigen::Vector3d& o, const Eig
           const Eigen::Vector3d q = o + s * d;
           return BaseResidual(o, d, s) - Depth(WrapAngle(FastAtan2(q.y(), q.x())), q.z());
         }
+        const double at_theta = theta + t * (dtheta + c_theta * t), at_z = o.z() + s * d.z();
         return t * (base_slope + c_residual * t) -
-               Depth(theta + t * (dtheta + c_theta * t), o.z() + s * d.z());
+               (masonry_only ? Masonry<false>(WrapAngle(at_theta), at_z).depth_m
+                             : Depth(at_theta, at_z));
       };
       double lo = std::min(s_base, s_moved), hi = std::max(s_base, s_moved);
       for (int i = 0; i < 40 && hi - lo > kBisectedM; ++i) {

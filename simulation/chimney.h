@@ -157,6 +157,8 @@ class Chimney {
   double BaseSlope(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double s) const;
   Course CourseAt(std::int64_t row) const;  // from courses_ inside the section
   Course ComputeCourse(std::int64_t row) const;
+  // Whether the depth within 5 cm of (theta, z) is the masonry's alone (no defect, no ladder).
+  bool MasonryOnlyNear(double theta, double z) const;
   // kAlbedo false: the depth only (the albedo is left unset).
   template <bool kAlbedo>
   WallSample Sample(double theta, double z) const;

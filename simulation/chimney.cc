@@ -638,6 +638,68 @@ void Chimney::Exits(const Eigen::Vector3d& o, RayBatch* batch, RayHint* hint) co
   }
 }
 
+template <typename Residual>
+bool Chimney::BrickEdgeCrossing(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double s_base,
+                                double theta, double dtheta, double c_theta, const Residual& f,
+                                double* lo, double* hi) const {
+  const auto& p = params_;
+  const double t_lo = *lo - s_base, t_hi = *hi - s_base;
+  // The angle along the step, theta + dtheta t + c t^2: monotone, and clear of the seam.
+  const double rate_lo = dtheta + 2 * c_theta * t_lo, rate_hi = dtheta + 2 * c_theta * t_hi;
+  const double theta_lo = theta + t_lo * (dtheta + c_theta * t_lo);
+  const double theta_hi = theta + t_hi * (dtheta + c_theta * t_hi);
+  if (!(rate_lo * rate_hi > 0) || std::min(theta_lo, theta_hi) < 0 ||
+      std::max(theta_lo, theta_hi) >= kTwoPi) {
+    return false;
+  }
+  std::array<double, 16> edges;
+  std::size_t count = 0;
+  auto add = [&](double s) {
+    if (s > *lo && s < *hi && count < edges.size()) edges[count++] = s;
+  };
+  const double row_h = p.element_h_m + p.joint_m;
+  const double zl_lo = o.z() + *lo * d.z() - p.z_min_m, zl_hi = o.z() + *hi * d.z() - p.z_min_m;
+  const auto row_first = FloorToInt(std::min(zl_lo, zl_hi) * rows_per_m_);
+  const auto row_last = FloorToInt(std::max(zl_lo, zl_hi) * rows_per_m_);
+  if (row_last - row_first > 2) return false;
+  for (auto row = row_first; row <= row_last + 1; ++row) {
+    // A course's joint: z_min + row row_h up to a joint higher.
+    if (d.z() != 0) {
+      for (const double edge : {row * row_h, row * row_h + p.joint_m})
+        add((edge - (o.z() - p.z_min_m)) / d.z());
+    }
+  }
+  for (auto row = row_first; row <= row_last; ++row) {
+    // A brick's joint: shifted from b angular to a joint further, shifted = theta + the course's
+    // offset; where the angle meets an edge, by one Newton step on the quadratic.
+    const Course course = CourseAt(row);
+    const double shift = row % 2 ? course.angular / 2 : 0;
+    const double joint = p.joint_m / course.radius;
+    const auto b_first =
+        FloorToInt((std::min(theta_lo, theta_hi) + shift - joint) * course.per_radian);
+    const auto b_last = FloorToInt((std::max(theta_lo, theta_hi) + shift) * course.per_radian);
+    if (b_last - b_first > 2) return false;
+    for (auto b = b_first; b <= b_last; ++b) {
+      for (const double edge : {b * course.angular, b * course.angular + joint}) {
+        const double q = edge - shift - theta;
+        const double t0 = q / dtheta;
+        add(s_base + t0 - (t0 * (dtheta + c_theta * t0) - q) / (dtheta + 2 * c_theta * t0));
+      }
+    }
+  }
+  std::sort(edges.begin(), edges.begin() + count);
+  constexpr double kPastM = 2e-6;  // along the ray: past the edge, not on it
+  for (std::size_t i = 0; i < count; ++i) {
+    const double past = edges[i] + kPastM;
+    if (past < *hi && f(past) >= 0) {
+      *lo = edges[i] - kPastM;
+      *hi = past;
+      return true;
+    }
+  }
+  return false;
+}
+
 std::optional<WallHit> Chimney::FromBaseExit(const Eigen::Vector3d& o, const Eigen::Vector3d& d,
                                              double s_base, double theta, double base_slope,
                                              const Eigen::Vector3d& normal) const {
@@ -682,7 +744,12 @@ std::optional<WallHit> Chimney::FromBaseExit(const Eigen::Vector3d& o, const Eig
                              : Depth(at_theta, at_z));
       };
       double lo = std::min(s_base, s_moved), hi = std::max(s_base, s_moved);
-      for (int i = 0; i < 40 && hi - lo > kBisectedM; ++i) {
+      // Brickwork alone changes its depth only at the joints' edges: planes of constant z and
+      // of constant theta, crossed where the ray's z (linear) or its angle (the quadratic)
+      // reaches them. The first edge with material past it is the hit; bisected otherwise.
+      const bool crossed = masonry_only && params_.masonry == Masonry::kBrick &&
+                           BrickEdgeCrossing(o, d, s_base, theta, dtheta, c_theta, f, &lo, &hi);
+      for (int i = 0; i < 40 && !crossed && hi - lo > kBisectedM; ++i) {
         const double mid = 0.5 * (lo + hi);
         (f(mid) < 0 ? lo : hi) = mid;
       }

@@ -148,6 +148,13 @@ class Chimney {
   // derivative there of the residual it solves (Exits turns it into the slope).
   bool ShapeExit(const Eigen::Vector3d& o, const Eigen::Vector3d& d, RayHint* hint, double* range,
                  double* dresidual) const;
+  // Where a ray in a brick joint's step meets the side of a brick, between *lo and *hi along it
+  // (the angle there theta + dtheta t + c_theta t^2, t = s - s_base): the first joint edge it
+  // crosses with f >= 0 past it, *lo and *hi set 2 um either side. False where none is found.
+  template <typename Residual>
+  bool BrickEdgeCrossing(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double s_base,
+                         double theta, double dtheta, double c_theta, const Residual& f, double* lo,
+                         double* hi) const;
   // The relief, the albedo and the hit, from the base shape's exit at s_base.
   std::optional<WallHit> FromBaseExit(const Eigen::Vector3d& o, const Eigen::Vector3d& d,
                                       double s_base, double theta, double base_slope,

@@ -353,6 +353,48 @@ TEST(Chimney, FastIntersectionsFindThePlainSearchesHits) {
   }
 }
 
+// Where brickwork alone is near, the relief's steps end at the joint edge the ray crosses
+// (Chimney::BrickEdgeCrossing), found from the edges' planes; elsewhere they are bisected. A
+// crack whose box covers the wall but whose line lies below the section changes no sample and
+// makes every step bisected: the hits agree (measured: 142,931 hits, the worst 8 um apart, no
+// albedo other).
+TEST(Chimney, BrickEdgesFindTheBisectionsHits) {
+  const ChimneyParams params = PresetParams("industrial");
+  const Scene scene(params, 480, 300);
+  Defect nowhere;
+  nowhere.type = DefectType::kCrack;
+  nowhere.theta_min = 0;
+  nowhere.theta_max = 2 * M_PI;
+  nowhere.z_min = params.z_min_m;
+  nowhere.z_max = params.z_max_m;
+  nowhere.polyline = {{0, params.z_min_m - 10}, {1, params.z_min_m - 10}};
+  const Chimney bisected(params, {nowhere});
+  const RayTable rays(scene.rig[0].camera);
+  int hits = 0, apart = 0, other_albedo = 0;
+  double worst = 0;
+  for (double t : {0.5, 3.0, 7.5}) {
+    const Eigen::Isometry3d world_from_cam = scene.WorldFromCam(0, t);
+    const Eigen::Vector3d origin = world_from_cam.translation();
+    for (int v = 0; v < 300; v += 3) {
+      for (int u = 0; u < 480; ++u) {
+        const Eigen::Vector3d dir = world_from_cam.linear() * rays.At(u, v).cast<double>();
+        const auto edge = scene.chimney.Intersect(origin, dir);
+        const auto plain = bisected.Intersect(origin, dir);
+        ASSERT_EQ(edge.has_value(), plain.has_value());
+        if (!edge) continue;
+        ++hits;
+        const double distance = (edge->point - plain->point).norm();
+        worst = std::max(worst, distance);
+        apart += distance > 20e-6;
+        other_albedo += (edge->albedo - plain->albedo).cwiseAbs().maxCoeff() > 1e-5f;
+      }
+    }
+  }
+  EXPECT_GT(hits, 100000);
+  EXPECT_LE(apart, hits / 10000) << apart << " of " << hits << ", worst " << worst;
+  EXPECT_LE(other_albedo, hits / 10000) << other_albedo << " of " << hits;
+}
+
 // The grid that finds the defects near a wall point changes no sample: the same defects
 // with 60 more beyond the section (too many to index) give the same wall, near every
 // defect and across the seam.

@@ -42,10 +42,11 @@ double AngleDiff(double a, double b) { return WrapAngle(a - b + M_PI) - M_PI; }
 
 // One panel's plane against the nearest so far, for every ray of a batch (OctagonExit's
 // comparison of fractions num / den). Selects, not branches, so that it vectorises.
-void NearerPanel(std::size_t n, const double* __restrict dx, const double* __restrict dy,
-                 const double* __restrict dz, double nx, double ny, double k, double num,
-                 double panel, double* __restrict best_num, double* __restrict best_den,
-                 double* __restrict best_panel) {
+FLUE_VECTOR_CLONES void NearerPanel(std::size_t n, const double* __restrict dx,
+                                    const double* __restrict dy, const double* __restrict dz,
+                                    double nx, double ny, double k, double num, double panel,
+                                    double* __restrict best_num, double* __restrict best_den,
+                                    double* __restrict best_panel) {
   for (std::size_t i = 0; i < n; ++i) {
     const double den = nx * dx[i] + ny * dy[i] - k * dz[i];
     const double r = best_num[i], q = best_den[i], b = best_panel[i];
@@ -57,9 +58,10 @@ void NearerPanel(std::size_t n, const double* __restrict dx, const double* __res
 }
 
 // The ranges from the nearest panels' fractions; 0 where a ray leaves through no panel.
-void PanelRanges(std::size_t n, const double* __restrict dx, const double* __restrict dy,
-                 const double* __restrict best_panel, const double* __restrict best_den,
-                 double* __restrict range) {
+FLUE_VECTOR_CLONES void PanelRanges(std::size_t n, const double* __restrict dx,
+                                    const double* __restrict dy,
+                                    const double* __restrict best_panel,
+                                    const double* __restrict best_den, double* __restrict range) {
   for (std::size_t i = 0; i < n; ++i) {
     const double a = dx[i] * dx[i] + dy[i] * dy[i];
     const bool ok = (best_panel[i] >= 0) & (range[i] > 0) & (a >= 1e-12);
@@ -69,9 +71,9 @@ void PanelRanges(std::size_t n, const double* __restrict dx, const double* __res
 }
 
 // The exits' angles around the axis, wrapped.
-void ExitAngles(std::size_t n, double ox, double oy, const double* __restrict dx,
-                const double* __restrict dy, const double* __restrict range,
-                double* __restrict theta) {
+FLUE_VECTOR_CLONES void ExitAngles(std::size_t n, double ox, double oy, const double* __restrict dx,
+                                   const double* __restrict dy, const double* __restrict range,
+                                   double* __restrict theta) {
   for (std::size_t i = 0; i < n; ++i) {
     theta[i] = WrapAngle(FastAtan2(oy + range[i] * dy[i], ox + range[i] * dx[i]));
   }
@@ -79,10 +81,11 @@ void ExitAngles(std::size_t n, double ox, double oy, const double* __restrict dx
 
 // A round shape's normals at the exits (to the axis), and the residual's derivative there
 // times `scale` / rho^5 (the cone's polynomial residual to the slope of rho - base).
-void RoundNormals(std::size_t n, double ox, double oy, const double* __restrict dx,
-                  const double* __restrict dy, const double* __restrict range, double scale,
-                  bool per_rho5, double* __restrict nx, double* __restrict ny,
-                  double* __restrict slope) {
+FLUE_VECTOR_CLONES void RoundNormals(std::size_t n, double ox, double oy,
+                                     const double* __restrict dx, const double* __restrict dy,
+                                     const double* __restrict range, double scale, bool per_rho5,
+                                     double* __restrict nx, double* __restrict ny,
+                                     double* __restrict slope) {
   for (std::size_t i = 0; i < n; ++i) {
     const double x = ox + range[i] * dx[i], y = oy + range[i] * dy[i];
     const double w = x * x + y * y, inv_rho = 1 / std::sqrt(w);
@@ -94,10 +97,11 @@ void RoundNormals(std::size_t n, double ox, double oy, const double* __restrict 
 
 // An octagon panel's slope at the exits: d/ds (rho - InRadius / cos phi) with
 // cos phi = InRadius / rho, from the panel plane's approach rate.
-void PanelSlopes(std::size_t n, double ox, double oy, double oz, const double* __restrict dx,
-                 const double* __restrict dy, const double* __restrict dz,
-                 const double* __restrict range, const double* __restrict approach,
-                 double inradius_0, double inradius_per_m, double* __restrict slope) {
+FLUE_VECTOR_CLONES void PanelSlopes(std::size_t n, double ox, double oy, double oz,
+                                    const double* __restrict dx, const double* __restrict dy,
+                                    const double* __restrict dz, const double* __restrict range,
+                                    const double* __restrict approach, double inradius_0,
+                                    double inradius_per_m, double* __restrict slope) {
   for (std::size_t i = 0; i < n; ++i) {
     const double x = ox + range[i] * dx[i], y = oy + range[i] * dy[i];
     const double z = oz + range[i] * dz[i];

@@ -10,6 +10,16 @@
 #include <cstdint>
 #include <vector>
 
+// For the ray caster's loops over a row (selects, no branches): an AVX2 copy beside the
+// default one, chosen when the program starts by what the CPU has (GCC's and Clang's function
+// multiversioning, x86-64 only). Twice the lanes of SSE; the same IEEE operations in the same
+// order (AVX2 brings no FMA), so the images are the same bytes either way.
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#define FLUE_VECTOR_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define FLUE_VECTOR_CLONES
+#endif
+
 namespace flue::sim {
 
 // atan2 to 4e-11 rad (0.1 nm on the wall) without a libm call: the ratio of the smaller to the

@@ -126,8 +126,9 @@ namespace {
 // One image row's values: exposure, shot and read noise (ApproxGaussian of two hashes of the
 // value's index), rounding to 8 bits.
 template <bool kNoise>
-void SensorRow(const float* __restrict in, std::uint8_t* __restrict out, int n, std::uint32_t first,
-               std::uint32_t seed_a, std::uint32_t seed_b, float gain, float read2, float shot) {
+FLUE_VECTOR_CLONES void SensorRow(const float* __restrict in, std::uint8_t* __restrict out, int n,
+                                  std::uint32_t first, std::uint32_t seed_a, std::uint32_t seed_b,
+                                  float gain, float read2, float shot) {
   for (int i = 0; i < n; ++i) {
     float dn = gain * in[i];
     if constexpr (kNoise) {

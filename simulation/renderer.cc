@@ -60,6 +60,20 @@ Eigen::Vector3f Shade(const std::optional<WallHit>& hit, const Eigen::Vector3d& 
   return hit->albedo * static_cast<float>(e);
 }
 
+// A row's rays (x, y, z floats in a row) turned into the world: r x for each, in doubles.
+FLUE_VECTOR_CLONES void RotateRays(const float* __restrict xyz, std::size_t n,
+                                   const Eigen::Matrix3d& r, double* __restrict dx,
+                                   double* __restrict dy, double* __restrict dz) {
+  const double r00 = r(0, 0), r01 = r(0, 1), r02 = r(0, 2), r10 = r(1, 0), r11 = r(1, 1),
+               r12 = r(1, 2), r20 = r(2, 0), r21 = r(2, 1), r22 = r(2, 2);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double x = xyz[3 * i], y = xyz[3 * i + 1], z = xyz[3 * i + 2];
+    dx[i] = r00 * x + r01 * y + r02 * z;
+    dy[i] = r10 * x + r11 * y + r12 * z;
+    dz[i] = r20 * x + r21 * y + r22 * z;
+  }
+}
+
 void RenderOnce(const Chimney& chimney, const RayTable& rays,
                 const Eigen::Isometry3d& world_from_cam, const ImageFormation& f,
                 const cv::Mat& gain, float weight, cv::Mat& out) {
@@ -75,13 +89,8 @@ void RenderOnce(const Chimney& chimney, const RayTable& rays,
       auto* row = out.ptr<cv::Vec3f>(v);
       const float* g = f.vignetting && !gain.empty() ? gain.ptr<float>(v) : nullptr;
       if (n == 1) {  // the row's base-shape exits together
-        for (int u = region.x; u < region.x + region.width; ++u) {
-          const Eigen::Vector3d dir = rotation * rays.At(u, v).cast<double>();
-          const auto i = static_cast<std::size_t>(u - region.x);
-          batch.dx[i] = dir.x();
-          batch.dy[i] = dir.y();
-          batch.dz[i] = dir.z();
-        }
+        RotateRays(rays.At(region.x, v).data(), batch.dx.size(), rotation, batch.dx.data(),
+                   batch.dy.data(), batch.dz.data());
         chimney.BaseExits(origin, &batch);
       }
       for (int u = region.x; u < region.x + region.width; ++u) {

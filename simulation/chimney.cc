@@ -31,8 +31,8 @@ constexpr std::uint64_t kGrainSalt = 11, kTintSalt = 12, kBlotchSalt = 13, kSoot
                         kRustSalt = 15;
 
 constexpr double kInvTwoPi = 1 / kTwoPi;
-// The relief's steps up to this long along a ray are bisected on local quadratics, and every
-// step down to this length.
+// The relief's steps up to this long along a ray are bisected on local quadratics, down to
+// this length.
 constexpr double kLocalStepM = 0.02, kBisectedM = 10e-6;
 // Angles here come from atan2 or small offsets of it: a floor is enough (fmod is slow).
 double WrapAngle(double theta) { return theta - kTwoPi * FastFloor(theta * kInvTwoPi); }
@@ -591,7 +591,7 @@ void Chimney::Exits(const Eigen::Vector3d& o, RayBatch* batch, RayHint* hint) co
     // comparison of fractions num / den); the panel is kept as a double in `theta` until the
     // end, so that every array in the loop has one width.
     const double k = radius_per_m_, r_origin = InRadius(oz);
-    double* __restrict best_panel = theta;
+    double* best_panel = theta;
     for (std::size_t i = 0; i < n; ++i) {
       range[i] = 0;  // the best numerator until the division below
       approach[i] = 0;
@@ -753,7 +753,10 @@ std::optional<WallHit> Chimney::FromBaseExit(const Eigen::Vector3d& o, const Eig
       // reaches them. The first edge with material past it is the hit; bisected otherwise.
       const bool crossed = masonry_only && params_.masonry == Masonry::kBrick &&
                            BrickEdgeCrossing(o, d, s_base, theta, dtheta, c_theta, f, &lo, &hi);
-      for (int i = 0; i < 40 && !crossed && hi - lo > kBisectedM; ++i) {
+      // A long step is halved 10 times (1/1024 of it: ~50 um for a missing brick at a slant;
+      // well under a pixel), a local one down to kBisectedM.
+      const double bisected = local ? kBisectedM : (hi - lo) / 1000;
+      for (int i = 0; i < 40 && !crossed && hi - lo > bisected; ++i) {
         const double mid = 0.5 * (lo + hi);
         (f(mid) < 0 ? lo : hi) = mid;
       }

@@ -74,9 +74,10 @@ FLUE_VECTOR_CLONES void RotateRays(const float* __restrict xyz, std::size_t n,
   }
 }
 
+// One pose's image into `out`: added to it, or (first) written over what it held.
 void RenderOnce(const Chimney& chimney, const RayTable& rays,
                 const Eigen::Isometry3d& world_from_cam, const ImageFormation& f,
-                const cv::Mat& gain, float weight, cv::Mat& out) {
+                const cv::Mat& gain, float weight, bool first, cv::Mat& out) {
   const Eigen::Matrix3d rotation = world_from_cam.linear();
   const Eigen::Vector3d origin = world_from_cam.translation();
   const cv::Rect all(0, 0, rays.width(), rays.height());
@@ -111,7 +112,8 @@ void RenderOnce(const Chimney& chimney, const RayTable& rays,
         }
         const float w = weight * (g ? g[u] : 1.0f);
         // Albedo is RGB; OpenCV images are BGR.
-        row[u] += cv::Vec3f(radiance.z() * w, radiance.y() * w, radiance.x() * w);
+        const cv::Vec3f value(radiance.z() * w, radiance.y() * w, radiance.x() * w);
+        row[u] = first ? value : row[u] + value;
       }
     }
   });
@@ -119,14 +121,24 @@ void RenderOnce(const Chimney& chimney, const RayTable& rays,
 
 }  // namespace
 
-cv::Mat RenderLinear(const Chimney& chimney, const RayTable& rays, const PoseAt& world_from_cam,
-                     const ImageFormation& formation, const cv::Mat& vignetting_gain) {
-  cv::Mat out(rays.height(), rays.width(), CV_32FC3, cv::Scalar::all(0));
+void RenderLinear(const Chimney& chimney, const RayTable& rays, const PoseAt& world_from_cam,
+                  const ImageFormation& formation, const cv::Mat& vignetting_gain, cv::Mat* out) {
+  out->create(rays.height(), rays.width(), CV_32FC3);
+  const cv::Rect all(0, 0, rays.width(), rays.height());
+  // Outside a region nothing is rendered: black. Inside, the first pose writes every pixel.
+  if (!formation.region.empty() && (formation.region & all) != all) out->setTo(cv::Scalar::all(0));
   const int samples = std::max(1, formation.blur_samples);
   for (int i = 0; i < samples; ++i) {
     const double dt = samples == 1 ? 0.0 : formation.exposure_s * ((i + 0.5) / samples - 0.5);
-    RenderOnce(chimney, rays, world_from_cam(dt), formation, vignetting_gain, 1.0f / samples, out);
+    RenderOnce(chimney, rays, world_from_cam(dt), formation, vignetting_gain, 1.0f / samples,
+               i == 0, *out);
   }
+}
+
+cv::Mat RenderLinear(const Chimney& chimney, const RayTable& rays, const PoseAt& world_from_cam,
+                     const ImageFormation& formation, const cv::Mat& vignetting_gain) {
+  cv::Mat out;
+  RenderLinear(chimney, rays, world_from_cam, formation, vignetting_gain, &out);
   return out;
 }
 

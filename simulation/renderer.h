@@ -71,6 +71,11 @@ using PoseAt = std::function<Eigen::Isometry3d(double dt_s)>;
 // Linear irradiance times albedo (RGB, CV_32FC3, before exposure and noise).
 cv::Mat RenderLinear(const Chimney& chimney, const RayTable& rays, const PoseAt& world_from_cam,
                      const ImageFormation& formation, const cv::Mat& vignetting_gain);
+// The same into `out`, whose memory is reused where it has the image's size and type (a
+// fresh 7 MB image costs its pages' first-touch faults and a zero fill: 6 % of the
+// industrial chimney's pairs at 960x600 on 2 cores).
+void RenderLinear(const Chimney& chimney, const RayTable& rays, const PoseAt& world_from_cam,
+                  const ImageFormation& formation, const cv::Mat& vignetting_gain, cv::Mat* out);
 
 // The 8-bit colour image the camera records (BGR, as OpenCV writes PNGs).
 cv::Mat ToSensorImage(const cv::Mat& linear, const ImageFormation& formation,

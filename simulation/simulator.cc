@@ -56,6 +56,7 @@ std::vector<std::vector<io::FrameRecord>> RenderFlight(
   const auto period_ns = static_cast<std::int64_t>(std::llround(1e9 / o.rate_hz));
   // PNG encoding of one pair overlaps the rendering of the next.
   std::future<void> writing;
+  std::vector<cv::Mat> linear(rig.size());  // reused from pair to pair
   for (int i = 0; i < pairs; ++i) {
     const std::int64_t t_ns = kStartNs + i * period_ns;
     const double t_s = i * (1.0 / o.rate_hz);
@@ -65,11 +66,11 @@ std::vector<std::vector<io::FrameRecord>> RenderFlight(
       const PoseAt world_from_cam = [&](double dt) {
         return path.WorldFromBody(t_s + dt) * body_from_cam;
       };
-      const cv::Mat linear = RenderLinear(chimney, rays[c], world_from_cam, formation, gains[c]);
+      RenderLinear(chimney, rays[c], world_from_cam, formation, gains[c], &linear[c]);
       const std::string file = std::to_string(t_ns) + ".png";
       images.emplace_back(
           root / "mav0" / rig[c].name / "data" / file,
-          ToSensorImage(linear, formation, Hash(o.seed, static_cast<std::uint64_t>(i), c)));
+          ToSensorImage(linear[c], formation, Hash(o.seed, static_cast<std::uint64_t>(i), c)));
       frames[c].push_back({t_ns, file, 0});
     }
     if (writing.valid()) writing.get();

@@ -57,6 +57,7 @@ Rates Measure(const std::string& preset, int width, int height, int pairs) {
   }
   ImageFormation formation;
   std::vector<double> render, png;
+  std::vector<cv::Mat> linear(2);  // reused from pair to pair, as flue simulate does
   for (int repeat = 0; repeat < kRepeats; ++repeat) {
     std::vector<cv::Mat> images;
     const auto start = Clock::now();
@@ -66,8 +67,8 @@ Rates Measure(const std::string& preset, int width, int height, int pairs) {
         const PoseAt pose = [&](double dt) {
           return path.WorldFromBody(i * 0.1 + dt) * body_from_cam;
         };
-        images.push_back(ToSensorImage(RenderLinear(chimney, rays[c], pose, formation, gains[c]),
-                                       formation, i * 2 + c));
+        RenderLinear(chimney, rays[c], pose, formation, gains[c], &linear[c]);
+        images.push_back(ToSensorImage(linear[c], formation, i * 2 + c));
       }
     }
     render.push_back(pairs / flue::SecondsSince(start));

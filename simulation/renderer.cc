@@ -166,7 +166,15 @@ FLUE_VECTOR_CLONES void SensorRow(const float* __restrict in, std::uint8_t* __re
 }  // namespace
 
 cv::Mat ToSensorImage(const cv::Mat& linear, const ImageFormation& f, std::uint64_t noise_key) {
-  cv::Mat image(linear.rows, linear.cols, CV_8UC3);
+  cv::Mat image;
+  ToSensorImage(linear, f, noise_key, &image);
+  return image;
+}
+
+void ToSensorImage(const cv::Mat& linear, const ImageFormation& f, std::uint64_t noise_key,
+                   cv::Mat* out) {
+  out->create(linear.rows, linear.cols, CV_8UC3);
+  cv::Mat& image = *out;
   const std::uint64_t key = Mix(noise_key);
   const auto seed_a = static_cast<std::uint32_t>(key),
              seed_b = static_cast<std::uint32_t>(key >> 32);
@@ -182,7 +190,6 @@ cv::Mat ToSensorImage(const cv::Mat& linear, const ImageFormation& f, std::uint6
                                                      seed_b, gain, read2, shot);
     }
   });
-  return image;
 }
 
 }  // namespace flue::sim

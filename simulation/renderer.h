@@ -80,5 +80,8 @@ void RenderLinear(const Chimney& chimney, const RayTable& rays, const PoseAt& wo
 // The 8-bit colour image the camera records (BGR, as OpenCV writes PNGs).
 cv::Mat ToSensorImage(const cv::Mat& linear, const ImageFormation& formation,
                       std::uint64_t noise_key);
+// The same into `out`, reused where it has the image's size and type.
+void ToSensorImage(const cv::Mat& linear, const ImageFormation& formation, std::uint64_t noise_key,
+                   cv::Mat* out);
 
 }  // namespace flue::sim

@@ -1,5 +1,6 @@
 #include "simulation/simulator.h"
 
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -56,7 +57,11 @@ std::vector<std::vector<io::FrameRecord>> RenderFlight(
   const auto period_ns = static_cast<std::int64_t>(std::llround(1e9 / o.rate_hz));
   // PNG encoding of one pair overlaps the rendering of the next.
   std::future<void> writing;
-  std::vector<cv::Mat> linear(rig.size());  // reused from pair to pair
+  // Images reused from pair to pair: the linear ones, and two sets of sensor images, one
+  // written out while the next pair renders into the other.
+  std::vector<cv::Mat> linear(rig.size());
+  std::array<std::vector<cv::Mat>, 2> sensor;
+  sensor.fill(std::vector<cv::Mat>(rig.size()));
   for (int i = 0; i < pairs; ++i) {
     const std::int64_t t_ns = kStartNs + i * period_ns;
     const double t_s = i * (1.0 / o.rate_hz);
@@ -68,9 +73,9 @@ std::vector<std::vector<io::FrameRecord>> RenderFlight(
       };
       RenderLinear(chimney, rays[c], world_from_cam, formation, gains[c], &linear[c]);
       const std::string file = std::to_string(t_ns) + ".png";
-      images.emplace_back(
-          root / "mav0" / rig[c].name / "data" / file,
-          ToSensorImage(linear[c], formation, Hash(o.seed, static_cast<std::uint64_t>(i), c)));
+      cv::Mat& image = sensor[i % 2][c];  // its last writer finished before this pair began
+      ToSensorImage(linear[c], formation, Hash(o.seed, static_cast<std::uint64_t>(i), c), &image);
+      images.emplace_back(root / "mav0" / rig[c].name / "data" / file, image);
       frames[c].push_back({t_ns, file, 0});
     }
     if (writing.valid()) writing.get();

@@ -57,9 +57,10 @@ Rates Measure(const std::string& preset, int width, int height, int pairs) {
   }
   ImageFormation formation;
   std::vector<double> render, png;
-  std::vector<cv::Mat> linear(2);  // reused from pair to pair, as flue simulate does
+  // Images reused, as flue simulate reuses them: the linear ones from pair to pair, the
+  // sensor images (all kept for the PNG peer) from run to run.
+  std::vector<cv::Mat> linear(2), images(2 * static_cast<std::size_t>(pairs));
   for (int repeat = 0; repeat < kRepeats; ++repeat) {
-    std::vector<cv::Mat> images;
     const auto start = Clock::now();
     for (int i = 0; i < pairs; ++i) {
       for (int c = 0; c < 2; ++c) {
@@ -68,7 +69,7 @@ Rates Measure(const std::string& preset, int width, int height, int pairs) {
           return path.WorldFromBody(i * 0.1 + dt) * body_from_cam;
         };
         RenderLinear(chimney, rays[c], pose, formation, gains[c], &linear[c]);
-        images.push_back(ToSensorImage(linear[c], formation, i * 2 + c));
+        ToSensorImage(linear[c], formation, i * 2 + c, &images[2 * i + c]);
       }
     }
     render.push_back(pairs / flue::SecondsSince(start));

@@ -330,7 +330,8 @@ TEST(Chimney, FastIntersectionsFindThePlainSearchesHits) {
               ++hits;
               const double distance = (fast->point - plain->point).norm();
               worst = std::max(worst, distance);
-              // The relief's bisection ends within 10 um of a step's side.
+              // The relief's bisection ends within 10 um of a joint's side; a long step's
+              // (a missing brick, the door, the ladder) within 1/1024 of it, which few rays meet.
               apart += distance > 20e-6;
               // Smooth albedo fields move by a float's last bit; a texture cell or a joint
               // would change it by far more.

@@ -284,6 +284,26 @@ TEST(Noise, TanNearZeroMatchesTheLibraryOnAPanel) {
   EXPECT_LT(worst, 1e-14);
 }
 
+// How far a ray caster's hits lie from a reference's: the worst distance, and how many hits
+// are more than 20 um apart or have another albedo (smooth albedo fields move by a float's
+// last bit; a texture cell or a joint would change it by far more).
+struct HitAgreement {
+  int hits = 0, apart = 0, other_albedo = 0;
+  double worst = 0;
+  void Add(const WallHit& a, const WallHit& b) {
+    ++hits;
+    const double distance = (a.point - b.point).norm();
+    worst = std::max(worst, distance);
+    apart += distance > 20e-6;
+    other_albedo += (a.albedo - b.albedo).cwiseAbs().maxCoeff() > 1e-5f;
+  }
+  // At most one hit in 10,000 apart or of another albedo.
+  void ExpectAgreeing() const {
+    EXPECT_LE(apart, hits / 10000) << apart << " of " << hits << ", worst " << worst;
+    EXPECT_LE(other_albedo, hits / 10000) << other_albedo << " of " << hits;
+  }
+};
+
 // The ray caster's faster searches find the hits of the plain one, one ray at a time and a
 // row's in a batch (BaseExits): the octagon's exit plane against Newton's search (the same
 // octagon with a vanishing ovality takes that path), and the search started from the row's
@@ -304,8 +324,8 @@ TEST(Chimney, FastIntersectionsFindThePlainSearchesHits) {
       nearly.ovality = nearly.ovality == 0 ? 1e-15 : nearly.ovality;
       const Chimney plain_search(nearly, scene.chimney.defects());
       const RayTable rays(scene.rig[0].camera);
-      double worst = 0;
-      int hits = 0, apart = 0, other_albedo = 0, batched = 0;
+      HitAgreement agreement;
+      int batched = 0;
       for (double t : {0.5, 3.0, 7.5}) {
         const Eigen::Isometry3d world_from_cam = scene.WorldFromCam(0, t);
         const Eigen::Vector3d origin = world_from_cam.translation();
@@ -326,16 +346,9 @@ TEST(Chimney, FastIntersectionsFindThePlainSearchesHits) {
             for (const auto& fast : {scene.chimney.Intersect(origin, dir, &hint),
                                      scene.chimney.IntersectAt(origin, dir, batch, u)}) {
               ASSERT_EQ(fast.has_value(), plain.has_value()) << u << ", " << v;
-              if (!fast) continue;
-              ++hits;
-              const double distance = (fast->point - plain->point).norm();
-              worst = std::max(worst, distance);
               // The relief's bisection ends within 10 um of a joint's side; a long step's
               // (a missing brick, the door, the ladder) within 1/1024 of it, which few rays meet.
-              apart += distance > 20e-6;
-              // Smooth albedo fields move by a float's last bit; a texture cell or a joint
-              // would change it by far more.
-              other_albedo += (fast->albedo - plain->albedo).cwiseAbs().maxCoeff() > 1e-5f;
+              if (fast) agreement.Add(*fast, *plain);
             }
             batched += batch.range[u] > 0;
           }
@@ -343,13 +356,12 @@ TEST(Chimney, FastIntersectionsFindThePlainSearchesHits) {
       }
       // Newton's searches stop within 0.04 um of the base shape.
       if (smooth) {
-        EXPECT_LT(worst, 0.1e-6);
+        EXPECT_LT(agreement.worst, 0.1e-6);
       }
-      EXPECT_LE(apart, hits / 10000) << apart << " of " << hits << ", worst " << worst;
-      EXPECT_LE(other_albedo, hits / 10000) << other_albedo << " of " << hits;
-      EXPECT_GT(hits, 60000);
+      agreement.ExpectAgreeing();
+      EXPECT_GT(agreement.hits, 60000);
       // Every ray that meets the wall has its exit from the batch.
-      EXPECT_GE(batched, hits / 2);
+      EXPECT_GE(batched, agreement.hits / 2);
     }
   }
 }
@@ -371,8 +383,7 @@ TEST(Chimney, BrickEdgesFindTheBisectionsHits) {
   nowhere.polyline = {{0, params.z_min_m - 10}, {1, params.z_min_m - 10}};
   const Chimney bisected(params, {nowhere});
   const RayTable rays(scene.rig[0].camera);
-  int hits = 0, apart = 0, other_albedo = 0;
-  double worst = 0;
+  HitAgreement agreement;
   for (double t : {0.5, 3.0, 7.5}) {
     const Eigen::Isometry3d world_from_cam = scene.WorldFromCam(0, t);
     const Eigen::Vector3d origin = world_from_cam.translation();
@@ -382,18 +393,12 @@ TEST(Chimney, BrickEdgesFindTheBisectionsHits) {
         const auto edge = scene.chimney.Intersect(origin, dir);
         const auto plain = bisected.Intersect(origin, dir);
         ASSERT_EQ(edge.has_value(), plain.has_value());
-        if (!edge) continue;
-        ++hits;
-        const double distance = (edge->point - plain->point).norm();
-        worst = std::max(worst, distance);
-        apart += distance > 20e-6;
-        other_albedo += (edge->albedo - plain->albedo).cwiseAbs().maxCoeff() > 1e-5f;
+        if (edge) agreement.Add(*edge, *plain);
       }
     }
   }
-  EXPECT_GT(hits, 100000);
-  EXPECT_LE(apart, hits / 10000) << apart << " of " << hits << ", worst " << worst;
-  EXPECT_LE(other_albedo, hits / 10000) << other_albedo << " of " << hits;
+  EXPECT_GT(agreement.hits, 100000);
+  agreement.ExpectAgreeing();
 }
 
 // The grid that finds the defects near a wall point changes no sample: the same defects

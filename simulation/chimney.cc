@@ -753,10 +753,11 @@ std::optional<WallHit> Chimney::FromBaseExit(const Eigen::Vector3d& o, const Eig
       // reaches them. The first edge with material past it is the hit; bisected otherwise.
       const bool crossed = masonry_only && params_.masonry == Masonry::kBrick &&
                            BrickEdgeCrossing(o, d, s_base, theta, dtheta, c_theta, f, &lo, &hi);
-      // A long step is halved 10 times (1/1024 of it: ~50 um for a missing brick at a slant;
-      // well under a pixel), a local one down to kBisectedM.
-      const double bisected = local ? kBisectedM : (hi - lo) / 1000;
-      for (int i = 0; i < 40 && !crossed && hi - lo > bisected; ++i) {
+      // A long step is halved 10 times (to 1/1024 of it: ~50 um for a missing brick at a
+      // slant, well under a pixel), a local one down to kBisectedM.
+      const int halvings = local ? 40 : 10;
+      const double bisected = local ? kBisectedM : 0;
+      for (int i = 0; i < halvings && !crossed && hi - lo > bisected; ++i) {
         const double mid = 0.5 * (lo + hi);
         (f(mid) < 0 ? lo : hi) = mid;
       }

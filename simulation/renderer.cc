@@ -80,8 +80,7 @@ void RenderOnce(const Chimney& chimney, const RayTable& rays,
                 const cv::Mat& gain, float weight, bool first, cv::Mat& out) {
   const Eigen::Matrix3d rotation = world_from_cam.linear();
   const Eigen::Vector3d origin = world_from_cam.translation();
-  const cv::Rect all(0, 0, rays.width(), rays.height());
-  const cv::Rect region = f.region.empty() ? all : (f.region & all);
+  const cv::Rect region = f.RegionIn(rays.width(), rays.height());
   const int n = std::max(1, f.supersample);
   cv::parallel_for_(cv::Range(region.y, region.y + region.height), [&](const cv::Range& range) {
     thread_local RayBatch batch;  // kept: a stripe is as short as a row
@@ -124,9 +123,9 @@ void RenderOnce(const Chimney& chimney, const RayTable& rays,
 void RenderLinear(const Chimney& chimney, const RayTable& rays, const PoseAt& world_from_cam,
                   const ImageFormation& formation, const cv::Mat& vignetting_gain, cv::Mat* out) {
   out->create(rays.height(), rays.width(), CV_32FC3);
-  const cv::Rect all(0, 0, rays.width(), rays.height());
-  // Outside a region nothing is rendered: black. Inside, the first pose writes every pixel.
-  if (!formation.region.empty() && (formation.region & all) != all) out->setTo(cv::Scalar::all(0));
+  // Outside the region nothing is rendered: black. Inside, the first pose writes every pixel.
+  if (formation.RegionIn(rays.width(), rays.height()).area() != rays.width() * rays.height())
+    out->setTo(cv::Scalar::all(0));
   const int samples = std::max(1, formation.blur_samples);
   for (int i = 0; i < samples; ++i) {
     const double dt = samples == 1 ? 0.0 : formation.exposure_s * ((i + 0.5) / samples - 0.5);

@@ -46,6 +46,11 @@ struct ImageFormation {
   // edges land at their sub-pixel place); 1 casts one ray through the centre.
   int supersample = 1;
   cv::Rect region;  // render only this part of the image; empty = all
+  // The part of a width x height image that is rendered.
+  cv::Rect RegionIn(int width, int height) const {
+    const cv::Rect all(0, 0, width, height);
+    return region.empty() ? all : (region & all);
+  }
 };
 
 // Unit rays through each pixel of a camera, in its frame; built once per camera.

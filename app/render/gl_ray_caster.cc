@@ -162,8 +162,7 @@ cv::Mat GlRayCaster::RenderLinear(const sim::Chimney& chimney, int camera_id,
   s.gl.ClearBufferData(GL_SHADER_STORAGE_BUFFER, GL_R32F, GL_RED, GL_FLOAT, &zero);
   s.gl.BindBufferBase(GL_SHADER_STORAGE_BUFFER, 5, s.buffers[5]);
 
-  const cv::Rect all(0, 0, width, height);
-  const cv::Rect region = formation.region.empty() ? all : (formation.region & all);
+  const cv::Rect region = formation.RegionIn(width, height);
   const GLuint program = s.program->id();
   s.gl.UseProgram(program);
   s.gl.Uniform1i(s.gl.GetUniformLocation(program, "width"), width);

@@ -34,9 +34,12 @@ find_package(Threads REQUIRED)
 find_package(tinyobjloader REQUIRED)  # libtinyobjloader-dev
 
 add_subdirectory(io)
+add_subdirectory(vtk)
 add_subdirectory(reconstruction)
 add_subdirectory(planning)
 add_subdirectory(simulation)
+add_subdirectory(render)
+add_subdirectory(pipeline)
 add_subdirectory(app)
 
 if(FLUE_BUILD_TESTS)

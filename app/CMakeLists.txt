@@ -1,19 +1,10 @@
-add_subdirectory(render)
-
 configure_file(version.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/app/version.h @ONLY)
-
-# Jobs that combine the libraries, shared by the command line and the GUI.
-add_library(flue_jobs wall_orthoimage.cc wall_rows.cc fast_outputs.cc devignette_job.cc dense_export.cc dense_job.cc
-  reinspection_job.cc)
-target_include_directories(flue_jobs PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(flue_jobs PUBLIC flue_io flue_render flue_reconstruction flue_planning
-  PRIVATE flue_warnings nlohmann_json::nlohmann_json opencv_imgcodecs)
 
 # The review GUI's logic without GL: wall grid, viewport, tiles, source images.
 add_library(flue_review review/review_model.cc review/review_session.cc)
 target_include_directories(flue_review PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(flue_review PUBLIC flue_io flue_jobs flue_reconstruction flue_planning
-  PRIVATE flue_warnings nlohmann_json::nlohmann_json)
+target_link_libraries(flue_review PUBLIC flue_io flue_pipeline flue_reconstruction flue_planning
+  PRIVATE flue_warnings flue_vtk nlohmann_json::nlohmann_json)
 
 # The command-line layer: options in, library call, exit code out.
 add_executable(flue
@@ -32,7 +23,7 @@ add_executable(flue
   console_progress.cc
 )
 target_include_directories(flue PRIVATE ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/generated)
-target_link_libraries(flue PRIVATE flue_warnings flue_io flue_simulation flue_planning flue_jobs flue_review CLI11::CLI11 spdlog::spdlog
+target_link_libraries(flue PRIVATE flue_warnings flue_io flue_simulation flue_planning flue_pipeline flue_review CLI11::CLI11 spdlog::spdlog
                                    nlohmann_json::nlohmann_json)
 install(TARGETS flue RUNTIME DESTINATION bin)
 
@@ -43,6 +34,6 @@ find_package(PkgConfig REQUIRED)
 find_package(glfw3 3.3 REQUIRED)
 pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
 add_executable(flue-review review/review_app.cc review/review_scene.cc review/gui_renderer.cc)
-target_link_libraries(flue-review PRIVATE flue_warnings flue_review flue_jobs flue_planning flue_render PkgConfig::IMGUI glfw
+target_link_libraries(flue-review PRIVATE flue_warnings flue_review flue_pipeline flue_planning flue_render PkgConfig::IMGUI glfw
   CLI11::CLI11 opencv_imgcodecs opencv_imgproc)
 install(TARGETS flue-review RUNTIME DESTINATION bin)

@@ -7,7 +7,7 @@
 
 #include "app/commands.h"
 #include "io/flight_check.h"
-#include "io/text_table.h"
+#include "io/text_lines.h"
 
 namespace flue::app {
 
@@ -19,43 +19,6 @@ struct CheckArgs {
   bool strict = false;
   bool skip_images = false;
 };
-
-nlohmann::json ToJson(const io::FlightReport& r) {
-  nlohmann::json j;
-  j["root"] = r.root;
-  j["calibration_file"] = r.calibration_file;
-  j["poses_file"] = r.poses_file;
-  for (const io::CameraSummary& c : r.cameras) {
-    j["cameras"].push_back({{"name", c.name},
-                            {"frames", c.frames},
-                            {"duration_s", c.duration_s},
-                            {"rate_hz", c.rate_hz},
-                            {"dropped_frames", c.dropped_frames},
-                            {"image_width", c.image_width},
-                            {"image_height", c.image_height},
-                            {"bad_images", c.bad_images},
-                            {"unlisted_images", c.unlisted_images}});
-  }
-  j["stereo"] = {{"pairs", r.stereo_pairs},
-                 {"unpaired_frames", r.unpaired_frames},
-                 {"max_skew_ms", r.max_stereo_skew_ms},
-                 {"mean_skew_ms", r.mean_stereo_skew_ms},
-                 {"baseline_m", r.baseline_m}};
-  j["poses"] = {{"count", r.poses},
-                {"duration_s", r.pose_duration_s},
-                {"gaps", r.pose_gaps},
-                {"frames_without_pose", r.frames_without_pose}};
-  j["errors"] = r.problems.CountErrors();
-  j["warnings"] = r.problems.CountWarnings();
-  j["problems"] = nlohmann::json::array();
-  for (const io::Problem& p : r.problems.items()) {
-    j["problems"].push_back({{"severity", p.severity == io::Severity::kError ? "error" : "warning"},
-                             {"place", p.place},
-                             {"message", p.message}});
-  }
-  j["seconds"] = r.seconds;
-  return j;
-}
 
 std::string Fixed(double v, int decimals) {
   char buffer[64];
@@ -101,7 +64,7 @@ int RunCheck(CheckArgs& args, CommandContext& context) {
   const io::FlightReport report = io::CheckFlight(args.options);
   context.progress->Finish();
   if (args.json) {
-    std::cout << ToJson(report).dump(2) << "\n";
+    std::cout << io::ToJson(report).dump(2) << "\n";
   } else {
     PrintHuman(report);
   }

@@ -5,8 +5,8 @@
 #include <memory>
 
 #include "app/commands.h"
-#include "app/dense_job.h"
 #include "io/dataset.h"
+#include "pipeline/dense_job.h"
 
 namespace flue::app {
 
@@ -14,9 +14,10 @@ void AddDenseCommand(CLI::App& app, CommandContext& context) {
   auto flight_dir = std::make_shared<std::string>();
   auto workspace = std::make_shared<std::string>();
   auto poses = std::make_shared<std::string>();
-  auto options = std::make_shared<DenseJobOptions>();
+  auto options = std::make_shared<pipeline::DenseJobOptions>();
   std::string stages;
-  for (const std::string& n : DenseStageNames(true)) stages += (stages.empty() ? "" : ", ") + n;
+  for (const std::string& n : pipeline::DenseStageNames(true))
+    stages += (stages.empty() ? "" : ", ") + n;
   CLI::App* cmd = app.add_subcommand(
       "dense",
       "Dense reconstruction in a COLMAP workspace with the flight's known poses: export, "
@@ -46,9 +47,10 @@ void AddDenseCommand(CLI::App& app, CommandContext& context) {
                   "Matcher: each image is matched with at most this many overlapping ones")
       ->capture_default_str();
   cmd->add_option("--colmap", options->colmap, "The COLMAP program")->capture_default_str();
-  const std::map<std::string, DenseBackend> backends = {{"auto", DenseBackend::kAuto},
-                                                        {"colmap", DenseBackend::kColmap},
-                                                        {"cpu", DenseBackend::kCpu}};
+  const std::map<std::string, pipeline::DenseBackend> backends = {
+      {"auto", pipeline::DenseBackend::kAuto},
+      {"colmap", pipeline::DenseBackend::kColmap},
+      {"cpu", pipeline::DenseBackend::kCpu}};
   cmd->add_option("--backend", options->backend,
                   "Dense stereo: colmap (patch_match_stereo, needs CUDA), cpu (flue's SGBM "
                   "stereo with the known poses), auto (colmap when it has CUDA)")
@@ -108,11 +110,11 @@ void AddDenseCommand(CLI::App& app, CommandContext& context) {
         context.progress->Finish();
         std::cerr << line << "\n";
       };
-      const DenseJobSummary s = RunDenseJob(flight, *workspace, *options);
+      const pipeline::DenseJobSummary s = pipeline::RunDenseJob(flight, *workspace, *options);
       context.progress->Finish();
       std::cout << "COLMAP " << (s.cuda ? "with" : "without")
                 << " CUDA; dense stereo: " << s.backend << "\n";
-      for (const DenseStageRecord& r : s.stages)
+      for (const pipeline::DenseStageRecord& r : s.stages)
         std::cout << "  " << r.name << ": " << (r.ran ? "ran" : "done before") << ", " << r.seconds
                   << " s" << (r.log.empty() ? "" : " (" + r.log + ")") << "\n";
       if (!s.summary_path.empty()) std::cout << "wrote " << s.summary_path << "\n";

@@ -4,15 +4,15 @@
 #include <memory>
 
 #include "app/commands.h"
-#include "app/devignette_job.h"
 #include "io/dataset.h"
+#include "pipeline/devignette_job.h"
 
 namespace flue::app {
 
 void AddDevignetteCommand(CLI::App& app, CommandContext& context) {
   auto flight_dir = std::make_shared<std::string>();
   auto out_dir = std::make_shared<std::string>();
-  auto options = std::make_shared<DevignetteOptions>();
+  auto options = std::make_shared<pipeline::DevignetteOptions>();
   CLI::App* cmd = app.add_subcommand(
       "devignette",
       "Estimate each camera's vignetting (with the LED's fall-off across the image) from how "
@@ -47,10 +47,10 @@ void AddDevignetteCommand(CLI::App& app, CommandContext& context) {
       d.root = *flight_dir;
       const io::Dataset flight = io::LoadDataset(d);
       options->progress = context.progress->Callback();
-      const FlightVignetting v = Devignette(flight, *out_dir, *options);
+      const pipeline::FlightVignetting v = pipeline::Devignette(flight, *out_dir, *options);
       context.progress->Finish();
-      const DevignetteSummary& s = v.summary;
-      for (const CameraDevignetting& c : s.cameras) {
+      const pipeline::DevignetteSummary& s = v.summary;
+      for (const pipeline::CameraDevignetting& c : s.cameras) {
         std::cout << c.name << ": " << c.observations << " observations, darkest corner at "
                   << 100 * c.min_attenuation << " %";
         if (!c.fits[1].extrapolated.empty())

@@ -5,12 +5,11 @@
 #include <memory>
 
 #include "app/commands.h"
-#include "app/fast_outputs.h"
 #include "io/dataset.h"
 #include "io/error.h"
 #include "io/pose_file.h"
 #include "io/stopwatch.h"
-#include "reconstruction/fast_map.h"
+#include "pipeline/fast_job.h"
 
 namespace flue::app {
 
@@ -29,53 +28,64 @@ void AddFastCommand(CLI::App& app, CommandContext& context) {
   auto flight_dir = std::make_shared<std::string>();
   auto out_dir = std::make_shared<std::string>();
   auto truth_path = std::make_shared<std::string>();
-  auto options = std::make_shared<recon::FastMapOptions>();
+  auto options = std::make_shared<pipeline::FastJobOptions>();
   CLI::App* cmd = app.add_subcommand(
       "fast",
       "Fast on-site reconstruction: stereo keyframes, tracks with loop closures, Ceres bundle "
-      "adjustment (poses and points, then intrinsics with the baseline fixed). Writes the refined "
-      "trajectory (TUM, EuRoC CSV), map points (PLY), a COLMAP sparse model and summary.json.");
+      "adjustment (poses and points, then intrinsics with the baseline fixed), the wall mesh and "
+      "its texture. Writes the refined trajectory (TUM, EuRoC CSV), map points (PLY), the mesh "
+      "(PLY; textured OBJ), a COLMAP sparse model and summary.json.");
   cmd->add_option("FLIGHT", *flight_dir, "Flight folder (as `flue check` reads it)")->required();
   cmd->add_option("--out", *out_dir, "Output folder")->required();
   cmd->add_option("--truth", *truth_path,
                   "True trajectory (EuRoC CSV or TUM) to report the ATE against, e.g. a "
                   "simulated flight's ground_truth/trajectory.csv")
       ->check(CLI::ExistingFile);
-  cmd->add_option("--keyframe-distance", options->keyframe_translation_m,
+  cmd->add_option("--keyframe-distance", options->map.keyframe_translation_m,
                   "New keyframe after this much motion, m")
       ->capture_default_str();
-  cmd->add_option("--keyframe-angle", options->keyframe_rotation_deg,
+  cmd->add_option("--keyframe-angle", options->map.keyframe_rotation_deg,
                   "... or this much turning, degrees")
       ->capture_default_str();
-  cmd->add_flag("!--no-intrinsics", options->bundle.refine_intrinsics,
+  cmd->add_flag("!--no-intrinsics", options->map.bundle.refine_intrinsics,
                 "Skip the bundle adjustment pass that refines the cameras' intrinsics");
-  cmd->add_flag("--cam1-tracks", options->tracks.cam1_observations,
+  cmd->add_flag("--cam1-tracks", options->map.tracks.cam1_observations,
                 "Also follow tracks into the other keyframes' cam1 (experimental: better on the "
                 "mock-up, worse on the industrial sample)");
+  cmd->add_option("--mesh-cell", options->mesh.cell_m, "Wall mesh resolution, m")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--mesh-smoothing", options->mesh.smoothing_m,
+                  "The mesh follows shapes longer than this, m")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--texels-per-cell", options->texture.texels_per_cell,
+                  "Texture atlas texels along a mesh cell")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 64));
   cmd->callback([=, &context] {
     context.run = [=, &context] {
       const auto start = std::chrono::steady_clock::now();
       io::DatasetOptions d;
       d.root = *flight_dir;
       const io::Dataset flight = io::LoadDataset(d);
-      std::optional<io::Trajectory> truth;
-      if (!truth_path->empty()) truth = io::ReadPoseFile(*truth_path);
+      if (!truth_path->empty()) options->truth = io::ReadPoseFile(*truth_path);
       options->progress = context.progress->Callback();
-      const recon::FastMap map = recon::BuildFastMap(flight, *options);
-      const double seconds = SecondsSince(start);
-      const FastOutputSummary s = WriteFastOutputs(*out_dir, flight, map, truth, seconds);
+      const pipeline::FastJobSummary s = pipeline::RunFastJob(flight, *out_dir, *options);
       context.progress->Finish();
-      for (const std::string& skipped : map.summary.skipped)
-        std::cout << "skipped " << skipped << "\n";
-      std::cout << map.summary.keyframes << " keyframes of " << map.summary.pairs
-                << " stereo pairs, " << map.tracks.size() << " tracks, " << s.map_points
-                << " map points, a " << s.mesh_faces << "-face mesh; reprojection rms "
-                << LastKeptPass(map.summary.bundle).final_rms_px << " px";
+      const recon::FastMapSummary& map = s.map;
+      for (const std::string& skipped : map.skipped) std::cout << "skipped " << skipped << "\n";
+      std::cout << map.keyframes << " keyframes of " << map.pairs << " stereo pairs, " << s.tracks
+                << " tracks, " << s.map_points << " map points, a " << s.mesh_faces
+                << "-face mesh; reprojection rms " << LastKeptPass(map.bundle).final_rms_px
+                << " px";
       if (s.refined_ate_m)
         std::cout << "; ATE onboard " << 1000 * *s.onboard_ate_m << " mm, refined "
                   << 1000 * *s.refined_ate_m << " mm";
-      std::cout << "; " << seconds << " s (" << SecondsSince(start)
-                << " s with the mesh, texture and files); wrote " << *out_dir << "/summary.json\n";
+      std::cout << "; " << map.seconds_features + map.seconds_matching + map.seconds_bundle
+                << " s (" << SecondsSince(start)
+                << " s with loading, the mesh, texture and files); wrote " << *out_dir
+                << "/summary.json\n";
       return kExitOk;
     };
   });

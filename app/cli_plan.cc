@@ -11,12 +11,13 @@
 #include <nlohmann/json.hpp>
 
 #include "app/commands.h"
-#include "app/reinspection_job.h"
-#include "app/review/review_model.h"
+#include "io/defects_file.h"
 #include "io/error.h"
 #include "io/json_file.h"
 #include "io/kalibr.h"
-#include "io/text_table.h"
+#include "io/text_lines.h"
+#include "pipeline/mission_files.h"
+#include "pipeline/project.h"
 #include "planning/coverage.h"
 #include "planning/mission_builder.h"
 #include "planning/tsp.h"
@@ -61,8 +62,7 @@ struct CoverageArgs {
   plan::MissionFrame frame;
   std::string out_dir;
   std::string calib;
-  std::string origin = "51.4865,7.0434,0";
-  std::string autopilot = "px4";
+  plan::MissionFrameText place;
   bool octagonal = false;
   double fov_along_deg = 0, fov_across_deg = 0;
 };
@@ -78,42 +78,6 @@ Eigen::Vector3d ParseTriple(const std::string& text, const std::string& flag,
   return p;
 }
 
-io::GeodeticPoint ParseOrigin(const std::string& text) {
-  const Eigen::Vector3d p = ParseTriple(text, "--origin", "LAT,LON,ALT in degrees and metres");
-  return {p.x(), p.y(), p.z()};
-}
-
-void SetAutopilot(const std::string& name, plan::MissionFrame& frame) {
-  if (name != "px4" && name != "ardupilot")
-    throw InputError("--autopilot must be px4 or ardupilot");
-  frame.autopilot = name == "px4" ? io::Autopilot::kPx4 : io::Autopilot::kArduPilot;
-}
-
-nlohmann::json PlanJson(const plan::CoveragePlan& plan) {
-  nlohmann::json j = {
-      {"pitch_m", plan.pitch_m},
-      {"footprint_along_m", plan.footprint_along_m},
-      {"footprint_across_m", plan.footprint_across_m},
-      {"speed_mps", plan.speed_mps},
-      {"total_area_m2", plan.total_area_m2},
-      {"total_time_s", plan.total_time_s},
-      {"frame", "chimney: origin on the axis at the floor, z up; yaw from +x counter-clockwise"}};
-  for (const plan::CoverageFlight& f : plan.flights) {
-    nlohmann::json flight = {{"z_from_m", f.z_from_m},
-                             {"z_to_m", f.z_to_m},
-                             {"area_m2", f.area_m2},
-                             {"duration_s", f.duration_s}};
-    for (const plan::CoverageWaypoint& w : f.waypoints) {
-      flight["waypoints"].push_back(
-          {{"t_s", w.t_s},
-           {"position_m", {w.position_m.x(), w.position_m.y(), w.position_m.z()}},
-           {"yaw_rad", w.yaw_rad}});
-    }
-    j["flights"].push_back(flight);
-  }
-  return j;
-}
-
 int RunCoverage(CoverageArgs& args) {
   auto& o = args.options;
   o.chimney.section = args.octagonal ? io::ChimneySection::kOctagonal : io::ChimneySection::kRound;
@@ -127,18 +91,9 @@ int RunCoverage(CoverageArgs& args) {
   }
   if (args.fov_along_deg > 0) o.fov_along_axis_rad = args.fov_along_deg * M_PI / 180;
   if (args.fov_across_deg > 0) o.fov_across_rad = args.fov_across_deg * M_PI / 180;
-  args.frame.origin = ParseOrigin(args.origin);
-  SetAutopilot(args.autopilot, args.frame);
+  args.place.ApplyTo(args.frame);
   const plan::CoveragePlan plan = plan::PlanCoverage(o);
-  std::filesystem::create_directories(args.out_dir);
-  for (std::size_t i = 0; i < plan.flights.size(); ++i) {
-    char name[64];
-    std::snprintf(name, sizeof(name), "flight_%02zu.plan", i + 1);
-    io::WriteQgcPlan((std::filesystem::path(args.out_dir) / name).string(),
-                     plan::CoverageMission(plan.flights[i], plan.speed_mps, args.frame));
-  }
-  const std::string summary = (std::filesystem::path(args.out_dir) / "coverage.json").string();
-  io::WriteJsonFile(summary, PlanJson(plan));
+  pipeline::WriteCoverage(args.out_dir, plan, args.frame);
   std::printf(
       "coverage: %zu flight(s), %.0f m2 of wall (%.0f m2 per flight), %.0f s of flight, pitch %.2f "
       "m, "
@@ -153,42 +108,28 @@ struct ReinspectArgs {
   std::string out_dir;
   plan::ReinspectionOptions options;
   plan::MissionFrame frame;
-  std::string origin = "51.4865,7.0434,0";
-  std::string autopilot = "px4";
+  plan::MissionFrameText place;
   std::string start = "0,0,1";
   std::string land;
   bool octagonal = false;
-  io::DefectFilter filter;  // of a project's defects
+  bool chimney_given = false;  // --inradius-bottom, --inradius-top or --height
+  io::DefectFilter filter;     // of a project's defects
 };
 
 Eigen::Vector3d ParsePoint(const std::string& text, const std::string& flag) {
   return ParseTriple(text, flag, "X,Y,Z in metres (chimney frame)");
 }
 
-// defects.json as the simulator and the review tool write it:
-// {"defects": [{"id": 1, "position_m": [x, y, z], ...}, ...]}, each with an
-// optional "inspection_pose": {"position_m": [x, y, z], "yaw_rad": a}.
+// defects.json (io/defects_file.h) as planning targets.
 std::vector<plan::DefectTarget> ReadDefects(const std::string& path) {
   std::vector<plan::DefectTarget> defects;
-  try {
-    const auto json = nlohmann::json::parse(io::ReadTextFile(path));
-    for (const auto& d : json.at("defects")) {
-      const auto& p = d.at("position_m");
-      plan::DefectTarget t;
-      t.id = d.at("id").get<int>();
-      t.position_m = {p.at(0).get<double>(), p.at(1).get<double>(), p.at(2).get<double>()};
-      if (d.contains("inspection_pose")) {  // the view flue-review's operator chose
-        const auto& v = d["inspection_pose"];
-        const auto& q = v.at("position_m");
-        t.view_position_m =
-            Eigen::Vector3d(q.at(0).get<double>(), q.at(1).get<double>(), q.at(2).get<double>());
-        t.view_yaw_rad = v.at("yaw_rad").get<double>();
-      }
-      defects.push_back(t);
+  for (const io::DefectEntry& e : io::ReadDefectsFile(path).defects) {
+    plan::DefectTarget t(static_cast<int>(e.id), e.position_m);
+    if (e.inspection_pose) {  // the view flue-review's operator chose
+      t.view_position_m = e.inspection_pose->position_m;
+      t.view_yaw_rad = e.inspection_pose->yaw_rad;
     }
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(
-        path + ": expected {\"defects\": [{\"id\", \"position_m\": [x, y, z]}, ...]}: " + e.what());
+    defects.push_back(t);
   }
   return defects;
 }
@@ -198,14 +139,21 @@ int RunReinspect(ReinspectArgs& args) {
   o.chimney.section = args.octagonal ? io::ChimneySection::kOctagonal : io::ChimneySection::kRound;
   o.start_m = ParsePoint(args.start, "--start");
   if (!args.land.empty()) o.landing_m = ParsePoint(args.land, "--land");
-  args.frame.origin = ParseOrigin(args.origin);
-  SetAutopilot(args.autopilot, args.frame);
-  const std::vector<plan::DefectTarget> defects =
-      review::IsProjectDatabase(args.defects_file)
-          ? review::DefectTargets(args.defects_file, args.filter)
-          : ReadDefects(args.defects_file);
+  args.place.ApplyTo(args.frame);
+  std::vector<plan::DefectTarget> defects;
+  if (pipeline::IsProjectDatabase(args.defects_file)) {
+    // The project's own chimney, as flue-review plans it, unless one is given.
+    if (!args.chimney_given) {
+      const auto db = pipeline::OpenProject(args.defects_file);
+      o.chimney = pipeline::ChimneyFromWall(pipeline::ProjectWall(*db, args.defects_file),
+                                            o.chimney.section);
+    }
+    defects = pipeline::DefectTargets(args.defects_file, args.filter);
+  } else {
+    defects = ReadDefects(args.defects_file);
+  }
   const plan::ReinspectionPlan plan = plan::PlanReinspection(defects, o);
-  WriteReinspection(args.out_dir, plan, o, args.frame);
+  pipeline::WriteReinspection(args.out_dir, plan, o, args.frame);
   std::printf("reinspection: %zu defects, order", plan.poses.size());
   for (const plan::InspectionPose& p : plan.poses) std::printf(" %d", p.defect_id);
   std::printf(", %.1f s of flight (%s%s); wrote %s/reinspect.plan and reinspection.json\n",
@@ -224,14 +172,14 @@ void AddChimneyOptions(CLI::App& cmd, io::ChimneyGeometry& chimney, bool& octago
   cmd.add_flag("--octagonal", octagonal, "Octagonal section (inradius to the panels)");
 }
 
-void AddMissionFrameOptions(CLI::App& cmd, std::string& origin, plan::MissionFrame& frame,
-                            std::string& autopilot) {
-  cmd.add_option("--origin", origin, "LAT,LON,ALT of the floor centre (the mission's home)")
+void AddMissionFrameOptions(CLI::App& cmd, plan::MissionFrameText& place,
+                            plan::MissionFrame& frame) {
+  cmd.add_option("--origin", place.origin, "LAT,LON,ALT of the floor centre (the mission's home)")
       ->capture_default_str();
   cmd.add_option("--heading", frame.x_axis_heading_deg,
                  "Compass heading of the chimney frame's +x, deg")
       ->capture_default_str();
-  cmd.add_option("--autopilot", autopilot, "px4 or ardupilot")->capture_default_str();
+  cmd.add_option("--autopilot", place.autopilot, "px4 or ardupilot")->capture_default_str();
 }
 
 void AddReinspectCommand(CLI::App& plan_cmd, CommandContext& context) {
@@ -241,8 +189,10 @@ void AddReinspectCommand(CLI::App& plan_cmd, CommandContext& context) {
                                           "Plan the reinspection flight: a pose per defect, the "
                                           "fastest visiting order, a QGroundControl "
                                           "plan and reinspection.json");
-  cmd->add_option("DEFECTS", args->defects_file,
-                  "defects.json (chimney frame), or a review project (its wall's frame)")
+  cmd->add_option(
+         "DEFECTS", args->defects_file,
+         "defects.json (chimney frame), or a review project (its wall's frame; the chimney is then "
+         "the wall's fitted one unless --inradius-bottom, --inradius-top or --height is given)")
       ->required()
       ->check(CLI::ExistingFile);
   cmd->add_option("--out", args->out_dir, "Output folder")->required();
@@ -258,8 +208,12 @@ void AddReinspectCommand(CLI::App& plan_cmd, CommandContext& context) {
   cmd->add_option("--land", args->land, "Landing spot X,Y,Z (default: below the start)");
   cmd->add_option("--min-severity", args->filter.min_severity,
                   "From a project: only defects this severe or worse");
-  AddMissionFrameOptions(*cmd, args->origin, args->frame, args->autopilot);
-  cmd->callback([args, &context] { context.run = [args] { return RunReinspect(*args); }; });
+  AddMissionFrameOptions(*cmd, args->place, args->frame);
+  cmd->callback([args, cmd, &context] {
+    args->chimney_given =
+        cmd->count("--inradius-bottom") + cmd->count("--inradius-top") + cmd->count("--height") > 0;
+    context.run = [args] { return RunReinspect(*args); };
+  });
 }
 
 void AddCoverageCommand(CLI::App& plan_cmd, CommandContext& context) {
@@ -284,7 +238,7 @@ void AddCoverageCommand(CLI::App& plan_cmd, CommandContext& context) {
       ->capture_default_str();
   cmd->add_option("--flight-time", o.flight_time_s, "Autonomous flight per battery, s")
       ->capture_default_str();
-  AddMissionFrameOptions(*cmd, args->origin, args->frame, args->autopilot);
+  AddMissionFrameOptions(*cmd, args->place, args->frame);
   cmd->callback([args, &context] { context.run = [args] { return RunCoverage(*args); }; });
 }
 

@@ -12,10 +12,11 @@
 #include <nlohmann/json.hpp>
 
 #include "app/commands.h"
-#include "app/review/review_model.h"
+#include "io/defects_file.h"
 #include "io/error.h"
 #include "io/json_file.h"
 #include "io/project_db.h"
+#include "pipeline/project.h"
 
 namespace flue::app {
 namespace fs = std::filesystem;
@@ -30,7 +31,7 @@ void RequireExisting(const std::string& path, const std::string& what) {
 }
 
 int RunProject(const ProjectArgs& a) {
-  if (!a.wall.empty()) review::ReadWallGrid(a.wall);  // names what is wrong with it
+  if (!a.wall.empty()) io::ReadWallFile(a.wall);  // names what is wrong with it
   if (!a.flight.empty() && !fs::is_directory(a.flight))
     throw InputError(a.flight + ": no such flight folder");
   if (!a.poses.empty()) RequireExisting(a.poses, "pose file");
@@ -84,7 +85,7 @@ nlohmann::json DefectJson(const io::DefectRecord& d) {
 }
 
 int RunDefectsList(const DefectArgs& a) {
-  const std::unique_ptr<io::ProjectDatabase> db = review::OpenProject(a.project);
+  const std::unique_ptr<io::ProjectDatabase> db = pipeline::OpenProject(a.project);
   std::vector<io::DefectRecord> shown;
   for (const io::DefectRecord& d : db->Defects(a.removed))
     if (a.filter.Matches(d)) shown.push_back(d);
@@ -113,25 +114,25 @@ int RunDefectsList(const DefectArgs& a) {
 
 // defects.json in the chimney frame, as `flue plan reinspect` reads it.
 int RunDefectsExport(const DefectArgs& a) {
-  const std::unique_ptr<io::ProjectDatabase> db = review::OpenProject(a.project);
-  const review::WallGrid wall = review::ProjectWall(*db, a.project);
-  nlohmann::json out = {{"frame",
-                         "chimney: the wall's fitted axis is z, from its lowest point; "
-                         "theta from +x (wall.json)"},
-                        {"defects", nlohmann::json::array()}};
+  const std::unique_ptr<io::ProjectDatabase> db = pipeline::OpenProject(a.project);
+  const io::WallImageGrid wall = pipeline::ProjectWall(*db, a.project);
+  io::DefectsFile out;
+  out.frame =
+      "chimney: the wall's fitted axis is z, from its lowest point; theta from +x (wall.json)";
   for (const io::DefectRecord& d : db->Defects()) {
-    nlohmann::json j = DefectJson(d);
-    const Eigen::Vector3d p = wall.ChimneyPoint({d.u_m, d.v_m});
-    j["position_m"] = {p.x(), p.y(), p.z()};
-    j["theta_deg"] = wall.ThetaDeg({d.u_m, d.v_m});
+    io::DefectEntry& e = out.defects.emplace_back();
+    e.id = d.id;
+    e.position_m = wall.ChimneyPoint({d.u_m, d.v_m});
+    e.fields = DefectJson(d);
+    e.fields.erase("id");
+    e.fields["theta_deg"] = wall.ThetaDeg({d.u_m, d.v_m});
     if (d.view_pose) {
       const auto& v = *d.view_pose;
-      j["inspection_pose"] = {{"position_m", {v[0], v[1], v[2]}}, {"yaw_rad", v[3]}};
+      e.inspection_pose = io::InspectionPose{{v[0], v[1], v[2]}, v[3]};
     }
-    out["defects"].push_back(j);
   }
-  io::WriteJsonFile(a.out, out);
-  std::cout << "wrote " << out["defects"].size() << " defect(s) to " << a.out << "\n";
+  io::WriteDefectsFile(a.out, out);
+  std::cout << "wrote " << out.defects.size() << " defect(s) to " << a.out << "\n";
   return kExitOk;
 }
 
@@ -181,7 +182,7 @@ void AddDefectsCommand(CLI::App& app, CommandContext& context) {
   add_cmd->callback([add, &context] {
     context.run = [add] {
       if (!add->box.empty()) ParseBox(add->box, add->defect);
-      const std::unique_ptr<io::ProjectDatabase> db = review::OpenProject(add->project);
+      const std::unique_ptr<io::ProjectDatabase> db = pipeline::OpenProject(add->project);
       const std::int64_t id = db->AddDefect(add->defect);
       std::cout << "defect " << id << " added\n";
       return kExitOk;
@@ -204,7 +205,7 @@ void AddDefectsCommand(CLI::App& app, CommandContext& context) {
   AddDefectFields(*set_cmd, *set);
   set_cmd->callback([set, &context] {
     context.run = [set] {
-      const std::unique_ptr<io::ProjectDatabase> db = review::OpenProject(set->project);
+      const std::unique_ptr<io::ProjectDatabase> db = pipeline::OpenProject(set->project);
       io::DefectRecord d = db->Defect(set->ids.at(0));
       if (set->category->count() > 0) d.category = set->defect.category;
       if (set->severity->count() > 0) d.severity = set->defect.severity;
@@ -225,7 +226,7 @@ void AddDefectsCommand(CLI::App& app, CommandContext& context) {
     rm_cmd->add_option("IDS", rm->ids, "Defect ids")->required();
     rm_cmd->callback([rm, restore, &context] {
       context.run = [rm, restore] {
-        const std::unique_ptr<io::ProjectDatabase> db = review::OpenProject(rm->project);
+        const std::unique_ptr<io::ProjectDatabase> db = pipeline::OpenProject(rm->project);
         for (const std::int64_t id : rm->ids) {
           if (restore)
             db->RestoreDefect(id);

@@ -6,14 +6,15 @@
 #include <memory>
 
 #include "app/commands.h"
-#include "app/wall_orthoimage.h"
 #include "io/error.h"
-#include "io/mesh.h"
+#include "io/mesh_file.h"
+#include "io/wall_file.h"
+#include "pipeline/wall_orthoimage.h"
 
 namespace flue::app {
 
 void AddUnwrapCommand(CLI::App& app, CommandContext& context) {
-  auto options = std::make_shared<WallOrthoimageOptions>();
+  auto options = std::make_shared<pipeline::WallOrthoimageOptions>();
   auto mesh_path = std::make_shared<std::string>();
   auto out_dir = std::make_shared<std::string>();
   auto tile = std::make_shared<std::string>("800x600");
@@ -55,20 +56,20 @@ void AddUnwrapCommand(CLI::App& app, CommandContext& context) {
   cmd->add_option("--range-mm", options->range_mm, "False-colour range of the deviation, +- mm")
       ->capture_default_str();
   cmd->add_flag("!--no-dzi", options->deep_zoom, "Skip the Deep Zoom pyramids");
+  cmd->add_flag(
+      "--vtp", options->vtp,
+      "Also write wall.vtp: the mesh with each vertex's deviation_mm, for ParaView (reads "
+      "the whole mesh into memory)");
   cmd->callback([=, &context] {
     context.run = [=, &context] {
       ParseSize("--tile", *tile, options->tile.width, options->tile.height);
       options->backend = *backend == "glfw" ? render::GlBackend::kGlfw : render::GlBackend::kOsMesa;
-      if (!axis_from->empty()) options->axis = ReadWallAxis(*axis_from);
+      if (!axis_from->empty()) options->axis = io::ReadWallAxis(*axis_from);
       options->progress = context.progress->Callback();
       // A PLY is read in passes from disk, so meshes larger than memory unwrap
       // too; an OBJ (flue fast's textured mesh, colour from its atlas) in memory.
-      std::string extension = std::filesystem::path(*mesh_path).extension().string();
-      for (char& c : extension) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-      const bool obj = extension == ".obj";
-      const WallOrthoimageSummary s =
-          obj ? RenderWallOrthoimage(io::ReadObj(*mesh_path), *out_dir, *options)
-              : RenderWallOrthoimage(io::PlyMeshBlocks(*mesh_path), *out_dir, *options);
+      const pipeline::WallOrthoimageSummary s =
+          pipeline::RenderWallOrthoimage(*io::OpenMeshFile(*mesh_path), *out_dir, *options);
       context.progress->Finish();
       std::cout << "unwrapped " << s.faces << " faces (" << s.seam_faces
                 << " across the seam): axis radius " << s.axis.radius_m << " m, ";

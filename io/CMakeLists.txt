@@ -9,6 +9,7 @@ add_library(flue_io
   colmap_database.cc
   dataset.cc
   deep_zoom.cc
+  defects_file.cc
   flight_check.cc
   frame_index.cc
   image_header.cc
@@ -16,6 +17,7 @@ add_library(flue_io
   kalibr.cc
   mavlink.cc
   mesh.cc
+  mesh_file.cc
   mission.cc
   mission_upload.cc
   pose_file.cc
@@ -25,10 +27,11 @@ add_library(flue_io
   rigid.cc
   stereo_rig.cc
   subprocess.cc
-  text_table.cc
+  text_lines.cc
   tiled_tiff.cc
   tiled_tiff_reader.cc
   trajectory.cc
+  wall_file.cc
   yaml_fields.cc
 )
 target_include_directories(flue_io PUBLIC ${PROJECT_SOURCE_DIR})

@@ -8,4 +8,12 @@ std::string ChimneyGeometry::Check() const {
   return {};
 }
 
+Eigen::Isometry3d ChimneyAxis::ChimneyFromWorld() const {
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  t.linear() =
+      Eigen::Quaterniond::FromTwoVectors(axis, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  t.translation() = -(t.linear() * base);
+  return t;
+}
+
 }  // namespace flue::io

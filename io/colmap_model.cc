@@ -7,7 +7,7 @@
 #include <unordered_set>
 
 #include "io/error.h"
-#include "io/text_table.h"
+#include "io/text_lines.h"
 
 namespace flue::io {
 namespace {

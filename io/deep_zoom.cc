@@ -2,12 +2,14 @@
 
 #include <cmath>
 #include <filesystem>
+#include <optional>
+#include <regex>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "io/error.h"
-#include "io/text_table.h"
+#include "io/text_lines.h"
 
 namespace flue::io {
 
@@ -129,6 +131,63 @@ DeepZoomSummary WriteDeepZoom(const std::string& base, const cv::Mat& image,
     throw InputError("Deep Zoom takes an 8-bit grey or colour image");
   return WriteDeepZoom(
       base, image.size(), image.type(), [&](const cv::Rect& r) { return image(r); }, o);
+}
+
+// --- reading -----------------------------------------------------------------
+
+Eigen::Vector2i DeepZoomInfo::LevelSize(int level) const {
+  Eigen::Vector2i s(width, height);
+  for (int l = max_level; l > level; --l) s = (s.array() + 1) / 2;
+  return s;
+}
+
+double DeepZoomInfo::LevelScale(int level) const { return std::ldexp(1.0, level - max_level); }
+
+std::string DeepZoomInfo::TilePath(int level, int col, int row) const {
+  return files_dir + "/" + std::to_string(level) + "/" + std::to_string(col) + "_" +
+         std::to_string(row) + "." + format;
+}
+
+namespace {
+
+// The value of attribute `name` in `element`'s start tag, either quote.
+std::optional<std::string> Attribute(const std::string& xml, const std::string& element,
+                                     const std::string& name) {
+  const std::regex tag("<\\s*(?:\\w+:)?" + element + "\\b([^>]*)>");
+  std::smatch m;
+  if (!std::regex_search(xml, m, tag)) return std::nullopt;
+  const std::string attributes = m[1].str();
+  const std::regex attribute("\\b" + name + "\\s*=\\s*(?:\"([^\"]*)\"|'([^']*)')");
+  if (!std::regex_search(attributes, m, attribute)) return std::nullopt;
+  return m[1].matched ? m[1].str() : m[2].str();
+}
+
+}  // namespace
+
+DeepZoomInfo ReadDeepZoomInfo(const std::string& dzi_path) {
+  if (!fs::exists(dzi_path)) throw InputError(dzi_path + ": no such Deep Zoom image");
+  const std::string xml = ReadTextFile(dzi_path);
+  DeepZoomInfo d;
+  const auto number = [&](const char* element, const char* name) {
+    const std::optional<std::string> text = Attribute(xml, element, name);
+    const std::optional<std::int64_t> v = text ? ParseInt64(*text) : std::nullopt;
+    if (!v || *v < 0 || *v > (1 << 30))
+      throw InputError(dzi_path + ": not a Deep Zoom image (no valid " + element + " " + name +
+                       ")");
+    return static_cast<int>(*v);
+  };
+  d.tile_px = number("Image", "TileSize");
+  d.overlap = number("Image", "Overlap");
+  d.width = number("Size", "Width");
+  d.height = number("Size", "Height");
+  const std::optional<std::string> format = Attribute(xml, "Image", "Format");
+  if (!format || format->empty() || d.tile_px == 0 || d.width == 0 || d.height == 0)
+    throw InputError(dzi_path + ": not a Deep Zoom image (Format, TileSize or Size missing)");
+  d.format = *format;
+  d.max_level = DeepZoomMaxLevel({d.width, d.height});
+  const fs::path p(dzi_path);
+  d.files_dir = (p.parent_path() / (p.stem().string() + "_files")).string();
+  return d;
 }
 
 }  // namespace flue::io

@@ -8,6 +8,7 @@
 #include <functional>
 #include <string>
 
+#include <Eigen/Core>
 #include <opencv2/core/mat.hpp>
 
 #include "io/progress.h"
@@ -50,5 +51,22 @@ DeepZoomSummary WriteDeepZoom(const std::string& base, const cv::Size& size, int
 // The same from an image in memory.
 DeepZoomSummary WriteDeepZoom(const std::string& base, const cv::Mat& image,
                               const DeepZoomOptions& options = {});
+
+// A Deep Zoom image (.dzi) as flue and other tools write it.
+struct DeepZoomInfo {
+  std::string files_dir;  // NAME_files
+  std::string format = "jpg";
+  int tile_px = 254, overlap = 1;
+  int width = 0, height = 0;
+  int max_level = 0;  // ceil(log2(max(width, height)))
+
+  Eigen::Vector2i LevelSize(int level) const;
+  double LevelScale(int level) const;  // level pixels per full-resolution pixel
+  std::string TilePath(int level, int col, int row) const;
+};
+
+// flue::InputError naming the file when it is missing or lacks the Image's
+// Format, TileSize, Overlap or Size.
+DeepZoomInfo ReadDeepZoomInfo(const std::string& dzi_path);
 
 }  // namespace flue::io

@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "io/dataset.h"
 #include "io/problem.h"
 #include "io/progress.h"
@@ -56,5 +58,8 @@ struct FlightReport {
 // Throws flue::InputError only for invalid options and flue::Cancelled when the
 // progress callback asks to stop; everything wrong with the flight is reported.
 FlightReport CheckFlight(const FlightCheckOptions& options);
+
+// `flue check --json`.
+nlohmann::json ToJson(const FlightReport& report);
 
 }  // namespace flue::io

@@ -5,7 +5,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "io/error.h"
-#include "io/text_table.h"
+#include "io/text_lines.h"
 
 namespace flue::io {
 

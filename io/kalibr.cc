@@ -4,7 +4,7 @@
 
 #include "io/error.h"
 #include "io/rigid.h"
-#include "io/text_table.h"
+#include "io/text_lines.h"
 #include "io/yaml_fields.h"
 
 namespace flue::io {

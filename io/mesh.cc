@@ -6,7 +6,7 @@
 #include <sstream>
 
 #include "io/error.h"
-#include "io/text_table.h"
+#include "io/text_lines.h"
 
 namespace flue::io {
 

@@ -4,7 +4,7 @@
 
 #include "io/error.h"
 #include "io/json_file.h"
-#include "io/text_table.h"
+#include "io/text_lines.h"
 
 namespace flue::io {
 

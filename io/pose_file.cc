@@ -5,7 +5,7 @@
 #include <fstream>
 
 #include "io/error.h"
-#include "io/text_table.h"
+#include "io/text_lines.h"
 
 namespace flue::io {
 

@@ -3,7 +3,7 @@
 #include <cmath>
 
 #include "io/error.h"
-#include "io/text_table.h"
+#include "io/text_lines.h"
 
 namespace flue::io {
 

@@ -1,6 +1,7 @@
 #include "planning/mission_builder.h"
 
 #include <cmath>
+#include <cstdio>
 
 #include "io/error.h"
 
@@ -13,6 +14,17 @@ std::string MissionFrame::Check() const {
   if (!(acceptance_radius_m > 0 && hold_s >= 0))
     return "acceptance radius must be positive, hold time not negative";
   return {};
+}
+
+void MissionFrameText::ApplyTo(MissionFrame& frame) const {
+  double lat = 0, lon = 0, alt = 0;
+  char extra = 0;
+  if (std::sscanf(origin.c_str(), "%lf,%lf,%lf%c", &lat, &lon, &alt, &extra) != 3)
+    throw InputError("--origin '" + origin + "': expected LAT,LON,ALT in degrees and metres");
+  if (autopilot != "px4" && autopilot != "ardupilot")
+    throw InputError("--autopilot must be px4 or ardupilot");
+  frame.origin = {lat, lon, alt};
+  frame.autopilot = autopilot == "px4" ? io::Autopilot::kPx4 : io::Autopilot::kArduPilot;
 }
 
 double CompassHeadingDeg(double yaw_rad, const MissionFrame& frame) {

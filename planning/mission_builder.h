@@ -23,6 +23,16 @@ struct MissionFrame {
   std::string Check() const;
 };
 
+// Where the chimney stands and who flies, as a user types it: the command
+// line's --origin and --autopilot, the GUI's missions panel. One default place
+// and one parser for both.
+struct MissionFrameText {
+  std::string origin = "51.4865,7.0434,0";  // LAT,LON,ALT of the floor centre (deg, deg, m)
+  std::string autopilot = "px4";            // px4 or ardupilot
+  // Sets `frame`'s origin and autopilot; flue::InputError naming the text at fault.
+  void ApplyTo(MissionFrame& frame) const;
+};
+
 // Compass heading (deg, [0, 360)) of a direction given as yaw in the chimney
 // frame (rad, counter-clockwise from +x).
 double CompassHeadingDeg(double yaw_rad, const MissionFrame& frame);

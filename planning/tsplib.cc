@@ -4,7 +4,7 @@
 #include <sstream>
 
 #include "io/error.h"
-#include "io/text_table.h"
+#include "io/text_lines.h"
 
 namespace flue::plan {
 

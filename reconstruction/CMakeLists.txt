@@ -19,7 +19,7 @@ add_library(flue_reconstruction
   thin_plate_spline.cc
   unwrap.cc
   vignetting.cc
-  wall_grid.cc
+  wall_surface_fit.cc
 )
 target_include_directories(flue_reconstruction PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(flue_reconstruction PUBLIC flue_io opencv_core Ceres::ceres

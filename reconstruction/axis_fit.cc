@@ -22,14 +22,6 @@ std::string AxisFitOptions::Check() const {
   return {};
 }
 
-Eigen::Isometry3d ChimneyAxis::ChimneyFromWorld() const {
-  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
-  t.linear() =
-      Eigen::Quaterniond::FromTwoVectors(axis, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-  t.translation() = -(t.linear() * base);
-  return t;
-}
-
 namespace {
 
 // Distance of a point from the axis minus the wall radius at its height.
@@ -77,8 +69,8 @@ bool Circle(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vec
 
 }  // namespace
 
-ChimneyAxis FitChimneyAxis(const std::vector<Eigen::Vector3d>& all, const AxisFitOptions& o,
-                           AxisFitSummary* summary) {
+io::ChimneyAxis FitChimneyAxis(const std::vector<Eigen::Vector3d>& all, const AxisFitOptions& o,
+                               AxisFitSummary* summary) {
   if (const std::string error = o.Check(); !error.empty()) throw InputError(error);
   if (all.size() < 20)
     throw InputError("the axis fit needs at least 20 wall points, got " +
@@ -146,7 +138,7 @@ ChimneyAxis FitChimneyAxis(const std::vector<Eigen::Vector3d>& all, const AxisFi
   solver.linear_solver_type = ceres::DENSE_QR;
   ceres::Solver::Summary report;
   ceres::Solve(solver, &problem, &report);
-  ChimneyAxis fit;
+  io::ChimneyAxis fit;
   fit.axis = Eigen::Vector3d(axis[0], axis[1], axis[2]).normalized();
   if (fit.axis.dot(a0) < 0) {
     fit.axis = -fit.axis;

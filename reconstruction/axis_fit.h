@@ -13,6 +13,8 @@
 
 #include <Eigen/Geometry>
 
+#include "io/chimney_geometry.h"
+
 namespace flue::recon {
 
 struct AxisFitOptions {
@@ -26,19 +28,6 @@ struct AxisFitOptions {
   std::string Check() const;
 };
 
-struct ChimneyAxis {
-  Eigen::Vector3d base{0, 0, 0};  // on the axis, at the lowest wall point's height
-  Eigen::Vector3d axis{0, 0, 1};  // unit, pointing up
-  double radius_m = 1;            // at `base`
-  double taper = 0;               // radius change per metre along the axis (cone)
-  double height_m = 0;            // extent of the points along the axis
-
-  double RadiusAt(double h) const { return radius_m + taper * h; }
-  // Chimney frame from the fit's input frame: `base` to the origin, the axis to
-  // +z by the shortest rotation (Rodrigues).
-  Eigen::Isometry3d ChimneyFromWorld() const;
-};
-
 struct AxisFitSummary {
   std::size_t points_used = 0;
   double inlier_fraction = 0;  // within the threshold after refinement
@@ -47,7 +36,7 @@ struct AxisFitSummary {
 };
 
 // Throws flue::InputError for fewer than 20 points or points that fit no cylinder.
-ChimneyAxis FitChimneyAxis(const std::vector<Eigen::Vector3d>& points,
-                           const AxisFitOptions& options, AxisFitSummary* summary = nullptr);
+io::ChimneyAxis FitChimneyAxis(const std::vector<Eigen::Vector3d>& points,
+                               const AxisFitOptions& options, AxisFitSummary* summary = nullptr);
 
 }  // namespace flue::recon

@@ -30,8 +30,7 @@ struct BundleOptions {
   bool refine_intrinsics = true;  // run the second pass
   // ... and keep it only when it lowers the reprojection rms by this fraction:
   // a calibration that is already right gains nothing, and its refinement then
-  // absorbs errors of the structure instead (measured on the mock-up after the
-  // SGBM band fix: rms 0.288 -> 0.287 px while the ATE went 7.9 -> 10.1 mm).
+  // absorbs errors of the structure instead (docs/tuning.md).
   double min_intrinsics_gain = 0.02;
   double loss_px = 1.0;               // Cauchy loss scale
   double outlier_px = 3.0;            // dropped after the first pass

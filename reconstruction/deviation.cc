@@ -113,7 +113,7 @@ std::vector<double> WallDeviation(std::vector<WallSample> samples, double radius
   DeviationSummary local;
   DeviationSummary& sum = summary != nullptr ? *summary : local;
   sum = {};
-  WallGridOptions g;
+  WallSurfaceFitOptions g;
   g.cell_m = o.grid_cell_m;
   g.smoothing_m = o.smoothing_m;
   g.robust_threshold = o.robust_threshold_m;
@@ -126,7 +126,7 @@ std::vector<double> WallDeviation(std::vector<WallSample> samples, double radius
     sum.profile_bins = profile.bins();
     for (WallSample& s : samples) s.value -= profile.At(s.theta);
   }
-  const WallGrid grid(samples, radius_m, g);
+  const WallSurfaceFit grid(samples, radius_m, g);
   sum.grid_columns = grid.columns();
   sum.grid_rows = grid.rows();
   sum.cg_iterations = grid.cg_iterations();

@@ -30,7 +30,7 @@
 #include "io/mesh.h"
 #include "reconstruction/axis_fit.h"
 #include "reconstruction/unwrap.h"
-#include "reconstruction/wall_grid.h"
+#include "reconstruction/wall_surface_fit.h"
 
 namespace flue::recon {
 

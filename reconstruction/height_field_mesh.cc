@@ -6,7 +6,7 @@
 
 #include "io/error.h"
 #include "io/stopwatch.h"
-#include "reconstruction/wall_grid.h"
+#include "reconstruction/wall_surface_fit.h"
 
 namespace flue::recon {
 
@@ -56,11 +56,11 @@ io::Mesh HeightFieldMesh(const std::vector<Eigen::Vector3d>& points,
     profile.emplace(samples, sum.axis.radius_m, p);
     for (WallSample& s : samples) s.value -= profile->At(s.theta);
   }
-  WallGridOptions g;
+  WallSurfaceFitOptions g;
   g.cell_m = o.cell_m;
   g.smoothing_m = o.smoothing_m;
   g.robust_threshold = o.robust_threshold_m;
-  const WallGrid grid(samples, sum.axis.radius_m, g);
+  const WallSurfaceFit grid(samples, sum.axis.radius_m, g);
   sum.grid_columns = grid.columns();
   sum.grid_rows = grid.rows();
   sum.points = points.size();

@@ -2,7 +2,7 @@
 
 // The default mesher of the fast reconstruction: a chimney wall is a radial
 // height field r(theta, z) over its fitted axis, so the surface is the wall
-// grid's screened Poisson fit of the points' radial offsets (WallGrid: a sparse
+// grid's screened Poisson fit of the points' radial offsets (WallSurfaceFit: a sparse
 // solve on a periodic 2D grid instead of an octree over the whole volume, as in
 // pcl::Poisson), meshed node by node. Cells no point supports are trimmed, and
 // the tube stays open: no caps. Shapes that are not a height field (a ladder
@@ -21,8 +21,7 @@ namespace flue::recon {
 struct HeightFieldMeshOptions {
   double cell_m = 0.03;  // grid spacing = mesh resolution
   // The surface follows shapes longer than about this: a cell, so that a
-  // carved-out brick (6-8 cm high) shows. Mock-up (FastMap test), 5 -> 3 cm:
-  // bricks 5.5 -> 7.5 and 2.9 -> 3.9 sigma, mesh 5.7 -> 5.8 mm, complete 96.3 %.
+  // carved-out brick (6-8 cm high) shows (docs/tuning.md).
   double smoothing_m = 0.03;
   double robust_threshold_m = 0.03;  // points further from the surface do not shape it
   double min_support = 0.5;          // bilinear weight from points a node's 3 x 3 cells need
@@ -33,7 +32,7 @@ struct HeightFieldMeshOptions {
 };
 
 struct HeightFieldMeshSummary {
-  ChimneyAxis axis;
+  io::ChimneyAxis axis;
   int grid_columns = 0, grid_rows = 0;
   std::size_t points = 0, outliers = 0;
   double seconds = 0;

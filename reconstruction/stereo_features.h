@@ -27,16 +27,14 @@ struct StereoFeatureOptions {
   double corner_quality = 0.001;  // Shi-Tomasi, relative to the best corner
   double smoothing_px = 1.0;      // Gaussian sigma before detection
   double min_depth_m = 0.3, max_depth_m = 8.0;
-  int patch_px = 11;             // correlation window (odd)
-  double min_correlation = 0.3;  // NCC around the SGBM match; only drops its worst
-  int refine_px = 2;             // NCC search around the SGBM disparity
-  int dense_stride_px = 8;       // also keep a point per block of SGBM's on this grid; 0: none
+  int patch_px = 11;              // correlation window (odd)
+  double min_correlation = 0.3;   // NCC around the SGBM match; only drops its worst
+  int refine_px = 2;              // NCC search around the SGBM disparity
+  int dense_stride_px = 8;        // also keep a point per block of SGBM's on this grid; 0: none
   double dense_min_valid = 0.25;  // ... where at least this fraction of the block matched
-  // SGBM's matching block (odd) and the clip of its x-derivative prefilter.
-  // OpenCV raises a cap below 15 to 15, so the earlier 0 meant 15. With 63 (the
-  // largest; what OpenCV's samples use) and 7 px instead of 5: on the mock-up the
-  // ATE went 7.9 -> 2.9 mm and the mesh 7.3 -> 5.9 mm, 74 -> 87 % complete; on the
-  // industrial sample the ATE went 1.8 -> 1.5 mm.
+  // SGBM's matching block (odd) and the clip of its x-derivative prefilter
+  // (OpenCV raises a cap below 15 to 15; 63 is the largest, what OpenCV's
+  // samples use). How they were chosen: docs/tuning.md.
   int sgbm_block_px = 7;
   int sgbm_prefilter_cap = 63;
   // SGBM's match filters: uniqueness margin (%), speckle regions smaller than
@@ -44,14 +42,12 @@ struct StereoFeatureOptions {
   int sgbm_uniqueness = 5;
   int sgbm_speckle_px = 100;
   int sgbm_left_right_px = 1;
-  // Narrow the disparity range by a pass at 1/4 size. Measured: industrial
-  // sample stereo 98 -> 40 s for 150 keyframes (ATE 1.5 -> 1.7 mm), mock-up ATE
-  // 2.9 -> 4.1 mm, mesh 5.9 -> 6.5 mm, completeness unchanged (87 %).
+  // Narrow the disparity range by a pass at 1/4 size: stereo in less than half
+  // the time, at a small cost in accuracy (docs/tuning.md).
   bool coarse_range = true;
   // SGBM matches the images divided by their Gaussian mean of this sigma
-  // (x width; 0: the images as they are). Measured: mock-up completeness 87 ->
-  // 93 %, ATE 4.1 -> 2.8 mm, mesh 6.5 -> 6.1 mm; industrial sample ATE 1.7 ->
-  // 1.1 mm, 170 -> 232 loop closures.
+  // (x width; 0: the images as they are), so the LED's fall-off and the
+  // vignetting do not decide the match (docs/tuning.md).
   double sgbm_flatten = 0.02;
   std::string Check() const;
 };

@@ -50,8 +50,8 @@ struct TrackOptions {
   double min_inlier_fraction = 0.6;  // of the flow candidates; below: aliasing, not a match
   int loop_min_inliers = 30;         // loop closures must be sure: a wrong one bends the map
   int ransac_iterations = 200;
-  // Also observe in b's cam1. Measured: mock-up ATE 10.0 -> 7.3 mm, but the
-  // industrial sample 28.8 -> 43.8 mm (the cam0-to-cam1 flow is noisier), so off.
+  // Also observe in b's cam1. Off: the cam0-to-cam1 flow is noisier, and on
+  // one of two simulated chimneys it made the trajectory worse (docs/tuning.md).
   bool cam1_observations = false;
   double cam1_max_px = 2.0;   // cam1 flow within this of the verified prediction
   ProgressCallback progress;  // stage "matching"

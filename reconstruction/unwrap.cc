@@ -7,7 +7,7 @@
 
 namespace flue::recon {
 
-WallPoint UnwrapPoint(const Eigen::Isometry3d& chimney_from_world, const ChimneyAxis& axis,
+WallPoint UnwrapPoint(const Eigen::Isometry3d& chimney_from_world, const io::ChimneyAxis& axis,
                       const Eigen::Vector3d& p) {
   const Eigen::Vector3d c = chimney_from_world * p;
   WallPoint w;
@@ -33,7 +33,7 @@ int SeamCopies(const double (&theta)[3], int (&turns)[2][3]) {
   return 2;
 }
 
-UnwrappedMesh UnwrapMesh(const io::Mesh& mesh, const ChimneyAxis& axis) {
+UnwrappedMesh UnwrapMesh(const io::Mesh& mesh, const io::ChimneyAxis& axis) {
   if (mesh.vertices.empty() || mesh.faces.empty()) throw InputError("the mesh to unwrap is empty");
   const Eigen::Isometry3d chimney_from_world = axis.ChimneyFromWorld();
   UnwrappedMesh out;

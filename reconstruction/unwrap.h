@@ -28,7 +28,7 @@ struct UnwrappedMesh {
 };
 
 // The mesh in the fit's input frame. Throws flue::InputError for an empty mesh.
-UnwrappedMesh UnwrapMesh(const io::Mesh& mesh, const ChimneyAxis& axis);
+UnwrappedMesh UnwrapMesh(const io::Mesh& mesh, const io::ChimneyAxis& axis);
 
 // One point of the wall in the chimney frame (`chimney_from_world` =
 // axis.ChimneyFromWorld()): theta in [0, 2 pi), height, radial offset from the
@@ -36,7 +36,7 @@ UnwrappedMesh UnwrapMesh(const io::Mesh& mesh, const ChimneyAxis& axis);
 struct WallPoint {
   double theta = 0, v_m = 0, radial_m = 0;
 };
-WallPoint UnwrapPoint(const Eigen::Isometry3d& chimney_from_world, const ChimneyAxis& axis,
+WallPoint UnwrapPoint(const Eigen::Isometry3d& chimney_from_world, const io::ChimneyAxis& axis,
                       const Eigen::Vector3d& p);
 
 // How a face with its corners at `theta` is drawn: one copy, or two across the

@@ -12,7 +12,7 @@
 #include "io/error.h"
 #include "io/json_file.h"
 #include "io/stopwatch.h"
-#include "io/text_table.h"
+#include "io/text_lines.h"
 
 namespace flue::recon {
 

@@ -8,9 +8,10 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "io/defects_file.h"
 #include "io/error.h"
 #include "io/json_file.h"
-#include "io/text_table.h"
+#include "io/text_lines.h"
 
 namespace flue::sim {
 
@@ -58,32 +59,31 @@ io::Mesh WallMesh(const Chimney& chimney, double spacing_m, const ProgressCallba
 }
 
 void WriteDefectsJson(const std::string& path, const Chimney& chimney) {
-  nlohmann::json j;
-  j["frame"] =
+  io::DefectsFile file;
+  file.frame =
       "chimney frame: origin on the axis at the floor, z up; theta counter-clockwise from +x seen "
       "from above; u = theta * mean_radius(z) (arc length at the fitted radius), v = z";
-  j["defects"] = nlohmann::json::array();
   for (const Defect& d : chimney.defects()) {
     const double theta = d.centre.x(), z = d.centre.y();
     const double radius = chimney.MeanRadius(z);
-    const Eigen::Vector3d p = chimney.PointAt(theta, z);
-    nlohmann::json item = {
-        {"id", d.id},
+    io::DefectEntry& e = file.defects.emplace_back();
+    e.id = d.id;
+    e.position_m = chimney.PointAt(theta, z);
+    e.fields = {
         {"type", ToString(d.type)},
         {"theta_deg", theta * 180 / M_PI},
         {"u_m", theta * radius},
         {"v_m", z},
-        {"position_m", {p.x(), p.y(), p.z()}},
         {"size_m", {(d.theta_max - d.theta_min) * radius, d.z_max - d.z_min}},
         {"depth_mm", d.depth_m * 1000},
     };
     if (d.type == DefectType::kCrack) {
-      item["width_mm"] = d.width_m * 1000;
-      for (const Eigen::Vector2d& q : d.polyline) item["polyline_uv_m"].push_back({q.x(), q.y()});
+      e.fields["width_mm"] = d.width_m * 1000;
+      for (const Eigen::Vector2d& q : d.polyline)
+        e.fields["polyline_uv_m"].push_back({q.x(), q.y()});
     }
-    j["defects"].push_back(item);
   }
-  io::WriteJsonFile(path, j);
+  io::WriteDefectsFile(path, file);
 }
 
 void WriteVignetting(const std::string& dir, const std::vector<Vignetting>& models, int width,

@@ -14,7 +14,7 @@
 #include "io/json_file.h"
 #include "io/kalibr.h"
 #include "io/pose_file.h"
-#include "io/text_table.h"
+#include "io/text_lines.h"
 #include "simulation/flight_path.h"
 #include "simulation/ground_truth.h"
 #include "simulation/noise.h"

@@ -1,25 +1,61 @@
 include(GoogleTest)
 
-# One test executable per area, mirroring the source folders. SERIAL names a
-# gtest filter of tests that use every core for minutes: they run alone (beside
-# another test they doubled their time), the rest two at a time.
+# One test executable per area, mirroring the source folders. Tests carry the
+# label "unit" or "integration" (`ctest -L unit`, `ctest -LE integration`: the
+# unit tests in under two minutes). INTEGRATION names a gtest filter of the
+# tests that run whole flights, real COLMAP or the binaries ("*": all of them).
+# SERIAL names a filter of integration tests that use every core for minutes:
+# they run alone (beside another test they doubled their time), the rest two
+# at a time.
 function(flue_test name)
-  cmake_parse_arguments(FLUE_TEST "" "SERIAL" "" ${ARGN})
+  cmake_parse_arguments(FLUE_TEST "" "SERIAL;INTEGRATION" "" ${ARGN})
   add_executable(${name} ${FLUE_TEST_UNPARSED_ARGUMENTS})
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
-  target_link_libraries(${name} PRIVATE flue_warnings flue_io flue_simulation GTest::gtest_main
-                                        opencv_imgcodecs opencv_imgproc)
-  if(FLUE_TEST_SERIAL)
-    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_FILTER "-${FLUE_TEST_SERIAL}"
-                         PROPERTIES TIMEOUT 300)
-    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_FILTER "${FLUE_TEST_SERIAL}"
-                         PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
-  else()
-    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+  target_link_libraries(${name} PRIVATE flue_warnings flue_io flue_simulation flue_test_support
+                                        GTest::gtest_main opencv_imgcodecs opencv_imgproc)
+  set(integration "${FLUE_TEST_INTEGRATION}")
+  set(serial "${FLUE_TEST_SERIAL}")
+  set(not_unit "${integration}")
+  if(serial)
+    list(APPEND not_unit "${serial}")
+  endif()
+  list(JOIN not_unit ":" not_unit)
+  if(NOT integration STREQUAL "*")
+    if(not_unit)
+      set(unit_filter "*-${not_unit}")
+    else()
+      set(unit_filter "*")
+    endif()
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_FILTER "${unit_filter}"
+                         TEST_LIST ${name}_unit PROPERTIES TIMEOUT 300 LABELS unit)
+  endif()
+  if(integration)
+    set(filter "${integration}")
+    if(serial)
+      set(filter "${filter}-${serial}")
+    endif()
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_FILTER "${filter}"
+                         TEST_LIST ${name}_integration PROPERTIES TIMEOUT 300 LABELS integration)
+  endif()
+  if(serial)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_FILTER "${serial}"
+                         TEST_LIST ${name}_serial
+                         PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE LABELS integration)
   endif()
 endfunction()
 
+# Helpers the test areas share: simulated flights, the simulator's wall truth,
+# defect contrast on a wall image, the node-mavlink fake vehicle.
+add_library(flue_test_support STATIC support/flight_fixture.cc support/wall_truth.cc
+  support/defect_contrast.cc support/fake_vehicle.cc)
+target_include_directories(flue_test_support PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(flue_test_support PUBLIC flue_io flue_simulation flue_reconstruction
+  PRIVATE flue_warnings opencv_imgcodecs opencv_imgproc)
+target_compile_definitions(flue_test_support PRIVATE
+  FLUE_FAKE_VEHICLE="${PROJECT_SOURCE_DIR}/tests/app/vehicle/fake_vehicle.mjs")
+
 add_subdirectory(io)
+add_subdirectory(pipeline)
 add_subdirectory(app)
 add_subdirectory(simulation)
 add_subdirectory(planning)
@@ -28,3 +64,4 @@ if(FLUE_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()
 add_subdirectory(render)
+add_subdirectory(vtk)

@@ -6,10 +6,10 @@
 #include <imgui.h>
 #include <opencv2/imgproc.hpp>
 
-#include "app/render/gl_context.h"
-#include "app/render/gl_functions.h"
-#include "app/render/shader_program.h"
 #include "io/error.h"
+#include "render/gl_context.h"
+#include "render/gl_functions.h"
+#include "render/shader_program.h"
 
 namespace flue::review {
 

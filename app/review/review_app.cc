@@ -28,8 +28,6 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "app/reinspection_job.h"
-#include "app/render/gl_context.h"
 #include "app/review/gui_renderer.h"
 #include "app/review/review_scene.h"
 #include "app/review/review_session.h"
@@ -38,8 +36,11 @@
 #include "io/mesh.h"
 #include "io/mission_upload.h"
 #include "io/stopwatch.h"
+#include "pipeline/mission_files.h"
+#include "pipeline/project.h"
 #include "planning/mission_builder.h"
 #include "planning/reinspection.h"
+#include "render/gl_context.h"
 
 namespace flue::review {
 namespace {
@@ -361,7 +362,7 @@ class App {
   }
 
   // --- the wall ------------------------------------------------------------
-  void DrawLayer(ImDrawList* draw, const DeepZoomInfo& dzi, float opacity, int& budget) {
+  void DrawLayer(ImDrawList* draw, const io::DeepZoomInfo& dzi, float opacity, int& budget) {
     if (opacity <= 0) return;
     const ImU32 tint = IM_COL32(255, 255, 255, static_cast<int>(255 * opacity));
     const ReviewSession& s = *session_;
@@ -408,7 +409,7 @@ class App {
 
   void DrawGrid(ImDrawList* draw) {
     const ReviewSession& s = *session_;
-    const WallGrid& w = s.wall();
+    const io::WallImageGrid& w = s.wall();
     const double px_per_m = s.view.zoom / w.MetresPerPx();
     const Eigen::Vector2d top_left = w.UvAt(s.view.ImageAt({0, 0}));
     const Eigen::Vector2d bottom_right = w.UvAt(s.view.ImageAt(s.view.screen_px));
@@ -587,7 +588,7 @@ class App {
       return;
     }
     ReviewSession& s = *session_;
-    const WallGrid& w = s.wall();
+    const io::WallImageGrid& w = s.wall();
     // Status bar: the cursor's place on the wall.
     ImGui::SetNextWindowPos({0, 0}, ImGuiCond_Always);
     ImGui::SetNextWindowSize({static_cast<float>(s.view.screen_px.x()), 0}, ImGuiCond_Always);
@@ -758,7 +759,7 @@ class App {
   // sqrt(1 + x^2) along a panel, 1.028).
   void PlanMission(ReviewSession& s) {
     Missions& m = missions_;
-    const WallGrid& w = s.wall();
+    const io::WallImageGrid& w = s.wall();
     plan::ReinspectionOptions& o = m.options;
     const double t = std::tan(M_PI / 8);
     const double octagon = (t / 2 * std::sqrt(1 + t * t) + std::asinh(t) / 2) / t;
@@ -780,13 +781,13 @@ class App {
     m.plan.reset();
     const std::vector<io::DefectRecord> shown = Shown(s);
     if (shown.empty()) throw InputError("no defects to plan (the list's filter shows none)");
-    m.plan = plan::PlanReinspection(DefectTargets(w, shown), o);
+    m.plan = plan::PlanReinspection(pipeline::DefectTargets(w, shown), o);
   }
 
   std::string ExportMission(const std::string& dir) {
     if (!missions_.plan) throw InputError("plan the mission first");
-    const app::ReinspectionFiles f =
-        app::WriteReinspection(dir, *missions_.plan, missions_.options, missions_.frame);
+    const pipeline::ReinspectionFiles f =
+        pipeline::WriteReinspection(dir, *missions_.plan, missions_.options, missions_.frame);
     Message("wrote " + f.plan + " and " + f.summary);
     return f.plan;
   }

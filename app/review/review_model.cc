@@ -9,130 +9,14 @@
 
 #include <nlohmann/json.hpp>
 
-#include "app/wall_orthoimage.h"
 #include "io/deep_zoom.h"
 #include "io/error.h"
-#include "io/text_table.h"
+#include "io/text_lines.h"
+#include "pipeline/wall_orthoimage.h"
+#include "vtk/vtk_mesh.h"
 
 namespace flue::review {
 namespace fs = std::filesystem;
-
-Eigen::Vector2d WallGrid::UvAt(const Eigen::Vector2d& image_px) const {
-  return {u_min_m + image_px.x() * MetresPerPx(), v_max_m - image_px.y() * MetresPerPx()};
-}
-
-Eigen::Vector2d WallGrid::ImageAt(const Eigen::Vector2d& uv) const {
-  return {(uv.x() - u_min_m) / MetresPerPx(), (v_max_m - uv.y()) / MetresPerPx()};
-}
-
-double WallGrid::ThetaDeg(const Eigen::Vector2d& uv) const {
-  double t = std::fmod(uv.x() / axis.RadiusAt(uv.y()) * 180 / M_PI, 360.0);
-  return t < 0 ? t + 360 : t;
-}
-
-Eigen::Vector3d WallGrid::ChimneyPoint(const Eigen::Vector2d& uv, double radial_m) const {
-  const double r = axis.RadiusAt(uv.y());
-  const double theta = uv.x() / r;
-  return {(r + radial_m) * std::cos(theta), (r + radial_m) * std::sin(theta), uv.y()};
-}
-
-Eigen::Vector3d WallGrid::WorldPoint(const Eigen::Vector2d& uv, double radial_m) const {
-  return axis.ChimneyFromWorld().inverse() * ChimneyPoint(uv, radial_m);
-}
-
-Eigen::Vector3d WallGrid::WorldInwardNormal(const Eigen::Vector2d& uv) const {
-  const double theta = uv.x() / axis.RadiusAt(uv.y());
-  // A cone's wall leans by the taper: its normal tilts along the axis.
-  const Eigen::Vector3d n(-std::cos(theta), -std::sin(theta), axis.taper);
-  return axis.ChimneyFromWorld().linear().transpose() * n.normalized();
-}
-
-WallGrid ReadWallGrid(const std::string& folder_or_json) {
-  const fs::path given(folder_or_json);
-  const fs::path json_path = fs::is_directory(given) ? given / "wall.json" : given;
-  if (!fs::exists(json_path))
-    throw InputError(json_path.string() + ": no such file (a `flue unwrap` output folder?)");
-  WallGrid g;
-  g.folder = json_path.parent_path().string();
-  g.axis = app::ReadWallAxis(json_path.string());
-  try {
-    const nlohmann::json j = nlohmann::json::parse(io::ReadTextFile(json_path.string()));
-    g.mm_per_px = j.at("mm_per_px").get<double>();
-    g.width_px = j.at("width_px").get<int>();
-    g.height_px = j.at("height_px").get<int>();
-    g.u_min_m = j.at("u_min_m").get<double>();
-    g.v_min_m = j.at("v_min_m").get<double>();
-    g.v_max_m = j.at("v_max_m").get<double>();
-    g.deviation_range_mm = j.at("deviation").value("false_colour_range_mm", 10.0);
-    const nlohmann::json& layers = j.at("layers");
-    const auto layer = [&](const char* key) {
-      return layers.contains(key) ? (fs::path(g.folder) / layers[key].get<std::string>()).string()
-                                  : std::string();
-    };
-    g.colour_dzi = layer("colour_dzi");
-    g.deviation_dzi = layer("deviation_dzi");
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(json_path.string() + ": not a flue wall.json (" + e.what() + ")");
-  }
-  if (!(g.mm_per_px > 0) || g.width_px <= 0 || g.height_px <= 0)
-    throw InputError(json_path.string() + ": the wall's size or scale is not positive");
-  return g;
-}
-
-Eigen::Vector2i DeepZoomInfo::LevelSize(int level) const {
-  Eigen::Vector2i s(width, height);
-  for (int l = max_level; l > level; --l) s = (s.array() + 1) / 2;
-  return s;
-}
-
-double DeepZoomInfo::LevelScale(int level) const { return std::ldexp(1.0, level - max_level); }
-
-std::string DeepZoomInfo::TilePath(int level, int col, int row) const {
-  return files_dir + "/" + std::to_string(level) + "/" + std::to_string(col) + "_" +
-         std::to_string(row) + "." + format;
-}
-
-namespace {
-
-// The value of attribute `name` in `element`'s start tag, either quote.
-std::optional<std::string> Attribute(const std::string& xml, const std::string& element,
-                                     const std::string& name) {
-  const std::regex tag("<\\s*(?:\\w+:)?" + element + "\\b([^>]*)>");
-  std::smatch m;
-  if (!std::regex_search(xml, m, tag)) return std::nullopt;
-  const std::string attributes = m[1].str();
-  const std::regex attribute("\\b" + name + "\\s*=\\s*(?:\"([^\"]*)\"|'([^']*)')");
-  if (!std::regex_search(attributes, m, attribute)) return std::nullopt;
-  return m[1].matched ? m[1].str() : m[2].str();
-}
-
-}  // namespace
-
-DeepZoomInfo ReadDeepZoomInfo(const std::string& dzi_path) {
-  if (!fs::exists(dzi_path)) throw InputError(dzi_path + ": no such Deep Zoom image");
-  const std::string xml = io::ReadTextFile(dzi_path);
-  DeepZoomInfo d;
-  const auto number = [&](const char* element, const char* name) {
-    const std::optional<std::string> text = Attribute(xml, element, name);
-    const std::optional<std::int64_t> v = text ? io::ParseInt64(*text) : std::nullopt;
-    if (!v || *v < 0 || *v > (1 << 30))
-      throw InputError(dzi_path + ": not a Deep Zoom image (no valid " + element + " " + name +
-                       ")");
-    return static_cast<int>(*v);
-  };
-  d.tile_px = number("Image", "TileSize");
-  d.overlap = number("Image", "Overlap");
-  d.width = number("Size", "Width");
-  d.height = number("Size", "Height");
-  const std::optional<std::string> format = Attribute(xml, "Image", "Format");
-  if (!format || format->empty() || d.tile_px == 0 || d.width == 0 || d.height == 0)
-    throw InputError(dzi_path + ": not a Deep Zoom image (Format, TileSize or Size missing)");
-  d.format = *format;
-  d.max_level = io::DeepZoomMaxLevel({d.width, d.height});
-  const fs::path p(dzi_path);
-  d.files_dir = (p.parent_path() / (p.stem().string() + "_files")).string();
-  return d;
-}
 
 Eigen::Vector2d Viewport::ImageAt(const Eigen::Vector2d& screen) const {
   return centre + (screen - screen_px / 2) / zoom;
@@ -156,13 +40,13 @@ void Viewport::Fit(const Eigen::Vector2i& image_size) {
   zoom = std::min(screen_px.x() / image_size.x(), screen_px.y() / image_size.y());
 }
 
-int LevelFor(const DeepZoomInfo& dzi, double zoom) {
+int LevelFor(const io::DeepZoomInfo& dzi, double zoom) {
   // Level L has 2^(L - max) level pixels per image pixel.
   const int level = dzi.max_level + static_cast<int>(std::ceil(std::log2(zoom) - 1e-9));
   return std::clamp(level, 0, dzi.max_level);
 }
 
-Eigen::AlignedBox2d TileImageRect(const DeepZoomInfo& dzi, const TileKey& key) {
+Eigen::AlignedBox2d TileImageRect(const io::DeepZoomInfo& dzi, const TileKey& key) {
   const Eigen::Vector2i size = dzi.LevelSize(key.level);
   const cv::Rect r =
       io::DeepZoomTileRect(key.col, key.row, {size.x(), size.y()}, dzi.tile_px, dzi.overlap);
@@ -170,11 +54,11 @@ Eigen::AlignedBox2d TileImageRect(const DeepZoomInfo& dzi, const TileKey& key) {
   return {Eigen::Vector2d(r.x, r.y) * to_image, Eigen::Vector2d(r.br().x, r.br().y) * to_image};
 }
 
-std::vector<TileDraw> VisibleTiles(const DeepZoomInfo& dzi, const Viewport& view) {
+std::vector<TileDraw> VisibleTiles(const io::DeepZoomInfo& dzi, const Viewport& view) {
   return VisibleTiles(dzi, view, LevelFor(dzi, view.zoom));
 }
 
-std::vector<TileDraw> VisibleTiles(const DeepZoomInfo& dzi, const Viewport& view, int level) {
+std::vector<TileDraw> VisibleTiles(const io::DeepZoomInfo& dzi, const Viewport& view, int level) {
   level = std::clamp(level, 0, dzi.max_level);
   const double scale = dzi.LevelScale(level);
   const Eigen::Vector2i size = dzi.LevelSize(level);
@@ -282,7 +166,7 @@ std::optional<Eigen::Vector2d> OrbitCamera::ScreenAt(const Eigen::Vector3d& worl
   return Eigen::Vector2d((ndc.x() + 1) / 2 * screen_px.x(), (1 - ndc.y()) / 2 * screen_px.y());
 }
 
-void OrbitCamera::Frame(const WallGrid& wall) {
+void OrbitCamera::Frame(const io::WallImageGrid& wall) {
   const Eigen::Isometry3d world_from_chimney = wall.axis.ChimneyFromWorld().inverse();
   const double height = wall.v_max_m - wall.v_min_m;
   target = world_from_chimney * Eigen::Vector3d(0, 0, wall.v_min_m + height / 2);
@@ -292,108 +176,12 @@ void OrbitCamera::Frame(const WallGrid& wall) {
   near_m = distance_m / 1000;
 }
 
-io::Mesh PreviewMesh(const io::Mesh& mesh, std::size_t max_faces, double* cell_m) {
-  if (mesh.faces.size() <= max_faces) {
-    if (cell_m != nullptr) *cell_m = 0;
-    return mesh;
-  }
-  Eigen::AlignedBox3f box;
-  for (const Eigen::Vector3f& v : mesh.vertices) box.extend(v);
-  // Faces scale with the inverse square of the cell: start from that guess.
-  double cell = box.sizes().maxCoeff() / 1000.0 *
-                std::sqrt(static_cast<double>(mesh.faces.size()) / static_cast<double>(max_faces));
-  const bool colour = mesh.colors.size() == mesh.vertices.size();
-  for (;;) {
-    std::unordered_map<std::int64_t, int> cluster;
-    std::vector<int> of(mesh.vertices.size());
-    std::vector<Eigen::Vector3d> sum;
-    std::vector<Eigen::Vector3d> colour_sum;
-    std::vector<int> count;
-    for (std::size_t i = 0; i < mesh.vertices.size(); ++i) {
-      const Eigen::Vector3i c =
-          ((mesh.vertices[i] - box.min()).cast<double>() / cell).array().floor().cast<int>();
-      const std::int64_t key = (static_cast<std::int64_t>(c.x()) << 42) ^
-                               (static_cast<std::int64_t>(c.y()) << 21) ^ c.z();
-      const auto [it, added] = cluster.emplace(key, static_cast<int>(sum.size()));
-      if (added) {
-        sum.emplace_back(Eigen::Vector3d::Zero());
-        colour_sum.emplace_back(Eigen::Vector3d::Zero());
-        count.push_back(0);
-      }
-      of[i] = it->second;
-      sum[static_cast<std::size_t>(it->second)] += mesh.vertices[i].cast<double>();
-      if (colour) colour_sum[static_cast<std::size_t>(it->second)] += mesh.colors[i].cast<double>();
-      ++count[static_cast<std::size_t>(it->second)];
-    }
-    io::Mesh out;
-    for (const Eigen::Vector3i& f : mesh.faces) {
-      const Eigen::Vector3i g(of[static_cast<std::size_t>(f[0])],
-                              of[static_cast<std::size_t>(f[1])],
-                              of[static_cast<std::size_t>(f[2])]);
-      if (g[0] != g[1] && g[1] != g[2] && g[0] != g[2]) out.faces.push_back(g);
-    }
-    if (out.faces.size() > max_faces) {
-      cell *= 1.3;
-      continue;
-    }
-    for (std::size_t k = 0; k < sum.size(); ++k) {
-      out.vertices.push_back((sum[k] / count[k]).cast<float>());
-      if (colour)
-        out.colors.push_back((colour_sum[k] / count[k]).array().round().cast<std::uint8_t>());
-    }
-    if (cell_m != nullptr) *cell_m = cell;
-    return out;
-  }
-}
-
-bool IsProjectDatabase(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  char magic[16] = {};
-  in.read(magic, sizeof magic);
-  return in && std::string(magic, sizeof magic) == std::string("SQLite format 3\0", 16);
-}
-
-std::vector<plan::DefectTarget> DefectTargets(const WallGrid& wall,
-                                              const std::vector<io::DefectRecord>& defects) {
-  std::vector<plan::DefectTarget> out;
-  for (const io::DefectRecord& d : defects) {
-    if (d.removed) continue;
-    plan::DefectTarget t(static_cast<int>(d.id), wall.ChimneyPoint({d.u_m, d.v_m}));
-    if (d.view_pose) {
-      const auto& v = *d.view_pose;
-      t.view_position_m = Eigen::Vector3d(v[0], v[1], v[2]);
-      t.view_yaw_rad = v[3];
-    }
-    out.push_back(t);
-  }
+io::Mesh PreviewMesh(const io::Mesh& mesh, std::size_t max_faces, double* resolution_m) {
+  vtk::DecimationSummary summary;
+  io::Mesh out = vtk::DecimateMesh(mesh, max_faces, &summary);
+  if (resolution_m != nullptr)
+    *resolution_m = summary.faces_out < summary.faces_in ? summary.mean_edge_m : 0;
   return out;
-}
-
-std::unique_ptr<io::ProjectDatabase> OpenProject(const std::string& path) {
-  if (!fs::exists(path))
-    throw InputError(path + ": no such project (create it with `flue project " + path +
-                     " --wall DIR`)");
-  return std::make_unique<io::ProjectDatabase>(path);
-}
-
-WallGrid ProjectWall(const io::ProjectDatabase& db, const std::string& project_path) {
-  const auto inputs = db.Inputs();
-  if (!inputs.contains("wall"))
-    throw InputError(project_path + ": the project names no wall (`flue project " + project_path +
-                     " --wall DIR`)");
-  return ReadWallGrid(inputs.at("wall"));
-}
-
-std::vector<plan::DefectTarget> DefectTargets(const std::string& project_path,
-                                              const io::DefectFilter& filter) {
-  const std::unique_ptr<io::ProjectDatabase> db = OpenProject(project_path);
-  std::vector<io::DefectRecord> defects;
-  for (const io::DefectRecord& d : db->Defects())
-    if (filter.Matches(d)) defects.push_back(d);
-  if (defects.empty())
-    throw InputError(project_path + ": no defects of severity " +
-                     std::to_string(filter.min_severity) + " or more to reinspect");
-  return DefectTargets(ProjectWall(*db, project_path), defects);
 }
 
 }  // namespace flue::review

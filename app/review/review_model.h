@@ -20,55 +20,13 @@
 #include <Eigen/Geometry>
 
 #include "io/dataset.h"
+#include "io/deep_zoom.h"
 #include "io/mesh.h"
 #include "io/project_db.h"
+#include "io/wall_file.h"
 #include "planning/reinspection.h"
-#include "reconstruction/axis_fit.h"
 
 namespace flue::review {
-
-// A flue wall folder's wall.json: the grid and the axis.
-struct WallGrid {
-  std::string folder;
-  recon::ChimneyAxis axis;
-  double mm_per_px = 1;
-  int width_px = 0, height_px = 0;
-  double u_min_m = 0, v_min_m = 0, v_max_m = 0;
-  double deviation_range_mm = 10;         // the false-colour legend's +- range
-  std::string colour_dzi, deviation_dzi;  // paths, empty when not written
-
-  double MetresPerPx() const { return mm_per_px / 1000; }
-  Eigen::Vector2d UvAt(const Eigen::Vector2d& image_px) const;
-  Eigen::Vector2d ImageAt(const Eigen::Vector2d& uv) const;
-  double ThetaDeg(const Eigen::Vector2d& uv) const;  // [0, 360)
-  // The wall point at (u, v), `radial_m` out from the fitted surface.
-  Eigen::Vector3d ChimneyPoint(const Eigen::Vector2d& uv, double radial_m = 0) const;
-  Eigen::Vector3d WorldPoint(const Eigen::Vector2d& uv, double radial_m = 0) const;
-  // Unit normal of the fitted surface at (u, v), pointing to the axis (into
-  // the chimney, where the cameras are), world frame.
-  Eigen::Vector3d WorldInwardNormal(const Eigen::Vector2d& uv) const;
-};
-
-// Reads FOLDER/wall.json (or the file itself). flue::InputError naming the
-// file when it is missing or not a flue wall.json.
-WallGrid ReadWallGrid(const std::string& folder_or_json);
-
-// A Deep Zoom image (.dzi) as flue and other tools write it.
-struct DeepZoomInfo {
-  std::string files_dir;  // NAME_files
-  std::string format = "jpg";
-  int tile_px = 254, overlap = 1;
-  int width = 0, height = 0;
-  int max_level = 0;  // ceil(log2(max(width, height)))
-
-  Eigen::Vector2i LevelSize(int level) const;
-  double LevelScale(int level) const;  // level pixels per full-resolution pixel
-  std::string TilePath(int level, int col, int row) const;
-};
-
-// flue::InputError naming the file when it is missing or lacks the Image's
-// Format, TileSize, Overlap or Size.
-DeepZoomInfo ReadDeepZoomInfo(const std::string& dzi_path);
 
 // What the screen shows: `centre` is the image pixel at the middle of a
 // `screen_px` window, `zoom` screen pixels per image pixel.
@@ -101,13 +59,13 @@ struct TileDraw {
 
 // The coarsest level with at least one level pixel per screen pixel (the
 // finest level when zoomed in further).
-int LevelFor(const DeepZoomInfo& dzi, double zoom);
+int LevelFor(const io::DeepZoomInfo& dzi, double zoom);
 // The tiles of LevelFor(zoom) that intersect the viewport, row by row.
-std::vector<TileDraw> VisibleTiles(const DeepZoomInfo& dzi, const Viewport& view);
+std::vector<TileDraw> VisibleTiles(const io::DeepZoomInfo& dzi, const Viewport& view);
 // The same at a given level (a coarser one to show while finer tiles load).
-std::vector<TileDraw> VisibleTiles(const DeepZoomInfo& dzi, const Viewport& view, int level);
+std::vector<TileDraw> VisibleTiles(const io::DeepZoomInfo& dzi, const Viewport& view, int level);
 // The same tile's rectangle.
-Eigen::AlignedBox2d TileImageRect(const DeepZoomInfo& dzi, const TileKey& key);
+Eigen::AlignedBox2d TileImageRect(const io::DeepZoomInfo& dzi, const TileKey& key);
 
 // One image of the flight that saw a wall point.
 struct SourceView {
@@ -152,32 +110,13 @@ struct OrbitCamera {
   std::optional<Eigen::Vector2d> ScreenAt(const Eigen::Vector3d& world,
                                           const Eigen::Vector2d& screen_px) const;
   // Looks at the whole chimney from outside, above its middle.
-  void Frame(const WallGrid& wall);
+  void Frame(const io::WallImageGrid& wall);
 };
 
-// A mesh small enough to draw in the overview: vertices clustered on a grid
-// (the cell grown until at most `max_faces` faces stay), faces that collapse
-// dropped, colours averaged. Hand-written: OpenMesh's decimater keeps quality
-// but takes seconds on millions of faces; an overview needs neither.
-io::Mesh PreviewMesh(const io::Mesh& mesh, std::size_t max_faces, double* cell_m = nullptr);
-
-// True when `path` is an SQLite file (a review project rather than a
-// defects.json).
-bool IsProjectDatabase(const std::string& path);
-
-// An existing project; flue::InputError saying how to create one when there is
-// none (ProjectDatabase itself would create it).
-std::unique_ptr<io::ProjectDatabase> OpenProject(const std::string& path);
-// The wall a project names; flue::InputError saying how to set one.
-WallGrid ProjectWall(const io::ProjectDatabase& db, const std::string& project_path);
-
-// The project's defects (not removed, those `filter` shows) as planning
-// targets: positions on the fitted wall in the wall's chimney frame, with the
-// chosen inspection pose where there is one. flue::InputError when the project
-// names no wall or has no such defects.
-std::vector<plan::DefectTarget> DefectTargets(const std::string& project_path,
-                                              const io::DefectFilter& filter = {});
-std::vector<plan::DefectTarget> DefectTargets(const WallGrid& wall,
-                                              const std::vector<io::DefectRecord>& defects);
+// A mesh small enough to draw in the overview: at most `max_faces` faces by
+// VTK's quadric decimation (vtk::DecimateMesh), colours carried over; the mesh
+// itself when small enough. `resolution_m`: the result's mean edge length (0
+// when nothing was removed).
+io::Mesh PreviewMesh(const io::Mesh& mesh, std::size_t max_faces, double* resolution_m = nullptr);
 
 }  // namespace flue::review

@@ -4,9 +4,9 @@
 
 #include <Eigen/Geometry>
 
-#include "app/render/gl_context.h"
-#include "app/render/gl_functions.h"
-#include "app/render/shader_program.h"
+#include "render/gl_context.h"
+#include "render/gl_functions.h"
+#include "render/shader_program.h"
 
 namespace flue::review {
 struct Scene3d::Gl {

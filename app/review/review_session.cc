@@ -5,17 +5,18 @@
 #include <limits>
 
 #include "io/error.h"
+#include "pipeline/project.h"
 
 namespace flue::review {
 namespace fs = std::filesystem;
 
 ReviewSession::ReviewSession(const std::string& project_path) : project_path_(project_path) {
-  db_ = OpenProject(project_path);
-  wall_ = ProjectWall(*db_, project_path);
+  db_ = pipeline::OpenProject(project_path);
+  wall_ = pipeline::ProjectWall(*db_, project_path);
   const auto inputs = db_->Inputs();
   if (inputs.contains("mesh")) mesh_path_ = inputs.at("mesh");
-  if (!wall_.colour_dzi.empty()) colour_ = ReadDeepZoomInfo(wall_.colour_dzi);
-  if (!wall_.deviation_dzi.empty()) deviation_ = ReadDeepZoomInfo(wall_.deviation_dzi);
+  if (!wall_.colour_dzi.empty()) colour_ = io::ReadDeepZoomInfo(wall_.colour_dzi);
+  if (!wall_.deviation_dzi.empty()) deviation_ = io::ReadDeepZoomInfo(wall_.deviation_dzi);
   if (!colour_ && !deviation_)
     throw InputError(wall_.folder +
                      ": the wall has no Deep Zoom layers (run `flue unwrap` "

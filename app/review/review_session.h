@@ -26,9 +26,9 @@ class ReviewSession {
   // loaded is not fatal: FlightProblem() says why and source images are off.
   explicit ReviewSession(const std::string& project_path);
 
-  const WallGrid& wall() const { return wall_; }
-  const std::optional<DeepZoomInfo>& colour() const { return colour_; }
-  const std::optional<DeepZoomInfo>& deviation() const { return deviation_; }
+  const io::WallImageGrid& wall() const { return wall_; }
+  const std::optional<io::DeepZoomInfo>& colour() const { return colour_; }
+  const std::optional<io::DeepZoomInfo>& deviation() const { return deviation_; }
   const io::Dataset* flight() const { return flight_ ? &*flight_ : nullptr; }
   const std::string& FlightProblem() const { return flight_problem_; }
   const std::string& project_path() const { return project_path_; }
@@ -83,8 +83,8 @@ class ReviewSession {
 
   std::string project_path_, mesh_path_;
   std::unique_ptr<io::ProjectDatabase> db_;
-  WallGrid wall_;
-  std::optional<DeepZoomInfo> colour_, deviation_;
+  io::WallImageGrid wall_;
+  std::optional<io::DeepZoomInfo> colour_, deviation_;
   std::optional<io::Dataset> flight_;
   std::string flight_problem_;
   std::vector<io::DefectRecord> defects_;

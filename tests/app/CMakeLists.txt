@@ -1,24 +1,16 @@
 # Runs the real flue binary: exit codes, messages, JSON.
-flue_test(flue_cli_tests cli_test.cc ../io/flight_fixture.cc)
+flue_test(flue_cli_tests cli_test.cc)
 target_link_libraries(flue_cli_tests PRIVATE nlohmann_json::nlohmann_json)
 target_compile_definitions(flue_cli_tests PRIVATE FLUE_BINARY="$<TARGET_FILE:flue>"
   FLUE_TSP_DATA="${PROJECT_SOURCE_DIR}/tests/planning/data")
 add_dependencies(flue_cli_tests flue)
 
-# The unwrap job on simulated ground truth (library level, OSMesa).
-flue_test(flue_jobs_tests wall_orthoimage_test.cc devignette_test.cc dense_job_test.cc
-  ../io/flight_fixture.cc ../io/wall_truth.cc ../io/defect_contrast.cc
-  SERIAL "DenseJob.ColmapWithKnownPosesThenCpuStereoMeetsTheMockupTruth")
-target_link_libraries(flue_jobs_tests PRIVATE flue_jobs nlohmann_json::nlohmann_json)
-target_compile_definitions(flue_jobs_tests PRIVATE FLUE_BINARY="$<TARGET_FILE:flue>")
-add_dependencies(flue_jobs_tests flue)
-
 # The review GUI's logic without a display.
-flue_test(flue_review_tests review_model_test.cc ../io/flight_fixture.cc)
+flue_test(flue_review_tests review_model_test.cc)
 target_link_libraries(flue_review_tests PRIVATE flue_review nlohmann_json::nlohmann_json)
 
 # flue-review itself under Xvfb: scripted sessions, screenshots, bad input.
-flue_test(flue_review_gui_tests review_gui_test.cc ../io/flight_fixture.cc ../io/fake_vehicle.cc)
+flue_test(flue_review_gui_tests review_gui_test.cc)
 target_link_libraries(flue_review_gui_tests PRIVATE flue_review nlohmann_json::nlohmann_json)
 target_compile_definitions(flue_review_gui_tests PRIVATE FLUE_BINARY="$<TARGET_FILE:flue>"
   FLUE_REVIEW_BINARY="$<TARGET_FILE:flue-review>"

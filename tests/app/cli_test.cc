@@ -10,9 +10,9 @@
 #include <opencv2/core.hpp>
 #include <sys/wait.h>
 
-#include "../io/flight_fixture.h"
 #include "io/mesh.h"
 #include "io/tiled_tiff_reader.h"
+#include "tests/support/flight_fixture.h"
 
 namespace flue::app {
 namespace {

@@ -12,12 +12,12 @@
 #include <opencv2/imgproc.hpp>
 #include <sys/wait.h>
 
-#include "../io/fake_vehicle.h"
-#include "../io/flight_fixture.h"
 #include "app/review/review_model.h"
 #include "io/dataset.h"
 #include "io/mission.h"
 #include "io/project_db.h"
+#include "tests/support/fake_vehicle.h"
+#include "tests/support/flight_fixture.h"
 
 namespace flue::review {
 namespace {
@@ -109,7 +109,7 @@ TEST_F(ReviewGui, ScriptedSessionAddsADefectAndDrawsTheMarkers) {
   EXPECT_EQ(d[1].category, "crack");
   EXPECT_EQ(d[1].severity, 2);
   EXPECT_EQ(d[1].note, "seen in the script");
-  const WallGrid wall = ReadWallGrid(temp_ / "w");
+  const io::WallImageGrid wall = io::ReadWallFile(temp_ / "w");
   // The window's centre pixel (640, 400) covers image pixel centre +- 0.1 px.
   EXPECT_NEAR(d[1].u_m, 3.0, 0.002);
   EXPECT_NEAR(d[1].v_m, 2.0, 0.002);
@@ -130,7 +130,7 @@ TEST_F(ReviewGui, ScriptedSessionAddsADefectAndDrawsTheMarkers) {
 // Undo and remove go to the database at once; a missing tile is reported and
 // drawn grey while the rest of the wall keeps working.
 TEST_F(ReviewGui, UndoRemoveAndAMissingTile) {
-  const DeepZoomInfo dzi = ReadDeepZoomInfo(temp_ / "w/colour.dzi");
+  const io::DeepZoomInfo dzi = io::ReadDeepZoomInfo(temp_ / "w/colour.dzi");
   const std::string tile = dzi.TilePath(dzi.max_level, 1, 1);
   ASSERT_TRUE(fs::remove(tile)) << tile;
   const Result r = Review(db_,
@@ -175,7 +175,7 @@ TEST_F(ReviewGui, TheChosenImageDefinesTheInspectionPose) {
   const Eigen::Isometry3d world_from_cam = flight.BodyPoseAtFrame(0, 3).world_from_body *
                                            flight.cameras[0].calibration.cam_from_body.inverse();
   // Where frame 3's optical axis meets the wall, in the wall's (u, v).
-  const WallGrid wall = ReadWallGrid(temp_ / "w");
+  const io::WallImageGrid wall = io::ReadWallFile(temp_ / "w");
   const Eigen::Isometry3d chimney_from_world = wall.axis.ChimneyFromWorld();
   Eigen::Vector3d p = chimney_from_world * world_from_cam.translation();
   const Eigen::Vector3d ray = chimney_from_world.linear() * world_from_cam.linear().col(2);
@@ -262,11 +262,11 @@ TEST_F(ReviewGui, The3dViewDrawsTheMeshAndTheMarkers) {
   const cv::Mat shot = cv::imread(temp_ / "3d.png");
   ASSERT_EQ(shot.cols, 1280);
   OrbitCamera orbit;
-  orbit.Frame(ReadWallGrid(temp_ / "w"));
+  orbit.Frame(io::ReadWallFile(temp_ / "w"));
   orbit.yaw_deg = -70;
   orbit.pitch_deg = 15;
   orbit.distance_m = 12;
-  const WallGrid wall = ReadWallGrid(temp_ / "w");
+  const io::WallImageGrid wall = io::ReadWallFile(temp_ / "w");
   const auto marker = orbit.ScreenAt(wall.WorldPoint({2.0, 2.5}), {1280, 800});
   ASSERT_TRUE(marker);
   const int x = static_cast<int>(std::lround(marker->x())),

@@ -8,10 +8,10 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
-#include "../io/flight_fixture.h"
 #include "io/deep_zoom.h"
 #include "io/error.h"
 #include "reconstruction/unwrap.h"
+#include "tests/support/flight_fixture.h"
 
 namespace flue::review {
 namespace {
@@ -19,8 +19,8 @@ namespace {
 using io::testing::TempDir;
 
 // A tilted, tapering axis away from the origin: every frame change shows.
-WallGrid TiltedWall() {
-  WallGrid g;
+io::WallImageGrid TiltedWall() {
+  io::WallImageGrid g;
   g.axis.base = {0.3, -0.2, 0.1};
   g.axis.axis = Eigen::Vector3d(0.05, -0.03, 1).normalized();
   g.axis.radius_m = 2.75;
@@ -35,7 +35,7 @@ WallGrid TiltedWall() {
 }
 
 TEST(ReviewModel, WallPointsUnwrapToTheirOwnPixel) {
-  const WallGrid g = TiltedWall();
+  const io::WallImageGrid g = TiltedWall();
   io::Mesh mesh;
   std::vector<Eigen::Vector2d> uvs;
   for (const Eigen::Vector2d& px : {Eigen::Vector2d(10.5, 20.5), Eigen::Vector2d(2000.25, 1500.75),
@@ -81,7 +81,7 @@ TEST(ReviewModel, ReadsWallJsonAndRefusesOtherFiles) {
       {"deviation", {{"false_colour_range_mm", 8.0}}},
       {"layers", {{"colour_dzi", "colour.dzi"}, {"deviation_dzi", "deviation.dzi"}}}};
   std::ofstream(dir / "wall.json") << j.dump();
-  const WallGrid g = ReadWallGrid(dir.path().string());
+  const io::WallImageGrid g = io::ReadWallFile(dir.path().string());
   EXPECT_EQ(g.width_px, 5655);
   EXPECT_DOUBLE_EQ(g.deviation_range_mm, 8.0);
   EXPECT_EQ(std::filesystem::path(g.colour_dzi).filename(), "colour.dzi");
@@ -91,13 +91,13 @@ TEST(ReviewModel, ReadsWallJsonAndRefusesOtherFiles) {
   j.erase("mm_per_px");
   std::ofstream(dir / "wall.json") << j.dump();
   try {
-    ReadWallGrid(dir / "wall.json");
+    io::ReadWallFile(dir / "wall.json");
     FAIL();
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("wall.json: not a flue wall.json"), std::string::npos)
         << e.what();
   }
-  EXPECT_THROW(ReadWallGrid(dir / "nothing"), InputError);
+  EXPECT_THROW(io::ReadWallFile(dir / "nothing"), InputError);
 }
 
 TEST(ReviewModel, TilesCoverTheViewAtTheLevelTheZoomNeeds) {
@@ -109,7 +109,7 @@ TEST(ReviewModel, TilesCoverTheViewAtTheLevelTheZoomNeeds) {
   o.overlap = 1;
   o.format = "png";
   io::WriteDeepZoom(dir / "wall", image, o);
-  const DeepZoomInfo dzi = ReadDeepZoomInfo(dir / "wall.dzi");
+  const io::DeepZoomInfo dzi = io::ReadDeepZoomInfo(dir / "wall.dzi");
   EXPECT_EQ(dzi.max_level, 10);  // ceil(log2(1000))
   EXPECT_EQ(dzi.LevelSize(9), Eigen::Vector2i(500, 300));
   EXPECT_EQ(dzi.LevelSize(0), Eigen::Vector2i(1, 1));
@@ -171,7 +171,7 @@ TEST(ReviewModel, DeepZoomWithoutSizeIsRefused) {
   TempDir dir;
   std::ofstream(dir / "bad.dzi") << "<Image TileSize='254' Overlap='1' Format='jpg'></Image>";
   try {
-    ReadDeepZoomInfo(dir / "bad.dzi");
+    io::ReadDeepZoomInfo(dir / "bad.dzi");
     FAIL();
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("no valid Size Width"), std::string::npos) << e.what();
@@ -180,7 +180,7 @@ TEST(ReviewModel, DeepZoomWithoutSizeIsRefused) {
   std::ofstream(dir / "ok.dzi") << "<?xml version='1.0'?><Image Format='png' TileSize='512' "
                                    "Overlap='0' xmlns='http://schemas.microsoft.com/deepzoom/2008'>"
                                    "<Size Height='300' Width='700'/></Image>";
-  const DeepZoomInfo d = ReadDeepZoomInfo(dir / "ok.dzi");
+  const io::DeepZoomInfo d = io::ReadDeepZoomInfo(dir / "ok.dzi");
   EXPECT_EQ(d.width, 700);
   EXPECT_EQ(d.height, 300);
   EXPECT_EQ(d.tile_px, 512);
@@ -188,7 +188,7 @@ TEST(ReviewModel, DeepZoomWithoutSizeIsRefused) {
 }
 
 TEST(ReviewModel, OrbitCameraLooksAtItsTargetWithTheAxisUp) {
-  const WallGrid g = TiltedWall();
+  const io::WallImageGrid g = TiltedWall();
   OrbitCamera cam;
   cam.Frame(g);
   const Eigen::Vector2d screen(1280, 800);

@@ -14,19 +14,19 @@ add_executable(flue_bench_tsp tsp_bench.cc)
 target_include_directories(flue_bench_tsp PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(flue_bench_tsp PRIVATE flue_warnings flue_planning)
 
-add_executable(flue_bench_upload upload_bench.cc ../io/fake_vehicle.cc)
+add_executable(flue_bench_upload upload_bench.cc)
 target_include_directories(flue_bench_upload PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(flue_bench_upload PRIVATE flue_warnings flue_io)
+target_link_libraries(flue_bench_upload PRIVATE flue_warnings flue_io flue_test_support)
 target_compile_definitions(flue_bench_upload PRIVATE
   FLUE_FAKE_VEHICLE="${PROJECT_SOURCE_DIR}/tests/app/vehicle/fake_vehicle.mjs")
 
 add_executable(flue_bench_devignette devignette_bench.cc)
 target_include_directories(flue_bench_devignette PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(flue_bench_devignette PRIVATE flue_warnings flue_reconstruction flue_jobs flue_simulation)
+target_link_libraries(flue_bench_devignette PRIVATE flue_warnings flue_reconstruction flue_pipeline flue_simulation)
 
 add_executable(flue_bench_unwrap unwrap_bench.cc)
 target_include_directories(flue_bench_unwrap PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(flue_bench_unwrap PRIVATE flue_warnings flue_jobs flue_simulation)
+target_link_libraries(flue_bench_unwrap PRIVATE flue_warnings flue_pipeline flue_simulation)
 
 # pcl::Poisson, the peer of the default mesher; PCL headers in this one file only.
 # Debian's VTK (which PCL's config loads) names MPI::MPI_C without finding it.
@@ -48,5 +48,5 @@ add_dependencies(flue_bench_review flue-review)
 
 add_executable(flue_bench_fast fast_bench.cc)
 target_include_directories(flue_bench_fast PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(flue_bench_fast PRIVATE flue_warnings flue_jobs flue_reconstruction flue_simulation
+target_link_libraries(flue_bench_fast PRIVATE flue_warnings flue_pipeline flue_reconstruction flue_simulation
   opencv_imgcodecs)

@@ -14,10 +14,10 @@
 
 #include <opencv2/core.hpp>
 
-#include "app/devignette_job.h"
-#include "app/fast_outputs.h"
 #include "io/dataset.h"
 #include "io/stopwatch.h"
+#include "pipeline/devignette_job.h"
+#include "pipeline/fast_job.h"
 #include "reconstruction/fast_map.h"
 #include "reconstruction/vignetting.h"
 #include "simulation/simulator.h"
@@ -61,7 +61,7 @@ int main(int argc, char** argv) {
   // The flight level.
   namespace fs = std::filesystem;
   flue::io::DatasetOptions d;
-  flue::app::DevignetteOptions o;
+  flue::pipeline::DevignetteOptions o;
   const fs::path scratch = fs::temp_directory_path() / "flue_bench_devignette";
   if (argc == 3) {
     d.root = argv[1];
@@ -76,14 +76,13 @@ int main(int argc, char** argv) {
     flue::sim::Simulate(s);
     d.root = s.out_dir;
     const flue::io::Dataset flight = flue::io::LoadDataset(d);
-    const flue::recon::FastMap map = flue::recon::BuildFastMap(flight, {});
-    flue::app::WriteFastOutputs((scratch / "fast").string(), flight, map, std::nullopt, 0);
+    flue::pipeline::RunFastJob(flight, (scratch / "fast").string(), {});
     o.model_dir = (scratch / "fast" / "sparse").string();
   }
   const flue::io::Dataset flight = flue::io::LoadDataset(d);
-  const flue::app::FlightVignetting v =
-      flue::app::Devignette(flight, (scratch / "out").string(), o);
-  const flue::app::DevignetteSummary& r = v.summary;
+  const flue::pipeline::FlightVignetting v =
+      flue::pipeline::Devignette(flight, (scratch / "out").string(), o);
+  const flue::pipeline::DevignetteSummary& r = v.summary;
   const double per_camera_s = r.seconds_fit / static_cast<double>(r.cameras.size());
   std::printf(
       "flight level (%s): %zu observations of %zu points; observations %.2f s, fit %.2f s for "

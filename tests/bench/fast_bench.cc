@@ -17,10 +17,10 @@
 
 #include <opencv2/imgcodecs.hpp>
 
-#include "app/fast_outputs.h"
 #include "io/dataset.h"
 #include "io/pose_file.h"
 #include "io/stopwatch.h"
+#include "pipeline/fast_job.h"
 #include "reconstruction/fast_map.h"
 #include "simulation/simulator.h"
 
@@ -62,7 +62,11 @@ int main(int argc, char** argv) {
     const io::Dataset flight = io::LoadDataset(d);
     const recon::FastMap map = recon::BuildFastMap(flight, {});
     const double map_s = SecondsSince(t);
-    const app::FastOutputSummary o = app::WriteFastOutputs(out, flight, map, truth, map_s);
+    pipeline::FastJobOptions job;
+    job.truth = truth;
+    const pipeline::FastModel model = pipeline::FinishFastModel(flight, map, job);
+    pipeline::WriteFastOutputs(out, flight, model);
+    const pipeline::FastJobSummary& o = model.summary;
     const double total = SecondsSince(t);
     const recon::FastMapSummary& m = map.summary;
     double bundle_passes = 0;

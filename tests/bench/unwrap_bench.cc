@@ -19,12 +19,13 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include "app/render/gl_tile_renderer.h"
-#include "app/render/wall_tiles.h"
-#include "app/wall_orthoimage.h"
 #include "io/mesh.h"
 #include "io/stopwatch.h"
+#include "io/wall_file.h"
+#include "pipeline/wall_orthoimage.h"
 #include "reconstruction/unwrap.h"
+#include "render/gl_tile_renderer.h"
+#include "render/wall_tiles.h"
 #include "simulation/chimney.h"
 #include "simulation/ground_truth.h"
 
@@ -90,13 +91,14 @@ int PaperScale() {
   const io::PlyCounts counts = io::ReadPlyCounts(ply);
   std::printf("paper scale: %s, %zu vertices, %zu faces, %.0f MB on disk\n", ply.c_str(),
               counts.vertices, counts.faces, static_cast<double>(fs::file_size(ply)) / 1e6);
-  app::WallOrthoimageSummary job;
+  pipeline::WallOrthoimageSummary job;
   const bool ran = InChild([&] {
-    app::WallOrthoimageOptions o;
+    pipeline::WallOrthoimageOptions o;
     o.width_px = kWidthPx;
     o.cone = true;
     const auto t = Clock::now();
-    const app::WallOrthoimageSummary s = app::RenderWallOrthoimage(io::PlyMeshBlocks(ply), out, o);
+    const pipeline::WallOrthoimageSummary s =
+        pipeline::RenderWallOrthoimage(io::PlyMeshBlocks(ply), out, o);
     const double seconds = SecondsSince(t), mpx = s.width_px * 1e-6 * s.height_px;
     std::printf(
         "flue unwrap, streamed from disk: %d x %d px = %.1f Mpx at %.3f mm/px, colour + "
@@ -110,7 +112,7 @@ int PaperScale() {
   // each, against the tile's own bin.
   const bool naive = InChild([&] {
     const io::Mesh mesh = io::ReadPly(ply);
-    const recon::ChimneyAxis axis = app::ReadWallAxis(out + "/wall.json");
+    const io::ChimneyAxis axis = io::ReadWallAxis(out + "/wall.json");
     const recon::UnwrappedMesh unwrapped = recon::UnwrapMesh(mesh, axis);
     const render::WallMesh wall = ToWallMesh(unwrapped);
     double v_min = 0, v_max = 0;
@@ -164,7 +166,7 @@ int main(int argc, char** argv) {
   std::printf("mesh: %zu vertices, %zu faces\n", mesh.vertices.size(), mesh.faces.size());
 
   // Tiles alone: the same vertices through GL and through the CPU reference.
-  recon::ChimneyAxis axis;
+  io::ChimneyAxis axis;
   axis.radius_m = 2.75;
   const recon::UnwrappedMesh unwrapped = recon::UnwrapMesh(mesh, axis);
   const render::WallMesh wall = ToWallMesh(unwrapped);
@@ -194,11 +196,11 @@ int main(int argc, char** argv) {
 
   // The whole job.
   const std::string out = (std::filesystem::temp_directory_path() / "flue_bench_unwrap").string();
-  app::WallOrthoimageOptions o;
+  pipeline::WallOrthoimageOptions o;
   o.mm_per_px = 4;
   o.cone = true;
   const auto t = Clock::now();
-  const app::WallOrthoimageSummary s = app::RenderWallOrthoimage(mesh, out, o);
+  const pipeline::WallOrthoimageSummary s = pipeline::RenderWallOrthoimage(mesh, out, o);
   std::printf(
       "flue unwrap at 4 mm/px: %d x %d px, %.1f s (fit %.1f, deviation %.1f, render and "
       "write %.1f)\n",

@@ -10,8 +10,8 @@
 #include <string>
 #include <vector>
 
-#include "../io/fake_vehicle.h"
 #include "io/mission_upload.h"
+#include "tests/support/fake_vehicle.h"
 
 namespace {
 

@@ -2,7 +2,7 @@ flue_test(flue_io_tests
   camera_test.cc
   stereo_rig_test.cc
   trajectory_test.cc
-  text_table_test.cc
+  text_lines_test.cc
   pose_file_test.cc
   kalibr_test.cc
   image_header_test.cc
@@ -14,9 +14,7 @@ flue_test(flue_io_tests
   colmap_model_test.cc
   subprocess_test.cc
   project_db_test.cc
-  fake_vehicle.cc
   flight_check_test.cc
-  flight_fixture.cc
 )
 target_link_libraries(flue_io_tests PRIVATE opencv_calib3d yaml-cpp)
 target_link_libraries(flue_io_tests PRIVATE nlohmann_json::nlohmann_json TIFF::TIFF)

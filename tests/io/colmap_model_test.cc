@@ -6,8 +6,8 @@
 
 #include "io/error.h"
 #include "io/subprocess.h"
-#include "io/text_table.h"
-#include "tests/io/flight_fixture.h"
+#include "io/text_lines.h"
+#include "tests/support/flight_fixture.h"
 
 namespace flue::io {
 namespace {

@@ -6,8 +6,8 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
-#include "flight_fixture.h"
 #include "io/error.h"
+#include "tests/support/flight_fixture.h"
 
 namespace flue::io {
 namespace {

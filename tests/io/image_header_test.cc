@@ -3,7 +3,7 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 
-#include "flight_fixture.h"
+#include "tests/support/flight_fixture.h"
 
 namespace flue::io {
 namespace {

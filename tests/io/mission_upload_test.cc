@@ -13,9 +13,9 @@
 #include <stdlib.h>
 #include <unistd.h>
 
-#include "fake_vehicle.h"
-#include "flight_fixture.h"
 #include "io/error.h"
+#include "tests/support/fake_vehicle.h"
+#include "tests/support/flight_fixture.h"
 
 namespace flue::io {
 namespace {

@@ -5,8 +5,8 @@
 
 #include <gtest/gtest.h>
 
-#include "flight_fixture.h"
 #include "io/error.h"
+#include "tests/support/flight_fixture.h"
 
 namespace flue::io {
 namespace {

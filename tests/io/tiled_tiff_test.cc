@@ -4,9 +4,9 @@
 #include <opencv2/core.hpp>
 #include <tiffio.h>
 
-#include "flight_fixture.h"
 #include "io/error.h"
 #include "io/tiled_tiff_reader.h"
+#include "tests/support/flight_fixture.h"
 
 namespace flue::io {
 namespace {

@@ -3,10 +3,10 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "../io/flight_fixture.h"
 #include "io/error.h"
 #include "io/geodesy.h"
 #include "planning/mission_builder.h"
+#include "tests/support/flight_fixture.h"
 
 namespace flue::plan {
 namespace {

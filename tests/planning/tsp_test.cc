@@ -6,9 +6,9 @@
 
 #include <gtest/gtest.h>
 
-#include "../io/flight_fixture.h"
 #include "io/error.h"
 #include "planning/tsplib.h"
+#include "tests/support/flight_fixture.h"
 
 namespace flue::plan {
 namespace {

@@ -43,7 +43,7 @@ TEST(AxisFit, ConicBrickChimneyWithLadderAndOvality) {
   AxisFitOptions o;
   o.cone = true;
   AxisFitSummary s;
-  const ChimneyAxis fit = FitChimneyAxis(WallPoints("industrial", truth), o, &s);
+  const io::ChimneyAxis fit = FitChimneyAxis(WallPoints("industrial", truth), o, &s);
   const Eigen::Vector3d true_axis = truth.linear() * Eigen::Vector3d::UnitZ();
   const double angle = AngleDeg(fit.axis, true_axis);
   // The fitted base lies on the true axis.
@@ -65,7 +65,7 @@ TEST(AxisFit, ConicBrickChimneyWithLadderAndOvality) {
 TEST(AxisFit, OctagonalMockupGivesItsMeanRadius) {
   const Eigen::Isometry3d truth = Tilted();
   AxisFitSummary s;
-  const ChimneyAxis fit = FitChimneyAxis(WallPoints("mockup", truth), {}, &s);
+  const io::ChimneyAxis fit = FitChimneyAxis(WallPoints("mockup", truth), {}, &s);
   // 4.4 m tall with a recessed door on one panel near the floor: the door pulls
   // the lower sections' centre by millimetres, a tilt of about 0.15 deg.
   EXPECT_LT(AngleDeg(fit.axis, truth.linear() * Eigen::Vector3d::UnitZ()), 0.3);
@@ -92,7 +92,7 @@ TEST(AxisFit, TenPercentClutter) {
   AxisFitOptions o;
   o.cone = true;
   AxisFitSummary s;
-  const ChimneyAxis fit = FitChimneyAxis(points, o, &s);
+  const io::ChimneyAxis fit = FitChimneyAxis(points, o, &s);
   const sim::Chimney chimney(sim::PresetParams("industrial"), {});
   const Eigen::Vector3d true_axis = truth.linear() * Eigen::Vector3d::UnitZ();
   // The fit's base is the lowest wall point's height; compare radii there.

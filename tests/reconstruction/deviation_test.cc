@@ -28,7 +28,7 @@ TEST(Deviation, OvalityGoesJointsStay) {
   params.ladder_theta_rad.reset();
   const sim::Chimney chimney(params, {});
   const io::Mesh mesh = sim::WallMesh(chimney, 0.02, {});
-  ChimneyAxis axis;
+  io::ChimneyAxis axis;
   axis.radius_m = 2.75;
   axis.taper = -0.55 / 98;
   const UnwrappedMesh unwrapped = UnwrapMesh(mesh, axis);

@@ -6,16 +6,16 @@
 
 #include <gtest/gtest.h>
 
-#include "../io/defect_contrast.h"
-#include "../io/flight_fixture.h"
-#include "../io/wall_truth.h"
-#include "app/wall_orthoimage.h"
 #include "io/error.h"
 #include "io/pose_file.h"
+#include "pipeline/wall_orthoimage.h"
 #include "reconstruction/height_field_mesh.h"
 #include "reconstruction/trajectory_error.h"
 #include "simulation/chimney.h"
 #include "simulation/simulator.h"
+#include "tests/support/defect_contrast.h"
+#include "tests/support/flight_fixture.h"
+#include "tests/support/wall_truth.h"
 
 namespace flue::recon {
 namespace {
@@ -151,11 +151,11 @@ TEST(FastMap, BundleAdjustmentBeatsTheOnboardEstimateOnTheMockup) {
   io::Mesh in_truth = mesh;
   for (Eigen::Vector3f& v : in_truth.vertices)
     v = (truth_from_map * v.cast<double>()).cast<float>();
-  app::WallOrthoimageOptions wall;
+  pipeline::WallOrthoimageOptions wall;
   wall.mm_per_px = 4;
   wall.deep_zoom = false;
   wall.axis = io::testing::TrueAxis(sim::Chimney(sim::PresetParams("mockup"), {}).MeanRadius(2.0));
-  app::RenderWallOrthoimage(in_truth, dir / "wall", wall);
+  pipeline::RenderWallOrthoimage(in_truth, dir / "wall", wall);
   int bricks = 0;
   for (const io::testing::DefectContrast& d :
        io::testing::DefectContrasts(dir / "wall", sim_flight.root + "/ground_truth/defects.json")) {

@@ -6,12 +6,12 @@
 
 #include <gtest/gtest.h>
 
-#include "../io/flight_fixture.h"
 #include "io/dataset.h"
 #include "io/pose_file.h"
 #include "simulation/chimney.h"
 #include "simulation/renderer.h"
 #include "simulation/simulator.h"
+#include "tests/support/flight_fixture.h"
 
 namespace flue::recon {
 namespace {

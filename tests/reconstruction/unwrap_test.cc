@@ -20,7 +20,7 @@ TEST(Unwrap, WallMapsToArcLengthAndHeightWithTheSeamSplit) {
   params.ovality = 0;
   const sim::Chimney chimney(params, {});
   const io::Mesh mesh = sim::WallMesh(chimney, 0.05, {});
-  ChimneyAxis axis;  // the chimney frame itself
+  io::ChimneyAxis axis;  // the chimney frame itself
   axis.radius_m = 2.75;
   axis.taper = -0.55 / 98;
   const UnwrappedMesh u = UnwrapMesh(mesh, axis);
@@ -51,7 +51,9 @@ TEST(Unwrap, WallMapsToArcLengthAndHeightWithTheSeamSplit) {
   EXPECT_NEAR(area, expected, 0.01 * expected);
 }
 
-TEST(Unwrap, EmptyMeshIsAClearError) { EXPECT_THROW(UnwrapMesh({}, ChimneyAxis{}), InputError); }
+TEST(Unwrap, EmptyMeshIsAClearError) {
+  EXPECT_THROW(UnwrapMesh({}, io::ChimneyAxis{}), InputError);
+}
 
 }  // namespace
 }  // namespace flue::recon

@@ -1,4 +1,4 @@
-#include "app/render/gl_ray_caster.h"
+#include "render/gl_ray_caster.h"
 
 #include <chrono>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "app/render/gl_tile_renderer.h"
+#include "render/gl_tile_renderer.h"
 
 #include <cmath>
 #include <cstdio>
@@ -131,7 +131,7 @@ TEST(GlTileRenderer, MatchesTheCpuReferenceWithATexture) {
 TEST(GlTileRenderer, MatchesTheCpuReferenceOnTheUnwrappedMockup) {
   const sim::Chimney chimney(sim::PresetParams("mockup"), {});
   const io::Mesh mesh = sim::WallMesh(chimney, 0.02, {});
-  recon::ChimneyAxis axis;
+  io::ChimneyAxis axis;
   axis.radius_m = 1.8 / std::cos(M_PI / 8);  // between in- and circumradius: irrelevant here
   const recon::UnwrappedMesh unwrapped = recon::UnwrapMesh(mesh, axis);
   WallMesh wall;

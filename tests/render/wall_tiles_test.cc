@@ -1,4 +1,4 @@
-#include "app/render/wall_tiles.h"
+#include "render/wall_tiles.h"
 
 #include <cmath>
 

@@ -6,7 +6,6 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "../io/flight_fixture.h"
 #include "io/error.h"
 #include "io/flight_check.h"
 #include "io/pose_file.h"
@@ -16,6 +15,7 @@
 #include "simulation/renderer.h"
 #include "simulation/rig.h"
 #include "simulation/simulator.h"
+#include "tests/support/flight_fixture.h"
 
 namespace flue::sim {
 namespace {

@@ -1,0 +1,586 @@
+#include "pipeline/dense_job.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <regex>
+#include <unordered_map>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "io/colmap_database.h"
+#include "io/colmap_model.h"
+#include "io/error.h"
+#include "io/json_file.h"
+#include "io/mesh.h"
+#include "io/project_db.h"
+#include "io/stopwatch.h"
+#include "io/subprocess.h"
+#include "pipeline/dense_export.h"
+#include "reconstruction/trajectory_error.h"
+
+namespace flue::pipeline {
+namespace fs = std::filesystem;
+namespace {
+
+constexpr const char* kStateFile = "flue_dense.json";
+
+// What flue_dense.json records: which flight and export the workspace holds,
+// and the stages completed, in order.
+struct State {
+  std::string flight;
+  int every_nth = 0;
+  std::string band;  // BandText of the camera heights exported
+  std::string backend;
+  nlohmann::json completed = nlohmann::json::object();  // stage -> {seconds, finished}
+};
+
+State LoadState(const std::string& path) {
+  State s;
+  if (!fs::exists(path)) return s;
+  const nlohmann::json j = io::ReadJsonFile(path);
+  try {
+    s.flight = j.at("flight").get<std::string>();
+    s.every_nth = j.at("every_nth").get<int>();
+    s.band = j.value("band", BandText({}));
+    s.backend = j.value("backend", "");
+    s.completed = j.at("completed");
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(path + ": not a flue dense workspace state (" + e.what() +
+                     "); remove it to start over");
+  }
+  return s;
+}
+
+void SaveState(const std::string& path, const State& s) {
+  nlohmann::json j;
+  j["flight"] = s.flight;
+  j["every_nth"] = s.every_nth;
+  j["band"] = s.band;
+  j["backend"] = s.backend;
+  j["completed"] = s.completed;
+  // Written to a temporary file and renamed, so a kill never leaves half a file.
+  io::WriteJsonFile(path + ".tmp", j);
+  std::error_code ec;
+  fs::rename(path + ".tmp", path, ec);
+  if (ec) throw IoError(path + ": cannot write: " + ec.message());
+}
+
+// "[12/80]" (feature extraction, undistortion, fusion) or "view 12 / 80"
+// (patch match): progress within a COLMAP stage.
+bool ParseProgress(std::string_view line, std::size_t* done, std::size_t* total) {
+  static const std::regex kFraction(
+      R"re(\[(\d+)\s*/\s*(\d+)\]|(?:view|image)\s+(\d+)\s*/\s*(\d+))re");
+  std::cmatch m;
+  if (!std::regex_search(line.begin(), line.end(), m, kFraction)) return false;
+  const int a = m[1].matched ? 1 : 3;
+  *done = std::stoul(m[a].str());
+  *total = std::stoul(m[a + 1].str());
+  return *total > 0;
+}
+
+// COLMAP's camera centres of the exported stereo pairs (cam0's) and the
+// known ones, with the ratio of the calibrated baseline to COLMAP's mean
+// distance between each pair's two centres: COLMAP's scale error.
+struct CentreMatch {
+  std::vector<Eigen::Vector3d> colmap, known;
+  double baseline_scale = 0;  // calibrated / COLMAP's; 0 when no pair is registered
+};
+
+CentreMatch MatchCentres(const io::ColmapModel& exported, const io::ColmapModel& model,
+                         double baseline_m) {
+  std::unordered_map<std::string, const io::ColmapImage*> by_name;
+  for (const io::ColmapImage& image : model.images) by_name.emplace(image.name, &image);
+  CentreMatch m;
+  double sum = 0;
+  for (std::size_t i = 0; i + 1 < exported.images.size(); i += 2) {
+    const auto a = by_name.find(exported.images[i].name);
+    const auto b = by_name.find(exported.images[i + 1].name);
+    if (a == by_name.end() || b == by_name.end()) continue;
+    const Eigen::Vector3d c0 = a->second->cam_from_world.inverse().translation();
+    sum += (b->second->cam_from_world.inverse().translation() - c0).norm();
+    m.colmap.push_back(c0);
+    m.known.push_back(exported.images[i].cam_from_world.inverse().translation());
+  }
+  if (sum > 0) m.baseline_scale = baseline_m * static_cast<double>(m.colmap.size()) / sum;
+  return m;
+}
+
+class Job {
+ public:
+  Job(const io::Dataset& flight, std::string workspace, const DenseJobOptions& o,
+      const HeightBand& band)
+      : flight_(flight), ws_(std::move(workspace)), o_(o), band_(band) {}
+
+  DenseJobSummary Run();
+
+ private:
+  std::string Path(const std::string& relative) const { return ws_ + "/" + relative; }
+  void Colmap(const std::string& stage, std::vector<std::string> args);
+  [[noreturn]] void Fail(const std::string& stage, const std::string& what) const {
+    std::string message = "dense stage " + stage + ": " + what;
+    const std::string log = Path("logs/" + stage + ".log");
+    if (fs::exists(log)) message += "; see " + log;
+    throw Error(message);
+  }
+  bool DetectCuda();
+  void RunStage(const std::string& name);
+  void RunCpuStereo();
+  io::ColmapModel Exported() const { return io::ReadColmapText(Path("sparse/export")); }
+  void CheckRefinement();
+  // The model the dense stages start from: the refined one unless its check
+  // rejected it.
+  std::string DenseInputModel() const;
+  void Import();
+
+  const io::Dataset& flight_;
+  std::string ws_;
+  const DenseJobOptions& o_;
+  HeightBand band_;
+  DenseJobSummary summary_;
+  std::string threads_;
+};
+
+void Job::Colmap(const std::string& stage, std::vector<std::string> args) {
+  io::ProcessOptions p;
+  p.argv = {o_.colmap};
+  p.argv.insert(p.argv.end(), args.begin(), args.end());
+  p.log_path = Path("logs/" + stage + ".log");
+  {
+    std::ofstream log(p.log_path, std::ios::app);
+    log << "# flue dense: running";
+    for (const std::string& a : p.argv) log << " " << a;
+    log << "\n";
+  }
+  std::size_t done = 0, total = 0;
+  const auto on_line = [&](std::string_view line) { ParseProgress(line, &done, &total); };
+  const auto keep_going = [&] { return !o_.progress || o_.progress({stage, done, total}); };
+  io::ProcessResult r;
+  try {
+    r = io::RunProcess(p, on_line, keep_going);
+  } catch (const InputError& e) {
+    Fail(stage, std::string(e.what()) +
+                    " (install COLMAP, e.g. apt install colmap, or give its path with --colmap)");
+  }
+  if (!r.ok()) {
+    std::string what = r.signal != 0 ? "COLMAP was killed by signal " + std::to_string(r.signal)
+                                     : "COLMAP exited with code " + std::to_string(r.exit_code);
+    if (!r.last_line.empty()) what += " (last line: " + r.last_line + ")";
+    Fail(stage, what);
+  }
+}
+
+bool Job::DetectCuda() {
+  io::ProcessOptions p;
+  p.argv = {o_.colmap, "-h"};
+  p.log_path = Path("logs/colmap_version.log");
+  bool without = false, with = false;
+  try {
+    const io::ProcessResult r = io::RunProcess(p, [&](std::string_view line) {
+      without = without || line.find("without CUDA") != std::string_view::npos;
+      with = with || line.find("with CUDA") != std::string_view::npos;
+    });
+    (void)r;  // `colmap -h` exits 0 or 1 depending on the version; the banner is what counts
+  } catch (const InputError& e) {
+    throw InputError(std::string(e.what()) +
+                     ": the dense job runs COLMAP (apt install colmap, or --colmap PATH)");
+  }
+  return with && !without;
+}
+
+void Job::RunStage(const std::string& name) {
+  const std::string db = Path("database.db");
+  if (name == "export") {
+    const DenseExport e = ExportFlight(flight_, ws_, o_.every_nth, band_, o_.progress);
+    if (!e.skipped.empty() && o_.on_stage)
+      o_.on_stage("export: " + std::to_string(e.skipped.size()) + " frames without a pose skipped");
+  } else if (name == "feature_extractor") {
+    fs::remove(db);  // a rerun starts from a clean database
+    const io::ColmapModel exported = Exported();
+    Colmap(name, {"feature_extractor", "--database_path", db, "--image_path", Path("images"),
+                  "--ImageReader.single_camera_per_folder", "1", "--ImageReader.camera_model",
+                  io::ToColmapCamera(exported.cameras[0]).model, "--SiftExtraction.use_gpu", "0",
+                  "--SiftExtraction.num_threads", threads_, "--SiftExtraction.max_num_features",
+                  std::to_string(o_.sift_features)});
+    io::WriteColmapText(Path("sparse/known"), KnownModel(exported, db));
+  } else if (name == "matcher") {
+    const std::size_t pairs =
+        WriteMatchPairs(Exported(), Path("pairs.txt"), o_.pair_depth_m, o_.max_pairs_per_image);
+    if (o_.on_stage) o_.on_stage("matcher: " + std::to_string(pairs) + " image pairs");
+    Colmap(name, {"matches_importer", "--database_path", db, "--match_list_path", Path("pairs.txt"),
+                  "--match_type", "pairs", "--SiftMatching.use_gpu", "0",
+                  "--SiftMatching.num_threads", threads_});
+    if (io::ColmapDatabase(db).VerifiedPairs() == 0)
+      Fail(name, "no image pair has geometrically verified matches");
+  } else if (name == "point_triangulator" || name == "bundle_adjuster") {
+    const bool triangulate = name == "point_triangulator";
+    const std::string in = Path(triangulate ? "sparse/known" : "sparse/triangulated");
+    const std::string out = Path(triangulate ? "sparse/triangulated" : "sparse/refined");
+    fs::create_directories(out);
+    // A rerun must not read a stale model.
+    for (const char* f : {"cameras.bin", "images.bin", "points3D.bin"}) fs::remove(out + "/" + f);
+    if (triangulate) {
+      Colmap(name,
+             {"point_triangulator", "--database_path", db, "--image_path", Path("images"),
+              "--input_path", in, "--output_path", out, "--Mapper.ba_refine_focal_length", "0",
+              "--Mapper.ba_refine_principal_point", "0", "--Mapper.ba_refine_extra_params", "0",
+              // A stereo pair's two-view tracks have the calibrated baseline.
+              "--Mapper.tri_ignore_two_view_tracks", "0", "--Mapper.num_threads", threads_});
+    } else {
+      Colmap(name, {"bundle_adjuster", "--input_path", in, "--output_path", out,
+                    "--BundleAdjustment.refine_focal_length", "1",
+                    "--BundleAdjustment.refine_principal_point", "0",
+                    "--BundleAdjustment.refine_extra_params", "1"});
+    }
+    std::size_t points = 0;
+    try {
+      points = io::ReadColmapModel(out).points.size();
+    } catch (const Error& e) {
+      Fail(name, std::string("its model cannot be read: ") + e.what());
+    }
+    if (points == 0) Fail(name, "the model has no 3D points");
+    if (!triangulate) CheckRefinement();
+  } else if (name == "image_undistorter") {
+    Colmap(name, {"image_undistorter", "--image_path", Path("images"), "--input_path",
+                  DenseInputModel(), "--output_path", Path("dense"), "--output_type", "COLMAP"});
+    if (!fs::exists(Path("dense/sparse")) || fs::is_empty(Path("dense/images")))
+      Fail(name, "dense/ has no undistorted images");
+  } else if (name == "patch_match_stereo") {
+    Colmap(name, {"patch_match_stereo", "--workspace_path", Path("dense"), "--workspace_format",
+                  "COLMAP", "--PatchMatchStereo.geom_consistency", "true"});
+    std::size_t maps = 0;
+    for (const auto& entry : fs::directory_iterator(Path("dense/stereo/depth_maps")))
+      maps += entry.path().string().ends_with(".geometric.bin") ? 1 : 0;
+    if (maps == 0) Fail(name, "no geometric depth maps were written");
+  } else if (name == "stereo_fusion" || name == "cpu_stereo") {
+    if (name == "stereo_fusion") {
+      Colmap(name,
+             {"stereo_fusion", "--workspace_path", Path("dense"), "--workspace_format", "COLMAP",
+              "--input_type", "geometric", "--output_path", Path("dense/fused.ply")});
+    } else {
+      RunCpuStereo();
+    }
+    // stereo_fusion without depth maps writes an empty PLY and exits 0.
+    if (!fs::exists(Path("dense/fused.ply")) ||
+        io::ReadPlyCounts(Path("dense/fused.ply")).vertices == 0)
+      Fail(name, "dense/fused.ply has no points");
+  } else if (name == "poisson_mesher") {
+    Colmap(name, {"poisson_mesher", "--input_path", Path("dense/fused.ply"), "--output_path",
+                  Path("dense/meshed-poisson.ply"), "--PoissonMeshing.depth",
+                  std::to_string(o_.poisson_depth), "--PoissonMeshing.trim",
+                  std::to_string(o_.poisson_trim), "--PoissonMeshing.num_threads", threads_});
+    if (!fs::exists(Path("dense/meshed-poisson.ply")) ||
+        io::ReadPlyCounts(Path("dense/meshed-poisson.ply")).faces == 0)
+      Fail(name, "dense/meshed-poisson.ply has no faces");
+  } else if (name == "import") {
+    Import();
+  }
+}
+
+// COLMAP's bundle_adjuster frees every pose and the intrinsics, and nothing
+// holds the stereo baseline: with few points it drifts. On the simulated
+// mock-up (713 points for 40 images) it moved the focal lengths by 19 % and
+// the scale by 15 %. Such a refinement is kept for inspection but not used.
+void Job::CheckRefinement() {
+  const io::ColmapModel exported = Exported();
+  const io::ColmapModel refined = io::ReadColmapModel(Path("sparse/refined"));
+  const io::ColmapModel known = io::ReadColmapText(Path("sparse/known"));
+  nlohmann::json j;
+  std::vector<std::string> reasons;
+  double worst_focal = 0;
+  for (std::size_t c = 0; c < refined.cameras.size(); ++c) {
+    const auto it = std::find(known.camera_ids.begin(), known.camera_ids.end(),
+                              refined.camera_ids.empty() ? 0 : refined.camera_ids[c]);
+    if (it == known.camera_ids.end()) continue;
+    const io::PinholeIntrinsics& a =
+        known.cameras[static_cast<std::size_t>(it - known.camera_ids.begin())].intrinsics();
+    const io::PinholeIntrinsics& b = refined.cameras[c].intrinsics();
+    worst_focal = std::max({worst_focal, std::abs(b.fx / a.fx - 1), std::abs(b.fy / a.fy - 1)});
+  }
+  const CentreMatch m = MatchCentres(exported, refined, flight_.Rig()->BaselineM());
+  if (worst_focal > o_.max_focal_change)
+    reasons.push_back("a focal length moved by " + std::to_string(100 * worst_focal) + " %");
+  if (m.baseline_scale == 0 || std::abs(m.baseline_scale - 1) > o_.max_scale_change)
+    reasons.push_back("the stereo baseline came out " +
+                      std::to_string(m.baseline_scale == 0 ? 0.0 : 100 / m.baseline_scale) +
+                      " % of the calibrated one");
+  j["accepted"] = reasons.empty();
+  j["reasons"] = reasons;
+  j["max_focal_change"] = worst_focal;
+  j["baseline_scale"] = m.baseline_scale;
+  io::WriteJsonFile(Path("sparse/refined/flue_check.json"), j);
+  if (!reasons.empty() && o_.on_stage) {
+    std::string line = "bundle_adjuster: refinement not used (";
+    for (std::size_t i = 0; i < reasons.size(); ++i) line += (i ? "; " : "") + reasons[i];
+    o_.on_stage(line + "); the dense stages start from sparse/triangulated, the known poses");
+  }
+}
+
+std::string Job::DenseInputModel() const {
+  const std::string check = Path("sparse/refined/flue_check.json");
+  if (fs::exists(check) && !io::ReadJsonFile(check).value("accepted", false))
+    return Path("sparse/triangulated");
+  return Path("sparse/refined");
+}
+
+void Job::RunCpuStereo() {
+  // Every Nth stereo pair of the flight itself (not only the exported ones:
+  // more views per wall point is what fills the cloud), at its known pose.
+  const std::optional<io::StereoRig> rig = flight_.Rig();
+  if (!rig) throw InputError(flight_.root + ": the flight has no stereo rig");
+  const std::vector<PosedPair> pairs = SelectPairs(flight_, o_.cpu_every_nth, band_, nullptr);
+  std::vector<Eigen::Isometry3d> world_from_cam0;
+  for (const PosedPair& p : pairs) world_from_cam0.push_back(p.world_from_cam0);
+  const recon::StereoPairSource images = [&](std::size_t k) {
+    const io::StereoPair& pair = flight_.stereo_pairs[pairs[k].pair];
+    return std::make_pair(flight_.cameras[0].frames.Load(pair.frame0),
+                          flight_.cameras[1].frames.Load(pair.frame1));
+  };
+  recon::DenseFusionOptions fusion = o_.fusion;
+  fusion.threads = o_.threads;
+  recon::DenseFusionSummary s;
+  const io::Mesh cloud =
+      recon::FuseStereoDepth(*rig, world_from_cam0, images, fusion, o_.progress, &s);
+  fs::create_directories(Path("dense"));
+  io::WritePly(Path("dense/fused.ply"), cloud);
+  nlohmann::json j = {{"views", s.views},
+                      {"depth_pixels", s.depth_pixels},
+                      {"consistent", s.consistent},
+                      {"fused_points", s.fused},
+                      {"seconds_depth", s.seconds_depth},
+                      {"seconds_fusion", s.seconds_fusion},
+                      {"voxel_m", fusion.voxel_m},
+                      {"neighbours", fusion.neighbours},
+                      {"min_consistent", fusion.min_consistent}};
+  io::WriteJsonFile(Path("dense/cpu_stereo.json"), j);
+}
+
+void Job::Import() {
+  const io::ColmapModel exported = Exported();
+  const io::ColmapModel refined = io::ReadColmapModel(Path("sparse/refined"));
+  CentreMatch m = MatchCentres(exported, refined, flight_.Rig()->BaselineM());
+  nlohmann::json j;
+  j["images"] = {{"exported", exported.images.size()}, {"registered", refined.images.size()}};
+  j["points3D"] = refined.points.size();
+  j["cuda"] = summary_.cuda;
+  j["backend"] = summary_.backend;
+  // As in the paper: COLMAP's scale from the calibrated baseline, then
+  // Horn's alignment to the known poses.
+  if (m.colmap.size() >= 3) {
+    for (Eigen::Vector3d& c : m.colmap) c *= m.baseline_scale;
+    const recon::TrajectoryError e = recon::AbsoluteTrajectoryError(m.colmap, m.known);
+    j["trajectory_vs_known"] = {
+        {"pairs", e.poses},       {"scale", m.baseline_scale},
+        {"ate_mean_m", e.mean_m}, {"ate_rmse_m", e.rmse_m},
+        {"ate_max_m", e.max_m},   {"method", "scale from the calibrated baseline, Horn alignment"}};
+  }
+  const std::string check = Path("sparse/refined/flue_check.json");
+  if (fs::exists(check)) j["refinement_check"] = io::ReadJsonFile(check);
+  j["dense_input_model"] = fs::relative(DenseInputModel(), ws_).string();
+  if (std::isfinite(band_.min_m) || std::isfinite(band_.max_m))
+    j["band"] = {{"camera_min_z_m",
+                  std::isfinite(band_.min_m) ? nlohmann::json(band_.min_m) : nlohmann::json()},
+                 {"camera_max_z_m",
+                  std::isfinite(band_.max_m) ? nlohmann::json(band_.max_m) : nlohmann::json()}};
+  for (std::size_t c = 0; c < refined.cameras.size(); ++c) {
+    const io::ColmapCamera cc = io::ToColmapCamera(refined.cameras[c]);
+    j["refined_cameras"].push_back({{"id", refined.camera_ids.empty() ? 0 : refined.camera_ids[c]},
+                                    {"model", cc.model},
+                                    {"params", cc.params}});
+  }
+  // Counts from the headers: the fused cloud of a real flight is hundreds of MB.
+  const io::PlyCounts fused = io::ReadPlyCounts(Path("dense/fused.ply"));
+  const io::PlyCounts mesh = io::ReadPlyCounts(Path("dense/meshed-poisson.ply"));
+  j["fused_points"] = fused.vertices;
+  j["mesh"] = {
+      {"path", "dense/meshed-poisson.ply"}, {"vertices", mesh.vertices}, {"faces", mesh.faces}};
+  const State state = LoadState(Path(kStateFile));
+  j["stages"] = state.completed;
+  io::WriteJsonFile(Path("summary.json"), j);
+  summary_.summary_path = Path("summary.json");
+}
+
+DenseJobSummary Job::Run() {
+  if (const std::string e = o_.Check(); !e.empty()) throw InputError(e);
+  std::error_code ec;
+  fs::create_directories(Path("logs"), ec);
+  if (ec) throw IoError(ws_ + ": cannot create the workspace: " + ec.message());
+  threads_ = std::to_string(o_.threads);
+  const std::string state_path = Path(kStateFile);
+  State state = LoadState(state_path);
+  const std::string root = fs::weakly_canonical(flight_.root).string();
+  const bool fresh = o_.from == "export" || state.completed.empty();
+  const std::string band = BandText(band_);
+  if (!fresh && (state.flight != root || state.every_nth != o_.every_nth || state.band != band))
+    throw InputError(ws_ + " holds the export of " + state.flight + " (--every " +
+                     std::to_string(state.every_nth) + ", cameras at " + state.band + "), not of " +
+                     root + " (--every " + std::to_string(o_.every_nth) + ", cameras at " + band +
+                     "): use another workspace, or --from export to replace it");
+  state.flight = root;
+  state.every_nth = o_.every_nth;
+  state.band = band;
+  summary_.cuda = DetectCuda();
+  const bool cpu =
+      o_.backend == DenseBackend::kCpu || (o_.backend == DenseBackend::kAuto && !summary_.cuda);
+  if (o_.backend == DenseBackend::kColmap && !summary_.cuda)
+    throw InputError(o_.colmap +
+                     " was built without CUDA, so patch_match_stereo cannot run: use --backend "
+                     "cpu (or auto) for flue's CPU stereo path");
+  summary_.backend = cpu ? "cpu" : "colmap";
+  const std::vector<std::string> names = DenseStageNames(cpu);
+  const auto index_of = [&](const std::string& name, const char* option) {
+    const auto it = std::find(names.begin(), names.end(), name);
+    if (it == names.end()) {
+      std::string list;
+      for (const std::string& n : names) list += (list.empty() ? "" : ", ") + n;
+      throw InputError(std::string(option) + " " + name + ": not a stage of this job (" + list +
+                       ")");
+    }
+    return static_cast<std::size_t>(it - names.begin());
+  };
+  const std::size_t from = o_.from.empty() ? 0 : index_of(o_.from, "--from");
+  const std::size_t until = o_.until.empty() ? names.size() - 1 : index_of(o_.until, "--until");
+  // A changed backend redoes the dense stages; --from redoes its stage and what follows.
+  std::size_t first_stale = o_.from.empty() ? names.size() : from;
+  if (!state.backend.empty() && state.backend != summary_.backend)
+    first_stale = std::min(first_stale, index_of("image_undistorter", "backend") + 1);
+  state.backend = summary_.backend;
+  for (std::size_t i = first_stale; i < names.size(); ++i) state.completed.erase(names[i]);
+  for (const char* other : {"patch_match_stereo", "stereo_fusion", "cpu_stereo"})
+    if (std::find(names.begin(), names.end(), other) == names.end()) state.completed.erase(other);
+  SaveState(state_path, state);
+
+  // The project database, when given, records the job and its stages as they go.
+  std::optional<io::ProjectDatabase> project;
+  std::int64_t job = 0;
+  if (!o_.project_db.empty()) {
+    project.emplace(o_.project_db);
+    job = project->StartJob("dense", fs::weakly_canonical(ws_).string(), root);
+  }
+  for (std::size_t i = 0; i <= until; ++i) {
+    const std::string& name = names[i];
+    DenseStageRecord record;
+    record.name = name;
+    if (state.completed.contains(name)) {
+      record.seconds = state.completed[name].value("seconds", 0.0);
+      if (o_.on_stage) o_.on_stage(name + ": done before, kept");
+      if (project) project->FinishStage(project->StartStage(job, name, {}), "kept", record.seconds);
+      summary_.stages.push_back(record);
+      continue;
+    }
+    for (std::size_t later = i + 1; later < names.size(); ++later)
+      state.completed.erase(names[later]);
+    if (o_.on_stage) o_.on_stage(name);
+    const std::string log = Path("logs/" + name + ".log");
+    const std::int64_t stage = project ? project->StartStage(job, name, log) : 0;
+    const auto start = SteadyClock::now();
+    try {
+      try {
+        RunStage(name);
+      } catch (const Cancelled&) {
+        throw;
+      } catch (const Error& e) {
+        // Everything a stage's check throws names the stage (and its log).
+        if (std::string_view(e.what()).starts_with("dense stage ")) throw;
+        Fail(name, e.what());
+      }
+    } catch (const Cancelled&) {
+      if (project) {
+        project->FinishStage(stage, "cancelled", SecondsSince(start));
+        project->FinishJob(job, "cancelled");
+      }
+      throw;
+    } catch (const Error& e) {
+      if (project) {
+        project->FinishStage(stage, "failed", SecondsSince(start), e.what());
+        project->FinishJob(job, "failed", e.what());
+      }
+      throw;
+    }
+    record.ran = true;
+    record.seconds = SecondsSince(start);
+    if (fs::exists(log)) record.log = "logs/" + name + ".log";
+    if (project) project->FinishStage(stage, "done", record.seconds);
+    state.completed[name] = {
+        {"seconds", record.seconds},
+        {"finished_unix_s",
+         std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch())
+             .count()}};
+    SaveState(state_path, state);
+    summary_.stages.push_back(record);
+  }
+  if (project) project->FinishJob(job, "done");
+  return summary_;
+}
+
+}  // namespace
+
+std::string DenseJobOptions::Check() const {
+  if (colmap.empty()) return "--colmap: give the COLMAP program";
+  if (every_nth < 1) return "--every: N must be at least 1";
+  if (cpu_every_nth < 1) return "--cpu-every: N must be at least 1";
+  if (threads < 1) return "--threads: at least 1";
+  if (bands < 1) return "--bands: at least 1";
+  if (band < 0 || band > bands) return "--band: 1 to --bands (0: all)";
+  if (!(band_overlap_m >= 0)) return "--band-overlap must not be negative";
+  if (!(pair_depth_m > 0)) return "pair depth must be positive";
+  if (max_pairs_per_image < 1) return "--pairs-per-image: at least 1";
+  if (sift_features < 100) return "--sift-features: at least 100";
+  if (poisson_depth < 5 || poisson_depth > 16) return "--poisson-depth: 5 to 16";
+  if (!(poisson_trim >= 0)) return "--poisson-trim must not be negative";
+  if (const std::string e = fusion.Check(); !e.empty()) return "CPU stereo: " + e;
+  return {};
+}
+
+std::vector<std::string> DenseStageNames(bool cpu) {
+  std::vector<std::string> names = {"export",          "feature_extractor",
+                                    "matcher",         "point_triangulator",
+                                    "bundle_adjuster", "image_undistorter"};
+  if (cpu) {
+    names.push_back("cpu_stereo");
+  } else {
+    names.push_back("patch_match_stereo");
+    names.push_back("stereo_fusion");
+  }
+  names.push_back("poisson_mesher");
+  names.push_back("import");
+  return names;
+}
+
+DenseJobSummary RunDenseJob(const io::Dataset& flight, const std::string& workspace,
+                            const DenseJobOptions& options) {
+  if (options.bands <= 1) return Job(flight, workspace, options, {}).Run();
+  if (const std::string e = options.Check(); !e.empty()) throw InputError(e);
+  const std::vector<HeightBand> bands =
+      SplitIntoBands(flight, options.bands, options.band_overlap_m);
+  DenseJobSummary all;
+  for (int k = 1; k <= options.bands; ++k) {
+    if (options.band > 0 && k != options.band) continue;
+    if (options.on_stage)
+      options.on_stage("band " + std::to_string(k) + " of " + std::to_string(options.bands) + ": " +
+                       BandText(bands[static_cast<std::size_t>(k - 1)]));
+    DenseJobSummary s =
+        Job(flight, BandWorkspace(workspace, k), options, bands[static_cast<std::size_t>(k - 1)])
+            .Run();
+    all.cuda = s.cuda;
+    all.backend = s.backend;
+    for (DenseStageRecord& r : s.stages) {
+      r.name = "band " + std::to_string(k) + " " + r.name;
+      all.stages.push_back(std::move(r));
+    }
+  }
+  // The merge, once every band is done (a job array's last task, or a run
+  // of all bands).
+  bool complete = true;
+  for (int k = 1; k <= options.bands; ++k)
+    complete = complete && fs::exists(BandWorkspace(workspace, k) + "/summary.json");
+  if (complete && (options.until.empty() || options.until == "import"))
+    all.summary_path = MergeDenseBands(workspace, options.bands, options.band_overlap_m);
+  return all;
+}
+
+}  // namespace flue::pipeline

@@ -1,0 +1,79 @@
+#pragma once
+
+// `flue fast`: the on-site reconstruction of a recorded flight, as a job.
+// BuildFastModel computes (the map: keyframes, tracks, bundle adjustment; the
+// wall mesh; its texture; the ATE against a true trajectory) and
+// WriteFastOutputs only writes:
+//   trajectory.tum, trajectory.csv   refined world_from_body at the keyframes (TUM, EuRoC CSV)
+//   map_points.ply                   every keyframe's stereo points, refined, coloured
+//   mesh.ply                         the wall: height-field mesh of the dense stereo points
+//   mesh_textured.obj, .mtl, .png    the same, textured (each triangle from its best keyframe)
+//   sparse/                          COLMAP text model: refined cameras, keyframe images
+//                                    (cam0 and cam1), tracks with their observations
+//   summary.json                     ToJson(FastJobSummary)
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "io/dataset.h"
+#include "io/progress.h"
+#include "io/trajectory.h"
+#include "reconstruction/fast_map.h"
+#include "reconstruction/height_field_mesh.h"
+#include "reconstruction/texture.h"
+
+namespace flue::pipeline {
+
+struct FastJobOptions {
+  recon::FastMapOptions map;            // keyframes, stereo, tracks, bundle adjustment
+  recon::HeightFieldMeshOptions mesh;   // the wall mesh (3 cm cells)
+  recon::TextureOptions texture;        // the atlas
+  std::optional<io::Trajectory> truth;  // the true trajectory when known, for the ATE
+  // Stages "keyframes", "matching", "bundle adjustment" (the map's), then
+  // "mesh", "texture", "files"; false cancels (flue::Cancelled).
+  ProgressCallback progress;
+  std::string Check() const;
+};
+
+struct FastJobSummary {
+  recon::FastMapSummary map;  // stereo pairs, keyframes, links, bundle passes, stage times
+  std::size_t tracks = 0, map_points = 0;
+  std::vector<io::Camera> refined_cameras;  // cam0, cam1
+  recon::HeightFieldMeshSummary mesh;       // its per-vertex layout cleared
+  std::size_t mesh_vertices = 0, mesh_faces = 0, textured_faces = 0;
+  int atlas_width_px = 0, atlas_height_px = 0;
+  std::optional<double> onboard_ate_m, refined_ate_m;  // with a true trajectory
+  double seconds_texture = 0, seconds_total = 0;
+};
+
+// summary.json.
+nlohmann::json ToJson(const FastJobSummary& summary);
+
+struct FastModel {
+  recon::FastMap map;
+  io::Mesh mesh;
+  recon::HeightFieldMeshSummary mesh_layout;  // where each vertex and face sits on the grid
+  recon::TexturedWall texture;
+  FastJobSummary summary;
+};
+
+// The map, then the mesh, texture and ATE. Throws flue::InputError for bad
+// options or a flight the map cannot be built from (recon::BuildFastMap),
+// flue::Cancelled from progress.
+FastModel BuildFastModel(const io::Dataset& flight, const FastJobOptions& options);
+// The mesh, texture and ATE of a map already built (benchmarks, tests).
+FastModel FinishFastModel(const io::Dataset& flight, recon::FastMap map,
+                          const FastJobOptions& options);
+
+// Writes the files above into `out_dir` (created). flue::IoError when writing fails.
+void WriteFastOutputs(const std::string& out_dir, const io::Dataset& flight,
+                      const FastModel& model);
+
+// Both, the job `flue fast` runs.
+FastJobSummary RunFastJob(const io::Dataset& flight, const std::string& out_dir,
+                          const FastJobOptions& options);
+
+}  // namespace flue::pipeline

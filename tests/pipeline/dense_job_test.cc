@@ -1,0 +1,379 @@
+// The dense job with the real `colmap` binary on a simulated mock-up flight,
+// through point_triangulator and image_undistorter, then flue's CPU stereo
+// path and COLMAP's Poisson mesher; resuming after a kill; clear errors.
+
+#include "pipeline/dense_job.h"
+
+#include <chrono>
+#include <filesystem>
+#include <functional>
+#include <thread>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <signal.h>
+
+#include "io/colmap_model.h"
+#include "io/error.h"
+#include "io/mesh.h"
+#include "io/project_db.h"
+#include "io/subprocess.h"
+#include "io/text_lines.h"
+#include "pipeline/wall_orthoimage.h"
+#include "simulation/chimney.h"
+#include "tests/support/defect_contrast.h"
+#include "tests/support/flight_fixture.h"
+#include "tests/support/wall_truth.h"
+
+namespace flue::pipeline {
+namespace {
+
+namespace fs = std::filesystem;
+using io::testing::SimulatedFlight;
+using io::testing::SimulateMockup;
+using io::testing::TempDir;
+
+nlohmann::json ReadJson(const std::string& path) {
+  return nlohmann::json::parse(io::ReadTextFile(path));
+}
+
+// A stand-in COLMAP: prints the banner of a build without CUDA and runs `body`
+// for every other command.
+std::string FakeColmap(const TempDir& dir, const std::string& body) {
+  const std::string path = dir / "fake_colmap";
+  io::testing::WriteFile(path,
+                         "#!/bin/sh\nif [ \"$1\" = -h ]; then\n  echo 'COLMAP 3.8 -- "
+                         "Structure-from-Motion (Commit Unknown on Unknown without CUDA)'\n"
+                         "  exit 0\nfi\n" +
+                             body + "\n");
+  fs::permissions(path, fs::perms::owner_all);
+  return path;
+}
+
+// The message of the error of type E that `run` throws; a test failure if it throws none.
+template <typename E>
+std::string MessageOf(const std::function<void()>& run) {
+  try {
+    run();
+  } catch (const E& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "no error";
+  return {};
+}
+
+std::vector<std::string> Ran(const DenseJobSummary& s) {
+  std::vector<std::string> out;
+  for (const DenseStageRecord& r : s.stages)
+    if (r.ran) out.push_back(r.name);
+  return out;
+}
+
+TEST(DenseJob, ColmapWithKnownPosesThenCpuStereoMeetsTheMockupTruth) {
+  ASSERT_FALSE(io::FindProgram("colmap").empty())
+      << "colmap is not installed (./scripts/setup.sh installs it)";
+  TempDir dir;
+  // The known poses are the true ones: this measures the dense path itself.
+  // Half the cameras' resolution: at 640x400 the fused points' error was
+  // 8 mm (0.15 px of disparity), too much for 5 mm.
+  const SimulatedFlight sim =
+      SimulateMockup(dir / "flight", 960, 600, 0, dir / "flight/ground_truth/trajectory.csv");
+  DenseJobOptions o;    // every 4th pair to COLMAP, every pair to the CPU path
+  o.poisson_depth = 9;  // 8 mm cells over the 4.4 m mock-up
+  const std::string ws = dir / "ws";
+  const DenseJobSummary s = RunDenseJob(sim.flight, ws, o);
+  EXPECT_FALSE(s.cuda);  // Debian's COLMAP
+  EXPECT_EQ(s.backend, "cpu");
+  ASSERT_EQ(Ran(s), DenseStageNames(true));
+  for (const DenseStageRecord& r : s.stages)
+    std::printf("  %s: %.1f s\n", r.name.c_str(), r.seconds);
+
+  const nlohmann::json summary = ReadJson(ws + "/summary.json");
+  std::printf("%s\n", summary.dump(1).substr(0, 1500).c_str());
+  EXPECT_EQ(summary["images"]["registered"], summary["images"]["exported"]);
+  EXPECT_GT(summary["points3D"].get<int>(), 100);
+  // COLMAP's refined trajectory against the known one (scale from the
+  // baseline) is in the summary. With this few SIFT points bundle_adjuster
+  // drifts (measured: focal lengths +19 %, scale 1.15, ATE 8.9 cm); the check
+  // must then keep it away from the dense stages, which start from the known
+  // poses instead.
+  const nlohmann::json& t = summary["trajectory_vs_known"];
+  const nlohmann::json& check = summary["refinement_check"];
+  const bool drifted = std::abs(t["scale"].get<double>() - 1) > 0.05 ||
+                       check["max_focal_change"].get<double>() > 0.05;
+  EXPECT_EQ(check["accepted"].get<bool>(), !drifted);
+  EXPECT_EQ(summary["dense_input_model"], drifted ? "sparse/triangulated" : "sparse/refined");
+  const io::ColmapModel undistorted = io::ReadColmapModel(ws + "/dense/sparse");
+  EXPECT_EQ(undistorted.images.size(), summary["images"]["exported"].get<std::size_t>());
+  if (drifted) {  // the undistorted images carry the calibration and the known poses
+    const io::ColmapModel known = io::ReadColmapText(ws + "/sparse/known");
+    for (const io::ColmapImage& image : undistorted.images) {
+      if (image.name != known.images[0].name) continue;
+      EXPECT_LT((image.cam_from_world.translation() - known.images[0].cam_from_world.translation())
+                    .norm(),
+                1e-4);
+    }
+  }
+
+  const io::Mesh mesh = io::ReadPly(ws + "/dense/meshed-poisson.ply");
+  std::vector<Eigen::Isometry3d> cams;
+  const Eigen::Isometry3d body_from_cam0 =
+      sim.flight.cameras[0].calibration.cam_from_body.inverse();
+  for (std::size_t p = 0; p < sim.flight.stereo_pairs.size(); ++p)
+    cams.push_back(
+        sim.flight.BodyPoseAtFrame(0, sim.flight.stereo_pairs[p].frame0).world_from_body *
+        body_from_cam0);
+  const io::testing::WallAccuracy a =
+      io::testing::MockupWallAccuracy(mesh, Eigen::Isometry3d::Identity(), *sim.flight.Rig(), cams);
+  std::printf(
+      "dense mesh: %zu vertices, %zu faces; mean distance to the true wall %.2f mm; "
+      "completeness %.1f %% of %zu seen samples (%.1f %% within 3 cm of a vertex)\n",
+      mesh.vertices.size(), mesh.faces.size(), a.mean_mm, 100 * a.completeness, a.seen,
+      100 * a.completeness_at_vertices);
+  // The issue asks for <= 5 mm and >= 95 % within 3 cm of the mesh (measured
+  // 3.1 mm, 97.0 %; it was 3.0 mm and 96.1 % within 3 cm of a vertex before
+  // the stereo changes that came with the fast map's grown rectification, when
+  // only vertices counted). Most of
+  // what is missing is the mock-up's door, whose only texture is a 2 mm grain,
+  // finer than these 2.6 mm pixels: it comes out at the wall's level, 3 cm in
+  // front of it. The rest are the strips where the helix starts and ends, seen
+  // by one stereo pair only, which no neighbour can confirm.
+  EXPECT_LE(a.mean_mm, 5.0);
+  EXPECT_GE(a.completeness, 0.95);
+
+  // Issue 6 on the dense mesh: its carved-out bricks and spalls stand out in
+  // the deviation layer (unwrapped on the true axis, defects.json's grid;
+  // measured 4.2-26 sigma). Its cracks (2-10 mm wide, 3-6 mm deep) do not yet
+  // (measured 0.2-0.5 sigma): the Poisson mesh's 8 mm cells smooth them away.
+  WallOrthoimageOptions wall;
+  wall.mm_per_px = 2;
+  wall.deep_zoom = false;
+  wall.axis = io::testing::TrueAxis(sim::Chimney(sim::PresetParams("mockup"), {}).MeanRadius(2.0));
+  RenderWallOrthoimage(mesh, dir / "wall", wall);
+  for (const io::testing::DefectContrast& d :
+       io::testing::DefectContrasts(dir / "wall", sim.root + "/ground_truth/defects.json")) {
+    std::printf(
+        "  defect %d (%s, %.1f mm deep, %.1f mm wide): %.0f %% covered (ring %.0f %%), %+.2f mm "
+        "against sigma %.2f mm = %.1f sigma\n",
+        d.id, d.type.c_str(), d.depth_mm, d.width_mm, 100 * d.covered, 100 * d.ring_covered,
+        d.signal_mm, d.sigma_mm, d.Sigmas());
+    if (d.type != "crack" && d.Measurable()) {
+      EXPECT_GE(d.signal_mm, 3 * d.sigma_mm) << "defect " << d.id;
+    }
+  }
+
+  // A rerun finds everything done; --from reruns that stage and what follows.
+  EXPECT_TRUE(Ran(RunDenseJob(sim.flight, ws, o)).empty());
+  o.from = "poisson_mesher";
+  EXPECT_EQ(Ran(RunDenseJob(sim.flight, ws, o)),
+            (std::vector<std::string>{"poisson_mesher", "import"}));
+}
+
+TEST(DenseJob, AKilledRunResumesAtTheStageItWasIn) {
+  TempDir dir;
+  const SimulatedFlight sim = SimulateMockup(dir / "flight", 320, 200, 24);
+  const std::string ws = dir / "ws";
+  // `flue dense` as a user runs it, killed (SIGTERM to its process group)
+  // while COLMAP's feature_extractor runs.
+  io::ProcessOptions p;
+  const std::string project = dir / "project.db";
+  p.argv = {FLUE_BINARY, "dense", sim.root, "--out", ws, "--every", "1", "--project", project};
+  p.log_path = dir / "flue.log";
+  p.grace_s = 0;
+  EXPECT_THROW(
+      io::RunProcess(p, {}, [&] { return !fs::exists(ws + "/logs/feature_extractor.log"); }),
+      Cancelled);
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  const nlohmann::json before = ReadJson(ws + "/flue_dense.json");
+  ASSERT_TRUE(before["completed"].contains("export"));
+  ASSERT_FALSE(before["completed"].contains("feature_extractor"));
+
+  {
+    // The killed job's process is gone: the project database says so.
+    const io::ProjectDatabase db(project);
+    ASSERT_EQ(db.Jobs().size(), 1u);
+    EXPECT_EQ(db.Jobs()[0].status, "interrupted");
+    const std::vector<io::StageRecord> stages = db.Stages(db.Jobs()[0].id);
+    ASSERT_EQ(stages.size(), 2u);
+    EXPECT_EQ(stages[0].status, "done");
+    EXPECT_EQ(stages[1].name, "feature_extractor");
+    EXPECT_EQ(stages[1].status, "interrupted");
+  }
+
+  DenseJobOptions o;
+  o.every_nth = 1;
+  o.until = "matcher";
+  o.project_db = project;
+  const DenseJobSummary s = RunDenseJob(sim.flight, ws, o);
+  EXPECT_EQ(Ran(s), (std::vector<std::string>{"feature_extractor", "matcher"}));
+  const io::ProjectDatabase db(project);
+  ASSERT_EQ(db.Jobs().size(), 2u);
+  EXPECT_EQ(db.Jobs()[0].status, "done");
+  const std::vector<io::StageRecord> stages = db.Stages(db.Jobs()[0].id);
+  ASSERT_EQ(stages.size(), 3u);
+  EXPECT_EQ(stages[0].status, "kept");
+  EXPECT_EQ(stages[1].status, "done");
+  EXPECT_EQ(stages[1].log, ws + "/logs/feature_extractor.log");
+  const nlohmann::json after = ReadJson(ws + "/flue_dense.json");
+  EXPECT_EQ(after["completed"]["export"], before["completed"]["export"]);  // not redone
+  EXPECT_TRUE(after["completed"].contains("matcher"));
+  EXPECT_FALSE(after["completed"].contains("point_triangulator"));  // --until
+}
+
+TEST(DenseJob, FailuresNameTheStageAndItsLog) {
+  TempDir dir;
+  const SimulatedFlight sim = SimulateMockup(dir / "flight", 320, 200, 8);
+  DenseJobOptions o;
+  o.every_nth = 1;
+  const std::string ws = dir / "ws";
+  const auto run = [&](const io::Dataset& flight) {
+    return [&, f = &flight] { RunDenseJob(*f, ws, o); };
+  };
+
+  o.colmap = dir / "no_such_colmap";
+  std::string m = MessageOf<InputError>(run(sim.flight));
+  EXPECT_NE(m.find("program not found"), std::string::npos) << m;
+  EXPECT_NE(m.find("--colmap"), std::string::npos) << m;
+
+  o.colmap = FakeColmap(dir, "echo 'Processed file [1/8]'\necho 'out of memory' >&2\nexit 3");
+  o.project_db = dir / "project.db";
+  m = MessageOf<Error>(run(sim.flight));
+  EXPECT_NE(m.find("dense stage feature_extractor"), std::string::npos) << m;
+  EXPECT_NE(m.find("exited with code 3"), std::string::npos) << m;
+  EXPECT_NE(m.find("out of memory"), std::string::npos) << m;
+  EXPECT_NE(m.find(ws + "/logs/feature_extractor.log"), std::string::npos) << m;
+  {
+    const io::ProjectDatabase db(o.project_db);
+    const io::JobRecord job = db.Jobs().at(0);
+    EXPECT_EQ(job.status, "failed");
+    EXPECT_NE(job.message.find("dense stage feature_extractor"), std::string::npos);
+    const std::vector<io::StageRecord> stages = db.Stages(job.id);
+    ASSERT_EQ(stages.size(), 2u);
+    EXPECT_EQ(stages[1].status, "failed");
+  }
+  // What the earlier stage made is kept.
+  EXPECT_TRUE(ReadJson(ws + "/flue_dense.json")["completed"].contains("export"));
+  EXPECT_EQ(io::ReadColmapText(ws + "/sparse/export").images.size(), 16u);
+
+  // Exit code 0 but no database: an empty output is a failure too.
+  o.colmap = FakeColmap(dir, "exit 0");
+  m = MessageOf<Error>(run(sim.flight));
+  EXPECT_NE(m.find("dense stage feature_extractor"), std::string::npos) << m;
+  EXPECT_NE(m.find("database"), std::string::npos) << m;
+
+  // A workspace of another flight is refused, not overwritten.
+  const SimulatedFlight other = SimulateMockup(dir / "other", 320, 200, 8);
+  m = MessageOf<InputError>(run(other.flight));
+  EXPECT_NE(m.find("--from export"), std::string::npos) << m;
+  EXPECT_EQ(io::ReadColmapText(ws + "/sparse/export").images.size(), 16u);
+}
+
+}  // namespace
+}  // namespace flue::pipeline
+
+namespace flue::pipeline {
+namespace {
+
+// Two height bands as two tasks of a job array: each a complete workspace
+// with only its cameras, the merge once both are done.
+TEST(DenseJob, HeightBandsRunAsSeparateJobsAndMerge) {
+  TempDir dir;
+  const SimulatedFlight sim =
+      SimulateMockup(dir / "flight", 640, 400, 0, dir / "flight/ground_truth/trajectory.csv");
+  DenseJobOptions o;
+  o.every_nth = 4;  // to COLMAP; every pair to the CPU path (every second: 88 -> 65 % complete)
+  o.poisson_depth = 8;
+  o.bands = 2;
+  o.band_overlap_m = 0.3;
+  const std::string ws = dir / "ws";
+  o.band = 2;
+  EXPECT_TRUE(RunDenseJob(sim.flight, ws, o).summary_path.empty());  // band 1 is not done
+  EXPECT_FALSE(fs::exists(ws + "/dense/meshed-poisson.ply"));
+  o.band = 1;
+  const DenseJobSummary s = RunDenseJob(sim.flight, ws, o);
+  ASSERT_EQ(s.summary_path, ws + "/summary.json");
+
+  // Each band exported only the cameras in its height range (plus overlap).
+  double top_of_1 = -1e9, bottom_of_2 = 1e9;
+  for (int k = 1; k <= 2; ++k) {
+    const io::ColmapModel m = io::ReadColmapText(BandWorkspace(ws, k) + "/sparse/export");
+    ASSERT_GE(m.images.size(), 8u);
+    for (const io::ColmapImage& image : m.images) {
+      const double z = image.cam_from_world.inverse().translation().z();
+      if (k == 1) top_of_1 = std::max(top_of_1, z);
+      if (k == 2) bottom_of_2 = std::min(bottom_of_2, z);
+    }
+  }
+  EXPECT_LT(bottom_of_2, top_of_1);               // they overlap...
+  EXPECT_LT(top_of_1 - bottom_of_2, 0.6 + 0.25);  // ...by about 2 x 0.3 m (and a cam1 offset)
+
+  const nlohmann::json merged = ReadJson(ws + "/summary.json");
+  const io::Mesh mesh = io::ReadPly(ws + "/dense/meshed-poisson.ply");
+  std::size_t faces = 0;
+  for (const nlohmann::json& b : merged["bands"]) faces += b["faces"].get<std::size_t>();
+  EXPECT_EQ(mesh.faces.size(), faces);
+  const double cut = merged["bands"][0]["keeps_z_m"][1].get<double>();
+  EXPECT_EQ(merged["bands"][1]["keeps_z_m"][0].get<double>(), cut);
+  std::vector<Eigen::Isometry3d> cams;
+  const Eigen::Isometry3d body_from_cam0 =
+      sim.flight.cameras[0].calibration.cam_from_body.inverse();
+  for (const io::StereoPair& p : sim.flight.stereo_pairs)
+    cams.push_back(sim.flight.BodyPoseAtFrame(0, p.frame0).world_from_body * body_from_cam0);
+  const io::testing::WallAccuracy a =
+      io::testing::MockupWallAccuracy(mesh, Eigen::Isometry3d::Identity(), *sim.flight.Rig(), cams);
+  std::printf(
+      "merged bands (cut at z = %.2f m): %zu faces, mean distance %.2f mm, completeness "
+      "%.1f %%\n",
+      cut, mesh.faces.size(), a.mean_mm, 100 * a.completeness);
+  EXPECT_LE(a.mean_mm, 10.0);
+  EXPECT_GE(a.completeness, 0.8);
+}
+
+}  // namespace
+}  // namespace flue::pipeline
+
+namespace flue::pipeline {
+namespace {
+
+// Where COLMAP has CUDA its dense stages run instead of flue's, and their
+// output is checked too: this COLMAP is the real one for everything but its
+// banner (it claims CUDA) and patch_match_stereo, which writes nothing and
+// exits 0.
+TEST(DenseJob, ColmapDenseStagesWithoutOutputFail) {
+  const std::string colmap = io::FindProgram("colmap");
+  ASSERT_FALSE(colmap.empty()) << "colmap is not installed (./scripts/setup.sh installs it)";
+  TempDir dir;
+  const SimulatedFlight sim = SimulateMockup(dir / "flight", 640, 400, 24);
+  const std::string fake = dir / "colmap_with_cuda";
+  io::testing::WriteFile(fake,
+                         "#!/bin/sh\ncase \"$1\" in\n"
+                         "  -h) echo 'COLMAP 3.8 -- (Commit Unknown on Unknown with CUDA)';;\n"
+                         "  patch_match_stereo) echo 'Processing view 1 / 9';;\n"
+                         "  *) exec " +
+                             colmap + " \"$@\";;\nesac\n");
+  fs::permissions(fake, fs::perms::owner_all);
+  DenseJobOptions o;
+  o.colmap = fake;
+  o.every_nth = 1;
+  const std::string ws = dir / "ws";
+  const std::string m = MessageOf<Error>([&] { RunDenseJob(sim.flight, ws, o); });
+  EXPECT_NE(m.find("dense stage patch_match_stereo: no geometric depth maps"), std::string::npos)
+      << m;
+  EXPECT_NE(m.find(ws + "/logs/patch_match_stereo.log"), std::string::npos) << m;
+  const nlohmann::json state = ReadJson(ws + "/flue_dense.json");
+  EXPECT_EQ(state["backend"], "colmap");
+  EXPECT_TRUE(state["completed"].contains("image_undistorter"));
+  EXPECT_FALSE(state["completed"].contains("patch_match_stereo"));
+  EXPECT_NE(io::ReadTextFile(ws + "/logs/patch_match_stereo.log").find("--workspace_path"),
+            std::string::npos);
+
+  // The same workspace with COLMAP without CUDA: the sparse stages are kept
+  // and flue's CPU path takes over the dense ones.
+  o.colmap = "colmap";
+  o.until = "cpu_stereo";
+  EXPECT_EQ(Ran(RunDenseJob(sim.flight, ws, o)), (std::vector<std::string>{"cpu_stereo"}));
+  EXPECT_GT(io::ReadPly(ws + "/dense/fused.ply").vertices.size(), 10000u);
+}
+
+}  // namespace
+}  // namespace flue::pipeline

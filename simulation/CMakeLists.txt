@@ -2,6 +2,11 @@
 # analytic chimney model). Uses flue_io only.
 add_library(flue_simulation
   chimney.cc
+  chimney_base_shape.cc
+  chimney_defects.cc
+  chimney_intersect.cc
+  chimney_presets.cc
+  chimney_surface.cc
   flight_path.cc
   ground_truth.cc
   renderer.cc

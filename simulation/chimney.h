@@ -10,63 +10,24 @@
 // the base shape (octagon or cone, with ovality) plus the relief, whose depth is
 // positive into the wall (away from the axis) and negative for what stands out
 // of it (a ladder). Unwrapped u = theta * MeanRadius(z), v = z.
+//
+// The model's files: chimney.cc (construction, courses), chimney_base_shape.cc (the base shape
+// and where rays leave it), chimney_surface.cc (relief and albedo), chimney_intersect.cc (a
+// ray's hit on the relief); its parameters and presets in chimney_presets.h, its defects in
+// chimney_defects.h.
 
 #include <array>
 #include <cstdint>
 #include <optional>
-#include <string>
 #include <vector>
 
 #include <Eigen/Core>
 
+#include "simulation/chimney_defects.h"
+#include "simulation/chimney_presets.h"
 #include "simulation/noise.h"
 
 namespace flue::sim {
-
-enum class ChimneyShape { kOctagon, kCone };
-enum class Masonry { kStonework, kBrick };
-
-struct ChimneyParams {
-  std::string preset;
-  ChimneyShape shape = ChimneyShape::kCone;
-  double inradius_bottom_m = 2.75;  // at z = 0
-  double inradius_top_m = 2.2;      // at z = full_height_m
-  double full_height_m = 98.0;
-  double z_min_m = 0.0;  // the simulated section
-  double z_max_m = 15.0;
-  double ovality = 0.0;  // relative amplitude of cos(2 (theta - ovality_angle))
-  double ovality_angle_rad = 0.0;
-  Masonry masonry = Masonry::kBrick;
-  double element_w_m = 0.25;  // brick or stone element, without joint
-  double element_h_m = 0.065;
-  double joint_m = 0.01;
-  double joint_depth_m = 0.008;
-  bool soot = false;
-  std::optional<double> ladder_theta_rad;  // a steel ladder on the wall
-  int rusty_panel = -1;                    // octagon panel of rusty sheet metal
-  int door_panel = -1;                     // octagon panel with the entry door
-  bool plain_white = false;                // flat white wall, no relief (calibration target)
-  double grain = 0.36;                     // fine albedo texture (2 mm cells), relative amplitude
-};
-
-// "mockup", "industrial", "white" (a smooth white cylinder for vignetting tests).
-// Throws flue::InputError naming the presets for an unknown name.
-ChimneyParams PresetParams(const std::string& name);
-std::vector<std::string> PresetNames();
-
-enum class DefectType { kCrack, kMissingBrick, kSpalling };
-const char* ToString(DefectType type);
-
-struct Defect {
-  int id = 0;
-  DefectType type = DefectType::kCrack;
-  // Bounding box in wall coordinates: theta in radians, z in metres.
-  double theta_min = 0, theta_max = 0, z_min = 0, z_max = 0;
-  double depth_m = 0.003;
-  double width_m = 0.004;                 // cracks: opening
-  std::vector<Eigen::Vector2d> polyline;  // cracks: (arc m, z m) at the mean radius
-  Eigen::Vector2d centre{0, 0};           // (theta, z)
-};
 
 struct WallSample {
   double depth_m = 0;      // relief, + into the wall
@@ -111,9 +72,9 @@ class Chimney {
   // BaseRadius at the direction of (x, y), without trigonometry (the ray caster's hot path).
   double BaseRadiusXY(double x, double y, double z) const;
   // Radius of the base shape's inscribed circle at z (no ovality).
-  double InRadius(double z) const;
+  double InRadius(double z) const { return params_.inradius_bottom_m + radius_per_m_ * z; }
   // Mean of BaseRadius over theta: the radius a cylinder fit finds.
-  double MeanRadius(double z) const;
+  double MeanRadius(double z) const { return InRadius(z) * mean_factor_; }
   double Radius(double theta, double z) const {
     return BaseRadius(theta, z) + Surface(theta, z).depth_m;
   }
@@ -162,7 +123,11 @@ class Chimney {
   // rho - base radius at range s along the ray, and its d/ds.
   double BaseResidual(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double s) const;
   double BaseSlope(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double s) const;
-  Course CourseAt(std::int64_t row) const;  // from courses_ inside the section
+  // From courses_ inside the section (inline: the surface reads it for every sample).
+  Course CourseAt(std::int64_t row) const {
+    if (row >= 0 && row < static_cast<std::int64_t>(courses_.size())) return courses_[row];
+    return ComputeCourse(row);
+  }
   Course ComputeCourse(std::int64_t row) const;
   // Whether the depth within 5 cm of (theta, z) is the masonry's alone (no defect, no ladder).
   bool MasonryOnlyNear(double theta, double z) const;
@@ -175,6 +140,8 @@ class Chimney {
   static constexpr int kCellColumns = 64;
   static constexpr double kCellM = 0.25;
   void IndexDefects();
+  // The coarse noise fields' lattices over the section (soot, rust, the stones' blotches).
+  void TabulateNoise();
   int CellRow(double z) const;  // -1 below the section, cell_rows_ above it
 
   ChimneyParams params_;
@@ -191,8 +158,5 @@ class Chimney {
   std::array<LatticeTable, 8> blotch_noise_;  // per panel
   int cell_rows_ = 0;
 };
-
-// Random defects of every type, placed on the wall with `seed`.
-std::vector<Defect> GenerateDefects(const ChimneyParams& params, int count, std::uint64_t seed);
 
 }  // namespace flue::sim

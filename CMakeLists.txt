@@ -39,6 +39,10 @@ add_subdirectory(planning)
 add_subdirectory(simulation)
 add_subdirectory(app)
 
+# Presets and other small assets (ARCHITECTURE.md), for users to read and copy: flue itself
+# reads the copies embedded at build time.
+install(DIRECTORY resources/ DESTINATION share/flue)
+
 if(FLUE_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)

@@ -1,5 +1,25 @@
 # flue_simulation: synthetic flights with ground truth (CPU ray caster over an
 # analytic chimney model). Uses flue_io only.
+
+# The presets, resources/presets/*.yaml, embedded at build time so that the installed binary
+# reads no preset file (STYLE.md rule 9). Listed, not globbed: PresetNames() gives the chimneys
+# in this order.
+set(FLUE_PRESETS
+  ${PROJECT_SOURCE_DIR}/resources/presets/chimney_mockup.yaml
+  ${PROJECT_SOURCE_DIR}/resources/presets/chimney_industrial.yaml
+  ${PROJECT_SOURCE_DIR}/resources/presets/chimney_white.yaml
+)
+string(REPLACE ";" "|" FLUE_PRESET_LIST "${FLUE_PRESETS}")
+set(FLUE_PRESETS_CC ${CMAKE_CURRENT_BINARY_DIR}/embedded_presets.cc)
+add_custom_command(
+  OUTPUT ${FLUE_PRESETS_CC}
+  COMMAND ${CMAKE_COMMAND} "-DINPUTS=${FLUE_PRESET_LIST}" -DOUTPUT=${FLUE_PRESETS_CC}
+          -DHEADER=simulation/embedded_presets.h -DNAMESPACE=flue::sim -DFUNCTION=EmbeddedPreset
+          -P ${PROJECT_SOURCE_DIR}/cmake/embed_resources.cmake
+  DEPENDS ${FLUE_PRESETS} ${PROJECT_SOURCE_DIR}/cmake/embed_resources.cmake
+  COMMENT "Embedding resources/presets/"
+  VERBATIM)
+
 add_library(flue_simulation
   chimney.cc
   chimney_base_shape.cc
@@ -9,14 +29,16 @@ add_library(flue_simulation
   chimney_surface.cc
   flight_path.cc
   ground_truth.cc
+  preset_fields.cc
   renderer.cc
   rig.cc
   simulator.cc
+  ${FLUE_PRESETS_CC}
 )
 target_include_directories(flue_simulation PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(flue_simulation
   PUBLIC flue_io
-  PRIVATE flue_warnings opencv_imgcodecs nlohmann_json::nlohmann_json)
+  PRIVATE flue_warnings opencv_imgcodecs nlohmann_json::nlohmann_json yaml-cpp)
 # The ray caster's batch loops (Chimney::BaseExits) and the sensor's rows select instead
 # of branching; GCC vectorises such loops only when it may assume floating-point
 # operations do not trap and sqrt need not set errno (nothing here enables FP exceptions

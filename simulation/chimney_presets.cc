@@ -3,43 +3,86 @@
 #include <cmath>
 
 #include "io/error.h"
+#include "simulation/embedded_presets.h"
+#include "simulation/preset_fields.h"
 
 namespace flue::sim {
 
-std::vector<std::string> PresetNames() { return {"mockup", "industrial", "white"}; }
+namespace {
+
+// resources/presets/chimney_<name>.yaml
+constexpr std::string_view kPrefix = "chimney_", kSuffix = ".yaml";
+
+}  // namespace
+
+std::vector<std::string> PresetNames() {
+  std::vector<std::string> names;
+  for (const std::string_view file : EmbeddedPresetNames()) {
+    if (file.starts_with(kPrefix) && file.ends_with(kSuffix)) {
+      names.emplace_back(
+          file.substr(kPrefix.size(), file.size() - kPrefix.size() - kSuffix.size()));
+    }
+  }
+  return names;
+}
 
 ChimneyParams PresetParams(const std::string& name) {
-  ChimneyParams p;
-  p.preset = name;
-  if (name == "mockup") {
-    // Octagonal mock-up: inradius 1.8 m, 4.4 m high, stonework of 1.0 x 0.5 m.
-    p.shape = ChimneyShape::kOctagon;
-    p.inradius_bottom_m = p.inradius_top_m = 1.8;
-    p.full_height_m = p.z_max_m = 4.4;
-    p.masonry = Masonry::kStonework;
-    p.element_w_m = 0.99;
-    p.element_h_m = 0.49;
-    p.joint_depth_m = 0.006;
-    p.rusty_panel = 5;
-    p.door_panel = 2;
-  } else if (name == "industrial") {
-    // Conic brick chimney, 2.75 m inradius at the floor to 2.2 m at 98 m; a
-    // 15 m section with soot, a ladder and 1.5 % ovality.
-    p.shape = ChimneyShape::kCone;
-    p.ovality = 0.015;
-    p.ovality_angle_rad = 0.6;
-    p.soot = true;
-    p.ladder_theta_rad = 200.0 * M_PI / 180.0;
-  } else if (name == "white") {
-    p.shape = ChimneyShape::kCone;
-    p.inradius_bottom_m = p.inradius_top_m = 1.8;
-    p.full_height_m = p.z_max_m = 6.0;
-    p.plain_white = true;
-  } else {
+  const char* text = EmbeddedPreset(std::string(kPrefix) + name + std::string(kSuffix));
+  if (text == nullptr) {
     std::string names;
     for (const std::string& n : PresetNames()) names += (names.empty() ? "" : ", ") + n;
     throw InputError("unknown chimney preset '" + name + "' (presets: " + names + ")");
   }
+  return ParseChimneyPreset(name, text);
+}
+
+ChimneyParams ParseChimneyPreset(const std::string& name, std::string_view yaml_text) {
+  PresetFields f("chimney preset '" + name + "'", yaml_text);
+  auto positive = [&](const std::string& key) {
+    const double v = f.Number(key);
+    if (!(v > 0)) f.Fail(key, "must be > 0");
+    return v;
+  };
+  auto not_negative = [&](const std::string& key) {
+    const double v = f.Number(key);
+    if (v < 0) f.Fail(key, "must be >= 0");
+    return v;
+  };
+  auto panel = [&](const std::string& key) {
+    const std::optional<int> v = f.IntegerOrNull(key);
+    if (v && (*v < 0 || *v > 7)) f.Fail(key, "must be an octagon panel, 0 to 7, or null");
+    return v.value_or(-1);
+  };
+  ChimneyParams p;
+  p.preset = name;
+  p.shape = f.Choice<ChimneyShape>(
+      "shape", {{"octagon", ChimneyShape::kOctagon}, {"cone", ChimneyShape::kCone}});
+  p.inradius_bottom_m = positive("inradius_bottom_m");
+  p.inradius_top_m = positive("inradius_top_m");
+  p.full_height_m = positive("full_height_m");
+  p.z_min_m = not_negative("z_min_m");
+  p.z_max_m = f.Number("z_max_m");
+  if (!(p.z_max_m > p.z_min_m)) f.Fail("z_max_m", "must be above z_min_m");
+  p.ovality = not_negative("ovality");
+  if (!(p.ovality < 0.5)) f.Fail("ovality", "must be below 0.5");
+  p.ovality_angle_rad = f.Number("ovality_angle_rad");
+  p.masonry = f.Choice<Masonry>("masonry",
+                                {{"stonework", Masonry::kStonework}, {"brick", Masonry::kBrick}});
+  p.element_w_m = positive("element_w_m");
+  p.element_h_m = positive("element_h_m");
+  p.joint_m = not_negative("joint_m");
+  p.joint_depth_m = not_negative("joint_depth_m");
+  p.soot = f.Bool("soot");
+  // Degrees in the file; converted as deg * pi / 180, in that order (a render depends on the
+  // angle's last bit).
+  if (const std::optional<double> deg = f.NumberOrNull("ladder_theta_deg")) {
+    p.ladder_theta_rad = *deg * M_PI / 180.0;
+  }
+  p.rusty_panel = panel("rusty_panel");
+  p.door_panel = panel("door_panel");
+  p.plain_white = f.Bool("plain_white");
+  p.grain = not_negative("grain");
+  f.CheckAllRead();
   return p;
 }
 

@@ -1,9 +1,11 @@
 #pragma once
 
-// The chimney model's parameters (Chimney, chimney.h) and the named presets that fill them.
+// The chimney model's parameters (Chimney, chimney.h) and the named presets that fill them:
+// resources/presets/chimney_<name>.yaml, embedded into flue at build time.
 
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace flue::sim {
@@ -11,6 +13,8 @@ namespace flue::sim {
 enum class ChimneyShape { kOctagon, kCone };
 enum class Masonry { kStonework, kBrick };
 
+// The presets' files describe each field with its unit; the defaults here are the industrial
+// chimney's.
 struct ChimneyParams {
   std::string preset;
   ChimneyShape shape = ChimneyShape::kCone;
@@ -34,9 +38,16 @@ struct ChimneyParams {
   double grain = 0.36;                     // fine albedo texture (2 mm cells), relative amplitude
 };
 
-// "mockup", "industrial", "white" (a smooth white cylinder for vignetting tests).
-// Throws flue::InputError naming the presets for an unknown name.
+// The preset `name` from its embedded YAML file. Throws flue::InputError naming the presets for
+// an unknown name.
 ChimneyParams PresetParams(const std::string& name);
+// "mockup" (the octagonal stonework mock-up), "industrial" (a conic brick chimney's lowest 15 m),
+// "white" (a smooth white cylinder for vignetting tests).
 std::vector<std::string> PresetNames();
+// A chimney preset in the YAML of resources/presets/chimney_*.yaml: every field of ChimneyParams
+// but `preset` (which is `name`), the ladder's angle in degrees (ladder_theta_deg), null for no
+// ladder or panel. Throws flue::InputError naming the preset and the field (with its line) for a
+// field that is missing, unknown, of the wrong type or out of range.
+ChimneyParams ParseChimneyPreset(const std::string& name, std::string_view yaml_text);
 
 }  // namespace flue::sim

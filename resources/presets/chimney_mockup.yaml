@@ -1,0 +1,27 @@
+# Chimney preset "mockup": the octagonal mock-up, stonework on eight flat panels,
+# 1.8 m inradius and 4.4 m high, with a panel of rusty sheet metal and the entry door.
+#
+# flue embeds this file at build time: `flue simulate --preset mockup` and
+# flue::sim::PresetParams("mockup") read that copy, not this file. Every field is
+# required. Chimney frame: z up along the axis from the floor, theta counter-clockwise
+# from +x seen from above (simulation/chimney.h).
+
+shape: octagon          # base shape: octagon (eight flat panels, panel i faces theta = i * 45 deg) or cone (round)
+inradius_bottom_m: 1.8  # radius of the shape's inscribed circle at z = 0, m
+inradius_top_m: 1.8     # radius of the inscribed circle at z = full_height_m, m (linear in between)
+full_height_m: 4.4      # height of the whole chimney, m
+z_min_m: 0.0            # bottom of the simulated section, m
+z_max_m: 4.4            # top of the simulated section, m
+ovality: 0.0            # relative amplitude of the radius's cos(2 (theta - ovality_angle_rad)), unitless (0: none)
+ovality_angle_rad: 0.0  # direction of the widest diameter, rad counter-clockwise from +x
+masonry: stonework      # wall: stonework (stones laid per panel) or brick (running bond)
+element_w_m: 0.99       # width of one stone or brick without its joint, m
+element_h_m: 0.49       # height of one stone or brick without its joint, m
+joint_m: 0.01           # width of the mortar joints, m
+joint_depth_m: 0.006    # how far the joints lie back from the stones' faces, m
+soot: false             # soot darkening the wall, more of it higher up: true or false
+ladder_theta_deg: null  # steel ladder on the wall at this angle, degrees counter-clockwise from +x (null: none)
+rusty_panel: 5          # octagon panel (0 to 7) of rusty sheet metal instead of stones (null: none)
+door_panel: 2           # octagon panel (0 to 7) with the entry door (null: none)
+plain_white: false      # a flat white wall without relief (a target for vignetting tests): true or false
+grain: 0.36             # fine albedo texture in 2 mm cells, amplitude relative to the albedo, unitless

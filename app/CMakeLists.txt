@@ -9,8 +9,9 @@ target_include_directories(flue_jobs PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(flue_jobs PUBLIC flue_io flue_render flue_reconstruction flue_planning
   PRIVATE flue_warnings nlohmann_json::nlohmann_json opencv_imgcodecs)
 
-# The review GUI's logic without GL: wall grid, viewport, tiles, source images.
-add_library(flue_review review/review_model.cc review/review_session.cc)
+# The review GUI's logic without GL: wall grid, viewport, tiles, source images, the
+# --script language.
+add_library(flue_review review/review_model.cc review/review_session.cc review/script.cc)
 target_include_directories(flue_review PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(flue_review PUBLIC flue_io flue_jobs flue_reconstruction flue_planning
   PRIVATE flue_warnings nlohmann_json::nlohmann_json)

@@ -33,6 +33,7 @@
 #include "app/review/gui_renderer.h"
 #include "app/review/review_scene.h"
 #include "app/review/review_session.h"
+#include "app/review/script.h"
 #include "backends/imgui_impl_glfw.h"
 #include "io/error.h"
 #include "io/mesh.h"
@@ -245,14 +246,19 @@ class App {
     std::unique_ptr<GuiRenderer::Offscreen> target;
     if (platform.headless())
       target = std::make_unique<GuiRenderer::Offscreen>(*renderer_, size.x(), size.y());
-    if (!o_.script.empty()) LoadScript();
+    if (!o_.script.empty()) {
+      try {
+        script_.emplace(o_.script);
+      } catch (const InputError& e) {
+        StopScript(e.what());
+      }
+    }
     while (!platform.ShouldClose() && !quit_) {
       platform.NewFrame();
       const auto frame_start = Clock::now();
       RunScript();
       if (quit_) break;
-      if (platform.headless() && script_line_ >= script_.size() && wait_frames_ == 0 &&
-          bench_frames_left_ == 0 && screenshot_.empty()) {
+      if (platform.headless() && !ScriptHasMore()) {
         std::cerr << "flue-review: the script ended without quit; headless, so stopping\n";
         break;
       }
@@ -888,45 +894,31 @@ class App {
   }
 
   // --- script --------------------------------------------------------------
-  void LoadScript() {
-    std::ifstream in(o_.script);
-    if (!in) {
-      std::cerr << "flue-review: " << o_.script << ": cannot open the script\n";
-      exit_code_ = 2;
-      quit_ = true;
-      return;
-    }
-    std::string line;
-    while (std::getline(in, line)) script_.push_back(line);
-  }
-
-  void ScriptError(const std::string& text) {
-    std::cerr << "flue-review: " << o_.script << ":" << script_line_ << ": " << text << "\n";
-    exit_code_ = 2;
-    quit_ = true;
+  bool ScriptHasMore() const {
+    return (script_ && !script_->done()) || wait_frames_ != 0 || bench_frames_left_ != 0 ||
+           !screenshot_.empty();
   }
 
   // Runs script lines until one needs frames drawn first.
   void RunScript() {
-    while (wait_frames_ == 0 && bench_frames_left_ == 0 && screenshot_.empty() &&
-           script_line_ < script_.size() && !quit_) {
-      const std::string line = script_[script_line_++];
-      std::istringstream in(line);
-      std::string command;
-      if (!(in >> command) || command[0] == '#') continue;
+    while (script_ && wait_frames_ == 0 && bench_frames_left_ == 0 && screenshot_.empty() &&
+           !script_->done() && !quit_) {
       try {
-        Execute(command, in);
+        if (const std::optional<ScriptCommand> c = script_->Next()) Execute(*c);
+      } catch (const ScriptError& e) {  // the line itself, already placed
+        StopScript(e.what());
       } catch (const std::exception& e) {
-        ScriptError(e.what());
+        StopScript(script_->Where() + ": " + e.what());
       }
     }
   }
 
-  template <typename T>
-  static T Read(std::istringstream& in, const char* what) {
-    T v{};
-    if (!(in >> v)) throw InputError(std::string("expected ") + what);
-    return v;
+  // A script's error ends the session: the rest of the script assumed the line
+  // worked.
+  void StopScript(const std::string& text) {
+    std::cerr << "flue-review: " << text << "\n";
+    exit_code_ = 2;
+    quit_ = true;
   }
 
   ReviewSession& Session() {
@@ -934,111 +926,132 @@ class App {
     return *session_;
   }
 
-  void Execute(const std::string& command, std::istringstream& in) {
-    if (command == "quit") {
-      quit_ = true;
-    } else if (command == "frames") {
-      wait_frames_ = Read<int>(in, "a frame count");
-    } else if (command == "screenshot") {
-      screenshot_ = Read<std::string>(in, "a PNG path");
-    } else if (command == "expect-open") {
-      if (!session_) throw InputError("the project did not open: " + open_error_);
-    } else if (command == "fit") {
-      Session().view.Fit({Session().wall().width_px, Session().wall().height_px});
-    } else if (command == "view") {  // view U V MM_PER_SCREEN_PX: centre and scale
-      const double u = Read<double>(in, "u in metres"), v = Read<double>(in, "v in metres");
-      const double mm = Read<double>(in, "mm per screen pixel");
-      ReviewSession& s = Session();
-      s.view.centre = s.wall().ImageAt({u, v});
-      s.view.zoom = s.wall().mm_per_px / mm;
-    } else if (command == "pan") {
-      const double dx = Read<double>(in, "dx"), dy = Read<double>(in, "dy");
-      Session().view.Pan({dx, dy});
-    } else if (command == "zoom") {
-      const double f = Read<double>(in, "a factor");
-      ReviewSession& s = Session();
-      s.view.ZoomAbout(s.view.screen_px / 2, f);
-    } else if (command == "layer") {
-      const std::string name = Read<std::string>(in, "colour or deviation");
-      const float opacity = Read<float>(in, "an opacity 0..1");
-      if (name == "colour")
-        Session().colour_opacity = opacity;
-      else if (name == "deviation")
-        Session().deviation_opacity = opacity;
-      else
-        throw InputError("layer '" + name + "': expected colour or deviation");
-    } else if (command == "grid") {
-      Session().show_grid = Read<std::string>(in, "on or off") == "on";
-    } else if (command == "mode") {
-      const std::string m = Read<std::string>(in, "pan, point or box");
-      Session().mode = m == "point" ? MarkMode::kPoint
-                       : m == "box" ? MarkMode::kBox
-                                    : MarkMode::kPan;
-      if (m != "pan" && m != "point" && m != "box")
-        throw InputError("mode '" + m + "': expected pan, point or box");
-    } else if (command == "category") {
-      Session().form.category = Read<std::string>(in, "a category");
-    } else if (command == "severity") {
-      Session().form.severity = Read<int>(in, "a severity");
-    } else if (command == "note") {
-      std::string rest;
-      std::getline(in >> std::ws, rest);
-      Session().form.note = rest;
-    } else if (command == "click") {  // screen pixels, as the mouse
-      const double x = Read<double>(in, "x"), y = Read<double>(in, "y");
-      Session().Click({x, y});
-    } else if (command == "drag") {
-      const double x0 = Read<double>(in, "x0"), y0 = Read<double>(in, "y0");
-      const double x1 = Read<double>(in, "x1"), y1 = Read<double>(in, "y1");
-      ReviewSession& s = Session();
-      if (s.mode == MarkMode::kBox)
-        s.Box({x0, y0}, {x1, y1});
-      else
-        s.view.Pan({x1 - x0, y1 - y0});
-    } else if (command == "inspect") {
-      const double x = Read<double>(in, "x"), y = Read<double>(in, "y");
-      ReviewSession& s = Session();
-      std::cout << s.Inspect(s.view.ImageAt({x, y})).size() << " image(s) saw it\n";
-    } else if (command == "choose-image") {
-      shown_view_ = Read<std::size_t>(in, "an index");
-      Session().ChooseView(shown_view_);
-    } else if (command == "select") {
-      Session().SelectDefect(Read<std::int64_t>(in, "a defect id"));
-    } else if (command == "remove") {
-      Session().RemoveSelected();
-    } else if (command == "undo") {
-      if (!Session().Undo()) throw InputError("nothing to undo");
-    } else if (command == "view3d") {
-      view3d_ = Read<std::string>(in, "on or off") == "on";
-      if (view3d_) EnsureScene();
-    } else if (command == "orbit") {  // orbit YAW PITCH DISTANCE (deg, deg, m)
-      Session();
-      EnsureScene();
-      orbit_.yaw_deg = Read<double>(in, "yaw in degrees");
-      orbit_.pitch_deg = Read<double>(in, "pitch in degrees");
-      orbit_.distance_m = Read<double>(in, "distance in metres");
-    } else if (command == "plan") {
-      PlanMission(Session());
-      std::string order;
-      for (const plan::InspectionPose& p : missions_.plan->poses)
-        order += " " + std::to_string(p.defect_id);
-      std::printf("reinspection order:%s, %.1f s of flight\n", order.c_str(),
-                  missions_.plan->flight_time_s);
-    } else if (command == "octagonal") {
-      missions_.octagonal = Read<std::string>(in, "on or off") == "on";
-    } else if (command == "export-plan") {
-      ExportMission(Read<std::string>(in, "a folder"));
-    } else if (command == "upload") {
-      missions_.address = Read<std::string>(in, "udp:HOST:PORT");
-      UploadMission(true);
-    } else if (command == "bench-pan") {  // bench-pan FRAMES DX DY
-      bench_frames_left_ = Read<int>(in, "a frame count");
-      bench_frames_ = bench_frames_left_;
-      bench_step_ = {Read<double>(in, "dx"), Read<double>(in, "dy")};
-      bench_times_.clear();
-      bench_loads_ = cache_.loads();
-    } else {
-      throw InputError("unknown command '" + command + "'");
+  void Execute(const ScriptCommand& c) {
+    using V = ScriptVerb;
+    const auto on = [&c] { return c.Arg<std::string>(0) == "on"; };
+    switch (c.verb) {
+      case V::kFit:
+        Session().view.Fit({Session().wall().width_px, Session().wall().height_px});
+        break;
+      case V::kView: {
+        ReviewSession& s = Session();
+        s.view.centre = s.wall().ImageAt({c.Arg<double>(0), c.Arg<double>(1)});
+        s.view.zoom = s.wall().mm_per_px / c.Arg<double>(2);
+        break;
+      }
+      case V::kPan:
+        Session().view.Pan({c.Arg<double>(0), c.Arg<double>(1)});
+        break;
+      case V::kZoom: {
+        ReviewSession& s = Session();
+        s.view.ZoomAbout(s.view.screen_px / 2, c.Arg<double>(0));
+        break;
+      }
+      case V::kLayer:  // the parser let colour or deviation through
+        if (c.Arg<std::string>(0) == "colour")
+          Session().colour_opacity = c.Arg<float>(1);
+        else
+          Session().deviation_opacity = c.Arg<float>(1);
+        break;
+      case V::kGrid:
+        Session().show_grid = on();
+        break;
+      case V::kMode: {
+        const std::string& m = c.Arg<std::string>(0);
+        Session().mode = m == "point" ? MarkMode::kPoint
+                         : m == "box" ? MarkMode::kBox
+                                      : MarkMode::kPan;
+        break;
+      }
+      case V::kCategory:
+        Session().form.category = c.Arg<std::string>(0);
+        break;
+      case V::kSeverity:
+        Session().form.severity = c.Arg<int>(0);
+        break;
+      case V::kNote:
+        Session().form.note = c.Arg<std::string>(0);
+        break;
+      case V::kClick:
+        Session().Click({c.Arg<double>(0), c.Arg<double>(1)});
+        break;
+      case V::kDrag: {
+        const Eigen::Vector2d a(c.Arg<double>(0), c.Arg<double>(1));
+        const Eigen::Vector2d b(c.Arg<double>(2), c.Arg<double>(3));
+        ReviewSession& s = Session();
+        if (s.mode == MarkMode::kBox)
+          s.Box(a, b);
+        else
+          s.view.Pan(b - a);
+        break;
+      }
+      case V::kInspect: {
+        ReviewSession& s = Session();
+        std::cout << s.Inspect(s.view.ImageAt({c.Arg<double>(0), c.Arg<double>(1)})).size()
+                  << " image(s) saw it\n";
+        break;
+      }
+      case V::kChooseImage:
+        shown_view_ = c.Arg<std::size_t>(0);
+        Session().ChooseView(shown_view_);
+        break;
+      case V::kSelect:
+        Session().SelectDefect(c.Arg<std::int64_t>(0));
+        break;
+      case V::kRemove:
+        Session().RemoveSelected();
+        break;
+      case V::kUndo:
+        if (!Session().Undo()) throw InputError("nothing to undo");
+        break;
+      case V::kView3d:
+        view3d_ = on();
+        if (view3d_) EnsureScene();
+        break;
+      case V::kOrbit:
+        Session();
+        EnsureScene();
+        orbit_.yaw_deg = c.Arg<double>(0);
+        orbit_.pitch_deg = c.Arg<double>(1);
+        orbit_.distance_m = c.Arg<double>(2);
+        break;
+      case V::kOctagonal:
+        missions_.octagonal = on();
+        break;
+      case V::kPlan: {
+        PlanMission(Session());
+        std::string order;
+        for (const plan::InspectionPose& p : missions_.plan->poses)
+          order += " " + std::to_string(p.defect_id);
+        std::printf("reinspection order:%s, %.1f s of flight\n", order.c_str(),
+                    missions_.plan->flight_time_s);
+        break;
+      }
+      case V::kExportPlan:
+        ExportMission(c.Arg<std::string>(0));
+        break;
+      case V::kUpload:
+        missions_.address = c.Arg<std::string>(0);
+        UploadMission(true);
+        break;
+      case V::kExpectOpen:
+        if (!session_) throw InputError("the project did not open: " + open_error_);
+        break;
+      case V::kFrames:
+        wait_frames_ = c.Arg<int>(0);
+        break;
+      case V::kScreenshot:
+        screenshot_ = c.Arg<std::string>(0);
+        break;
+      case V::kBenchPan:
+        bench_frames_left_ = bench_frames_ = c.Arg<int>(0);
+        bench_step_ = {c.Arg<double>(1), c.Arg<double>(2)};
+        bench_times_.clear();
+        bench_loads_ = cache_.loads();
+        break;
+      case V::kQuit:
+        quit_ = true;
+        break;
     }
   }
 
@@ -1105,8 +1118,7 @@ class App {
     std::string upload_result;  // set by the upload thread
   } missions_;
   // script
-  std::vector<std::string> script_;
-  std::size_t script_line_ = 0;
+  std::optional<ScriptReader> script_;
   int wait_frames_ = 0;
   std::string screenshot_;
   bool quit_ = false;
@@ -1132,12 +1144,8 @@ int main(int argc, char** argv) {
   cli.add_option("PROJECT", o.project, "Project database (`flue project DB --wall DIR ...`)")
       ->required();
   cli.add_option("--script", o.script,
-                 "Replay a session: one command per line (view U V MM_PER_PX, pan DX DY, zoom F, "
-                 "layer colour|deviation OPACITY, mode pan|point|box, category C, severity N, "
-                 "note TEXT, click X Y, drag X0 Y0 X1 Y1, inspect X Y, choose-image K, select ID, "
-                 "remove, undo, view3d on|off, orbit YAW PITCH DIST, octagonal on|off, plan, "
-                 "export-plan DIR, upload udp:HOST:PORT, frames N, "
-                 "screenshot FILE.png, bench-pan FRAMES DX DY, quit)");
+                 "Replay a session: one command per line (" + flue::review::ScriptUsage() +
+                     "); lines starting with # are comments");
   std::string size = "1280x800";
   cli.add_option("--size", size, "Window size WIDTHxHEIGHT")->capture_default_str();
   cli.add_option("--cache-tiles", o.cache_tiles, "Tile textures kept")->capture_default_str();

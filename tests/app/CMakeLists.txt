@@ -14,7 +14,7 @@ target_compile_definitions(flue_jobs_tests PRIVATE FLUE_BINARY="$<TARGET_FILE:fl
 add_dependencies(flue_jobs_tests flue)
 
 # The review GUI's logic without a display.
-flue_test(flue_review_tests review_model_test.cc ../io/flight_fixture.cc)
+flue_test(flue_review_tests review_model_test.cc review_script_test.cc ../io/flight_fixture.cc)
 target_link_libraries(flue_review_tests PRIVATE flue_review nlohmann_json::nlohmann_json)
 
 # flue-review itself under Xvfb: scripted sessions, screenshots, bad input.

@@ -10,31 +10,27 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
-#include <list>
 #include <map>
 #include <mutex>
 #include <set>
-#include <sstream>
 #include <thread>
-#include <unordered_map>
 
 #include <CLI/CLI.hpp>
 #define GLFW_INCLUDE_NONE  // GL comes through flue's loader (gui_renderer)
-#include <GLFW/glfw3.h>
+#include <GLFW/glfw3.h>    // the F key's code, which ImGui's GLFW backend maps keys by
 #include <imgui.h>
 #include <imgui_stdlib.h>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "app/reinspection_job.h"
-#include "app/render/gl_context.h"
 #include "app/review/gui_renderer.h"
+#include "app/review/platform.h"
 #include "app/review/review_scene.h"
 #include "app/review/review_session.h"
 #include "app/review/script.h"
-#include "backends/imgui_impl_glfw.h"
+#include "app/review/tile_cache.h"
 #include "io/error.h"
 #include "io/mesh.h"
 #include "io/mission_upload.h"
@@ -47,72 +43,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 namespace fs = std::filesystem;
-
-struct Texture {
-  unsigned id = 0;
-  int width = 0, height = 0;
-};
-
-Texture Upload(GuiRenderer& renderer, const cv::Mat& bgr) {
-  return {renderer.CreateTexture(bgr), bgr.cols, bgr.rows};
-}
-
-void Release(GuiRenderer* renderer, Texture& t) {
-  if (renderer != nullptr && t.id != 0) renderer->DeleteTexture(t.id);
-  t.id = 0;
-}
-
-// Tile textures, least recently used dropped beyond `capacity`: memory stays
-// bounded however large the pyramid. A tile that cannot be read is remembered
-// as missing and drawn as a grey square.
-class TileCache {
- public:
-  explicit TileCache(std::size_t capacity) : capacity_(capacity) {}
-  ~TileCache() { Clear(); }
-  void set_renderer(GuiRenderer* renderer) { renderer_ = renderer; }
-  void Clear() {
-    for (auto& [path, entry] : entries_) Release(renderer_, entry.first);
-    entries_.clear();
-    order_.clear();
-  }
-
-  // Nullptr when not loaded yet (and `may_load` is false) or missing.
-  const Texture* Get(const std::string& path, bool may_load) {
-    if (const auto it = entries_.find(path); it != entries_.end()) {
-      order_.splice(order_.begin(), order_, it->second.second);
-      return &it->second.first;
-    }
-    if (!may_load || missing_.contains(path)) return nullptr;
-    const cv::Mat image = cv::imread(path, cv::IMREAD_COLOR);
-    ++loads_;
-    if (image.empty()) {
-      missing_.insert(path);
-      return nullptr;
-    }
-    order_.push_front(path);
-    auto& entry = entries_[path];
-    entry = {Upload(*renderer_, image), order_.begin()};
-    while (entries_.size() > capacity_) {
-      auto victim = entries_.find(order_.back());
-      Release(renderer_, victim->second.first);
-      entries_.erase(victim);
-      order_.pop_back();
-    }
-    return &entry.first;
-  }
-  bool IsMissing(const std::string& path) const { return missing_.contains(path); }
-  const std::set<std::string>& missing() const { return missing_; }
-  std::size_t loads() const { return loads_; }
-  std::size_t size() const { return entries_.size(); }
-
- private:
-  std::size_t capacity_;
-  GuiRenderer* renderer_ = nullptr;
-  std::list<std::string> order_;  // most recent first
-  std::unordered_map<std::string, std::pair<Texture, std::list<std::string>::iterator>> entries_;
-  std::set<std::string> missing_;
-  std::size_t loads_ = 0;
-};
 
 ImU32 SeverityColour(int severity) {
   static const ImU32 colours[] = {IM_COL32(60, 200, 60, 255), IM_COL32(160, 220, 40, 255),
@@ -133,91 +63,6 @@ double NiceStep(double min) {
 ImVec2 Im(const Eigen::Vector2d& v) {
   return {static_cast<float>(v.x()), static_cast<float>(v.y())};
 }
-
-// Where frames go: a GLFW window (events, a swap chain) or, headless, an
-// OSMesa context with a framebuffer object (scripts only).
-class Platform {
- public:
-  virtual ~Platform() = default;
-  virtual bool ShouldClose() = 0;
-  // Events and ImGui's display size, time step and input for the next frame.
-  virtual void NewFrame() = 0;
-  virtual Eigen::Vector2i FramebufferSize() = 0;
-  virtual void Present() = 0;
-  virtual void* ProcAddress(const char* name) = 0;
-  virtual bool headless() const = 0;
-};
-
-class WindowPlatform final : public Platform {
- public:
-  WindowPlatform(int width, int height, bool vsync) {
-    glfwSetErrorCallback([](int code, const char* text) {
-      std::cerr << "flue-review: GLFW error " << code << ": " << text << "\n";
-    });
-    if (!glfwInit())
-      throw Error(
-          "cannot open a window (no display? run under a desktop, or use --offscreen with "
-          "--script)");
-    glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
-    glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 3);
-    glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
-    glfwWindowHint(GLFW_RESIZABLE, GLFW_TRUE);
-    window_ = glfwCreateWindow(width, height, "flue-review", nullptr, nullptr);
-    if (window_ == nullptr) {
-      glfwTerminate();
-      throw Error("cannot create an OpenGL 3.3 window");
-    }
-    glfwMakeContextCurrent(window_);
-    glfwSwapInterval(vsync ? 1 : 0);
-    ImGui_ImplGlfw_InitForOpenGL(window_, true);
-  }
-  ~WindowPlatform() override {
-    ImGui_ImplGlfw_Shutdown();
-    glfwDestroyWindow(window_);
-    glfwTerminate();
-  }
-  WindowPlatform(const WindowPlatform&) = delete;
-  WindowPlatform& operator=(const WindowPlatform&) = delete;
-  bool ShouldClose() override { return glfwWindowShouldClose(window_) != 0; }
-  void NewFrame() override {
-    glfwPollEvents();
-    ImGui_ImplGlfw_NewFrame();
-  }
-  Eigen::Vector2i FramebufferSize() override {
-    int w = 0, h = 0;
-    glfwGetFramebufferSize(window_, &w, &h);
-    return {w, h};
-  }
-  void Present() override { glfwSwapBuffers(window_); }
-  void* ProcAddress(const char* name) override {
-    return reinterpret_cast<void*>(glfwGetProcAddress(name));
-  }
-  bool headless() const override { return false; }
-
- private:
-  GLFWwindow* window_ = nullptr;
-};
-
-class OffscreenPlatform final : public Platform {
- public:
-  OffscreenPlatform(int width, int height)
-      : context_(render::CreateGlContext(render::GlBackend::kOsMesa)), size_(width, height) {}
-  bool ShouldClose() override { return false; }
-  void NewFrame() override {
-    ImGuiIO& io = ImGui::GetIO();
-    io.DisplaySize = ImVec2(static_cast<float>(size_.x()), static_cast<float>(size_.y()));
-    io.DisplayFramebufferScale = ImVec2(1, 1);
-    io.DeltaTime = 1.0f / 60;
-  }
-  Eigen::Vector2i FramebufferSize() override { return size_; }
-  void Present() override {}
-  void* ProcAddress(const char* name) override { return context_->ProcAddress(name); }
-  bool headless() const override { return true; }
-
- private:
-  std::unique_ptr<render::GlContext> context_;
-  Eigen::Vector2i size_;
-};
 
 struct Options {
   std::string project;
@@ -285,7 +130,7 @@ class App {
     }
     // GL objects go while the context lives.
     target.reset();
-    Release(renderer_.get(), shown_image_);
+    ReleaseTexture(renderer_.get(), shown_image_);
     scene_.reset();
     cache_.Clear();
     return exit_code_;
@@ -726,7 +571,7 @@ class App {
     if (shown_view_ >= s.views().size()) shown_view_ = 0;
     const SourceView& v = s.views()[shown_view_];
     if (shown_path_ != v.path) {
-      Release(renderer_.get(), shown_image_);
+      ReleaseTexture(renderer_.get(), shown_image_);
       shown_path_ = v.path;
       cv::Mat image = cv::imread(v.path, cv::IMREAD_COLOR);
       if (image.empty()) {
@@ -734,7 +579,7 @@ class App {
       } else {
         shown_scale_ = std::min(1.0, 310.0 / image.cols);
         cv::resize(image, image, {}, shown_scale_, shown_scale_, cv::INTER_AREA);
-        shown_image_ = Upload(*renderer_, image);
+        shown_image_ = UploadTexture(*renderer_, image);
       }
     }
     if (shown_image_.id != 0) {

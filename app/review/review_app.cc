@@ -5,16 +5,12 @@
 // the mouse) for tests, demos and benchmarks.
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
 #include <iostream>
 #include <map>
-#include <mutex>
 #include <set>
-#include <thread>
 
 #include <CLI/CLI.hpp>
 #define GLFW_INCLUDE_NONE  // GL comes through flue's loader (gui_renderer)
@@ -24,8 +20,9 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "app/reinspection_job.h"
 #include "app/review/gui_renderer.h"
+#include "app/review/message_log.h"
+#include "app/review/mission_panel.h"
 #include "app/review/platform.h"
 #include "app/review/review_scene.h"
 #include "app/review/review_session.h"
@@ -33,16 +30,13 @@
 #include "app/review/tile_cache.h"
 #include "io/error.h"
 #include "io/mesh.h"
-#include "io/mission_upload.h"
 #include "io/stopwatch.h"
-#include "planning/mission_builder.h"
 #include "planning/reinspection.h"
 
 namespace flue::review {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-namespace fs = std::filesystem;
 
 ImU32 SeverityColour(int severity) {
   static const ImU32 colours[] = {IM_COL32(60, 200, 60, 255), IM_COL32(160, 220, 40, 255),
@@ -76,9 +70,6 @@ struct Options {
 class App {
  public:
   explicit App(Options o) : o_(std::move(o)), cache_(o_.cache_tiles) { Open(o_.project); }
-  ~App() {
-    if (missions_.upload.joinable()) missions_.upload.join();
-  }
   App(const App&) = delete;
   App& operator=(const App&) = delete;
 
@@ -118,7 +109,7 @@ class App {
       const Eigen::Vector2i fb = platform.FramebufferSize();
       renderer_->Clear(fb.x(), fb.y());
       if (view3d_ && scene_)
-        Guarded([&] {
+        messages_.Guarded([&] {
           scene_->Draw(orbit_.ClipFromWorld(static_cast<double>(fb.x()) / std::max(1, fb.y())),
                        fb.x(), fb.y());
         });
@@ -140,28 +131,12 @@ class App {
   void Open(const std::string& path) {
     try {
       session_ = std::make_unique<ReviewSession>(path);
-      if (!session_->FlightProblem().empty()) Message(session_->FlightProblem());
+      if (!session_->FlightProblem().empty()) messages_.Add(session_->FlightProblem());
     } catch (const std::exception& e) {
       session_.reset();
       open_error_ = e.what();
       std::cerr << "flue-review: " << open_error_ << "\n";
       exit_code_ = 2;
-    }
-  }
-
-  void Message(const std::string& text) {
-    messages_.push_back(text);
-    if (messages_.size() > 8) messages_.erase(messages_.begin());
-    std::cerr << "flue-review: " << text << "\n";
-  }
-
-  // Runs `f`, showing what it throws instead of ending the session.
-  template <typename F>
-  void Guarded(F&& f) {
-    try {
-      f();
-    } catch (const std::exception& e) {
-      Message(e.what());
     }
   }
 
@@ -191,22 +166,22 @@ class App {
       if (ImGui::IsMouseReleased(ImGuiMouseButton_Left) && drag_start_) {
         const bool moved = (mouse - *drag_start_).norm() > 3;
         if (s.mode == MarkMode::kBox && moved)
-          Guarded([&] { s.Box(*drag_start_, mouse); });
+          messages_.Guarded([&] { s.Box(*drag_start_, mouse); });
         else if (!moved)
-          Guarded([&] { s.Click(mouse); });
+          messages_.Guarded([&] { s.Click(mouse); });
         drag_start_.reset();
       }
       if (ImGui::IsMouseClicked(ImGuiMouseButton_Right))
-        Guarded([&] { s.Inspect(s.view.ImageAt(mouse)); });
+        messages_.Guarded([&] { s.Inspect(s.view.ImageAt(mouse)); });
       if (ImGui::IsMousePosValid()) cursor_ = mouse;
     } else {
       cursor_.reset();
     }
     if (!io.WantCaptureKeyboard) {
       if (io.KeyCtrl && ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Z)))
-        Guarded([&] { s.Undo(); });
+        messages_.Guarded([&] { s.Undo(); });
       if (ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Delete)))
-        Guarded([&] { s.RemoveSelected(); });
+        messages_.Guarded([&] { s.RemoveSelected(); });
       if (ImGui::IsKeyPressed(GLFW_KEY_F)) s.view.Fit({s.wall().width_px, s.wall().height_px});
     }
   }
@@ -246,7 +221,7 @@ class App {
       const ImVec2 b = Im(s.view.ScreenAt(tiles[i].image_rect.max()));
       draw->AddRectFilled(a, b, IM_COL32(90, 90, 90, 255));
       draw->AddLine(a, b, IM_COL32(160, 60, 60, 255));
-      if (reported_missing_.insert(path).second) Message("missing tile: " + path);
+      if (reported_missing_.insert(path).second) messages_.Add("missing tile: " + path);
     }
   }
 
@@ -317,9 +292,9 @@ class App {
       draw->AddCircle(Im(c), 10, colour, 0, selected ? 3.f : 2.f);
       draw->AddText(Im(c + Eigen::Vector2d(12, -7)), colour, std::to_string(d.id).c_str());
     }
-    if (missions_.plan) {  // the visiting order on the wall
+    if (missions_.plan()) {  // the visiting order on the wall
       std::vector<ImVec2> path;
-      for (const plan::InspectionPose& p : missions_.plan->poses)
+      for (const plan::InspectionPose& p : missions_.plan()->poses)
         for (const io::DefectRecord& d : s.defects())
           if (d.id == p.defect_id) path.push_back(Im(s.view.ScreenAt(s.DefectImagePx(d))));
       for (std::size_t i = 0; i + 1 < path.size(); ++i)
@@ -354,7 +329,7 @@ class App {
       }
     }
     if (s.mesh_path().empty()) {
-      Message(
+      messages_.Add(
           "the project names no mesh (`flue project DB --mesh FILE`): the 3D view shows "
           "defects and paths only");
     } else {
@@ -373,9 +348,9 @@ class App {
                         preview.faces.size(), mesh.faces.size(), cell * 1000);
         else
           std::snprintf(text, sizeof text, "3D view: all %zu faces", mesh.faces.size());
-        Message(text);
+        messages_.Add(text);
       } catch (const std::exception& e) {
-        Message(std::string("3D view: ") + e.what());
+        messages_.Add(std::string("3D view: ") + e.what());
       }
     }
     return scene_ != nullptr;
@@ -389,10 +364,10 @@ class App {
       const auto a = at(trajectory_[i]), b = at(trajectory_[i + 1]);
       if (a && b) draw->AddLine(Im(*a), Im(*b), IM_COL32(120, 180, 255, 140));
     }
-    if (missions_.plan) {
+    if (missions_.plan()) {
       const Eigen::Isometry3d world_from_chimney = s.wall().axis.ChimneyFromWorld().inverse();
       std::optional<Eigen::Vector2d> last;
-      for (const plan::InspectionPose& p : missions_.plan->poses) {
+      for (const plan::InspectionPose& p : missions_.plan()->poses) {
         const auto q = at(world_from_chimney * p.position_m);
         if (q && last) draw->AddLine(Im(*last), Im(*q), IM_COL32(255, 255, 255, 220), 2);
         if (q) draw->AddCircle(Im(*q), 4, IM_COL32(255, 255, 255, 220));
@@ -481,16 +456,17 @@ class App {
       CategoryCombo("category", s.form.category);
       ImGui::SliderInt("severity", &s.form.severity, 1, io::kMaxSeverity);
       ImGui::InputText("note", &s.form.note);
-      if (ImGui::Button("Undo (Ctrl+Z)")) Guarded([&] { s.Undo(); });
+      if (ImGui::Button("Undo (Ctrl+Z)")) messages_.Guarded([&] { s.Undo(); });
       ImGui::SameLine();
       ImGui::Text("%zu step(s)", s.UndoDepth());
     }
     if (ImGui::CollapsingHeader("Defects", ImGuiTreeNodeFlags_DefaultOpen)) DefectList(s);
     if (ImGui::CollapsingHeader("Source images", ImGuiTreeNodeFlags_DefaultOpen)) SourceImages(s);
-    if (ImGui::CollapsingHeader("Reinspection mission")) MissionsPanel(s);
+    if (ImGui::CollapsingHeader("Reinspection mission")) missions_.Draw(s, filter_);
     if (ImGui::CollapsingHeader("Jobs")) Jobs(s);
-    if (!messages_.empty() && ImGui::CollapsingHeader("Messages", ImGuiTreeNodeFlags_DefaultOpen))
-      for (const std::string& m : messages_) ImGui::TextWrapped("%s", m.c_str());
+    if (!messages_.recent().empty() &&
+        ImGui::CollapsingHeader("Messages", ImGuiTreeNodeFlags_DefaultOpen))
+      for (const std::string& m : messages_.recent()) ImGui::TextWrapped("%s", m.c_str());
     ImGui::End();
   }
 
@@ -521,7 +497,8 @@ class App {
       std::snprintf(text, sizeof text, "%lld  %s  sev %d  %.2f, %.2f m  %s",
                     static_cast<long long>(d.id), d.category.c_str(), d.severity, d.u_m, d.v_m,
                     d.note.c_str());
-      if (ImGui::Selectable(text, s.selected == d.id)) Guarded([&] { s.SelectDefect(d.id); });
+      if (ImGui::Selectable(text, s.selected == d.id))
+        messages_.Guarded([&] { s.SelectDefect(d.id); });
     }
     ImGui::EndChild();
     if (s.selected) {
@@ -542,8 +519,8 @@ class App {
         } else if (!ImGui::IsItemActive()) {
           edit_note_ = edit.note;
         }
-        if (changed) Guarded([&] { s.UpdateSelected(edit); });
-        if (ImGui::Button("Remove (Del)")) Guarded([&] { s.RemoveSelected(); });
+        if (changed) messages_.Guarded([&] { s.UpdateSelected(edit); });
+        if (ImGui::Button("Remove (Del)")) messages_.Guarded([&] { s.RemoveSelected(); });
         if (!edit.image.empty()) ImGui::TextWrapped("inspection view: %s", edit.image.c_str());
       }
     }
@@ -575,7 +552,7 @@ class App {
       shown_path_ = v.path;
       cv::Mat image = cv::imread(v.path, cv::IMREAD_COLOR);
       if (image.empty()) {
-        Message(v.path + ": cannot read the image");
+        messages_.Add(v.path + ": cannot read the image");
       } else {
         shown_scale_ = std::min(1.0, 310.0 / image.cols);
         cv::resize(image, image, {}, shown_scale_, shown_scale_, cv::INTER_AREA);
@@ -593,137 +570,7 @@ class App {
     }
     ImGui::TextWrapped("%s", v.path.c_str());
     if (s.selected && ImGui::Button("Use as inspection view"))
-      Guarded([&] { s.ChooseView(shown_view_); });
-  }
-
-  // The defects the list shows (its filter), as planning targets.
-  std::vector<io::DefectRecord> Shown(const ReviewSession& s) const {
-    std::vector<io::DefectRecord> out;
-    for (const io::DefectRecord& d : s.defects())
-      if (filter_.Matches(d)) out.push_back(d);
-    return out;
-  }
-
-  // Plans the shown defects on the wall's chimney (a cone through the fitted
-  // radii; an octagon's inradius is its fitted mean radius over the mean of
-  // sqrt(1 + x^2) along a panel, 1.028).
-  void PlanMission(ReviewSession& s) {
-    Missions& m = missions_;
-    const WallGrid& w = s.wall();
-    plan::ReinspectionOptions& o = m.options;
-    const double t = std::tan(M_PI / 8);
-    const double octagon = (t / 2 * std::sqrt(1 + t * t) + std::asinh(t) / 2) / t;
-    const double scale = m.octagonal ? 1 / octagon : 1.0;
-    o.chimney.section = m.octagonal ? io::ChimneySection::kOctagonal : io::ChimneySection::kRound;
-    o.chimney.height_m = w.v_max_m;
-    o.chimney.inradius_bottom_m = w.axis.RadiusAt(0) * scale;
-    o.chimney.inradius_top_m = w.axis.RadiusAt(w.v_max_m) * scale;
-    o.standoff_m = m.standoff_m;
-    o.safety_margin_m = m.margin_m;
-    o.speed_mps = m.speed_mps;
-    o.hover_s = m.hover_s;
-    double lat = 0, lon = 0, alt = 0;
-    char extra = 0;
-    if (std::sscanf(m.origin.c_str(), "%lf,%lf,%lf%c", &lat, &lon, &alt, &extra) != 3)
-      throw InputError("origin '" + m.origin + "': expected LAT,LON,ALT");
-    m.frame.origin = {lat, lon, alt};
-    m.frame.autopilot = m.ardupilot ? io::Autopilot::kArduPilot : io::Autopilot::kPx4;
-    m.plan.reset();
-    const std::vector<io::DefectRecord> shown = Shown(s);
-    if (shown.empty()) throw InputError("no defects to plan (the list's filter shows none)");
-    m.plan = plan::PlanReinspection(DefectTargets(w, shown), o);
-  }
-
-  std::string ExportMission(const std::string& dir) {
-    if (!missions_.plan) throw InputError("plan the mission first");
-    const app::ReinspectionFiles f =
-        app::WriteReinspection(dir, *missions_.plan, missions_.options, missions_.frame);
-    Message("wrote " + f.plan + " and " + f.summary);
-    return f.plan;
-  }
-
-  // Uploads on a worker thread so the window stays live; `wait` (scripts)
-  // blocks until it is done and returns its result.
-  void UploadMission(bool wait) {
-    Missions& m = missions_;
-    if (!m.plan) throw InputError("plan the mission first");
-    if (m.uploading) throw InputError("an upload is running");
-    if (m.upload.joinable()) m.upload.join();
-    const io::Mission mission = plan::ReinspectionMission(*m.plan, m.options, m.frame);
-    m.uploading = true;
-    m.upload_fraction = 0;
-    m.upload = std::thread([this, mission, address = m.address] {
-      std::string result;
-      try {
-        io::UploadOptions u;
-        u.timeout = std::chrono::milliseconds(500);
-        u.retries = 3;
-        u.progress = [this](const Progress& p) {
-          if (p.total > 0)
-            missions_.upload_fraction = static_cast<double>(p.done) / static_cast<double>(p.total);
-          return true;
-        };
-        const auto link = io::OpenMavlinkLink(address);
-        const io::UploadSummary sum = io::UploadMission(mission, *link, u);
-        char text[160];
-        std::snprintf(text, sizeof text, "uploaded %zu items to %s in %.2f s (accepted)", sum.items,
-                      address.c_str(), sum.seconds);
-        result = text;
-      } catch (const std::exception& e) {
-        result = e.what();
-        if (result.rfind("upload", 0) != 0) result = "upload failed: " + result;
-      }
-      std::lock_guard<std::mutex> lock(missions_.result_mutex);
-      missions_.upload_result = result;
-      missions_.uploading = false;
-    });
-    if (wait) {
-      m.upload.join();
-      const std::string result = TakeUploadResult();
-      Message(result);
-      if (result.rfind("uploaded ", 0) != 0) throw Error(result);
-    }
-  }
-
-  std::string TakeUploadResult() {
-    std::lock_guard<std::mutex> lock(missions_.result_mutex);
-    std::string r;
-    std::swap(r, missions_.upload_result);
-    return r;
-  }
-
-  void MissionsPanel(ReviewSession& s) {
-    Missions& m = missions_;
-    ImGui::TextWrapped("Plans the defects the list shows.");
-    ImGui::Checkbox("octagonal section", &m.octagonal);
-    ImGui::SliderFloat("standoff m", &m.standoff_m, 0.5f, 3.0f);
-    ImGui::SliderFloat("margin m", &m.margin_m, 0.2f, 1.5f);
-    ImGui::SliderFloat("speed m/s", &m.speed_mps, 0.2f, 3.0f);
-    ImGui::SliderFloat("hover s", &m.hover_s, 0.0f, 30.0f);
-    ImGui::InputText("origin", &m.origin);
-    ImGui::Checkbox("ArduPilot (else PX4)", &m.ardupilot);
-    if (ImGui::Button("Plan")) Guarded([&] { PlanMission(s); });
-    if (m.plan) {
-      std::string order;
-      for (const plan::InspectionPose& p : m.plan->poses)
-        order += " " + std::to_string(p.defect_id);
-      ImGui::TextWrapped("order:%s; %.1f s of flight (%s%s)", order.c_str(), m.plan->flight_time_s,
-                         m.plan->method.c_str(), m.plan->optimal ? ", optimal" : "");
-      if (ImGui::Button("Export .plan"))
-        Guarded([&] {
-          ExportMission((fs::path(s.project_path()).parent_path() / "reinspection").string());
-        });
-      ImGui::InputText("vehicle", &m.address);
-      if (m.uploading) {
-        ImGui::ProgressBar(static_cast<float>(m.upload_fraction.load()));
-      } else if (ImGui::Button("Upload")) {
-        Guarded([&] { UploadMission(false); });
-      }
-    }
-    if (!m.uploading) {
-      const std::string result = TakeUploadResult();
-      if (!result.empty()) Message(result);
-    }
+      messages_.Guarded([&] { s.ChooseView(shown_view_); });
   }
 
   // Read from the database once a second, not every frame: a running dense
@@ -731,7 +578,7 @@ class App {
   void Jobs(ReviewSession& s) {
     if (jobs_read_ == Clock::time_point() || Clock::now() - jobs_read_ > std::chrono::seconds(1)) {
       jobs_read_ = Clock::now();
-      Guarded([&] { jobs_ = s.db().Jobs(); });
+      messages_.Guarded([&] { jobs_ = s.db().Jobs(); });
     }
     for (const io::JobRecord& j : jobs_)
       ImGui::Text("job %lld: %s %s", static_cast<long long>(j.id), j.kind.c_str(),
@@ -861,23 +708,23 @@ class App {
         orbit_.distance_m = c.Arg<double>(2);
         break;
       case V::kOctagonal:
-        missions_.octagonal = on();
+        missions_.settings.octagonal = on();
         break;
       case V::kPlan: {
-        PlanMission(Session());
+        missions_.Plan(Session(), filter_);
         std::string order;
-        for (const plan::InspectionPose& p : missions_.plan->poses)
+        for (const plan::InspectionPose& p : missions_.plan()->poses)
           order += " " + std::to_string(p.defect_id);
         std::printf("reinspection order:%s, %.1f s of flight\n", order.c_str(),
-                    missions_.plan->flight_time_s);
+                    missions_.plan()->flight_time_s);
         break;
       }
       case V::kExportPlan:
-        ExportMission(c.Arg<std::string>(0));
+        missions_.Export(c.Arg<std::string>(0));
         break;
       case V::kUpload:
-        missions_.address = c.Arg<std::string>(0);
-        UploadMission(true);
+        missions_.settings.address = c.Arg<std::string>(0);
+        missions_.Upload(true);
         break;
       case V::kExpectOpen:
         if (!session_) throw InputError("the project did not open: " + open_error_);
@@ -919,7 +766,7 @@ class App {
 
   void WriteScreenshot(int width, int height) {
     if (!cv::imwrite(screenshot_, renderer_->ReadPixels(width, height)))
-      Message(screenshot_ + ": cannot write the screenshot");
+      messages_.Add(screenshot_ + ": cannot write the screenshot");
     screenshot_.clear();
   }
 
@@ -930,7 +777,7 @@ class App {
   std::string open_error_, reopen_path_;
   TileCache cache_;
   std::set<std::string> reported_missing_;
-  std::vector<std::string> messages_;
+  MessageLog messages_;  // before the panels that report to it
   std::optional<Eigen::Vector2d> drag_start_, cursor_;
   std::vector<io::JobRecord> jobs_;
   Clock::time_point jobs_read_;
@@ -946,22 +793,7 @@ class App {
   std::unique_ptr<Scene3d> scene_;
   bool scene_loaded_ = false;                // tried: scene_ set, or the reason in messages
   std::vector<Eigen::Vector3d> trajectory_;  // every 10th camera position, world
-  // missions
-  struct Missions {
-    bool octagonal = false;
-    float standoff_m = 1.5f, margin_m = 0.6f, speed_mps = 1.0f, hover_s = 5.0f;
-    std::string origin = "51.4865,7.0434,0";  // LAT,LON,ALT of the floor centre
-    bool ardupilot = false;
-    std::string address = "udp:127.0.0.1:14550";
-    std::optional<plan::ReinspectionPlan> plan;
-    plan::ReinspectionOptions options;
-    plan::MissionFrame frame;
-    std::thread upload;
-    std::atomic<bool> uploading{false};
-    std::atomic<double> upload_fraction{0};
-    std::mutex result_mutex;
-    std::string upload_result;  // set by the upload thread
-  } missions_;
+  MissionPanel missions_{messages_};
   // script
   std::optional<ScriptReader> script_;
   int wait_frames_ = 0;

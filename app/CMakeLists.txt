@@ -43,8 +43,9 @@ install(TARGETS flue RUNTIME DESTINATION bin)
 find_package(PkgConfig REQUIRED)
 find_package(glfw3 3.3 REQUIRED)
 pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
-add_executable(flue-review review/review_app.cc review/review_scene.cc review/gui_renderer.cc
-  review/tile_cache.cc review/platform.cc review/mission_panel.cc)
+add_executable(flue-review review/main.cc review/review_app.cc review/review_app_script.cc
+  review/wall_overlay.cc review/mission_panel.cc review/tile_cache.cc review/platform.cc
+  review/review_scene.cc review/gui_renderer.cc)
 target_link_libraries(flue-review PRIVATE flue_warnings flue_review flue_jobs flue_planning flue_render PkgConfig::IMGUI glfw
   CLI11::CLI11 opencv_imgcodecs opencv_imgproc)
 install(TARGETS flue-review RUNTIME DESTINATION bin)

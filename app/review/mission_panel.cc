@@ -26,6 +26,13 @@ std::vector<io::DefectRecord> Shown(const ReviewSession& s, const io::DefectFilt
 
 }  // namespace
 
+std::string VisitingOrder(const plan::ReinspectionPlan& plan) {
+  std::string order;
+  for (const plan::InspectionPose& p : plan.poses)  // not `" " + ...`: GCC 12 -Wrestrict
+    order.append(" ").append(std::to_string(p.defect_id));
+  return order;
+}
+
 MissionPanel::~MissionPanel() {
   if (upload_.joinable()) upload_.join();
 }
@@ -125,11 +132,9 @@ void MissionPanel::Draw(const ReviewSession& s, const io::DefectFilter& filter) 
   ImGui::Checkbox("ArduPilot (else PX4)", &m.ardupilot);
   if (ImGui::Button("Plan")) log_.Guarded([&] { Plan(s, filter); });
   if (plan_) {
-    std::string order;
-    for (const plan::InspectionPose& p : plan_->poses)  // not `" " + ...`: GCC 12 -Wrestrict
-      order.append(" ").append(std::to_string(p.defect_id));
-    ImGui::TextWrapped("order:%s; %.1f s of flight (%s%s)", order.c_str(), plan_->flight_time_s,
-                       plan_->method.c_str(), plan_->optimal ? ", optimal" : "");
+    ImGui::TextWrapped("order:%s; %.1f s of flight (%s%s)", VisitingOrder(*plan_).c_str(),
+                       plan_->flight_time_s, plan_->method.c_str(),
+                       plan_->optimal ? ", optimal" : "");
     if (ImGui::Button("Export .plan"))
       log_.Guarded([&] {
         Export((std::filesystem::path(s.project_path()).parent_path() / "reinspection").string());

@@ -20,6 +20,10 @@
 
 namespace flue::review {
 
+// " 3 1 2": the plan's defect ids in visiting order, each after a space (the
+// panel's and the script's order line).
+std::string VisitingOrder(const plan::ReinspectionPlan& plan);
+
 // What the operator sets in the panel.
 struct MissionSettings {
   bool octagonal = false;  // the wall's chimney is an octagon (else round)

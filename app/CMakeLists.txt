@@ -1,7 +1,8 @@
 configure_file(version.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/app/version.h @ONLY)
 
-# The review GUI's logic without GL: wall grid, viewport, tiles, source images.
-add_library(flue_review review/review_model.cc review/review_session.cc)
+# The review GUI's logic without GL: viewport, tiles, source images, the
+# --script language.
+add_library(flue_review review/review_model.cc review/review_session.cc review/script.cc)
 target_include_directories(flue_review PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(flue_review PUBLIC flue_io flue_pipeline flue_reconstruction flue_planning
   PRIVATE flue_warnings flue_vtk nlohmann_json::nlohmann_json)
@@ -33,7 +34,9 @@ install(TARGETS flue RUNTIME DESTINATION bin)
 find_package(PkgConfig REQUIRED)
 find_package(glfw3 3.3 REQUIRED)
 pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
-add_executable(flue-review review/review_app.cc review/review_scene.cc review/gui_renderer.cc)
+add_executable(flue-review review/main.cc review/review_app.cc review/review_app_script.cc
+  review/wall_overlay.cc review/mission_panel.cc review/tile_cache.cc review/platform.cc
+  review/review_scene.cc review/gui_renderer.cc)
 target_link_libraries(flue-review PRIVATE flue_warnings flue_review flue_pipeline flue_planning flue_render PkgConfig::IMGUI glfw
   CLI11::CLI11 opencv_imgcodecs opencv_imgproc)
 install(TARGETS flue-review RUNTIME DESTINATION bin)

@@ -20,9 +20,9 @@ void MissionFrameText::ApplyTo(MissionFrame& frame) const {
   double lat = 0, lon = 0, alt = 0;
   char extra = 0;
   if (std::sscanf(origin.c_str(), "%lf,%lf,%lf%c", &lat, &lon, &alt, &extra) != 3)
-    throw InputError("--origin '" + origin + "': expected LAT,LON,ALT in degrees and metres");
+    throw InputError("origin '" + origin + "': expected LAT,LON,ALT in degrees and metres");
   if (autopilot != "px4" && autopilot != "ardupilot")
-    throw InputError("--autopilot must be px4 or ardupilot");
+    throw InputError("autopilot '" + autopilot + "': expected px4 or ardupilot");
   frame.origin = {lat, lon, alt};
   frame.autopilot = autopilot == "px4" ? io::Autopilot::kPx4 : io::Autopilot::kArduPilot;
 }

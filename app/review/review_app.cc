@@ -1,1178 +1,434 @@
-// flue-review PROJECT: the operator's review of an unwrapped chimney wall
-// (GLFW + Dear ImGui + OpenGL). Tiles stream from the wall's Deep Zoom
-// pyramids through a bounded texture cache; defects go to the project's
-// database as they are made. --script replays a session (the same actions as
-// the mouse) for tests, demos and benchmarks.
+// flue-review's app: the wall and its overlays, the panels, the input, and
+// the frame loop that runs them (the script's commands are in
+// review_app_script.cc).
+
+#include "app/review/review_app.h"
 
 #include <algorithm>
-#include <atomic>
-#include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
-#include <filesystem>
-#include <fstream>
 #include <iostream>
-#include <list>
-#include <map>
-#include <mutex>
-#include <set>
-#include <sstream>
-#include <thread>
-#include <unordered_map>
 
-#include <CLI/CLI.hpp>
 #define GLFW_INCLUDE_NONE  // GL comes through flue's loader (gui_renderer)
-#include <GLFW/glfw3.h>
-#include <imgui.h>
+#include <GLFW/glfw3.h>    // for the F key's code, as ImGui's GLFW backend maps keys
 #include <imgui_stdlib.h>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "app/review/gui_renderer.h"
-#include "app/review/review_scene.h"
-#include "app/review/review_session.h"
-#include "backends/imgui_impl_glfw.h"
-#include "io/error.h"
-#include "io/mesh.h"
-#include "io/mission_upload.h"
-#include "io/stopwatch.h"
-#include "pipeline/mission_files.h"
-#include "pipeline/project.h"
-#include "planning/mission_builder.h"
-#include "planning/reinspection.h"
-#include "render/gl_context.h"
+#include "app/review/wall_overlay.h"
+#include "io/mesh_file.h"
 
 namespace flue::review {
 namespace {
 
-using Clock = std::chrono::steady_clock;
-namespace fs = std::filesystem;
-
-struct Texture {
-  unsigned id = 0;
-  int width = 0, height = 0;
-};
-
-Texture Upload(GuiRenderer& renderer, const cv::Mat& bgr) {
-  return {renderer.CreateTexture(bgr), bgr.cols, bgr.rows};
+void CategoryCombo(const char* label, std::string& category) {
+  if (ImGui::BeginCombo(label, category.c_str())) {
+    for (const std::string& c : io::DefectCategories())
+      if (ImGui::Selectable(c.c_str(), c == category)) category = c;
+    ImGui::EndCombo();
+  }
 }
-
-void Release(GuiRenderer* renderer, Texture& t) {
-  if (renderer != nullptr && t.id != 0) renderer->DeleteTexture(t.id);
-  t.id = 0;
-}
-
-// Tile textures, least recently used dropped beyond `capacity`: memory stays
-// bounded however large the pyramid. A tile that cannot be read is remembered
-// as missing and drawn as a grey square.
-class TileCache {
- public:
-  explicit TileCache(std::size_t capacity) : capacity_(capacity) {}
-  ~TileCache() { Clear(); }
-  void set_renderer(GuiRenderer* renderer) { renderer_ = renderer; }
-  void Clear() {
-    for (auto& [path, entry] : entries_) Release(renderer_, entry.first);
-    entries_.clear();
-    order_.clear();
-  }
-
-  // Nullptr when not loaded yet (and `may_load` is false) or missing.
-  const Texture* Get(const std::string& path, bool may_load) {
-    if (const auto it = entries_.find(path); it != entries_.end()) {
-      order_.splice(order_.begin(), order_, it->second.second);
-      return &it->second.first;
-    }
-    if (!may_load || missing_.contains(path)) return nullptr;
-    const cv::Mat image = cv::imread(path, cv::IMREAD_COLOR);
-    ++loads_;
-    if (image.empty()) {
-      missing_.insert(path);
-      return nullptr;
-    }
-    order_.push_front(path);
-    auto& entry = entries_[path];
-    entry = {Upload(*renderer_, image), order_.begin()};
-    while (entries_.size() > capacity_) {
-      auto victim = entries_.find(order_.back());
-      Release(renderer_, victim->second.first);
-      entries_.erase(victim);
-      order_.pop_back();
-    }
-    return &entry.first;
-  }
-  bool IsMissing(const std::string& path) const { return missing_.contains(path); }
-  const std::set<std::string>& missing() const { return missing_; }
-  std::size_t loads() const { return loads_; }
-  std::size_t size() const { return entries_.size(); }
-
- private:
-  std::size_t capacity_;
-  GuiRenderer* renderer_ = nullptr;
-  std::list<std::string> order_;  // most recent first
-  std::unordered_map<std::string, std::pair<Texture, std::list<std::string>::iterator>> entries_;
-  std::set<std::string> missing_;
-  std::size_t loads_ = 0;
-};
-
-ImU32 SeverityColour(int severity) {
-  static const ImU32 colours[] = {IM_COL32(60, 200, 60, 255), IM_COL32(160, 220, 40, 255),
-                                  IM_COL32(250, 200, 0, 255), IM_COL32(255, 120, 0, 255),
-                                  IM_COL32(255, 30, 30, 255)};
-  return colours[std::clamp(severity, 1, 5) - 1];
-}
-constexpr ImU32 kSelected = IM_COL32(0, 200, 255, 255);
-
-// A round step of at least `min` from 1, 2, 5 x 10^k.
-double NiceStep(double min) {
-  const double base = std::pow(10, std::floor(std::log10(min)));
-  for (const double m : {1.0, 2.0, 5.0, 10.0})
-    if (m * base >= min) return m * base;
-  return 10 * base;
-}
-
-ImVec2 Im(const Eigen::Vector2d& v) {
-  return {static_cast<float>(v.x()), static_cast<float>(v.y())};
-}
-
-// Where frames go: a GLFW window (events, a swap chain) or, headless, an
-// OSMesa context with a framebuffer object (scripts only).
-class Platform {
- public:
-  virtual ~Platform() = default;
-  virtual bool ShouldClose() = 0;
-  // Events and ImGui's display size, time step and input for the next frame.
-  virtual void NewFrame() = 0;
-  virtual Eigen::Vector2i FramebufferSize() = 0;
-  virtual void Present() = 0;
-  virtual void* ProcAddress(const char* name) = 0;
-  virtual bool headless() const = 0;
-};
-
-class WindowPlatform final : public Platform {
- public:
-  WindowPlatform(int width, int height, bool vsync) {
-    glfwSetErrorCallback([](int code, const char* text) {
-      std::cerr << "flue-review: GLFW error " << code << ": " << text << "\n";
-    });
-    if (!glfwInit())
-      throw Error(
-          "cannot open a window (no display? run under a desktop, or use --offscreen with "
-          "--script)");
-    glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
-    glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 3);
-    glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
-    glfwWindowHint(GLFW_RESIZABLE, GLFW_TRUE);
-    window_ = glfwCreateWindow(width, height, "flue-review", nullptr, nullptr);
-    if (window_ == nullptr) {
-      glfwTerminate();
-      throw Error("cannot create an OpenGL 3.3 window");
-    }
-    glfwMakeContextCurrent(window_);
-    glfwSwapInterval(vsync ? 1 : 0);
-    ImGui_ImplGlfw_InitForOpenGL(window_, true);
-  }
-  ~WindowPlatform() override {
-    ImGui_ImplGlfw_Shutdown();
-    glfwDestroyWindow(window_);
-    glfwTerminate();
-  }
-  WindowPlatform(const WindowPlatform&) = delete;
-  WindowPlatform& operator=(const WindowPlatform&) = delete;
-  bool ShouldClose() override { return glfwWindowShouldClose(window_) != 0; }
-  void NewFrame() override {
-    glfwPollEvents();
-    ImGui_ImplGlfw_NewFrame();
-  }
-  Eigen::Vector2i FramebufferSize() override {
-    int w = 0, h = 0;
-    glfwGetFramebufferSize(window_, &w, &h);
-    return {w, h};
-  }
-  void Present() override { glfwSwapBuffers(window_); }
-  void* ProcAddress(const char* name) override {
-    return reinterpret_cast<void*>(glfwGetProcAddress(name));
-  }
-  bool headless() const override { return false; }
-
- private:
-  GLFWwindow* window_ = nullptr;
-};
-
-class OffscreenPlatform final : public Platform {
- public:
-  OffscreenPlatform(int width, int height)
-      : context_(render::CreateGlContext(render::GlBackend::kOsMesa)), size_(width, height) {}
-  bool ShouldClose() override { return false; }
-  void NewFrame() override {
-    ImGuiIO& io = ImGui::GetIO();
-    io.DisplaySize = ImVec2(static_cast<float>(size_.x()), static_cast<float>(size_.y()));
-    io.DisplayFramebufferScale = ImVec2(1, 1);
-    io.DeltaTime = 1.0f / 60;
-  }
-  Eigen::Vector2i FramebufferSize() override { return size_; }
-  void Present() override {}
-  void* ProcAddress(const char* name) override { return context_->ProcAddress(name); }
-  bool headless() const override { return true; }
-
- private:
-  std::unique_ptr<render::GlContext> context_;
-  Eigen::Vector2i size_;
-};
-
-struct Options {
-  std::string project;
-  std::string script;
-  int width = 1280, height = 800;
-  std::size_t cache_tiles = 512;
-  int loads_per_frame = 24;
-  bool offscreen = false;
-};
-
-class App {
- public:
-  explicit App(Options o) : o_(std::move(o)), cache_(o_.cache_tiles) { Open(o_.project); }
-  ~App() {
-    if (missions_.upload.joinable()) missions_.upload.join();
-  }
-  App(const App&) = delete;
-  App& operator=(const App&) = delete;
-
-  int Run(Platform& platform) {
-    platform_ = &platform;
-    renderer_ = std::make_unique<GuiRenderer>(
-        [&platform](const char* name) { return platform.ProcAddress(name); });
-    cache_.set_renderer(renderer_.get());
-    const Eigen::Vector2i size = platform.FramebufferSize();
-    std::unique_ptr<GuiRenderer::Offscreen> target;
-    if (platform.headless())
-      target = std::make_unique<GuiRenderer::Offscreen>(*renderer_, size.x(), size.y());
-    if (!o_.script.empty()) LoadScript();
-    while (!platform.ShouldClose() && !quit_) {
-      platform.NewFrame();
-      const auto frame_start = Clock::now();
-      RunScript();
-      if (quit_) break;
-      if (platform.headless() && script_line_ >= script_.size() && wait_frames_ == 0 &&
-          bench_frames_left_ == 0 && screenshot_.empty()) {
-        std::cerr << "flue-review: the script ended without quit; headless, so stopping\n";
-        break;
-      }
-      ImGui::NewFrame();
-      const ImVec2 display = ImGui::GetIO().DisplaySize;
-      if (session_) session_->view.screen_px = {display.x, display.y};
-      if (bench_frames_left_ > 0 && session_) session_->view.Pan(bench_step_);
-      HandleInput();
-      DrawWall();
-      DrawPanels();
-      ImGui::Render();
-      const Eigen::Vector2i fb = platform.FramebufferSize();
-      renderer_->Clear(fb.x(), fb.y());
-      if (view3d_ && scene_)
-        Guarded([&] {
-          scene_->Draw(orbit_.ClipFromWorld(static_cast<double>(fb.x()) / std::max(1, fb.y())),
-                       fb.x(), fb.y());
-        });
-      renderer_->Render(ImGui::GetDrawData(), fb.x(), fb.y());
-      if (!screenshot_.empty()) WriteScreenshot(fb.x(), fb.y());
-      platform.Present();
-      if (bench_frames_left_ > 0) BenchFrame(frame_start);
-      if (wait_frames_ > 0) --wait_frames_;
-    }
-    // GL objects go while the context lives.
-    target.reset();
-    Release(renderer_.get(), shown_image_);
-    scene_.reset();
-    cache_.Clear();
-    return exit_code_;
-  }
-
- private:
-  void Open(const std::string& path) {
-    try {
-      session_ = std::make_unique<ReviewSession>(path);
-      if (!session_->FlightProblem().empty()) Message(session_->FlightProblem());
-    } catch (const std::exception& e) {
-      session_.reset();
-      open_error_ = e.what();
-      std::cerr << "flue-review: " << open_error_ << "\n";
-      exit_code_ = 2;
-    }
-  }
-
-  void Message(const std::string& text) {
-    messages_.push_back(text);
-    if (messages_.size() > 8) messages_.erase(messages_.begin());
-    std::cerr << "flue-review: " << text << "\n";
-  }
-
-  // Runs `f`, showing what it throws instead of ending the session.
-  template <typename F>
-  void Guarded(F&& f) {
-    try {
-      f();
-    } catch (const std::exception& e) {
-      Message(e.what());
-    }
-  }
-
-  // --- input -------------------------------------------------------------
-  void HandleInput() {
-    if (!session_) return;
-    ImGuiIO& io = ImGui::GetIO();
-    ReviewSession& s = *session_;
-    const Eigen::Vector2d mouse(io.MousePos.x, io.MousePos.y);
-    if (view3d_) {  // orbit: drag turns, wheel moves in and out
-      if (!io.WantCaptureMouse) {
-        if (ImGui::IsMouseDragging(ImGuiMouseButton_Left)) {
-          orbit_.yaw_deg -= 0.3 * io.MouseDelta.x;
-          orbit_.pitch_deg = std::clamp(orbit_.pitch_deg + 0.3 * io.MouseDelta.y, -89.0, 89.0);
-        }
-        if (io.MouseWheel != 0) orbit_.distance_m *= std::pow(0.85, io.MouseWheel);
-      }
-      return;
-    }
-    if (!io.WantCaptureMouse) {
-      if (io.MouseWheel != 0) s.view.ZoomAbout(mouse, std::pow(1.25, io.MouseWheel));
-      const bool pan_drag =
-          ImGui::IsMouseDragging(ImGuiMouseButton_Middle) ||
-          (s.mode == MarkMode::kPan && ImGui::IsMouseDragging(ImGuiMouseButton_Left));
-      if (pan_drag) s.view.Pan({io.MouseDelta.x, io.MouseDelta.y});
-      if (ImGui::IsMouseClicked(ImGuiMouseButton_Left)) drag_start_ = mouse;
-      if (ImGui::IsMouseReleased(ImGuiMouseButton_Left) && drag_start_) {
-        const bool moved = (mouse - *drag_start_).norm() > 3;
-        if (s.mode == MarkMode::kBox && moved)
-          Guarded([&] { s.Box(*drag_start_, mouse); });
-        else if (!moved)
-          Guarded([&] { s.Click(mouse); });
-        drag_start_.reset();
-      }
-      if (ImGui::IsMouseClicked(ImGuiMouseButton_Right))
-        Guarded([&] { s.Inspect(s.view.ImageAt(mouse)); });
-      if (ImGui::IsMousePosValid()) cursor_ = mouse;
-    } else {
-      cursor_.reset();
-    }
-    if (!io.WantCaptureKeyboard) {
-      if (io.KeyCtrl && ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Z)))
-        Guarded([&] { s.Undo(); });
-      if (ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Delete)))
-        Guarded([&] { s.RemoveSelected(); });
-      if (ImGui::IsKeyPressed(GLFW_KEY_F)) s.view.Fit({s.wall().width_px, s.wall().height_px});
-    }
-  }
-
-  // --- the wall ------------------------------------------------------------
-  void DrawLayer(ImDrawList* draw, const io::DeepZoomInfo& dzi, float opacity, int& budget) {
-    if (opacity <= 0) return;
-    const ImU32 tint = IM_COL32(255, 255, 255, static_cast<int>(255 * opacity));
-    const ReviewSession& s = *session_;
-    const int fine = LevelFor(dzi, s.view.zoom);
-    const std::vector<TileDraw> tiles = VisibleTiles(dzi, s.view, fine);
-    // The fine tiles, loading at most `budget` per frame so that a pan never
-    // stalls on decoding.
-    std::vector<const Texture*> textures(tiles.size());
-    bool complete = true;
-    for (std::size_t i = 0; i < tiles.size(); ++i) {
-      const std::string path = dzi.TilePath(fine, tiles[i].key.col, tiles[i].key.row);
-      const std::size_t before = cache_.loads();
-      textures[i] = cache_.Get(path, budget > 0 || !screenshot_.empty());
-      budget -= static_cast<int>(cache_.loads() - before);
-      complete = complete && (textures[i] != nullptr || cache_.IsMissing(path));
-    }
-    // Where fine tiles are still loading, an eighth of the resolution under
-    // them (1/64 of the tiles, always loaded).
-    if (!complete && fine >= 3)
-      for (const TileDraw& t : VisibleTiles(dzi, s.view, fine - 3))
-        if (const Texture* tex = cache_.Get(dzi.TilePath(t.key.level, t.key.col, t.key.row), true))
-          DrawTile(draw, *tex, t, tint);
-    for (std::size_t i = 0; i < tiles.size(); ++i) {
-      if (textures[i] != nullptr) {
-        DrawTile(draw, *textures[i], tiles[i], tint);
-        continue;
-      }
-      const std::string path = dzi.TilePath(fine, tiles[i].key.col, tiles[i].key.row);
-      if (!cache_.IsMissing(path)) continue;
-      const ImVec2 a = Im(s.view.ScreenAt(tiles[i].image_rect.min()));
-      const ImVec2 b = Im(s.view.ScreenAt(tiles[i].image_rect.max()));
-      draw->AddRectFilled(a, b, IM_COL32(90, 90, 90, 255));
-      draw->AddLine(a, b, IM_COL32(160, 60, 60, 255));
-      if (reported_missing_.insert(path).second) Message("missing tile: " + path);
-    }
-  }
-
-  void DrawTile(ImDrawList* draw, const Texture& tex, const TileDraw& t, ImU32 tint) const {
-    const Viewport& view = session_->view;
-    draw->AddImage(reinterpret_cast<ImTextureID>(static_cast<std::intptr_t>(tex.id)),
-                   Im(view.ScreenAt(t.image_rect.min())), Im(view.ScreenAt(t.image_rect.max())),
-                   {0, 0}, {1, 1}, tint);
-  }
-
-  void DrawGrid(ImDrawList* draw) {
-    const ReviewSession& s = *session_;
-    const io::WallImageGrid& w = s.wall();
-    const double px_per_m = s.view.zoom / w.MetresPerPx();
-    const Eigen::Vector2d top_left = w.UvAt(s.view.ImageAt({0, 0}));
-    const Eigen::Vector2d bottom_right = w.UvAt(s.view.ImageAt(s.view.screen_px));
-    const ImU32 line = IM_COL32(255, 255, 255, 70), label = IM_COL32(255, 255, 255, 200);
-    // Heights.
-    const double dv = NiceStep(90 / px_per_m);
-    for (double v = std::ceil(bottom_right.y() / dv) * dv; v <= top_left.y(); v += dv) {
-      const double y = s.view.ScreenAt(w.ImageAt({0, v})).y();
-      draw->AddLine({0, static_cast<float>(y)},
-                    {static_cast<float>(s.view.screen_px.x()), static_cast<float>(y)}, line);
-      char text[32];
-      std::snprintf(text, sizeof text, "%.*f m", dv < 1 ? 2 : 0, std::abs(v) < 1e-9 ? 0.0 : v);
-      draw->AddText({4, static_cast<float>(y) - 14}, label, text);
-    }
-    // Angles, at the radius of the view's middle height.
-    const double v_mid = (top_left.y() + bottom_right.y()) / 2;
-    const double r = w.axis.RadiusAt(v_mid);
-    const double deg_px = px_per_m * r * M_PI / 180;
-    double dt = NiceStep(120 / deg_px);
-    if (dt > 90) dt = 90;
-    for (double t = std::ceil(top_left.x() / r * 180 / M_PI / dt) * dt;
-         t * M_PI / 180 * r <= bottom_right.x(); t += dt) {
-      const double x = s.view.ScreenAt(w.ImageAt({t * M_PI / 180 * r, v_mid})).x();
-      draw->AddLine({static_cast<float>(x), 0},
-                    {static_cast<float>(x), static_cast<float>(s.view.screen_px.y())}, line);
-      char text[32];
-      std::snprintf(text, sizeof text, "%.0f deg", std::fmod(t, 360.0));
-      draw->AddText({static_cast<float>(x) + 3, 22}, label, text);
-    }
-    // Scale bar.
-    const double bar_m = NiceStep(80 / px_per_m);
-    const float bar_px = static_cast<float>(bar_m * px_per_m);
-    const float y = static_cast<float>(s.view.screen_px.y()) - 40;
-    draw->AddRectFilled({16, y - 4}, {16 + bar_px, y + 4}, IM_COL32(255, 255, 255, 230));
-    char text[32];
-    if (bar_m < 1)
-      std::snprintf(text, sizeof text, "%.0f mm", bar_m * 1000);
-    else
-      std::snprintf(text, sizeof text, "%.0f m", bar_m);
-    draw->AddText({16, y - 22}, IM_COL32(255, 255, 255, 255), text);
-  }
-
-  void DrawDefects(ImDrawList* draw) {
-    const ReviewSession& s = *session_;
-    for (const io::DefectRecord& d : s.defects()) {
-      const bool selected = s.selected == d.id;
-      const ImU32 colour = selected ? kSelected : SeverityColour(d.severity);
-      const Eigen::Vector2d c = s.view.ScreenAt(s.DefectImagePx(d));
-      if (d.IsBox()) {
-        const Eigen::Vector2d half =
-            Eigen::Vector2d(d.width_m, d.height_m) / s.wall().MetresPerPx() * s.view.zoom / 2;
-        draw->AddRect(Im(c - half), Im(c + half), colour, 0, 0, selected ? 3.f : 2.f);
-      }
-      draw->AddCircleFilled(Im(c), 5, colour);
-      draw->AddCircle(Im(c), 10, colour, 0, selected ? 3.f : 2.f);
-      draw->AddText(Im(c + Eigen::Vector2d(12, -7)), colour, std::to_string(d.id).c_str());
-    }
-    if (missions_.plan) {  // the visiting order on the wall
-      std::vector<ImVec2> path;
-      for (const plan::InspectionPose& p : missions_.plan->poses)
-        for (const io::DefectRecord& d : s.defects())
-          if (d.id == p.defect_id) path.push_back(Im(s.view.ScreenAt(s.DefectImagePx(d))));
-      for (std::size_t i = 0; i + 1 < path.size(); ++i)
-        draw->AddLine(path[i], path[i + 1], IM_COL32(255, 255, 255, 160), 1.5f);
-      for (std::size_t i = 0; i < path.size(); ++i)
-        draw->AddText({path[i].x + 12, path[i].y + 4}, IM_COL32(255, 255, 255, 220),
-                      ("#" + std::to_string(i + 1)).c_str());
-    }
-    if (s.inspected()) {
-      const ImVec2 p = Im(s.view.ScreenAt(*s.inspected()));
-      draw->AddLine({p.x - 8, p.y}, {p.x + 8, p.y}, kSelected, 2);
-      draw->AddLine({p.x, p.y - 8}, {p.x, p.y + 8}, kSelected, 2);
-    }
-    if (drag_start_ && s.mode == MarkMode::kBox && cursor_)
-      draw->AddRect(Im(*drag_start_), Im(*cursor_), SeverityColour(s.form.severity), 0, 0, 1.5f);
-  }
-
-  // Loads the project's mesh into the 3D view once; false (and a message)
-  // when there is none or it cannot be read.
-  bool EnsureScene() {
-    if (scene_loaded_) return scene_ != nullptr;
-    scene_loaded_ = true;
-    ReviewSession& s = *session_;
-    orbit_.Frame(s.wall());
-    if (s.flight() != nullptr) {
-      const io::Dataset& f = *s.flight();
-      const Eigen::Isometry3d body_from_cam = f.cameras[0].calibration.cam_from_body.inverse();
-      for (std::size_t i = 0; i < f.cameras[0].frames.size(); i += 10) {
-        const io::PoseSample p = f.BodyPoseAtFrame(0, i);
-        if (p.status == io::PoseLookup::kOk)
-          trajectory_.push_back((p.world_from_body * body_from_cam).translation());
-      }
-    }
-    if (s.mesh_path().empty()) {
-      Message(
-          "the project names no mesh (`flue project DB --mesh FILE`): the 3D view shows "
-          "defects and paths only");
-    } else {
-      try {
-        double cell = 0;
-        const io::Mesh mesh = io::ReadPly(s.mesh_path());
-        const io::Mesh preview = PreviewMesh(mesh, 400000, &cell);
-        auto scene = std::make_unique<Scene3d>(
-            [this](const char* name) { return platform_->ProcAddress(name); });
-        scene->SetMesh(preview);
-        scene_ = std::move(scene);
-        char text[200];
-        if (cell > 0)
-          std::snprintf(text, sizeof text,
-                        "3D view: %zu of %zu faces (vertices clustered in %.0f mm)",
-                        preview.faces.size(), mesh.faces.size(), cell * 1000);
-        else
-          std::snprintf(text, sizeof text, "3D view: all %zu faces", mesh.faces.size());
-        Message(text);
-      } catch (const std::exception& e) {
-        Message(std::string("3D view: ") + e.what());
-      }
-    }
-    return scene_ != nullptr;
-  }
-
-  void Draw3dOverlay(ImDrawList* draw) {
-    const ReviewSession& s = *session_;
-    const Eigen::Vector2d screen = s.view.screen_px;
-    const auto at = [&](const Eigen::Vector3d& p) { return orbit_.ScreenAt(p, screen); };
-    for (std::size_t i = 0; i + 1 < trajectory_.size(); ++i) {
-      const auto a = at(trajectory_[i]), b = at(trajectory_[i + 1]);
-      if (a && b) draw->AddLine(Im(*a), Im(*b), IM_COL32(120, 180, 255, 140));
-    }
-    if (missions_.plan) {
-      const Eigen::Isometry3d world_from_chimney = s.wall().axis.ChimneyFromWorld().inverse();
-      std::optional<Eigen::Vector2d> last;
-      for (const plan::InspectionPose& p : missions_.plan->poses) {
-        const auto q = at(world_from_chimney * p.position_m);
-        if (q && last) draw->AddLine(Im(*last), Im(*q), IM_COL32(255, 255, 255, 220), 2);
-        if (q) draw->AddCircle(Im(*q), 4, IM_COL32(255, 255, 255, 220));
-        last = q;
-      }
-    }
-    for (const io::DefectRecord& d : s.defects()) {
-      const auto q = at(s.wall().WorldPoint({d.u_m, d.v_m}));
-      if (!q) continue;
-      const ImU32 colour = s.selected == d.id ? kSelected : SeverityColour(d.severity);
-      draw->AddCircleFilled(Im(*q), 5, colour);
-      draw->AddCircle(Im(*q), 10, colour, 0, 2);
-      draw->AddText(Im(*q + Eigen::Vector2d(12, -7)), colour, std::to_string(d.id).c_str());
-    }
-  }
-
-  void DrawWall() {
-    ImDrawList* draw = ImGui::GetBackgroundDrawList();
-    if (!session_) return;
-    if (view3d_) {
-      EnsureScene();
-      Draw3dOverlay(draw);
-      return;
-    }
-    int budget = o_.loads_per_frame;
-    if (session_->colour()) DrawLayer(draw, *session_->colour(), session_->colour_opacity, budget);
-    if (session_->deviation())
-      DrawLayer(draw, *session_->deviation(), session_->deviation_opacity, budget);
-    if (session_->show_grid) DrawGrid(draw);
-    DrawDefects(draw);
-  }
-
-  // --- panels --------------------------------------------------------------
-  void DrawPanels() {
-    if (!session_) {
-      ImGui::SetNextWindowPos({20, 20}, ImGuiCond_Always);
-      ImGui::Begin("flue-review", nullptr, ImGuiWindowFlags_AlwaysAutoResize);
-      ImGui::TextColored({1, 0.4f, 0.4f, 1}, "Cannot open the project:");
-      ImGui::TextWrapped("%s", open_error_.c_str());
-      ImGui::InputText("project", &reopen_path_);
-      if (ImGui::Button("Open")) Open(reopen_path_);
-      ImGui::End();
-      return;
-    }
-    ReviewSession& s = *session_;
-    const io::WallImageGrid& w = s.wall();
-    // Status bar: the cursor's place on the wall.
-    ImGui::SetNextWindowPos({0, 0}, ImGuiCond_Always);
-    ImGui::SetNextWindowSize({static_cast<float>(s.view.screen_px.x()), 0}, ImGuiCond_Always);
-    ImGui::Begin("status", nullptr,
-                 ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_NoInputs |
-                     ImGuiWindowFlags_NoBackground | ImGuiWindowFlags_NoSavedSettings);
-    if (cursor_) {
-      const Eigen::Vector2d uv = w.UvAt(s.view.ImageAt(*cursor_));
-      ImGui::Text("u %.3f m   v %.3f m   theta %.1f deg   height %.3f m   %.2f mm/screen px",
-                  uv.x(), uv.y(), w.ThetaDeg(uv), uv.y(), w.mm_per_px / s.view.zoom);
-    } else {
-      ImGui::Text("%s   %.2f mm/screen px", s.project_path().c_str(), w.mm_per_px / s.view.zoom);
-    }
-    ImGui::End();
-
-    ImGui::SetNextWindowPos({static_cast<float>(s.view.screen_px.x()) - 340, 30},
-                            ImGuiCond_FirstUseEver);
-    ImGui::SetNextWindowSize({330, static_cast<float>(s.view.screen_px.y()) - 40},
-                             ImGuiCond_FirstUseEver);
-    ImGui::Begin("Review");
-    if (ImGui::CollapsingHeader("Layers", ImGuiTreeNodeFlags_DefaultOpen)) {
-      if (s.colour()) ImGui::SliderFloat("colour", &s.colour_opacity, 0, 1);
-      if (s.deviation()) {
-        ImGui::SliderFloat("deviation", &s.deviation_opacity, 0, 1);
-        ImGui::Text("deviation: +-%.0f mm, + deeper", w.deviation_range_mm);
-      }
-      ImGui::Checkbox("height grid", &s.show_grid);
-      ImGui::SameLine();
-      ImGui::Checkbox("3D view", &view3d_);
-      if (ImGui::Button("Fit (F)")) s.view.Fit({w.width_px, w.height_px});
-    }
-    if (ImGui::CollapsingHeader("Mark", ImGuiTreeNodeFlags_DefaultOpen)) {
-      int mode = static_cast<int>(s.mode);
-      ImGui::RadioButton("pan", &mode, 0);
-      ImGui::SameLine();
-      ImGui::RadioButton("point", &mode, 1);
-      ImGui::SameLine();
-      ImGui::RadioButton("box", &mode, 2);
-      s.mode = static_cast<MarkMode>(mode);
-      CategoryCombo("category", s.form.category);
-      ImGui::SliderInt("severity", &s.form.severity, 1, io::kMaxSeverity);
-      ImGui::InputText("note", &s.form.note);
-      if (ImGui::Button("Undo (Ctrl+Z)")) Guarded([&] { s.Undo(); });
-      ImGui::SameLine();
-      ImGui::Text("%zu step(s)", s.UndoDepth());
-    }
-    if (ImGui::CollapsingHeader("Defects", ImGuiTreeNodeFlags_DefaultOpen)) DefectList(s);
-    if (ImGui::CollapsingHeader("Source images", ImGuiTreeNodeFlags_DefaultOpen)) SourceImages(s);
-    if (ImGui::CollapsingHeader("Reinspection mission")) MissionsPanel(s);
-    if (ImGui::CollapsingHeader("Jobs")) Jobs(s);
-    if (!messages_.empty() && ImGui::CollapsingHeader("Messages", ImGuiTreeNodeFlags_DefaultOpen))
-      for (const std::string& m : messages_) ImGui::TextWrapped("%s", m.c_str());
-    ImGui::End();
-  }
-
-  static void CategoryCombo(const char* label, std::string& category) {
-    if (ImGui::BeginCombo(label, category.c_str())) {
-      for (const std::string& c : io::DefectCategories())
-        if (ImGui::Selectable(c.c_str(), c == category)) category = c;
-      ImGui::EndCombo();
-    }
-  }
-
-  void DefectList(ReviewSession& s) {
-    ImGui::SetNextItemWidth(140);
-    std::string& category = filter_.category;
-    if (ImGui::BeginCombo("##filter", category.empty() ? "all categories" : category.c_str())) {
-      if (ImGui::Selectable("all categories", category.empty())) category.clear();
-      for (const std::string& c : io::DefectCategories())
-        if (ImGui::Selectable(c.c_str(), c == category)) category = c;
-      ImGui::EndCombo();
-    }
-    ImGui::SameLine();
-    ImGui::SetNextItemWidth(100);
-    ImGui::SliderInt("min sev", &filter_.min_severity, 1, io::kMaxSeverity);
-    ImGui::BeginChild("defects", {0, 140}, true);
-    for (const io::DefectRecord& d : s.defects()) {
-      if (!filter_.Matches(d)) continue;
-      char text[256];
-      std::snprintf(text, sizeof text, "%lld  %s  sev %d  %.2f, %.2f m  %s",
-                    static_cast<long long>(d.id), d.category.c_str(), d.severity, d.u_m, d.v_m,
-                    d.note.c_str());
-      if (ImGui::Selectable(text, s.selected == d.id)) Guarded([&] { s.SelectDefect(d.id); });
-    }
-    ImGui::EndChild();
-    if (s.selected) {
-      const auto it = std::find_if(s.defects().begin(), s.defects().end(),
-                                   [&](const io::DefectRecord& d) { return d.id == *s.selected; });
-      if (it != s.defects().end()) {
-        io::DefectRecord edit = *it;
-        bool changed = false;
-        std::string category = edit.category;
-        CategoryCombo("##edit category", category);
-        changed |= category != edit.category;
-        edit.category = category;
-        changed |= ImGui::SliderInt("##edit severity", &edit.severity, 1, io::kMaxSeverity);
-        ImGui::InputText("##edit note", &edit_note_);
-        if (ImGui::IsItemDeactivatedAfterEdit()) {
-          edit.note = edit_note_;
-          changed = true;
-        } else if (!ImGui::IsItemActive()) {
-          edit_note_ = edit.note;
-        }
-        if (changed) Guarded([&] { s.UpdateSelected(edit); });
-        if (ImGui::Button("Remove (Del)")) Guarded([&] { s.RemoveSelected(); });
-        if (!edit.image.empty()) ImGui::TextWrapped("inspection view: %s", edit.image.c_str());
-      }
-    }
-  }
-
-  void SourceImages(ReviewSession& s) {
-    if (s.flight() == nullptr) {
-      ImGui::TextWrapped("%s", s.FlightProblem().c_str());
-      return;
-    }
-    if (s.views().empty()) {
-      ImGui::TextWrapped(s.inspected() ? "No image saw this point."
-                                       : "Right-click the wall (or select a defect) for the "
-                                         "images that saw it.");
-      return;
-    }
-    for (std::size_t k = 0; k < s.views().size(); ++k) {
-      const SourceView& v = s.views()[k];
-      char text[200];
-      std::snprintf(text, sizeof text, "%s frame %zu  %.1f deg  %.2f m",
-                    s.flight()->cameras[v.camera].calibration.name.c_str(), v.frame, v.angle_deg,
-                    v.distance_m);
-      if (ImGui::Selectable(text, shown_view_ == k)) shown_view_ = k;
-    }
-    if (shown_view_ >= s.views().size()) shown_view_ = 0;
-    const SourceView& v = s.views()[shown_view_];
-    if (shown_path_ != v.path) {
-      Release(renderer_.get(), shown_image_);
-      shown_path_ = v.path;
-      cv::Mat image = cv::imread(v.path, cv::IMREAD_COLOR);
-      if (image.empty()) {
-        Message(v.path + ": cannot read the image");
-      } else {
-        shown_scale_ = std::min(1.0, 310.0 / image.cols);
-        cv::resize(image, image, {}, shown_scale_, shown_scale_, cv::INTER_AREA);
-        shown_image_ = Upload(*renderer_, image);
-      }
-    }
-    if (shown_image_.id != 0) {
-      const ImVec2 origin = ImGui::GetCursorScreenPos();
-      ImGui::Image(
-          reinterpret_cast<ImTextureID>(static_cast<std::intptr_t>(shown_image_.id)),
-          {static_cast<float>(shown_image_.width), static_cast<float>(shown_image_.height)});
-      const ImVec2 p{origin.x + static_cast<float>(v.pixel.x() * shown_scale_),
-                     origin.y + static_cast<float>(v.pixel.y() * shown_scale_)};
-      ImGui::GetWindowDrawList()->AddCircle(p, 8, kSelected, 0, 2);
-    }
-    ImGui::TextWrapped("%s", v.path.c_str());
-    if (s.selected && ImGui::Button("Use as inspection view"))
-      Guarded([&] { s.ChooseView(shown_view_); });
-  }
-
-  // The defects the list shows (its filter), as planning targets.
-  std::vector<io::DefectRecord> Shown(const ReviewSession& s) const {
-    std::vector<io::DefectRecord> out;
-    for (const io::DefectRecord& d : s.defects())
-      if (filter_.Matches(d)) out.push_back(d);
-    return out;
-  }
-
-  // Plans the shown defects on the wall's chimney (a cone through the fitted
-  // radii; an octagon's inradius is its fitted mean radius over the mean of
-  // sqrt(1 + x^2) along a panel, 1.028).
-  void PlanMission(ReviewSession& s) {
-    Missions& m = missions_;
-    const io::WallImageGrid& w = s.wall();
-    plan::ReinspectionOptions& o = m.options;
-    const double t = std::tan(M_PI / 8);
-    const double octagon = (t / 2 * std::sqrt(1 + t * t) + std::asinh(t) / 2) / t;
-    const double scale = m.octagonal ? 1 / octagon : 1.0;
-    o.chimney.section = m.octagonal ? io::ChimneySection::kOctagonal : io::ChimneySection::kRound;
-    o.chimney.height_m = w.v_max_m;
-    o.chimney.inradius_bottom_m = w.axis.RadiusAt(0) * scale;
-    o.chimney.inradius_top_m = w.axis.RadiusAt(w.v_max_m) * scale;
-    o.standoff_m = m.standoff_m;
-    o.safety_margin_m = m.margin_m;
-    o.speed_mps = m.speed_mps;
-    o.hover_s = m.hover_s;
-    double lat = 0, lon = 0, alt = 0;
-    char extra = 0;
-    if (std::sscanf(m.origin.c_str(), "%lf,%lf,%lf%c", &lat, &lon, &alt, &extra) != 3)
-      throw InputError("origin '" + m.origin + "': expected LAT,LON,ALT");
-    m.frame.origin = {lat, lon, alt};
-    m.frame.autopilot = m.ardupilot ? io::Autopilot::kArduPilot : io::Autopilot::kPx4;
-    m.plan.reset();
-    const std::vector<io::DefectRecord> shown = Shown(s);
-    if (shown.empty()) throw InputError("no defects to plan (the list's filter shows none)");
-    m.plan = plan::PlanReinspection(pipeline::DefectTargets(w, shown), o);
-  }
-
-  std::string ExportMission(const std::string& dir) {
-    if (!missions_.plan) throw InputError("plan the mission first");
-    const pipeline::ReinspectionFiles f =
-        pipeline::WriteReinspection(dir, *missions_.plan, missions_.options, missions_.frame);
-    Message("wrote " + f.plan + " and " + f.summary);
-    return f.plan;
-  }
-
-  // Uploads on a worker thread so the window stays live; `wait` (scripts)
-  // blocks until it is done and returns its result.
-  void UploadMission(bool wait) {
-    Missions& m = missions_;
-    if (!m.plan) throw InputError("plan the mission first");
-    if (m.uploading) throw InputError("an upload is running");
-    if (m.upload.joinable()) m.upload.join();
-    const io::Mission mission = plan::ReinspectionMission(*m.plan, m.options, m.frame);
-    m.uploading = true;
-    m.upload_fraction = 0;
-    m.upload = std::thread([this, mission, address = m.address] {
-      std::string result;
-      try {
-        io::UploadOptions u;
-        u.timeout = std::chrono::milliseconds(500);
-        u.retries = 3;
-        u.progress = [this](const Progress& p) {
-          if (p.total > 0)
-            missions_.upload_fraction = static_cast<double>(p.done) / static_cast<double>(p.total);
-          return true;
-        };
-        const auto link = io::OpenMavlinkLink(address);
-        const io::UploadSummary sum = io::UploadMission(mission, *link, u);
-        char text[160];
-        std::snprintf(text, sizeof text, "uploaded %zu items to %s in %.2f s (accepted)", sum.items,
-                      address.c_str(), sum.seconds);
-        result = text;
-      } catch (const std::exception& e) {
-        result = e.what();
-        if (result.rfind("upload", 0) != 0) result = "upload failed: " + result;
-      }
-      std::lock_guard<std::mutex> lock(missions_.result_mutex);
-      missions_.upload_result = result;
-      missions_.uploading = false;
-    });
-    if (wait) {
-      m.upload.join();
-      const std::string result = TakeUploadResult();
-      Message(result);
-      if (result.rfind("uploaded ", 0) != 0) throw Error(result);
-    }
-  }
-
-  std::string TakeUploadResult() {
-    std::lock_guard<std::mutex> lock(missions_.result_mutex);
-    std::string r;
-    std::swap(r, missions_.upload_result);
-    return r;
-  }
-
-  void MissionsPanel(ReviewSession& s) {
-    Missions& m = missions_;
-    ImGui::TextWrapped("Plans the defects the list shows.");
-    ImGui::Checkbox("octagonal section", &m.octagonal);
-    ImGui::SliderFloat("standoff m", &m.standoff_m, 0.5f, 3.0f);
-    ImGui::SliderFloat("margin m", &m.margin_m, 0.2f, 1.5f);
-    ImGui::SliderFloat("speed m/s", &m.speed_mps, 0.2f, 3.0f);
-    ImGui::SliderFloat("hover s", &m.hover_s, 0.0f, 30.0f);
-    ImGui::InputText("origin", &m.origin);
-    ImGui::Checkbox("ArduPilot (else PX4)", &m.ardupilot);
-    if (ImGui::Button("Plan")) Guarded([&] { PlanMission(s); });
-    if (m.plan) {
-      std::string order;
-      for (const plan::InspectionPose& p : m.plan->poses)
-        order += " " + std::to_string(p.defect_id);
-      ImGui::TextWrapped("order:%s; %.1f s of flight (%s%s)", order.c_str(), m.plan->flight_time_s,
-                         m.plan->method.c_str(), m.plan->optimal ? ", optimal" : "");
-      if (ImGui::Button("Export .plan"))
-        Guarded([&] {
-          ExportMission((fs::path(s.project_path()).parent_path() / "reinspection").string());
-        });
-      ImGui::InputText("vehicle", &m.address);
-      if (m.uploading) {
-        ImGui::ProgressBar(static_cast<float>(m.upload_fraction.load()));
-      } else if (ImGui::Button("Upload")) {
-        Guarded([&] { UploadMission(false); });
-      }
-    }
-    if (!m.uploading) {
-      const std::string result = TakeUploadResult();
-      if (!result.empty()) Message(result);
-    }
-  }
-
-  // Read from the database once a second, not every frame: a running dense
-  // job updates it meanwhile.
-  void Jobs(ReviewSession& s) {
-    if (jobs_read_ == Clock::time_point() || Clock::now() - jobs_read_ > std::chrono::seconds(1)) {
-      jobs_read_ = Clock::now();
-      Guarded([&] { jobs_ = s.db().Jobs(); });
-    }
-    for (const io::JobRecord& j : jobs_)
-      ImGui::Text("job %lld: %s %s", static_cast<long long>(j.id), j.kind.c_str(),
-                  j.status.c_str());
-  }
-
-  // --- script --------------------------------------------------------------
-  void LoadScript() {
-    std::ifstream in(o_.script);
-    if (!in) {
-      std::cerr << "flue-review: " << o_.script << ": cannot open the script\n";
-      exit_code_ = 2;
-      quit_ = true;
-      return;
-    }
-    std::string line;
-    while (std::getline(in, line)) script_.push_back(line);
-  }
-
-  void ScriptError(const std::string& text) {
-    std::cerr << "flue-review: " << o_.script << ":" << script_line_ << ": " << text << "\n";
-    exit_code_ = 2;
-    quit_ = true;
-  }
-
-  // Runs script lines until one needs frames drawn first.
-  void RunScript() {
-    while (wait_frames_ == 0 && bench_frames_left_ == 0 && screenshot_.empty() &&
-           script_line_ < script_.size() && !quit_) {
-      const std::string line = script_[script_line_++];
-      std::istringstream in(line);
-      std::string command;
-      if (!(in >> command) || command[0] == '#') continue;
-      try {
-        Execute(command, in);
-      } catch (const std::exception& e) {
-        ScriptError(e.what());
-      }
-    }
-  }
-
-  template <typename T>
-  static T Read(std::istringstream& in, const char* what) {
-    T v{};
-    if (!(in >> v)) throw InputError(std::string("expected ") + what);
-    return v;
-  }
-
-  ReviewSession& Session() {
-    if (!session_) throw InputError("no project is open (" + open_error_ + ")");
-    return *session_;
-  }
-
-  void Execute(const std::string& command, std::istringstream& in) {
-    if (command == "quit") {
-      quit_ = true;
-    } else if (command == "frames") {
-      wait_frames_ = Read<int>(in, "a frame count");
-    } else if (command == "screenshot") {
-      screenshot_ = Read<std::string>(in, "a PNG path");
-    } else if (command == "expect-open") {
-      if (!session_) throw InputError("the project did not open: " + open_error_);
-    } else if (command == "fit") {
-      Session().view.Fit({Session().wall().width_px, Session().wall().height_px});
-    } else if (command == "view") {  // view U V MM_PER_SCREEN_PX: centre and scale
-      const double u = Read<double>(in, "u in metres"), v = Read<double>(in, "v in metres");
-      const double mm = Read<double>(in, "mm per screen pixel");
-      ReviewSession& s = Session();
-      s.view.centre = s.wall().ImageAt({u, v});
-      s.view.zoom = s.wall().mm_per_px / mm;
-    } else if (command == "pan") {
-      const double dx = Read<double>(in, "dx"), dy = Read<double>(in, "dy");
-      Session().view.Pan({dx, dy});
-    } else if (command == "zoom") {
-      const double f = Read<double>(in, "a factor");
-      ReviewSession& s = Session();
-      s.view.ZoomAbout(s.view.screen_px / 2, f);
-    } else if (command == "layer") {
-      const std::string name = Read<std::string>(in, "colour or deviation");
-      const float opacity = Read<float>(in, "an opacity 0..1");
-      if (name == "colour")
-        Session().colour_opacity = opacity;
-      else if (name == "deviation")
-        Session().deviation_opacity = opacity;
-      else
-        throw InputError("layer '" + name + "': expected colour or deviation");
-    } else if (command == "grid") {
-      Session().show_grid = Read<std::string>(in, "on or off") == "on";
-    } else if (command == "mode") {
-      const std::string m = Read<std::string>(in, "pan, point or box");
-      Session().mode = m == "point" ? MarkMode::kPoint
-                       : m == "box" ? MarkMode::kBox
-                                    : MarkMode::kPan;
-      if (m != "pan" && m != "point" && m != "box")
-        throw InputError("mode '" + m + "': expected pan, point or box");
-    } else if (command == "category") {
-      Session().form.category = Read<std::string>(in, "a category");
-    } else if (command == "severity") {
-      Session().form.severity = Read<int>(in, "a severity");
-    } else if (command == "note") {
-      std::string rest;
-      std::getline(in >> std::ws, rest);
-      Session().form.note = rest;
-    } else if (command == "click") {  // screen pixels, as the mouse
-      const double x = Read<double>(in, "x"), y = Read<double>(in, "y");
-      Session().Click({x, y});
-    } else if (command == "drag") {
-      const double x0 = Read<double>(in, "x0"), y0 = Read<double>(in, "y0");
-      const double x1 = Read<double>(in, "x1"), y1 = Read<double>(in, "y1");
-      ReviewSession& s = Session();
-      if (s.mode == MarkMode::kBox)
-        s.Box({x0, y0}, {x1, y1});
-      else
-        s.view.Pan({x1 - x0, y1 - y0});
-    } else if (command == "inspect") {
-      const double x = Read<double>(in, "x"), y = Read<double>(in, "y");
-      ReviewSession& s = Session();
-      std::cout << s.Inspect(s.view.ImageAt({x, y})).size() << " image(s) saw it\n";
-    } else if (command == "choose-image") {
-      shown_view_ = Read<std::size_t>(in, "an index");
-      Session().ChooseView(shown_view_);
-    } else if (command == "select") {
-      Session().SelectDefect(Read<std::int64_t>(in, "a defect id"));
-    } else if (command == "remove") {
-      Session().RemoveSelected();
-    } else if (command == "undo") {
-      if (!Session().Undo()) throw InputError("nothing to undo");
-    } else if (command == "view3d") {
-      view3d_ = Read<std::string>(in, "on or off") == "on";
-      if (view3d_) EnsureScene();
-    } else if (command == "orbit") {  // orbit YAW PITCH DISTANCE (deg, deg, m)
-      Session();
-      EnsureScene();
-      orbit_.yaw_deg = Read<double>(in, "yaw in degrees");
-      orbit_.pitch_deg = Read<double>(in, "pitch in degrees");
-      orbit_.distance_m = Read<double>(in, "distance in metres");
-    } else if (command == "plan") {
-      PlanMission(Session());
-      std::string order;
-      for (const plan::InspectionPose& p : missions_.plan->poses)
-        order += " " + std::to_string(p.defect_id);
-      std::printf("reinspection order:%s, %.1f s of flight\n", order.c_str(),
-                  missions_.plan->flight_time_s);
-    } else if (command == "octagonal") {
-      missions_.octagonal = Read<std::string>(in, "on or off") == "on";
-    } else if (command == "export-plan") {
-      ExportMission(Read<std::string>(in, "a folder"));
-    } else if (command == "upload") {
-      missions_.address = Read<std::string>(in, "udp:HOST:PORT");
-      UploadMission(true);
-    } else if (command == "bench-pan") {  // bench-pan FRAMES DX DY
-      bench_frames_left_ = Read<int>(in, "a frame count");
-      bench_frames_ = bench_frames_left_;
-      bench_step_ = {Read<double>(in, "dx"), Read<double>(in, "dy")};
-      bench_times_.clear();
-      bench_loads_ = cache_.loads();
-    } else {
-      throw InputError("unknown command '" + command + "'");
-    }
-  }
-
-  void BenchFrame(Clock::time_point start) {
-    renderer_->Finish();
-    bench_times_.push_back(std::chrono::duration<double>(Clock::now() - start).count());
-    if (--bench_frames_left_ > 0) return;
-    std::vector<double> t = bench_times_;
-    std::sort(t.begin(), t.end());
-    double sum = 0;
-    for (const double x : t) sum += x;
-    const double mean = sum / static_cast<double>(t.size());
-    std::printf(
-        "pan: %d frames, %.1f frames/s (mean %.1f ms, median %.1f ms, worst %.1f ms), %zu tiles "
-        "loaded, %zu cached, peak RSS %.0f MB\n",
-        bench_frames_, 1 / mean, 1000 * mean, 1000 * t[t.size() / 2], 1000 * t.back(),
-        cache_.loads() - bench_loads_, cache_.size(), PeakRssMb());
-    std::fflush(stdout);
-  }
-
-  void WriteScreenshot(int width, int height) {
-    if (!cv::imwrite(screenshot_, renderer_->ReadPixels(width, height)))
-      Message(screenshot_ + ": cannot write the screenshot");
-    screenshot_.clear();
-  }
-
-  Options o_;
-  Platform* platform_ = nullptr;
-  std::unique_ptr<GuiRenderer> renderer_;  // before everything that holds GL objects
-  std::unique_ptr<ReviewSession> session_;
-  std::string open_error_, reopen_path_;
-  TileCache cache_;
-  std::set<std::string> reported_missing_;
-  std::vector<std::string> messages_;
-  std::optional<Eigen::Vector2d> drag_start_, cursor_;
-  std::vector<io::JobRecord> jobs_;
-  Clock::time_point jobs_read_;
-  io::DefectFilter filter_;  // what the defect list shows, and the missions panel plans
-  std::string edit_note_;
-  std::size_t shown_view_ = 0;
-  std::string shown_path_;
-  Texture shown_image_;
-  double shown_scale_ = 1;
-  // 3D view
-  bool view3d_ = false;
-  OrbitCamera orbit_;
-  std::unique_ptr<Scene3d> scene_;
-  bool scene_loaded_ = false;                // tried: scene_ set, or the reason in messages
-  std::vector<Eigen::Vector3d> trajectory_;  // every 10th camera position, world
-  // missions
-  struct Missions {
-    bool octagonal = false;
-    float standoff_m = 1.5f, margin_m = 0.6f, speed_mps = 1.0f, hover_s = 5.0f;
-    std::string origin = "51.4865,7.0434,0";  // LAT,LON,ALT of the floor centre
-    bool ardupilot = false;
-    std::string address = "udp:127.0.0.1:14550";
-    std::optional<plan::ReinspectionPlan> plan;
-    plan::ReinspectionOptions options;
-    plan::MissionFrame frame;
-    std::thread upload;
-    std::atomic<bool> uploading{false};
-    std::atomic<double> upload_fraction{0};
-    std::mutex result_mutex;
-    std::string upload_result;  // set by the upload thread
-  } missions_;
-  // script
-  std::vector<std::string> script_;
-  std::size_t script_line_ = 0;
-  int wait_frames_ = 0;
-  std::string screenshot_;
-  bool quit_ = false;
-  int exit_code_ = 0;
-  int bench_frames_ = 0, bench_frames_left_ = 0;
-  Eigen::Vector2d bench_step_{0, 0};
-  std::vector<double> bench_times_;
-  std::size_t bench_loads_ = 0;
-};
 
 }  // namespace
-}  // namespace flue::review
 
-int main(int argc, char** argv) {
-  flue::review::Options o;
-  CLI::App cli(
-      "flue-review: review an unwrapped chimney wall, mark defects and see the images that saw "
-      "them. Defects are saved in the project's database as they are made.\n\nMouse: drag pans "
-      "(middle button always), wheel zooms, left click marks in point mode or selects, drag in "
-      "box mode marks a box, right click lists the source images. Keys: Ctrl+Z undo, Del "
-      "removes the selected defect, F fits the wall.",
-      "flue-review");
-  cli.add_option("PROJECT", o.project, "Project database (`flue project DB --wall DIR ...`)")
-      ->required();
-  cli.add_option("--script", o.script,
-                 "Replay a session: one command per line (view U V MM_PER_PX, pan DX DY, zoom F, "
-                 "layer colour|deviation OPACITY, mode pan|point|box, category C, severity N, "
-                 "note TEXT, click X Y, drag X0 Y0 X1 Y1, inspect X Y, choose-image K, select ID, "
-                 "remove, undo, view3d on|off, orbit YAW PITCH DIST, octagonal on|off, plan, "
-                 "export-plan DIR, upload udp:HOST:PORT, frames N, "
-                 "screenshot FILE.png, bench-pan FRAMES DX DY, quit)");
-  std::string size = "1280x800";
-  cli.add_option("--size", size, "Window size WIDTHxHEIGHT")->capture_default_str();
-  cli.add_option("--cache-tiles", o.cache_tiles, "Tile textures kept")->capture_default_str();
-  cli.add_flag("--offscreen", o.offscreen,
-               "With --script: render headless on OSMesa, no display needed (batch mode)");
-  CLI11_PARSE(cli, argc, argv);
-  if (std::sscanf(size.c_str(), "%dx%d", &o.width, &o.height) != 2 || o.width <= 0 ||
-      o.height <= 0) {
-    std::cerr << "flue-review: --size '" << size << "': expected WIDTHxHEIGHT\n";
-    return 2;
-  }
+App::App(AppOptions options) : o_(std::move(options)), cache_(o_.cache_tiles) { Open(o_.project); }
 
-  if (o.offscreen && o.script.empty()) {
-    std::cerr << "flue-review: --offscreen needs --script (there is no one to click)\n";
-    return 2;
+int App::Run(Platform& platform) {
+  platform_ = &platform;
+  renderer_ = std::make_unique<GuiRenderer>(
+      [&platform](const char* name) { return platform.ProcAddress(name); });
+  cache_.set_renderer(renderer_.get());
+  const Eigen::Vector2i size = platform.FramebufferSize();
+  std::unique_ptr<GuiRenderer::Offscreen> target;
+  if (platform.headless())
+    target = std::make_unique<GuiRenderer::Offscreen>(*renderer_, size.x(), size.y());
+  if (!o_.script.empty()) {
+    try {
+      script_.emplace(o_.script);
+    } catch (const InputError& e) {
+      StopScript(e.what());
+    }
   }
-  IMGUI_CHECKVERSION();
-  ImGui::CreateContext();
-  ImGui::GetIO().IniFilename = nullptr;  // no imgui.ini next to the user's files
-  ImGui::StyleColorsDark();
-  int rc = 0;
-  try {
-    std::unique_ptr<flue::review::Platform> platform;
-    if (o.offscreen)
-      platform = std::make_unique<flue::review::OffscreenPlatform>(o.width, o.height);
-    else  // scripts and benchmarks run unthrottled
-      platform =
-          std::make_unique<flue::review::WindowPlatform>(o.width, o.height, o.script.empty());
-    flue::review::App app(o);
-    rc = app.Run(*platform);
-  } catch (const std::exception& e) {
-    std::cerr << "flue-review: " << e.what() << "\n";
-    rc = 1;
+  while (!platform.ShouldClose() && !quit_) {
+    platform.NewFrame();
+    const auto frame_start = Clock::now();
+    RunScript();
+    if (quit_) break;
+    if (platform.headless() && !ScriptHasMore()) {
+      std::cerr << "flue-review: the script ended without quit; headless, so stopping\n";
+      break;
+    }
+    Frame(platform);
+    if (bench_frames_left_ > 0) BenchFrame(frame_start);
+    if (wait_frames_ > 0) --wait_frames_;
   }
-  ImGui::DestroyContext();
-  return rc;
+  // GL objects go while the context lives.
+  target.reset();
+  ReleaseTexture(renderer_.get(), shown_image_);
+  scene_.reset();
+  cache_.Clear();
+  return exit_code_;
 }
+
+void App::Frame(Platform& platform) {
+  ImGui::NewFrame();
+  const ImVec2 display = ImGui::GetIO().DisplaySize;
+  if (session_) session_->view.screen_px = {display.x, display.y};
+  if (bench_frames_left_ > 0 && session_) session_->view.Pan(bench_step_);
+  HandleInput();
+  DrawWall();
+  DrawPanels();
+  ImGui::Render();
+  const Eigen::Vector2i fb = platform.FramebufferSize();
+  renderer_->Clear(fb.x(), fb.y());
+  if (view3d_ && scene_)
+    messages_.Guarded([&] {
+      scene_->Draw(orbit_.ClipFromWorld(static_cast<double>(fb.x()) / std::max(1, fb.y())), fb.x(),
+                   fb.y());
+    });
+  renderer_->Render(ImGui::GetDrawData(), fb.x(), fb.y());
+  if (!screenshot_.empty()) WriteScreenshot(fb.x(), fb.y());
+  platform.Present();
+}
+
+void App::Open(const std::string& path) {
+  try {
+    session_ = std::make_unique<ReviewSession>(path);
+    if (!session_->FlightProblem().empty()) messages_.Add(session_->FlightProblem());
+  } catch (const std::exception& e) {
+    session_.reset();
+    open_error_ = e.what();
+    std::cerr << "flue-review: " << open_error_ << "\n";
+    exit_code_ = 2;
+  }
+}
+
+void App::HandleInput() {
+  if (!session_) return;
+  ImGuiIO& io = ImGui::GetIO();
+  ReviewSession& s = *session_;
+  const Eigen::Vector2d mouse(io.MousePos.x, io.MousePos.y);
+  if (view3d_) {  // orbit: drag turns, wheel moves in and out
+    if (!io.WantCaptureMouse) {
+      if (ImGui::IsMouseDragging(ImGuiMouseButton_Left)) {
+        orbit_.yaw_deg -= 0.3 * io.MouseDelta.x;
+        orbit_.pitch_deg = std::clamp(orbit_.pitch_deg + 0.3 * io.MouseDelta.y, -89.0, 89.0);
+      }
+      if (io.MouseWheel != 0) orbit_.distance_m *= std::pow(0.85, io.MouseWheel);
+    }
+    return;
+  }
+  if (!io.WantCaptureMouse) {
+    if (io.MouseWheel != 0) s.view.ZoomAbout(mouse, std::pow(1.25, io.MouseWheel));
+    const bool pan_drag =
+        ImGui::IsMouseDragging(ImGuiMouseButton_Middle) ||
+        (s.mode == MarkMode::kPan && ImGui::IsMouseDragging(ImGuiMouseButton_Left));
+    if (pan_drag) s.view.Pan({io.MouseDelta.x, io.MouseDelta.y});
+    if (ImGui::IsMouseClicked(ImGuiMouseButton_Left)) drag_start_ = mouse;
+    if (ImGui::IsMouseReleased(ImGuiMouseButton_Left) && drag_start_) {
+      const bool moved = (mouse - *drag_start_).norm() > 3;
+      if (s.mode == MarkMode::kBox && moved)
+        messages_.Guarded([&] { s.Box(*drag_start_, mouse); });
+      else if (!moved)
+        messages_.Guarded([&] { s.Click(mouse); });
+      drag_start_.reset();
+    }
+    if (ImGui::IsMouseClicked(ImGuiMouseButton_Right))
+      messages_.Guarded([&] { s.Inspect(s.view.ImageAt(mouse)); });
+    if (ImGui::IsMousePosValid()) cursor_ = mouse;
+  } else {
+    cursor_.reset();
+  }
+  if (!io.WantCaptureKeyboard) {
+    if (io.KeyCtrl && ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Z)))
+      messages_.Guarded([&] { s.Undo(); });
+    if (ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Delete)))
+      messages_.Guarded([&] { s.RemoveSelected(); });
+    if (ImGui::IsKeyPressed(GLFW_KEY_F)) s.view.Fit({s.wall().width_px, s.wall().height_px});
+  }
+}
+
+void App::DrawLayer(ImDrawList* draw, const io::DeepZoomInfo& dzi, float opacity, int& budget) {
+  if (opacity <= 0) return;
+  const ImU32 tint = IM_COL32(255, 255, 255, static_cast<int>(255 * opacity));
+  const ReviewSession& s = *session_;
+  const int fine = LevelFor(dzi, s.view.zoom);
+  const std::vector<TileDraw> tiles = VisibleTiles(dzi, s.view, fine);
+  // The fine tiles, loading at most `budget` per frame so that a pan never
+  // stalls on decoding.
+  std::vector<const Texture*> textures(tiles.size());
+  bool complete = true;
+  for (std::size_t i = 0; i < tiles.size(); ++i) {
+    const std::string path = dzi.TilePath(fine, tiles[i].key.col, tiles[i].key.row);
+    const std::size_t before = cache_.loads();
+    textures[i] = cache_.Get(path, budget > 0 || !screenshot_.empty());
+    budget -= static_cast<int>(cache_.loads() - before);
+    complete = complete && (textures[i] != nullptr || cache_.IsMissing(path));
+  }
+  // Where fine tiles are still loading, an eighth of the resolution under
+  // them (1/64 of the tiles, always loaded).
+  if (!complete && fine >= 3)
+    for (const TileDraw& t : VisibleTiles(dzi, s.view, fine - 3))
+      if (const Texture* tex = cache_.Get(dzi.TilePath(t.key.level, t.key.col, t.key.row), true))
+        DrawTile(draw, *tex, t, tint);
+  for (std::size_t i = 0; i < tiles.size(); ++i) {
+    if (textures[i] != nullptr) {
+      DrawTile(draw, *textures[i], tiles[i], tint);
+      continue;
+    }
+    const std::string path = dzi.TilePath(fine, tiles[i].key.col, tiles[i].key.row);
+    if (!cache_.IsMissing(path)) continue;
+    const ImVec2 a = Im(s.view.ScreenAt(tiles[i].image_rect.min()));
+    const ImVec2 b = Im(s.view.ScreenAt(tiles[i].image_rect.max()));
+    draw->AddRectFilled(a, b, IM_COL32(90, 90, 90, 255));
+    draw->AddLine(a, b, IM_COL32(160, 60, 60, 255));
+    if (reported_missing_.insert(path).second) messages_.Add("missing tile: " + path);
+  }
+}
+
+void App::DrawTile(ImDrawList* draw, const Texture& tex, const TileDraw& t, ImU32 tint) const {
+  const Viewport& view = session_->view;
+  draw->AddImage(reinterpret_cast<ImTextureID>(static_cast<std::intptr_t>(tex.id)),
+                 Im(view.ScreenAt(t.image_rect.min())), Im(view.ScreenAt(t.image_rect.max())),
+                 {0, 0}, {1, 1}, tint);
+}
+
+// Loads the project's mesh into the 3D view once; false (and a message)
+// when there is none or it cannot be read.
+bool App::EnsureScene() {
+  if (scene_loaded_) return scene_ != nullptr;
+  scene_loaded_ = true;
+  ReviewSession& s = *session_;
+  orbit_.Frame(s.wall());
+  if (s.flight() != nullptr) {
+    const io::Dataset& f = *s.flight();
+    const Eigen::Isometry3d body_from_cam = f.cameras[0].calibration.cam_from_body.inverse();
+    for (std::size_t i = 0; i < f.cameras[0].frames.size(); i += 10) {
+      const io::PoseSample p = f.BodyPoseAtFrame(0, i);
+      if (p.status == io::PoseLookup::kOk)
+        trajectory_.push_back((p.world_from_body * body_from_cam).translation());
+    }
+  }
+  if (s.mesh_path().empty()) {
+    messages_.Add(
+        "the project names no mesh (`flue project DB --mesh FILE`): the 3D view shows "
+        "defects and paths only");
+  } else {
+    try {
+      double edge_m = 0;
+      const io::Mesh mesh = io::ReadMeshFile(s.mesh_path());
+      const io::Mesh preview = PreviewMesh(mesh, 400000, &edge_m);
+      auto scene = std::make_unique<Scene3d>(
+          [this](const char* name) { return platform_->ProcAddress(name); });
+      scene->SetMesh(preview);
+      scene_ = std::move(scene);
+      char text[200];
+      if (edge_m > 0)
+        std::snprintf(text, sizeof text,
+                      "3D view: %zu of %zu faces (quadric decimation, mean edge %.0f mm)",
+                      preview.faces.size(), mesh.faces.size(), edge_m * 1000);
+      else
+        std::snprintf(text, sizeof text, "3D view: all %zu faces", mesh.faces.size());
+      messages_.Add(text);
+    } catch (const std::exception& e) {
+      messages_.Add(std::string("3D view: ") + e.what());
+    }
+  }
+  return scene_ != nullptr;
+}
+
+void App::DrawWall() {
+  ImDrawList* draw = ImGui::GetBackgroundDrawList();
+  if (!session_) return;
+  if (view3d_) {
+    EnsureScene();
+    Draw3dOverlay(draw, *session_, orbit_, trajectory_, missions_.plan());
+    return;
+  }
+  int budget = o_.loads_per_frame;
+  if (session_->colour()) DrawLayer(draw, *session_->colour(), session_->colour_opacity, budget);
+  if (session_->deviation())
+    DrawLayer(draw, *session_->deviation(), session_->deviation_opacity, budget);
+  if (session_->show_grid) DrawGrid(draw, *session_);
+  DrawDefects(draw, *session_, missions_.plan());
+  if (drag_start_ && session_->mode == MarkMode::kBox && cursor_)  // the box being dragged
+    draw->AddRect(Im(*drag_start_), Im(*cursor_), SeverityColour(session_->form.severity), 0, 0,
+                  1.5f);
+}
+
+void App::DrawPanels() {
+  if (!session_) {
+    ImGui::SetNextWindowPos({20, 20}, ImGuiCond_Always);
+    ImGui::Begin("flue-review", nullptr, ImGuiWindowFlags_AlwaysAutoResize);
+    ImGui::TextColored({1, 0.4f, 0.4f, 1}, "Cannot open the project:");
+    ImGui::TextWrapped("%s", open_error_.c_str());
+    ImGui::InputText("project", &reopen_path_);
+    if (ImGui::Button("Open")) Open(reopen_path_);
+    ImGui::End();
+    return;
+  }
+  ReviewSession& s = *session_;
+  const io::WallImageGrid& w = s.wall();
+  // Status bar: the cursor's place on the wall.
+  ImGui::SetNextWindowPos({0, 0}, ImGuiCond_Always);
+  ImGui::SetNextWindowSize({static_cast<float>(s.view.screen_px.x()), 0}, ImGuiCond_Always);
+  ImGui::Begin("status", nullptr,
+               ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_NoInputs |
+                   ImGuiWindowFlags_NoBackground | ImGuiWindowFlags_NoSavedSettings);
+  if (cursor_) {
+    const Eigen::Vector2d uv = w.UvAt(s.view.ImageAt(*cursor_));
+    ImGui::Text("u %.3f m   v %.3f m   theta %.1f deg   height %.3f m   %.2f mm/screen px", uv.x(),
+                uv.y(), w.ThetaDeg(uv), uv.y(), w.mm_per_px / s.view.zoom);
+  } else {
+    ImGui::Text("%s   %.2f mm/screen px", s.project_path().c_str(), w.mm_per_px / s.view.zoom);
+  }
+  ImGui::End();
+
+  ImGui::SetNextWindowPos({static_cast<float>(s.view.screen_px.x()) - 340, 30},
+                          ImGuiCond_FirstUseEver);
+  ImGui::SetNextWindowSize({330, static_cast<float>(s.view.screen_px.y()) - 40},
+                           ImGuiCond_FirstUseEver);
+  ImGui::Begin("Review");
+  if (ImGui::CollapsingHeader("Layers", ImGuiTreeNodeFlags_DefaultOpen)) {
+    if (s.colour()) ImGui::SliderFloat("colour", &s.colour_opacity, 0, 1);
+    if (s.deviation()) {
+      ImGui::SliderFloat("deviation", &s.deviation_opacity, 0, 1);
+      ImGui::Text("deviation: +-%.0f mm, + deeper", w.deviation_range_mm);
+    }
+    ImGui::Checkbox("height grid", &s.show_grid);
+    ImGui::SameLine();
+    ImGui::Checkbox("3D view", &view3d_);
+    if (ImGui::Button("Fit (F)")) s.view.Fit({w.width_px, w.height_px});
+  }
+  if (ImGui::CollapsingHeader("Mark", ImGuiTreeNodeFlags_DefaultOpen)) {
+    int mode = static_cast<int>(s.mode);
+    ImGui::RadioButton("pan", &mode, 0);
+    ImGui::SameLine();
+    ImGui::RadioButton("point", &mode, 1);
+    ImGui::SameLine();
+    ImGui::RadioButton("box", &mode, 2);
+    s.mode = static_cast<MarkMode>(mode);
+    CategoryCombo("category", s.form.category);
+    ImGui::SliderInt("severity", &s.form.severity, 1, io::kMaxSeverity);
+    ImGui::InputText("note", &s.form.note);
+    if (ImGui::Button("Undo (Ctrl+Z)")) messages_.Guarded([&] { s.Undo(); });
+    ImGui::SameLine();
+    ImGui::Text("%zu step(s)", s.UndoDepth());
+  }
+  if (ImGui::CollapsingHeader("Defects", ImGuiTreeNodeFlags_DefaultOpen)) DefectList(s);
+  if (ImGui::CollapsingHeader("Source images", ImGuiTreeNodeFlags_DefaultOpen)) SourceImages(s);
+  if (ImGui::CollapsingHeader("Reinspection mission")) missions_.Draw(s, filter_);
+  if (ImGui::CollapsingHeader("Jobs")) Jobs(s);
+  if (!messages_.recent().empty() &&
+      ImGui::CollapsingHeader("Messages", ImGuiTreeNodeFlags_DefaultOpen))
+    for (const std::string& m : messages_.recent()) ImGui::TextWrapped("%s", m.c_str());
+  ImGui::End();
+}
+
+void App::DefectList(ReviewSession& s) {
+  ImGui::SetNextItemWidth(140);
+  std::string& category = filter_.category;
+  if (ImGui::BeginCombo("##filter", category.empty() ? "all categories" : category.c_str())) {
+    if (ImGui::Selectable("all categories", category.empty())) category.clear();
+    for (const std::string& c : io::DefectCategories())
+      if (ImGui::Selectable(c.c_str(), c == category)) category = c;
+    ImGui::EndCombo();
+  }
+  ImGui::SameLine();
+  ImGui::SetNextItemWidth(100);
+  ImGui::SliderInt("min sev", &filter_.min_severity, 1, io::kMaxSeverity);
+  ImGui::BeginChild("defects", {0, 140}, true);
+  for (const io::DefectRecord& d : s.defects()) {
+    if (!filter_.Matches(d)) continue;
+    char text[256];
+    std::snprintf(text, sizeof text, "%lld  %s  sev %d  %.2f, %.2f m  %s",
+                  static_cast<long long>(d.id), d.category.c_str(), d.severity, d.u_m, d.v_m,
+                  d.note.c_str());
+    if (ImGui::Selectable(text, s.selected == d.id))
+      messages_.Guarded([&] { s.SelectDefect(d.id); });
+  }
+  ImGui::EndChild();
+  if (s.selected) {
+    const auto it = std::find_if(s.defects().begin(), s.defects().end(),
+                                 [&](const io::DefectRecord& d) { return d.id == *s.selected; });
+    if (it != s.defects().end()) {
+      io::DefectRecord edit = *it;
+      bool changed = false;
+      std::string category = edit.category;
+      CategoryCombo("##edit category", category);
+      changed |= category != edit.category;
+      edit.category = category;
+      changed |= ImGui::SliderInt("##edit severity", &edit.severity, 1, io::kMaxSeverity);
+      ImGui::InputText("##edit note", &edit_note_);
+      if (ImGui::IsItemDeactivatedAfterEdit()) {
+        edit.note = edit_note_;
+        changed = true;
+      } else if (!ImGui::IsItemActive()) {
+        edit_note_ = edit.note;
+      }
+      if (changed) messages_.Guarded([&] { s.UpdateSelected(edit); });
+      if (ImGui::Button("Remove (Del)")) messages_.Guarded([&] { s.RemoveSelected(); });
+      if (!edit.image.empty()) ImGui::TextWrapped("inspection view: %s", edit.image.c_str());
+    }
+  }
+}
+
+void App::SourceImages(ReviewSession& s) {
+  if (s.flight() == nullptr) {
+    ImGui::TextWrapped("%s", s.FlightProblem().c_str());
+    return;
+  }
+  if (s.views().empty()) {
+    ImGui::TextWrapped(s.inspected() ? "No image saw this point."
+                                     : "Right-click the wall (or select a defect) for the "
+                                       "images that saw it.");
+    return;
+  }
+  for (std::size_t k = 0; k < s.views().size(); ++k) {
+    const SourceView& v = s.views()[k];
+    char text[200];
+    std::snprintf(text, sizeof text, "%s frame %zu  %.1f deg  %.2f m",
+                  s.flight()->cameras[v.camera].calibration.name.c_str(), v.frame, v.angle_deg,
+                  v.distance_m);
+    if (ImGui::Selectable(text, shown_view_ == k)) shown_view_ = k;
+  }
+  if (shown_view_ >= s.views().size()) shown_view_ = 0;
+  const SourceView& v = s.views()[shown_view_];
+  if (shown_path_ != v.path) {
+    ReleaseTexture(renderer_.get(), shown_image_);
+    shown_path_ = v.path;
+    cv::Mat image = cv::imread(v.path, cv::IMREAD_COLOR);
+    if (image.empty()) {
+      messages_.Add(v.path + ": cannot read the image");
+    } else {
+      shown_scale_ = std::min(1.0, 310.0 / image.cols);
+      cv::resize(image, image, {}, shown_scale_, shown_scale_, cv::INTER_AREA);
+      shown_image_ = UploadTexture(*renderer_, image);
+    }
+  }
+  if (shown_image_.id != 0) {
+    const ImVec2 origin = ImGui::GetCursorScreenPos();
+    ImGui::Image(reinterpret_cast<ImTextureID>(static_cast<std::intptr_t>(shown_image_.id)),
+                 {static_cast<float>(shown_image_.width), static_cast<float>(shown_image_.height)});
+    const ImVec2 p{origin.x + static_cast<float>(v.pixel.x() * shown_scale_),
+                   origin.y + static_cast<float>(v.pixel.y() * shown_scale_)};
+    ImGui::GetWindowDrawList()->AddCircle(p, 8, kSelectedColour, 0, 2);
+  }
+  ImGui::TextWrapped("%s", v.path.c_str());
+  if (s.selected && ImGui::Button("Use as inspection view"))
+    messages_.Guarded([&] { s.ChooseView(shown_view_); });
+}
+
+// Read from the database once a second, not every frame: a running dense
+// job updates it meanwhile.
+void App::Jobs(ReviewSession& s) {
+  if (jobs_read_ == Clock::time_point() || Clock::now() - jobs_read_ > std::chrono::seconds(1)) {
+    jobs_read_ = Clock::now();
+    messages_.Guarded([&] { jobs_ = s.db().Jobs(); });
+  }
+  for (const io::JobRecord& j : jobs_)
+    ImGui::Text("job %lld: %s %s", static_cast<long long>(j.id), j.kind.c_str(), j.status.c_str());
+}
+
+}  // namespace flue::review

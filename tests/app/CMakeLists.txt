@@ -6,7 +6,7 @@ target_compile_definitions(flue_cli_tests PRIVATE FLUE_BINARY="$<TARGET_FILE:flu
 add_dependencies(flue_cli_tests flue)
 
 # The review GUI's logic without a display.
-flue_test(flue_review_tests review_model_test.cc)
+flue_test(flue_review_tests review_model_test.cc review_script_test.cc)
 target_link_libraries(flue_review_tests PRIVATE flue_review nlohmann_json::nlohmann_json)
 
 # flue-review itself under Xvfb: scripted sessions, screenshots, bad input.

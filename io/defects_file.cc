@@ -19,7 +19,7 @@ DefectsFile ReadDefectsFile(const std::string& path) {
   DefectsFile file;
   try {
     const nlohmann::json json = nlohmann::json::parse(ReadTextFile(path));
-    file.frame = json.value("frame", "");
+    if (json.contains("frame") && json["frame"].is_string()) file.frame = json["frame"];
     for (const nlohmann::json& d : json.at("defects")) {
       DefectEntry e;
       e.id = d.at("id").get<std::int64_t>();

@@ -5,6 +5,7 @@
 #include <fstream>
 
 #include "io/error.h"
+#include "io/text_lines.h"
 
 namespace flue::io {
 namespace {
@@ -27,8 +28,7 @@ MeshFormat MeshFileFormat(const std::string& path) {
   if (!in) throw InputError(path + ": cannot open the mesh");
   std::string magic;
   std::getline(in, magic);
-  if (!magic.empty() && magic.back() == '\r') magic.pop_back();
-  if (magic == "ply") return MeshFormat::kPly;
+  if (Trim(magic) == "ply") return MeshFormat::kPly;  // as the PLY reader takes it
   std::string extension = std::filesystem::path(path).extension().string();
   for (char& c : extension) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   if (extension == ".obj") return MeshFormat::kObj;

@@ -1,3 +1,6 @@
+// flue dense beyond one machine: the bands' workspaces and their merge
+// (declared in dense_job.h; docs/dense_cluster.md).
+
 #include <cmath>
 #include <filesystem>
 #include <limits>
@@ -8,9 +11,6 @@
 #include "io/json_file.h"
 #include "io/mesh.h"
 #include "pipeline/dense_job.h"
-
-// flue dense beyond one machine: the bands' workspaces and their merge
-// (dense_job.h; docs/dense_cluster.md).
 
 namespace flue::pipeline {
 namespace fs = std::filesystem;

@@ -1,3 +1,9 @@
+// The dense job's stages (dense_job.h) as one class: they share the
+// workspace, its state file and the checks between stages, which a reader
+// follows best in order in one file (about 590 lines); the export, the bands'
+// merge and the CPU stereo live beside it (dense_export, dense_bands,
+// reconstruction/dense_fusion).
+
 #include "pipeline/dense_job.h"
 
 #include <algorithm>

@@ -46,6 +46,8 @@ struct FastJobSummary {
   std::size_t mesh_vertices = 0, mesh_faces = 0, textured_faces = 0;
   int atlas_width_px = 0, atlas_height_px = 0;
   std::optional<double> onboard_ate_m, refined_ate_m;  // with a true trajectory
+  // The texture's choice and atlas; the whole job (map, mesh, texture; with
+  // RunFastJob until the files are written, loading the flight not counted).
   double seconds_texture = 0, seconds_total = 0;
 };
 

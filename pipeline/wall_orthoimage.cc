@@ -359,50 +359,67 @@ WallOrthoimageSummary RenderWallOrthoimage(const io::MeshBlocks& mesh, const std
   summary.seconds_render = SecondsSince(render_start);
   summary.seconds_total = SecondsSince(start);
 
-  io::WallImageGrid grid_file;
-  grid_file.axis = summary.axis;
-  grid_file.mm_per_px = summary.mm_per_px;
-  grid_file.width_px = image.width_px;
-  grid_file.height_px = image.height_px;
-  grid_file.u_min_m = image.u_min_m;
-  grid_file.v_min_m = v_min;
-  grid_file.v_max_m = image.v_max_m;
-  grid_file.deviation_range_mm = o.range_mm;
+  io::WallImageGrid& wall = summary.grid;
+  wall.folder = out_dir;
+  wall.axis = summary.axis;
+  wall.mm_per_px = summary.mm_per_px;
+  wall.width_px = image.width_px;
+  wall.height_px = image.height_px;
+  wall.u_min_m = image.u_min_m;
+  wall.v_min_m = v_min;
+  wall.v_max_m = image.v_max_m;
+  wall.deviation_range_mm = o.range_mm;
+  if (o.deep_zoom) {
+    wall.colour_dzi = out_dir + "/colour.dzi";
+    wall.deviation_dzi = out_dir + "/deviation.dzi";
+  }
+  summary.axis_given = o.axis.has_value();
+  summary.vertices = counts.vertices;
+  summary.has_colour = mesh.has_colour();
+  summary.texture = mesh.texture();
+  summary.deviation_options = o.deviation;
+  summary.deep_zoom = o.deep_zoom;
+  summary.face_row_entries = rows.entries();
+  summary.backend = render::ToString(o.backend);
+  summary.tile = o.tile;
+  WriteWallJson(out_dir + "/wall.json", summary);
+  return summary;
+}
+
+void WriteWallJson(const std::string& path, const WallOrthoimageSummary& s) {
   nlohmann::json layers = {{"colour", "colour.tif"},
                            {"deviation_mm", "deviation_mm.tif"},
                            {"deviation_legend", "deviation_legend.png"}};
-  if (o.deep_zoom) {
+  if (s.deep_zoom) {
     layers["colour_dzi"] = "colour.dzi";
     layers["deviation_dzi"] = "deviation.dzi";
   }
   nlohmann::json j;
-  j["deviation"] = {{"smoothing_m", o.deviation.smoothing_m},
-                    {"robust_threshold_m", o.deviation.robust_threshold_m},
-                    {"cg_iterations", summary.deviation.cg_iterations},
-                    {"outlier_vertices", summary.deviation.outliers},
-                    {"grid", {summary.deviation.grid_columns, summary.deviation.grid_rows}},
-                    {"grid_cell_m", o.deviation.grid_cell_m},
-                    {"section_profile_bins", summary.deviation.profile_bins},
+  j["deviation"] = {{"smoothing_m", s.deviation_options.smoothing_m},
+                    {"robust_threshold_m", s.deviation_options.robust_threshold_m},
+                    {"cg_iterations", s.deviation.cg_iterations},
+                    {"outlier_vertices", s.deviation.outliers},
+                    {"grid", {s.deviation.grid_columns, s.deviation.grid_rows}},
+                    {"grid_cell_m", s.deviation_options.grid_cell_m},
+                    {"section_profile_bins", s.deviation.profile_bins},
                     {"sign", "+ deeper (away from the axis)"}};
-  j["mesh"] = {{"vertices", counts.vertices},
-               {"faces", summary.faces},
-               {"seam_faces", summary.seam_faces},
-               {"has_colour", mesh.has_colour()},
-               {"texture", mesh.texture()}};
-  j["fit"] = {{"given", o.axis.has_value()},
-              {"inlier_fraction", summary.fit.inlier_fraction},
-              {"rms_m", summary.fit.rms_m}};
-  j["render"] = {{"gl", summary.gl},
-                 {"backend", render::ToString(o.backend)},
-                 {"tile_px", {o.tile.width, o.tile.height}},
-                 {"tiles_rendered", summary.tiles_rendered},
-                 {"face_row_entries", rows.entries()}};
-  j["seconds"] = {{"fit", summary.seconds_fit},
-                  {"deviation", summary.seconds_deviation},
-                  {"render_and_write", summary.seconds_render},
-                  {"total", summary.seconds_total}};
-  io::WriteWallFile(out_dir + "/wall.json", grid_file, layers, j);
-  return summary;
+  j["mesh"] = {{"vertices", s.vertices},
+               {"faces", s.faces},
+               {"seam_faces", s.seam_faces},
+               {"has_colour", s.has_colour},
+               {"texture", s.texture}};
+  j["fit"] = {
+      {"given", s.axis_given}, {"inlier_fraction", s.fit.inlier_fraction}, {"rms_m", s.fit.rms_m}};
+  j["render"] = {{"gl", s.gl},
+                 {"backend", s.backend},
+                 {"tile_px", {s.tile.width, s.tile.height}},
+                 {"tiles_rendered", s.tiles_rendered},
+                 {"face_row_entries", s.face_row_entries}};
+  j["seconds"] = {{"fit", s.seconds_fit},
+                  {"deviation", s.seconds_deviation},
+                  {"render_and_write", s.seconds_render},
+                  {"total", s.seconds_total}};
+  io::WriteWallFile(path, s.grid, layers, j);
 }
 
 }  // namespace flue::pipeline

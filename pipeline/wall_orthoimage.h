@@ -19,6 +19,7 @@
 #include "io/mesh.h"
 #include "io/progress.h"
 #include "io/tiled_tiff.h"
+#include "io/wall_file.h"
 #include "reconstruction/axis_fit.h"
 #include "reconstruction/deviation.h"
 #include "render/gl_context.h"
@@ -43,16 +44,28 @@ struct WallOrthoimageOptions {
 };
 
 struct WallOrthoimageSummary {
+  io::WallImageGrid grid;  // what wall.json's grid says (its folder the output's)
   io::ChimneyAxis axis;
   recon::AxisFitSummary fit;
+  bool axis_given = false;  // options.axis, not fitted
   double mm_per_px = 0;
   int width_px = 0, height_px = 0;
-  std::size_t faces = 0, seam_faces = 0;
+  std::size_t vertices = 0, faces = 0, seam_faces = 0;
+  bool has_colour = false;
+  std::string texture;  // the mesh's texture image, empty for none
+  recon::DeviationOptions deviation_options;
   recon::DeviationSummary deviation;
+  bool deep_zoom = false;
   std::size_t tiles_rendered = 0;  // GL tiles, over all outputs
-  std::string gl;                  // the context's description
+  std::size_t face_row_entries = 0;
+  std::string gl;       // the context's description
+  std::string backend;  // osmesa or glfw
+  cv::Size tile;
   double seconds_fit = 0, seconds_deviation = 0, seconds_render = 0, seconds_total = 0;
 };
+
+// wall.json: the grid (io::WriteWallFile) and this record of how it was made.
+void WriteWallJson(const std::string& path, const WallOrthoimageSummary& summary);
 
 // Writes the outputs into `out_dir` (created if needed). Throws flue::InputError
 // for an empty mesh, bad options or a wall too large for the scale (> 2^31 px a

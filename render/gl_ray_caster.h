@@ -9,12 +9,9 @@
 // trigonometry, so an edge can fall on the neighbouring pixel where the CPU
 // model puts it within 1e-7 rad.
 //
-// Not yet what `flue simulate` renders with: on this project's 2-core machine
-// llvmpipe takes 37-85 ms for a 480x300 image where the CPU ray caster takes
-// 21-24 ms (gl_ray_caster_test prints both). A smaller shader of the same
-// shape ran at 25 ns a pixel, so the cost is in the whole model's double and
-// 64-bit work (the lattice hashes are a third of it), not in compute shaders.
-// A GPU runs it as it is.
+// Not yet what `flue simulate` renders with: on llvmpipe (no GPU) it is
+// slower than the CPU ray caster, for the model's double and 64-bit work
+// (docs/tuning.md; gl_ray_caster_test prints both). A GPU runs it as it is.
 
 #include <memory>
 

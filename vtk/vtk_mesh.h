@@ -20,9 +20,9 @@ struct DecimationSummary {
 };
 
 // At most `max_faces` faces by quadric edge collapse (vtkQuadricDecimation,
-// Garland & Heckbert 1997) with the vertex colours in the error metric and
-// carried over; the mesh as it is when it has no more faces. Throws
-// flue::InputError for an invalid mesh or max_faces == 0.
+// Garland & Heckbert 1997) on the geometry alone, each remaining vertex
+// coloured as the input's vertex nearest to it; the mesh as it is when it has
+// no more faces. Throws flue::InputError for an invalid mesh or max_faces == 0.
 io::Mesh DecimateMesh(const io::Mesh& mesh, std::size_t max_faces,
                       DecimationSummary* summary = nullptr);
 

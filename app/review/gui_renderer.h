@@ -1,7 +1,7 @@
 #pragma once
 
 // Draws Dear ImGui's draw lists and owns flue-review's textures through flue's
-// GL loader (app/render/gl_functions), so that one renderer serves a GLFW
+// GL loader (render/gl_functions), so that one renderer serves a GLFW
 // window and a headless OSMesa context alike. Debian's ImGui OpenGL3 backend
 // cannot: its loader takes entry points from libGL.so.1, which has no OSMesa
 // context behind it. Written by hand after that backend's design (one shader,

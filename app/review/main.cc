@@ -30,7 +30,9 @@ int main(int argc, char** argv) {
                      "); lines starting with # are comments");
   std::string size = "1280x800";
   cli.add_option("--size", size, "Window size WIDTHxHEIGHT")->capture_default_str();
-  cli.add_option("--cache-tiles", o.cache_tiles, "Tile textures kept")->capture_default_str();
+  cli.add_option("--cache-tiles", o.cache_tiles, "Tile textures kept")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   bool offscreen = false;
   cli.add_flag("--offscreen", offscreen,
                "With --script: render headless on OSMesa, no display needed (batch mode)");

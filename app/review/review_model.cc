@@ -3,16 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
-#include <regex>
 #include <unordered_map>
 
-#include <nlohmann/json.hpp>
-
-#include "io/deep_zoom.h"
 #include "io/error.h"
-#include "io/text_lines.h"
-#include "pipeline/wall_orthoimage.h"
 #include "vtk/vtk_mesh.h"
 
 namespace flue::review {

@@ -1,6 +1,6 @@
 # Runs the real flue binary: exit codes, messages, JSON.
-flue_test(flue_cli_tests cli_test.cc)
-target_link_libraries(flue_cli_tests PRIVATE nlohmann_json::nlohmann_json)
+flue_test(flue_cli_tests cli_test.cc INTEGRATION "*")
+target_link_libraries(flue_cli_tests PRIVATE flue_pipeline nlohmann_json::nlohmann_json)
 target_compile_definitions(flue_cli_tests PRIVATE FLUE_BINARY="$<TARGET_FILE:flue>"
   FLUE_TSP_DATA="${PROJECT_SOURCE_DIR}/tests/planning/data")
 add_dependencies(flue_cli_tests flue)
@@ -10,7 +10,7 @@ flue_test(flue_review_tests review_model_test.cc review_script_test.cc)
 target_link_libraries(flue_review_tests PRIVATE flue_review nlohmann_json::nlohmann_json)
 
 # flue-review itself under Xvfb: scripted sessions, screenshots, bad input.
-flue_test(flue_review_gui_tests review_gui_test.cc)
+flue_test(flue_review_gui_tests review_gui_test.cc INTEGRATION "*")
 target_link_libraries(flue_review_gui_tests PRIVATE flue_review nlohmann_json::nlohmann_json)
 target_compile_definitions(flue_review_gui_tests PRIVATE FLUE_BINARY="$<TARGET_FILE:flue>"
   FLUE_REVIEW_BINARY="$<TARGET_FILE:flue-review>"

@@ -12,6 +12,8 @@
 
 #include "io/mesh.h"
 #include "io/tiled_tiff_reader.h"
+#include "io/wall_file.h"
+#include "pipeline/project.h"
 #include "tests/support/flight_fixture.h"
 
 namespace flue::app {
@@ -285,6 +287,29 @@ TEST(Cli, ProjectDefectsRoundTripIntoAReinspectionPlan) {
   const auto only = nlohmann::json::parse(io::testing::ReadFile(temp / "r2/reinspection.json"));
   ASSERT_EQ(only["poses"].size(), 1u);  // severity 5 only
   EXPECT_EQ(only["poses"][0]["defect_id"], 2);
+
+  // Without a chimney given, the project's own: the wall's fitted one, as
+  // flue-review plans it. It is the mock-up's (1.8 m inradius, 4.4 m high),
+  // and the plan is the one made with those numbers given.
+  const std::string common =
+      " --min-severity 5 --octagonal --standoff 1.0 --margin 0.4 --start 0,0,0.5";
+  ASSERT_EQ(Flue("-q plan reinspect " + db + " --out " + (temp / "r3") + common, temp).exit_code,
+            0);
+  const io::ChimneyGeometry fitted =
+      pipeline::ChimneyFromWall(io::ReadWallFile(temp / "w"), io::ChimneySection::kOctagonal);
+  EXPECT_NEAR(fitted.inradius_bottom_m, 1.8, 0.02);
+  EXPECT_NEAR(fitted.inradius_top_m, 1.8, 0.02);
+  EXPECT_NEAR(fitted.height_m, 4.4, 0.1);
+  char given[200];
+  std::snprintf(given, sizeof given, " --inradius-bottom %.17g --inradius-top %.17g --height %.17g",
+                fitted.inradius_bottom_m, fitted.inradius_top_m, fitted.height_m);
+  ASSERT_EQ(
+      Flue("-q plan reinspect " + db + " --out " + (temp / "r4") + common + given, temp).exit_code,
+      0);
+  EXPECT_EQ(io::testing::ReadFile(temp / "r3/reinspection.json"),
+            io::testing::ReadFile(temp / "r4/reinspection.json"));
+  EXPECT_EQ(io::testing::ReadFile(temp / "r3/reinspect.plan"),
+            io::testing::ReadFile(temp / "r4/reinspect.plan"));
 }
 
 TEST(Cli, MissionUploadToNobodyFailsClearly) {

@@ -10,7 +10,6 @@
 
 #include "io/deep_zoom.h"
 #include "io/error.h"
-#include "reconstruction/unwrap.h"
 #include "tests/support/flight_fixture.h"
 
 namespace flue::review {
@@ -32,72 +31,6 @@ io::WallImageGrid TiltedWall() {
   g.width_px = static_cast<int>(2 * M_PI * 2.75 / 0.004);
   g.height_px = 3000;
   return g;
-}
-
-TEST(ReviewModel, WallPointsUnwrapToTheirOwnPixel) {
-  const io::WallImageGrid g = TiltedWall();
-  io::Mesh mesh;
-  std::vector<Eigen::Vector2d> uvs;
-  for (const Eigen::Vector2d& px : {Eigen::Vector2d(10.5, 20.5), Eigen::Vector2d(2000.25, 1500.75),
-                                    Eigen::Vector2d(4000, 2999)}) {
-    const Eigen::Vector2d uv = g.UvAt(px);
-    EXPECT_LT((g.ImageAt(uv) - px).norm(), 1e-9);
-    uvs.push_back(uv);
-    mesh.vertices.push_back(g.WorldPoint(uv, 0.01).cast<float>());
-  }
-  mesh.faces.emplace_back(0, 1, 2);
-  // The unwrap that made the image maps the 3D points back to (u, v).
-  const recon::UnwrappedMesh unwrapped = recon::UnwrapMesh(mesh, g.axis);
-  for (int i = 0; i < 3; ++i) {
-    EXPECT_NEAR(unwrapped.uv[i].x(), uvs[i].x(), 2e-5) << i;  // float vertices: ~10 um
-    EXPECT_NEAR(unwrapped.uv[i].y(), uvs[i].y(), 2e-5) << i;
-    EXPECT_NEAR(unwrapped.radial_m[i], 0.01, 2e-5) << i;
-  }
-  // Height and angle for the readout.
-  const Eigen::Vector2d uv(0.5 * M_PI * g.axis.RadiusAt(6), 6);
-  EXPECT_NEAR(g.ThetaDeg(uv), 90, 1e-9);
-  // The inward normal points from the wall to the axis.
-  const Eigen::Vector3d p = g.WorldPoint(uv);
-  const Eigen::Vector3d towards_axis = g.WorldPoint(uv, -1) - p;
-  EXPECT_GT(g.WorldInwardNormal(uv).dot(towards_axis.normalized()), 0.9999);
-}
-
-TEST(ReviewModel, ReadsWallJsonAndRefusesOtherFiles) {
-  TempDir dir;
-  nlohmann::json j = {
-      {"format", "flue unwrapped wall 1"},
-      {"axis",
-       {{"base_m", {0, 0, 0}},
-        {"direction", {0, 0, 1}},
-        {"radius_m", 1.8},
-        {"taper", 0},
-        {"height_m", 4.4}}},
-      {"mm_per_px", 2.0},
-      {"width_px", 5655},
-      {"height_px", 2200},
-      {"u_min_m", 0.0},
-      {"v_min_m", 0.0},
-      {"v_max_m", 4.4},
-      {"deviation", {{"false_colour_range_mm", 8.0}}},
-      {"layers", {{"colour_dzi", "colour.dzi"}, {"deviation_dzi", "deviation.dzi"}}}};
-  std::ofstream(dir / "wall.json") << j.dump();
-  const io::WallImageGrid g = io::ReadWallFile(dir.path().string());
-  EXPECT_EQ(g.width_px, 5655);
-  EXPECT_DOUBLE_EQ(g.deviation_range_mm, 8.0);
-  EXPECT_EQ(std::filesystem::path(g.colour_dzi).filename(), "colour.dzi");
-  EXPECT_EQ(std::filesystem::path(g.colour_dzi).parent_path(), dir.path());
-  EXPECT_DOUBLE_EQ(g.UvAt({0, 0}).y(), 4.4);  // the top row is the highest
-
-  j.erase("mm_per_px");
-  std::ofstream(dir / "wall.json") << j.dump();
-  try {
-    io::ReadWallFile(dir / "wall.json");
-    FAIL();
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("wall.json: not a flue wall.json"), std::string::npos)
-        << e.what();
-  }
-  EXPECT_THROW(io::ReadWallFile(dir / "nothing"), InputError);
 }
 
 TEST(ReviewModel, TilesCoverTheViewAtTheLevelTheZoomNeeds) {
@@ -165,26 +98,6 @@ TEST(ReviewModel, ZoomKeepsThePointUnderTheCursor) {
   EXPECT_NEAR(view.zoom, 0.925, 1e-12);
   view.Pan({10, -20});  // dragging right moves the image right
   EXPECT_LT((view.ScreenAt(before) - (cursor + Eigen::Vector2d(10, -20))).norm(), 1e-9);
-}
-
-TEST(ReviewModel, DeepZoomWithoutSizeIsRefused) {
-  TempDir dir;
-  std::ofstream(dir / "bad.dzi") << "<Image TileSize='254' Overlap='1' Format='jpg'></Image>";
-  try {
-    io::ReadDeepZoomInfo(dir / "bad.dzi");
-    FAIL();
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("no valid Size Width"), std::string::npos) << e.what();
-  }
-  // Single quotes and another attribute order are the same format.
-  std::ofstream(dir / "ok.dzi") << "<?xml version='1.0'?><Image Format='png' TileSize='512' "
-                                   "Overlap='0' xmlns='http://schemas.microsoft.com/deepzoom/2008'>"
-                                   "<Size Height='300' Width='700'/></Image>";
-  const io::DeepZoomInfo d = io::ReadDeepZoomInfo(dir / "ok.dzi");
-  EXPECT_EQ(d.width, 700);
-  EXPECT_EQ(d.height, 300);
-  EXPECT_EQ(d.tile_px, 512);
-  EXPECT_EQ(d.format, "png");
 }
 
 TEST(ReviewModel, OrbitCameraLooksAtItsTargetWithTheAxisUp) {

@@ -11,10 +11,12 @@ flue_test(flue_io_tests
   mission_upload_test.cc
   tiled_tiff_test.cc
   deep_zoom_test.cc
+  wall_file_test.cc
   colmap_model_test.cc
   subprocess_test.cc
   project_db_test.cc
   flight_check_test.cc
+  INTEGRATION "MissionUpload.*"  # the node-mavlink vehicle
 )
 target_link_libraries(flue_io_tests PRIVATE opencv_calib3d yaml-cpp)
 target_link_libraries(flue_io_tests PRIVATE nlohmann_json::nlohmann_json TIFF::TIFF)

@@ -1,6 +1,7 @@
 #include "io/deep_zoom.h"
 
 #include <filesystem>
+#include <fstream>
 
 #include <gtest/gtest.h>
 #include <opencv2/core.hpp>
@@ -13,6 +14,7 @@ namespace flue::io {
 namespace {
 
 namespace fs = std::filesystem;
+using testing::TempDir;
 
 TEST(DeepZoom, LevelsTilesOverlapAndDescriptor) {
   testing::TempDir dir;
@@ -77,6 +79,26 @@ TEST(DeepZoom, StreamsTheFullLevelByRegions) {
   o.progress = {};
   o.tile_px = 255;
   EXPECT_THROW(WriteDeepZoom(dir / "odd", size, CV_8UC1, ramp, o), InputError);
+}
+
+TEST(DeepZoom, AnImageWithoutSizeIsRefused) {
+  TempDir dir;
+  std::ofstream(dir / "bad.dzi") << "<Image TileSize='254' Overlap='1' Format='jpg'></Image>";
+  try {
+    io::ReadDeepZoomInfo(dir / "bad.dzi");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("no valid Size Width"), std::string::npos) << e.what();
+  }
+  // Single quotes and another attribute order are the same format.
+  std::ofstream(dir / "ok.dzi") << "<?xml version='1.0'?><Image Format='png' TileSize='512' "
+                                   "Overlap='0' xmlns='http://schemas.microsoft.com/deepzoom/2008'>"
+                                   "<Size Height='300' Width='700'/></Image>";
+  const io::DeepZoomInfo d = io::ReadDeepZoomInfo(dir / "ok.dzi");
+  EXPECT_EQ(d.width, 700);
+  EXPECT_EQ(d.height, 300);
+  EXPECT_EQ(d.tile_px, 512);
+  EXPECT_EQ(d.format, "png");
 }
 
 }  // namespace

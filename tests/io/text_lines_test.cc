@@ -7,7 +7,7 @@
 namespace flue::io {
 namespace {
 
-TEST(TextTable, SecondsParseExactlyToNanoseconds) {
+TEST(TextLines, SecondsParseExactlyToNanoseconds) {
   EXPECT_EQ(ParseSecondsToNs("1403636580.838555648"), 1403636580838555648LL);
   EXPECT_EQ(ParseSecondsToNs("1403636580.8"), 1403636580800000000LL);
   EXPECT_EQ(ParseSecondsToNs("12"), 12000000000LL);
@@ -20,14 +20,14 @@ TEST(TextTable, SecondsParseExactlyToNanoseconds) {
   EXPECT_FALSE(ParseSecondsToNs("."));
 }
 
-TEST(TextTable, NanosecondsFormatAndParseBack) {
+TEST(TextLines, NanosecondsFormatAndParseBack) {
   for (std::int64_t t : {0LL, 1LL, 999999999LL, 1403636580838555648LL, -250000000LL}) {
     EXPECT_EQ(ParseSecondsToNs(FormatNsAsSeconds(t)), t) << FormatNsAsSeconds(t);
   }
   EXPECT_EQ(FormatNsAsSeconds(1403636580838555648LL), "1403636580.838555648");
 }
 
-TEST(TextTable, FieldsAndNumbers) {
+TEST(TextLines, FieldsAndNumbers) {
   const auto csv = SplitFields(" 1, 2 ,,x ", ',');
   ASSERT_EQ(csv.size(), 4u);
   EXPECT_EQ(csv[1], "2");
@@ -42,7 +42,7 @@ TEST(TextTable, FieldsAndNumbers) {
   EXPECT_FALSE(ParseDouble("1.0.0"));
 }
 
-TEST(TextTable, LinesKeepNumbersAndDropCarriageReturns) {
+TEST(TextLines, LinesKeepNumbersAndDropCarriageReturns) {
   const auto lines = SplitLines("a\r\n\nb");
   ASSERT_EQ(lines.size(), 3u);
   EXPECT_EQ(lines[0].text, "a");

@@ -291,15 +291,31 @@ TEST(WallOrthoimage, TheVtpCarriesEachVertexDeviation) {
   ASSERT_EQ(scalars.size(), 1u);
   EXPECT_EQ(scalars[0].name, "deviation_mm");
   ASSERT_EQ(scalars[0].values.size(), mesh.vertices.size());
-  // The relief: bricks proud of the joints by millimetres, none of it wild.
-  float lo = 0, hi = 0;
+  // The same deviations as the wall image's: their medians of |deviation|
+  // agree (the image interpolates between vertices), a few millimetres of
+  // relief (the ladder and its brackets stand out beyond that).
+  std::vector<float> vertex_abs;
   for (const float v : scalars[0].values) {
     ASSERT_TRUE(std::isfinite(v));
-    lo = std::min(lo, v);
-    hi = std::max(hi, v);
+    vertex_abs.push_back(std::abs(v));
   }
-  EXPECT_GT(hi - lo, 2.0f);
-  EXPECT_LT(hi - lo, 60.0f);
+  io::TiledTiffReader tif(dir / "wall/deviation_mm.tif");
+  const cv::Mat image = tif.ReadRegion(0, cv::Rect(cv::Point(0, 0), tif.LevelSize(0)));
+  std::vector<float> pixel_abs;
+  for (int y = 0; y < image.rows; ++y)
+    for (int x = 0; x < image.cols; ++x)
+      if (const float v = image.at<float>(y, x); std::isfinite(v)) pixel_abs.push_back(std::abs(v));
+  ASSERT_GT(pixel_abs.size(), 1000u);
+  const auto median = [](std::vector<float> v) {
+    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+    return v[v.size() / 2];
+  };
+  const float vertex_median = median(vertex_abs), pixel_median = median(pixel_abs);
+  std::printf("|deviation| median: vertices %.2f mm, pixels %.2f mm\n", vertex_median,
+              pixel_median);
+  EXPECT_GT(vertex_median, 0.2f);
+  EXPECT_LT(vertex_median, 10.0f);
+  EXPECT_NEAR(vertex_median, pixel_median, 0.5f + 0.2f * pixel_median);
 }
 
 // A textured mesh (flue fast's mesh_textured.obj) takes its colour from the

@@ -108,5 +108,36 @@ TEST(Mission, BadPlansAndFramesAreRefused) {
   EXPECT_THROW(CoverageMission(SmallFlight(), 1.5, frame), InputError);
 }
 
+TEST(MissionFrameText, ParsesThePlaceOrNamesWhatIsWrong) {
+  MissionFrame frame;
+  frame.x_axis_heading_deg = 30;  // untouched
+  MissionFrameText text;
+  text.ApplyTo(frame);  // the default place
+  EXPECT_DOUBLE_EQ(frame.origin.latitude_deg, 51.4865);
+  EXPECT_DOUBLE_EQ(frame.origin.longitude_deg, 7.0434);
+  EXPECT_EQ(frame.autopilot, io::Autopilot::kPx4);
+  text = {"-33.5,151.25,12", "ardupilot"};
+  text.ApplyTo(frame);
+  EXPECT_DOUBLE_EQ(frame.origin.latitude_deg, -33.5);
+  EXPECT_DOUBLE_EQ(frame.origin.altitude_m, 12);
+  EXPECT_EQ(frame.autopilot, io::Autopilot::kArduPilot);
+  EXPECT_DOUBLE_EQ(frame.x_axis_heading_deg, 30);
+  for (const MissionFrameText& bad :
+       {MissionFrameText{"51.4,7.0", "px4"}, MissionFrameText{"51.4,7.0,0,1", "px4"},
+        MissionFrameText{"51.4,7.0,0", "apm"}}) {
+    MissionFrame untouched = frame;
+    try {
+      bad.ApplyTo(untouched);
+      ADD_FAILURE() << bad.origin << " " << bad.autopilot;
+    } catch (const InputError& e) {
+      const std::string what = e.what();
+      EXPECT_TRUE(what.find(bad.origin) != std::string::npos ||
+                  what.find(bad.autopilot) != std::string::npos)
+          << what;
+    }
+    EXPECT_DOUBLE_EQ(untouched.origin.latitude_deg, -33.5);  // nothing half set
+  }
+}
+
 }  // namespace
 }  // namespace flue::plan

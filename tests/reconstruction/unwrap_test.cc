@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "io/error.h"
+#include "io/wall_file.h"
 #include "simulation/chimney.h"
 #include "simulation/ground_truth.h"
 
@@ -53,6 +54,50 @@ TEST(Unwrap, WallMapsToArcLengthAndHeightWithTheSeamSplit) {
 
 TEST(Unwrap, EmptyMeshIsAClearError) {
   EXPECT_THROW(UnwrapMesh({}, io::ChimneyAxis{}), InputError);
+}
+
+// A tilted, tapering axis away from the origin: every frame change shows.
+io::WallImageGrid TiltedWall() {
+  io::WallImageGrid g;
+  g.axis.base = {0.3, -0.2, 0.1};
+  g.axis.axis = Eigen::Vector3d(0.05, -0.03, 1).normalized();
+  g.axis.radius_m = 2.75;
+  g.axis.taper = -0.0056;
+  g.mm_per_px = 4;
+  g.u_min_m = 0;
+  g.v_min_m = 0;
+  g.v_max_m = 12;
+  g.width_px = static_cast<int>(2 * M_PI * 2.75 / 0.004);
+  g.height_px = 3000;
+  return g;
+}
+
+TEST(Unwrap, WallImagePointsUnwrapToTheirOwnPixel) {
+  const io::WallImageGrid g = TiltedWall();
+  io::Mesh mesh;
+  std::vector<Eigen::Vector2d> uvs;
+  for (const Eigen::Vector2d& px : {Eigen::Vector2d(10.5, 20.5), Eigen::Vector2d(2000.25, 1500.75),
+                                    Eigen::Vector2d(4000, 2999)}) {
+    const Eigen::Vector2d uv = g.UvAt(px);
+    EXPECT_LT((g.ImageAt(uv) - px).norm(), 1e-9);
+    uvs.push_back(uv);
+    mesh.vertices.push_back(g.WorldPoint(uv, 0.01).cast<float>());
+  }
+  mesh.faces.emplace_back(0, 1, 2);
+  // The unwrap that made the image maps the 3D points back to (u, v).
+  const recon::UnwrappedMesh unwrapped = recon::UnwrapMesh(mesh, g.axis);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_NEAR(unwrapped.uv[i].x(), uvs[i].x(), 2e-5) << i;  // float vertices: ~10 um
+    EXPECT_NEAR(unwrapped.uv[i].y(), uvs[i].y(), 2e-5) << i;
+    EXPECT_NEAR(unwrapped.radial_m[i], 0.01, 2e-5) << i;
+  }
+  // Height and angle for the readout.
+  const Eigen::Vector2d uv(0.5 * M_PI * g.axis.RadiusAt(6), 6);
+  EXPECT_NEAR(g.ThetaDeg(uv), 90, 1e-9);
+  // The inward normal points from the wall to the axis.
+  const Eigen::Vector3d p = g.WorldPoint(uv);
+  const Eigen::Vector3d towards_axis = g.WorldPoint(uv, -1) - p;
+  EXPECT_GT(g.WorldInwardNormal(uv).dot(towards_axis.normalized()), 0.9999);
 }
 
 }  // namespace

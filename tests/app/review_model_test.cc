@@ -11,27 +11,12 @@
 #include "io/deep_zoom.h"
 #include "io/error.h"
 #include "tests/support/flight_fixture.h"
+#include "tests/support/wall_truth.h"
 
 namespace flue::review {
 namespace {
 
 using io::testing::TempDir;
-
-// A tilted, tapering axis away from the origin: every frame change shows.
-io::WallImageGrid TiltedWall() {
-  io::WallImageGrid g;
-  g.axis.base = {0.3, -0.2, 0.1};
-  g.axis.axis = Eigen::Vector3d(0.05, -0.03, 1).normalized();
-  g.axis.radius_m = 2.75;
-  g.axis.taper = -0.0056;
-  g.mm_per_px = 4;
-  g.u_min_m = 0;
-  g.v_min_m = 0;
-  g.v_max_m = 12;
-  g.width_px = static_cast<int>(2 * M_PI * 2.75 / 0.004);
-  g.height_px = 3000;
-  return g;
-}
 
 TEST(ReviewModel, TilesCoverTheViewAtTheLevelTheZoomNeeds) {
   TempDir dir;
@@ -101,7 +86,7 @@ TEST(ReviewModel, ZoomKeepsThePointUnderTheCursor) {
 }
 
 TEST(ReviewModel, OrbitCameraLooksAtItsTargetWithTheAxisUp) {
-  const io::WallImageGrid g = TiltedWall();
+  const io::WallImageGrid g = io::testing::TiltedWallGrid();
   OrbitCamera cam;
   cam.Frame(g);
   const Eigen::Vector2d screen(1280, 800);

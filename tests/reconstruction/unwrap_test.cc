@@ -6,6 +6,7 @@
 
 #include "io/error.h"
 #include "io/wall_file.h"
+#include "tests/support/wall_truth.h"
 #include "simulation/chimney.h"
 #include "simulation/ground_truth.h"
 
@@ -56,24 +57,8 @@ TEST(Unwrap, EmptyMeshIsAClearError) {
   EXPECT_THROW(UnwrapMesh({}, io::ChimneyAxis{}), InputError);
 }
 
-// A tilted, tapering axis away from the origin: every frame change shows.
-io::WallImageGrid TiltedWall() {
-  io::WallImageGrid g;
-  g.axis.base = {0.3, -0.2, 0.1};
-  g.axis.axis = Eigen::Vector3d(0.05, -0.03, 1).normalized();
-  g.axis.radius_m = 2.75;
-  g.axis.taper = -0.0056;
-  g.mm_per_px = 4;
-  g.u_min_m = 0;
-  g.v_min_m = 0;
-  g.v_max_m = 12;
-  g.width_px = static_cast<int>(2 * M_PI * 2.75 / 0.004);
-  g.height_px = 3000;
-  return g;
-}
-
 TEST(Unwrap, WallImagePointsUnwrapToTheirOwnPixel) {
-  const io::WallImageGrid g = TiltedWall();
+  const io::WallImageGrid g = io::testing::TiltedWallGrid();
   io::Mesh mesh;
   std::vector<Eigen::Vector2d> uvs;
   for (const Eigen::Vector2d& px : {Eigen::Vector2d(10.5, 20.5), Eigen::Vector2d(2000.25, 1500.75),

@@ -127,4 +127,19 @@ WallAccuracy MockupWallAccuracy(const Mesh& mesh, const Eigen::Isometry3d& truth
   return out;
 }
 
+WallImageGrid TiltedWallGrid() {
+  WallImageGrid g;
+  g.axis.base = {0.3, -0.2, 0.1};
+  g.axis.axis = Eigen::Vector3d(0.05, -0.03, 1).normalized();
+  g.axis.radius_m = 2.75;
+  g.axis.taper = -0.0056;
+  g.mm_per_px = 4;
+  g.u_min_m = 0;
+  g.v_min_m = 0;
+  g.v_max_m = 12;
+  g.width_px = static_cast<int>(2 * M_PI * 2.75 / 0.004);
+  g.height_px = 3000;
+  return g;
+}
+
 }  // namespace flue::io::testing

@@ -16,6 +16,7 @@
 #include <Eigen/Geometry>
 
 #include "io/mesh.h"
+#include "io/wall_file.h"
 #include "io/stereo_rig.h"
 
 namespace flue::io::testing {
@@ -40,5 +41,9 @@ WallAccuracy MockupWallAccuracy(const Mesh& mesh, const Eigen::Isometry3d& truth
 // the vertices and edges). Exposed for its test.
 double PointTriangleDistance(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
                              const Eigen::Vector3d& b, const Eigen::Vector3d& c);
+
+// A wall image grid on a tilted, tapering axis away from the origin (2.75 m,
+// 4 mm a pixel, 12 m high): every frame change shows.
+WallImageGrid TiltedWallGrid();
 
 }  // namespace flue::io::testing

@@ -1,8 +1,8 @@
 // The dense job's stages (dense_job.h) as one class: they share the
 // workspace, its state file and the checks between stages, which a reader
-// follows best in order in one file (about 590 lines); the export, the bands'
-// merge and the CPU stereo live beside it (dense_export, dense_bands,
-// reconstruction/dense_fusion).
+// follows best in order in one file (about 550 lines); its options, the
+// export, the bands' merge and the CPU stereo live beside it (dense_summary,
+// dense_export, dense_bands, reconstruction/dense_fusion).
 
 #include "pipeline/dense_job.h"
 
@@ -369,44 +369,35 @@ void Job::Import() {
   const io::ColmapModel exported = Exported();
   const io::ColmapModel refined = io::ReadColmapModel(Path("sparse/refined"));
   CentreMatch m = MatchCentres(exported, refined, flight_.Rig()->BaselineM());
-  nlohmann::json j;
-  j["images"] = {{"exported", exported.images.size()}, {"registered", refined.images.size()}};
-  j["points3D"] = refined.points.size();
-  j["cuda"] = summary_.cuda;
-  j["backend"] = summary_.backend;
+  DenseImportSummary s;
+  s.exported_images = exported.images.size();
+  s.registered_images = refined.images.size();
+  s.points3d = refined.points.size();
+  s.cuda = summary_.cuda;
+  s.backend = summary_.backend;
   // As in the paper: COLMAP's scale from the calibrated baseline, then
   // Horn's alignment to the known poses.
   if (m.colmap.size() >= 3) {
     for (Eigen::Vector3d& c : m.colmap) c *= m.baseline_scale;
-    const recon::TrajectoryError e = recon::AbsoluteTrajectoryError(m.colmap, m.known);
-    j["trajectory_vs_known"] = {
-        {"pairs", e.poses},       {"scale", m.baseline_scale},
-        {"ate_mean_m", e.mean_m}, {"ate_rmse_m", e.rmse_m},
-        {"ate_max_m", e.max_m},   {"method", "scale from the calibrated baseline, Horn alignment"}};
+    s.trajectory = recon::AbsoluteTrajectoryError(m.colmap, m.known);
+    s.baseline_scale = m.baseline_scale;
   }
   const std::string check = Path("sparse/refined/flue_check.json");
-  if (fs::exists(check)) j["refinement_check"] = io::ReadJsonFile(check);
-  j["dense_input_model"] = fs::relative(DenseInputModel(), ws_).string();
-  if (std::isfinite(band_.min_m) || std::isfinite(band_.max_m))
-    j["band"] = {{"camera_min_z_m",
-                  std::isfinite(band_.min_m) ? nlohmann::json(band_.min_m) : nlohmann::json()},
-                 {"camera_max_z_m",
-                  std::isfinite(band_.max_m) ? nlohmann::json(band_.max_m) : nlohmann::json()}};
+  if (fs::exists(check)) s.refinement_check = io::ReadJsonFile(check);
+  s.dense_input_model = fs::relative(DenseInputModel(), ws_).string();
+  s.band = band_;
   for (std::size_t c = 0; c < refined.cameras.size(); ++c) {
     const io::ColmapCamera cc = io::ToColmapCamera(refined.cameras[c]);
-    j["refined_cameras"].push_back({{"id", refined.camera_ids.empty() ? 0 : refined.camera_ids[c]},
-                                    {"model", cc.model},
-                                    {"params", cc.params}});
+    s.refined_cameras.push_back(
+        {refined.camera_ids.empty() ? 0 : refined.camera_ids[c], cc.model, cc.params});
   }
   // Counts from the headers: the fused cloud of a real flight is hundreds of MB.
-  const io::PlyCounts fused = io::ReadPlyCounts(Path("dense/fused.ply"));
+  s.fused_points = io::ReadPlyCounts(Path("dense/fused.ply")).vertices;
   const io::PlyCounts mesh = io::ReadPlyCounts(Path("dense/meshed-poisson.ply"));
-  j["fused_points"] = fused.vertices;
-  j["mesh"] = {
-      {"path", "dense/meshed-poisson.ply"}, {"vertices", mesh.vertices}, {"faces", mesh.faces}};
-  const State state = LoadState(Path(kStateFile));
-  j["stages"] = state.completed;
-  io::WriteJsonFile(Path("summary.json"), j);
+  s.mesh_vertices = mesh.vertices;
+  s.mesh_faces = mesh.faces;
+  s.stages = LoadState(Path(kStateFile)).completed;
+  io::WriteJsonFile(Path("summary.json"), ToJson(s));
   summary_.summary_path = Path("summary.json");
 }
 
@@ -524,38 +515,6 @@ DenseJobSummary Job::Run() {
 }
 
 }  // namespace
-
-std::string DenseJobOptions::Check() const {
-  if (colmap.empty()) return "--colmap: give the COLMAP program";
-  if (every_nth < 1) return "--every: N must be at least 1";
-  if (cpu_every_nth < 1) return "--cpu-every: N must be at least 1";
-  if (threads < 1) return "--threads: at least 1";
-  if (bands < 1) return "--bands: at least 1";
-  if (band < 0 || band > bands) return "--band: 1 to --bands (0: all)";
-  if (!(band_overlap_m >= 0)) return "--band-overlap must not be negative";
-  if (!(pair_depth_m > 0)) return "pair depth must be positive";
-  if (max_pairs_per_image < 1) return "--pairs-per-image: at least 1";
-  if (sift_features < 100) return "--sift-features: at least 100";
-  if (poisson_depth < 5 || poisson_depth > 16) return "--poisson-depth: 5 to 16";
-  if (!(poisson_trim >= 0)) return "--poisson-trim must not be negative";
-  if (const std::string e = fusion.Check(); !e.empty()) return "CPU stereo: " + e;
-  return {};
-}
-
-std::vector<std::string> DenseStageNames(bool cpu) {
-  std::vector<std::string> names = {"export",          "feature_extractor",
-                                    "matcher",         "point_triangulator",
-                                    "bundle_adjuster", "image_undistorter"};
-  if (cpu) {
-    names.push_back("cpu_stereo");
-  } else {
-    names.push_back("patch_match_stereo");
-    names.push_back("stereo_fusion");
-  }
-  names.push_back("poisson_mesher");
-  names.push_back("import");
-  return names;
-}
 
 DenseJobSummary RunDenseJob(const io::Dataset& flight, const std::string& workspace,
                             const DenseJobOptions& options) {

@@ -32,15 +32,19 @@
 // output is checked, and its completion is recorded in flue_dense.json, so a
 // rerun resumes at the first stage not completed and `from` reruns from a stage.
 
+#include <cstdint>
 #include <functional>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "io/dataset.h"
 #include "io/progress.h"
 #include "pipeline/dense_export.h"
 #include "reconstruction/dense_fusion.h"
+#include "reconstruction/trajectory_error.h"
 
 namespace flue::pipeline {
 
@@ -85,6 +89,30 @@ struct DenseStageRecord {
   double seconds = 0;
   std::string log;  // relative to the workspace, empty for flue's own stages
 };
+
+// What the import stage found in the workspace: WORKSPACE/summary.json.
+struct DenseImportSummary {
+  std::size_t exported_images = 0, registered_images = 0, points3d = 0;
+  bool cuda = false;
+  std::string backend;  // "colmap" or "cpu"
+  // COLMAP's cam0 centres against the known ones, with COLMAP's scale from the
+  // calibrated baseline (as in the paper), when three pairs or more registered.
+  std::optional<recon::TrajectoryError> trajectory;
+  double baseline_scale = 0;
+  nlohmann::json refinement_check;  // sparse/refined/flue_check.json, null when none
+  std::string dense_input_model;    // relative to the workspace
+  HeightBand band;
+  struct Camera {
+    std::int64_t id = 0;
+    std::string model;
+    std::vector<double> params;
+  };
+  std::vector<Camera> refined_cameras;
+  std::size_t fused_points = 0, mesh_vertices = 0, mesh_faces = 0;
+  nlohmann::json stages;  // flue_dense.json's record of the stages completed
+};
+
+nlohmann::json ToJson(const DenseImportSummary& summary);
 
 struct DenseJobSummary {
   std::vector<DenseStageRecord> stages;  // in order, the ones this call covered

@@ -39,6 +39,7 @@ add_subdirectory(reconstruction)
 add_subdirectory(planning)
 add_subdirectory(simulation)
 add_subdirectory(render)
+add_subdirectory(import)
 add_subdirectory(pipeline)
 add_subdirectory(app)
 

@@ -55,6 +55,7 @@ target_compile_definitions(flue_test_support PRIVATE
   FLUE_FAKE_VEHICLE="${PROJECT_SOURCE_DIR}/tests/app/vehicle/fake_vehicle.mjs")
 
 add_subdirectory(io)
+add_subdirectory(import)
 add_subdirectory(pipeline)
 add_subdirectory(app)
 add_subdirectory(simulation)

@@ -1,0 +1,11 @@
+# The MCAP reader, the CDR decoder and the import job, on MCAP files written in
+# the tests by a writer independent of the reader (mcap_test_writer.h).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
+pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
+flue_test(flue_import_tests
+  mcap_test_writer.cc
+  cdr_test_writer.cc
+  mcap_reader_test.cc
+)
+target_link_libraries(flue_import_tests PRIVATE flue_import PkgConfig::ZSTD PkgConfig::LZ4)

@@ -7,5 +7,6 @@ flue_test(flue_import_tests
   mcap_test_writer.cc
   cdr_test_writer.cc
   mcap_reader_test.cc
+  cdr_test.cc
 )
 target_link_libraries(flue_import_tests PRIVATE flue_import PkgConfig::ZSTD PkgConfig::LZ4)

@@ -18,6 +18,7 @@ add_executable(flue
   cli_mission.cc
   cli_unwrap.cc
   cli_dense.cc
+  cli_import.cc
   cli_jobs.cc
   cli_project.cc
   cli_values.cc

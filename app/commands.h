@@ -36,5 +36,6 @@ void AddDenseCommand(CLI::App& app, CommandContext& context);
 void AddJobsCommand(CLI::App& app, CommandContext& context);
 void AddProjectCommand(CLI::App& app, CommandContext& context);
 void AddDefectsCommand(CLI::App& app, CommandContext& context);
+void AddImportCommand(CLI::App& app, CommandContext& context);
 
 }  // namespace flue::app

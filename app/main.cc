@@ -37,6 +37,7 @@ int Run(int argc, char** argv) {
   app::AddJobsCommand(cli, context);
   app::AddProjectCommand(cli, context);
   app::AddDefectsCommand(cli, context);
+  app::AddImportCommand(cli, context);
 
   try {
     cli.parse(argc, argv);

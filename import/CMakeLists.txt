@@ -14,6 +14,7 @@ find_package(ZLIB REQUIRED)                                # CRC32 (zlib1g-dev)
 add_library(flue_import
   cdr_reader.cc
   decompress.cc
+  image_writer.cc
   mcap_reader.cc
   mcap_summary.cc
   ros_image.cc
@@ -21,4 +22,4 @@ add_library(flue_import
 )
 target_include_directories(flue_import PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(flue_import PUBLIC flue_io opencv_core
-  PRIVATE flue_warnings PkgConfig::ZSTD PkgConfig::LZ4 ZLIB::ZLIB opencv_imgproc opencv_imgcodecs)
+  PRIVATE flue_warnings Threads::Threads PkgConfig::ZSTD PkgConfig::LZ4 ZLIB::ZLIB opencv_imgproc opencv_imgcodecs)

@@ -7,6 +7,8 @@ add_library(flue_pipeline
   dense_job.cc
   devignette_job.cc
   fast_job.cc
+  import_job.cc
+  import_topics.cc
   project.cc
   mission_files.cc
   wall_orthoimage.cc
@@ -14,4 +16,4 @@ add_library(flue_pipeline
 )
 target_include_directories(flue_pipeline PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(flue_pipeline PUBLIC flue_io flue_render flue_reconstruction flue_planning
-  PRIVATE flue_warnings flue_vtk nlohmann_json::nlohmann_json opencv_imgcodecs)
+  PRIVATE flue_warnings flue_vtk flue_import nlohmann_json::nlohmann_json opencv_imgcodecs)

@@ -8,5 +8,7 @@ flue_test(flue_import_tests
   cdr_test_writer.cc
   mcap_reader_test.cc
   cdr_test.cc
+  import_flight.cc
+  import_job_test.cc
 )
-target_link_libraries(flue_import_tests PRIVATE flue_import PkgConfig::ZSTD PkgConfig::LZ4)
+target_link_libraries(flue_import_tests PRIVATE flue_import flue_pipeline PkgConfig::ZSTD PkgConfig::LZ4)

@@ -1,0 +1,337 @@
+// `flue import`: one pass over the recording, images to the encoder pool, the
+// small streams (IMU rows, poses, frame times) kept in memory and written at the end.
+
+#include "pipeline/import_job.h"
+
+#include <charconv>
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <map>
+
+#include "import/cdr_reader.h"
+#include "import/image_writer.h"
+#include "import/mcap_reader.h"
+#include "import/mcap_summary.h"
+#include "import/ros_image.h"
+#include "import/ros_messages.h"
+#include "io/error.h"
+#include "io/dataset.h"
+#include "io/frame_index.h"
+#include "io/kalibr.h"
+#include "io/pose_file.h"
+
+namespace flue::pipeline {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr std::size_t kProblemsPerTopic = 20;  // then counted, not listed
+
+struct ImuRow {
+  std::int64_t t_ns;
+  std::array<double, 3> gyro, accel;
+};
+
+struct TopicState {
+  const import::McapChannel* channel = nullptr;
+  import::RosType type = import::RosType::kUnknown;
+  ImportTopic stats;
+  bool wanted = false;  // decoded (and, for images, written to staging)
+  std::int64_t last_stamp = std::numeric_limits<std::int64_t>::min();
+  std::size_t problems = 0;
+  std::string stage_dir;
+  std::vector<io::FrameRecord> frames;
+  std::vector<ImuRow> imu;
+  std::vector<io::StampedPose> poses;
+};
+
+std::string Number(double v) {
+  char buffer[32];
+  const auto end = std::to_chars(buffer, buffer + sizeof(buffer), v).ptr;  // shortest exact
+  return std::string(buffer, end);
+}
+
+void WriteImuCsv(const std::string& path, const std::vector<ImuRow>& rows) {
+  std::ofstream out(path);
+  out << "#timestamp [ns],w_RS_S_x [rad s^-1],w_RS_S_y [rad s^-1],w_RS_S_z [rad s^-1],"
+         "a_RS_S_x [m s^-2],a_RS_S_y [m s^-2],a_RS_S_z [m s^-2]\n";
+  for (const ImuRow& r : rows) {
+    out << r.t_ns;
+    for (double v : r.gyro) out << ',' << Number(v);
+    for (double v : r.accel) out << ',' << Number(v);
+    out << '\n';
+  }
+  if (!out.flush()) throw IoError(path + ": cannot write");
+}
+
+// Greedy matching in time order; returns pairs and counts what stays alone.
+std::size_t PairFrames(const std::vector<io::FrameRecord>& a, const std::vector<io::FrameRecord>& b,
+                       std::int64_t tolerance_ns, std::size_t& alone_a, std::size_t& alone_b) {
+  std::size_t pairs = 0, j = 0;
+  for (const io::FrameRecord& f : a) {
+    while (j < b.size() && b[j].t_ns < f.t_ns - tolerance_ns) ++j;
+    if (j < b.size() && std::abs(b[j].t_ns - f.t_ns) <= tolerance_ns) {
+      ++pairs;
+      ++j;
+    }
+  }
+  alone_a = a.size() - pairs;
+  alone_b = b.size() - pairs;
+  return pairs;
+}
+
+class Importer {
+ public:
+  Importer(const std::string& recording, const std::string& out_dir, const ImportJobOptions& options)
+      : path_(recording), out_(out_dir), options_(options),
+        pool_(options.encoder_threads, options.png_compression, 4 * options.encoder_threads) {}
+
+  ~Importer() {
+    std::error_code ignored;
+    fs::remove_all(fs::path(out_) / ".import", ignored);
+  }
+
+  ImportJobSummary Run() {
+    const auto start = std::chrono::steady_clock::now();
+    fs::create_directories(fs::path(out_) / ".import");
+    import::McapReadOptions read;
+    read.check_crc = options_.check_crc;
+    read.progress = options_.progress;
+    const std::optional<import::McapSummary> summary = import::ReadMcapSummary(path_);
+    report_ = import::ReadMcap(path_, read, [this](const import::McapMessage& m) { OnMessage(m); });
+    pool_.Finish();
+    ImportJobSummary s;
+    s.out_dir = out_;
+    s.recording = Listing(summary);
+    Write(s);
+    s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    s.mb_per_s = s.seconds > 0 ? report_.file_bytes / 1e6 / s.seconds : 0;
+    return s;
+  }
+
+ private:
+  TopicState& State(const import::McapMessage& m) {
+    TopicState& s = topics_[m.channel->id];
+    if (s.channel) return s;
+    s.channel = m.channel;
+    s.type = import::RosTypeOf(m.channel->schema_name);
+    const std::string& topic = m.channel->topic;
+    const bool cdr = m.channel->message_encoding == "cdr";
+    const bool both_cams = !options_.cam0_topic.empty() && !options_.cam1_topic.empty();
+    if (import::IsImageType(s.type))
+      s.wanted = !both_cams || topic == options_.cam0_topic || topic == options_.cam1_topic;
+    else if (s.type == import::RosType::kImu)
+      s.wanted = options_.imu_topic.empty() || topic == options_.imu_topic;
+    else
+      s.wanted = import::IsPoseType(s.type);
+    s.wanted = s.wanted && cdr;
+    if (s.wanted && import::IsImageType(s.type)) {
+      s.stage_dir = (fs::path(out_) / ".import" / std::to_string(m.channel->id)).string();
+      fs::create_directories(fs::path(s.stage_dir) / "data");
+    }
+    return s;
+  }
+
+  void Problem(TopicState& s, const import::McapMessage& m, const std::string& what) {
+    ++s.stats.skipped;
+    if (++s.problems <= kProblemsPerTopic) problems_.Error(m.Place(path_), what + "; skipped");
+  }
+
+  // Header stamps must increase on a topic (EuRoC's data.csv and trajectories need it).
+  bool Accept(TopicState& s, const import::McapMessage& m, std::int64_t stamp) {
+    if (stamp <= s.last_stamp) {
+      Problem(s, m, "header stamp " + std::to_string(stamp) + " ns is not after the previous one, " +
+                        std::to_string(s.last_stamp) + " ns (timestamps going backwards)");
+      return false;
+    }
+    s.last_stamp = stamp;
+    return true;
+  }
+
+  void OnMessage(const import::McapMessage& m) {
+    TopicState& s = State(m);
+    if (s.stats.messages++ == 0) s.stats.first_ns = m.log_time_ns;
+    s.stats.first_ns = std::min(s.stats.first_ns, m.log_time_ns);
+    s.stats.last_ns = std::max(s.stats.last_ns, m.log_time_ns);
+    if (!s.wanted) return;
+    try {
+      import::CdrReader cdr(m.data);
+      Decode(s, m, cdr);
+    } catch (const InputError& e) {
+      Problem(s, m, e.what());
+    }
+  }
+
+  void Decode(TopicState& s, const import::McapMessage& m, import::CdrReader& cdr) {
+    using import::RosType;
+    if (s.type == RosType::kImage || s.type == RosType::kCompressedImage) {
+      std::int64_t stamp = 0;
+      cv::Mat pixels;
+      std::vector<std::uint8_t> png;
+      if (s.type == RosType::kImage) {
+        const import::RosImage image = import::DecodeImage(cdr);
+        pixels = import::ImageToMat(image);
+        stamp = image.header.StampNs();
+      } else {
+        const import::RosCompressedImage image = import::DecodeCompressedImage(cdr);
+        png = import::CompressedToPng(image, options_.png_compression);
+        stamp = image.header.StampNs();
+      }
+      if (!Accept(s, m, stamp)) return;
+      const std::string name = std::to_string(stamp) + ".png";
+      const std::string file = s.stage_dir + "/data/" + name;
+      if (pixels.empty()) pool_.WriteBytes(file, std::move(png));
+      else pool_.WritePng(file, std::move(pixels));
+      s.frames.push_back({stamp, name, 0});
+    } else if (s.type == RosType::kImu) {
+      const import::RosImu imu = import::DecodeImu(cdr);
+      if (Accept(s, m, imu.header.StampNs()))
+        s.imu.push_back({imu.header.StampNs(), imu.angular_velocity, imu.linear_acceleration});
+    } else {
+      const io::StampedPose pose = import::ToStampedPose(import::DecodePose(s.type, cdr));
+      if (Accept(s, m, pose.t_ns)) s.poses.push_back(pose);
+    }
+  }
+
+  RecordingListing Listing(const std::optional<import::McapSummary>& summary) {
+    RecordingListing l;
+    l.path = path_;
+    l.bytes = report_.file_bytes;
+    l.profile = report_.profile;
+    l.library = report_.library;
+    l.has_summary = summary && summary->problem.empty();
+    l.cut_at = report_.cut_at;
+    if (summary && !summary->problem.empty()) l.problems.Warning("", summary->problem);
+    l.problems.Append(report_.problems);
+    for (const auto& [id, channel] : report_.channels) {
+      TopicState& s = topics_[id];
+      s.stats.topic = channel.topic;
+      s.stats.type = channel.schema_name;
+      s.stats.encoding = channel.message_encoding;
+      const ImportTopic& t = s.stats;
+      if (t.messages > 1 && t.last_ns > t.first_ns)
+        s.stats.rate_hz = (t.messages - 1) * 1e9 / static_cast<double>(t.last_ns - t.first_ns);
+      if (s.problems > kProblemsPerTopic)
+        problems_.Error(path_ + ": " + channel.topic,
+                        std::to_string(s.problems - kProblemsPerTopic) + " more problems not listed");
+      l.topics.push_back(s.stats);
+      if (t.messages > 0 && (l.start_ns == 0 || t.first_ns < l.start_ns)) l.start_ns = t.first_ns;
+      l.end_ns = std::max(l.end_ns, t.last_ns);
+    }
+    l.problems.Append(problems_);
+    ChooseTopics(options_, l);
+    return l;
+  }
+
+  TopicState* ByTopic(const std::string& topic) {
+    for (auto& [id, s] : topics_)
+      if (s.channel && s.channel->topic == topic) return &s;
+    return nullptr;
+  }
+
+  void Write(ImportJobSummary& s);
+  void WriteCameras(ImportJobSummary& s);
+
+  std::string path_, out_;
+  const ImportJobOptions& options_;
+  import::ImageWriterPool pool_;
+  import::McapReadReport report_;
+  std::map<std::uint16_t, TopicState> topics_;
+  io::Problems problems_;
+};
+
+void Importer::WriteCameras(ImportJobSummary& s) {
+  RecordingListing& l = s.recording;
+  const fs::path mav0 = fs::path(out_) / "mav0";
+  std::vector<io::FrameRecord>* frames[2] = {nullptr, nullptr};
+  const std::string* names[2] = {&l.cam0, &l.cam1};
+  for (int c = 0; c < 2; ++c) {
+    TopicState* t = names[c]->empty() ? nullptr : ByTopic(*names[c]);
+    if (!t || t->frames.empty()) continue;
+    const fs::path dir = mav0 / ("cam" + std::to_string(c));
+    fs::create_directories(mav0);
+    fs::rename(t->stage_dir, dir);
+    io::WriteFrameCsv((dir / "data.csv").string(),
+                      io::FrameIndex((dir / "data").string(), t->frames));
+    frames[c] = &t->frames;
+    (c == 0 ? s.frames0 : s.frames1) = t->frames.size();
+  }
+  if (!frames[0] || !frames[1]) return;
+  const std::int64_t period = io::MedianFramePeriodNs(io::FrameIndex("", *frames[0]));
+  const auto tolerance = static_cast<std::int64_t>(options_.stereo_tolerance * period);
+  s.stereo_pairs = PairFrames(*frames[0], *frames[1], tolerance, s.unpaired0, s.unpaired1);
+  for (int c = 0; c < 2; ++c) {
+    const std::size_t alone = c == 0 ? s.unpaired0 : s.unpaired1;
+    if (alone > 0)
+      l.problems.Warning(path_ + ": " + *names[c],
+                         std::to_string(alone) + " frames have no frame of " + *names[1 - c] +
+                             " within " + std::to_string(tolerance / 1e6) +
+                             " ms (not a stereo pair)");
+  }
+}
+
+void Importer::Write(ImportJobSummary& s) {
+  RecordingListing& l = s.recording;
+  WriteCameras(s);
+  if (TopicState* imu = l.imu.empty() ? nullptr : ByTopic(l.imu); imu && !imu->imu.empty()) {
+    fs::create_directories(fs::path(out_) / "mav0" / "imu0");
+    WriteImuCsv((fs::path(out_) / "mav0" / "imu0" / "data.csv").string(), imu->imu);
+    s.imu_rows = imu->imu.size();
+  }
+  for (auto& [id, t] : topics_) {
+    if (t.poses.empty()) continue;
+    const std::string file = "trajectories/" + TopicFileName(t.channel->topic) + ".csv";
+    fs::create_directories(fs::path(out_) / "trajectories");
+    const io::Trajectory trajectory(t.poses);
+    io::WriteEurocPoses((fs::path(out_) / file).string(), trajectory);
+    s.trajectory_files.push_back(file);
+    if (t.channel->topic == l.poses) {
+      io::WriteEurocPoses((fs::path(out_) / "poses.csv").string(), trajectory);
+      s.poses = t.poses.size();
+    }
+  }
+  for (ImportTopic& t : l.topics) {
+    const TopicState* state = ByTopic(t.topic);
+    if (t.role == "cam0" || t.role == "cam1") t.imported = state->frames.size();
+    if (t.role == "imu0") t.imported = state->imu.size();
+    if (t.role == "poses" || t.role == "trajectory") t.imported = state->poses.size();
+  }
+  if (!options_.calibration_path.empty()) {
+    fs::copy_file(options_.calibration_path, fs::path(out_) / "camchain.yaml",
+                  fs::copy_options::overwrite_existing);
+    s.calibration_copied = true;
+  } else if (s.frames0 > 0) {
+    l.problems.Warning(out_, "no camchain.yaml: flue reads a flight with its calibration; copy "
+                             "one in or import again with --calib camchain.yaml");
+  }
+}
+
+}  // namespace
+
+ImportJobSummary RunImportJob(const std::string& recording, const std::string& out_dir,
+                              const ImportJobOptions& options) {
+  if (const std::string error = options.Check(); !error.empty()) throw InputError(error);
+  if (!options.calibration_path.empty()) io::ReadCamchain(options.calibration_path);
+  std::error_code ec;
+  if (fs::exists(out_dir) && !fs::is_empty(out_dir, ec))
+    throw InputError(out_dir + ": exists and is not empty; import into a new folder");
+  const bool created = !fs::exists(out_dir);
+  ImportJobSummary s;
+  {
+    Importer importer(recording, out_dir, options);
+    s = importer.Run();
+  }
+  if (s.frames0 == 0 && s.imu_rows == 0 && s.trajectory_files.empty()) {
+    if (created) fs::remove_all(out_dir, ec);
+    std::string message = recording + ": nothing usable to import";
+    for (std::size_t i = 0; i < s.recording.problems.items().size() && i < 5; ++i)
+      message += "\n  " + s.recording.problems.items()[i].ToString();
+    throw InputError(message);
+  }
+  return s;
+}
+
+}  // namespace flue::pipeline

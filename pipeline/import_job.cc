@@ -320,9 +320,12 @@ ImportJobSummary RunImportJob(const std::string& recording, const std::string& o
     throw InputError(out_dir + ": exists and is not empty; import into a new folder");
   const bool created = !fs::exists(out_dir);
   ImportJobSummary s;
-  {
+  try {
     Importer importer(recording, out_dir, options);
     s = importer.Run();
+  } catch (...) {
+    if (created) fs::remove_all(out_dir, ec);  // nothing half-written left behind
+    throw;
   }
   if (s.frames0 == 0 && s.imu_rows == 0 && s.trajectory_files.empty()) {
     if (created) fs::remove_all(out_dir, ec);

@@ -10,5 +10,9 @@ flue_test(flue_import_tests
   cdr_test.cc
   import_flight.cc
   import_job_test.cc
+  import_cli_test.cc
 )
 target_link_libraries(flue_import_tests PRIVATE flue_import flue_pipeline PkgConfig::ZSTD PkgConfig::LZ4)
+target_link_libraries(flue_import_tests PRIVATE nlohmann_json::nlohmann_json)
+target_compile_definitions(flue_import_tests PRIVATE FLUE_BINARY="$<TARGET_FILE:flue>")
+add_dependencies(flue_import_tests flue)

@@ -50,3 +50,13 @@ add_executable(flue_bench_fast fast_bench.cc)
 target_include_directories(flue_bench_fast PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(flue_bench_fast PRIVATE flue_warnings flue_pipeline flue_reconstruction flue_simulation
   opencv_imgcodecs)
+
+# flue import on a generated MCAP, beside cp of the same file.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
+pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
+add_executable(flue_bench_import import_bench.cc ../import/mcap_test_writer.cc
+  ../import/cdr_test_writer.cc)
+target_include_directories(flue_bench_import PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(flue_bench_import PRIVATE flue_warnings flue_pipeline PkgConfig::ZSTD
+  PkgConfig::LZ4 opencv_core opencv_imgproc)

@@ -59,9 +59,9 @@ void AddImportCommand(CLI::App& app, CommandContext& context) {
   cmd->add_option("--stereo-tolerance", options->stereo_tolerance,
                   "Stereo pairs: stamps within this fraction of the frame period")
       ->capture_default_str();
-  cmd->add_option("--threads", options->encoder_threads, "PNG encoding threads")
+  cmd->add_option("--threads", options->encoder_threads, "PNG encoding threads (0: one per core)")
       ->capture_default_str()
-      ->check(CLI::Range(1, 64));
+      ->check(CLI::Range(0, 256));
   cmd->add_flag("!--no-crc", options->check_crc, "Do not check the recording's CRC32s");
   cmd->callback([=, &context] {
     context.run = [=, &context] {
@@ -69,8 +69,10 @@ void AddImportCommand(CLI::App& app, CommandContext& context) {
       if (*list) {
         const pipeline::RecordingListing l = pipeline::ListRecording(*recording, *options);
         context.progress->Finish();
-        if (*json) std::cout << pipeline::ToJson(l).dump(2) << "\n";
-        else PrintListing(l);
+        if (*json)
+          std::cout << pipeline::ToJson(l).dump(2) << "\n";
+        else
+          PrintListing(l);
         return kExitOk;
       }
       if (out_dir->empty()) throw InputError("flue import: give --out FLIGHT (or --list)");
@@ -81,11 +83,10 @@ void AddImportCommand(CLI::App& app, CommandContext& context) {
         return kExitOk;
       }
       PrintListing(s.recording);
-      std::cout << "imported   " << s.frames0 << " + " << s.frames1 << " frames ("
-                << s.stereo_pairs << " stereo pairs), " << s.imu_rows << " IMU rows, "
-                << s.trajectory_files.size() << " trajectories (" << s.poses
-                << " poses in poses.csv) into " << s.out_dir << " in " << s.seconds << " s ("
-                << s.mb_per_s << " MB/s)\n";
+      std::cout << "imported   " << s.frames0 << " + " << s.frames1 << " frames (" << s.stereo_pairs
+                << " stereo pairs), " << s.imu_rows << " IMU rows, " << s.trajectory_files.size()
+                << " trajectories (" << s.poses << " poses in poses.csv) into " << s.out_dir
+                << " in " << s.seconds << " s (" << s.mb_per_s << " MB/s)\n";
       if (s.recording.cut_at)
         std::cout << "cut        the recording ends mid-record at byte " << *s.recording.cut_at
                   << "; everything complete before it was imported\n";

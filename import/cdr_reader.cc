@@ -39,8 +39,8 @@ void CdrReader::Align(std::size_t n) {
 
 const std::uint8_t* CdrReader::Take(std::size_t n, const char* what) {
   if (n > body_.size() - pos_)
-    throw InputError(std::string("CDR: ") + what + " at byte " + std::to_string(pos_) +
-                     " needs " + std::to_string(n) + " bytes, the message has " +
+    throw InputError(std::string("CDR: ") + what + " at byte " + std::to_string(pos_) + " needs " +
+                     std::to_string(n) + " bytes, the message has " +
                      std::to_string(body_.size() - pos_) + " left");
   const std::uint8_t* p = body_.data() + pos_;
   pos_ += n;
@@ -72,8 +72,8 @@ std::string CdrReader::String() {
   const std::uint32_t n = U32();
   const std::uint8_t* p = Take(n, "string");
   if (n == 0) return {};  // some writers omit the NUL of an empty string
-  if (p[n - 1] != 0) throw InputError("CDR: string at byte " + std::to_string(pos_ - n) +
-                                      " is not NUL-terminated");
+  if (p[n - 1] != 0)
+    throw InputError("CDR: string at byte " + std::to_string(pos_ - n) + " is not NUL-terminated");
   return std::string(reinterpret_cast<const char*>(p), n - 1);
 }
 

@@ -67,9 +67,11 @@ void ImageWriterPool::Work() {
                       cv::IMWRITE_PNG_STRATEGY_RLE});
       }
       std::FILE* f = std::fopen(job.path.c_str(), "wb");
-      const bool ok = f && std::fwrite(job.bytes.data(), 1, job.bytes.size(), f) == job.bytes.size();
+      const bool ok =
+          f && std::fwrite(job.bytes.data(), 1, job.bytes.size(), f) == job.bytes.size();
       const int saved = errno;
-      if (f && std::fclose(f) != 0) throw IoError(job.path + ": cannot write: " + std::strerror(errno));
+      if (f && std::fclose(f) != 0)
+        throw IoError(job.path + ": cannot write: " + std::strerror(errno));
       if (!ok) throw IoError(job.path + ": cannot write: " + std::strerror(saved));
     } catch (...) {
       failure = std::current_exception();

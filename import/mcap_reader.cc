@@ -87,8 +87,9 @@ class Reader {
     const std::size_t got = Read(head, 9);
     if (got == 0) {
       report_.cut_at = pos_;
-      report_.problems.Error(At(at), "the file ends without a Data End or Footer record "
-                                     "(cut off between records); everything before it is kept");
+      report_.problems.Error(At(at),
+                             "the file ends without a Data End or Footer record "
+                             "(cut off between records); everything before it is kept");
       return false;
     }
     if (got < 9) {
@@ -103,8 +104,8 @@ class Reader {
     const std::uint64_t left = report_.file_bytes - pos_;
     const bool whole = length <= left;
     if (!whole && op != mcap::kChunk) {
-      Cut(at, "a record of " + std::to_string(length) + " bytes (opcode " + std::to_string(op) +
-                  ")");
+      Cut(at,
+          "a record of " + std::to_string(length) + " bytes (opcode " + std::to_string(op) + ")");
       return false;
     }
     record_.resize(whole ? length : left);
@@ -120,8 +121,8 @@ class Reader {
         Cut(at, "a chunk's header");
         return false;
       }
-      report_.problems.Error(At(at), std::string("malformed record (opcode ") +
-                                         std::to_string(op) + "): " + e.what() + "; skipped");
+      report_.problems.Error(At(at), std::string("malformed record (opcode ") + std::to_string(op) +
+                                         "): " + e.what() + "; skipped");
       return true;
     }
   }
@@ -140,8 +141,9 @@ class Reader {
       case mcap::kDataEnd: {
         const std::uint32_t expected = c.U32("data_section_crc");
         if (options_.check_crc && expected != 0 && expected != crc_before)
-          report_.problems.Error(At(at), "the data section's CRC32 does not match its Data End "
-                                         "record: the file is damaged");
+          report_.problems.Error(At(at),
+                                 "the data section's CRC32 does not match its Data End "
+                                 "record: the file is damaged");
         report_.data_end = true;
         return false;
       }
@@ -203,11 +205,12 @@ class Reader {
     const std::uint32_t crc = c.U32("uncompressed_crc");
     const std::string compression = c.String("compression");
     const std::uint64_t records_size = c.U64("records length");
-    std::span<const std::uint8_t> records = c.Take(std::min<std::uint64_t>(records_size, c.left()),
-                                                   "records");
+    std::span<const std::uint8_t> records =
+        c.Take(std::min<std::uint64_t>(records_size, c.left()), "records");
     if (whole && records.size() < records_size) throw Malformed("records run past the chunk");
     const Decompressed d = Decompress(compression, records, size, chunk_data_);
-    const std::string place = At(at) + " (chunk, " + (compression.empty() ? "uncompressed" : compression) + ")";
+    const std::string place =
+        At(at) + " (chunk, " + (compression.empty() ? "uncompressed" : compression) + ")";
     if (whole && !d.error.empty()) {
       ++report_.chunks_skipped;
       report_.problems.Error(place, d.error + "; its messages are skipped");
@@ -219,12 +222,14 @@ class Reader {
         ++report_.chunks_skipped;
         report_.problems.Error(place, "CRC32 of the uncompressed data is " +
                                           std::to_string(actual) + ", the chunk says " +
-                                          std::to_string(crc) + ": damaged; its messages are skipped");
+                                          std::to_string(crc) +
+                                          ": damaged; its messages are skipped");
         return;
       }
     }
-    if (!whole) Cut(at, "a chunk (" + std::to_string(d.size) + " of its " + std::to_string(size) +
-                            " bytes of records recovered, CRC not checked)");
+    if (!whole)
+      Cut(at, "a chunk (" + std::to_string(d.size) + " of its " + std::to_string(size) +
+                  " bytes of records recovered, CRC not checked)");
     ChunkRecords(std::span<const std::uint8_t>(chunk_data_.data(), d.size), at, whole);
   }
 

@@ -56,9 +56,9 @@ struct McapReadReport {
   std::string library;           // the Header's writer
   std::string profile;           // the Header's profile ("ros2")
   std::size_t chunks = 0;
-  std::size_t chunks_skipped = 0;  // bad CRC, unknown compression, corrupt
-  std::size_t messages = 0;        // delivered to the callback
-  bool data_end = false;           // a Data End or Footer record was reached
+  std::size_t chunks_skipped = 0;       // bad CRC, unknown compression, corrupt
+  std::size_t messages = 0;             // delivered to the callback
+  bool data_end = false;                // a Data End or Footer record was reached
   std::optional<std::uint64_t> cut_at;  // where the file ends in the middle of a record
   std::map<std::uint16_t, McapChannel> channels;
   io::Problems problems;  // each names the file and a byte offset

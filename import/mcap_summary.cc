@@ -86,15 +86,15 @@ std::optional<McapSummary> ReadMcapSummary(const std::string& path) {
       summary.problem = path + ": byte " + std::to_string(start) +
                         ": the summary section's CRC32 does not match the Footer's; not used";
   }
-  const std::uint64_t end = offsets_start > start && offsets_start < footer_at ? offsets_start
-                                                                               : footer_at;
+  const std::uint64_t end =
+      offsets_start > start && offsets_start < footer_at ? offsets_start : footer_at;
   try {
     if (summary.problem.empty())
       ReadRecords(std::span<const std::uint8_t>(bytes.data(), end - start), summary);
   } catch (const mcap::Malformed& e) {
     summary = McapSummary{};
-    summary.problem = path + ": byte " + std::to_string(start) +
-                      ": malformed summary section (" + e.what() + "); not used";
+    summary.problem = path + ": byte " + std::to_string(start) + ": malformed summary section (" +
+                      e.what() + "); not used";
   }
   return summary;
 }

@@ -52,13 +52,13 @@ cv::Mat ImageToMat(const RosImage& image) {
                      std::to_string(image.height) + " px is empty");
   if (image.step < row_bytes)
     throw InputError("image step " + std::to_string(image.step) + " is less than " +
-                     std::to_string(row_bytes) + " bytes, a row of " +
-                     std::to_string(image.width) + " px of " + image.encoding);
+                     std::to_string(row_bytes) + " bytes, a row of " + std::to_string(image.width) +
+                     " px of " + image.encoding);
   if (std::uint64_t{image.step} * image.height != image.data.size())
     throw InputError("image data of " + std::to_string(image.data.size()) + " bytes is not " +
-                     std::to_string(image.height) + " rows of step " +
-                     std::to_string(image.step) + " (" + std::to_string(image.width) + "x" +
-                     std::to_string(image.height) + " " + image.encoding + ")");
+                     std::to_string(image.height) + " rows of step " + std::to_string(image.step) +
+                     " (" + std::to_string(image.width) + "x" + std::to_string(image.height) + " " +
+                     image.encoding + ")");
   const cv::Mat raw(static_cast<int>(image.height), static_cast<int>(image.width), type,
                     const_cast<std::uint8_t*>(image.data.data()), image.step);
   cv::Mat out;
@@ -71,7 +71,8 @@ cv::Mat ImageToMat(const RosImage& image) {
   if (CV_ELEM_SIZE1(type) == 2 && (image.is_bigendian != 0) != host_big) {
     for (int r = 0; r < out.rows; ++r) {
       auto* p = out.ptr<std::uint16_t>(r);
-      for (int c = 0; c < out.cols; ++c) p[c] = static_cast<std::uint16_t>((p[c] << 8) | (p[c] >> 8));
+      for (int c = 0; c < out.cols; ++c)
+        p[c] = static_cast<std::uint16_t>((p[c] << 8) | (p[c] >> 8));
     }
   }
   return out;

@@ -9,6 +9,7 @@
 #include <fstream>
 #include <limits>
 #include <map>
+#include <thread>
 
 #include "import/cdr_reader.h"
 #include "import/image_writer.h"
@@ -16,8 +17,8 @@
 #include "import/mcap_summary.h"
 #include "import/ros_image.h"
 #include "import/ros_messages.h"
-#include "io/error.h"
 #include "io/dataset.h"
+#include "io/error.h"
 #include "io/frame_index.h"
 #include "io/kalibr.h"
 #include "io/pose_file.h"
@@ -83,11 +84,19 @@ std::size_t PairFrames(const std::vector<io::FrameRecord>& a, const std::vector<
   return pairs;
 }
 
+int Threads(const ImportJobOptions& options) {
+  if (options.encoder_threads > 0) return options.encoder_threads;
+  return std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+}
+
 class Importer {
  public:
-  Importer(const std::string& recording, const std::string& out_dir, const ImportJobOptions& options)
-      : path_(recording), out_(out_dir), options_(options),
-        pool_(options.encoder_threads, options.png_compression, 4 * options.encoder_threads) {}
+  Importer(const std::string& recording, const std::string& out_dir,
+           const ImportJobOptions& options)
+      : path_(recording),
+        out_(out_dir),
+        options_(options),
+        pool_(Threads(options), options.png_compression, 4 * Threads(options)) {}
 
   ~Importer() {
     std::error_code ignored;
@@ -143,8 +152,9 @@ class Importer {
   // Header stamps must increase on a topic (EuRoC's data.csv and trajectories need it).
   bool Accept(TopicState& s, const import::McapMessage& m, std::int64_t stamp) {
     if (stamp <= s.last_stamp) {
-      Problem(s, m, "header stamp " + std::to_string(stamp) + " ns is not after the previous one, " +
-                        std::to_string(s.last_stamp) + " ns (timestamps going backwards)");
+      Problem(s, m,
+              "header stamp " + std::to_string(stamp) + " ns is not after the previous one, " +
+                  std::to_string(s.last_stamp) + " ns (timestamps going backwards)");
       return false;
     }
     s.last_stamp = stamp;
@@ -183,8 +193,10 @@ class Importer {
       if (!Accept(s, m, stamp)) return;
       const std::string name = std::to_string(stamp) + ".png";
       const std::string file = s.stage_dir + "/data/" + name;
-      if (pixels.empty()) pool_.WriteBytes(file, std::move(png));
-      else pool_.WritePng(file, std::move(pixels));
+      if (pixels.empty())
+        pool_.WriteBytes(file, std::move(png));
+      else
+        pool_.WritePng(file, std::move(pixels));
       s.frames.push_back({stamp, name, 0});
     } else if (s.type == RosType::kImu) {
       const import::RosImu imu = import::DecodeImu(cdr);
@@ -206,8 +218,13 @@ class Importer {
     l.cut_at = report_.cut_at;
     if (summary && !summary->problem.empty()) l.problems.Warning("", summary->problem);
     l.problems.Append(report_.problems);
+    if (summary && summary->has_statistics && summary->message_count != report_.messages)
+      l.problems.Warning(path_, "the summary counts " + std::to_string(summary->message_count) +
+                                    " messages, " + std::to_string(report_.messages) +
+                                    " were read");
     for (const auto& [id, channel] : report_.channels) {
       TopicState& s = topics_[id];
+      if (!s.channel) s.channel = &channel;  // a channel without messages
       s.stats.topic = channel.topic;
       s.stats.type = channel.schema_name;
       s.stats.encoding = channel.message_encoding;
@@ -215,8 +232,9 @@ class Importer {
       if (t.messages > 1 && t.last_ns > t.first_ns)
         s.stats.rate_hz = (t.messages - 1) * 1e9 / static_cast<double>(t.last_ns - t.first_ns);
       if (s.problems > kProblemsPerTopic)
-        problems_.Error(path_ + ": " + channel.topic,
-                        std::to_string(s.problems - kProblemsPerTopic) + " more problems not listed");
+        problems_.Error(
+            path_ + ": " + channel.topic,
+            std::to_string(s.problems - kProblemsPerTopic) + " more problems not listed");
       l.topics.push_back(s.stats);
       if (t.messages > 0 && (l.start_ns == 0 || t.first_ns < l.start_ns)) l.start_ns = t.first_ns;
       l.end_ns = std::max(l.end_ns, t.last_ns);
@@ -304,8 +322,9 @@ void Importer::Write(ImportJobSummary& s) {
                   fs::copy_options::overwrite_existing);
     s.calibration_copied = true;
   } else if (s.frames0 > 0) {
-    l.problems.Warning(out_, "no camchain.yaml: flue reads a flight with its calibration; copy "
-                             "one in or import again with --calib camchain.yaml");
+    l.problems.Warning(out_,
+                       "no camchain.yaml: flue reads a flight with its calibration; copy "
+                       "one in or import again with --calib camchain.yaml");
   }
 }
 

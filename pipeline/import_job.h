@@ -39,9 +39,9 @@ struct ImportJobOptions {
   // cam0 and cam1 frames further apart than this fraction of cam0's frame
   // period are not a stereo pair (reported). Range (0, 0.5].
   double stereo_tolerance = 0.25;
-  int png_compression = 1;  // 0..9, lossless at every level; 1 is fast
-  int encoder_threads = 2;  // PNG encoding threads, >= 1
-  bool check_crc = true;    // MCAP chunk and data-section CRC32s
+  int png_compression = 1;    // 0..9, lossless at every level; 1 is fast
+  int encoder_threads = 0;    // PNG encoding threads; 0: one per core
+  bool check_crc = true;      // MCAP chunk and data-section CRC32s
   ProgressCallback progress;  // stage "reading" (KiB of the recording)
 
   // Empty when usable, else what is wrong.
@@ -53,8 +53,8 @@ struct ImportTopic {
   std::string type;      // schema name, "sensor_msgs/msg/Image"
   std::string encoding;  // message encoding, "cdr"
   std::size_t messages = 0;
-  std::size_t imported = 0;  // written to the flight
-  std::size_t skipped = 0;   // undecodable, bad, or timestamps going backwards
+  std::size_t imported = 0;                 // written to the flight
+  std::size_t skipped = 0;                  // undecodable, bad, or timestamps going backwards
   std::uint64_t first_ns = 0, last_ns = 0;  // log times
   double rate_hz = 0;                       // from the log times; 0 below 2 messages
   std::string role;  // "cam0", "cam1", "imu0", "poses", "trajectory", or why not imported
@@ -67,7 +67,7 @@ struct RecordingListing {
   bool has_summary = false;
   std::vector<ImportTopic> topics;  // sorted by name
   std::uint64_t start_ns = 0, end_ns = 0;
-  std::string cam0, cam1, imu, poses;  // the chosen topics; empty when none
+  std::string cam0, cam1, imu, poses;   // the chosen topics; empty when none
   std::optional<std::uint64_t> cut_at;  // where the file is cut off
   io::Problems problems;
 };

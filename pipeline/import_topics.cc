@@ -17,7 +17,7 @@ std::string ImportJobOptions::Check() const {
     return "stereo tolerance " + std::to_string(stereo_tolerance) + " is outside (0, 0.5]";
   if (png_compression < 0 || png_compression > 9)
     return "PNG compression " + std::to_string(png_compression) + " is outside 0..9";
-  if (encoder_threads < 1) return "encoder threads must be at least 1";
+  if (encoder_threads < 0) return "encoder threads must be 0 (one per core) or more";
   if (!cam1_topic.empty() && cam1_topic == cam0_topic)
     return "cam0 and cam1 are both " + cam0_topic;
   return "";
@@ -27,8 +27,10 @@ std::string TopicFileName(const std::string& topic) {
   std::string name;
   for (char c : topic) {
     const bool keep = std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '.';
-    if (keep) name += c;
-    else if (!name.empty() && name.back() != '_') name += '_';
+    if (keep)
+      name += c;
+    else if (!name.empty() && name.back() != '_')
+      name += '_';
   }
   while (!name.empty() && name.back() == '_') name.pop_back();
   return name.empty() ? "topic" : name;
@@ -59,8 +61,8 @@ bool Close(double a, double b) { return std::abs(a - b) <= 0.05 * std::max(a, b)
 void ChooseStereo(RecordingListing& listing) {
   std::vector<const ImportTopic*> images;
   for (const ImportTopic& t : listing.topics)
-    if (import::IsImageType(import::RosTypeOf(t.type)) && t.topic != listing.cam0 &&
-        t.topic != listing.cam1)
+    if (import::IsImageType(import::RosTypeOf(t.type)) && t.messages > 0 &&
+        t.topic != listing.cam0 && t.topic != listing.cam1)
       images.push_back(&t);
   if (!listing.cam0.empty() && listing.cam1.empty()) {
     const ImportTopic* cam0 = Find(listing, listing.cam0);
@@ -89,27 +91,38 @@ void ChooseTopics(const ImportJobOptions& options, RecordingListing& listing) {
             [](const ImportTopic& a, const ImportTopic& b) { return a.topic < b.topic; });
   Named(listing, options.cam0_topic, "--cam0", import::IsImageType, listing.cam0);
   Named(listing, options.cam1_topic, "--cam1", import::IsImageType, listing.cam1);
-  Named(listing, options.imu_topic, "--imu",
-        [](import::RosType t) { return t == import::RosType::kImu; }, listing.imu);
+  Named(
+      listing, options.imu_topic, "--imu",
+      [](import::RosType t) { return t == import::RosType::kImu; }, listing.imu);
   Named(listing, options.poses_topic, "--poses", import::IsPoseType, listing.poses);
   ChooseStereo(listing);
   for (ImportTopic& t : listing.topics) {
     const import::RosType type = import::RosTypeOf(t.type);
+    if (t.messages == 0) continue;
     if (listing.imu.empty() && type == import::RosType::kImu) listing.imu = t.topic;
     if (listing.poses.empty() && import::IsPoseType(type)) listing.poses = t.topic;
   }
   for (ImportTopic& t : listing.topics) {
     const import::RosType type = import::RosTypeOf(t.type);
-    if (t.encoding != "cdr") t.role = "not imported: message encoding '" + t.encoding + "' is not cdr";
-    else if (t.topic == listing.cam0) t.role = "cam0";
-    else if (t.topic == listing.cam1) t.role = "cam1";
-    else if (t.topic == listing.imu) t.role = "imu0";
-    else if (t.topic == listing.poses) t.role = "poses";
-    else if (import::IsPoseType(type)) t.role = "trajectory";
-    else if (import::IsImageType(type)) t.role = "not imported: an image topic besides cam0 and cam1";
-    else if (type == import::RosType::kImu) t.role = "not imported: a second IMU";
-    else t.role = "not imported: type " + (t.type.empty() ? std::string("(no schema)") : t.type) +
-                  " is not one flue reads";
+    if (t.encoding != "cdr")
+      t.role = "not imported: message encoding '" + t.encoding + "' is not cdr";
+    else if (t.topic == listing.cam0)
+      t.role = "cam0";
+    else if (t.topic == listing.cam1)
+      t.role = "cam1";
+    else if (t.topic == listing.imu)
+      t.role = "imu0";
+    else if (t.topic == listing.poses)
+      t.role = "poses";
+    else if (import::IsPoseType(type))
+      t.role = "trajectory";
+    else if (import::IsImageType(type))
+      t.role = "not imported: an image topic besides cam0 and cam1";
+    else if (type == import::RosType::kImu)
+      t.role = "not imported: a second IMU";
+    else
+      t.role = "not imported: type " + (t.type.empty() ? std::string("(no schema)") : t.type) +
+               " is not one flue reads";
   }
 }
 
@@ -126,60 +139,79 @@ RecordingListing ListRecording(const std::string& path, const ImportJobOptions& 
   read.progress = options.progress;
   import::McapReadReport report = import::ReadMcap(path, read, [&](const import::McapMessage& m) {
     ImportTopic& t = topics[m.channel->id];
-    if (t.messages++ == 0) t.first_ns = m.log_time_ns;
-    t.first_ns = std::min(t.first_ns, m.log_time_ns);
-    t.last_ns = std::max(t.last_ns, m.log_time_ns);
-  });
-  for (const auto& [id, channel] : report.channels) {
-    ImportTopic t = topics[id];
-    t.topic = channel.topic;
-    t.type = channel.schema_name;
-    t.encoding = channel.message_encoding;
-    if (t.messages > 1 && t.last_ns > t.first_ns)
-      t.rate_hz = (t.messages - 1) * 1e9 / static_cast<double>(t.last_ns - t.first_ns);
-    listing.topics.push_back(t);
-  }
-  listing.bytes = report.file_bytes;
-  listing.profile = report.profile;
-  listing.library = report.library;
-  listing.cut_at = report.cut_at;
-  listing.problems.Append(report.problems);
-  for (const ImportTopic& t : listing.topics) {
-    if (t.messages == 0) continue;
-    if (listing.start_ns == 0 || t.first_ns < listing.start_ns) listing.start_ns = t.first_ns;
-    listing.end_ns = std::max(listing.end_ns, t.last_ns);
-  }
-  ChooseTopics(options, listing);
-  return listing;
+  if (t.messages++ == 0) t.first_ns = m.log_time_ns;
+  t.first_ns = std::min(t.first_ns, m.log_time_ns);
+  t.last_ns = std::max(t.last_ns, m.log_time_ns);
+});
+for (const auto& [id, channel] : report.channels) {
+  ImportTopic t = topics[id];
+  t.topic = channel.topic;
+  t.type = channel.schema_name;
+  t.encoding = channel.message_encoding;
+  if (t.messages > 1 && t.last_ns > t.first_ns)
+    t.rate_hz = (t.messages - 1) * 1e9 / static_cast<double>(t.last_ns - t.first_ns);
+  listing.topics.push_back(t);
 }
+listing.bytes = report.file_bytes;
+listing.profile = report.profile;
+listing.library = report.library;
+listing.cut_at = report.cut_at;
+listing.problems.Append(report.problems);
+for (const ImportTopic& t : listing.topics) {
+  if (t.messages == 0) continue;
+  if (listing.start_ns == 0 || t.first_ns < listing.start_ns) listing.start_ns = t.first_ns;
+  listing.end_ns = std::max(listing.end_ns, t.last_ns);
+}
+ChooseTopics(options, listing);
+return listing;
+}  // namespace flue::pipeline
 
 nlohmann::json ToJson(const RecordingListing& listing) {
   nlohmann::json topics = nlohmann::json::array();
   for (const ImportTopic& t : listing.topics)
-    topics.push_back({{"topic", t.topic}, {"type", t.type}, {"encoding", t.encoding},
-                      {"messages", t.messages}, {"imported", t.imported}, {"skipped", t.skipped},
-                      {"rate_hz", t.rate_hz}, {"first_ns", t.first_ns}, {"last_ns", t.last_ns},
+    topics.push_back({{"topic", t.topic},
+                      {"type", t.type},
+                      {"encoding", t.encoding},
+                      {"messages", t.messages},
+                      {"imported", t.imported},
+                      {"skipped", t.skipped},
+                      {"rate_hz", t.rate_hz},
+                      {"first_ns", t.first_ns},
+                      {"last_ns", t.last_ns},
                       {"role", t.role}});
   nlohmann::json problems = nlohmann::json::array();
   for (const io::Problem& p : listing.problems.items())
     problems.push_back({{"severity", p.severity == io::Severity::kError ? "error" : "warning"},
-                        {"place", p.place}, {"message", p.message}});
-  return {{"path", listing.path},     {"bytes", listing.bytes},
-          {"profile", listing.profile}, {"library", listing.library},
-          {"has_summary", listing.has_summary}, {"start_ns", listing.start_ns},
-          {"end_ns", listing.end_ns},  {"duration_s", (listing.end_ns - listing.start_ns) * 1e-9},
-          {"cam0", listing.cam0},      {"cam1", listing.cam1},
-          {"imu", listing.imu},        {"poses", listing.poses},
+                        {"place", p.place},
+                        {"message", p.message}});
+  return {{"path", listing.path},
+          {"bytes", listing.bytes},
+          {"profile", listing.profile},
+          {"library", listing.library},
+          {"has_summary", listing.has_summary},
+          {"start_ns", listing.start_ns},
+          {"end_ns", listing.end_ns},
+          {"duration_s", (listing.end_ns - listing.start_ns) * 1e-9},
+          {"cam0", listing.cam0},
+          {"cam1", listing.cam1},
+          {"imu", listing.imu},
+          {"poses", listing.poses},
           {"cut_at", listing.cut_at ? nlohmann::json(*listing.cut_at) : nlohmann::json(nullptr)},
-          {"topics", topics},          {"problems", problems}};
+          {"topics", topics},
+          {"problems", problems}};
 }
 
 nlohmann::json ToJson(const ImportJobSummary& s) {
-  return {{"recording", ToJson(s.recording)}, {"out", s.out_dir},
-          {"frames", {s.frames0, s.frames1}}, {"stereo_pairs", s.stereo_pairs},
-          {"unpaired", {s.unpaired0, s.unpaired1}}, {"imu_rows", s.imu_rows},
-          {"trajectories", s.trajectory_files}, {"poses", s.poses},
-          {"calibration_copied", s.calibration_copied}, {"seconds", s.seconds},
+  return {{"recording", ToJson(s.recording)},
+          {"out", s.out_dir},
+          {"frames", {s.frames0, s.frames1}},
+          {"stereo_pairs", s.stereo_pairs},
+          {"unpaired", {s.unpaired0, s.unpaired1}},
+          {"imu_rows", s.imu_rows},
+          {"trajectories", s.trajectory_files},
+          {"poses", s.poses},
+          {"calibration_copied", s.calibration_copied},
+          {"seconds", s.seconds},
           {"mb_per_s", s.mb_per_s}};
 }
 

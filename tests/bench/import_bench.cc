@@ -2,9 +2,8 @@
 // of the same file in the same run (both from the page cache, as the recording
 // was just written). Run by hand:
 //   build/tests/bench/flue_bench_import [--pairs 64] [--encoding bayer_rggb8|mono8|rgb8]
-//                                       [--compression none|zstd|lz4] [--threads 2] [--dir DIR]
-
-#include <sys/resource.h>
+//                                       [--compression none|zstd|lz4] [--threads 0 (one per core)]
+//                                       [--dir DIR]
 
 #include <chrono>
 #include <cstdio>
@@ -14,6 +13,7 @@
 #include <string>
 
 #include <opencv2/core.hpp>
+#include <sys/resource.h>
 
 #include "pipeline/import_job.h"
 #include "tests/import/mcap_test_writer.h"
@@ -37,7 +37,8 @@ cv::Mat Picture(int width, int height, int channels, int seed) {
       const int x = c / channels + seed * 7, row = r / 40;
       const bool joint = r % 40 < 3 || (x + row * 60) % 120 < 3;
       const int brick = 90 + ((x + row * 60) / 120 * 37 + row * 11) % 80;
-      p[c] = static_cast<std::uint8_t>(std::clamp((joint ? 40 : brick) + rng.uniform(-4, 5), 0, 255));
+      p[c] =
+          static_cast<std::uint8_t>(std::clamp((joint ? 40 : brick) + rng.uniform(-4, 5), 0, 255));
     }
   }
   return img;
@@ -46,24 +47,32 @@ cv::Mat Picture(int width, int height, int channels, int seed) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  int pairs = 64, threads = 2;
+  int pairs = 64, threads = 0;
   std::string encoding = "bayer_rggb8", compression = "none", dir = "";
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string flag = argv[i], value = argv[i + 1];
-    if (flag == "--pairs") pairs = std::stoi(value);
-    else if (flag == "--encoding") encoding = value;
-    else if (flag == "--compression") compression = value;
-    else if (flag == "--threads") threads = std::stoi(value);
-    else if (flag == "--dir") dir = value;
-    else return std::fprintf(stderr, "unknown flag %s\n", flag.c_str()), 2;
+    if (flag == "--pairs")
+      pairs = std::stoi(value);
+    else if (flag == "--encoding")
+      encoding = value;
+    else if (flag == "--compression")
+      compression = value;
+    else if (flag == "--threads")
+      threads = std::stoi(value);
+    else if (flag == "--dir")
+      dir = value;
+    else
+      return std::fprintf(stderr, "unknown flag %s\n", flag.c_str()), 2;
   }
-  const fs::path root = dir.empty() ? fs::temp_directory_path() / "flue_bench_import" : fs::path(dir);
+  const fs::path root =
+      dir.empty() ? fs::temp_directory_path() / "flue_bench_import" : fs::path(dir);
   fs::remove_all(root);
   fs::create_directories(root);
   const std::string mcap = (root / "rec.mcap").string();
   flue::import::testing::McapWriterOptions options;
-  options.compression = compression == "zstd" ? Compression::kZstd
-                        : compression == "lz4" ? Compression::kLz4 : Compression::kNone;
+  options.compression = compression == "zstd"  ? Compression::kZstd
+                        : compression == "lz4" ? Compression::kLz4
+                                               : Compression::kNone;
   options.chunk_bytes = 4 << 20;
   const int channels = encoding == "rgb8" ? 3 : 1;
   auto start = std::chrono::steady_clock::now();
@@ -72,12 +81,14 @@ int main(int argc, char** argv) {
     const std::uint16_t cam[2] = {w.AddChannel("/cam0/image_raw", "sensor_msgs/msg/Image"),
                                   w.AddChannel("/cam1/image_raw", "sensor_msgs/msg/Image")};
     const std::uint16_t imu = w.AddChannel("/imu", "sensor_msgs/msg/Imu");
-    const cv::Mat pictures[2] = {Picture(1920, 1200, channels, 1), Picture(1920, 1200, channels, 2)};
+    const cv::Mat pictures[2] = {Picture(1920, 1200, channels, 1),
+                                 Picture(1920, 1200, channels, 2)};
     const double gyro[3] = {0, 0, 0.1}, accel[3] = {0, 0, 9.81};
     for (int i = 0; i < pairs; ++i) {
       const std::int64_t t = 1'000'000'000'000 + i * 100'000'000ll;
       for (int k = 0; k < 20; ++k)
-        w.AddMessage(imu, t + k * 5'000'000, flue::import::testing::ImuMessage(t + k * 5'000'000, gyro, accel));
+        w.AddMessage(imu, t + k * 5'000'000,
+                     flue::import::testing::ImuMessage(t + k * 5'000'000, gyro, accel));
       for (int c = 0; c < 2; ++c)
         w.AddMessage(cam[c], t + c * 1000,
                      flue::import::testing::ImageMessage(t + c * 1000, pictures[c], encoding));
@@ -106,10 +117,11 @@ int main(int argc, char** argv) {
   std::printf("cp          %.2f s  %.0f MB/s\n", cp_s, mb / cp_s);
   std::printf("reading     %.2f s  %.0f MB/s  (flue import --list: the pass without decoding)\n",
               list_s, mb / list_s);
-  std::printf("flue import %.2f s  %.0f MB/s  (%.2fx cp's time; %zu + %zu frames, %zu IMU rows, "
-              "%d encoder threads, peak RSS %.0f MB)\n",
-              import_s, mb / import_s, import_s / cp_s, s.frames0, s.frames1, s.imu_rows, threads,
-              usage.ru_maxrss / 1024.0);
+  std::printf(
+      "flue import %.2f s  %.0f MB/s  (%.2fx cp's time; %zu + %zu frames, %zu IMU rows, "
+      "%d encoder threads, peak RSS %.0f MB; %.2f s before sync)\n",
+      import_s, mb / import_s, import_s / cp_s, s.frames0, s.frames1, s.imu_rows, threads,
+      usage.ru_maxrss / 1024.0, s.seconds);
   fs::remove_all(root);
   return 0;
 }

@@ -1,10 +1,8 @@
-#include "import/cdr_reader.h"
-
 #include <gtest/gtest.h>
-
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "import/cdr_reader.h"
 #include "import/ros_image.h"
 #include "import/ros_messages.h"
 #include "io/error.h"
@@ -62,8 +60,9 @@ TEST(Cdr, DecodesImuAndEachPoseTypeInBothByteOrders) {
     EXPECT_EQ(m.angular_velocity[1], -0.2);
     EXPECT_EQ(m.linear_acceleration[1], 9.81);
     EXPECT_EQ(r.offset(), imu.size() - 4);
-    for (const char* type : {"geometry_msgs/msg/PoseStamped",
-                             "geometry_msgs/msg/PoseWithCovarianceStamped", "nav_msgs/msg/Odometry"}) {
+    for (const char* type :
+         {"geometry_msgs/msg/PoseStamped", "geometry_msgs/msg/PoseWithCovarianceStamped",
+          "nav_msgs/msg/Odometry"}) {
       const Bytes bytes = testing::PoseMessage(type, 5'500'000'000, xyz, q, little);
       CdrReader p(bytes);
       const io::StampedPose pose = ToStampedPose(DecodePose(RosTypeOf(type), p));
@@ -95,10 +94,13 @@ bool Same(const cv::Mat& a, const cv::Mat& b) {
 TEST(CdrImage, RawEncodingsArePixelExactInEitherByteOrderAndWithPaddedRows) {
   const cv::Mat mono8 = Noise(CV_8UC1), mono16 = Noise(CV_16UC1), colour = Noise(CV_8UC3);
   for (bool little : {true, false}) {
-    EXPECT_TRUE(Same(ImageToMat(DecodedImage(testing::ImageMessage(1, mono8, "mono8", little))), mono8));
-    EXPECT_TRUE(Same(ImageToMat(DecodedImage(testing::ImageMessage(1, mono16, "mono16", little))), mono16));
+    EXPECT_TRUE(
+        Same(ImageToMat(DecodedImage(testing::ImageMessage(1, mono8, "mono8", little))), mono8));
+    EXPECT_TRUE(
+        Same(ImageToMat(DecodedImage(testing::ImageMessage(1, mono16, "mono16", little))), mono16));
   }
-  EXPECT_TRUE(Same(ImageToMat(DecodedImage(testing::ImageMessage(1, colour, "bgr8", true, 64))), colour));
+  EXPECT_TRUE(
+      Same(ImageToMat(DecodedImage(testing::ImageMessage(1, colour, "bgr8", true, 64))), colour));
   cv::Mat rgb;
   cv::cvtColor(colour, rgb, cv::COLOR_BGR2RGB);
   EXPECT_TRUE(Same(ImageToMat(DecodedImage(testing::ImageMessage(1, rgb, "rgb8"))), colour));
@@ -106,8 +108,10 @@ TEST(CdrImage, RawEncodingsArePixelExactInEitherByteOrderAndWithPaddedRows) {
 
 TEST(CdrImage, EachBayerPatternDebayersToTheSceneColour) {
   const cv::Vec3b bgr(40, 120, 220);  // a flat colour: every pattern must give it back
-  const std::map<std::string, std::string> patterns = {
-      {"bayer_rggb8", "RGGB"}, {"bayer_bggr8", "BGGR"}, {"bayer_gbrg8", "GBRG"}, {"bayer_grbg8", "GRBG"}};
+  const std::map<std::string, std::string> patterns = {{"bayer_rggb8", "RGGB"},
+                                                       {"bayer_bggr8", "BGGR"},
+                                                       {"bayer_gbrg8", "GBRG"},
+                                                       {"bayer_grbg8", "GRBG"}};
   for (const auto& [encoding, layout] : patterns) {
     cv::Mat mosaic(16, 16, CV_8UC1);
     for (int r = 0; r < 16; ++r)
@@ -130,7 +134,8 @@ TEST(CdrImage, StepOrEncodingThatDisagreeWithTheSizeAreNamed) {
     ImageToMat(image);
     FAIL();
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("is not 13 rows of step 40"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("is not 13 rows of step 40"), std::string::npos)
+        << e.what();
   }
   image = DecodedImage(testing::ImageMessage(1, colour, "bgr8", true, 20));  // step < row
   EXPECT_THROW(ImageToMat(image), InputError);

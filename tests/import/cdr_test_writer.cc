@@ -68,9 +68,11 @@ Bytes ImageMessage(std::int64_t stamp_ns, const cv::Mat& pixels, const std::stri
   w.U32(step);
   Bytes data(std::size_t{step} * pixels.rows, 0);
   for (int r = 0; r < pixels.rows; ++r) {
-    std::memcpy(data.data() + std::size_t{step} * r, pixels.ptr(r), std::min<std::size_t>(row, step));
+    std::memcpy(data.data() + std::size_t{step} * r, pixels.ptr(r),
+                std::min<std::size_t>(row, step));
     if (big16)
-      for (std::size_t i = 0; i + 1 < row; i += 2) std::swap(data[step * r + i], data[step * r + i + 1]);
+      for (std::size_t i = 0; i + 1 < row; i += 2)
+        std::swap(data[step * r + i], data[step * r + i + 1]);
   }
   w.ByteSequence(data.data(), data.size());
   return w.Finish();

@@ -2,7 +2,6 @@
 // on what it wrote.
 
 #include <gtest/gtest.h>
-
 #include <nlohmann/json.hpp>
 
 #include "tests/import/import_flight.h"
@@ -21,7 +20,8 @@ TEST(ImportCli, ImportsAFlightThatFlueCheckFindsClean) {
   testing::WriteFlightMcap(dir / "rec.mcap", {});
   testing::WriteFlightCamchain(dir / "camchain.yaml");
   const auto imported = RunShell(Flue("import " + dir / "rec.mcap" + " --out " + dir / "flight" +
-                                      " --calib " + dir / "camchain.yaml"), dir);
+                                      " --calib " + dir / "camchain.yaml"),
+                                 dir);
   ASSERT_EQ(imported.exit_code, 0) << imported.out << imported.err;
   EXPECT_NE(imported.out.find("imported   12 + 12 frames (12 stereo pairs)"), std::string::npos)
       << imported.out;
@@ -54,7 +54,8 @@ TEST(ImportCli, ListsTopicsTypesCountsRatesAndRolesAsJson) {
   EXPECT_FALSE(std::filesystem::exists(dir / "flight"));
   const auto text = RunShell(Flue("import " + dir / "rec.mcap" + " --list"), dir);
   EXPECT_NE(text.out.find("/diagnostics"), std::string::npos);
-  EXPECT_NE(text.out.find("not imported: type diagnostic_msgs/msg/DiagnosticArray"), std::string::npos);
+  EXPECT_NE(text.out.find("not imported: type diagnostic_msgs/msg/DiagnosticArray"),
+            std::string::npos);
 }
 
 TEST(ImportCli, NothingUsableExitsTwoWithTheReasons) {

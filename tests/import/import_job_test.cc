@@ -3,7 +3,6 @@
 #include <filesystem>
 
 #include <gtest/gtest.h>
-
 #include <opencv2/imgcodecs.hpp>
 
 #include "io/dataset.h"
@@ -70,8 +69,8 @@ TEST_P(ImportLayout, FlightLoadsChecksCleanAndHoldsTheExactPixels) {
   EXPECT_EQ(s.stereo_pairs, 12u);
   EXPECT_EQ(s.imu_rows, imp.rec.imu);
   EXPECT_EQ(s.poses, imp.rec.poses);
-  EXPECT_EQ(s.trajectory_files, (std::vector<std::string>{"trajectories/vehicle_pose.csv",
-                                                          "trajectories/odom.csv"}));
+  EXPECT_EQ(s.trajectory_files,
+            (std::vector<std::string>{"trajectories/vehicle_pose.csv", "trajectories/odom.csv"}));
   EXPECT_EQ(s.recording.problems.CountErrors(), 0u) << s.recording.problems.items()[0].ToString();
   const ImportTopic& diag = Topic(s, "/diagnostics");
   EXPECT_EQ(diag.messages, 5u);  // every 250 ms over 1.3 s
@@ -89,7 +88,8 @@ TEST_P(ImportLayout, FlightLoadsChecksCleanAndHoldsTheExactPixels) {
   for (int c = 0; c < 2; ++c)
     for (std::size_t i = 0; i < 12; ++i) {
       const auto& truth = c == 0 ? imp.rec.cam0_bgr : imp.rec.cam1_bgr;
-      EXPECT_EQ(flight.cameras[c].frames.frames()[i].t_ns, (c == 0 ? imp.rec.cam0_ns : imp.rec.cam1_ns)[i]);
+      EXPECT_EQ(flight.cameras[c].frames.frames()[i].t_ns,
+                (c == 0 ? imp.rec.cam0_ns : imp.rec.cam1_ns)[i]);
       const cv::Mat png = cv::imread(flight.cameras[c].frames.PathOf(i), cv::IMREAD_UNCHANGED);
       ASSERT_EQ(png.type(), CV_8UC3);
       EXPECT_EQ(cv::norm(png, truth[i], cv::NORM_INF), 0) << "cam" << c << " frame " << i;
@@ -108,12 +108,11 @@ TEST_P(ImportLayout, FlightLoadsChecksCleanAndHoldsTheExactPixels) {
             std::string::npos);
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    Layouts, ImportLayout,
-    ::testing::Values(std::make_tuple(true, Compression::kZstd, true),
-                      std::make_tuple(true, Compression::kLz4, false),
-                      std::make_tuple(true, Compression::kNone, true),
-                      std::make_tuple(false, Compression::kNone, false)));
+INSTANTIATE_TEST_SUITE_P(Layouts, ImportLayout,
+                         ::testing::Values(std::make_tuple(true, Compression::kZstd, true),
+                                           std::make_tuple(true, Compression::kLz4, false),
+                                           std::make_tuple(true, Compression::kNone, true),
+                                           std::make_tuple(false, Compression::kNone, false)));
 
 TEST(Import, CutMidChunkKeepsTheCompleteMessagesAndSaysWhere) {
   io::testing::TempDir probe;
@@ -127,7 +126,8 @@ TEST(Import, CutMidChunkKeepsTheCompleteMessagesAndSaysWhere) {
   const ImportJobSummary& s = imp.summary;
   ASSERT_TRUE(s.recording.cut_at);
   EXPECT_EQ(*s.recording.cut_at, cut);
-  EXPECT_TRUE(AnyProblem(s, "byte " + std::to_string(chunks[5].offset), "ends at byte " + std::to_string(cut)));
+  EXPECT_TRUE(AnyProblem(s, "byte " + std::to_string(chunks[5].offset),
+                         "ends at byte " + std::to_string(cut)));
   EXPECT_GT(s.frames0, 0u);
   EXPECT_LT(s.frames0, 12u);
   io::DatasetOptions d;
@@ -137,11 +137,15 @@ TEST(Import, CutMidChunkKeepsTheCompleteMessagesAndSaysWhere) {
 
 TEST(Import, BadImageAndBackwardsStampAreNamedByTopicAndIndexAndSkipped) {
   io::testing::TempDir dir;
-  const Imported imp = Import(dir, McapWriterOptions{}, [](const std::string& topic, int i, import::testing::Bytes& m) {
-    // CDR body: sec 0, nanosec 4, frame_id 8..19, pad, height 20, width 24 (+4 header).
-    if (topic == "/cam0/image_raw" && i == 3) m[4 + 24] = 99;  // width 64 -> 99: step too small
-    if (topic == "/cam1/image_raw" && i == 5) m[4 + 3] -= 1;   // sec's high byte: 2^24 s earlier
-  });
+  const Imported imp = Import(dir, McapWriterOptions{},
+                              [](const std::string& topic, int i, import::testing::Bytes& m) {
+                                // CDR body: sec 0, nanosec 4, frame_id 8..19, pad, height 20, width
+                                // 24 (+4 header).
+                                if (topic == "/cam0/image_raw" && i == 3)
+                                  m[4 + 24] = 99;  // width 64 -> 99: step too small
+                                if (topic == "/cam1/image_raw" && i == 5)
+                                  m[4 + 3] -= 1;  // sec's high byte: 2^24 s earlier
+                              });
   const ImportJobSummary& s = imp.summary;
   EXPECT_EQ(s.frames0, 11u);
   EXPECT_EQ(s.frames1, 11u);
@@ -193,7 +197,34 @@ TEST(Import, NothingUsableIsAnInputErrorAndLeavesNoFolder) {
   const RecordingListing l = ListRecording(dir / "rec.mcap", {});
   ASSERT_EQ(l.topics.size(), 1u);
   EXPECT_EQ(l.topics[0].messages, 1u);
-  EXPECT_NE(l.topics[0].role.find("sensor_msgs/msg/LaserScan is not one flue reads"), std::string::npos);
+  EXPECT_NE(l.topics[0].role.find("sensor_msgs/msg/LaserScan is not one flue reads"),
+            std::string::npos);
+}
+
+TEST(Import, ChannelWithoutMessagesIsListedButNotChosen) {
+  io::testing::TempDir dir;
+  {
+    import::testing::McapTestWriter w(dir / "rec.mcap", {});
+    w.AddChannel("/a_silent/image", "sensor_msgs/msg/Image");
+    const std::uint16_t cam[2] = {w.AddChannel("/left", "sensor_msgs/msg/Image"),
+                                  w.AddChannel("/right", "sensor_msgs/msg/Image")};
+    const cv::Mat pixels(4, 6, CV_8UC1, cv::Scalar(9));
+    for (int i = 0; i < 3; ++i)
+      for (int c = 0; c < 2; ++c) {
+        const std::int64_t t = 1'000'000'000 + i * 100'000'000ll + c;
+        w.AddMessage(cam[c], t, import::testing::ImageMessage(t, pixels, "mono8"));
+      }
+    w.Finish();
+  }
+  const ImportJobSummary s = RunImportJob(dir / "rec.mcap", dir / "flight", {});
+  EXPECT_EQ(s.recording.cam0, "/left");
+  EXPECT_EQ(s.recording.cam1, "/right");
+  EXPECT_EQ(s.stereo_pairs, 3u);
+  EXPECT_EQ(Topic(s, "/a_silent/image").messages, 0u);
+  const cv::Mat png =
+      cv::imread(dir / "flight/mav0/cam1/data/1000000001.png", cv::IMREAD_UNCHANGED);
+  ASSERT_EQ(png.type(), CV_8UC1);
+  EXPECT_EQ(png.at<std::uint8_t>(3, 5), 9);
 }
 
 TEST(Import, NamedTopicsOverrideTheChoice) {

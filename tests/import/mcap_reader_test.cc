@@ -26,8 +26,8 @@ struct Sent {
 };
 
 // 3 channels, `n` messages of distinct payloads (some large enough to span chunks).
-std::vector<Sent> WriteSample(const std::string& path, const McapWriterOptions& options,
-                              int n = 60, std::vector<testing::WrittenChunk>* chunks = nullptr) {
+std::vector<Sent> WriteSample(const std::string& path, const McapWriterOptions& options, int n = 60,
+                              std::vector<testing::WrittenChunk>* chunks = nullptr) {
   McapTestWriter w(path, options);
   const std::uint16_t a = w.AddChannel("/a", "sensor_msgs/msg/Imu");
   const std::uint16_t b = w.AddChannel("/b", "geometry_msgs/msg/PoseStamped");
@@ -84,7 +84,9 @@ TEST_P(McapLayout, ReadsEveryMessageInOrder) {
   ASSERT_EQ(report.channels.size(), 3u);
   EXPECT_EQ(report.channels.at(3).schema_name, "sensor_msgs/msg/Image");
   EXPECT_EQ(report.channels.at(2).topic, "/b");
-  if (options.chunked) EXPECT_GT(report.chunks, 3u);
+  if (options.chunked) {
+    EXPECT_GT(report.chunks, 3u);
+  }
 
   const std::optional<McapSummary> summary = ReadMcapSummary(path);
   ASSERT_EQ(summary.has_value(), options.summary);
@@ -127,10 +129,13 @@ TEST(Mcap, FileCutMidChunkKeepsEveryCompleteMessageBeforeTheCut) {
     const std::size_t before = chunks[0].messages + chunks[1].messages;
     EXPECT_GE(got.size(), before);
     EXPECT_LT(got.size(), before + cut_chunk.messages);
-    if (compression == Compression::kNone) EXPECT_GT(got.size(), before);  // its first records
+    if (compression == Compression::kNone) {
+      EXPECT_GT(got.size(), before);  // its first records
+    }
     ASSERT_FALSE(report.problems.items().empty());
     const std::string message = report.problems.items().back().ToString();
-    EXPECT_NE(message.find("byte " + std::to_string(cut_chunk.offset)), std::string::npos) << message;
+    EXPECT_NE(message.find("byte " + std::to_string(cut_chunk.offset)), std::string::npos)
+        << message;
     EXPECT_NE(message.find("ends at byte " + std::to_string(cut)), std::string::npos) << message;
   }
 }

@@ -68,7 +68,8 @@ McapTestWriter::McapTestWriter(const std::string& path, const McapWriterOptions&
 }
 
 void McapTestWriter::Write(const Bytes& bytes) {
-  out_.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+  out_.write(reinterpret_cast<const char*>(bytes.data()),
+             static_cast<std::streamsize>(bytes.size()));
   if (options_.crc) crc_ = TestCrc32(bytes.data(), bytes.size(), crc_);
   offset_ += bytes.size();
 }
@@ -113,7 +114,8 @@ std::uint16_t McapTestWriter::AddChannel(const std::string& topic, const std::st
   return id;
 }
 
-void McapTestWriter::AddMessage(std::uint16_t channel, std::uint64_t log_time_ns, const Bytes& data) {
+void McapTestWriter::AddMessage(std::uint16_t channel, std::uint64_t log_time_ns,
+                                const Bytes& data) {
   Bytes m;
   P16(m, channel);
   P32(m, counts_[channel]);
@@ -210,7 +212,9 @@ void McapTestWriter::Finish() {
     Record(0x0B, stats, statistics);
     Bytes offsets;
     for (const auto& [op, group] : {std::pair<std::uint8_t, const Bytes*>{0x03, &schemas_},
-                                    {0x04, &channels_}, {0x0B, &statistics}, {0x08, &chunk_indexes_}}) {
+                                    {0x04, &channels_},
+                                    {0x0B, &statistics},
+                                    {0x08, &chunk_indexes_}}) {
       if (group->empty()) continue;
       Bytes so;
       so.push_back(op);
@@ -236,7 +240,8 @@ void McapTestWriter::Finish() {
 
 void WriteBytes(const std::string& path, const Bytes& bytes) {
   std::ofstream out(path, std::ios::binary);
-  out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+  out.write(reinterpret_cast<const char*>(bytes.data()),
+            static_cast<std::streamsize>(bytes.size()));
 }
 
 Bytes ReadBytes(const std::string& path) {

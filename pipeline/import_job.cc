@@ -9,6 +9,7 @@
 #include <fstream>
 #include <limits>
 #include <map>
+#include <memory>
 #include <thread>
 
 #include "import/cdr_reader.h"
@@ -96,9 +97,11 @@ class Importer {
       : path_(recording),
         out_(out_dir),
         options_(options),
-        pool_(Threads(options), options.png_compression, 4 * Threads(options)) {}
+        pool_(std::make_unique<import::ImageWriterPool>(Threads(options), options.png_compression,
+                                                        4 * Threads(options))) {}
 
   ~Importer() {
+    pool_.reset();  // its threads finish before the staging folder goes
     std::error_code ignored;
     fs::remove_all(fs::path(out_) / ".import", ignored);
   }
@@ -111,7 +114,7 @@ class Importer {
     read.progress = options_.progress;
     const std::optional<import::McapSummary> summary = import::ReadMcapSummary(path_);
     report_ = import::ReadMcap(path_, read, [this](const import::McapMessage& m) { OnMessage(m); });
-    pool_.Finish();
+    pool_->Finish();
     ImportJobSummary s;
     s.out_dir = out_;
     s.recording = Listing(summary);
@@ -194,9 +197,9 @@ class Importer {
       const std::string name = std::to_string(stamp) + ".png";
       const std::string file = s.stage_dir + "/data/" + name;
       if (pixels.empty())
-        pool_.WriteBytes(file, std::move(png));
+        pool_->WriteBytes(file, std::move(png));
       else
-        pool_.WritePng(file, std::move(pixels));
+        pool_->WritePng(file, std::move(pixels));
       s.frames.push_back({stamp, name, 0});
     } else if (s.type == RosType::kImu) {
       const import::RosImu imu = import::DecodeImu(cdr);
@@ -255,7 +258,7 @@ class Importer {
 
   std::string path_, out_;
   const ImportJobOptions& options_;
-  import::ImageWriterPool pool_;
+  std::unique_ptr<import::ImageWriterPool> pool_;
   import::McapReadReport report_;
   std::map<std::uint16_t, TopicState> topics_;
   io::Problems problems_;

@@ -227,6 +227,22 @@ TEST(Import, ChannelWithoutMessagesIsListedButNotChosen) {
   EXPECT_EQ(png.at<std::uint8_t>(3, 5), 9);
 }
 
+TEST(Import, CancelledFromProgressLeavesNoFolder) {
+  io::testing::TempDir dir;
+  McapWriterOptions mcap;
+  mcap.chunk_bytes = 8 << 10;
+  import::testing::WriteFlightMcap(dir / "rec.mcap", mcap);
+  ImportJobOptions options;
+  int calls = 0;
+  options.progress = [&](const Progress& p) {
+    EXPECT_EQ(p.stage, "reading");
+    return ++calls < 5;
+  };
+  EXPECT_THROW(RunImportJob(dir / "rec.mcap", dir / "flight", options), Cancelled);
+  EXPECT_EQ(calls, 5);
+  EXPECT_FALSE(fs::exists(dir / "flight"));
+}
+
 TEST(Import, NamedTopicsOverrideTheChoice) {
   io::testing::TempDir dir;
   import::testing::WriteFlightMcap(dir / "rec.mcap", {});

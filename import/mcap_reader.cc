@@ -28,6 +28,9 @@ namespace {
 using mcap::Cursor;
 using mcap::Malformed;
 
+// Chunks are typically 1-100 MB; a bigger length is taken for damage, not read.
+constexpr std::uint64_t kMaxRecordBytes = std::uint64_t{1} << 30;
+
 std::uint32_t Crc32(std::uint32_t crc, const std::uint8_t* data, std::size_t n) {
   while (n > 0) {  // zlib takes uInt lengths
     const auto step = static_cast<uInt>(std::min<std::size_t>(n, 1u << 30));
@@ -101,6 +104,13 @@ class Reader {
     std::memcpy(&length, head + 1, 8);
     if (first && op != mcap::kHeader)
       throw InputError(At(at) + ": the first record is not an MCAP Header");
+    if (length > kMaxRecordBytes) {  // memory stays bounded whatever the length field says
+      report_.problems.Error(At(at), "record of " + std::to_string(length) + " bytes (opcode " +
+                                         std::to_string(op) +
+                                         ") is larger than flue reads (1 GiB): its length is "
+                                         "probably damaged; reading stopped here");
+      return false;
+    }
     const std::uint64_t left = report_.file_bytes - pos_;
     const bool whole = length <= left;
     if (!whole && op != mcap::kChunk) {

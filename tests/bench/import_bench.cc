@@ -49,8 +49,15 @@ cv::Mat Picture(int width, int height, int channels, int seed) {
 int main(int argc, char** argv) {
   int pairs = 64, threads = 0;
   std::string encoding = "bayer_rggb8", compression = "none", dir = "";
-  for (int i = 1; i + 1 < argc; i += 2) {
-    const std::string flag = argv[i], value = argv[i + 1];
+  bool keep = false;
+  for (int i = 1; i < argc; i += 2) {
+    const std::string flag = argv[i];
+    if (flag == "--keep") {
+      keep = true;
+      --i;
+      continue;
+    }
+    const std::string value = i + 1 < argc ? argv[i + 1] : "";
     if (flag == "--pairs")
       pairs = std::stoi(value);
     else if (flag == "--encoding")
@@ -119,9 +126,9 @@ int main(int argc, char** argv) {
               list_s, mb / list_s);
   std::printf(
       "flue import %.2f s  %.0f MB/s  (%.2fx cp's time; %zu + %zu frames, %zu IMU rows, "
-      "%d encoder threads, peak RSS %.0f MB; %.2f s before sync)\n",
+      "%d encoder threads (0: one per core), peak RSS %.0f MB; %.2f s before sync)\n",
       import_s, mb / import_s, import_s / cp_s, s.frames0, s.frames1, s.imu_rows, threads,
       usage.ru_maxrss / 1024.0, s.seconds);
-  fs::remove_all(root);
+  if (!keep) fs::remove_all(root);
   return 0;
 }

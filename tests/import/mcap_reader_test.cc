@@ -194,6 +194,27 @@ TEST(Mcap, TruncatedRecordIsReportedWithItsOffset) {
             std::string::npos);
 }
 
+TEST(Mcap, DamagedRecordLengthStopsWithoutReadingIt) {
+  io::testing::TempDir dir;
+  McapWriterOptions options;
+  options.chunk_bytes = 16 << 10;
+  const std::string path = dir / "rec.mcap";
+  std::vector<testing::WrittenChunk> chunks;
+  const std::vector<Sent> sent = WriteSample(path, options, 60, &chunks);
+  Bytes bytes = testing::ReadBytes(path);
+  bytes[chunks[1].offset + 8] = 0x40;  // the length's top byte: about 4.6e18 bytes
+  testing::WriteBytes(path, bytes);
+  std::vector<Sent> got;
+  const McapReadReport report = ReadAll(path, got);
+  EXPECT_EQ(got.size(), chunks[0].messages);
+  ExpectPrefix(sent, got);
+  ASSERT_EQ(report.problems.items().size(), 1u);
+  EXPECT_NE(report.problems.items()[0].ToString().find("byte " + std::to_string(chunks[1].offset)),
+            std::string::npos);
+  EXPECT_NE(report.problems.items()[0].message.find("length is probably damaged"),
+            std::string::npos);
+}
+
 TEST(Mcap, NotAnMcapFileIsAnInputError) {
   io::testing::TempDir dir;
   io::testing::WriteFile(dir / "x.mcap", "#ROSBAG V2.0\nnot mcap");

@@ -10,6 +10,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)  # libzstd-dev
 pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)    # liblz4-dev
 find_package(ZLIB REQUIRED)                                # CRC32 (zlib1g-dev)
+find_package(PNG REQUIRED)                                 # frames as PNG (libpng-dev)
 
 add_library(flue_import
   cdr_reader.cc
@@ -17,9 +18,10 @@ add_library(flue_import
   image_writer.cc
   mcap_reader.cc
   mcap_summary.cc
+  png_encoder.cc
   ros_image.cc
   ros_messages.cc
 )
 target_include_directories(flue_import PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(flue_import PUBLIC flue_io opencv_core
-  PRIVATE flue_warnings Threads::Threads PkgConfig::ZSTD PkgConfig::LZ4 ZLIB::ZLIB opencv_imgproc opencv_imgcodecs)
+  PRIVATE flue_warnings Threads::Threads PkgConfig::ZSTD PkgConfig::LZ4 ZLIB::ZLIB PNG::PNG opencv_imgproc opencv_imgcodecs)

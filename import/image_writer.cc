@@ -5,8 +5,7 @@
 #include <cstdio>
 #include <cstring>
 
-#include <opencv2/imgcodecs.hpp>
-
+#include "import/png_encoder.h"
 #include "io/error.h"
 
 namespace flue::import {
@@ -60,11 +59,7 @@ void ImageWriterPool::Work() {
     std::exception_ptr failure;
     try {
       if (!job.pixels.empty()) {
-        // Z_RLE: 20 % faster than the default strategy at level 1 on 1920x1200 frames, and
-        // smaller (0.25 s and 3.3 MB against 0.31 s and 3.9 MB here); lossless either way.
-        cv::imencode(".png", job.pixels, job.bytes,
-                     {cv::IMWRITE_PNG_COMPRESSION, png_level_, cv::IMWRITE_PNG_STRATEGY,
-                      cv::IMWRITE_PNG_STRATEGY_RLE});
+        job.bytes = EncodePng(job.pixels, png_level_);
       }
       std::FILE* f = std::fopen(job.path.c_str(), "wb");
       const bool ok =

@@ -27,7 +27,7 @@ packages=(
   libglfw3-dev libosmesa6-dev libgl-dev libimgui-dev xvfb
   libcli11-dev libspdlog-dev libyaml-cpp-dev nlohmann-json3-dev libsqlite3-dev libtiff-dev
   libtinyobjloader-dev
-  libzstd-dev liblz4-dev zlib1g-dev  # flue_import: MCAP chunks and their CRC32
+  libzstd-dev liblz4-dev zlib1g-dev libpng-dev  # flue_import: MCAP chunks, CRC32, PNG frames
   libgtest-dev libgmock-dev libbenchmark-dev
   gdal-bin libvips-tools  # the tests open flue's wall images in the tools users have
 )

@@ -3,6 +3,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "import/cdr_reader.h"
+#include "import/png_encoder.h"
 #include "import/ros_image.h"
 #include "import/ros_messages.h"
 #include "io/error.h"
@@ -158,6 +159,17 @@ TEST(CdrImage, CompressedPngIsKeptAsIsAndJpegBecomesPng) {
   EXPECT_TRUE(Same(back, cv::imdecode(jpeg, cv::IMREAD_UNCHANGED)));
   m.format = "tiff";
   EXPECT_THROW(CompressedToPng(m, 1), InputError);
+}
+
+TEST(CdrImage, PngEncoderIsLosslessForGreyColourAndSixteenBits) {
+  for (int type : {CV_8UC1, CV_8UC3, CV_16UC1}) {
+    const cv::Mat pixels = Noise(type);
+    for (int level : {0, 1, 9}) {
+      const cv::Mat back = cv::imdecode(EncodePng(pixels, level), cv::IMREAD_UNCHANGED);
+      EXPECT_TRUE(Same(back, pixels)) << "type " << type << " level " << level;
+    }
+  }
+  EXPECT_THROW(EncodePng(cv::Mat(2, 2, CV_32FC1), 1), IoError);
 }
 
 }  // namespace

@@ -49,6 +49,15 @@ void PrintHuman(const io::FlightReport& r) {
   if (!r.poses_file.empty()) {
     std::cout << "coverage     " << r.frames_without_pose << " frame(s) without a pose\n";
   }
+  if (r.imu.present) {
+    const io::ImuSummary& u = r.imu;
+    std::cout << "imu          " << u.folder << ": " << u.samples << " samples, "
+              << Fixed(u.duration_s, 1) << " s, " << Fixed(u.rate_hz, 2) << " Hz, " << u.gaps
+              << " gap(s) (longest " << Fixed(u.max_gap_ms, 1) << " ms), " << u.saturated_samples
+              << " saturated, " << u.rejected_rows << " bad row(s), " << u.frames_outside
+              << " frame(s) outside its time; noise "
+              << (u.noise_known ? "from sensor.yaml" : "unknown") << "\n";
+  }
   for (const io::Problem& p : r.problems.items()) {
     std::cout << (p.severity == io::Severity::kError ? "error: " : "warning: ") << p.ToString()
               << "\n";

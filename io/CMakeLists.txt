@@ -13,6 +13,8 @@ add_library(flue_io
   flight_check.cc
   frame_index.cc
   image_header.cc
+  imu.cc
+  imu_check.cc
   json_file.cc
   kalibr.cc
   mavlink.cc

@@ -182,6 +182,30 @@ void ReadPoses(const DatasetOptions& options, Dataset& dataset) {
   dataset.trajectory = std::move(contents.trajectory);
 }
 
+void ReadImu(const DatasetOptions& options, Dataset& dataset) {
+  const fs::path folder = fs::path(options.root) / "mav0" / "imu0";
+  if (!fs::is_directory(folder)) return;
+  ImuStream imu;
+  const std::string csv = imu.folder + "/data.csv";
+  if (!fs::is_regular_file(folder / "data.csv")) {
+    dataset.problems.Error(csv, "missing, but the flight has an imu0 folder");
+    return;
+  }
+  ImuCsvContents contents = ReadImuCsvTolerant((folder / "data.csv").string(), csv);
+  dataset.problems.Append(contents.problems);
+  imu.samples = std::move(contents.samples);
+  imu.rejected_rows = contents.rejected_rows;
+  const std::string yaml = imu.folder + "/sensor.yaml";
+  if (fs::is_regular_file(folder / "sensor.yaml")) {
+    ImuCalibrationContents calib = ReadImuSensorYamlTolerant((folder / "sensor.yaml").string(), yaml);
+    dataset.problems.Append(calib.problems);
+    imu.calibration = calib.calibration;
+  } else {
+    dataset.problems.Warning(yaml, "missing: the IMU's noise densities and rate are unknown");
+  }
+  dataset.imu = std::move(imu);
+}
+
 // Pairs each cam0 frame with the nearest unused cam1 frame within the tolerance.
 std::vector<StereoPair> PairFrames(const FrameIndex& a, const FrameIndex& b,
                                    std::int64_t tolerance_ns) {
@@ -227,6 +251,7 @@ Dataset ReadDatasetTolerant(const DatasetOptions& options) {
   ReadCalibration(options, folders, dataset, calibs);
   ReadStreams(options, folders, calibs, dataset);
   ReadPoses(options, dataset);
+  ReadImu(options, dataset);
   if (dataset.cameras.size() >= 2 && dataset.cameras[1].calibration.name == "cam1") {
     const std::int64_t period = MedianFramePeriodNs(dataset.cameras[0].frames);
     const auto tolerance =

@@ -5,6 +5,7 @@
 //   FLIGHT/mav0/camN/data.csv, FLIGHT/mav0/camN/data/*.png   frames, N = 0, 1, ...
 //   FLIGHT/camchain.yaml (or one *camchain*.yaml in FLIGHT)   Kalibr calibration,
 //     else FLIGHT/mav0/camN/sensor.yaml                      EuRoC calibration
+//   FLIGHT/mav0/imu0/data.csv, FLIGHT/mav0/imu0/sensor.yaml  IMU (optional, io/imu.h)
 //   FLIGHT/mav0/state_groundtruth_estimate0/data.csv,
 //     else FLIGHT/poses.csv (EuRoC CSV) or FLIGHT/poses.tum   world_from_body
 // Explicit paths in DatasetOptions override the search.
@@ -16,6 +17,7 @@
 
 #include "io/calibration.h"
 #include "io/frame_index.h"
+#include "io/imu.h"
 #include "io/problem.h"
 #include "io/progress.h"
 #include "io/stereo_rig.h"
@@ -59,6 +61,7 @@ struct Dataset {
   std::vector<CameraStream> cameras;  // only calibrated streams with a data.csv
   Trajectory trajectory;              // world_from_body; empty without poses
   std::vector<StereoPair> stereo_pairs;
+  std::optional<ImuStream> imu;       // when the flight has mav0/imu0/data.csv
   double max_pose_gap_s = 0.5;
   Problems problems;  // what reading found; LoadDataset leaves only warnings
 

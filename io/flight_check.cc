@@ -286,6 +286,7 @@ FlightReport CheckFlight(const FlightCheckOptions& options) {
   CheckStereo(dataset, report);
   CheckRig(dataset, report);
   CheckPoseCoverage(dataset, report);
+  report.imu = CheckImu(dataset, options.imu, report.problems);
   report.seconds = SecondsSince(start);
   return report;
 }
@@ -315,6 +316,29 @@ nlohmann::json ToJson(const FlightReport& r) {
                 {"duration_s", r.pose_duration_s},
                 {"gaps", r.pose_gaps},
                 {"frames_without_pose", r.frames_without_pose}};
+  if (r.imu.present) {
+    const ImuSummary& u = r.imu;
+    j["imu"] = {{"folder", u.folder},
+                {"samples", u.samples},
+                {"rejected_rows", u.rejected_rows},
+                {"duration_s", u.duration_s},
+                {"rate_hz", u.rate_hz},
+                {"nominal_rate_hz", u.nominal_rate_hz},
+                {"gaps", u.gaps},
+                {"dropped_samples", u.dropped_samples},
+                {"max_gap_ms", u.max_gap_ms},
+                {"saturated_samples", u.saturated_samples},
+                {"frames_outside", u.frames_outside},
+                {"noise_known", u.noise_known}};
+    if (u.noise_known) {
+      j["imu"]["noise"] = {{"gyroscope_noise_density", u.noise.gyro_noise_density},
+                           {"gyroscope_random_walk", u.noise.gyro_random_walk},
+                           {"accelerometer_noise_density", u.noise.accel_noise_density},
+                           {"accelerometer_random_walk", u.noise.accel_random_walk}};
+    }
+  } else {
+    j["imu"] = nullptr;
+  }
   j["errors"] = r.problems.CountErrors();
   j["warnings"] = r.problems.CountWarnings();
   j["problems"] = nlohmann::json::array();

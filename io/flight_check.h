@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "io/dataset.h"
+#include "io/imu_check.h"
 #include "io/problem.h"
 #include "io/progress.h"
 
@@ -20,6 +21,7 @@ struct FlightCheckOptions {
   DatasetOptions dataset;
   bool check_images = true;    // read every image's header (size, truncation)
   bool decode_images = false;  // also decode every image (slow: finds corrupt data)
+  ImuCheckOptions imu;         // thresholds of the IMU checks
   ProgressCallback progress;   // stages "image headers", "decoding images"
 };
 
@@ -49,6 +51,7 @@ struct FlightReport {
   double pose_duration_s = 0;
   std::size_t frames_without_pose = 0;  // before, after or in a gap of the trajectory
   std::size_t pose_gaps = 0;
+  ImuSummary imu;  // imu.present false when the flight has no IMU
   double seconds = 0;  // time the check took
   Problems problems;
 

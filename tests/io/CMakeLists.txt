@@ -15,6 +15,7 @@ flue_test(flue_io_tests
   subprocess_test.cc
   project_db_test.cc
   flight_check_test.cc
+  imu_test.cc
 )
 target_link_libraries(flue_io_tests PRIVATE opencv_calib3d yaml-cpp)
 target_link_libraries(flue_io_tests PRIVATE nlohmann_json::nlohmann_json TIFF::TIFF)

@@ -36,6 +36,13 @@ void PrintHuman(const io::FlightReport& r) {
                                            Fixed(r.pose_duration_s, 1) + " s, " +
                                            std::to_string(r.pose_gaps) + " gap(s)")
             << "\n";
+  std::cout << "ground truth "
+            << (r.ground_truth_file.empty()
+                    ? "(none)"
+                    : r.ground_truth_file + ": " + std::to_string(r.ground_truth_poses) +
+                          " poses, " + Fixed(r.ground_truth_duration_s, 1) +
+                          " s (evaluation only, not the prior)")
+            << "\n";
   for (const io::CameraSummary& c : r.cameras) {
     std::cout << c.name << std::string(c.name.size() < 13 ? 13 - c.name.size() : 1, ' ') << c.frames
               << " frames, " << Fixed(c.duration_s, 1) << " s, " << Fixed(c.rate_hz, 2) << " Hz, "
@@ -96,8 +103,12 @@ void AddCheckCommand(CLI::App& app, CommandContext& context) {
                   "Kalibr camchain.yaml (default: FLIGHT/camchain.yaml, *camchain*.yaml, "
                   "else mav0/camN/sensor.yaml)");
   cmd->add_option("--poses", o.poses_path,
-                  "Pose file, EuRoC CSV or TUM (default: mav0/state_groundtruth_estimate0/"
-                  "data.csv, poses.csv, poses.tum; 'none' to skip)");
+                  "Pose file (the onboard estimate), EuRoC CSV or TUM (default: poses.csv, "
+                  "poses.tum, poses.txt; never the ground truth unless named here; 'none' to "
+                  "skip)");
+  cmd->add_option("--ground-truth", o.ground_truth_path,
+                  "True trajectory, EuRoC CSV or TUM (default: "
+                  "mav0/state_groundtruth_estimate0/data.csv; 'none' to skip)");
   cmd->add_option("--max-pose-gap", o.max_pose_gap_s,
                   "Longest interval between poses that still interpolates a frame, s")
       ->capture_default_str()

@@ -28,6 +28,7 @@ void AddFastCommand(CLI::App& app, CommandContext& context) {
   auto flight_dir = std::make_shared<std::string>();
   auto out_dir = std::make_shared<std::string>();
   auto truth_path = std::make_shared<std::string>();
+  auto poses_path = std::make_shared<std::string>();
   auto options = std::make_shared<pipeline::FastJobOptions>();
   CLI::App* cmd = app.add_subcommand(
       "fast",
@@ -39,7 +40,12 @@ void AddFastCommand(CLI::App& app, CommandContext& context) {
   cmd->add_option("--out", *out_dir, "Output folder")->required();
   cmd->add_option("--truth", *truth_path,
                   "True trajectory (EuRoC CSV or TUM) to report the ATE against, e.g. a "
-                  "simulated flight's ground_truth/trajectory.csv")
+                  "simulated flight's ground_truth/trajectory.csv (default: the flight's "
+                  "mav0/state_groundtruth_estimate0/data.csv when it has one)")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--poses", *poses_path,
+                  "The prior: pose file, EuRoC CSV or TUM (default: the flight's poses.csv, "
+                  "poses.tum or poses.txt; never its ground truth unless named here)")
       ->check(CLI::ExistingFile);
   cmd->add_option("--keyframe-distance", options->map.keyframe_translation_m,
                   "New keyframe after this much motion, m")
@@ -68,8 +74,15 @@ void AddFastCommand(CLI::App& app, CommandContext& context) {
       const auto start = std::chrono::steady_clock::now();
       io::DatasetOptions d;
       d.root = *flight_dir;
+      d.poses_path = *poses_path;
       const io::Dataset flight = io::LoadDataset(d);
-      if (!truth_path->empty()) options->truth = io::ReadPoseFile(*truth_path);
+      if (!truth_path->empty()) {
+        options->truth = io::ReadPoseFile(*truth_path);
+        options->truth_file = *truth_path;
+      } else if (!flight.ground_truth.empty()) {
+        options->truth = flight.ground_truth;
+        options->truth_file = flight.ground_truth_file;
+      }
       options->progress = context.progress->Callback();
       const pipeline::FastJobSummary s = pipeline::RunFastJob(flight, *out_dir, *options);
       context.progress->Finish();
@@ -81,7 +94,7 @@ void AddFastCommand(CLI::App& app, CommandContext& context) {
                 << " px";
       if (s.refined_ate_m)
         std::cout << "; ATE onboard " << 1000 * *s.onboard_ate_m << " mm, refined "
-                  << 1000 * *s.refined_ate_m << " mm";
+                  << 1000 * *s.refined_ate_m << " mm (truth " << s.truth_file << ")";
       std::cout << "; " << map.seconds_features + map.seconds_matching + map.seconds_bundle
                 << " s (" << SecondsSince(start)
                 << " s with loading, the mesh, texture and files); wrote " << *out_dir

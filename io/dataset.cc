@@ -88,9 +88,12 @@ std::string FindCamchain(const fs::path& root, Problems& problems) {
   return found.empty() ? std::string() : found[0];
 }
 
+constexpr const char* kEurocGroundTruth = "mav0/state_groundtruth_estimate0/data.csv";
+
+// The onboard estimate only: EuRoC's state_groundtruth_estimate0 is truth, and
+// taking it as the prior would make every reported improvement meaningless.
 std::string FindPoses(const fs::path& root) {
-  for (const char* candidate :
-       {"mav0/state_groundtruth_estimate0/data.csv", "poses.csv", "poses.tum", "poses.txt"}) {
+  for (const char* candidate : {"poses.csv", "poses.tum", "poses.txt"}) {
     if (fs::is_regular_file(root / candidate)) return (root / candidate).string();
   }
   return {};
@@ -171,9 +174,13 @@ void ReadPoses(const DatasetOptions& options, Dataset& dataset) {
   }
   if (path.empty()) path = FindPoses(options.root);
   if (path.empty()) {
-    dataset.problems.Warning(".",
-                             "no pose file (looked for mav0/state_groundtruth_estimate0/"
-                             "data.csv, poses.csv, poses.tum; give one with --poses)");
+    const bool truth = fs::is_regular_file(fs::path(options.root) / kEurocGroundTruth);
+    dataset.problems.Warning(
+        ".", std::string("no pose file (looked for poses.csv, poses.tum, poses.txt; give one "
+                         "with --poses)") +
+                 (truth ? std::string("; ") + kEurocGroundTruth +
+                              " is the flight's ground truth, not used as its poses"
+                        : std::string()));
     return;
   }
   dataset.poses_file = RelativePlace(options.root, path);
@@ -204,6 +211,22 @@ void ReadImu(const DatasetOptions& options, Dataset& dataset) {
     dataset.problems.Warning(yaml, "missing: the IMU's noise densities and rate are unknown");
   }
   dataset.imu = std::move(imu);
+}
+
+void ReadGroundTruth(const DatasetOptions& options, Dataset& dataset) {
+  if (options.ground_truth_path == "none") return;
+  std::string path = options.ground_truth_path;
+  if (!path.empty() && !fs::is_regular_file(path)) {
+    dataset.problems.Error(path, "ground truth file does not exist");
+    return;
+  }
+  const fs::path euroc = fs::path(options.root) / kEurocGroundTruth;
+  if (path.empty() && fs::is_regular_file(euroc)) path = euroc.string();
+  if (path.empty()) return;
+  dataset.ground_truth_file = RelativePlace(options.root, path);
+  PoseFileContents contents = ReadPoseFileTolerant(path, dataset.ground_truth_file);
+  dataset.problems.Append(contents.problems);
+  dataset.ground_truth = std::move(contents.trajectory);
 }
 
 // Pairs each cam0 frame with the nearest unused cam1 frame within the tolerance.
@@ -251,6 +274,7 @@ Dataset ReadDatasetTolerant(const DatasetOptions& options) {
   ReadCalibration(options, folders, dataset, calibs);
   ReadStreams(options, folders, calibs, dataset);
   ReadPoses(options, dataset);
+  ReadGroundTruth(options, dataset);
   ReadImu(options, dataset);
   if (dataset.cameras.size() >= 2 && dataset.cameras[1].calibration.name == "cam1") {
     const std::int64_t period = MedianFramePeriodNs(dataset.cameras[0].frames);

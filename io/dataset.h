@@ -6,8 +6,10 @@
 //   FLIGHT/camchain.yaml (or one *camchain*.yaml in FLIGHT)   Kalibr calibration,
 //     else FLIGHT/mav0/camN/sensor.yaml                      EuRoC calibration
 //   FLIGHT/mav0/imu0/data.csv, FLIGHT/mav0/imu0/sensor.yaml  IMU (optional, io/imu.h)
-//   FLIGHT/mav0/state_groundtruth_estimate0/data.csv,
-//     else FLIGHT/poses.csv (EuRoC CSV) or FLIGHT/poses.tum   world_from_body
+//   FLIGHT/poses.csv (EuRoC CSV), FLIGHT/poses.tum or .txt  world_from_body, the prior
+//   FLIGHT/mav0/state_groundtruth_estimate0/data.csv         EuRoC's ground truth (Vicon /
+//     Leica): read into Dataset::ground_truth, never taken as the poses unless given
+//     explicitly as DatasetOptions::poses_path
 // Explicit paths in DatasetOptions override the search.
 
 #include <cstdint>
@@ -29,6 +31,7 @@ struct DatasetOptions {
   std::string root;              // the flight folder
   std::string calibration_path;  // empty: search as above
   std::string poses_path;        // empty: search as above; "none" to ignore poses
+  std::string ground_truth_path;  // empty: search as above; "none" to ignore ground truth
   // Frames of cam0 and cam1 further apart than this fraction of the frame
   // period do not form a stereo pair. Range (0, 0.5].
   double stereo_tolerance = 0.25;
@@ -60,6 +63,8 @@ struct Dataset {
   std::string poses_file;             // empty when the flight has none
   std::vector<CameraStream> cameras;  // only calibrated streams with a data.csv
   Trajectory trajectory;              // world_from_body; empty without poses
+  std::string ground_truth_file;      // empty when the flight has none
+  Trajectory ground_truth;            // world_from_body, true; for evaluation only
   std::vector<StereoPair> stereo_pairs;
   std::optional<ImuStream> imu;       // when the flight has mav0/imu0/data.csv
   double max_pose_gap_s = 0.5;

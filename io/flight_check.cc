@@ -266,6 +266,12 @@ FlightReport CheckFlight(const FlightCheckOptions& options) {
   report.root = dataset.root;
   report.calibration_file = dataset.calibration_file;
   report.poses_file = dataset.poses_file;
+  report.ground_truth_file = dataset.ground_truth_file;
+  report.ground_truth_poses = dataset.ground_truth.size();
+  if (!dataset.ground_truth.empty()) {
+    report.ground_truth_duration_s =
+        static_cast<double>(dataset.ground_truth.end_ns() - dataset.ground_truth.start_ns()) * 1e-9;
+  }
   report.problems = dataset.problems;
   std::size_t total = 0;
   for (const CameraStream& s : dataset.cameras) total += s.frames.size();
@@ -296,6 +302,13 @@ nlohmann::json ToJson(const FlightReport& r) {
   j["root"] = r.root;
   j["calibration_file"] = r.calibration_file;
   j["poses_file"] = r.poses_file;
+  if (r.ground_truth_file.empty()) {
+    j["ground_truth"] = nullptr;
+  } else {
+    j["ground_truth"] = {{"file", r.ground_truth_file},
+                         {"count", r.ground_truth_poses},
+                         {"duration_s", r.ground_truth_duration_s}};
+  }
   for (const CameraSummary& c : r.cameras) {
     j["cameras"].push_back({{"name", c.name},
                             {"frames", c.frames},

@@ -40,7 +40,10 @@ struct CameraSummary {
 struct FlightReport {
   std::string root;
   std::string calibration_file;
-  std::string poses_file;
+  std::string poses_file;         // the poses (the prior) came from here; empty: none
+  std::string ground_truth_file;  // the flight's ground truth; empty: none
+  std::size_t ground_truth_poses = 0;
+  double ground_truth_duration_s = 0;
   std::vector<CameraSummary> cameras;
   std::size_t stereo_pairs = 0;
   std::size_t unpaired_frames = 0;  // of cam0 and cam1 together

@@ -123,7 +123,11 @@ FastModel FinishFastModel(const io::Dataset& flight, recon::FastMap map, const F
   s.mesh = m.mesh_layout;
   s.mesh.vertex_node.clear();
   s.mesh.face_cell.clear();
-  if (o.truth) TrajectoryError(flight, fast, *o.truth, s);
+  s.poses_file = flight.poses_file;
+  if (o.truth) {
+    TrajectoryError(flight, fast, *o.truth, s);
+    s.truth_file = o.truth_file;
+  }
   s.seconds_total = SecondsSince(start);
   return m;
 }
@@ -179,6 +183,8 @@ FastJobSummary RunFastJob(const io::Dataset& flight, const std::string& out_dir,
 nlohmann::json ToJson(const FastJobSummary& out) {
   const recon::FastMapSummary& s = out.map;
   nlohmann::json j;
+  j["poses_file"] = out.poses_file;
+  j["truth_file"] = out.truth_file.empty() ? nlohmann::json() : nlohmann::json(out.truth_file);
   j["stereo_pairs"] = s.pairs;
   j["keyframes"] = s.keyframes;
   j["skipped"] = s.skipped;

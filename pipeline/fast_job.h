@@ -32,6 +32,7 @@ struct FastJobOptions {
   recon::HeightFieldMeshOptions mesh;   // the wall mesh (3 cm cells)
   recon::TextureOptions texture;        // the atlas
   std::optional<io::Trajectory> truth;  // the true trajectory when known, for the ATE
+  std::string truth_file;               // where `truth` came from, for summary.json
   // Stages "keyframes", "matching", "bundle adjustment" (the map's), then
   // "mesh", "texture", "files"; false cancels (flue::Cancelled).
   ProgressCallback progress;
@@ -46,6 +47,7 @@ struct FastJobSummary {
   std::size_t mesh_vertices = 0, mesh_faces = 0, textured_faces = 0;
   int atlas_width_px = 0, atlas_height_px = 0;
   std::optional<double> onboard_ate_m, refined_ate_m;  // with a true trajectory
+  std::string poses_file, truth_file;  // the prior's and the truth's files; empty: none
   double seconds_texture = 0, seconds_total = 0;
 };
 

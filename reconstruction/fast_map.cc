@@ -29,7 +29,8 @@ FastMap BuildFastMap(const io::Dataset& flight, const FastMapOptions& o) {
   if (flight.trajectory.empty())
     throw InputError(flight.root +
                      ": the flight has no poses; fast reconstruction needs the "
-                     "onboard estimate as its prior");
+                     "onboard estimate as its prior (poses.csv, poses.tum or --poses; "
+                     "the ground truth is never taken as the prior unless named)");
   FastMap map{{}, {}, {}, *rig, {}};
   FastMapSummary& summary = map.summary;
   summary.pairs = flight.stereo_pairs.size();

@@ -440,6 +440,26 @@ TEST(Cli, FastReconstructionWritesTrajectoryMapAndAModelColmapReads) {
   const Result no_poses = Flue("fast " + (temp / "f") + " --out " + (temp / "fast2"), temp);
   EXPECT_EQ(no_poses.exit_code, 2);
   EXPECT_NE(no_poses.err.find("no poses"), std::string::npos) << no_poses.err;
+  // EuRoC's ground truth is never taken as the prior ...
+  const fs::path euroc_truth = temp.path() / "f/mav0/state_groundtruth_estimate0/data.csv";
+  fs::create_directories(euroc_truth.parent_path());
+  fs::copy_file(temp.path() / "f/ground_truth/trajectory.csv", euroc_truth);
+  const Result truth_only = Flue("fast " + (temp / "f") + " --out " + (temp / "fast2"), temp);
+  EXPECT_EQ(truth_only.exit_code, 2);
+  EXPECT_NE(truth_only.err.find("no poses"), std::string::npos) << truth_only.err;
+  // ... but it is the default --truth, and flue check names both files.
+  fs::rename(temp.path() / "poses.csv.away", temp.path() / "f/poses.csv");
+  const auto check = nlohmann::json::parse(Flue("-q check --json --no-images " + (temp / "f"), temp).out);
+  EXPECT_EQ(check.at("poses_file"), "poses.csv");
+  EXPECT_EQ(check.at("ground_truth").at("file"), "mav0/state_groundtruth_estimate0/data.csv");
+  const Result by_default = Flue("-q fast " + (temp / "f") + " --out " + (temp / "fast3"), temp);
+  ASSERT_EQ(by_default.exit_code, 0) << by_default.err;
+  const nlohmann::json again =
+      nlohmann::json::parse(io::testing::ReadFile(temp / "fast3/summary.json"));
+  EXPECT_EQ(again.at("poses_file"), "poses.csv");
+  EXPECT_EQ(again.at("truth_file"), "mav0/state_groundtruth_estimate0/data.csv");
+  EXPECT_LT(again.at("ate_m").at("refined").get<double>(),
+            again.at("ate_m").at("onboard").get<double>());
 }
 
 }  // namespace

@@ -16,6 +16,7 @@ flue_test(flue_io_tests
   project_db_test.cc
   flight_check_test.cc
   imu_test.cc
+  dataset_ground_truth_test.cc
 )
 target_link_libraries(flue_io_tests PRIVATE opencv_calib3d yaml-cpp)
 target_link_libraries(flue_io_tests PRIVATE nlohmann_json::nlohmann_json TIFF::TIFF)

@@ -7,6 +7,8 @@ add_library(flue_reconstruction
   axis_fit.cc
   fast_map.cc
   height_field_mesh.cc
+  imu_factor.cc
+  imu_preintegration.cc
   trajectory_error.cc
   bundle_adjustment.cc
   reprojection_cost.cc

@@ -69,71 +69,112 @@ std::string PreintegrationOptions::Check() const {
 ImuPreintegration::ImuPreintegration(const PreintegrationOptions& options)
     : noise_(options.noise), bias_(options.bias) {
   if (const std::string error = options.Check(); !error.empty()) throw InputError(error);
+  gyro_variance_ = noise_.gyro_noise_density * noise_.gyro_noise_density;
+  accel_variance_ = noise_.accel_noise_density * noise_.accel_noise_density;
 }
+
+namespace {
+
+// hat(w) X, column by column: a cross product is 9 flops, a 3x3 product 45.
+Eigen::Matrix3d SkewTimes(const Eigen::Vector3d& w, const Eigen::Matrix3d& X) {
+  Eigen::Matrix3d out;
+  for (int c = 0; c < 3; ++c) out.col(c) = w.cross(X.col(c));
+  return out;
+}
+
+// X hat(w)^T = (hat(w) X^T)^T, row by row.
+Eigen::Matrix3d TimesSkewTransposed(const Eigen::Matrix3d& X, const Eigen::Vector3d& w) {
+  Eigen::Matrix3d out;
+  for (int r = 0; r < 3; ++r) out.row(r) = w.cross(X.row(r).transpose()).transpose();
+  return out;
+}
+
+}  // namespace
 
 void ImuPreintegration::Integrate(const Eigen::Vector3d& gyro_rad_s,
                                   const Eigen::Vector3d& accel_m_s2, double dt) {
   assert(dt > 0);
+  const Eigen::Matrix3d I = Eigen::Matrix3d::Identity();
   const Eigen::Vector3d a = accel_m_s2 - bias_.accel_m_s2;
   const Eigen::Vector3d phi = (gyro_rad_s - bias_.gyro_rad_s) * dt;
-  const RotationCoefficients k(phi.squaredNorm());
-  const Eigen::Matrix3d h = Hat(phi), h2 = h * h;
-  const Eigen::Matrix3d E = Eigen::Matrix3d::Identity() + k.a * h + k.b * h2;  // Exp(phi)
-  const Eigen::Matrix3d Jr = Eigen::Matrix3d::Identity() - k.b * h + k.c * h2;
+  const double theta2 = phi.squaredNorm();
+  const RotationCoefficients k(theta2);
+  const Eigen::Matrix3d h = Hat(phi);
+  const Eigen::Matrix3d h2 = phi * phi.transpose() - theta2 * I;  // hat(phi)^2
+  const Eigen::Matrix3d E = I + k.a * h + k.b * h2;                // Exp(phi)
+  const Eigen::Matrix3d Jr = I - k.b * h + k.c * h2;
   const Eigen::Matrix3d& R = delta_R_;  // the rotation at the start of the interval
-  const Eigen::Matrix3d M = R * Hat(a);  // dR [a]^
+  const Eigen::Vector3d Ra = R * a;
   const double dt2 = dt * dt;
 
   // Bias Jacobians (Appendix B): p before v before R, each from the previous ones.
+  const Eigen::Matrix3d MJ = R * SkewTimes(a, dR_dbg_);  // dR [a]^ dR/dbg
   dp_dba_ += dv_dba_ * dt - 0.5 * dt2 * R;
-  dp_dbg_ += dv_dbg_ * dt - 0.5 * dt2 * M * dR_dbg_;
+  dp_dbg_ += dv_dbg_ * dt - 0.5 * dt2 * MJ;
   dv_dba_ -= dt * R;
-  dv_dbg_ -= dt * M * dR_dbg_;
-  dR_dbg_ = E.transpose() * dR_dbg_ - Jr * dt;
+  dv_dbg_ -= dt * MJ;
+  dR_dbg_ = E.transpose() * dR_dbg_ - dt * Jr;
 
-  // Covariance (Appendix A): S <- A S A^T + B Sigma_eta B^T with
-  //   A = [E^T 0 0; -M dt I 0; -M dt^2/2 I dt I],
-  // multiplied out by 3x3 blocks (a dense 9x9 product is 5x the work).
-  const Eigen::Matrix3d Avr = -dt * M;  // and Apr = dt/2 Avr
-  Matrix9d& S = covariance_;
-  Eigen::Matrix<double, 3, 9> Tr = E.transpose() * S.topRows<3>();
-  Eigen::Matrix<double, 3, 9> Tv = Avr * S.topRows<3>() + S.middleRows<3>(3);
-  Eigen::Matrix<double, 3, 9> Tp = 0.5 * dt * Avr * S.topRows<3>() + dt * S.middleRows<3>(3) +
-                                   S.bottomRows<3>();
-  const Eigen::Matrix3d AvrT = Avr.transpose();
-  const Eigen::Matrix3d rr = Tr.leftCols<3>() * E;
-  const Eigen::Matrix3d rv0 = Tr.leftCols<3>() * AvrT;
-  const Eigen::Matrix3d vv0 = Tv.leftCols<3>() * AvrT;
-  const Eigen::Matrix3d pp0 = Tp.leftCols<3>() * AvrT;
-  const Eigen::Matrix3d vr = Tv.leftCols<3>() * E;
-  const Eigen::Matrix3d pr = Tp.leftCols<3>() * E;
-  const Eigen::Matrix3d pv = Tp.leftCols<3>() * AvrT + Tp.middleCols<3>(3);
-  S.block<3, 3>(0, 0) = rr;
-  S.block<3, 3>(0, 3) = rv0 + Tr.middleCols<3>(3);
-  S.block<3, 3>(0, 6) = 0.5 * dt * rv0 + dt * Tr.middleCols<3>(3) + Tr.rightCols<3>();
-  S.block<3, 3>(3, 0) = vr;
-  S.block<3, 3>(3, 3) = vv0 + Tv.middleCols<3>(3);
-  S.block<3, 3>(3, 6) = 0.5 * dt * vv0 + dt * Tv.middleCols<3>(3) + Tv.rightCols<3>();
-  S.block<3, 3>(6, 0) = pr;
-  S.block<3, 3>(6, 3) = pv;
-  S.block<3, 3>(6, 6) = 0.5 * dt * pp0 + dt * Tp.middleCols<3>(3) + Tp.rightCols<3>();
-  // Discrete noise: Sigma = density^2 / dt; R R^T = I leaves the
-  // accelerometer's part diagonal.
-  const double sg2 = noise_.gyro_noise_density * noise_.gyro_noise_density;
-  const double sa2 = noise_.accel_noise_density * noise_.accel_noise_density;
-  S.block<3, 3>(0, 0) += sg2 * dt * Jr * Jr.transpose();
-  S.block<3, 3>(3, 3).diagonal().array() += sa2 * dt;
-  S.block<3, 3>(3, 6).diagonal().array() += 0.5 * sa2 * dt2;
-  S.block<3, 3>(6, 3).diagonal().array() += 0.5 * sa2 * dt2;
-  S.block<3, 3>(6, 6).diagonal().array() += 0.25 * sa2 * dt2 * dt;
+  PropagateCovariance(Ra, R * phi, (2 * k.c - k.b * k.b - k.c * k.c * theta2), dt);
 
   // The increments themselves (forward Euler, the sample held over dt).
-  const Eigen::Vector3d Ra = R * a;
   delta_p_ += delta_v_ * dt + 0.5 * dt2 * Ra;
   delta_v_ += dt * Ra;
   delta_R_ = R * E;
   dt_s_ += dt;
   ++samples_;
+}
+
+// Appendix A's S <- A S A^T + B Sigma_eta B^T, with the rotation error taken on the
+// left (in frame i: dtheta = dR dphi) so that A's rotation block is the identity
+// and its coupling -dt [dR a]^ a cross product:
+//   A = [I 0 0; K I 0; K dt/2, I dt, I],  K = -dt [dR a]^.
+// Five times fewer flops than the right-perturbation form; covariance() converts.
+// The gyroscope's noise enters as dR Jr Jr^T dR^T = I + jj hat(u)^2, u = dR phi.
+void ImuPreintegration::PropagateCovariance(const Eigen::Vector3d& Ra, const Eigen::Vector3d& u,
+                                            double jj, double dt) {
+  Matrix9d& S = covariance_left_;
+  const Eigen::Vector3d w = -dt * Ra;  // K = hat(w)
+  Eigen::Matrix<double, 3, 9> KS;
+  for (int c = 0; c < 9; ++c) KS.col(c) = w.cross(S.block<3, 1>(0, c));
+  const Eigen::Matrix<double, 3, 9> Tv = KS + S.middleRows<3>(3);
+  const Eigen::Matrix<double, 3, 9> Tp = 0.5 * dt * KS + dt * S.middleRows<3>(3) + S.bottomRows<3>();
+  const Eigen::Matrix3d rK = TimesSkewTransposed(S.block<3, 3>(0, 0), w);
+  const Eigen::Matrix3d vK = TimesSkewTransposed(Tv.leftCols<3>(), w);
+  const Eigen::Matrix3d pK = TimesSkewTransposed(Tp.leftCols<3>(), w);
+  const Eigen::Matrix3d rv = rK + S.block<3, 3>(0, 3);
+  const Eigen::Matrix3d rp = 0.5 * dt * rK + dt * S.block<3, 3>(0, 3) + S.block<3, 3>(0, 6);
+  const Eigen::Matrix3d vv = vK + Tv.middleCols<3>(3);
+  const Eigen::Matrix3d vp = 0.5 * dt * vK + dt * Tv.middleCols<3>(3) + Tv.rightCols<3>();
+  const Eigen::Matrix3d pp = 0.5 * dt * pK + dt * Tp.middleCols<3>(3) + Tp.rightCols<3>();
+  // The rotation block keeps S_rr (A's first row is [I 0 0]).
+  S.block<3, 3>(0, 3) = rv;
+  S.block<3, 3>(3, 0) = rv.transpose();
+  S.block<3, 3>(0, 6) = rp;
+  S.block<3, 3>(6, 0) = rp.transpose();
+  S.block<3, 3>(3, 3) = vv;
+  S.block<3, 3>(3, 6) = vp;
+  S.block<3, 3>(6, 3) = vp.transpose();
+  S.block<3, 3>(6, 6) = pp;
+  // Discrete noise: Sigma = density^2 / dt; dR dR^T = I leaves the accelerometer's
+  // part diagonal.
+  const double g = gyro_variance_ * dt, acc = accel_variance_ * dt;
+  S.block<3, 3>(0, 0) += g * jj * (u * u.transpose());
+  S.block<3, 3>(0, 0).diagonal().array() += g * (1 - jj * u.squaredNorm());
+  S.block<3, 3>(3, 3).diagonal().array() += acc;
+  S.block<3, 3>(3, 6).diagonal().array() += 0.5 * acc * dt;
+  S.block<3, 3>(6, 3).diagonal().array() += 0.5 * acc * dt;
+  S.block<3, 3>(6, 6).diagonal().array() += 0.25 * acc * dt * dt;
+}
+
+Matrix9d ImuPreintegration::covariance() const {
+  // Back to the right perturbation dphi = dR^T dtheta of the residual.
+  Matrix9d S = covariance_left_;
+  const Eigen::Matrix3d RT = delta_R_.transpose();
+  S.block<3, 3>(0, 0) = RT * covariance_left_.block<3, 3>(0, 0) * delta_R_;
+  S.block<3, 6>(0, 3) = RT * covariance_left_.block<3, 6>(0, 3);
+  S.block<6, 3>(3, 0) = S.block<3, 6>(0, 3).transpose();
+  return S;
 }
 
 Eigen::Matrix3d ImuPreintegration::CorrectedDeltaR(const ImuBias& b) const {

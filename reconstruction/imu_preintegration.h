@@ -54,7 +54,7 @@ class ImuPreintegration {
   const Eigen::Matrix3d& delta_R() const { return delta_R_; }
   const Eigen::Vector3d& delta_v() const { return delta_v_; }
   const Eigen::Vector3d& delta_p() const { return delta_p_; }
-  const Matrix9d& covariance() const { return covariance_; }
+  Matrix9d covariance() const;
   const ImuBias& bias() const { return bias_; }
   // d(dR)/d(b_g) in the tangent space (right perturbation), and the others.
   const Eigen::Matrix3d& dR_dbg() const { return dR_dbg_; }
@@ -69,14 +69,18 @@ class ImuPreintegration {
   Eigen::Vector3d CorrectedDeltaP(const ImuBias& bias) const;
 
  private:
+  void PropagateCovariance(const Eigen::Vector3d& Ra, const Eigen::Vector3d& u, double jj,
+                           double dt);
+
   io::ImuNoise noise_;
   ImuBias bias_;
+  double gyro_variance_ = 0, accel_variance_ = 0;  // densities squared
   double dt_s_ = 0;
   std::size_t samples_ = 0;
   Eigen::Matrix3d delta_R_ = Eigen::Matrix3d::Identity();
   Eigen::Vector3d delta_v_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d delta_p_ = Eigen::Vector3d::Zero();
-  Matrix9d covariance_ = Matrix9d::Zero();
+  Matrix9d covariance_left_ = Matrix9d::Zero();  // rotation error on the left, frame i
   Eigen::Matrix3d dR_dbg_ = Eigen::Matrix3d::Zero();
   Eigen::Matrix3d dv_dbg_ = Eigen::Matrix3d::Zero();
   Eigen::Matrix3d dv_dba_ = Eigen::Matrix3d::Zero();

@@ -50,3 +50,7 @@ add_executable(flue_bench_fast fast_bench.cc)
 target_include_directories(flue_bench_fast PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(flue_bench_fast PRIVATE flue_warnings flue_pipeline flue_reconstruction flue_simulation
   opencv_imgcodecs)
+
+add_executable(flue_bench_preintegration preintegration_bench.cc)
+target_include_directories(flue_bench_preintegration PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(flue_bench_preintegration PRIVATE flue_warnings flue_reconstruction)

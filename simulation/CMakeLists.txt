@@ -29,6 +29,7 @@ add_library(flue_simulation
   chimney_surface.cc
   flight_path.cc
   ground_truth.cc
+  imu.cc
   preset_fields.cc
   renderer.cc
   rig.cc

@@ -17,6 +17,7 @@
 #include "io/text_lines.h"
 #include "simulation/flight_path.h"
 #include "simulation/ground_truth.h"
+#include "simulation/imu.h"
 #include "simulation/noise.h"
 #include "simulation/rig.h"
 
@@ -177,6 +178,14 @@ SimulateSummary Simulate(const SimulateOptions& o) {
   io::WriteTumPoses((root / "poses.tum").string(), onboard);
   io::WriteEurocPoses((root / "ground_truth" / "trajectory.csv").string(), truth);
   io::WriteTumPoses((root / "ground_truth" / "trajectory.tum").string(), truth);
+  // The IMU over the whole true trajectory (half a second either side of the frames),
+  // on its own random stream: the files above stay the bytes they were.
+  const SimulatedImu imu = SimulateImu(path, kStartNs, -0.5, duration_s + 0.5, ImuSimOptions(),
+                                       Hash(o.seed, 0x1a0));
+  MakeDir(root / "mav0" / "imu0");
+  io::WriteImuCsv((root / "mav0" / "imu0" / "data.csv").string(), imu.samples);
+  io::WriteImuSensorYaml((root / "mav0" / "imu0" / "sensor.yaml").string(), imu.calibration);
+  WriteImuBiasCsv((root / "ground_truth" / "imu0_bias.csv").string(), imu.bias);
 
   SimulateSummary summary;
   if (o.mesh_spacing_m > 0) {

@@ -4,6 +4,8 @@
 //   OUT/mav0/camN/{data.csv, data/*.png, sensor.yaml}, OUT/camchain.yaml  the recording
 //   OUT/poses.csv, OUT/poses.tum                     onboard estimate (world_from_body)
 //   OUT/ground_truth/trajectory.{csv,tum}            true world_from_body
+//   OUT/mav0/imu0/data.csv, sensor.yaml              200 Hz IMU, ADIS16448 noise (simulation/imu.h)
+//   OUT/ground_truth/imu0_bias.csv                   its true biases
 //   OUT/ground_truth/mesh.ply                        wall geometry + albedo (binary PLY)
 //   OUT/ground_truth/vignetting.json, vignetting_camN.png (16-bit, V * 65535)
 //   OUT/ground_truth/defects.json                    defects in the chimney frame and (u, v)

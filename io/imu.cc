@@ -27,7 +27,8 @@ constexpr const char* kColumns[6] = {"w_RS_S_x", "w_RS_S_y", "w_RS_S_z",
 std::string ParseRow(const std::vector<std::string_view>& fields, ImuSample& sample) {
   if (fields.size() != 7) {
     return "expected 7 fields (timestamp [ns], w_RS_S x y z [rad/s], a_RS_S x y z [m/s^2]), "
-           "found " + std::to_string(fields.size());
+           "found " +
+           std::to_string(fields.size());
   }
   const auto t_ns = ParseInt64(fields[0]);
   if (!t_ns) {
@@ -37,8 +38,10 @@ std::string ParseRow(const std::vector<std::string_view>& fields, ImuSample& sam
   double v[6];
   for (int i = 0; i < 6; ++i) {
     const auto value = ParseDouble(fields[1 + i]);
-    if (!value) return std::string(kColumns[i]) + " '" + std::string(fields[1 + i]) + "' is not a number";
-    if (!std::isfinite(*value)) return std::string(kColumns[i]) + " is " + std::string(fields[1 + i]);
+    if (!value)
+      return std::string(kColumns[i]) + " '" + std::string(fields[1 + i]) + "' is not a number";
+    if (!std::isfinite(*value))
+      return std::string(kColumns[i]) + " is " + std::string(fields[1 + i]);
     v[i] = *value;
   }
   sample.gyro_rad_s = {v[0], v[1], v[2]};
@@ -76,7 +79,8 @@ ImuCsvContents ReadImuCsvTolerant(const std::string& path, const std::string& pl
     out.problems.Error(place, "... and " + std::to_string(out.rejected_rows - kListedRows) +
                                   " more rejected rows");
   }
-  if (out.samples.empty() && !out.problems.HasErrors()) out.problems.Error(place, "holds no samples");
+  if (out.samples.empty() && !out.problems.HasErrors())
+    out.problems.Error(place, "holds no samples");
   return out;
 }
 

@@ -24,8 +24,8 @@ namespace flue::io {
 
 struct ImuSample {
   std::int64_t t_ns = 0;
-  Eigen::Vector3d gyro_rad_s = Eigen::Vector3d::Zero();   // w_RS_S
-  Eigen::Vector3d accel_m_s2 = Eigen::Vector3d::Zero();   // a_RS_S, specific force
+  Eigen::Vector3d gyro_rad_s = Eigen::Vector3d::Zero();  // w_RS_S
+  Eigen::Vector3d accel_m_s2 = Eigen::Vector3d::Zero();  // a_RS_S, specific force
   int line = 0;  // data.csv line the sample came from (0 when not read from a file)
 };
 
@@ -39,7 +39,7 @@ struct ImuNoise {
 
 struct ImuCalibration {
   ImuNoise noise;
-  double rate_hz = 0;  // nominal; 0 when unknown
+  double rate_hz = 0;                                               // nominal; 0 when unknown
   Eigen::Isometry3d body_from_imu = Eigen::Isometry3d::Identity();  // EuRoC's T_BS
   bool known = false;  // false: no sensor.yaml, the fields above are defaults
 };
@@ -69,8 +69,7 @@ struct ImuCalibrationContents {
   ImuCalibration calibration;
   Problems problems;
 };
-ImuCalibrationContents ReadImuSensorYamlTolerant(const std::string& path,
-                                                 const std::string& place);
+ImuCalibrationContents ReadImuSensorYamlTolerant(const std::string& path, const std::string& place);
 
 // Writers in the same formats; throw flue::IoError on failure.
 void WriteImuCsv(const std::string& path, const std::vector<ImuSample>& samples);

@@ -40,8 +40,8 @@ void CheckGaps(const ImuStream& imu, const ImuCheckOptions& o, std::int64_t peri
     summary.dropped_samples += static_cast<std::size_t>(missing);
     if (listed++ >= kListed) continue;
     const std::string place = csv + ":" + std::to_string(s[i].line);
-    const std::string what = "gap of " + Ms(static_cast<double>(gap)) +
-                             " before this row (" + std::to_string(missing) + " sample(s) missing)";
+    const std::string what = "gap of " + Ms(static_cast<double>(gap)) + " before this row (" +
+                             std::to_string(missing) + " sample(s) missing)";
     if (gap > max_gap_ns) {
       problems.Error(place, what + ", longer than " + FormatDouble(o.max_gap_s * 1e3) +
                                 " ms: motion across it cannot be integrated");
@@ -95,8 +95,8 @@ void CheckSaturation(const ImuStream& imu, const ImuCheckOptions& o, ImuSummary&
 void CheckOverlap(const Dataset& dataset, const ImuStream& imu, ImuSummary& summary,
                   Problems& problems) {
   for (const CameraStream& cam : dataset.cameras) {
-    const auto shift = static_cast<std::int64_t>(
-        std::llround(cam.calibration.timeshift_cam_imu_s * 1e9));
+    const auto shift =
+        static_cast<std::int64_t>(std::llround(cam.calibration.timeshift_cam_imu_s * 1e9));
     std::size_t outside = 0, first = 0;
     const auto& frames = cam.frames.frames();
     for (std::size_t i = 0; i < frames.size(); ++i) {
@@ -110,9 +110,8 @@ void CheckOverlap(const Dataset& dataset, const ImuStream& imu, ImuSummary& summ
                              " to " + std::to_string(imu.end_ns()) + " ns";
     const std::string place = cam.folder + "/data.csv:" + std::to_string(frames[first].csv_line);
     if (outside == frames.size()) {
-      problems.Error(place, "no frame of " + cam.calibration.name +
-                                " lies in the IMU's time (" + span +
-                                "; are both clocks the same? see timeshift_cam_imu)");
+      problems.Error(place, "no frame of " + cam.calibration.name + " lies in the IMU's time (" +
+                                span + "; are both clocks the same? see timeshift_cam_imu)");
     } else {
       problems.Warning(place, std::to_string(outside) + " of " + std::to_string(frames.size()) +
                                   " frames of " + cam.calibration.name +

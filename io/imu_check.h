@@ -31,14 +31,14 @@ struct ImuCheckOptions {
 };
 
 struct ImuSummary {
-  bool present = false;         // the flight has mav0/imu0/data.csv
-  std::string folder;           // "mav0/imu0"
-  std::size_t samples = 0;      // rows read
+  bool present = false;     // the flight has mav0/imu0/data.csv
+  std::string folder;       // "mav0/imu0"
+  std::size_t samples = 0;  // rows read
   std::size_t rejected_rows = 0;
   double duration_s = 0;
-  double rate_hz = 0;           // from the median interval
-  double nominal_rate_hz = 0;   // sensor.yaml's rate_hz; 0 when unknown
-  std::size_t gaps = 0;         // intervals over gap_periods periods
+  double rate_hz = 0;          // from the median interval
+  double nominal_rate_hz = 0;  // sensor.yaml's rate_hz; 0 when unknown
+  std::size_t gaps = 0;        // intervals over gap_periods periods
   std::size_t dropped_samples = 0;
   double max_gap_ms = 0;
   std::size_t saturated_samples = 0;

@@ -1,8 +1,8 @@
 #include "reconstruction/imu_factor.h"
 
+#include <Eigen/Cholesky>
 #include <ceres/autodiff_cost_function.h>
 #include <ceres/rotation.h>
-#include <Eigen/Cholesky>
 
 #include "io/error.h"
 
@@ -17,7 +17,7 @@ namespace {
 struct ImuResidual {
   Eigen::Quaterniond delta_q;
   Eigen::Vector3d delta_v, delta_p, bg, ba, gravity;
-  Eigen::Matrix3d dR_dbg, dv_dbg, dv_dba, dp_dbg, dp_dba;
+  Eigen::Matrix3d drot_dbg, dv_dbg, dv_dba, dp_dbg, dp_dba;
   double dt;
   Matrix9d sqrt_information;  // L^-1 of Sigma = L L^T: r^T Sigma^-1 r = |L^-1 r|^2
 
@@ -25,27 +25,30 @@ struct ImuResidual {
   bool operator()(const T* q_i, const T* p_i, const T* v_i, const T* b_i, const T* q_j,
                   const T* p_j, const T* v_j, T* residuals) const {
     using Vec3 = Eigen::Matrix<T, 3, 1>;
-    const Eigen::Map<const Eigen::Quaternion<T>> Qi(q_i), Qj(q_j);
-    const Eigen::Map<const Vec3> Pi(p_i), Vi(v_i), Pj(p_j), Vj(v_j), Bg(b_i), Ba(b_i + 3);
-    const Vec3 dbg = Bg - bg.cast<T>(), dba = Ba - ba.cast<T>();
+    const Eigen::Map<const Eigen::Quaternion<T>> rot_i(q_i), rot_j(q_j);
+    const Eigen::Map<const Vec3> pos_i(p_i), vel_i(v_i), pos_j(p_j), vel_j(v_j), b_g(b_i),
+        b_a(b_i + 3);
+    const Vec3 dbg = b_g - bg.cast<T>(), dba = b_a - ba.cast<T>();
     // dR Exp(J_R^g dbg), through Ceres' angle-axis (w, x, y, z order) for Jets.
-    const Vec3 phi = dR_dbg.cast<T>() * dbg;
+    const Vec3 phi = drot_dbg.cast<T>() * dbg;
     T correction_wxyz[4];
     ceres::AngleAxisToQuaternion(phi.data(), correction_wxyz);
     const Eigen::Quaternion<T> correction(correction_wxyz[0], correction_wxyz[1],
                                           correction_wxyz[2], correction_wxyz[3]);
-    const Eigen::Quaternion<T> error = (delta_q.cast<T>() * correction).conjugate() *
-                                       Qi.conjugate() * Qj;
+    const Eigen::Quaternion<T> error =
+        (delta_q.cast<T>() * correction).conjugate() * rot_i.conjugate() * rot_j;
     const T error_wxyz[4] = {error.w(), error.x(), error.y(), error.z()};
     Eigen::Matrix<T, 9, 1> r;
     ceres::QuaternionToAngleAxis(error_wxyz, r.data());
-    const Eigen::Matrix<T, 3, 3> RiT = Qi.conjugate().toRotationMatrix();
+    const Eigen::Matrix<T, 3, 3> rot_i_t = rot_i.conjugate().toRotationMatrix();
     const Vec3 g = gravity.cast<T>();
     const T t(dt);
-    r.template segment<3>(3) = RiT * (Vj - Vi - g * t) -
-                               (delta_v.cast<T>() + dv_dbg.cast<T>() * dbg + dv_dba.cast<T>() * dba);
-    r.template segment<3>(6) = RiT * (Pj - Pi - Vi * t - T(0.5) * g * t * t) -
-                               (delta_p.cast<T>() + dp_dbg.cast<T>() * dbg + dp_dba.cast<T>() * dba);
+    r.template segment<3>(3) =
+        rot_i_t * (vel_j - vel_i - g * t) -
+        (delta_v.cast<T>() + dv_dbg.cast<T>() * dbg + dv_dba.cast<T>() * dba);
+    r.template segment<3>(6) =
+        rot_i_t * (pos_j - pos_i - vel_i * t - T(0.5) * g * t * t) -
+        (delta_p.cast<T>() + dp_dbg.cast<T>() * dbg + dp_dba.cast<T>() * dba);
     Eigen::Map<Eigen::Matrix<T, 9, 1>> whitened(residuals);
     whitened = sqrt_information.cast<T>() * r;
     return true;
@@ -73,15 +76,14 @@ ceres::CostFunction* NewImuFactor(const ImuPreintegration& p,
                      "densities of zero, or no samples)");
   }
   // Sigma = L L^T, so Sigma^-1 = L^-T L^-1 and the whitening is L^-1.
-  const Matrix9d sqrt_information =
-      llt.matrixL().solve(Matrix9d::Identity());
-  auto* residual = new ImuResidual{Eigen::Quaterniond(p.delta_R()).normalized(),
+  const Matrix9d sqrt_information = llt.matrixL().solve(Matrix9d::Identity());
+  auto* residual = new ImuResidual{Eigen::Quaterniond(p.delta_rotation()).normalized(),
                                    p.delta_v(),
                                    p.delta_p(),
                                    p.bias().gyro_rad_s,
                                    p.bias().accel_m_s2,
                                    gravity_in_world,
-                                   p.dR_dbg(),
+                                   p.drot_dbg(),
                                    p.dv_dbg(),
                                    p.dv_dba(),
                                    p.dp_dbg(),

@@ -50,8 +50,8 @@ Eigen::Matrix3d RightJacobianSO3(const Eigen::Vector3d& phi) {
   return Eigen::Matrix3d::Identity() - k.b * h + k.c * h * h;
 }
 
-Eigen::Vector3d LogSO3(const Eigen::Matrix3d& R) {
-  const Eigen::AngleAxisd aa(R);
+Eigen::Vector3d LogSO3(const Eigen::Matrix3d& rot) {
+  const Eigen::AngleAxisd aa(rot);
   return aa.angle() * aa.axis();
 }
 
@@ -75,17 +75,17 @@ ImuPreintegration::ImuPreintegration(const PreintegrationOptions& options)
 
 namespace {
 
-// hat(w) X, column by column: a cross product is 9 flops, a 3x3 product 45.
-Eigen::Matrix3d SkewTimes(const Eigen::Vector3d& w, const Eigen::Matrix3d& X) {
+// hat(w) x, column by column: a cross product is 9 flops, a 3x3 product 45.
+Eigen::Matrix3d SkewTimes(const Eigen::Vector3d& w, const Eigen::Matrix3d& x) {
   Eigen::Matrix3d out;
-  for (int c = 0; c < 3; ++c) out.col(c) = w.cross(X.col(c));
+  for (int c = 0; c < 3; ++c) out.col(c) = w.cross(x.col(c));
   return out;
 }
 
-// X hat(w)^T = (hat(w) X^T)^T, row by row.
-Eigen::Matrix3d TimesSkewTransposed(const Eigen::Matrix3d& X, const Eigen::Vector3d& w) {
+// x hat(w)^T = (hat(w) x^T)^T, row by row.
+Eigen::Matrix3d TimesSkewTransposed(const Eigen::Matrix3d& x, const Eigen::Vector3d& w) {
   Eigen::Matrix3d out;
-  for (int r = 0; r < 3; ++r) out.row(r) = w.cross(X.row(r).transpose()).transpose();
+  for (int r = 0; r < 3; ++r) out.row(r) = w.cross(x.row(r).transpose()).transpose();
   return out;
 }
 
@@ -94,99 +94,100 @@ Eigen::Matrix3d TimesSkewTransposed(const Eigen::Matrix3d& X, const Eigen::Vecto
 void ImuPreintegration::Integrate(const Eigen::Vector3d& gyro_rad_s,
                                   const Eigen::Vector3d& accel_m_s2, double dt) {
   assert(dt > 0);
-  const Eigen::Matrix3d I = Eigen::Matrix3d::Identity();
+  const Eigen::Matrix3d eye = Eigen::Matrix3d::Identity();
   const Eigen::Vector3d a = accel_m_s2 - bias_.accel_m_s2;
   const Eigen::Vector3d phi = (gyro_rad_s - bias_.gyro_rad_s) * dt;
   const double theta2 = phi.squaredNorm();
   const RotationCoefficients k(theta2);
   const Eigen::Matrix3d h = Hat(phi);
-  const Eigen::Matrix3d h2 = phi * phi.transpose() - theta2 * I;  // hat(phi)^2
-  const Eigen::Matrix3d E = I + k.a * h + k.b * h2;                // Exp(phi)
-  const Eigen::Matrix3d Jr = I - k.b * h + k.c * h2;
-  const Eigen::Matrix3d& R = delta_R_;  // the rotation at the start of the interval
-  const Eigen::Vector3d Ra = R * a;
+  const Eigen::Matrix3d h2 = phi * phi.transpose() - theta2 * eye;  // hat(phi)^2
+  const Eigen::Matrix3d exp_phi = eye + k.a * h + k.b * h2;         // Exp(phi)
+  const Eigen::Matrix3d jr = eye - k.b * h + k.c * h2;
+  const Eigen::Matrix3d& rot = delta_rotation_;  // the rotation at the start of the interval
+  const Eigen::Vector3d rot_a = rot * a;
   const double dt2 = dt * dt;
 
-  // Bias Jacobians (Appendix B): p before v before R, each from the previous ones.
-  const Eigen::Matrix3d MJ = R * SkewTimes(a, dR_dbg_);  // dR [a]^ dR/dbg
-  dp_dba_ += dv_dba_ * dt - 0.5 * dt2 * R;
-  dp_dbg_ += dv_dbg_ * dt - 0.5 * dt2 * MJ;
-  dv_dba_ -= dt * R;
-  dv_dbg_ -= dt * MJ;
-  dR_dbg_ = E.transpose() * dR_dbg_ - dt * Jr;
+  // Bias Jacobians (Appendix B): p before v before rot, each from the previous ones.
+  const Eigen::Matrix3d m_j = rot * SkewTimes(a, drot_dbg_);  // dR [a]^ dR/dbg
+  dp_dba_ += dv_dba_ * dt - 0.5 * dt2 * rot;
+  dp_dbg_ += dv_dbg_ * dt - 0.5 * dt2 * m_j;
+  dv_dba_ -= dt * rot;
+  dv_dbg_ -= dt * m_j;
+  drot_dbg_ = exp_phi.transpose() * drot_dbg_ - dt * jr;
 
-  PropagateCovariance(Ra, R * phi, (2 * k.c - k.b * k.b - k.c * k.c * theta2), dt);
+  PropagateCovariance(rot_a, rot * phi, (2 * k.c - k.b * k.b - k.c * k.c * theta2), dt);
 
   // The increments themselves (forward Euler, the sample held over dt).
-  delta_p_ += delta_v_ * dt + 0.5 * dt2 * Ra;
-  delta_v_ += dt * Ra;
-  delta_R_ = R * E;
+  delta_p_ += delta_v_ * dt + 0.5 * dt2 * rot_a;
+  delta_v_ += dt * rot_a;
+  delta_rotation_ = rot * exp_phi;
   dt_s_ += dt;
   ++samples_;
 }
 
-// Appendix A's S <- A S A^T + B Sigma_eta B^T, with the rotation error taken on the
+// Appendix A's cov <- A cov A^T + B Sigma_eta B^T, with the rotation error taken on the
 // left (in frame i: dtheta = dR dphi) so that A's rotation block is the identity
 // and its coupling -dt [dR a]^ a cross product:
-//   A = [I 0 0; K I 0; K dt/2, I dt, I],  K = -dt [dR a]^.
+//   A = [eye 0 0; K eye 0; K dt/2, eye dt, eye],  K = -dt [dR a]^.
 // Five times fewer flops than the right-perturbation form; covariance() converts.
-// The gyroscope's noise enters as dR Jr Jr^T dR^T = I + jj hat(u)^2, u = dR phi.
-void ImuPreintegration::PropagateCovariance(const Eigen::Vector3d& Ra, const Eigen::Vector3d& u,
+// The gyroscope's noise enters as dR jr jr^T dR^T = eye + jj hat(u)^2, u = dR phi.
+void ImuPreintegration::PropagateCovariance(const Eigen::Vector3d& rot_a, const Eigen::Vector3d& u,
                                             double jj, double dt) {
-  Matrix9d& S = covariance_left_;
-  const Eigen::Vector3d w = -dt * Ra;  // K = hat(w)
-  Eigen::Matrix<double, 3, 9> KS;
-  for (int c = 0; c < 9; ++c) KS.col(c) = w.cross(S.block<3, 1>(0, c));
-  const Eigen::Matrix<double, 3, 9> Tv = KS + S.middleRows<3>(3);
-  const Eigen::Matrix<double, 3, 9> Tp = 0.5 * dt * KS + dt * S.middleRows<3>(3) + S.bottomRows<3>();
-  const Eigen::Matrix3d rK = TimesSkewTransposed(S.block<3, 3>(0, 0), w);
-  const Eigen::Matrix3d vK = TimesSkewTransposed(Tv.leftCols<3>(), w);
-  const Eigen::Matrix3d pK = TimesSkewTransposed(Tp.leftCols<3>(), w);
-  const Eigen::Matrix3d rv = rK + S.block<3, 3>(0, 3);
-  const Eigen::Matrix3d rp = 0.5 * dt * rK + dt * S.block<3, 3>(0, 3) + S.block<3, 3>(0, 6);
-  const Eigen::Matrix3d vv = vK + Tv.middleCols<3>(3);
-  const Eigen::Matrix3d vp = 0.5 * dt * vK + dt * Tv.middleCols<3>(3) + Tv.rightCols<3>();
-  const Eigen::Matrix3d pp = 0.5 * dt * pK + dt * Tp.middleCols<3>(3) + Tp.rightCols<3>();
-  // The rotation block keeps S_rr (A's first row is [I 0 0]).
-  S.block<3, 3>(0, 3) = rv;
-  S.block<3, 3>(3, 0) = rv.transpose();
-  S.block<3, 3>(0, 6) = rp;
-  S.block<3, 3>(6, 0) = rp.transpose();
-  S.block<3, 3>(3, 3) = vv;
-  S.block<3, 3>(3, 6) = vp;
-  S.block<3, 3>(6, 3) = vp.transpose();
-  S.block<3, 3>(6, 6) = pp;
-  // Discrete noise: Sigma = density^2 / dt; dR dR^T = I leaves the accelerometer's
+  Matrix9d& cov = covariance_left_;
+  const Eigen::Vector3d w = -dt * rot_a;  // K = hat(w)
+  Eigen::Matrix<double, 3, 9> ks;
+  for (int c = 0; c < 9; ++c) ks.col(c) = w.cross(cov.block<3, 1>(0, c));
+  const Eigen::Matrix<double, 3, 9> tv = ks + cov.middleRows<3>(3);
+  const Eigen::Matrix<double, 3, 9> tp =
+      0.5 * dt * ks + dt * cov.middleRows<3>(3) + cov.bottomRows<3>();
+  const Eigen::Matrix3d r_k = TimesSkewTransposed(cov.block<3, 3>(0, 0), w);
+  const Eigen::Matrix3d v_k = TimesSkewTransposed(tv.leftCols<3>(), w);
+  const Eigen::Matrix3d p_k = TimesSkewTransposed(tp.leftCols<3>(), w);
+  const Eigen::Matrix3d rv = r_k + cov.block<3, 3>(0, 3);
+  const Eigen::Matrix3d rp = 0.5 * dt * r_k + dt * cov.block<3, 3>(0, 3) + cov.block<3, 3>(0, 6);
+  const Eigen::Matrix3d vv = v_k + tv.middleCols<3>(3);
+  const Eigen::Matrix3d vp = 0.5 * dt * v_k + dt * tv.middleCols<3>(3) + tv.rightCols<3>();
+  const Eigen::Matrix3d pp = 0.5 * dt * p_k + dt * tp.middleCols<3>(3) + tp.rightCols<3>();
+  // The rotation block keeps S_rr (A's first row is [eye 0 0]).
+  cov.block<3, 3>(0, 3) = rv;
+  cov.block<3, 3>(3, 0) = rv.transpose();
+  cov.block<3, 3>(0, 6) = rp;
+  cov.block<3, 3>(6, 0) = rp.transpose();
+  cov.block<3, 3>(3, 3) = vv;
+  cov.block<3, 3>(3, 6) = vp;
+  cov.block<3, 3>(6, 3) = vp.transpose();
+  cov.block<3, 3>(6, 6) = pp;
+  // Discrete noise: Sigma = density^2 / dt; dR dR^T = eye leaves the accelerometer's
   // part diagonal.
   const double g = gyro_variance_ * dt, acc = accel_variance_ * dt;
-  S.block<3, 3>(0, 0) += g * jj * (u * u.transpose());
-  S.block<3, 3>(0, 0).diagonal().array() += g * (1 - jj * u.squaredNorm());
-  S.block<3, 3>(3, 3).diagonal().array() += acc;
-  S.block<3, 3>(3, 6).diagonal().array() += 0.5 * acc * dt;
-  S.block<3, 3>(6, 3).diagonal().array() += 0.5 * acc * dt;
-  S.block<3, 3>(6, 6).diagonal().array() += 0.25 * acc * dt * dt;
+  cov.block<3, 3>(0, 0) += g * jj * (u * u.transpose());
+  cov.block<3, 3>(0, 0).diagonal().array() += g * (1 - jj * u.squaredNorm());
+  cov.block<3, 3>(3, 3).diagonal().array() += acc;
+  cov.block<3, 3>(3, 6).diagonal().array() += 0.5 * acc * dt;
+  cov.block<3, 3>(6, 3).diagonal().array() += 0.5 * acc * dt;
+  cov.block<3, 3>(6, 6).diagonal().array() += 0.25 * acc * dt * dt;
 }
 
 Matrix9d ImuPreintegration::covariance() const {
   // Back to the right perturbation dphi = dR^T dtheta of the residual.
-  Matrix9d S = covariance_left_;
-  const Eigen::Matrix3d RT = delta_R_.transpose();
-  S.block<3, 3>(0, 0) = RT * covariance_left_.block<3, 3>(0, 0) * delta_R_;
-  S.block<3, 6>(0, 3) = RT * covariance_left_.block<3, 6>(0, 3);
-  S.block<6, 3>(3, 0) = S.block<3, 6>(0, 3).transpose();
-  return S;
+  Matrix9d cov = covariance_left_;
+  const Eigen::Matrix3d rot_t = delta_rotation_.transpose();
+  cov.block<3, 3>(0, 0) = rot_t * covariance_left_.block<3, 3>(0, 0) * delta_rotation_;
+  cov.block<3, 6>(0, 3) = rot_t * covariance_left_.block<3, 6>(0, 3);
+  cov.block<6, 3>(3, 0) = cov.block<3, 6>(0, 3).transpose();
+  return cov;
 }
 
-Eigen::Matrix3d ImuPreintegration::CorrectedDeltaR(const ImuBias& b) const {
-  return delta_R_ * ExpSO3(dR_dbg_ * (b.gyro_rad_s - bias_.gyro_rad_s));
+Eigen::Matrix3d ImuPreintegration::CorrectedDeltaRotation(const ImuBias& b) const {
+  return delta_rotation_ * ExpSO3(drot_dbg_ * (b.gyro_rad_s - bias_.gyro_rad_s));
 }
 
-Eigen::Vector3d ImuPreintegration::CorrectedDeltaV(const ImuBias& b) const {
+Eigen::Vector3d ImuPreintegration::CorrectedDeltaVelocity(const ImuBias& b) const {
   return delta_v_ + dv_dbg_ * (b.gyro_rad_s - bias_.gyro_rad_s) +
          dv_dba_ * (b.accel_m_s2 - bias_.accel_m_s2);
 }
 
-Eigen::Vector3d ImuPreintegration::CorrectedDeltaP(const ImuBias& b) const {
+Eigen::Vector3d ImuPreintegration::CorrectedDeltaPosition(const ImuBias& b) const {
   return delta_p_ + dp_dbg_ * (b.gyro_rad_s - bias_.gyro_rad_s) +
          dp_dba_ * (b.accel_m_s2 - bias_.accel_m_s2);
 }
@@ -195,16 +196,16 @@ ImuPreintegration PreintegrateBetween(const std::vector<io::ImuSample>& samples,
                                       std::int64_t from_ns, std::int64_t to_ns,
                                       const PreintegrationOptions& options) {
   if (!(to_ns > from_ns)) {
-    throw InputError("preintegration from t=" + std::to_string(from_ns) + " ns to t=" +
-                     std::to_string(to_ns) + " ns: the end must follow the start");
+    throw InputError("preintegration from t=" + std::to_string(from_ns) +
+                     " ns to t=" + std::to_string(to_ns) + " ns: the end must follow the start");
   }
   if (samples.empty() || samples.front().t_ns > from_ns || samples.back().t_ns < to_ns) {
-    throw InputError(
-        "IMU samples (" +
-        (samples.empty() ? std::string("none")
-                         : std::to_string(samples.front().t_ns) + " to " +
-                               std::to_string(samples.back().t_ns) + " ns") +
-        ") do not cover " + std::to_string(from_ns) + " to " + std::to_string(to_ns) + " ns");
+    throw InputError("IMU samples (" +
+                     (samples.empty() ? std::string("none")
+                                      : std::to_string(samples.front().t_ns) + " to " +
+                                            std::to_string(samples.back().t_ns) + " ns") +
+                     ") do not cover " + std::to_string(from_ns) + " to " + std::to_string(to_ns) +
+                     " ns");
   }
   ImuPreintegration result(options);
   for (std::size_t k = 0; k + 1 < samples.size() && samples[k].t_ns < to_ns; ++k) {

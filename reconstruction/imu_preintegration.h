@@ -46,27 +46,26 @@ class ImuPreintegration {
   explicit ImuPreintegration(const PreintegrationOptions& options);
 
   // Adds one sample held constant for dt_s (> 0; asserted).
-  void Integrate(const Eigen::Vector3d& gyro_rad_s, const Eigen::Vector3d& accel_m_s2,
-                 double dt_s);
+  void Integrate(const Eigen::Vector3d& gyro_rad_s, const Eigen::Vector3d& accel_m_s2, double dt_s);
 
   double dt_s() const { return dt_s_; }
   std::size_t samples() const { return samples_; }
-  const Eigen::Matrix3d& delta_R() const { return delta_R_; }
+  const Eigen::Matrix3d& delta_rotation() const { return delta_rotation_; }
   const Eigen::Vector3d& delta_v() const { return delta_v_; }
   const Eigen::Vector3d& delta_p() const { return delta_p_; }
   Matrix9d covariance() const;
   const ImuBias& bias() const { return bias_; }
   // d(dR)/d(b_g) in the tangent space (right perturbation), and the others.
-  const Eigen::Matrix3d& dR_dbg() const { return dR_dbg_; }
+  const Eigen::Matrix3d& drot_dbg() const { return drot_dbg_; }
   const Eigen::Matrix3d& dv_dbg() const { return dv_dbg_; }
   const Eigen::Matrix3d& dv_dba() const { return dv_dba_; }
   const Eigen::Matrix3d& dp_dbg() const { return dp_dbg_; }
   const Eigen::Matrix3d& dp_dba() const { return dp_dba_; }
 
   // The increments at another bias, to first order (eq. (44)).
-  Eigen::Matrix3d CorrectedDeltaR(const ImuBias& bias) const;
-  Eigen::Vector3d CorrectedDeltaV(const ImuBias& bias) const;
-  Eigen::Vector3d CorrectedDeltaP(const ImuBias& bias) const;
+  Eigen::Matrix3d CorrectedDeltaRotation(const ImuBias& bias) const;
+  Eigen::Vector3d CorrectedDeltaVelocity(const ImuBias& bias) const;
+  Eigen::Vector3d CorrectedDeltaPosition(const ImuBias& bias) const;
 
  private:
   void PropagateCovariance(const Eigen::Vector3d& Ra, const Eigen::Vector3d& u, double jj,
@@ -77,11 +76,11 @@ class ImuPreintegration {
   double gyro_variance_ = 0, accel_variance_ = 0;  // densities squared
   double dt_s_ = 0;
   std::size_t samples_ = 0;
-  Eigen::Matrix3d delta_R_ = Eigen::Matrix3d::Identity();
+  Eigen::Matrix3d delta_rotation_ = Eigen::Matrix3d::Identity();
   Eigen::Vector3d delta_v_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d delta_p_ = Eigen::Vector3d::Zero();
   Matrix9d covariance_left_ = Matrix9d::Zero();  // rotation error on the left, frame i
-  Eigen::Matrix3d dR_dbg_ = Eigen::Matrix3d::Zero();
+  Eigen::Matrix3d drot_dbg_ = Eigen::Matrix3d::Zero();
   Eigen::Matrix3d dv_dbg_ = Eigen::Matrix3d::Zero();
   Eigen::Matrix3d dv_dba_ = Eigen::Matrix3d::Zero();
   Eigen::Matrix3d dp_dbg_ = Eigen::Matrix3d::Zero();

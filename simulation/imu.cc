@@ -64,8 +64,8 @@ SimulatedImu SimulateImu(const HelixPath& path, std::int64_t start_ns, double fr
     const Eigen::Isometry3d after = path.WorldFromBody(t + kStepS);
     const Eigen::Vector3d omega =
         LogRotation(before.linear().transpose() * after.linear()) / (2 * kStepS);
-    const Eigen::Vector3d accel = (after.translation() - 2 * now.translation() +
-                                   before.translation()) / (kStepS * kStepS);
+    const Eigen::Vector3d accel =
+        (after.translation() - 2 * now.translation() + before.translation()) / (kStepS * kStepS);
     io::ImuSample& s = out.samples[k];
     s.t_ns = start_ns + static_cast<std::int64_t>(std::llround(t * 1e9));
     s.gyro_rad_s = omega;

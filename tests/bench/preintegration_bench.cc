@@ -29,7 +29,8 @@ std::vector<flue::io::ImuSample> Stream(int minutes) {
   for (std::size_t k = 0; k < samples.size(); ++k) {
     const double t = static_cast<double>(k) * kDt;
     samples[k].t_ns = static_cast<std::int64_t>(k) * 5'000'000;
-    samples[k].gyro_rad_s = {0.5 * std::sin(0.7 * t), 0.3 * std::cos(1.1 * t), 2.9 * std::sin(0.2 * t)};
+    samples[k].gyro_rad_s = {0.5 * std::sin(0.7 * t), 0.3 * std::cos(1.1 * t),
+                             2.9 * std::sin(0.2 * t)};
     samples[k].accel_m_s2 = {std::sin(2 * t), 0.5 * std::cos(3 * t), 9.81 + 0.2 * std::sin(t)};
   }
   return samples;
@@ -64,16 +65,16 @@ double Preintegrate(const std::vector<flue::io::ImuSample>& samples) {
 double NaiveEuler(const std::vector<flue::io::ImuSample>& samples) {
   double sum = 0;
   for (std::size_t first = 0; first < samples.size(); first += kWindow) {
-    Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
+    Eigen::Matrix3d rot = Eigen::Matrix3d::Identity();
     Eigen::Vector3d v = Eigen::Vector3d::Zero(), p = Eigen::Vector3d::Zero();
     const std::size_t end = std::min(samples.size(), first + kWindow);
     for (std::size_t k = first; k < end; ++k) {
       const Eigen::Vector3d& w = samples[k].gyro_rad_s;
-      const Eigen::Vector3d a = R * samples[k].accel_m_s2;
+      const Eigen::Vector3d a = rot * samples[k].accel_m_s2;
       p += v * kDt + 0.5 * kDt * kDt * a;
       v += a * kDt;
       const double angle = w.norm() * kDt;
-      if (angle > 0) R = R * Eigen::AngleAxisd(angle, w.normalized()).toRotationMatrix();
+      if (angle > 0) rot = rot * Eigen::AngleAxisd(angle, w.normalized()).toRotationMatrix();
     }
     sum += p.x();
   }
@@ -92,7 +93,7 @@ int main(int argc, char** argv) {
   const double naive = Rate(samples, NaiveEuler, &naive_sum);
   std::printf("%zu samples (%d min at 200 Hz) in windows of %d\n", samples.size(), minutes,
               kWindow);
-  std::printf("preintegration (dR dv dp, bias Jacobians, 9x9 covariance): %.2f M samples/s %s\n",
+  std::printf("preintegration (d_rot dv dp, bias Jacobians, 9x9 covariance): %.2f M samples/s %s\n",
               ours * 1e-6, ours >= 5e6 ? "(goal >= 5 M/s: met)" : "(goal >= 5 M/s: NOT met)");
   std::printf("naive Euler + AngleAxisd per sample (values only):          %.2f M samples/s\n",
               naive * 1e-6);

@@ -64,8 +64,9 @@ TEST_F(DatasetGroundTruth, WithoutAPoseFileTheTruthIsNotTakenAsPoses) {
   bool said = false;
   for (const Problem& p : d.problems.items()) {
     said |= p.severity == Severity::kWarning &&
-            p.message.find(std::string(kTruth) + " is the flight's ground truth, not used as its "
-                                                 "poses") != std::string::npos;
+            p.message.find(std::string(kTruth) +
+                           " is the flight's ground truth, not used as its "
+                           "poses") != std::string::npos;
   }
   EXPECT_TRUE(said);
   // flue check says which file is which, also in --json.

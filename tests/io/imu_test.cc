@@ -212,7 +212,7 @@ TEST_F(ImuCheck, FlightWithoutImuSaysSo) {
 
 TEST_F(ImuCheck, GapsAreNamedByRow) {
   std::vector<ImuSample> s = Stream();
-  s.erase(s.begin() + 50, s.begin() + 52);   // 15 ms: two samples dropped, a warning
+  s.erase(s.begin() + 50, s.begin() + 52);    // 15 ms: two samples dropped, a warning
   s.erase(s.begin() + 100, s.begin() + 120);  // 105 ms: an error
   Write(s);
   const FlightReport r = Check();
@@ -220,8 +220,9 @@ TEST_F(ImuCheck, GapsAreNamedByRow) {
   EXPECT_TRUE(HasProblem(r.problems, Severity::kWarning, "mav0/imu0/data.csv:52",
                          "gap of 15 ms before this row (2 sample(s) missing)"))
       << All(r.problems);
-  EXPECT_TRUE(HasProblem(r.problems, Severity::kError, "mav0/imu0/data.csv:102",
-                         "gap of 105 ms before this row (20 sample(s) missing), longer than 50 ms"));
+  EXPECT_TRUE(
+      HasProblem(r.problems, Severity::kError, "mav0/imu0/data.csv:102",
+                 "gap of 105 ms before this row (20 sample(s) missing), longer than 50 ms"));
   EXPECT_EQ(r.imu.gaps, 2u);
   EXPECT_EQ(r.imu.dropped_samples, 22u);
   EXPECT_NEAR(r.imu.max_gap_ms, 105, 1e-9);
@@ -247,7 +248,8 @@ TEST_F(ImuCheck, NanAndUnsortedRowsFailTheCheck) {
   ReplaceInFile(csv, std::to_string(kFirstFrameNs + 50 * kImuPeriodNs) + ",",
                 std::to_string(kFirstFrameNs + 10 * kImuPeriodNs) + ",");
   const FlightReport r = Check();
-  EXPECT_TRUE(HasProblem(r.problems, Severity::kError, "mav0/imu0/data.csv:22", "expected 7 fields"))
+  EXPECT_TRUE(
+      HasProblem(r.problems, Severity::kError, "mav0/imu0/data.csv:22", "expected 7 fields"))
       << All(r.problems);
   EXPECT_TRUE(HasProblem(r.problems, Severity::kError, "mav0/imu0/data.csv:72",
                          "is not after the previous row"));

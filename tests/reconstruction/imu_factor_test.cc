@@ -19,7 +19,7 @@ const io::ImuNoise kAdis16448{1.6968e-04, 1.9393e-05, 2.0e-3, 3.0e-3};
 // Constant body rate, sinusoidal position: the states are known in closed form.
 struct Motion {
   Eigen::Vector3d omega{0.4, -0.3, 1.0};
-  Eigen::Matrix3d R(double t) const { return ExpSO3({0.1, -0.2, 0.3}) * ExpSO3(omega * t); }
+  Eigen::Matrix3d Rotation(double t) const { return ExpSO3({0.1, -0.2, 0.3}) * ExpSO3(omega * t); }
   Eigen::Vector3d p(double t) const { return {0.5 * std::sin(2 * t), 0.3 * std::cos(3 * t), t}; }
   Eigen::Vector3d v(double t) const { return {std::cos(2 * t), -0.9 * std::sin(3 * t), 1}; }
   Eigen::Vector3d a(double t) const { return {-2 * std::sin(2 * t), -2.7 * std::cos(3 * t), 0}; }
@@ -29,7 +29,7 @@ struct Motion {
 struct State {
   double q[4], p[3], v[3], bias[6];
   State(const Motion& m, double t, const ImuBias& b) {
-    const Eigen::Quaterniond quat(m.R(t));
+    const Eigen::Quaterniond quat(m.Rotation(t));
     q[0] = quat.x(), q[1] = quat.y(), q[2] = quat.z(), q[3] = quat.w();
     for (int k = 0; k < 3; ++k) {
       p[k] = m.p(t)[k];
@@ -54,7 +54,7 @@ ImuPreintegration Preintegrate(const ImuBias& truth, const ImuBias& at, double r
   for (int k = 0; k < n; ++k) {
     const double t = kTi + k * dt;
     p.Integrate(m.omega + truth.gyro_rad_s,
-                m.R(t).transpose() * (m.a(t) - kGravity) + truth.accel_m_s2, dt);
+                m.Rotation(t).transpose() * (m.a(t) - kGravity) + truth.accel_m_s2, dt);
   }
   return p;
 }
@@ -115,8 +115,8 @@ TEST(ImuFactor, SolverRecoversTheEndState) {
                                  Eigen::Quaterniond(ExpSO3({0.1, -0.05, 0.08}));
   j.q[0] = off.x(), j.q[1] = off.y(), j.q[2] = off.z(), j.q[3] = off.w();
   ceres::Problem problem;
-  problem.AddResidualBlock(NewImuFactor(Preintegrate(bias, bias), kGravity), nullptr, i.q, i.p,
-                           i.v, i.bias, j.q, j.p, j.v);
+  problem.AddResidualBlock(NewImuFactor(Preintegrate(bias, bias), kGravity), nullptr, i.q, i.p, i.v,
+                           i.bias, j.q, j.p, j.v);
   for (double* block : {i.q, j.q}) problem.SetManifold(block, new ceres::EigenQuaternionManifold);
   for (double* block : {i.q, i.p, i.v, i.bias}) problem.SetParameterBlockConstant(block);
   ceres::Solver::Options options;

@@ -15,10 +15,10 @@ const Eigen::Vector3d kGravity(0, 0, -9.81);
 // An exactly known motion: constant body angular velocity, a sinusoidal position.
 struct Motion {
   Eigen::Vector3d omega{0.3, -0.5, 1.2};  // rad/s, body
-  Eigen::Matrix3d R0 = ExpSO3({0.2, 0.1, -0.4});
+  Eigen::Matrix3d rot0 = ExpSO3({0.2, 0.1, -0.4});
   Eigen::Vector3d amplitude{0.4, 0.3, 0.5}, frequency{2.0, 3.0, 1.5}, phase{0.1, 0.7, 1.3};
 
-  Eigen::Matrix3d R(double t) const { return R0 * ExpSO3(omega * t); }
+  Eigen::Matrix3d Rotation(double t) const { return rot0 * ExpSO3(omega * t); }
   Eigen::Vector3d p(double t) const {
     return (amplitude.array() * (frequency.array() * t + phase.array()).sin()).matrix();
   }
@@ -36,7 +36,7 @@ struct Motion {
     io::ImuSample s;
     s.t_ns = static_cast<std::int64_t>(std::llround(t * 1e9));
     s.gyro_rad_s = omega + bias.gyro_rad_s;
-    s.accel_m_s2 = R(t).transpose() * (a(t) - kGravity) + bias.accel_m_s2;
+    s.accel_m_s2 = Rotation(t).transpose() * (a(t) - kGravity) + bias.accel_m_s2;
     return s;
   }
   std::vector<io::ImuSample> Samples(double t0, double t1, double rate_hz,
@@ -49,16 +49,16 @@ struct Motion {
 };
 
 struct Increments {
-  Eigen::Matrix3d dR;
+  Eigen::Matrix3d d_rot;
   Eigen::Vector3d dv, dp;
 };
 
 // The definitions, from the exact states.
 Increments Exact(const Motion& m, double ti, double tj) {
   const double t = tj - ti;
-  const Eigen::Matrix3d RiT = m.R(ti).transpose();
-  return {RiT * m.R(tj), RiT * (m.v(tj) - m.v(ti) - kGravity * t),
-          RiT * (m.p(tj) - m.p(ti) - m.v(ti) * t - 0.5 * kGravity * t * t)};
+  const Eigen::Matrix3d rot_i_t = m.Rotation(ti).transpose();
+  return {rot_i_t * m.Rotation(tj), rot_i_t * (m.v(tj) - m.v(ti) - kGravity * t),
+          rot_i_t * (m.p(tj) - m.p(ti) - m.v(ti) * t - 0.5 * kGravity * t * t)};
 }
 
 struct Errors {
@@ -71,11 +71,10 @@ Errors ErrorAtRate(double rate_hz, const ImuBias& bias = {}) {
   const double ti = 0.1, tj = 0.6;
   PreintegrationOptions options;
   options.bias = bias;
-  const ImuPreintegration p =
-      PreintegrateBetween(m.Samples(ti, tj, rate_hz, bias), std::llround(ti * 1e9),
-                          std::llround(tj * 1e9), options);
+  const ImuPreintegration p = PreintegrateBetween(
+      m.Samples(ti, tj, rate_hz, bias), std::llround(ti * 1e9), std::llround(tj * 1e9), options);
   const Increments e = Exact(m, ti, tj);
-  return {LogSO3(e.dR.transpose() * p.delta_R()).norm(), (p.delta_v() - e.dv).norm(),
+  return {LogSO3(e.d_rot.transpose() * p.delta_rotation()).norm(), (p.delta_v() - e.dv).norm(),
           (p.delta_p() - e.dp).norm()};
 }
 
@@ -93,8 +92,9 @@ TEST(ImuPreintegration, MatchesTheExactTrajectory) {
   // ... and the increments match the exact ones to 1e-6 at a fine enough rate.
   const Errors fine = ErrorAtRate(4e6, bias);
   std::cout << "errors at 200 Hz: rotation " << at200.rotation << " rad, velocity "
-            << at200.velocity << " m/s, position " << at200.position << " m; at 4 MHz: "
-            << fine.rotation << ", " << fine.velocity << ", " << fine.position << "\n";
+            << at200.velocity << " m/s, position " << at200.position
+            << " m; at 4 MHz: " << fine.rotation << ", " << fine.velocity << ", " << fine.position
+            << "\n";
   EXPECT_LT(fine.Max(), 1e-6);
 }
 
@@ -121,30 +121,31 @@ TEST(ImuPreintegration, BiasJacobiansMatchNumericOnes) {
   bias.accel_m_s2 = {0.2, -0.1, 0.05};
   const ImuPreintegration p = At(bias);
   const double h = 1e-4;
-  Eigen::Matrix3d R_g, v_g, v_a, p_g, p_a, R_a;
+  Eigen::Matrix3d rot_g, v_g, v_a, p_g, p_a, rot_a;
   for (int c = 0; c < 3; ++c) {
     for (const bool gyro : {true, false}) {
       ImuBias plus = bias, minus = bias;
       (gyro ? plus.gyro_rad_s : plus.accel_m_s2)[c] += h;
       (gyro ? minus.gyro_rad_s : minus.accel_m_s2)[c] -= h;
       const ImuPreintegration a = At(plus), b = At(minus);
-      const Eigen::Vector3d dR = (LogSO3(p.delta_R().transpose() * a.delta_R()) -
-                                  LogSO3(p.delta_R().transpose() * b.delta_R())) / (2 * h);
-      (gyro ? R_g : R_a).col(c) = dR;
+      const Eigen::Vector3d d_rot = (LogSO3(p.delta_rotation().transpose() * a.delta_rotation()) -
+                                     LogSO3(p.delta_rotation().transpose() * b.delta_rotation())) /
+                                    (2 * h);
+      (gyro ? rot_g : rot_a).col(c) = d_rot;
       (gyro ? v_g : v_a).col(c) = (a.delta_v() - b.delta_v()) / (2 * h);
       (gyro ? p_g : p_a).col(c) = (a.delta_p() - b.delta_p()) / (2 * h);
     }
   }
-  std::cout << "relative Jacobian errors: dR/dbg " << RelativeError(R_g, p.dR_dbg())
+  std::cout << "relative Jacobian errors: dR/dbg " << RelativeError(rot_g, p.drot_dbg())
             << ", dv/dbg " << RelativeError(v_g, p.dv_dbg()) << ", dv/dba "
             << RelativeError(v_a, p.dv_dba()) << ", dp/dbg " << RelativeError(p_g, p.dp_dbg())
             << ", dp/dba " << RelativeError(p_a, p.dp_dba()) << "\n";
-  EXPECT_LT(RelativeError(R_g, p.dR_dbg()), 1e-5);
+  EXPECT_LT(RelativeError(rot_g, p.drot_dbg()), 1e-5);
   EXPECT_LT(RelativeError(v_g, p.dv_dbg()), 1e-5);
   EXPECT_LT(RelativeError(v_a, p.dv_dba()), 1e-5);
   EXPECT_LT(RelativeError(p_g, p.dp_dbg()), 1e-5);
   EXPECT_LT(RelativeError(p_a, p.dp_dba()), 1e-5);
-  EXPECT_LT(R_a.norm(), 1e-9);  // the rotation does not see the accelerometer's bias
+  EXPECT_LT(rot_a.norm(), 1e-9);  // the rotation does not see the accelerometer's bias
 }
 
 TEST(ImuPreintegration, BiasCorrectionIsFirstOrder) {
@@ -156,10 +157,10 @@ TEST(ImuPreintegration, BiasCorrectionIsFirstOrder) {
   // The correction removes all but a second-order remainder of the change.
   const double change_v = (again.delta_v() - p.delta_v()).norm();
   const double change_p = (again.delta_p() - p.delta_p()).norm();
-  const double change_R = LogSO3(p.delta_R().transpose() * again.delta_R()).norm();
-  EXPECT_LT((p.CorrectedDeltaV(moved) - again.delta_v()).norm(), 1e-2 * change_v);
-  EXPECT_LT((p.CorrectedDeltaP(moved) - again.delta_p()).norm(), 1e-2 * change_p);
-  EXPECT_LT(LogSO3(p.CorrectedDeltaR(moved).transpose() * again.delta_R()).norm(),
+  const double change_R = LogSO3(p.delta_rotation().transpose() * again.delta_rotation()).norm();
+  EXPECT_LT((p.CorrectedDeltaVelocity(moved) - again.delta_v()).norm(), 1e-2 * change_v);
+  EXPECT_LT((p.CorrectedDeltaPosition(moved) - again.delta_p()).norm(), 1e-2 * change_p);
+  EXPECT_LT(LogSO3(p.CorrectedDeltaRotation(moved).transpose() * again.delta_rotation()).norm(),
             1e-2 * change_R);
 }
 
@@ -189,8 +190,8 @@ TEST(ImuPreintegration, CovarianceMatchesMonteCarlo) {
   for (int r = 0; r < runs; ++r) {
     const ImuPreintegration noisy = run(&rng);
     Eigen::Matrix<double, 9, 1> e;
-    e << LogSO3(clean.delta_R().transpose() * noisy.delta_R()), noisy.delta_v() - clean.delta_v(),
-        noisy.delta_p() - clean.delta_p();
+    e << LogSO3(clean.delta_rotation().transpose() * noisy.delta_rotation()),
+        noisy.delta_v() - clean.delta_v(), noisy.delta_p() - clean.delta_p();
     sample += e * e.transpose() / runs;
   }
   // Each variance within 15 % (its standard error is sqrt(2 / 2000) = 3 %).

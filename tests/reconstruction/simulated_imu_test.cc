@@ -1,8 +1,6 @@
 // The simulator's IMU against the preintegration: two independent derivations of
 // the same motion (finite differences of the helix; integration of the samples).
 
-#include "simulation/imu.h"
-
 #include <cmath>
 
 #include <gtest/gtest.h>
@@ -10,6 +8,7 @@
 #include "reconstruction/imu_preintegration.h"
 #include "simulation/chimney_defects.h"
 #include "simulation/chimney_presets.h"
+#include "simulation/imu.h"
 
 namespace flue::sim {
 namespace {
@@ -28,21 +27,23 @@ std::pair<double, double> IncrementErrors(const Flight& f, double rate_hz) {
   options.add_noise = false;
   const double ti = 1.0, tj = 1.5, h = 1e-6;
   const SimulatedImu imu = SimulateImu(f.path, 0, ti, tj, options, 1);
-  const recon::ImuPreintegration p =
-      recon::PreintegrateBetween(imu.samples, static_cast<std::int64_t>(ti * 1e9),
-                                 static_cast<std::int64_t>(tj * 1e9), {});
+  const recon::ImuPreintegration p = recon::PreintegrateBetween(
+      imu.samples, static_cast<std::int64_t>(ti * 1e9), static_cast<std::int64_t>(tj * 1e9), {});
   const auto velocity = [&](double t) {
-    return Eigen::Vector3d((f.path.WorldFromBody(t + h).translation() -
-                            f.path.WorldFromBody(t - h).translation()) / (2 * h));
+    return Eigen::Vector3d(
+        (f.path.WorldFromBody(t + h).translation() - f.path.WorldFromBody(t - h).translation()) /
+        (2 * h));
   };
-  const Eigen::Isometry3d Ti = f.path.WorldFromBody(ti), Tj = f.path.WorldFromBody(tj);
-  const Eigen::Matrix3d RiT = Ti.linear().transpose();
+  const Eigen::Isometry3d pose_i = f.path.WorldFromBody(ti), pose_j = f.path.WorldFromBody(tj);
+  const Eigen::Matrix3d rot_i_t = pose_i.linear().transpose();
   const double t = tj - ti;
-  const Eigen::Vector3d dv = RiT * (velocity(tj) - velocity(ti) - kGravity * t);
-  const Eigen::Vector3d dp =
-      RiT * (Tj.translation() - Ti.translation() - velocity(ti) * t - 0.5 * kGravity * t * t);
+  const Eigen::Vector3d dv = rot_i_t * (velocity(tj) - velocity(ti) - kGravity * t);
+  const Eigen::Vector3d dp = rot_i_t * (pose_j.translation() - pose_i.translation() -
+                                        velocity(ti) * t - 0.5 * kGravity * t * t);
   // A constant turning rate: the held samples give the rotation exactly.
-  EXPECT_LT(recon::LogSO3((Ti.linear().transpose() * Tj.linear()).transpose() * p.delta_R()).norm(),
+  EXPECT_LT(recon::LogSO3((pose_i.linear().transpose() * pose_j.linear()).transpose() *
+                          p.delta_rotation())
+                .norm(),
             1e-8);
   return {(p.delta_v() - dv).norm(), (p.delta_p() - dp).norm()};
 }
@@ -75,8 +76,7 @@ TEST(SimulatedImu, NoiseAndBiasWalkHaveTheAdis16448Densities) {
   for (std::size_t k = 0; k < n; ++k) {
     gyro += (noisy.samples[k].gyro_rad_s - clean.samples[k].gyro_rad_s - noisy.bias[k].gyro_rad_s)
                 .squaredNorm();
-    accel += (noisy.samples[k].accel_m_s2 - clean.samples[k].accel_m_s2 -
-              noisy.bias[k].accel_m_s2)
+    accel += (noisy.samples[k].accel_m_s2 - clean.samples[k].accel_m_s2 - noisy.bias[k].accel_m_s2)
                  .squaredNorm();
     if (k > 0) {
       walk_g += (noisy.bias[k].gyro_rad_s - noisy.bias[k - 1].gyro_rad_s).squaredNorm();
@@ -85,11 +85,13 @@ TEST(SimulatedImu, NoiseAndBiasWalkHaveTheAdis16448Densities) {
   }
   const double dt = 0.005;
   // Per-axis deviations within 3 % (36,000 draws each: standard error 0.4 %).
-  EXPECT_NEAR(std::sqrt(gyro / (3 * n)), 1.6968e-04 / std::sqrt(dt), 0.03 * 1.6968e-04 / std::sqrt(dt));
+  EXPECT_NEAR(std::sqrt(gyro / (3 * n)), 1.6968e-04 / std::sqrt(dt),
+              0.03 * 1.6968e-04 / std::sqrt(dt));
   EXPECT_NEAR(std::sqrt(accel / (3 * n)), 2.0e-3 / std::sqrt(dt), 0.03 * 2.0e-3 / std::sqrt(dt));
   EXPECT_NEAR(std::sqrt(walk_g / (3 * (n - 1))), 1.9393e-05 * std::sqrt(dt),
               0.03 * 1.9393e-05 * std::sqrt(dt));
-  EXPECT_NEAR(std::sqrt(walk_a / (3 * (n - 1))), 3.0e-3 * std::sqrt(dt), 0.03 * 3.0e-3 * std::sqrt(dt));
+  EXPECT_NEAR(std::sqrt(walk_a / (3 * (n - 1))), 3.0e-3 * std::sqrt(dt),
+              0.03 * 3.0e-3 * std::sqrt(dt));
   // Same seed, same numbers.
   const SimulatedImu again = SimulateImu(f.path, 0, 0, 60, options, 7);
   EXPECT_EQ(again.samples.back().accel_m_s2, noisy.samples.back().accel_m_s2);

@@ -15,15 +15,18 @@ Eigen::Matrix3d Hat(const Eigen::Vector3d& v) {
   return m;
 }
 
-// sin(t)/t, (1 - cos t)/t^2 and (t - sin t)/t^3 for t = |phi|, by their series
-// below 1e-4 rad (where the closed forms lose digits to cancellation).
+// sin(t)/t, (1 - cos t)/t^2 and (t - sin t)/t^3 for t = |phi|. Below 0.1 rad (every
+// sample of a 200 Hz IMU short of 1100 deg/s) by their Taylor series to t^8, whose
+// remainder is under 3e-18: no sqrt, sin or cos on the per-sample path, and no
+// cancellation near zero.
 struct RotationCoefficients {
   double a, b, c;
   explicit RotationCoefficients(double theta2) {
-    if (theta2 < 1e-8) {
-      a = 1 - theta2 / 6;
-      b = 0.5 - theta2 / 24;
-      c = 1.0 / 6 - theta2 / 120;
+    if (theta2 < 1e-2) {
+      const double t2 = theta2;
+      a = 1 - t2 / 6 * (1 - t2 / 20 * (1 - t2 / 42 * (1 - t2 / 72)));
+      b = 0.5 * (1 - t2 / 12 * (1 - t2 / 30 * (1 - t2 / 56 * (1 - t2 / 90))));
+      c = (1 - t2 / 20 * (1 - t2 / 42 * (1 - t2 / 72 * (1 - t2 / 110)))) / 6;
     } else {
       const double theta = std::sqrt(theta2);
       const double s = std::sin(theta), co = std::cos(theta);

@@ -93,7 +93,7 @@ int main(int argc, char** argv) {
   const double naive = Rate(samples, NaiveEuler, &naive_sum);
   std::printf("%zu samples (%d min at 200 Hz) in windows of %d\n", samples.size(), minutes,
               kWindow);
-  std::printf("preintegration (d_rot dv dp, bias Jacobians, 9x9 covariance): %.2f M samples/s %s\n",
+  std::printf("preintegration (dR dv dp, bias Jacobians, 9x9 covariance): %.2f M samples/s %s\n",
               ours * 1e-6, ours >= 5e6 ? "(goal >= 5 M/s: met)" : "(goal >= 5 M/s: NOT met)");
   std::printf("naive Euler + AngleAxisd per sample (values only):          %.2f M samples/s\n",
               naive * 1e-6);

@@ -57,8 +57,8 @@ void CheckGaps(const ImuStream& imu, const ImuCheckOptions& o, std::int64_t peri
 // A run of rows at the channel's extreme value, long enough to be clipping.
 void CheckSaturation(const ImuStream& imu, const ImuCheckOptions& o, ImuSummary& summary,
                      Problems& problems) {
-  static const char* kNames[6] = {"w_RS_S_x", "w_RS_S_y", "w_RS_S_z",
-                                  "a_RS_S_x", "a_RS_S_y", "a_RS_S_z"};
+  static constexpr const char* kNames[6] = {"w_RS_S_x", "w_RS_S_y", "w_RS_S_z",
+                                            "a_RS_S_x", "a_RS_S_y", "a_RS_S_z"};
   const auto& s = imu.samples;
   const auto value = [&](std::size_t i, int c) {
     return c < 3 ? s[i].gyro_rad_s[c] : s[i].accel_m_s2[c - 3];

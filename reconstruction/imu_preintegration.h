@@ -68,7 +68,7 @@ class ImuPreintegration {
   Eigen::Vector3d CorrectedDeltaPosition(const ImuBias& bias) const;
 
  private:
-  void PropagateCovariance(const Eigen::Vector3d& Ra, const Eigen::Vector3d& u, double jj,
+  void PropagateCovariance(const Eigen::Vector3d& rot_a, const Eigen::Vector3d& u, double jj,
                            double dt);
 
   io::ImuNoise noise_;
@@ -97,7 +97,7 @@ ImuPreintegration PreintegrateBetween(const std::vector<io::ImuSample>& samples,
 
 // SO(3) helpers (Forster Sec. II): exponential and logarithm maps, right Jacobian.
 Eigen::Matrix3d ExpSO3(const Eigen::Vector3d& phi);
-Eigen::Vector3d LogSO3(const Eigen::Matrix3d& R);
+Eigen::Vector3d LogSO3(const Eigen::Matrix3d& rot);
 Eigen::Matrix3d RightJacobianSO3(const Eigen::Vector3d& phi);
 
 }  // namespace flue::recon

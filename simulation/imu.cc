@@ -14,10 +14,10 @@ namespace {
 // Central differences of the analytic path: O(h^2) truncation (1e-7 relative
 // here) against the rounding of positions near 1e2 m divided by h^2 (1e-8 m/s^2).
 constexpr double kStepS = 1e-3;
-const Eigen::Vector3d kGravity(0, 0, -9.81);
+Eigen::Vector3d Gravity() { return {0, 0, -9.81}; }  // world, z up
 
-Eigen::Vector3d LogRotation(const Eigen::Matrix3d& R) {
-  const Eigen::AngleAxisd aa(R);
+Eigen::Vector3d LogRotation(const Eigen::Matrix3d& rotation) {
+  const Eigen::AngleAxisd aa(rotation);
   return aa.angle() * aa.axis();
 }
 
@@ -69,7 +69,7 @@ SimulatedImu SimulateImu(const HelixPath& path, std::int64_t start_ns, double fr
     io::ImuSample& s = out.samples[k];
     s.t_ns = start_ns + static_cast<std::int64_t>(std::llround(t * 1e9));
     s.gyro_rad_s = omega;
-    s.accel_m_s2 = now.linear().transpose() * (accel - kGravity);
+    s.accel_m_s2 = now.linear().transpose() * (accel - Gravity());
     if (o.add_noise) {
       s.gyro_rad_s += bg + sg * Eigen::Vector3d(g(k, 0), g(k, 1), g(k, 2));
       s.accel_m_s2 += ba + sa * Eigen::Vector3d(g(k, 3), g(k, 4), g(k, 5));

@@ -271,6 +271,25 @@ TEST_F(ImuCheck, TimeOverlapWithTheImages) {
       << All(r.problems);
 }
 
+TEST_F(ImuCheck, CamchainTimeshiftMovesTheFramesIntoImuTime) {
+  Write(Stream());
+  // Kalibr's t_imu = t_cam + timeshift_cam_imu: 5 s puts cam1 after the IMU stream.
+  const std::string camchain = testing::ReadFile(Path("camchain.yaml"));
+  const std::size_t cam1 = camchain.rfind("timeshift_cam_imu: 0");
+  ASSERT_NE(cam1, camchain.find("timeshift_cam_imu: 0"));  // cam1's, not cam0's
+  WriteFile(Path("camchain.yaml"),
+            camchain.substr(0, cam1) + "timeshift_cam_imu: 5" + camchain.substr(cam1 + 20));
+  const FlightReport r = Check();
+  EXPECT_TRUE(HasProblem(r.problems, Severity::kError, "mav0/cam1/data.csv:2",
+                         "no frame of cam1 lies in the IMU's time"))
+      << All(r.problems);
+  EXPECT_FALSE(HasProblem(r.problems, Severity::kError, "mav0/cam0/data.csv:2", "no frame"));
+  EXPECT_EQ(r.imu.frames_outside, 8u);
+  DatasetOptions d;
+  d.root = flight_.string();
+  EXPECT_EQ(ReadDatasetTolerant(d).cameras[1].calibration.timeshift_cam_imu_s, 5.0);
+}
+
 TEST_F(ImuCheck, RateDifferentFromSensorYamlIsAWarning) {
   ImuCalibration c = Adis16448();
   c.rate_hz = 100;

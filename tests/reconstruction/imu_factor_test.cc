@@ -13,8 +13,8 @@
 namespace flue::recon {
 namespace {
 
-const Eigen::Vector3d kGravity(0, 0, -9.81);
-const io::ImuNoise kAdis16448{1.6968e-04, 1.9393e-05, 2.0e-3, 3.0e-3};
+Eigen::Vector3d Gravity() { return {0, 0, -9.81}; }
+io::ImuNoise Adis16448() { return {1.6968e-04, 1.9393e-05, 2.0e-3, 3.0e-3}; }
 
 // Constant body rate, sinusoidal position: the states are known in closed form.
 struct Motion {
@@ -46,7 +46,7 @@ constexpr double kTi = 0.2, kTj = 0.7;
 ImuPreintegration Preintegrate(const ImuBias& truth, const ImuBias& at, double rate_hz = 1e6) {
   const Motion m;
   PreintegrationOptions options;
-  options.noise = kAdis16448;
+  options.noise = Adis16448();
   options.bias = at;
   ImuPreintegration p(options);
   const double dt = 1 / rate_hz;
@@ -54,7 +54,7 @@ ImuPreintegration Preintegrate(const ImuBias& truth, const ImuBias& at, double r
   for (int k = 0; k < n; ++k) {
     const double t = kTi + k * dt;
     p.Integrate(m.omega + truth.gyro_rad_s,
-                m.Rotation(t).transpose() * (m.a(t) - kGravity) + truth.accel_m_s2, dt);
+                m.Rotation(t).transpose() * (m.a(t) - Gravity()) + truth.accel_m_s2, dt);
   }
   return p;
 }
@@ -77,7 +77,8 @@ ImuBias TrueBias() {
 TEST(ImuFactor, ResidualVanishesAtTheTruth) {
   const Motion m;
   const ImuBias bias = TrueBias();
-  const std::unique_ptr<ceres::CostFunction> cost(NewImuFactor(Preintegrate(bias, bias), kGravity));
+  const std::unique_ptr<ceres::CostFunction> cost(
+      NewImuFactor(Preintegrate(bias, bias), Gravity()));
   const State i(m, kTi, bias), j(m, kTj, bias);
   // Whitened: in standard deviations of the preintegrated noise. What is left is
   // the Euler scheme's discretisation at 1 MHz (~5e-7 m/s in dv).
@@ -98,7 +99,7 @@ TEST(ImuFactor, BiasStateCorrectsTheIncrements) {
   linearised.gyro_rad_s += Eigen::Vector3d(2e-3, -1e-3, 1.5e-3);
   linearised.accel_m_s2 += Eigen::Vector3d(-0.02, 0.03, 0.01);
   const std::unique_ptr<ceres::CostFunction> cost(
-      NewImuFactor(Preintegrate(truth, linearised), kGravity));
+      NewImuFactor(Preintegrate(truth, linearised), Gravity()));
   // With the true bias in state i, the first-order correction explains the data ...
   EXPECT_LT(Residual(*cost, State(m, kTi, truth), State(m, kTj, truth)).norm(), 0.1);
   // ... with the linearisation bias it cannot.
@@ -115,8 +116,8 @@ TEST(ImuFactor, SolverRecoversTheEndState) {
                                  Eigen::Quaterniond(ExpSO3({0.1, -0.05, 0.08}));
   j.q[0] = off.x(), j.q[1] = off.y(), j.q[2] = off.z(), j.q[3] = off.w();
   ceres::Problem problem;
-  problem.AddResidualBlock(NewImuFactor(Preintegrate(bias, bias), kGravity), nullptr, i.q, i.p, i.v,
-                           i.bias, j.q, j.p, j.v);
+  problem.AddResidualBlock(NewImuFactor(Preintegrate(bias, bias), Gravity()), nullptr, i.q, i.p,
+                           i.v, i.bias, j.q, j.p, j.v);
   for (double* block : {i.q, j.q}) problem.SetManifold(block, new ceres::EigenQuaternionManifold);
   for (double* block : {i.q, i.p, i.v, i.bias}) problem.SetParameterBlockConstant(block);
   ceres::Solver::Options options;
@@ -136,7 +137,7 @@ TEST(ImuFactor, SolverRecoversTheEndState) {
 }
 
 TEST(ImuFactor, BiasWalkIsWhitenedByTheRandomWalks) {
-  const std::unique_ptr<ceres::CostFunction> cost(NewImuBiasWalkCost(kAdis16448, 0.25));
+  const std::unique_ptr<ceres::CostFunction> cost(NewImuBiasWalkCost(Adis16448(), 0.25));
   const double bi[6] = {0, 0, 0, 0, 0, 0};
   const double bj[6] = {1e-5, 0, 0, 0, 0, 3e-3};
   const double* blocks[] = {bi, bj};
@@ -151,7 +152,7 @@ TEST(ImuFactor, ZeroNoiseIsAnInputError) {
   PreintegrationOptions options;  // densities of zero: no covariance to whiten with
   ImuPreintegration p(options);
   p.Integrate({0, 0, 1}, {0, 0, 9.81}, 0.005);
-  EXPECT_THROW(std::unique_ptr<ceres::CostFunction>(NewImuFactor(p, kGravity)), InputError);
+  EXPECT_THROW(std::unique_ptr<ceres::CostFunction>(NewImuFactor(p, Gravity())), InputError);
   EXPECT_THROW(std::unique_ptr<ceres::CostFunction>(NewImuBiasWalkCost({}, 0.1)), InputError);
 }
 

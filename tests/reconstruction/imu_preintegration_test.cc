@@ -10,7 +10,7 @@
 namespace flue::recon {
 namespace {
 
-const Eigen::Vector3d kGravity(0, 0, -9.81);
+Eigen::Vector3d Gravity() { return {0, 0, -9.81}; }
 
 // An exactly known motion: constant body angular velocity, a sinusoidal position.
 struct Motion {
@@ -36,7 +36,7 @@ struct Motion {
     io::ImuSample s;
     s.t_ns = static_cast<std::int64_t>(std::llround(t * 1e9));
     s.gyro_rad_s = omega + bias.gyro_rad_s;
-    s.accel_m_s2 = Rotation(t).transpose() * (a(t) - kGravity) + bias.accel_m_s2;
+    s.accel_m_s2 = Rotation(t).transpose() * (a(t) - Gravity()) + bias.accel_m_s2;
     return s;
   }
   std::vector<io::ImuSample> Samples(double t0, double t1, double rate_hz,
@@ -57,8 +57,8 @@ struct Increments {
 Increments Exact(const Motion& m, double ti, double tj) {
   const double t = tj - ti;
   const Eigen::Matrix3d rot_i_t = m.Rotation(ti).transpose();
-  return {rot_i_t * m.Rotation(tj), rot_i_t * (m.v(tj) - m.v(ti) - kGravity * t),
-          rot_i_t * (m.p(tj) - m.p(ti) - m.v(ti) * t - 0.5 * kGravity * t * t)};
+  return {rot_i_t * m.Rotation(tj), rot_i_t * (m.v(tj) - m.v(ti) - Gravity() * t),
+          rot_i_t * (m.p(tj) - m.p(ti) - m.v(ti) * t - 0.5 * Gravity() * t * t)};
 }
 
 struct Errors {

@@ -13,7 +13,7 @@
 namespace flue::sim {
 namespace {
 
-const Eigen::Vector3d kGravity(0, 0, -9.81);
+Eigen::Vector3d Gravity() { return {0, 0, -9.81}; }
 
 struct Flight {
   Chimney chimney{PresetParams("mockup"), GenerateDefects(PresetParams("mockup"), 0, 1)};
@@ -37,9 +37,9 @@ std::pair<double, double> IncrementErrors(const Flight& f, double rate_hz) {
   const Eigen::Isometry3d pose_i = f.path.WorldFromBody(ti), pose_j = f.path.WorldFromBody(tj);
   const Eigen::Matrix3d rot_i_t = pose_i.linear().transpose();
   const double t = tj - ti;
-  const Eigen::Vector3d dv = rot_i_t * (velocity(tj) - velocity(ti) - kGravity * t);
+  const Eigen::Vector3d dv = rot_i_t * (velocity(tj) - velocity(ti) - Gravity() * t);
   const Eigen::Vector3d dp = rot_i_t * (pose_j.translation() - pose_i.translation() -
-                                        velocity(ti) * t - 0.5 * kGravity * t * t);
+                                        velocity(ti) * t - 0.5 * Gravity() * t * t);
   // A constant turning rate: the held samples give the rotation exactly.
   EXPECT_LT(recon::LogSO3((pose_i.linear().transpose() * pose_j.linear()).transpose() *
                           p.delta_rotation())

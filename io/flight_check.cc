@@ -266,6 +266,12 @@ FlightReport CheckFlight(const FlightCheckOptions& options) {
   report.root = dataset.root;
   report.calibration_file = dataset.calibration_file;
   report.poses_file = dataset.poses_file;
+  report.ground_truth_file = dataset.ground_truth_file;
+  report.ground_truth_poses = dataset.ground_truth.size();
+  if (!dataset.ground_truth.empty()) {
+    report.ground_truth_duration_s =
+        static_cast<double>(dataset.ground_truth.end_ns() - dataset.ground_truth.start_ns()) * 1e-9;
+  }
   report.problems = dataset.problems;
   std::size_t total = 0;
   for (const CameraStream& s : dataset.cameras) total += s.frames.size();
@@ -286,6 +292,7 @@ FlightReport CheckFlight(const FlightCheckOptions& options) {
   CheckStereo(dataset, report);
   CheckRig(dataset, report);
   CheckPoseCoverage(dataset, report);
+  report.imu = CheckImu(dataset, options.imu, report.problems);
   report.seconds = SecondsSince(start);
   return report;
 }
@@ -295,6 +302,13 @@ nlohmann::json ToJson(const FlightReport& r) {
   j["root"] = r.root;
   j["calibration_file"] = r.calibration_file;
   j["poses_file"] = r.poses_file;
+  if (r.ground_truth_file.empty()) {
+    j["ground_truth"] = nullptr;
+  } else {
+    j["ground_truth"] = {{"file", r.ground_truth_file},
+                         {"count", r.ground_truth_poses},
+                         {"duration_s", r.ground_truth_duration_s}};
+  }
   for (const CameraSummary& c : r.cameras) {
     j["cameras"].push_back({{"name", c.name},
                             {"frames", c.frames},
@@ -315,6 +329,29 @@ nlohmann::json ToJson(const FlightReport& r) {
                 {"duration_s", r.pose_duration_s},
                 {"gaps", r.pose_gaps},
                 {"frames_without_pose", r.frames_without_pose}};
+  if (r.imu.present) {
+    const ImuSummary& u = r.imu;
+    j["imu"] = {{"folder", u.folder},
+                {"samples", u.samples},
+                {"rejected_rows", u.rejected_rows},
+                {"duration_s", u.duration_s},
+                {"rate_hz", u.rate_hz},
+                {"nominal_rate_hz", u.nominal_rate_hz},
+                {"gaps", u.gaps},
+                {"dropped_samples", u.dropped_samples},
+                {"max_gap_ms", u.max_gap_ms},
+                {"saturated_samples", u.saturated_samples},
+                {"frames_outside", u.frames_outside},
+                {"noise_known", u.noise_known}};
+    if (u.noise_known) {
+      j["imu"]["noise"] = {{"gyroscope_noise_density", u.noise.gyro_noise_density},
+                           {"gyroscope_random_walk", u.noise.gyro_random_walk},
+                           {"accelerometer_noise_density", u.noise.accel_noise_density},
+                           {"accelerometer_random_walk", u.noise.accel_random_walk}};
+    }
+  } else {
+    j["imu"] = nullptr;
+  }
   j["errors"] = r.problems.CountErrors();
   j["warnings"] = r.problems.CountWarnings();
   j["problems"] = nlohmann::json::array();

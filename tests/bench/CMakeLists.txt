@@ -60,3 +60,6 @@ add_executable(flue_bench_import import_bench.cc ../import/mcap_test_writer.cc
 target_include_directories(flue_bench_import PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(flue_bench_import PRIVATE flue_warnings flue_pipeline PkgConfig::ZSTD
   PkgConfig::LZ4 opencv_core opencv_imgproc)
+add_executable(flue_bench_preintegration preintegration_bench.cc)
+target_include_directories(flue_bench_preintegration PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(flue_bench_preintegration PRIVATE flue_warnings flue_reconstruction)

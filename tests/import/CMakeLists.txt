@@ -11,6 +11,7 @@ flue_test(flue_import_tests
   import_flight.cc
   import_job_test.cc
   import_cli_test.cc
+  INTEGRATION "ImportCli.*"  # the flue binary
 )
 target_link_libraries(flue_import_tests PRIVATE flue_import flue_pipeline PkgConfig::ZSTD PkgConfig::LZ4)
 target_link_libraries(flue_import_tests PRIVATE nlohmann_json::nlohmann_json)

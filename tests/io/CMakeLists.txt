@@ -16,6 +16,8 @@ flue_test(flue_io_tests
   subprocess_test.cc
   project_db_test.cc
   flight_check_test.cc
+  imu_test.cc
+  dataset_ground_truth_test.cc
   INTEGRATION "MissionUpload.*"  # the node-mavlink vehicle
 )
 target_link_libraries(flue_io_tests PRIVATE opencv_calib3d yaml-cpp)

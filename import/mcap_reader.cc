@@ -169,16 +169,9 @@ class Reader {
   bool Inner(std::uint8_t op, Cursor& c, std::optional<std::uint64_t> chunk_at,
              std::uint64_t offset) {
     if (op == mcap::kSchema) {
-      const std::uint16_t id = c.U16("schema id");
-      schemas_[id] = {c.String("schema name"), c.String("schema encoding")};
+      mcap::ReadSchema(c, schemas_);
     } else if (op == mcap::kChannel) {
-      McapChannel channel;
-      channel.id = c.U16("channel id");
-      const std::uint16_t schema_id = c.U16("schema_id");
-      channel.topic = c.String("topic");
-      channel.message_encoding = c.String("message_encoding");
-      if (auto it = schemas_.find(schema_id); it != schemas_.end())
-        std::tie(channel.schema_name, channel.schema_encoding) = it->second;
+      McapChannel channel = mcap::ReadChannel(c, schemas_);
       report_.channels[channel.id] = std::move(channel);
     } else if (op == mcap::kMessage) {
       Message(c, chunk_at, offset);
@@ -285,7 +278,7 @@ class Reader {
   std::uint64_t pos_ = 0;
   std::uint32_t data_crc_ = 0;
   std::vector<std::uint8_t> record_, chunk_data_;
-  std::map<std::uint16_t, std::pair<std::string, std::string>> schemas_;
+  mcap::SchemaNames schemas_;
   std::map<std::uint16_t, std::uint64_t> counts_;
   McapReadReport report_;
 };
@@ -296,5 +289,26 @@ McapReadReport ReadMcap(const std::string& path, const McapReadOptions& options,
                         const McapMessageCallback& on_message) {
   return Reader(path, options, on_message).Run();
 }
+
+namespace mcap {
+
+void ReadSchema(Cursor& c, SchemaNames& schemas) {
+  const std::uint16_t id = c.U16("schema id");
+  std::string name = c.String("schema name");
+  schemas[id] = {std::move(name), c.String("schema encoding")};
+}
+
+McapChannel ReadChannel(Cursor& c, const SchemaNames& schemas) {
+  McapChannel channel;
+  channel.id = c.U16("channel id");
+  const std::uint16_t schema_id = c.U16("schema_id");
+  channel.topic = c.String("topic");
+  channel.message_encoding = c.String("message_encoding");
+  if (auto it = schemas.find(schema_id); it != schemas.end())
+    std::tie(channel.schema_name, channel.schema_encoding) = it->second;
+  return channel;
+}
+
+}  // namespace mcap
 
 }  // namespace flue::import

@@ -72,4 +72,14 @@ using McapMessageCallback = std::function<void(const McapMessage&)>;
 McapReadReport ReadMcap(const std::string& path, const McapReadOptions& options,
                         const McapMessageCallback& on_message);
 
+namespace mcap {
+class Cursor;
+// Schema id -> (name, encoding), as the Schema records (op 0x03) give them.
+using SchemaNames = std::map<std::uint16_t, std::pair<std::string, std::string>>;
+// A Schema record's id, name and encoding into `schemas` (the data is not kept).
+void ReadSchema(Cursor& record, SchemaNames& schemas);
+// A Channel record (op 0x04) with its schema's name and encoding.
+McapChannel ReadChannel(Cursor& record, const SchemaNames& schemas);
+}  // namespace mcap
+
 }  // namespace flue::import

@@ -19,22 +19,15 @@ using mcap::Cursor;
 constexpr std::size_t kFooterRecord = 1 + 8 + 8 + 8 + 4;  // opcode, length, fields
 
 void ReadRecords(std::span<const std::uint8_t> bytes, McapSummary& summary) {
-  std::map<std::uint16_t, std::pair<std::string, std::string>> schemas;
+  mcap::SchemaNames schemas;
   Cursor all(bytes);
   while (all.left() > 0) {
     const std::uint8_t op = all.U8("opcode");
     Cursor c(all.Take(all.U64("record length"), "record"));
     if (op == mcap::kSchema) {
-      const std::uint16_t id = c.U16("schema id");
-      schemas[id] = {c.String("schema name"), c.String("schema encoding")};
+      mcap::ReadSchema(c, schemas);
     } else if (op == mcap::kChannel) {
-      McapChannel ch;
-      ch.id = c.U16("channel id");
-      const std::uint16_t schema_id = c.U16("schema_id");
-      ch.topic = c.String("topic");
-      ch.message_encoding = c.String("message_encoding");
-      if (auto it = schemas.find(schema_id); it != schemas.end())
-        std::tie(ch.schema_name, ch.schema_encoding) = it->second;
+      McapChannel ch = mcap::ReadChannel(c, schemas);
       summary.channels[ch.id] = std::move(ch);
     } else if (op == mcap::kStatistics) {
       summary.has_statistics = true;

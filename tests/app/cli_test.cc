@@ -401,8 +401,8 @@ TEST(Cli, UnwrapWritesTheWallLayersAndReusesAnAxis) {
   EXPECT_FALSE(fs::exists(temp.path() / "w2/colour.dzi"));
   // The desktop path: GLFW under a virtual display renders the same wall.
   const Result glfw =
-      RunCommand("xvfb-run -a " + std::string(FLUE_BINARY) + " -q unwrap " + mesh + " --out " +
-                     (temp / "w3") + " --mm-per-px 20 --no-dzi --gl glfw",
+      RunCommand("xvfb-run -a -s '-noreset' " + std::string(FLUE_BINARY) + " -q unwrap " + mesh +
+                     " --out " + (temp / "w3") + " --mm-per-px 20 --no-dzi --gl glfw",
                  temp);
   ASSERT_EQ(glfw.exit_code, 0) << "xvfb-run (xvfb, installed by scripts/setup.sh): " << glfw.err;
   const nlohmann::json wall3 = nlohmann::json::parse(io::testing::ReadFile(temp / "w3/wall.json"));
@@ -474,7 +474,8 @@ TEST(Cli, FastReconstructionWritesTrajectoryMapAndAModelColmapReads) {
   EXPECT_NE(truth_only.err.find("no poses"), std::string::npos) << truth_only.err;
   // ... but it is the default --truth, and flue check names both files.
   fs::rename(temp.path() / "poses.csv.away", temp.path() / "f/poses.csv");
-  const auto check = nlohmann::json::parse(Flue("-q check --json --no-images " + (temp / "f"), temp).out);
+  const auto check =
+      nlohmann::json::parse(Flue("-q check --json --no-images " + (temp / "f"), temp).out);
   EXPECT_EQ(check.at("poses_file"), "poses.csv");
   EXPECT_EQ(check.at("ground_truth").at("file"), "mav0/state_groundtruth_estimate0/data.csv");
   const Result by_default = Flue("-q fast " + (temp / "f") + " --out " + (temp / "fast3"), temp);

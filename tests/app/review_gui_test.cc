@@ -43,7 +43,8 @@ Result Review(const std::string& project, const std::string& script_text, const 
     return RunShell("env -u DISPLAY " + std::string(FLUE_REVIEW_BINARY) + args + " --offscreen",
                     temp);
   return RunShell(
-      "xvfb-run -a -s '-screen 0 1600x1000x24' " + std::string(FLUE_REVIEW_BINARY) + args, temp);
+      "xvfb-run -a -s '-screen 0 1600x1000x24 -noreset' " + std::string(FLUE_REVIEW_BINARY) + args,
+      temp);
 }
 
 cv::Vec3b At(const cv::Mat& bgr, int x, int y) { return bgr.at<cv::Vec3b>(y, x); }

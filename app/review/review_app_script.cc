@@ -128,6 +128,7 @@ void App::Execute(const ScriptCommand& c) {
       if (!Session().Undo()) throw InputError("nothing to undo");
       break;
     case V::kView3d:
+      if (on()) Session();  // the 3D view needs an open project (its wall frames the view)
       view3d_ = on();
       if (view3d_) EnsureScene();
       break;

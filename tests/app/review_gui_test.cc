@@ -322,6 +322,10 @@ TEST_F(ReviewGui, AMissingProjectOrABadScriptIsNamed) {
   EXPECT_EQ(bad.exit_code, 2);
   EXPECT_NE(bad.err.find("session.txt:2: unknown command 'wiggle'"), std::string::npos) << bad.err;
   EXPECT_TRUE(io::ProjectDatabase(db_).Defects().empty());
+  // The 3D view of a project that did not open is a script error, not a crash.
+  const Result view3d = Review(temp_ / "nothing.db", "view3d on\nquit\n", temp_, true);
+  EXPECT_EQ(view3d.exit_code, 2);
+  EXPECT_NE(view3d.err.find("session.txt:1: no project is open"), std::string::npos) << view3d.err;
 }
 
 }  // namespace

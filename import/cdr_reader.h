@@ -22,6 +22,7 @@ class CdrReader {
 
   bool little_endian() const { return little_; }
   std::size_t offset() const { return pos_; }  // from the byte after the header
+  std::size_t remaining() const { return body_.size() - pos_; }
 
   std::uint8_t U8();
   std::uint32_t U32();

@@ -14,15 +14,6 @@
 
 namespace flue::import {
 
-std::string McapMessage::Place(const std::string& file) const {
-  std::string place = file + ": " + (channel ? channel->topic : std::string("?")) + " message " +
-                      std::to_string(index);
-  if (chunk_offset)
-    return place + " (chunk at byte " + std::to_string(*chunk_offset) + ", record at byte " +
-           std::to_string(offset) + " of its data)";
-  return place + " (record at byte " + std::to_string(offset) + ")";
-}
-
 namespace {
 
 using mcap::Cursor;
@@ -58,6 +49,7 @@ class Reader {
     if (Read(magic, 8) != 8 || std::memcmp(magic, mcap::kMagic, 8) != 0)
       throw InputError(path_ + ": not an MCAP file (it does not start with MCAP's magic bytes)");
     bool first = true;
+    report_.format = "MCAP";
     while (ReadRecord(first)) first = false;
     return std::move(report_);
   }
@@ -187,6 +179,7 @@ class Reader {
     m.publish_time_ns = c.U64("publish_time");
     m.data = c.Rest();
     m.chunk_offset = chunk_at;
+    m.where = chunk_at ? McapMessage::Where::kChunk : McapMessage::Where::kFileOffset;
     m.offset = offset;
     auto it = report_.channels.find(channel_id);
     if (it == report_.channels.end()) {

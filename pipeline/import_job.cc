@@ -14,10 +14,11 @@
 
 #include "import/cdr_reader.h"
 #include "import/image_writer.h"
-#include "import/mcap_reader.h"
-#include "import/mcap_summary.h"
+#include "import/camera_info.h"
+#include "import/recording.h"
 #include "import/ros_image.h"
 #include "import/ros_messages.h"
+#include "import/tf_tree.h"
 #include "io/dataset.h"
 #include "io/error.h"
 #include "io/frame_index.h"
@@ -38,16 +39,19 @@ struct ImuRow {
 };
 
 struct TopicState {
-  const import::McapChannel* channel = nullptr;
+  const import::RecordingChannel* channel = nullptr;
   import::RosType type = import::RosType::kUnknown;
   ImportTopic stats;
   bool wanted = false;  // decoded (and, for images, written to staging)
   std::int64_t last_stamp = std::numeric_limits<std::int64_t>::min();
   std::size_t problems = 0;
   std::string stage_dir;
+  std::string frame_id;  // of the first message decoded
   std::vector<io::FrameRecord> frames;
   std::vector<ImuRow> imu;
   std::vector<io::StampedPose> poses;
+  std::optional<import::RosCameraInfo> camera_info;  // the first one
+  std::size_t transforms = 0;                        // TFMessage: transforms read
 };
 
 std::string Number(double v) {
@@ -109,15 +113,15 @@ class Importer {
   ImportJobSummary Run() {
     const auto start = std::chrono::steady_clock::now();
     fs::create_directories(fs::path(out_) / ".import");
-    import::McapReadOptions read;
+    import::RecordingReadOptions read;
     read.check_crc = options_.check_crc;
     read.progress = options_.progress;
-    const std::optional<import::McapSummary> summary = import::ReadMcapSummary(path_);
-    report_ = import::ReadMcap(path_, read, [this](const import::McapMessage& m) { OnMessage(m); });
+    report_ = import::ReadRecording(path_, read,
+                                    [this](const import::RecordedMessage& m) { OnMessage(m); });
     pool_->Finish();
     ImportJobSummary s;
     s.out_dir = out_;
-    s.recording = Listing(summary);
+    s.recording = Listing();
     Write(s);
     s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     s.mb_per_s = s.seconds > 0 ? report_.file_bytes / 1e6 / s.seconds : 0;
@@ -125,21 +129,22 @@ class Importer {
   }
 
  private:
-  TopicState& State(const import::McapMessage& m) {
+  TopicState& State(const import::RecordedMessage& m) {
     TopicState& s = topics_[m.channel->id];
     if (s.channel) return s;
     s.channel = m.channel;
     s.type = import::RosTypeOf(m.channel->schema_name);
     const std::string& topic = m.channel->topic;
-    const bool cdr = m.channel->message_encoding == "cdr";
     const bool both_cams = !options_.cam0_topic.empty() && !options_.cam1_topic.empty();
+    using import::RosType;
     if (import::IsImageType(s.type))
       s.wanted = !both_cams || topic == options_.cam0_topic || topic == options_.cam1_topic;
-    else if (s.type == import::RosType::kImu)
+    else if (s.type == RosType::kImu)
       s.wanted = options_.imu_topic.empty() || topic == options_.imu_topic;
     else
-      s.wanted = import::IsPoseType(s.type);
-    s.wanted = s.wanted && cdr;
+      s.wanted = import::IsPoseType(s.type) || s.type == RosType::kCameraInfo ||
+                 s.type == RosType::kTfMessage;
+    s.wanted = s.wanted && import::IsKnownEncoding(m.channel->message_encoding);
     if (s.wanted && import::IsImageType(s.type)) {
       s.stage_dir = (fs::path(out_) / ".import" / std::to_string(m.channel->id)).string();
       fs::create_directories(fs::path(s.stage_dir) / "data");
@@ -147,13 +152,13 @@ class Importer {
     return s;
   }
 
-  void Problem(TopicState& s, const import::McapMessage& m, const std::string& what) {
+  void Problem(TopicState& s, const import::RecordedMessage& m, const std::string& what) {
     ++s.stats.skipped;
     if (++s.problems <= kProblemsPerTopic) problems_.Error(m.Place(path_), what + "; skipped");
   }
 
   // Header stamps must increase on a topic (EuRoC's data.csv and trajectories need it).
-  bool Accept(TopicState& s, const import::McapMessage& m, std::int64_t stamp) {
+  bool Accept(TopicState& s, const import::RecordedMessage& m, std::int64_t stamp) {
     if (stamp <= s.last_stamp) {
       Problem(s, m,
               "header stamp " + std::to_string(stamp) + " ns is not after the previous one, " +
@@ -164,34 +169,32 @@ class Importer {
     return true;
   }
 
-  void OnMessage(const import::McapMessage& m) {
+  void OnMessage(const import::RecordedMessage& m) {
     TopicState& s = State(m);
     if (s.stats.messages++ == 0) s.stats.first_ns = m.log_time_ns;
     s.stats.first_ns = std::min(s.stats.first_ns, m.log_time_ns);
     s.stats.last_ns = std::max(s.stats.last_ns, m.log_time_ns);
     if (!s.wanted) return;
     try {
-      import::CdrReader cdr(m.data);
-      Decode(s, m, cdr);
+      Decode(s, m, import::DecodeMessage(s.type, m.channel->message_encoding, m.data));
     } catch (const InputError& e) {
       Problem(s, m, e.what());
     }
   }
 
-  void Decode(TopicState& s, const import::McapMessage& m, import::CdrReader& cdr) {
+  void Decode(TopicState& s, const import::RecordedMessage& m, const import::RosMessage& msg) {
     using import::RosType;
+    if (s.frame_id.empty()) s.frame_id = msg.header().frame_id;
     if (s.type == RosType::kImage || s.type == RosType::kCompressedImage) {
       std::int64_t stamp = 0;
       cv::Mat pixels;
       std::vector<std::uint8_t> png;
       if (s.type == RosType::kImage) {
-        const import::RosImage image = import::DecodeImage(cdr);
-        pixels = import::ImageToMat(image);
-        stamp = image.header.StampNs();
+        pixels = import::ImageToMat(msg.image);
+        stamp = msg.image.header.StampNs();
       } else {
-        const import::RosCompressedImage image = import::DecodeCompressedImage(cdr);
-        png = import::CompressedToPng(image, options_.png_compression);
-        stamp = image.header.StampNs();
+        png = import::CompressedToPng(msg.compressed, options_.png_compression);
+        stamp = msg.compressed.header.StampNs();
       }
       if (!Accept(s, m, stamp)) return;
       const std::string name = std::to_string(stamp) + ".png";
@@ -202,29 +205,47 @@ class Importer {
         pool_->WritePng(file, std::move(pixels));
       s.frames.push_back({stamp, name, 0});
     } else if (s.type == RosType::kImu) {
-      const import::RosImu imu = import::DecodeImu(cdr);
+      const import::RosImu& imu = msg.imu;
       if (Accept(s, m, imu.header.StampNs()))
         s.imu.push_back({imu.header.StampNs(), imu.angular_velocity, imu.linear_acceleration});
+    } else if (s.type == RosType::kCameraInfo) {
+      if (!s.camera_info) s.camera_info = msg.camera_info;
+      ++s.stats.imported;
+    } else if (s.type == RosType::kTfMessage) {
+      const bool is_static = IsStaticTf(s.channel->topic);
+      for (const import::RosPose& t : msg.tf.transforms) {
+        const std::optional<Eigen::Isometry3d> x = import::ToIsometry(t.position,
+                                                                      t.orientation_xyzw);
+        if (!x) {
+          Problem(s, m, "transform " + t.header.frame_id + " -> " + t.child_frame_id +
+                            " has a zero or non-finite quaternion or translation");
+          continue;
+        }
+        ++s.transforms;
+        if (is_static)
+          tf_.AddStatic(t.header.frame_id, t.child_frame_id, *x);
+        else if (!options_.tf_world.empty() &&
+                 !tf_.AddDynamic(t.header.frame_id, t.child_frame_id, t.header.StampNs(), *x))
+          Problem(s, m, "transform " + t.header.frame_id + " -> " + t.child_frame_id +
+                            " at " + std::to_string(t.header.StampNs()) +
+                            " ns is not after the previous one on that edge");
+      }
     } else {
-      const io::StampedPose pose = import::ToStampedPose(import::DecodePose(s.type, cdr));
+      const io::StampedPose pose = import::ToStampedPose(msg.pose);
       if (Accept(s, m, pose.t_ns)) s.poses.push_back(pose);
     }
   }
 
-  RecordingListing Listing(const std::optional<import::McapSummary>& summary) {
+  RecordingListing Listing() {
     RecordingListing l;
     l.path = path_;
+    l.format = report_.format;
     l.bytes = report_.file_bytes;
     l.profile = report_.profile;
     l.library = report_.library;
-    l.has_summary = summary && summary->problem.empty();
+    l.has_summary = report_.indexed;
     l.cut_at = report_.cut_at;
-    if (summary && !summary->problem.empty()) l.problems.Warning("", summary->problem);
     l.problems.Append(report_.problems);
-    if (summary && summary->has_statistics && summary->message_count != report_.messages)
-      l.problems.Warning(path_, "the summary counts " + std::to_string(summary->message_count) +
-                                    " messages, " + std::to_string(report_.messages) +
-                                    " were read");
     for (const auto& [id, channel] : report_.channels) {
       TopicState& s = topics_[id];
       if (!s.channel) s.channel = &channel;  // a channel without messages
@@ -242,8 +263,7 @@ class Importer {
       if (t.messages > 0 && (l.start_ns == 0 || t.first_ns < l.start_ns)) l.start_ns = t.first_ns;
       l.end_ns = std::max(l.end_ns, t.last_ns);
     }
-    l.problems.Append(problems_);
-    ChooseTopics(options_, l);
+    ChooseTopics(options_, l);  // problems_ join l's in Write, after the writing's own
     return l;
   }
 
@@ -255,12 +275,15 @@ class Importer {
 
   void Write(ImportJobSummary& s);
   void WriteCameras(ImportJobSummary& s);
+  void WriteCalibration(ImportJobSummary& s);
+  void WriteTfChain(ImportJobSummary& s);
 
   std::string path_, out_;
   const ImportJobOptions& options_;
   std::unique_ptr<import::ImageWriterPool> pool_;
-  import::McapReadReport report_;
-  std::map<std::uint16_t, TopicState> topics_;
+  import::RecordingReport report_;
+  std::map<std::uint32_t, TopicState> topics_;
+  import::TfTree tf_;
   io::Problems problems_;
 };
 
@@ -314,21 +337,131 @@ void Importer::Write(ImportJobSummary& s) {
       s.poses = t.poses.size();
     }
   }
+  WriteTfChain(s);
   for (ImportTopic& t : l.topics) {
     const TopicState* state = ByTopic(t.topic);
     if (t.role == "cam0" || t.role == "cam1") t.imported = state->frames.size();
     if (t.role == "imu0") t.imported = state->imu.size();
     if (t.role == "poses" || t.role == "trajectory") t.imported = state->poses.size();
+    if (t.role == "tf_static" || t.role == "tf") t.imported = state->transforms;
+    if (t.role.rfind("camera_info", 0) == 0) t.imported = state->camera_info ? 1 : 0;
   }
+  WriteCalibration(s);
+  // Problems found while writing (each topic's overflow count, the calibration).
+  l.problems.Append(problems_);
+  problems_ = {};
+}
+
+void Importer::WriteTfChain(ImportJobSummary& s) {
+  if (options_.tf_world.empty()) return;
+  std::string why;
+  const std::vector<io::StampedPose> chain = tf_.Chain(options_.tf_world, options_.tf_body, why);
+  if (chain.empty()) {
+    s.recording.problems.Error(path_, "--tf-world " + options_.tf_world + " --tf-body " +
+                                          options_.tf_body + ": " + why + "; frames in /tf: " +
+                                          [&] {
+                                            std::string all;
+                                            for (const std::string& f : tf_.Frames())
+                                              all += (all.empty() ? "" : ", ") + f;
+                                            return all.empty() ? std::string("none") : all;
+                                          }());
+    return;
+  }
+  const std::string file = "trajectories/tf_" + TopicFileName(options_.tf_world) + "_" +
+                           TopicFileName(options_.tf_body) + ".csv";
+  fs::create_directories(fs::path(out_) / "trajectories");
+  const io::Trajectory trajectory(chain);
+  io::WriteEurocPoses((fs::path(out_) / file).string(), trajectory);
+  io::WriteEurocPoses((fs::path(out_) / "poses.csv").string(), trajectory);
+  s.trajectory_files.push_back(file);
+  s.tf_trajectory = file;
+  s.poses = chain.size();
+  s.recording.poses = "/tf " + options_.tf_world + " -> " + options_.tf_body;
+}
+
+// camchain.yaml: the user's, or one made from the two cameras' CameraInfo, with
+// T_cam_imu from /tf_static (the IMU messages' frame to each camera's) and
+// cam1's T_cn_cnm1 from /tf_static or else from the CameraInfos' R and P.
+void Importer::WriteCalibration(ImportJobSummary& s) {
+  RecordingListing& l = s.recording;
+  const fs::path camchain = fs::path(out_) / "camchain.yaml";
   if (!options_.calibration_path.empty()) {
-    fs::copy_file(options_.calibration_path, fs::path(out_) / "camchain.yaml",
-                  fs::copy_options::overwrite_existing);
+    fs::copy_file(options_.calibration_path, camchain, fs::copy_options::overwrite_existing);
     s.calibration_copied = true;
-  } else if (s.frames0 > 0) {
-    l.problems.Warning(out_,
-                       "no camchain.yaml: flue reads a flight with its calibration; copy "
-                       "one in or import again with --calib camchain.yaml");
+    s.calibration = "copied from " + options_.calibration_path;
+    return;
   }
+  if (s.frames0 == 0) return;
+  const auto not_written = [&](const std::string& why) {
+    l.problems.Warning(out_, "no camchain.yaml: " + why +
+                                 "; flue reads a flight with its calibration: import again "
+                                 "with --calib camchain.yaml");
+  };
+  const std::string* cams[2] = {&l.cam0, &l.cam1};
+  const std::string* infos[2] = {&l.camera_info0, &l.camera_info1};
+  const int count = s.frames1 > 0 ? 2 : 1;
+  std::vector<io::CameraCalibration> chain;
+  std::string frames[2];
+  const TopicState* info_state[2] = {nullptr, nullptr};
+  for (int c = 0; c < count; ++c) {
+    const TopicState* info = infos[c]->empty() ? nullptr : ByTopic(*infos[c]);
+    if (!info || !info->camera_info) {
+      not_written("no sensor_msgs/CameraInfo beside " + *cams[c] + " (looked for " +
+                  (infos[c]->empty() ? std::string("<namespace>/camera_info") : *infos[c]) + ")");
+      return;
+    }
+    info_state[c] = info;
+    io::CameraCalibration cal;
+    cal.name = "cam" + std::to_string(c);
+    try {
+      cal.camera = import::CameraFromInfo(*info->camera_info);
+    } catch (const InputError& e) {
+      not_written(*infos[c] + " message 0: " + e.what());
+      return;
+    }
+    const TopicState* image = ByTopic(*cams[c]);
+    frames[c] = info->camera_info->header.frame_id.empty() ? (image ? image->frame_id : "")
+                                                            : info->camera_info->header.frame_id;
+    chain.push_back(cal);
+  }
+  std::string how = "from CameraInfo (" + *infos[0] + (count > 1 ? ", " + *infos[1] : "") + ")";
+  const TopicState* imu = l.imu.empty() ? nullptr : ByTopic(l.imu);
+  const std::string imu_frame = imu ? imu->frame_id : "";
+  for (int c = 0; c < count; ++c) {
+    if (imu_frame.empty() || frames[c].empty()) continue;
+    if (const auto x = tf_.StaticLookup(frames[c], imu_frame)) {
+      chain[c].cam_from_body = *x;
+      chain[c].has_cam_from_body = true;
+    }
+  }
+  if (!chain[0].has_cam_from_body)
+    l.problems.Warning(out_ + "/camchain.yaml",
+                       "no T_cam_imu: /tf_static does not connect the IMU's frame '" + imu_frame +
+                           "' and cam0's '" + frames[0] + "'");
+  else
+    how += ", T_cam_imu from /tf_static";
+  if (count > 1) {
+    std::optional<Eigen::Isometry3d> cam1_from_cam0;
+    if (!frames[0].empty() && !frames[1].empty() && frames[0] != frames[1])
+      cam1_from_cam0 = tf_.StaticLookup(frames[1], frames[0]);
+    if (cam1_from_cam0) {
+      how += ", T_cn_cnm1 from /tf_static";
+    } else if ((cam1_from_cam0 = import::StereoFromInfo(*info_state[0]->camera_info,
+                                                        *info_state[1]->camera_info))) {
+      how += ", T_cn_cnm1 from the CameraInfos' R and P";
+    } else {
+      not_written("nothing gives cam1 from cam0: /tf_static does not connect '" + frames[0] +
+                  "' and '" + frames[1] + "', and " + *infos[1] + "'s P has no baseline");
+      return;
+    }
+    chain[1].cam_from_previous = *cam1_from_cam0;
+    if (chain[0].has_cam_from_body && !chain[1].has_cam_from_body) {
+      chain[1].cam_from_body = *cam1_from_cam0 * chain[0].cam_from_body;
+      chain[1].has_cam_from_body = true;
+    }
+  }
+  io::WriteCamchain(camchain.string(), chain);
+  s.calibration = how;
 }
 
 }  // namespace

@@ -1,19 +1,27 @@
 #pragma once
 
-// `flue import`: a ROS 2 recording (MCAP, CDR-encoded; import/) to the flight
-// folder every other command reads (io/dataset.h), read once, front to back:
+// `flue import`: a recording (ROS 2 MCAP or .db3, CDR-encoded; ROS 1 bag;
+// import/recording.h) to the flight folder every other command reads
+// (io/dataset.h), read once, front to back:
 //   FLIGHT/mav0/cam0/data.csv + data/<t_ns>.png     the stereo pair's upper camera
 //   FLIGHT/mav0/cam1/data.csv + data/<t_ns>.png     ... and lower one
 //   FLIGHT/mav0/imu0/data.csv                       EuRoC IMU rows, when an IMU topic exists
 //   FLIGHT/trajectories/<topic>.csv                 every pose topic, EuRoC CSV, world_from_body
 //   FLIGHT/poses.csv                                the chosen pose topic
-//   FLIGHT/camchain.yaml                            the user's Kalibr calibration, copied
+//   FLIGHT/trajectories/tf_<world>_<body>.csv       --tf-world/--tf-body: the /tf chain
+//   FLIGHT/camchain.yaml                            the user's Kalibr calibration, copied;
+//                                                   else made from the cameras' CameraInfo
+//                                                   with extrinsics from /tf_static (or the
+//                                                   CameraInfos' R and P for cam1)
 // Times are the messages' header stamps (ns). Lossless image encodings give
 // PNGs with the recording's exact pixels (Bayer mosaics are debayered).
 //
 // Topic choice, each overridable: cam0/cam1 are the lexically first two image
 // topics of one message type whose rates agree within 5 %; imu0 the lexically
-// first sensor_msgs/Imu topic; poses.csv the lexically first pose topic. Until
+// first sensor_msgs/Imu topic; poses.csv the lexically first pose topic (or the
+// /tf chain when --tf-world and --tf-body are given); a camera's CameraInfo is
+// the sensor_msgs/CameraInfo topic beside its image topic (/cam0/camera_info
+// for /cam0/image_raw or /cam0/image_raw/compressed). Until
 // the pass has seen every topic, every image topic is written to a staging
 // folder, FLIGHT/.import (removed at the end), so a recording without a summary
 // is still read once.
@@ -35,7 +43,8 @@ struct ImportJobOptions {
   std::string cam1_topic;        // empty: chosen as above
   std::string imu_topic;         // empty: chosen as above
   std::string poses_topic;       // empty: chosen as above
-  std::string calibration_path;  // Kalibr camchain.yaml to copy in; empty: none
+  std::string calibration_path;  // Kalibr camchain.yaml to copy in; empty: from CameraInfo
+  std::string tf_world, tf_body;  // both or neither: poses.csv from the /tf chain between them
   // cam0 and cam1 frames further apart than this fraction of cam0's frame
   // period are not a stereo pair (reported). Range (0, 0.5].
   double stereo_tolerance = 0.25;
@@ -57,17 +66,21 @@ struct ImportTopic {
   std::size_t skipped = 0;                  // undecodable, bad, or timestamps going backwards
   std::uint64_t first_ns = 0, last_ns = 0;  // log times
   double rate_hz = 0;                       // from the log times; 0 below 2 messages
-  std::string role;  // "cam0", "cam1", "imu0", "poses", "trajectory", or why not imported
+  // "cam0", "cam1", "imu0", "poses", "trajectory", "camera_info cam0", "tf_static",
+  // "tf", or why not imported
+  std::string role;
 };
 
 struct RecordingListing {
   std::string path;
   std::uint64_t bytes = 0;
-  std::string profile, library;  // from the MCAP Header
-  bool has_summary = false;
+  std::string format;            // "MCAP", "ROS 1 bag 2.0", "rosbag2 SQLite3", ...
+  std::string profile, library;  // from the MCAP Header; "ros1" for a ROS 1 bag
+  bool has_summary = false;      // an MCAP summary, a bag's index
   std::vector<ImportTopic> topics;  // sorted by name
   std::uint64_t start_ns = 0, end_ns = 0;
   std::string cam0, cam1, imu, poses;   // the chosen topics; empty when none
+  std::string camera_info0, camera_info1;
   std::optional<std::uint64_t> cut_at;  // where the file is cut off
   io::Problems problems;
 };
@@ -82,6 +95,10 @@ struct ImportJobSummary {
   std::vector<std::string> trajectory_files;  // relative to out_dir
   std::size_t poses = 0;                      // in poses.csv
   bool calibration_copied = false;
+  // How camchain.yaml came about: "copied from PATH", "from CameraInfo ...", or
+  // empty when none was written (the problems say why).
+  std::string calibration;
+  std::string tf_trajectory;  // relative to out_dir; empty without --tf-world
   double seconds = 0;
   double mb_per_s = 0;  // recording bytes / seconds
 };
@@ -108,5 +125,8 @@ void ChooseTopics(const ImportJobOptions& options, RecordingListing& listing);
 
 // "/vehicle/pose" -> "vehicle_pose".
 std::string TopicFileName(const std::string& topic);
+
+// A TFMessage topic of static transforms: its name ends in "tf_static".
+bool IsStaticTf(const std::string& topic);
 
 }  // namespace flue::pipeline

@@ -4,8 +4,7 @@
 #include <cmath>
 #include <map>
 
-#include "import/mcap_reader.h"
-#include "import/mcap_summary.h"
+#include "import/recording.h"
 #include "import/ros_messages.h"
 #include "io/error.h"
 #include "pipeline/import_job.h"
@@ -20,6 +19,11 @@ std::string ImportJobOptions::Check() const {
   if (encoder_threads < 0) return "encoder threads must be 0 (one per core) or more";
   if (!cam1_topic.empty() && cam1_topic == cam0_topic)
     return "cam0 and cam1 are both " + cam0_topic;
+  if (tf_world.empty() != tf_body.empty())
+    return "give both --tf-world and --tf-body (the /tf chain world_from_body), or neither";
+  if (!tf_world.empty() && tf_world == tf_body) return "--tf-world and --tf-body are both " + tf_world;
+  if (!tf_world.empty() && !poses_topic.empty())
+    return "--poses and --tf-world/--tf-body both choose poses.csv; give one";
   return "";
 }
 
@@ -36,7 +40,32 @@ std::string TopicFileName(const std::string& topic) {
   return name.empty() ? "topic" : name;
 }
 
+bool IsStaticTf(const std::string& topic) {
+  return topic.size() >= 9 && topic.compare(topic.size() - 9, 9, "tf_static") == 0;
+}
+
 namespace {
+
+// The camera's namespace: "/cam0/image_raw" and "/cam0/image_raw/compressed" -> "/cam0".
+std::string CameraNamespace(std::string topic) {
+  for (const char* suffix : {"/compressed", "/image_raw", "/image_rect", "/image_color",
+                             "/image_mono", "/image"}) {
+    const std::string s = suffix;
+    if (topic.size() > s.size() && topic.compare(topic.size() - s.size(), s.size(), s) == 0)
+      topic.erase(topic.size() - s.size());
+  }
+  return topic;
+}
+
+std::string CameraInfoTopic(const RecordingListing& listing, const std::string& image_topic) {
+  if (image_topic.empty()) return "";
+  const std::string wanted = CameraNamespace(image_topic) + "/camera_info";
+  for (const ImportTopic& t : listing.topics)
+    if (t.topic == wanted && import::RosTypeOf(t.type) == import::RosType::kCameraInfo &&
+        t.messages > 0)
+      return t.topic;
+  return "";
+}
 
 ImportTopic* Find(RecordingListing& listing, const std::string& topic) {
   for (ImportTopic& t : listing.topics)
@@ -96,20 +125,31 @@ void ChooseTopics(const ImportJobOptions& options, RecordingListing& listing) {
       [](import::RosType t) { return t == import::RosType::kImu; }, listing.imu);
   Named(listing, options.poses_topic, "--poses", import::IsPoseType, listing.poses);
   ChooseStereo(listing);
+  const bool tf_chain = !options.tf_world.empty();
   for (ImportTopic& t : listing.topics) {
     const import::RosType type = import::RosTypeOf(t.type);
-    if (t.messages == 0) continue;
+    if (t.messages == 0 || !import::IsKnownEncoding(t.encoding)) continue;
     if (listing.imu.empty() && type == import::RosType::kImu) listing.imu = t.topic;
-    if (listing.poses.empty() && import::IsPoseType(type)) listing.poses = t.topic;
+    if (listing.poses.empty() && !tf_chain && import::IsPoseType(type)) listing.poses = t.topic;
   }
+  listing.camera_info0 = CameraInfoTopic(listing, listing.cam0);
+  listing.camera_info1 = CameraInfoTopic(listing, listing.cam1);
   for (ImportTopic& t : listing.topics) {
     const import::RosType type = import::RosTypeOf(t.type);
-    if (t.encoding != "cdr")
-      t.role = "not imported: message encoding '" + t.encoding + "' is not cdr";
+    if (!import::IsKnownEncoding(t.encoding))
+      t.role = "not imported: message encoding '" + t.encoding + "' is not cdr or ros1";
     else if (t.topic == listing.cam0)
       t.role = "cam0";
     else if (t.topic == listing.cam1)
       t.role = "cam1";
+    else if (!listing.cam0.empty() && t.topic == listing.camera_info0)
+      t.role = "camera_info cam0";
+    else if (!listing.cam1.empty() && t.topic == listing.camera_info1)
+      t.role = "camera_info cam1";
+    else if (type == import::RosType::kCameraInfo)
+      t.role = "not imported: a CameraInfo beside no chosen camera";
+    else if (type == import::RosType::kTfMessage)
+      t.role = IsStaticTf(t.topic) ? "tf_static" : "tf";
     else if (t.topic == listing.imu)
       t.role = "imu0";
     else if (t.topic == listing.poses)
@@ -130,41 +170,41 @@ RecordingListing ListRecording(const std::string& path, const ImportJobOptions& 
   if (const std::string error = options.Check(); !error.empty()) throw InputError(error);
   RecordingListing listing;
   listing.path = path;
-  const std::optional<import::McapSummary> summary = import::ReadMcapSummary(path);
-  listing.has_summary = summary && summary->problem.empty();
-  if (summary && !summary->problem.empty()) listing.problems.Warning("", summary->problem);
-  std::map<std::uint16_t, ImportTopic> topics;
-  import::McapReadOptions read;
+  std::map<std::uint32_t, ImportTopic> topics;
+  import::RecordingReadOptions read;
   read.check_crc = options.check_crc;
   read.progress = options.progress;
-  import::McapReadReport report = import::ReadMcap(path, read, [&](const import::McapMessage& m) {
-    ImportTopic& t = topics[m.channel->id];
-  if (t.messages++ == 0) t.first_ns = m.log_time_ns;
-  t.first_ns = std::min(t.first_ns, m.log_time_ns);
-  t.last_ns = std::max(t.last_ns, m.log_time_ns);
-});
-for (const auto& [id, channel] : report.channels) {
-  ImportTopic t = topics[id];
-  t.topic = channel.topic;
-  t.type = channel.schema_name;
-  t.encoding = channel.message_encoding;
-  if (t.messages > 1 && t.last_ns > t.first_ns)
-    t.rate_hz = (t.messages - 1) * 1e9 / static_cast<double>(t.last_ns - t.first_ns);
-  listing.topics.push_back(t);
+  import::RecordingReport report =
+      import::ReadRecording(path, read, [&](const import::RecordedMessage& m) {
+        ImportTopic& t = topics[m.channel->id];
+        if (t.messages++ == 0) t.first_ns = m.log_time_ns;
+        t.first_ns = std::min(t.first_ns, m.log_time_ns);
+        t.last_ns = std::max(t.last_ns, m.log_time_ns);
+      });
+  for (const auto& [id, channel] : report.channels) {
+    ImportTopic t = topics[id];
+    t.topic = channel.topic;
+    t.type = channel.schema_name;
+    t.encoding = channel.message_encoding;
+    if (t.messages > 1 && t.last_ns > t.first_ns)
+      t.rate_hz = (t.messages - 1) * 1e9 / static_cast<double>(t.last_ns - t.first_ns);
+    listing.topics.push_back(t);
+  }
+  listing.format = report.format;
+  listing.has_summary = report.indexed;
+  listing.bytes = report.file_bytes;
+  listing.profile = report.profile;
+  listing.library = report.library;
+  listing.cut_at = report.cut_at;
+  listing.problems.Append(report.problems);
+  for (const ImportTopic& t : listing.topics) {
+    if (t.messages == 0) continue;
+    if (listing.start_ns == 0 || t.first_ns < listing.start_ns) listing.start_ns = t.first_ns;
+    listing.end_ns = std::max(listing.end_ns, t.last_ns);
+  }
+  ChooseTopics(options, listing);
+  return listing;
 }
-listing.bytes = report.file_bytes;
-listing.profile = report.profile;
-listing.library = report.library;
-listing.cut_at = report.cut_at;
-listing.problems.Append(report.problems);
-for (const ImportTopic& t : listing.topics) {
-  if (t.messages == 0) continue;
-  if (listing.start_ns == 0 || t.first_ns < listing.start_ns) listing.start_ns = t.first_ns;
-  listing.end_ns = std::max(listing.end_ns, t.last_ns);
-}
-ChooseTopics(options, listing);
-return listing;
-}  // namespace flue::pipeline
 
 nlohmann::json ToJson(const RecordingListing& listing) {
   nlohmann::json topics = nlohmann::json::array();
@@ -185,6 +225,7 @@ nlohmann::json ToJson(const RecordingListing& listing) {
                         {"place", p.place},
                         {"message", p.message}});
   return {{"path", listing.path},
+          {"format", listing.format},
           {"bytes", listing.bytes},
           {"profile", listing.profile},
           {"library", listing.library},
@@ -196,6 +237,7 @@ nlohmann::json ToJson(const RecordingListing& listing) {
           {"cam1", listing.cam1},
           {"imu", listing.imu},
           {"poses", listing.poses},
+          {"camera_info", {listing.camera_info0, listing.camera_info1}},
           {"cut_at", listing.cut_at ? nlohmann::json(*listing.cut_at) : nlohmann::json(nullptr)},
           {"topics", topics},
           {"problems", problems}};
@@ -211,6 +253,8 @@ nlohmann::json ToJson(const ImportJobSummary& s) {
           {"trajectories", s.trajectory_files},
           {"poses", s.poses},
           {"calibration_copied", s.calibration_copied},
+          {"calibration", s.calibration},
+          {"tf_trajectory", s.tf_trajectory},
           {"seconds", s.seconds},
           {"mb_per_s", s.mb_per_s}};
 }

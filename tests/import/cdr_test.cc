@@ -151,10 +151,10 @@ TEST(CdrImage, CompressedPngIsKeptAsIsAndJpegBecomesPng) {
   cv::imencode(".jpg", colour, jpeg);
   RosCompressedImage m;
   m.format = "png";
-  m.data = png;
+  m.data = {png.data(), png.size()};
   EXPECT_EQ(CompressedToPng(m, 1), png);
   m.format = "jpeg";
-  m.data = jpeg;
+  m.data = {jpeg.data(), jpeg.size()};
   const cv::Mat back = cv::imdecode(CompressedToPng(m, 1), cv::IMREAD_UNCHANGED);
   EXPECT_TRUE(Same(back, cv::imdecode(jpeg, cv::IMREAD_UNCHANGED)));
   m.format = "tiff";

@@ -63,7 +63,7 @@ TEST(ImportCli, NothingUsableExitsTwoWithTheReasons) {
   io::testing::WriteFile(dir / "rec.mcap", "not an mcap file at all");
   const auto bad = RunShell(Flue("import " + dir / "rec.mcap" + " --out " + dir / "flight"), dir);
   EXPECT_EQ(bad.exit_code, 2);
-  EXPECT_NE(bad.err.find("not an MCAP file"), std::string::npos) << bad.err;
+  EXPECT_NE(bad.err.find("not a recording flue reads"), std::string::npos) << bad.err;
 
   testing::WriteFlightMcap(dir / "cut.mcap", {});
   std::filesystem::resize_file(dir / "cut.mcap", 200);  // inside the first chunk, before any image

@@ -48,7 +48,8 @@ std::vector<Sent> WriteSample(const std::string& path, const McapWriterOptions& 
 McapReadReport ReadAll(const std::string& path, std::vector<Sent>& got,
                        std::vector<std::uint64_t>* indexes = nullptr) {
   return ReadMcap(path, {}, [&](const McapMessage& m) {
-    got.push_back({m.channel->id, m.log_time_ns, Bytes(m.data.begin(), m.data.end())});
+    got.push_back({static_cast<std::uint16_t>(m.channel->id), m.log_time_ns,
+                   Bytes(m.data.begin(), m.data.end())});
     if (indexes) indexes->push_back(m.index);
   });
 }

@@ -28,6 +28,7 @@ packages=(
   libcli11-dev libspdlog-dev libyaml-cpp-dev nlohmann-json3-dev libsqlite3-dev libtiff-dev
   libtinyobjloader-dev
   libzstd-dev liblz4-dev zlib1g-dev libpng-dev  # flue_import: MCAP chunks, CRC32, PNG frames
+  librosbag-storage-dev libsensor-msgs-dev libgeometry-msgs-dev libnav-msgs-dev libtf2-msgs-dev  # ROS 1 bags
   libgtest-dev libgmock-dev libbenchmark-dev
   gdal-bin libvips-tools  # the tests open flue's wall images in the tools users have
 )

@@ -38,19 +38,22 @@ set(flue_ros1_includes ${FLUE_ROS1_BAG_INCLUDE} ${FLUE_PLUGINLIB_INCLUDE}
     ${FLUE_CLASS_LOADER_INCLUDE} ${FLUE_RCPPUTILS_INCLUDE} ${FLUE_RCUTILS_INCLUDE}
     ${FLUE_AMENT_INDEX_INCLUDE})
 
+# The ROS 1 headers and libraries as one target (the tests' bag writer uses it too).
+add_library(flue_ros1_sdk INTERFACE)
+target_include_directories(flue_ros1_sdk SYSTEM INTERFACE ${flue_ros1_includes})
+target_link_libraries(flue_ros1_sdk INTERFACE ${flue_ros1_libraries})
+
 # The generated ROS 1 message headers use std::allocator<void>::rebind (gone in
 # C++20): their one translation unit is C++17, behind a C++17 header.
 add_library(flue_import_ros1 OBJECT ros1_messages.cc)
 set_target_properties(flue_import_ros1 PROPERTIES CXX_STANDARD 17 POSITION_INDEPENDENT_CODE ON)
 target_include_directories(flue_import_ros1 PRIVATE ${PROJECT_SOURCE_DIR})
-target_include_directories(flue_import_ros1 SYSTEM PRIVATE ${flue_ros1_includes})
-target_link_libraries(flue_import_ros1 PRIVATE flue_warnings)
+target_link_libraries(flue_import_ros1 PRIVATE flue_warnings flue_ros1_sdk)
 # The bag reader is C++20 but sees rosbag's headers, as system headers.
 add_library(flue_import_ros1_bag OBJECT ros1_bag.cc)
 set_target_properties(flue_import_ros1_bag PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_include_directories(flue_import_ros1_bag PRIVATE ${PROJECT_SOURCE_DIR})
-target_include_directories(flue_import_ros1_bag SYSTEM PRIVATE ${flue_ros1_includes})
-target_link_libraries(flue_import_ros1_bag PRIVATE flue_warnings)
+target_link_libraries(flue_import_ros1_bag PRIVATE flue_warnings flue_ros1_sdk)
 
 add_library(flue_import
   camera_info.cc
@@ -71,4 +74,4 @@ add_library(flue_import
 target_include_directories(flue_import PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(flue_import PUBLIC flue_io opencv_core
   PRIVATE flue_warnings Threads::Threads PkgConfig::ZSTD PkgConfig::LZ4 ZLIB::ZLIB PNG::PNG
-          SQLite::SQLite3 yaml-cpp opencv_imgproc opencv_imgcodecs ${flue_ros1_libraries})
+          SQLite::SQLite3 yaml-cpp opencv_imgproc opencv_imgcodecs flue_ros1_sdk)

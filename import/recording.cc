@@ -91,12 +91,10 @@ RecordingReport ReadFolder(const std::string& dir, const RecordingReadOptions& o
     throw InputError(dir + ": a folder without metadata.yaml is not a rosbag2 bag; name the "
                            "recording file itself");
   std::vector<std::string> files;
-  std::string storage;
   try {
     const YAML::Node root = YAML::LoadFile(metadata.string());
     const YAML::Node info = root["rosbag2_bagfile_information"];
     if (!info) throw InputError(metadata.string() + ": no rosbag2_bagfile_information");
-    if (info["storage_identifier"]) storage = info["storage_identifier"].as<std::string>();
     const std::string compression =
         info["compression_format"] ? info["compression_format"].as<std::string>() : "";
     if (!compression.empty())
@@ -144,7 +142,7 @@ RecordingReport ReadFolder(const std::string& dir, const RecordingReadOptions& o
       copy.id = next;
       total.channels[next] = copy;
     }
-    total.format = "rosbag2 folder (" + (storage.empty() ? part.format : storage) + ")";
+    total.format = "rosbag2 folder (" + part.format + ")";
     total.profile = part.profile;
     total.library = part.library;
     total.file_bytes += part.file_bytes;

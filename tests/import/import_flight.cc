@@ -9,9 +9,32 @@
 
 namespace flue::import::testing {
 
+namespace {
+
+class McapSink : public MessageSink {
+ public:
+  McapSink(const std::string& path, const McapWriterOptions& options) : w_(path, options) {}
+  std::uint16_t AddChannel(const std::string& topic, const std::string& type) override {
+    return w_.AddChannel(topic, type);
+  }
+  void AddMessage(std::uint16_t channel, std::uint64_t t, const Bytes& message) override {
+    w_.AddMessage(channel, t, message);
+  }
+  McapTestWriter w_;
+};
+
+}  // namespace
+
 FlightRecording WriteFlightMcap(const std::string& path, const McapWriterOptions& options,
                                 MessageEdit edit) {
-  McapTestWriter w(path, options);
+  McapSink sink(path, options);
+  FlightRecording rec = WriteFlight(sink, edit);
+  sink.w_.Finish();
+  rec.chunks = sink.w_.chunks();
+  return rec;
+}
+
+FlightRecording WriteFlight(MessageSink& w, MessageEdit edit) {
   const std::uint16_t diag = w.AddChannel("/diagnostics", "diagnostic_msgs/msg/DiagnosticArray");
   const std::uint16_t cam0 = w.AddChannel("/cam0/image_raw", "sensor_msgs/msg/Image");
   const std::uint16_t cam1 = w.AddChannel("/cam1/image_raw", "sensor_msgs/msg/Image");
@@ -55,8 +78,6 @@ FlightRecording WriteFlightMcap(const std::string& path, const McapWriterOptions
       }
     }
   }
-  w.Finish();
-  rec.chunks = w.chunks();
   return rec;
 }
 

@@ -26,6 +26,17 @@ inline constexpr int kFrames = 12;
 // `edit(topic, index, message)` may change a message before it is written.
 using MessageEdit = void (*)(const std::string& topic, int index, Bytes& message);
 
+// Where WriteFlight puts its messages (CDR payloads).
+class MessageSink {
+ public:
+  virtual ~MessageSink() = default;
+  virtual std::uint16_t AddChannel(const std::string& topic, const std::string& type) = 0;
+  virtual void AddMessage(std::uint16_t channel, std::uint64_t log_time_ns,
+                          const Bytes& message) = 0;
+};
+
+FlightRecording WriteFlight(MessageSink& sink, MessageEdit edit = nullptr);
+
 FlightRecording WriteFlightMcap(const std::string& path, const McapWriterOptions& options,
                                 MessageEdit edit = nullptr);
 

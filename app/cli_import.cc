@@ -74,6 +74,11 @@ void AddImportCommand(CLI::App& app, CommandContext& context) {
   cmd->add_option("--threads", options->encoder_threads, "PNG encoding threads (0: one per core)")
       ->capture_default_str()
       ->check(CLI::Range(0, 256));
+  cmd->add_option("--png-level", options->png_compression,
+                  "PNG compression 0..9, lossless at every level: 0 stores (fastest, largest), "
+                  "1 is fast and about halves a wall image")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 9));
   cmd->add_flag("!--no-crc", options->check_crc, "Do not check the recording's CRC32s");
   cmd->callback([=, &context] {
     context.run = [=, &context] {

@@ -28,9 +28,10 @@ void WritePng(png_structp png, png_infop info, const cv::Mat& pixels, int level)
                static_cast<png_uint_32>(pixels.rows), depth,
                channels == 1 ? PNG_COLOR_TYPE_GRAY : PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE,
                PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
-  png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_SUB);
+  // Level 0 stores the rows (deflate's stored blocks): a filter would only cost time.
+  png_set_filter(png, PNG_FILTER_TYPE_BASE, level == 0 ? PNG_FILTER_NONE : PNG_FILTER_SUB);
   png_set_compression_level(png, level);
-  png_set_compression_strategy(png, Z_RLE);
+  png_set_compression_strategy(png, level == 0 ? Z_DEFAULT_STRATEGY : Z_RLE);
   png_write_info(png, info);
   if (channels == 3) png_set_bgr(png);  // OpenCV's order
   if (depth == 16 && std::endian::native == std::endian::little) png_set_swap(png);
@@ -52,7 +53,10 @@ std::vector<std::uint8_t> EncodePng(const cv::Mat& pixels, int level) {
     throw IoError("PNG encoder: out of memory");
   }
   std::vector<std::uint8_t> out;
-  out.reserve(pixels.total() * pixels.elemSize() / 2);
+  // Stored (level 0) is the raw rows plus a filter byte each and block headers.
+  const std::size_t raw = pixels.total() * pixels.elemSize();
+  out.reserve(level == 0 ? raw + raw / 16000 * 5 + static_cast<std::size_t>(pixels.rows) + 4096
+                         : raw / 2);
   png_set_write_fn(png, &out, Append, Flush);
   if (setjmp(png_jmpbuf(png))) {  // libpng reports errors by longjmp
     png_destroy_write_struct(&png, &info);

@@ -3,6 +3,7 @@
 // was just written). Run by hand:
 //   build/tests/bench/flue_bench_import [--pairs 64] [--encoding bayer_rggb8|mono8|rgb8]
 //                                       [--compression none|zstd|lz4] [--threads 0 (one per core)]
+//                                       [--png-level 1]
 //                                       [--dir DIR]
 
 #include <chrono>
@@ -47,7 +48,7 @@ cv::Mat Picture(int width, int height, int channels, int seed) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  int pairs = 64, threads = 0;
+  int pairs = 64, threads = 0, level = 1;
   std::string encoding = "bayer_rggb8", compression = "none", dir = "";
   bool keep = false;
   for (int i = 1; i < argc; i += 2) {
@@ -66,6 +67,8 @@ int main(int argc, char** argv) {
       compression = value;
     else if (flag == "--threads")
       threads = std::stoi(value);
+    else if (flag == "--png-level")
+      level = std::stoi(value);
     else if (flag == "--dir")
       dir = value;
     else
@@ -112,6 +115,7 @@ int main(int argc, char** argv) {
   fs::remove(root / "copy.mcap");
   flue::pipeline::ImportJobOptions job;
   job.encoder_threads = threads;
+  job.png_compression = level;
   start = std::chrono::steady_clock::now();
   flue::pipeline::ListRecording(mcap, job);  // the reading pass alone: records, chunks, CRCs
   const double list_s = Seconds(start);
@@ -126,8 +130,9 @@ int main(int argc, char** argv) {
               list_s, mb / list_s);
   std::printf(
       "flue import %.2f s  %.0f MB/s  (%.2fx cp's time; %zu + %zu frames, %zu IMU rows, "
-      "%d encoder threads (0: one per core), peak RSS %.0f MB; %.2f s before sync)\n",
-      import_s, mb / import_s, import_s / cp_s, s.frames0, s.frames1, s.imu_rows, threads,
+      "%d encoder threads (0: one per core), PNG level %d, peak RSS %.0f MB; %.2f s before "
+      "sync)\n",
+      import_s, mb / import_s, import_s / cp_s, s.frames0, s.frames1, s.imu_rows, threads, level,
       usage.ru_maxrss / 1024.0, s.seconds);
   if (!keep) fs::remove_all(root);
   return 0;

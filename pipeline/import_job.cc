@@ -46,7 +46,8 @@ struct TopicState {
   std::int64_t last_stamp = std::numeric_limits<std::int64_t>::min();
   std::size_t problems = 0;
   std::string stage_dir;
-  std::string frame_id;  // of the first message decoded
+  std::string frame_id;     // of the first message decoded
+  std::string child_frame;  // Odometry, TransformStamped: the first message's child frame
   std::vector<io::FrameRecord> frames;
   std::vector<ImuRow> imu;
   std::vector<io::StampedPose> poses;
@@ -232,6 +233,7 @@ class Importer {
       }
     } else {
       const io::StampedPose pose = import::ToStampedPose(msg.pose);
+      if (s.child_frame.empty()) s.child_frame = msg.pose.child_frame_id;
       if (Accept(s, m, pose.t_ns)) s.poses.push_back(pose);
     }
   }
@@ -277,6 +279,7 @@ class Importer {
   void WriteCameras(ImportJobSummary& s);
   void WriteCalibration(ImportJobSummary& s);
   void WriteTfChain(ImportJobSummary& s);
+  void ToImuFrame(TopicState& t, const std::string& imu_frame, io::Problems& problems);
 
   std::string path_, out_;
   const ImportJobOptions& options_;
@@ -325,10 +328,13 @@ void Importer::Write(ImportJobSummary& s) {
     WriteImuCsv((fs::path(out_) / "mav0" / "imu0" / "data.csv").string(), imu->imu);
     s.imu_rows = imu->imu.size();
   }
+  const TopicState* imu = l.imu.empty() ? nullptr : ByTopic(l.imu);
+  const std::string imu_frame = imu ? imu->frame_id : "";
   for (auto& [id, t] : topics_) {
     if (t.poses.empty()) continue;
     const std::string file = "trajectories/" + TopicFileName(t.channel->topic) + ".csv";
     fs::create_directories(fs::path(out_) / "trajectories");
+    ToImuFrame(t, imu_frame, l.problems);
     const io::Trajectory trajectory(t.poses);
     io::WriteEurocPoses((fs::path(out_) / file).string(), trajectory);
     s.trajectory_files.push_back(file);
@@ -350,6 +356,25 @@ void Importer::Write(ImportJobSummary& s) {
   // Problems found while writing (each topic's overflow count, the calibration).
   l.problems.Append(problems_);
   problems_ = {};
+}
+
+// flue's poses are world_from_body with the IMU as the body (the camchain's
+// T_cam_imu). A pose topic of another child frame (Odometry's base_link, say)
+// is moved onto the IMU by /tf_static: world_from_imu = world_from_child *
+// child_from_imu.
+void Importer::ToImuFrame(TopicState& t, const std::string& imu_frame, io::Problems& problems) {
+  if (t.child_frame.empty() || imu_frame.empty() || t.child_frame == imu_frame) return;
+  const std::optional<Eigen::Isometry3d> child_from_imu = tf_.StaticLookup(t.child_frame, imu_frame);
+  if (!child_from_imu) {
+    problems.Warning(path_ + ": " + t.channel->topic,
+                     "poses of frame '" + t.child_frame + "', the IMU's is '" + imu_frame +
+                         "', and /tf_static does not connect them: taken as the IMU's poses");
+    return;
+  }
+  for (io::StampedPose& p : t.poses) p.world_from_body = p.world_from_body * *child_from_imu;
+  problems.Warning(path_ + ": " + t.channel->topic,
+                   "poses of frame '" + t.child_frame + "' moved onto the IMU's frame '" +
+                       imu_frame + "' by /tf_static");
 }
 
 void Importer::WriteTfChain(ImportJobSummary& s) {

@@ -236,6 +236,7 @@ TEST(Ros1Import, TfChainBecomesThePoses) {
   io::testing::TempDir dir;
   Ros1FlightOptions o;
   o.tf_dynamic = true;
+  o.odom_child = "base_link";
   const Ros1Flight rec = import::testing::WriteFlightBag(dir / "rec.bag", o);
   ImportJobOptions options;
   options.tf_world = "odom";
@@ -251,6 +252,10 @@ TEST(Ros1Import, TfChainBecomesThePoses) {
   const Eigen::Vector3d expected(std::cos(yaw) + 0.05 * std::cos(yaw),
                                  std::sin(yaw) + 0.05 * std::sin(yaw), 0.3 * yaw);
   EXPECT_LT((poses.poses()[5].world_from_body.translation() - expected).norm(), 1e-9);
+  // /odom's poses are of base_link: moved onto the IMU by /tf_static, the same place.
+  const io::Trajectory odom = io::ReadPoseFile(dir / "flight/trajectories/odom.csv");
+  EXPECT_LT((odom.poses()[5].world_from_body.translation() - expected).norm(), 1e-9);
+  EXPECT_TRUE(AnyProblem(s, "/odom", "moved onto the IMU's frame 'imu'")) << AllProblems(s);
   options.tf_body = "nowhere";
   const ImportJobSummary bad = RunImportJob(dir / "rec.bag", dir / "flight2", options);
   EXPECT_TRUE(AnyProblem(bad, "--tf-world odom --tf-body nowhere", "no transform names frame"))

@@ -97,7 +97,7 @@ Ros1Flight WriteFlightBag(const std::string& path, const Ros1FlightOptions& o) {
       nav_msgs::Odometry odom;
       odom.header = pose.header;
       odom.header.stamp = Time(t + 1000);
-      odom.child_frame_id = "imu";
+      odom.child_frame_id = o.odom_child;
       odom.pose.pose = pose.pose;
       bag.write("/odom", Time(t + 1000), odom);
       if (o.tf_dynamic) {

@@ -25,6 +25,7 @@ struct Ros1FlightOptions {
   std::vector<double> distortion = {0.01, -0.002, 0.0005, -0.0003, 0};
   bool tf_static = true;
   bool tf_dynamic = false;  // /tf odom -> base_link at 50 Hz, base_link -> imu static
+  std::string odom_child = "imu";  // /odom's child_frame_id
   int bad_step_at = -1;     // cam0's message with a step that disagrees with its width
   int backwards_at = -1;    // cam1's message stamped 2^24 s earlier
 };

@@ -26,7 +26,7 @@ constexpr std::uint32_t kMaxDataBytes = 1u << 30;
 
 // The record ops of format 2.0.
 constexpr std::uint8_t kOpMessage = 0x02, kOpBagHeader = 0x03, kOpChunk = 0x05,
-                       kOpConnection = 0x07;
+                       kOpChunkInfo = 0x06, kOpConnection = 0x07;
 
 std::uint32_t U32(const std::uint8_t* p) {
   return std::uint32_t{p[0]} | std::uint32_t{p[1]} << 8 | std::uint32_t{p[2]} << 16 |
@@ -111,6 +111,7 @@ class Channels {
 // The bag header record at byte 13: index_pos, conn_count, chunk_count.
 struct BagHeader {
   bool ok = false;
+  std::string encryptor;  // rosbag's encryption plugin, when the bag is encrypted
   std::uint64_t index_pos = 0;
   std::uint32_t connections = 0, chunks = 0;
   std::uint64_t end = 0;  // the byte after the record
@@ -190,8 +191,9 @@ class SequentialReader {
                                          " bytes: corrupt from here");
       return false;
     }
+    if (code == kOpChunkInfo) return ChunkInfo(at, fields, data_len);
     if (code != kOpChunk && code != kOpConnection && code != kOpMessage) {
-      // Bag header, index data, chunk info: not needed for a front-to-back read.
+      // Bag header, index data: not needed for a front-to-back read.
       if (report_.file_bytes - pos_ < data_len) return Cut(at, "a record"), false;
       std::fseek(file_.get(), static_cast<long>(data_len), SEEK_CUR);
       pos_ += data_len;
@@ -204,6 +206,25 @@ class SequentialReader {
     Inner(at, std::nullopt, 0, code, fields, data_.data(), data_.size());
     ReportProgress(options_.progress, {"reading", static_cast<std::size_t>(pos_ >> 10),
                                        static_cast<std::size_t>(report_.file_bytes >> 10)});
+    return true;
+  }
+
+  // The index's chunk info (op 0x06): per connection, how many messages the
+  // chunk holds. Summed, they say how many messages the whole bag should give.
+  bool ChunkInfo(std::uint64_t at, const Fields& fields, std::uint32_t data_len) {
+    data_.resize(data_len);
+    if (Read(data_.data(), data_len) < data_len) return Cut(at, "the index"), false;
+    std::uint32_t connections = 0;
+    if (!FieldU32(fields, "count", connections) ||
+        std::uint64_t{connections} * 8 > data_.size()) {
+      report_.problems.Warning(At(at), "chunk info record without a usable count; the index "
+                                       "is not used");
+      return true;
+    }
+    report_.indexed = true;
+    std::uint64_t sum = report_.indexed_messages.value_or(0);
+    for (std::uint32_t i = 0; i < connections; ++i) sum += U32(data_.data() + 8 * i + 4);
+    report_.indexed_messages = sum;
     return true;
   }
 
@@ -354,6 +375,7 @@ BagHeader ReadBagHeader(std::FILE* f, std::uint64_t file_bytes) {
   const auto op = fields.find("op");
   if (op == fields.end() || op->second != std::string(1, static_cast<char>(kOpBagHeader)))
     return h;
+  if (const auto e = fields.find("encryptor"); e != fields.end()) h.encryptor = e->second;
   h.ok = FieldU64(fields, "index_pos", h.index_pos) &&
          FieldU32(fields, "conn_count", h.connections) &&
          FieldU32(fields, "chunk_count", h.chunks);
@@ -423,39 +445,33 @@ RecordingReport ReadRos1Bag(const std::string& path, const RecordingReadOptions&
     report.file_bytes = static_cast<std::uint64_t>(std::ftell(f.get()));
     header = ReadBagHeader(f.get(), report.file_bytes);
   }
-  if (!header.ok)
+  if (!header.ok) {
     report.problems.Error(path + ": byte 13",
-                          "the bag header record is unreadable; the bag is read sequentially");
-  else if (header.index_pos == 0 || header.index_pos >= report.file_bytes)
+                          "the bag header record is unreadable; the bag is read record by record");
+  } else if (!header.encryptor.empty()) {
+    // Encrypted chunks: only rosbag's plugin (and the user's key) decrypts them.
+    report.chunks = header.chunks;
+    try {
+      ReadIndexed(path, options, on_message, report);
+    } catch (const rosbag::BagException& e) {
+      throw InputError(path + ": the bag is encrypted (" + header.encryptor +
+                       ") and rosbag cannot read it: " + e.what());
+    }
+    return report;
+  } else if (header.index_pos == 0 || header.index_pos >= report.file_bytes) {
     report.problems.Warning(
         path, header.index_pos == 0
                   ? "the bag has no index (index_pos 0: the recorder did not close it); read "
-                    "sequentially"
+                    "record by record"
                   : "the bag's index at byte " + std::to_string(header.index_pos) +
                         " lies past its end (" + std::to_string(report.file_bytes) +
-                        " bytes: cut off); read sequentially");
-  else {
-    // Indexed: rosbag's own reader. It fails before the first message when the
-    // index is unusable; then the sequential reader takes over from scratch.
-    try {
-      report.chunks = header.chunks;
-      ReadIndexed(path, options, on_message, report);
-      return report;
-    } catch (const rosbag::BagException& e) {
-      if (report.messages > 0) {
-        report.problems.Error(path, std::string("rosbag stopped after ") +
-                                        std::to_string(report.messages) +
-                                        " messages: " + e.what());
-        return report;
-      }
-      report.problems.Warning(path, std::string("rosbag cannot read the index (") + e.what() +
-                                        "); read sequentially");
-      report.channels.clear();
-      report.indexed = false;
-      report.indexed_messages.reset();
-    }
+                        " bytes: cut off); read record by record");
   }
   SequentialReader(path, options, on_message, report).Run();
+  if (report.indexed_messages && *report.indexed_messages != report.messages)
+    report.problems.Warning(path, "the index counts " + std::to_string(*report.indexed_messages) +
+                                      " messages, " + std::to_string(report.messages) +
+                                      " were read");
   return report;
 }
 

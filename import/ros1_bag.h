@@ -1,14 +1,18 @@
 #pragma once
 
-// ROS 1 bags, format 2.0 (wiki.ros.org/Bags/Format/2.0), in recording.h's terms.
-// An indexed bag is read with Debian's rosbag_storage (rosbag::Bag, rosbag::View,
-// in time order; uncompressed, bz2 and lz4 chunks). A bag without its index (the
-// recorder lost power before it wrote it: index_pos 0 or past the end) or one
-// that rosbag refuses is read sequentially here, record after record, the
-// chunks decompressed by rosbag_storage: every complete message before a cut is
-// kept and the cut is reported with its byte offset. Payloads stay serialised
-// (message encoding "ros1"); ros1_messages.h decodes them. One channel per
-// (topic, type), however many connections published it.
+// ROS 1 bags, format 2.0 (wiki.ros.org/Bags/Format/2.0), in recording.h's terms,
+// read once, front to back, record by record: connection and message records,
+// chunks decompressed by Debian's rosbag_storage (none, bz2, lz4), the index's
+// chunk info records counted to check that every message arrived. Payloads
+// stay serialised (message encoding "ros1"); the generated message headers
+// decode them (ros1_messages.h). This reader is flue's, not rosbag::View:
+// View trusts the index and crashed (SIGSEGV in Bag::readHeaderFromBuffer) on
+// 2 of 180 bags with a few bytes flipped, and it cannot read a bag whose index
+// is missing; the record reader needs no index, so a bag cut off by a power
+// loss gives every complete message before the cut, with its byte offset.
+// Encrypted bags (an encryptor in the bag header) go through rosbag::Bag and
+// rosbag::View, which hold the decryption plugin. One channel per (topic, type),
+// however many connections published it.
 
 #include <string>
 

@@ -105,7 +105,8 @@ TEST_P(Ros1Layout, ImportsExactPixelsImuPosesAndACamchainFromCameraInfo) {
   const Ros1Flight rec = import::testing::WriteFlightBag(dir / "rec.bag", o);
   const ImportJobSummary s = RunImportJob(dir / "rec.bag", dir / "flight", {});
   EXPECT_EQ(s.recording.format, "ROS 1 bag 2.0");
-  EXPECT_TRUE(s.recording.has_summary);  // the index
+  EXPECT_TRUE(s.recording.has_summary);  // the index's chunk infos
+  EXPECT_FALSE(AnyProblem(s, "the index counts"));
   EXPECT_EQ(s.recording.problems.CountErrors(), 0u) << AllProblems(s);
   const std::string cam0 = o.compressed_images ? "/cam0/image_raw/compressed" : "/cam0/image_raw";
   EXPECT_EQ(s.recording.cam0, cam0);
@@ -150,8 +151,7 @@ TEST(Ros1Import, BagWithoutItsIndexIsReadSequentiallyToTheSameFlight) {
     const Ros1Flight rec = import::testing::WriteFlightBag(dir / "rec.bag", o);
     DropIndex(dir / "rec.bag");
     const ImportJobSummary s = RunImportJob(dir / "rec.bag", dir / "flight", {});
-    EXPECT_FALSE(s.recording.has_summary);
-    EXPECT_TRUE(AnyProblem(s, "no index", "read sequentially")) << AllProblems(s);
+    EXPECT_TRUE(AnyProblem(s, "no index", "read record by record")) << AllProblems(s);
     EXPECT_EQ(s.recording.problems.CountErrors(), 0u) << AllProblems(s);
     EXPECT_EQ(s.stereo_pairs, 12u);
     EXPECT_EQ(s.imu_rows, rec.imu);

@@ -55,13 +55,43 @@ class Reader {
   }
 
  private:
-  std::size_t Read(std::uint8_t* out, std::size_t n) {
+  std::size_t Read(std::uint8_t* out, std::size_t n, bool crc = true) {
     const std::size_t got = std::fread(out, 1, n, file_.get());
     if (got < n && std::ferror(file_.get()))
       throw IoError(path_ + ": read failed: " + std::strerror(errno));
-    if (options_.check_crc) data_crc_ = Crc32(data_crc_, out, got);
+    if (crc && options_.check_crc) data_crc_ = Crc32(data_crc_, out, got);
     pos_ += got;
     return got;
+  }
+
+  // The data section's CRC over a record just read. An uncompressed chunk's
+  // records are CRC'd once: their CRC is both the chunk's uncompressed_crc and,
+  // combined (zlib's crc32_combine), part of the data section's.
+  void RecordCrc(std::uint8_t op, bool whole) {
+    records_crc_.reset();
+    if (!options_.check_crc) return;
+    const std::uint8_t* p = record_.data();
+    const std::size_t n = record_.size();
+    // Chunk: start, end (u64), uncompressed_size (u64), uncompressed_crc (u32),
+    // compression (u32 length + bytes), records length (u64), records.
+    constexpr std::size_t kFixed = 8 + 8 + 8 + 4;
+    std::uint32_t name = 0;
+    if (op == mcap::kChunk && whole && n >= kFixed + 4)
+      std::memcpy(&name, p + kFixed, 4);
+    const std::size_t prefix = kFixed + 4 + std::size_t{name} + 8;
+    std::uint64_t records = 0;
+    if (op == mcap::kChunk && whole && name == 0 && n >= prefix) {
+      std::memcpy(&records, p + prefix - 8, 8);
+      if (records <= n - prefix) {
+        data_crc_ = Crc32(data_crc_, p, prefix);
+        records_crc_ = Crc32(0, p + prefix, records);
+        data_crc_ = static_cast<std::uint32_t>(
+            crc32_combine(data_crc_, *records_crc_, static_cast<z_off_t>(records)));
+        data_crc_ = Crc32(data_crc_, p + prefix + records, n - prefix - records);
+        return;
+      }
+    }
+    data_crc_ = Crc32(data_crc_, p, n);
   }
 
   std::string At(std::uint64_t offset) const { return path_ + ": byte " + std::to_string(offset); }
@@ -111,10 +141,11 @@ class Reader {
       return false;
     }
     record_.resize(whole ? length : left);
-    if (Read(record_.data(), record_.size()) < record_.size()) {
+    if (Read(record_.data(), record_.size(), false) < record_.size()) {
       Cut(at, "a record");
       return false;
     }
+    RecordCrc(op, whole);
     report_.bytes_read = pos_;
     try {
       return Dispatch(op, at, whole, crc_before);
@@ -204,7 +235,10 @@ class Reader {
     std::span<const std::uint8_t> records =
         c.Take(std::min<std::uint64_t>(records_size, c.left()), "records");
     if (whole && records.size() < records_size) throw Malformed("records run past the chunk");
-    const Decompressed d = Decompress(compression, records, size, chunk_data_);
+    // Uncompressed records are used where they lie in the record, not copied.
+    const bool in_place = compression.empty() && whole && records.size() == size;
+    const Decompressed d =
+        in_place ? Decompressed{records.size(), ""} : Decompress(compression, records, size, chunk_data_);
     const std::string place =
         At(at) + " (chunk, " + (compression.empty() ? "uncompressed" : compression) + ")";
     if (whole && !d.error.empty()) {
@@ -212,8 +246,10 @@ class Reader {
       report_.problems.Error(place, d.error + "; its messages are skipped");
       return;
     }
+    const std::uint8_t* data = in_place ? records.data() : chunk_data_.data();
     if (whole && options_.check_crc && crc != 0) {
-      const std::uint32_t actual = Crc32(0, chunk_data_.data(), chunk_data_.size());
+      const std::uint32_t actual =
+          in_place && records_crc_ ? *records_crc_ : Crc32(0, data, d.size);
       if (actual != crc) {
         ++report_.chunks_skipped;
         report_.problems.Error(place, "CRC32 of the uncompressed data is " +
@@ -226,7 +262,7 @@ class Reader {
     if (!whole)
       Cut(at, "a chunk (" + std::to_string(d.size) + " of its " + std::to_string(size) +
                   " bytes of records recovered, CRC not checked)");
-    ChunkRecords(std::span<const std::uint8_t>(chunk_data_.data(), d.size), at, whole);
+    ChunkRecords(std::span<const std::uint8_t>(data, d.size), at, whole);
   }
 
   void ChunkRecords(std::span<const std::uint8_t> data, std::uint64_t at, bool whole) {
@@ -271,6 +307,7 @@ class Reader {
   std::uint64_t pos_ = 0;
   std::uint32_t data_crc_ = 0;
   std::vector<std::uint8_t> record_, chunk_data_;
+  std::optional<std::uint32_t> records_crc_;  // RecordCrc's CRC of an uncompressed chunk's records
   mcap::SchemaNames schemas_;
   std::map<std::uint16_t, std::uint64_t> counts_;
   McapReadReport report_;

@@ -55,11 +55,15 @@ target_link_libraries(flue_bench_fast PRIVATE flue_warnings flue_pipeline flue_r
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
 pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
+add_library(flue_bench_ros1_writer OBJECT ros1_bench_writer.cc)  # C++17, as ROS 1's headers
+set_target_properties(flue_bench_ros1_writer PROPERTIES CXX_STANDARD 17)
+target_include_directories(flue_bench_ros1_writer PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(flue_bench_ros1_writer PRIVATE flue_ros1_sdk opencv_core)
 add_executable(flue_bench_import import_bench.cc ../import/mcap_test_writer.cc
-  ../import/cdr_test_writer.cc)
+  ../import/cdr_test_writer.cc $<TARGET_OBJECTS:flue_bench_ros1_writer>)
 target_include_directories(flue_bench_import PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(flue_bench_import PRIVATE flue_warnings flue_pipeline PkgConfig::ZSTD
-  PkgConfig::LZ4 opencv_core opencv_imgproc)
+  PkgConfig::LZ4 opencv_core opencv_imgproc flue_ros1_sdk)
 add_executable(flue_bench_preintegration preintegration_bench.cc)
 target_include_directories(flue_bench_preintegration PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(flue_bench_preintegration PRIVATE flue_warnings flue_reconstruction)

@@ -1,7 +1,9 @@
-// flue import on a generated ROS 2 MCAP of 1920x1200 stereo images, beside `cp`
-// of the same file in the same run (both from the page cache, as the recording
-// was just written). Run by hand:
+// flue import on a generated recording of 1920x1200 stereo images (ROS 2 MCAP,
+// or a ROS 1 bag written by rosbag_storage), beside `cp` of the same file in the
+// same run (both from the page cache, as the recording was just written; both
+// end with sync). Peak RSS is the process's (the writer holds one chunk). Run by hand:
 //   build/tests/bench/flue_bench_import [--pairs 64] [--encoding bayer_rggb8|mono8|rgb8]
+//                                       [--format mcap|ros1] [--gb 2 (sets --pairs)]
 //                                       [--compression none|zstd|lz4] [--threads 0 (one per core)]
 //                                       [--png-level 1]
 //                                       [--dir DIR]
@@ -17,6 +19,7 @@
 #include <sys/resource.h>
 
 #include "pipeline/import_job.h"
+#include "tests/bench/ros1_bench_writer.h"
 #include "tests/import/mcap_test_writer.h"
 
 namespace {
@@ -49,7 +52,8 @@ cv::Mat Picture(int width, int height, int channels, int seed) {
 
 int main(int argc, char** argv) {
   int pairs = 64, threads = 0, level = 1;
-  std::string encoding = "bayer_rggb8", compression = "none", dir = "";
+  std::string encoding = "bayer_rggb8", compression = "none", dir = "", format = "mcap";
+  double gb = 0;
   bool keep = false;
   for (int i = 1; i < argc; i += 2) {
     const std::string flag = argv[i];
@@ -71,6 +75,10 @@ int main(int argc, char** argv) {
       level = std::stoi(value);
     else if (flag == "--dir")
       dir = value;
+    else if (flag == "--format")
+      format = value;
+    else if (flag == "--gb")
+      gb = std::stod(value);
     else
       return std::fprintf(stderr, "unknown flag %s\n", flag.c_str()), 2;
   }
@@ -78,15 +86,20 @@ int main(int argc, char** argv) {
       dir.empty() ? fs::temp_directory_path() / "flue_bench_import" : fs::path(dir);
   fs::remove_all(root);
   fs::create_directories(root);
-  const std::string mcap = (root / "rec.mcap").string();
+  const std::string mcap = (root / (format == "ros1" ? "rec.bag" : "rec.mcap")).string();
   flue::import::testing::McapWriterOptions options;
   options.compression = compression == "zstd"  ? Compression::kZstd
                         : compression == "lz4" ? Compression::kLz4
                                                : Compression::kNone;
   options.chunk_bytes = 4 << 20;
   const int channels = encoding == "rgb8" ? 3 : 1;
+  if (gb > 0) pairs = static_cast<int>(gb * 1e9 / (2.0 * 1920 * 1200 * channels));
   auto start = std::chrono::steady_clock::now();
-  {
+  if (format == "ros1") {
+    const cv::Mat pictures[2] = {Picture(1920, 1200, channels, 1),
+                                 Picture(1920, 1200, channels, 2)};
+    flue::bench::WriteBenchBag(mcap, pairs, pictures, encoding, compression);
+  } else {
     flue::import::testing::McapTestWriter w(mcap, options);
     const std::uint16_t cam[2] = {w.AddChannel("/cam0/image_raw", "sensor_msgs/msg/Image"),
                                   w.AddChannel("/cam1/image_raw", "sensor_msgs/msg/Image")};
@@ -106,13 +119,14 @@ int main(int argc, char** argv) {
     w.Finish();
   }
   const double mb = fs::file_size(mcap) / 1e6;
-  std::printf("recording   %.0f MB (%d pairs of 1920x1200 %s, %s chunks) written in %.1f s\n", mb,
-              pairs, encoding.c_str(), compression.c_str(), Seconds(start));
+  std::printf("recording   %.0f MB (%s, %d pairs of 1920x1200 %s, %s chunks) written in %.1f s\n",
+              mb, format.c_str(), pairs, encoding.c_str(), compression.c_str(), Seconds(start));
   start = std::chrono::steady_clock::now();
-  const std::string cp = "cp '" + mcap + "' '" + (root / "copy.mcap").string() + "' && sync";
+  std::system("sync");
+  const std::string cp = "cp '" + mcap + "' '" + (root / "copy").string() + "' && sync";
   if (std::system(cp.c_str()) != 0) return 1;
   const double cp_s = Seconds(start);
-  fs::remove(root / "copy.mcap");
+  fs::remove(root / "copy");
   flue::pipeline::ImportJobOptions job;
   job.encoder_threads = threads;
   job.png_compression = level;
@@ -134,6 +148,9 @@ int main(int argc, char** argv) {
       "sync)\n",
       import_s, mb / import_s, import_s / cp_s, s.frames0, s.frames1, s.imu_rows, threads, level,
       usage.ru_maxrss / 1024.0, s.seconds);
+  const double rss_mb = usage.ru_maxrss / 1024.0;
+  std::printf("goal        >= 150 MB/s with <= 500 MB RSS: %s (%.0f MB/s, %.0f MB)\n",
+              mb / import_s >= 150 && rss_mb <= 500 ? "met" : "NOT met", mb / import_s, rss_mb);
   if (!keep) fs::remove_all(root);
   return 0;
 }

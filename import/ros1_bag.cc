@@ -150,7 +150,7 @@ class SequentialReader {
 
   std::string At(std::uint64_t offset) const { return path_ + ": byte " + std::to_string(offset); }
 
-  void Cut(std::uint64_t record_at, const char* what) {
+  void Cut(std::uint64_t record_at, const std::string& what) {
     report_.cut_at = report_.file_bytes;
     report_.problems.Error(At(record_at),
                            "the bag ends at byte " + std::to_string(report_.file_bytes) +
@@ -200,9 +200,21 @@ class SequentialReader {
       return true;
     }
     data_.resize(data_len);
-    if (Read(data_.data(), data_len) < data_len)
-      return Cut(at, code == kOpChunk ? "a chunk" : "a record"), false;
-    if (code == kOpChunk) return Chunk(at, fields), true;
+    if (const std::size_t got = Read(data_.data(), data_len); got < data_len) {
+      if (code != kOpChunk) return Cut(at, "a record"), false;
+      // An uncompressed chunk cut short still holds whole records before the cut.
+      data_.resize(got);
+      const std::size_t before = report_.messages;
+      const bool plain = fields.count("compression") && fields.at("compression") == "none";
+      if (plain) Chunk(at, fields, true);
+      Cut(at, plain ? "an uncompressed chunk (" + std::to_string(report_.messages - before) +
+                          " of its messages lie wholly before the cut and are kept)"
+                    : "a " + (fields.count("compression") ? fields.at("compression")
+                                                          : std::string("?")) +
+                          "-compressed chunk (its messages are lost)");
+      return false;
+    }
+    if (code == kOpChunk) return Chunk(at, fields, false), true;
     Inner(at, std::nullopt, 0, code, fields, data_.data(), data_.size());
     ReportProgress(options_.progress, {"reading", static_cast<std::size_t>(pos_ >> 10),
                                        static_cast<std::size_t>(report_.file_bytes >> 10)});
@@ -228,7 +240,9 @@ class SequentialReader {
     return true;
   }
 
-  void Chunk(std::uint64_t at, const Fields& fields) {
+  // `partial`: the file ends inside this (uncompressed) chunk; the records
+  // wholly inside what was read are delivered, the last, cut one is not.
+  void Chunk(std::uint64_t at, const Fields& fields, bool partial) {
     ++report_.chunks;
     const auto compression = fields.find("compression");
     std::uint32_t size = 0;
@@ -278,6 +292,7 @@ class SequentialReader {
       if (chunk_len - offset < 4) break;
       const std::uint32_t header_len = U32(chunk + offset);
       offset += 4;
+      if (partial && header_len > chunk_len - offset) break;
       if (header_len > chunk_len - offset || !ParseFields(chunk + offset, header_len, inner)) {
         report_.problems.Error(At(at), "chunk's record at byte " + std::to_string(record) +
                                            " of its data is corrupt; the rest of the chunk "
@@ -288,6 +303,7 @@ class SequentialReader {
       if (chunk_len - offset < 4) break;
       data_len = U32(chunk + offset);
       offset += 4;
+      if (partial && data_len > chunk_len - offset) break;
       if (data_len > chunk_len - offset) {
         report_.problems.Error(At(at), "chunk's record at byte " + std::to_string(record) +
                                            " of its data runs past the chunk; skipped");

@@ -183,6 +183,22 @@ TEST(Ros1Import, BagCutOffMidChunkKeepsEveryCompleteMessageAndSaysWhere) {
   EXPECT_EQ(io::LoadDataset(d).cameras[0].frames.size(), s.frames0);
 }
 
+TEST(Ros1Import, CutInsideAnUncompressedChunkKeepsItsWholeRecords) {
+  io::testing::TempDir dir;
+  Ros1FlightOptions o;
+  o.chunk_bytes = 1 << 30;  // one chunk: everything before the cut lies in it
+  const Ros1Flight rec = import::testing::WriteFlightBag(dir / "rec.bag", o);
+  const std::uintmax_t full = fs::file_size(dir / "rec.bag");
+  DropIndex(dir / "rec.bag");
+  fs::resize_file(dir / "rec.bag", full / 2);
+  const ImportJobSummary s = RunImportJob(dir / "rec.bag", dir / "flight", {});
+  EXPECT_TRUE(AnyProblem(s, "uncompressed chunk", "wholly before the cut")) << AllProblems(s);
+  // Half the file is about half of the frames (the images are most of the bytes).
+  EXPECT_GE(s.frames0, 5u);
+  EXPECT_LE(s.frames0, 7u);
+  EXPECT_GT(s.imu_rows, rec.imu / 3);
+}
+
 TEST(Ros1Import, BadImageAndBackwardsStampAreNamedByTopicAndIndexAndSkipped) {
   io::testing::TempDir dir;
   Ros1FlightOptions o;

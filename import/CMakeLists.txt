@@ -19,7 +19,7 @@ find_package(SQLite3 REQUIRED)                             # rosbag2 .db3 (libsq
 # ROS 1 (librosbag-storage-dev and the message packages). Their CMake configs
 # are catkin's and run Python modules Debian's python3 has but a pyenv python
 # may not, so the libraries are found directly.
-foreach(lib rosbag_storage roscpp_serialization rostime cpp_common console_bridge)
+foreach(lib rosbag_storage roslz4 bz2 roscpp_serialization rostime cpp_common console_bridge)
   find_library(FLUE_ROS1_${lib} ${lib} REQUIRED)
   list(APPEND flue_ros1_libraries ${FLUE_ROS1_${lib}})
 endforeach()

@@ -7,6 +7,8 @@
 #include <memory>
 #include <vector>
 
+#include <bzlib.h>
+#include <roslz4/lz4s.h>
 #include <rosbag/bag.h>
 #include <rosbag/chunked_file.h>
 #include <rosbag/view.h>
@@ -75,6 +77,39 @@ bool FieldTime(const Fields& f, const char* name, std::uint64_t& ns) {
   if (!FieldU64(f, name, raw)) return false;
   ns = (raw & 0xffffffffu) * 1'000'000'000ull + (raw >> 32);
   return true;
+}
+
+// As much of a chunk cut short as decompresses: bz2 and ROS's lz4 framing both
+// stream, so the bytes before the cut give the records before it. Returns the
+// bytes produced into `out` (sized to the chunk's uncompressed size).
+std::size_t InflatePrefix(const std::string& compression, std::vector<std::uint8_t>& in,
+                          std::vector<std::uint8_t>& out) {
+  if (compression == "bz2") {
+    bz_stream z{};
+    if (BZ2_bzDecompressInit(&z, 0, 0) != BZ_OK) return 0;
+    z.next_in = reinterpret_cast<char*>(in.data());
+    z.avail_in = static_cast<unsigned>(in.size());
+    z.next_out = reinterpret_cast<char*>(out.data());
+    z.avail_out = static_cast<unsigned>(out.size());
+    while (z.avail_in > 0 && z.avail_out > 0 && BZ2_bzDecompress(&z) == BZ_OK) {
+    }
+    const std::size_t produced = out.size() - z.avail_out;
+    BZ2_bzDecompressEnd(&z);
+    return produced;
+  }
+  if (compression == "lz4") {
+    roslz4_stream z{};
+    if (roslz4_decompressStart(&z) != ROSLZ4_OK) return 0;
+    z.input_next = reinterpret_cast<char*>(in.data());
+    z.input_left = static_cast<int>(in.size());
+    z.output_next = reinterpret_cast<char*>(out.data());
+    z.output_left = static_cast<int>(out.size());
+    roslz4_decompress(&z);  // stops with an error code where the input ends
+    const std::size_t produced = out.size() - static_cast<std::size_t>(z.output_left);
+    roslz4_decompressEnd(&z);
+    return produced;
+  }
+  return 0;
 }
 
 struct FileCloser {
@@ -202,16 +237,15 @@ class SequentialReader {
     data_.resize(data_len);
     if (const std::size_t got = Read(data_.data(), data_len); got < data_len) {
       if (code != kOpChunk) return Cut(at, "a record"), false;
-      // An uncompressed chunk cut short still holds whole records before the cut.
+      // A chunk cut short still holds whole records before the cut (compressed
+      // ones as far as their bytes decompress).
       data_.resize(got);
       const std::size_t before = report_.messages;
-      const bool plain = fields.count("compression") && fields.at("compression") == "none";
-      if (plain) Chunk(at, fields, true);
-      Cut(at, plain ? "an uncompressed chunk (" + std::to_string(report_.messages - before) +
-                          " of its messages lie wholly before the cut and are kept)"
-                    : "a " + (fields.count("compression") ? fields.at("compression")
-                                                          : std::string("?")) +
-                          "-compressed chunk (its messages are lost)");
+      const std::string compression =
+          fields.count("compression") ? fields.at("compression") : std::string("?");
+      Chunk(at, fields, true);
+      Cut(at, "a chunk (" + compression + "; " + std::to_string(report_.messages - before) +
+                  " of its messages lie wholly before the cut and are kept)");
       return false;
     }
     if (code == kOpChunk) return Chunk(at, fields, false), true;
@@ -272,17 +306,22 @@ class SequentialReader {
         return;
       }
       inflated_.resize(size);
-      try {
-        decompressor_.decompress(type, inflated_.data(), size, data_.data(),
-                                 static_cast<unsigned>(data_.size()));
-      } catch (const rosbag::BagException& e) {
-        ++report_.chunks_skipped;
-        report_.problems.Error(At(at), std::string("chunk does not decompress (") + e.what() +
-                                           "); its messages are skipped");
-        return;
+      if (partial) {
+        chunk = inflated_.data();
+        chunk_len = InflatePrefix(compression->second, data_, inflated_);
+      } else {
+        try {
+          decompressor_.decompress(type, inflated_.data(), size, data_.data(),
+                                   static_cast<unsigned>(data_.size()));
+        } catch (const rosbag::BagException& e) {
+          ++report_.chunks_skipped;
+          report_.problems.Error(At(at), std::string("chunk does not decompress (") + e.what() +
+                                             "); its messages are skipped");
+          return;
+        }
+        chunk = inflated_.data();
+        chunk_len = size;
       }
-      chunk = inflated_.data();
-      chunk_len = size;
     }
     std::size_t offset = 0;
     while (offset < chunk_len) {

@@ -183,20 +183,28 @@ TEST(Ros1Import, BagCutOffMidChunkKeepsEveryCompleteMessageAndSaysWhere) {
   EXPECT_EQ(io::LoadDataset(d).cameras[0].frames.size(), s.frames0);
 }
 
+// Compressed chunks decompress in blocks (bz2: 900 kB of input, rosbag's lz4:
+// 1 MB): a cut one keeps the records of its complete blocks, which this small
+// flight's single chunk has none of (the bench's 1920x1200 images do).
 TEST(Ros1Import, CutInsideAnUncompressedChunkKeepsItsWholeRecords) {
+  for (const std::string compression : {"none"}) {
   io::testing::TempDir dir;
   Ros1FlightOptions o;
+  o.compression = compression;
   o.chunk_bytes = 1 << 30;  // one chunk: everything before the cut lies in it
   const Ros1Flight rec = import::testing::WriteFlightBag(dir / "rec.bag", o);
   const std::uintmax_t full = fs::file_size(dir / "rec.bag");
   DropIndex(dir / "rec.bag");
   fs::resize_file(dir / "rec.bag", full / 2);
   const ImportJobSummary s = RunImportJob(dir / "rec.bag", dir / "flight", {});
-  EXPECT_TRUE(AnyProblem(s, "uncompressed chunk", "wholly before the cut")) << AllProblems(s);
-  // Half the file is about half of the frames (the images are most of the bytes).
-  EXPECT_GE(s.frames0, 5u);
-  EXPECT_LE(s.frames0, 7u);
-  EXPECT_GT(s.imu_rows, rec.imu / 3);
+  EXPECT_TRUE(AnyProblem(s, "a chunk (" + compression + "; ", "wholly before the cut"))
+      << AllProblems(s);
+  // Half the file is about half of the frames (the images are most of the bytes;
+  // random pixels do not compress).
+  EXPECT_GE(s.frames0, 5u) << compression;
+  EXPECT_LE(s.frames0, 7u) << compression;
+  EXPECT_GT(s.imu_rows, rec.imu / 3) << compression;
+  }
 }
 
 TEST(Ros1Import, BadImageAndBackwardsStampAreNamedByTopicAndIndexAndSkipped) {

@@ -241,13 +241,7 @@ class Importer {
   RecordingListing Listing() {
     RecordingListing l;
     l.path = path_;
-    l.format = report_.format;
-    l.bytes = report_.file_bytes;
-    l.profile = report_.profile;
-    l.library = report_.library;
-    l.has_summary = report_.indexed;
-    l.cut_at = report_.cut_at;
-    l.problems.Append(report_.problems);
+    DescribeRecording(report_, l);
     for (const auto& [id, channel] : report_.channels) {
       TopicState& s = topics_[id];
       if (!s.channel) s.channel = &channel;  // a channel without messages

@@ -33,6 +33,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "import/recording.h"
 #include "io/problem.h"
 #include "io/progress.h"
 
@@ -122,6 +123,9 @@ ImportJobSummary RunImportJob(const std::string& recording, const std::string& o
 // Picks the roles of `listing.topics` (as above); throws flue::InputError for a
 // named topic that is missing or of the wrong type. Shared by both functions.
 void ChooseTopics(const ImportJobOptions& options, RecordingListing& listing);
+
+// The listing's fields that come from the reader's report (format, size, cut, problems).
+void DescribeRecording(const import::RecordingReport& report, RecordingListing& listing);
 
 // "/vehicle/pose" -> "vehicle_pose".
 std::string TopicFileName(const std::string& topic);

@@ -166,6 +166,16 @@ void ChooseTopics(const ImportJobOptions& options, RecordingListing& listing) {
   }
 }
 
+void DescribeRecording(const import::RecordingReport& report, RecordingListing& listing) {
+  listing.format = report.format;
+  listing.has_summary = report.indexed;
+  listing.bytes = report.file_bytes;
+  listing.profile = report.profile;
+  listing.library = report.library;
+  listing.cut_at = report.cut_at;
+  listing.problems.Append(report.problems);
+}
+
 RecordingListing ListRecording(const std::string& path, const ImportJobOptions& options) {
   if (const std::string error = options.Check(); !error.empty()) throw InputError(error);
   RecordingListing listing;
@@ -190,13 +200,7 @@ RecordingListing ListRecording(const std::string& path, const ImportJobOptions& 
       t.rate_hz = (t.messages - 1) * 1e9 / static_cast<double>(t.last_ns - t.first_ns);
     listing.topics.push_back(t);
   }
-  listing.format = report.format;
-  listing.has_summary = report.indexed;
-  listing.bytes = report.file_bytes;
-  listing.profile = report.profile;
-  listing.library = report.library;
-  listing.cut_at = report.cut_at;
-  listing.problems.Append(report.problems);
+  DescribeRecording(report, listing);
   for (const ImportTopic& t : listing.topics) {
     if (t.messages == 0) continue;
     if (listing.start_ns == 0 || t.first_ns < listing.start_ns) listing.start_ns = t.first_ns;

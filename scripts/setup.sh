@@ -30,6 +30,9 @@ packages=(
   libzstd-dev liblz4-dev zlib1g-dev libpng-dev  # flue_import: MCAP chunks, CRC32, PNG frames
   libgtest-dev libgmock-dev libbenchmark-dev
   gdal-bin libvips-tools  # the tests open flue's wall images in the tools users have
+  # tests/import/writers: ROS 1 bags written by rosbag itself; PNG/JPEG for their images
+  python3-rosbag python3-sensor-msgs python3-geometry-msgs python3-nav-msgs python3-tf2-msgs
+  python3-numpy python3-yaml python3-pil
 )
 
 missing=()
@@ -64,6 +67,15 @@ vehicle="$repo/tests/app/vehicle"
 if [[ ! -d "$vehicle/node_modules/node-mavlink" ]]; then
   if ! (cd "$vehicle" && npm install --no-audit --no-fund --no-package-lock); then
     echo "setup.sh: npm could not install node-mavlink; the mission-upload tests will be skipped" >&2
+  fi
+fi
+
+# The independent ROS 2 writers of the import tests: @mcap/core and
+# @foxglove/rosmsg2-serialization (tests/import/writers/package.json).
+writers="$repo/tests/import/writers"
+if [[ ! -d "$writers/node_modules/@mcap/core" ]]; then
+  if ! (cd "$writers" && npm install --no-audit --no-fund --no-package-lock); then
+    echo "setup.sh: npm could not install @mcap/core; the MCAP and .db3 writer tests will be skipped" >&2
   fi
 fi
 

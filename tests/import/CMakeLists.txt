@@ -17,3 +17,5 @@ target_link_libraries(flue_import_tests PRIVATE flue_import flue_pipeline PkgCon
 target_link_libraries(flue_import_tests PRIVATE nlohmann_json::nlohmann_json)
 target_compile_definitions(flue_import_tests PRIVATE FLUE_BINARY="$<TARGET_FILE:flue>")
 add_dependencies(flue_import_tests flue)
+
+add_subdirectory(writers)

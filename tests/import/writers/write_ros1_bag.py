@@ -72,7 +72,7 @@ def events(flight, args):
         info = flight_frames.camera_info(flight.chain[cam])
         for seq, (ns, path) in enumerate(flight.frames(cam)):
             out.append((ns, 2 * order, f"/{cam}/camera_info",
-                        lambda ns=ns, cam=cam, seq=seq: camera_info_message(ns, cam, info, seq)))
+                        lambda ns=ns, cam=cam, info=info, seq=seq: camera_info_message(ns, cam, info, seq)))
             out.append((ns, 2 * order + 1, f"/{cam}/image_raw{suffix}",
                         lambda ns=ns, cam=cam, p=path, seq=seq: image_message(ns, cam, p, args, seq)))
     for seq, (ns, w, a) in enumerate(flight.imu()):

@@ -1,0 +1,104 @@
+// ROS 2 MCAP recordings written by @mcap/core and @foxglove/rosmsg2-serialization
+// (write_mcap.mjs), imported by the flue binary: `flue check` is clean, the
+// images are the source's pixels (bit-identical for lossless encodings), the
+// IMU rows and both trajectories are the source's within float formatting.
+
+#include <map>
+
+#include <gtest/gtest.h>
+
+#include "tests/import/writers/independent_import.h"
+
+namespace flue::import::testing {
+namespace {
+
+using io::testing::RunShell;
+using io::testing::TempDir;
+
+struct McapCase {
+  std::string options;  // write_mcap.mjs's
+  Pixels pixels;
+  bool summary = true;
+};
+
+// Writes, imports and compares.
+void ImportAndCompare(const McapCase& c) {
+  if (const std::string missing = NodeWritersMissing(); !missing.empty()) GTEST_SKIP() << missing;
+  TempDir temp;
+  const std::string flight = SimulateFlight(temp);
+  const std::string rec = temp / "rec.mcap";
+  const auto written = RunShell(WriteMcapCommand(flight, rec, c.options), temp);
+  ASSERT_EQ(written.exit_code, 0) << written.out << written.err;
+  const std::string out = temp / "imported";
+  const nlohmann::json s = Import(rec, out, flight, temp);
+  ASSERT_FALSE(s.is_null());
+  EXPECT_EQ(s["recording"]["has_summary"], c.summary);
+  ExpectFaithfulImport(flight, out, s, c.pixels, temp);
+}
+
+TEST(McapWriters, ZstdChunksWithSummaryRgb8) {
+  ImportAndCompare({"--compression zstd --image raw --encoding rgb8", Pixels::kExact});
+}
+
+TEST(McapWriters, Lz4ChunksWithoutSummaryBgr8) {
+  ImportAndCompare(
+      {"--compression lz4 --no-summary --image raw --encoding bgr8", Pixels::kExact, false});
+}
+
+TEST(McapWriters, UncompressedChunksMono8) {
+  ImportAndCompare({"--compression none --image raw --encoding mono8", Pixels::kLuma});
+}
+
+TEST(McapWriters, UnchunkedMono16) {
+  ImportAndCompare({"--no-chunks --image raw --encoding mono16", Pixels::kLuma16});
+}
+
+TEST(McapWriters, BayerRggb8KeepsEveryMeasuredSample) {
+  ImportAndCompare({"--compression zstd --image raw --encoding bayer_rggb8", Pixels::kBayerRggb});
+}
+
+TEST(McapWriters, PngCompressedImage) {
+  ImportAndCompare({"--compression lz4 --image png --encoding rgb8", Pixels::kExact});
+}
+
+TEST(McapWriters, JpegCompressedImage) {
+  ImportAndCompare({"--compression zstd --image jpeg --encoding rgb8", Pixels::kLossy});
+}
+
+// The topics flue does not read (camera_info and tf_static, until it does)
+// are listed with their types, and each image topic is listed once.
+TEST(McapWriters, ListsEveryTopicTheWriterWrote) {
+  if (const std::string missing = NodeWritersMissing(); !missing.empty()) GTEST_SKIP() << missing;
+  TempDir temp;
+  const std::string flight = SimulateFlight(temp);
+  const std::string rec = temp / "rec.mcap";
+  ASSERT_EQ(RunShell(WriteMcapCommand(flight, rec, "--no-summary"), temp).exit_code, 0);
+  const auto listed =
+      RunShell(std::string(FLUE_BINARY) + " -q import " + rec + " --list --json", temp);
+  ASSERT_EQ(listed.exit_code, 0) << listed.err;
+  const nlohmann::json l = nlohmann::json::parse(listed.out);
+  const std::map<std::string, std::pair<std::string, int>> expected = {
+      {"/cam0/camera_info", {"sensor_msgs/msg/CameraInfo", 20}},
+      {"/cam0/image_raw", {"sensor_msgs/msg/Image", 20}},
+      {"/cam1/camera_info", {"sensor_msgs/msg/CameraInfo", 20}},
+      {"/cam1/image_raw", {"sensor_msgs/msg/Image", 20}},
+      {"/filter/odom", {"nav_msgs/msg/Odometry", 291}},
+      {"/imu0", {"sensor_msgs/msg/Imu", 581}},
+      {"/laser/pose", {"geometry_msgs/msg/PoseStamped", 291}},
+      {"/tf_static", {"tf2_msgs/msg/TFMessage", 1}},
+  };
+  ASSERT_EQ(l["topics"].size(), expected.size()) << l.dump(2);
+  for (const nlohmann::json& t : l["topics"]) {
+    const auto it = expected.find(t["topic"]);
+    ASSERT_NE(it, expected.end()) << t.dump();
+    EXPECT_EQ(t["type"], it->second.first);
+    EXPECT_EQ(t["messages"], it->second.second) << t["topic"];
+  }
+  EXPECT_EQ(l["cam0"], "/cam0/image_raw");
+  EXPECT_EQ(l["cam1"], "/cam1/image_raw");
+  EXPECT_EQ(l["imu"], "/imu0");
+  EXPECT_NEAR(l["duration_s"].get<double>(), 2.9, 1e-9);
+}
+
+}  // namespace
+}  // namespace flue::import::testing

@@ -1,0 +1,127 @@
+// ROS 1 bags (format 2.0) written by Debian's python3-rosbag (write_ros1_bag.py),
+// imported by the flue binary: whole bags of each chunk compression, a bag
+// without its index (read sequentially) and bags cut off mid-chunk (every
+// complete message before the cut kept, the cut reported). Skipped while
+// `flue import X.bag --list` says it does not read ROS 1 bags.
+
+#include <filesystem>
+
+#include <gtest/gtest.h>
+
+#include "tests/import/writers/independent_import.h"
+
+namespace flue::import::testing {
+namespace {
+
+using io::testing::RunShell;
+using io::testing::TempDir;
+
+// Writes `rec` with `options` (the writer's JSON line for a damaged bag in
+// `report`); `unsupported` gets why flue cannot read it yet, if so.
+void WriteBag(const std::string& flight, const std::string& rec, const std::string& options,
+              const TempDir& temp, nlohmann::json* report, std::string* unsupported) {
+  const auto written = RunShell(WriteRos1BagCommand(flight, rec, options), temp);
+  ASSERT_EQ(written.exit_code, 0) << written.out << written.err;
+  if (report) *report = nlohmann::json::parse(written.out);
+  if (const auto reason = FormatNotSupported(rec, temp))
+    *unsupported = "flue import does not read ROS 1 bags yet: " + *reason;
+}
+
+void ImportAndCompare(const std::string& options, Pixels pixels) {
+  if (const std::string missing = RosbagWriterMissing(); !missing.empty()) GTEST_SKIP() << missing;
+  TempDir temp;
+  const std::string flight = SimulateFlight(temp);
+  const std::string rec = temp / "rec.bag";
+  std::string unsupported;
+  WriteBag(flight, rec, options, temp, nullptr, &unsupported);
+  if (::testing::Test::HasFailure()) return;
+  if (!unsupported.empty()) GTEST_SKIP() << unsupported;
+  const std::string out = temp / "imported";
+  ExpectFaithfulImport(flight, out, Import(rec, out, flight, temp), pixels, temp);
+}
+
+TEST(Ros1Writers, UncompressedChunksRgb8) {
+  ImportAndCompare("--compression none --image raw --encoding rgb8", Pixels::kExact);
+}
+
+TEST(Ros1Writers, Bz2ChunksPngCompressedImage) {
+  ImportAndCompare("--compression bz2 --image png --encoding rgb8", Pixels::kExact);
+}
+
+TEST(Ros1Writers, Lz4ChunksMono8) {
+  ImportAndCompare("--compression lz4 --image raw --encoding mono8", Pixels::kLuma);
+}
+
+TEST(Ros1Writers, BayerRggb8KeepsEveryMeasuredSample) {
+  ImportAndCompare("--compression lz4 --image raw --encoding bayer_rggb8", Pixels::kBayerRggb);
+}
+
+TEST(Ros1Writers, JpegCompressedImage) {
+  ImportAndCompare("--compression none --image jpeg --encoding bgr8", Pixels::kLossy);
+}
+
+TEST(Ros1Writers, BagWithoutIndexIsReadSequentially) {
+  if (const std::string missing = RosbagWriterMissing(); !missing.empty()) GTEST_SKIP() << missing;
+  TempDir temp;
+  const std::string flight = SimulateFlight(temp);
+  const std::string rec = temp / "rec.bag";
+  nlohmann::json report;
+  std::string unsupported;
+  WriteBag(flight, rec, "--compression lz4 --no-index", temp, &report, &unsupported);
+  if (HasFailure()) return;
+  if (!unsupported.empty()) GTEST_SKIP() << unsupported;
+  EXPECT_EQ(report["messages"]["/cam0/image_raw"], 20);
+  EXPECT_EQ(std::filesystem::file_size(rec), report["cut_at"].get<std::uintmax_t>());
+  const std::string out = temp / "imported";
+  const nlohmann::json s = Import(rec, out, flight, temp);
+  ASSERT_FALSE(s.is_null());
+  // Every message is there; the missing index may be reported, but only as a warning.
+  for (const nlohmann::json& p : s["recording"]["problems"]) EXPECT_EQ(p["severity"], "warning");
+  EXPECT_EQ(s["frames"], nlohmann::json({20, 20}));
+  EXPECT_EQ(s["imu_rows"], 581);
+  EXPECT_EQ(s["poses"], 291);
+  ExpectCheckClean(out, temp);
+  ExpectImagesFaithful(flight, out, Pixels::kExact);
+  ExpectCsvRowsEqual(flight + "/mav0/imu0/data.csv", out + "/mav0/imu0/data.csv");
+  ExpectCsvRowsEqual(OdomSource(flight), out + "/trajectories/filter_odom.csv");
+}
+
+// Cut at half the chunks' bytes: the writer reports the messages wholly before
+// the cut (in the cut chunk too when it is uncompressed: its records are plain)
+// and those of the chunks before it.
+void ExpectCutBagImported(const std::string& compression) {
+  if (const std::string missing = RosbagWriterMissing(); !missing.empty()) GTEST_SKIP() << missing;
+  TempDir temp;
+  const std::string flight = SimulateFlight(temp);
+  const std::string rec = temp / "rec.bag";
+  nlohmann::json cut;
+  std::string unsupported;
+  WriteBag(flight, rec, "--compression " + compression + " --truncate-at 0.5", temp, &cut,
+           &unsupported);
+  if (::testing::Test::HasFailure()) return;
+  if (!unsupported.empty()) GTEST_SKIP() << unsupported;
+  const std::string out = temp / "imported";
+  const nlohmann::json s = Import(rec, out, flight, temp);
+  ASSERT_FALSE(s.is_null());
+  EXPECT_EQ(s["recording"]["cut_at"], cut["cut_at"]) << "the report says where the bag ends";
+  const nlohmann::json& whole =
+      compression == "none" ? cut["messages_before_cut"] : cut["messages_before_chunk"];
+  const int frames0 = whole["/cam0/image_raw"], frames1 = whole["/cam1/image_raw"];
+  EXPECT_EQ(s["frames"], nlohmann::json({frames0, frames1})) << cut.dump();
+  EXPECT_EQ(s["imu_rows"], whole["/imu0"]) << cut.dump();
+  EXPECT_EQ(s["poses"], whole["/laser/pose"]) << cut.dump();
+  ExpectCheckClean(out, temp);
+  ExpectImagesFaithful(flight, out, Pixels::kExact, std::min(frames0, frames1));
+  ExpectCsvRowsEqual(flight + "/mav0/imu0/data.csv", out + "/mav0/imu0/data.csv",
+                     whole["/imu0"].get<int>());
+  ExpectCsvRowsEqual(flight + "/poses.csv", out + "/poses.csv", whole["/laser/pose"].get<int>());
+}
+
+TEST(Ros1Writers, CutInsideAnUncompressedChunkKeepsEveryCompleteMessage) {
+  ExpectCutBagImported("none");
+}
+
+TEST(Ros1Writers, CutInsideAnLz4ChunkKeepsTheChunksBeforeIt) { ExpectCutBagImported("lz4"); }
+
+}  // namespace
+}  // namespace flue::import::testing

@@ -40,5 +40,23 @@ TEST(Db3Writers, JazzySchemaBayerRggb8) {
   ImportAndCompare("--distro jazzy --image raw --encoding bayer_rggb8", Pixels::kBayerRggb);
 }
 
+// No --calib: the camchain comes from /camN/camera_info and /tf_static.
+TEST(Db3Writers, CalibrationFromCameraInfoAndTfStatic) {
+  if (const std::string missing = NodeWritersMissing(); !missing.empty()) GTEST_SKIP() << missing;
+  TempDir temp;
+  const std::string flight = SimulateFlight(temp);
+  const std::string bag = temp / "rosbag2_flight";
+  const auto written = RunShell(WriteDb3Command(flight, bag, "--distro jazzy"), temp);
+  ASSERT_EQ(written.exit_code, 0) << written.out << written.err;
+  if (const auto reason = FormatNotSupported(bag, temp))
+    GTEST_SKIP() << "flue import does not read rosbag2 .db3 bags yet: " << *reason;
+  if (const std::string role = CameraInfoNotRead(bag, temp); !role.empty())
+    GTEST_SKIP() << "flue import does not read sensor_msgs/CameraInfo yet: " << role;
+  const std::string out = temp / "imported";
+  ASSERT_FALSE(Import(bag, out, flight, temp, /*calib=*/false).is_null());
+  ExpectSameCalibration(flight + "/camchain.yaml", out + "/camchain.yaml");
+  ExpectCheckClean(out, temp);
+}
+
 }  // namespace
 }  // namespace flue::import::testing

@@ -11,6 +11,9 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "io/calibration.h"
+#include "io/kalibr.h"
+
 namespace flue::import::testing {
 
 namespace fs = std::filesystem;
@@ -164,13 +167,66 @@ std::optional<std::string> FormatNotSupported(const std::string& recording, cons
 }
 
 nlohmann::json Import(const std::string& recording, const std::string& out,
-                      const std::string& flight, const TempDir& temp) {
-  const auto r = RunShell(Flue("import " + recording + " --out " + out + " --calib " + flight +
-                               "/camchain.yaml --poses /laser/pose --json"),
-                          temp);
+                      const std::string& flight, const TempDir& temp, bool calib) {
+  const std::string calib_option = calib ? " --calib " + flight + "/camchain.yaml" : "";
+  const auto r = RunShell(
+      Flue("import " + recording + " --out " + out + calib_option + " --poses /laser/pose --json"),
+      temp);
   EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
   if (r.exit_code != 0) return nlohmann::json();
   return nlohmann::json::parse(r.out);
+}
+
+std::string CameraInfoNotRead(const std::string& recording, const TempDir& temp) {
+  const auto r = RunShell(Flue("import " + recording + " --list --json"), temp);
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  if (r.exit_code != 0) return "the listing failed";
+  const nlohmann::json listing = nlohmann::json::parse(r.out);
+  for (const nlohmann::json& t : listing["topics"])
+    if (t["topic"] == "/cam0/camera_info") {
+      const std::string role = t["role"];
+      return role.rfind("not imported", 0) == 0 ? role : "";
+    }
+  return "no /cam0/camera_info listed";
+}
+
+void UseEquidistantLenses(const std::string& flight) {
+  std::vector<io::CameraCalibration> cameras = io::ReadCamchain(flight + "/camchain.yaml");
+  for (std::size_t i = 0; i < cameras.size(); ++i) {
+    const io::Camera& c = cameras[i].camera;
+    const double k = 0.01 * static_cast<double>(i + 1);
+    cameras[i].camera = io::Camera(c.width(), c.height(), c.intrinsics(),
+                                   io::DistortionModel::kEquidistant, {k, -0.002, 3e-4, -1e-5});
+  }
+  io::WriteCamchain(flight + "/camchain.yaml", cameras);
+}
+
+void ExpectSameCalibration(const std::string& expected, const std::string& got) {
+  const std::vector<io::CameraCalibration> a = io::ReadCamchain(expected);
+  const std::vector<io::CameraCalibration> b = io::ReadCamchain(got);
+  ASSERT_EQ(b.size(), a.size()) << got;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    const io::Camera &ca = a[i].camera, &cb = b[i].camera;
+    const std::string what = got + " " + b[i].name;
+    EXPECT_EQ(b[i].name, a[i].name) << what;
+    EXPECT_EQ(cb.width(), ca.width()) << what;
+    EXPECT_EQ(cb.height(), ca.height()) << what;
+    EXPECT_EQ(io::KalibrName(cb.model()), io::KalibrName(ca.model())) << what;
+    EXPECT_TRUE(cb.K().isApprox(ca.K(), 1e-12)) << what << "\n" << cb.K() << "\n" << ca.K();
+    ASSERT_EQ(cb.coeffs().size(), ca.coeffs().size()) << what;
+    for (std::size_t k = 0; k < ca.coeffs().size(); ++k)
+      EXPECT_NEAR(cb.coeffs()[k], ca.coeffs()[k], 1e-15) << what << " coefficient " << k;
+    EXPECT_TRUE(b[i].has_cam_from_body) << what;
+    EXPECT_LT((b[i].cam_from_body.matrix() - a[i].cam_from_body.matrix()).norm(), 1e-9)
+        << what << " T_cam_imu\n"
+        << b[i].cam_from_body.matrix();
+    ASSERT_EQ(b[i].cam_from_previous.has_value(), a[i].cam_from_previous.has_value()) << what;
+    if (a[i].cam_from_previous) {
+      EXPECT_LT((b[i].cam_from_previous->matrix() - a[i].cam_from_previous->matrix()).norm(), 1e-9)
+          << what << " T_cn_cnm1\n"
+          << b[i].cam_from_previous->matrix();
+    }
+  }
 }
 
 void ExpectCheckClean(const std::string& out, const TempDir& temp) {

@@ -40,9 +40,25 @@ std::optional<std::string> FormatNotSupported(const std::string& recording,
                                               const io::testing::TempDir& temp);
 
 // `flue import RECORDING --out OUT --calib FLIGHT/camchain.yaml --poses /laser/pose
-// --json`: fails the test unless it exits 0; its summary.
+// --json` (without --calib when `calib` is false): fails the test unless it
+// exits 0; its summary.
 nlohmann::json Import(const std::string& recording, const std::string& out,
-                      const std::string& flight, const io::testing::TempDir& temp);
+                      const std::string& flight, const io::testing::TempDir& temp,
+                      bool calib = true);
+
+// Empty when `flue import RECORDING --list` takes /cam0/camera_info for
+// something, else the role it gives it ("not imported: type ... is not one flue
+// reads" before flue read CameraInfo).
+std::string CameraInfoNotRead(const std::string& recording, const io::testing::TempDir& temp);
+
+// Gives both cameras of the flight's camchain.yaml equidistant (Kannala-Brandt)
+// lenses with small coefficients (the images stay as they are).
+void UseEquidistantLenses(const std::string& flight);
+
+// The camchain flue wrote from CameraInfo and /tf_static says what the
+// flight's camchain says: models, sizes and intrinsics (1e-12), distortion
+// coefficients (1e-15), T_cam_imu and T_cn_cnm1 (1e-9).
+void ExpectSameCalibration(const std::string& expected, const std::string& got);
 
 // `flue check OUT --json` exits 0 with no errors.
 void ExpectCheckClean(const std::string& out, const io::testing::TempDir& temp);

@@ -65,8 +65,28 @@ TEST(McapWriters, JpegCompressedImage) {
   ImportAndCompare({"--compression zstd --image jpeg --encoding rgb8", Pixels::kLossy});
 }
 
-// The topics flue does not read (camera_info and tf_static, until it does)
-// are listed with their types, and each image topic is listed once.
+// No --calib: the camchain comes from /camN/camera_info and /tf_static.
+void ExpectCalibrationFromTheBag(bool equidistant) {
+  if (const std::string missing = NodeWritersMissing(); !missing.empty()) GTEST_SKIP() << missing;
+  TempDir temp;
+  const std::string flight = SimulateFlight(temp);
+  if (equidistant) UseEquidistantLenses(flight);
+  const std::string rec = temp / "rec.mcap";
+  const auto written = RunShell(WriteMcapCommand(flight, rec, "--compression zstd"), temp);
+  ASSERT_EQ(written.exit_code, 0) << written.out << written.err;
+  if (const std::string role = CameraInfoNotRead(rec, temp); !role.empty())
+    GTEST_SKIP() << "flue import does not read sensor_msgs/CameraInfo yet: " << role;
+  const std::string out = temp / "imported";
+  ASSERT_FALSE(Import(rec, out, flight, temp, /*calib=*/false).is_null());
+  ExpectSameCalibration(flight + "/camchain.yaml", out + "/camchain.yaml");
+  ExpectCheckClean(out, temp);
+}
+
+TEST(McapWriters, CalibrationFromCameraInfoAndTfStatic) { ExpectCalibrationFromTheBag(false); }
+
+TEST(McapWriters, EquidistantCalibrationFromCameraInfo) { ExpectCalibrationFromTheBag(true); }
+
+// Every topic is listed with its type and count.
 TEST(McapWriters, ListsEveryTopicTheWriterWrote) {
   if (const std::string missing = NodeWritersMissing(); !missing.empty()) GTEST_SKIP() << missing;
   TempDir temp;

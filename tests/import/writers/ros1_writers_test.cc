@@ -60,6 +60,26 @@ TEST(Ros1Writers, JpegCompressedImage) {
   ImportAndCompare("--compression none --image jpeg --encoding bgr8", Pixels::kLossy);
 }
 
+// No --calib: the camchain comes from /camN/camera_info (equidistant lenses
+// here) and the latched /tf_static.
+TEST(Ros1Writers, EquidistantCalibrationFromCameraInfoAndTfStatic) {
+  if (const std::string missing = RosbagWriterMissing(); !missing.empty()) GTEST_SKIP() << missing;
+  TempDir temp;
+  const std::string flight = SimulateFlight(temp);
+  UseEquidistantLenses(flight);
+  const std::string rec = temp / "rec.bag";
+  std::string unsupported;
+  WriteBag(flight, rec, "--compression bz2", temp, nullptr, &unsupported);
+  if (HasFailure()) return;
+  if (!unsupported.empty()) GTEST_SKIP() << unsupported;
+  if (const std::string role = CameraInfoNotRead(rec, temp); !role.empty())
+    GTEST_SKIP() << "flue import does not read sensor_msgs/CameraInfo yet: " << role;
+  const std::string out = temp / "imported";
+  ASSERT_FALSE(Import(rec, out, flight, temp, /*calib=*/false).is_null());
+  ExpectSameCalibration(flight + "/camchain.yaml", out + "/camchain.yaml");
+  ExpectCheckClean(out, temp);
+}
+
 TEST(Ros1Writers, BagWithoutIndexIsReadSequentially) {
   if (const std::string missing = RosbagWriterMissing(); !missing.empty()) GTEST_SKIP() << missing;
   TempDir temp;

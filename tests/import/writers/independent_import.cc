@@ -45,7 +45,7 @@ cv::Mat Luma(const cv::Mat& bgr) {
   cv::Mat grey(bgr.size(), CV_8UC1);
   for (int r = 0; r < bgr.rows; ++r)
     for (int c = 0; c < bgr.cols; ++c) {
-      const cv::Vec3b p = bgr.at<cv::Vec3b>(r, c);
+      const cv::Vec3b& p = bgr.at<cv::Vec3b>(r, c);
       grey.at<std::uint8_t>(r, c) =
           static_cast<std::uint8_t>((77 * p[2] + 150 * p[1] + 29 * p[0] + 128) >> 8);
     }
@@ -107,7 +107,7 @@ void ExpectImageFaithful(const cv::Mat& source, const cv::Mat& got, Pixels pixel
 }  // namespace
 
 std::string SimulateFlight(const TempDir& temp) {
-  const std::string flight = temp / "flight";
+  std::string flight = temp / "flight";
   const auto r = RunShell(Flue("simulate --preset mockup --frames 20 --size 320x200 --seed 1 "
                                "--mesh-spacing 0 --out " +
                                flight),
@@ -238,15 +238,17 @@ void ExpectCheckClean(const std::string& out, const TempDir& temp) {
 
 void ExpectImagesFaithful(const std::string& flight, const std::string& out, Pixels pixels,
                           int frames) {
-  for (const std::string cam : {"cam0", "cam1"}) {
-    const auto source = ReadCsv(flight + "/mav0/" + cam + "/data.csv");
-    const auto imported = ReadCsv(out + "/mav0/" + cam + "/data.csv");
+  for (const char* cam : {"cam0", "cam1"}) {
+    const std::string source_dir = flight + "/mav0/" + cam;
+    const std::string imported_dir = out + "/mav0/" + cam;
+    const auto source = ReadCsv(source_dir + "/data.csv");
+    const auto imported = ReadCsv(imported_dir + "/data.csv");
     const std::size_t n = frames < 0 ? source.size() : static_cast<std::size_t>(frames);
     ASSERT_GE(imported.size(), n) << cam;
     for (std::size_t i = 0; i < n; ++i) {
       ASSERT_EQ(imported[i][0], source[i][0]) << cam << " frame " << i << ": stamp";
-      const std::string what = out + "/mav0/" + cam + "/data/" + imported[i][1];
-      const cv::Mat src = cv::imread(flight + "/mav0/" + cam + "/data/" + source[i][1]);
+      const std::string what = imported_dir + "/data/" + imported[i][1];
+      const cv::Mat src = cv::imread(source_dir + "/data/" + source[i][1]);
       ExpectImageFaithful(src, cv::imread(what, cv::IMREAD_UNCHANGED), pixels, what);
     }
   }

@@ -86,6 +86,78 @@ TEST(McapWriters, CalibrationFromCameraInfoAndTfStatic) { ExpectCalibrationFromT
 
 TEST(McapWriters, EquidistantCalibrationFromCameraInfo) { ExpectCalibrationFromTheBag(true); }
 
+// Writes the flight damaged by `options` (--truncate-at / --flip-byte-at),
+// imports it; the writer's report in `damage`, the import's summary returned.
+nlohmann::json ImportDamaged(const std::string& options, const TempDir& temp, std::string& flight,
+                             nlohmann::json& damage) {
+  flight = SimulateFlight(temp);
+  const std::string rec = temp / "rec.mcap";
+  const auto written = RunShell(WriteMcapCommand(flight, rec, options), temp);
+  EXPECT_EQ(written.exit_code, 0) << written.out << written.err;
+  if (written.exit_code != 0) return nullptr;
+  damage = nlohmann::json::parse(written.out);
+  return Import(rec, temp / "imported", flight, temp);
+}
+
+// Cut at half the file, inside a chunk: every message wholly before the cut is
+// kept when the chunk is uncompressed; of a compressed one, at least the chunks
+// before it and at most all of its own.
+void ExpectCutRecordingImported(const std::string& compression) {
+  if (const std::string missing = NodeWritersMissing(); !missing.empty()) GTEST_SKIP() << missing;
+  TempDir temp;
+  std::string flight;
+  nlohmann::json cut;
+  const nlohmann::json s =
+      ImportDamaged("--compression " + compression + " --truncate-at 0.5", temp, flight, cut);
+  ASSERT_FALSE(s.is_null());
+  EXPECT_EQ(s["recording"]["cut_at"], cut["cut_at"]) << "the report says where the file ends";
+  const nlohmann::json &before = cut["messages_before_chunk"], &in = cut["messages_in_chunk"];
+  const nlohmann::json& whole = cut["messages_before_cut"];
+  const int kept[3] = {s["frames"][0], s["frames"][1], s["imu_rows"]};
+  const char* topics[3] = {"/cam0/image_raw", "/cam1/image_raw", "/imu0"};
+  for (int k = 0; k < 3; ++k) {
+    if (compression == "none") {
+      EXPECT_EQ(kept[k], whole[topics[k]].get<int>()) << topics[k] << " " << cut.dump();
+    } else {
+      EXPECT_GE(kept[k], before[topics[k]].get<int>()) << topics[k] << " " << cut.dump();
+      EXPECT_LE(kept[k], before[topics[k]].get<int>() + in[topics[k]].get<int>()) << topics[k];
+    }
+  }
+  const std::string out = temp / "imported";
+  ExpectCheckClean(out, temp);
+  ExpectImagesFaithful(flight, out, Pixels::kExact, std::min(kept[0], kept[1]));
+  ExpectCsvRowsEqual(flight + "/mav0/imu0/data.csv", out + "/mav0/imu0/data.csv", kept[2]);
+}
+
+TEST(McapWriters, CutInsideAnUncompressedChunkKeepsEveryCompleteMessage) {
+  ExpectCutRecordingImported("none");
+}
+
+TEST(McapWriters, CutInsideAZstdChunkKeepsTheChunksBeforeIt) { ExpectCutRecordingImported("zstd"); }
+
+// One flipped byte in an uncompressed chunk: its CRC32 fails, that chunk's
+// messages (and only those) are skipped, the problem names the chunk's offset.
+TEST(McapWriters, ByteFlippedInAChunkSkipsThatChunkAndSaysWhere) {
+  if (const std::string missing = NodeWritersMissing(); !missing.empty()) GTEST_SKIP() << missing;
+  TempDir temp;
+  std::string flight;
+  nlohmann::json flip;
+  const nlohmann::json s =
+      ImportDamaged("--compression none --flip-byte-at 0.5", temp, flight, flip);
+  ASSERT_FALSE(s.is_null());
+  const nlohmann::json& in = flip["messages_in_chunk"];
+  EXPECT_EQ(s["frames"], nlohmann::json({20 - in["/cam0/image_raw"].get<int>(),
+                                         20 - in["/cam1/image_raw"].get<int>()}));
+  EXPECT_EQ(s["imu_rows"], 581 - in["/imu0"].get<int>());
+  const std::string place = "byte " + std::to_string(flip["chunk_pos"].get<std::uint64_t>());
+  bool named = false;
+  for (const nlohmann::json& p : s["recording"]["problems"])
+    named |= p["severity"] == "error" &&
+             p["place"].get<std::string>().find(place) != std::string::npos &&
+             p["message"].get<std::string>().find("CRC32") != std::string::npos;
+  EXPECT_TRUE(named) << "no CRC32 error at " << place << ": " << s["recording"]["problems"].dump();
+}
+
 // Every topic is listed with its type and count.
 TEST(McapWriters, ListsEveryTopicTheWriterWrote) {
   if (const std::string missing = NodeWritersMissing(); !missing.empty()) GTEST_SKIP() << missing;

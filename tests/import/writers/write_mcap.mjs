@@ -8,6 +8,12 @@
 //   node write_mcap.mjs FLIGHT OUT.mcap [--compression zstd|lz4|none] [--no-summary]
 //        [--no-chunks] [--chunk-size BYTES] [--image raw|png|jpeg]
 //        [--encoding mono8|rgb8|bgr8|bayer_rggb8|mono16] [--odom CSV]
+//        [--truncate-at FRACTION | --flip-byte-at FRACTION]
+//
+// --truncate-at cuts the file inside the records of the chunk at FRACTION of
+// the file; --flip-byte-at inverts one byte in the middle of that chunk's
+// records (its CRC32 no longer matches). Both print one JSON line on stdout
+// saying where, and which messages a reader can still get (mcap_damage.mjs).
 
 import fs from "node:fs";
 
@@ -16,11 +22,19 @@ import lz4 from "lz4js";
 import * as zstd from "@foxglove/wasm-zstd";
 
 import { flightMessages } from "./flight.mjs";
+import { flipByte, truncate } from "./mcap_damage.mjs";
 import { fullDefinition, offeredQos, serialize } from "./ros2_types.mjs";
 
 const usage =
   "usage: write_mcap.mjs FLIGHT OUT.mcap [--compression zstd|lz4|none] [--no-summary] [--no-chunks]\n" +
-  "       [--chunk-size BYTES] [--image raw|png|jpeg] [--encoding mono8|rgb8|bgr8|bayer_rggb8|mono16] [--odom CSV]";
+  "       [--chunk-size BYTES] [--image raw|png|jpeg] [--encoding mono8|rgb8|bgr8|bayer_rggb8|mono16] [--odom CSV]\n" +
+  "       [--truncate-at FRACTION | --flip-byte-at FRACTION]";
+
+function fraction(option, text) {
+  const f = Number(text);
+  if (!(f > 0 && f < 1)) throw new Error(`${option} wants a fraction in (0, 1), not ${text}`);
+  return f;
+}
 
 function parseArgs(argv) {
   const o = { compression: "zstd", summary: true, chunks: true, chunkSize: 1 << 20, image: "raw", encoding: "rgb8", odom: "" };
@@ -38,12 +52,16 @@ function parseArgs(argv) {
     else if (a === "--image") o.image = value();
     else if (a === "--encoding") o.encoding = value();
     else if (a === "--odom") o.odom = value();
+    else if (a === "--truncate-at") o.truncateAt = fraction(a, value());
+    else if (a === "--flip-byte-at") o.flipByteAt = fraction(a, value());
     else if (a.startsWith("--")) throw new Error(`unknown option ${a}\n${usage}`);
     else positional.push(a);
   }
   if (positional.length !== 2) throw new Error(usage);
   if (!["zstd", "lz4", "none"].includes(o.compression)) throw new Error(`--compression ${o.compression}\n${usage}`);
   [o.flight, o.out] = positional;
+  if (o.truncateAt !== undefined && o.flipByteAt !== undefined)
+    throw new Error("--truncate-at or --flip-byte-at, not both");
   return o;
 }
 
@@ -118,7 +136,9 @@ async function main() {
   await writer.end();
   out.close();
   const topics = [...counts].map(([t, n]) => `${t} ${n}`).join(", ");
-  console.log(`wrote ${o.out}: ${events.length} messages (${topics}); /filter/odom from ${odomFile}`);
+  console.error(`wrote ${o.out}: ${events.length} messages (${topics}); /filter/odom from ${odomFile}`);
+  if (o.truncateAt !== undefined) console.log(JSON.stringify(await truncate(o.out, o.truncateAt)));
+  if (o.flipByteAt !== undefined) console.log(JSON.stringify(await flipByte(o.out, o.flipByteAt)));
 }
 
 main().catch((e) => {

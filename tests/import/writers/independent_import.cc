@@ -13,6 +13,8 @@
 
 #include "io/calibration.h"
 #include "io/kalibr.h"
+#include "io/mesh.h"
+#include "io/mesh_file.h"
 
 namespace flue::import::testing {
 
@@ -254,7 +256,7 @@ void ExpectImagesFaithful(const std::string& flight, const std::string& out, Pix
   }
 }
 
-void ExpectCsvRowsEqual(const std::string& a, const std::string& b, int rows) {
+void ExpectCsvRowsEqual(const std::string& a, const std::string& b, int rows, double tolerance) {
   const auto ra = ReadCsv(a);
   const auto rb = ReadCsv(b);
   const std::size_t n = rows < 0 ? ra.size() : static_cast<std::size_t>(rows);
@@ -272,13 +274,32 @@ void ExpectCsvRowsEqual(const std::string& a, const std::string& b, int rows) {
     for (std::size_t k = 1; k < ra[i].size(); ++k) {
       const double x = std::stod(ra[i][k]);
       const double y = (pose && k >= 4 ? sign : 1) * std::stod(rb[i][k]);
-      if (std::abs(x - y) > 1e-12 * std::max(1.0, std::abs(x))) {
+      if (std::abs(x - y) > tolerance * std::max(1.0, std::abs(x))) {
         ADD_FAILURE() << b << " row " << i << " column " << k << ": " << rb[i][k] << " vs "
                       << ra[i][k] << " in " << a;
         ++bad;
       }
     }
   }
+}
+
+void ExpectSameFastResult(const std::string& flight, const std::string& out, const TempDir& temp) {
+  const std::string fast_source = temp / "fast_source", fast_imported = temp / "fast_imported";
+  for (const auto& [in, result] : {std::pair{flight, fast_source}, std::pair{out, fast_imported}}) {
+    const auto r = RunShell(Flue("fast " + in + " --out " + result), temp);
+    ASSERT_EQ(r.exit_code, 0) << in << "\n" << r.out << r.err;
+  }
+  ExpectCsvRowsEqual(fast_source + "/trajectory.csv", fast_imported + "/trajectory.csv", -1, 1e-9);
+  const io::Mesh a = io::ReadMeshFile(fast_source + "/mesh.ply");
+  const io::Mesh b = io::ReadMeshFile(fast_imported + "/mesh.ply");
+  ASSERT_FALSE(a.faces.empty());
+  ASSERT_EQ(b.vertices.size(), a.vertices.size());
+  ASSERT_EQ(b.faces.size(), a.faces.size());
+  float max_m = 0;
+  for (std::size_t i = 0; i < a.vertices.size(); ++i)
+    max_m = std::max(max_m, (a.vertices[i] - b.vertices[i]).cwiseAbs().maxCoeff());
+  EXPECT_LT(max_m, 1e-6f) << "mesh vertices moved";
+  EXPECT_TRUE(a.faces == b.faces) << "mesh faces differ";
 }
 
 void ExpectFaithfulImport(const std::string& flight, const std::string& out,

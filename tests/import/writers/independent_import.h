@@ -79,9 +79,17 @@ void ExpectImagesFaithful(const std::string& flight, const std::string& out, Pix
                           int frames = -1);
 
 // The first `rows` rows (all when -1) of two EuRoC CSVs: same stamps, values
-// equal within 1e-12 relative (float formatting); quaternion columns of pose
-// CSVs compared up to sign. Fails the test if `b` has fewer rows.
-void ExpectCsvRowsEqual(const std::string& a, const std::string& b, int rows = -1);
+// equal within `tolerance` relative (1e-12: float formatting); quaternion
+// columns of pose CSVs compared up to sign. Fails the test if `b` has fewer rows.
+void ExpectCsvRowsEqual(const std::string& a, const std::string& b, int rows = -1,
+                        double tolerance = 1e-12);
+
+// `flue fast` on the source flight and on the imported folder: the same
+// keyframes (stamps), poses within 1e-9 (m, quaternion; two runs on one folder
+// differ by ~1e-12, Ceres' threads), the same mesh faces and vertices within
+// 1e-6 m (float PLY).
+void ExpectSameFastResult(const std::string& flight, const std::string& out,
+                          const io::testing::TempDir& temp);
 
 // All of the above for a whole flight imported with Import(): summary `s`
 // says 20 + 20 frames, 20 pairs, 581 IMU rows, 291 poses, no problems; `flue

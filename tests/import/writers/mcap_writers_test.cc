@@ -65,6 +65,19 @@ TEST(McapWriters, JpegCompressedImage) {
   ImportAndCompare({"--compression zstd --image jpeg --encoding rgb8", Pixels::kLossy});
 }
 
+// The acceptance: `flue fast` on the import is `flue fast` on the flight.
+TEST(McapWriters, FastGivesTheSameTrajectoryAndMeshAsTheSourceFlight) {
+  if (const std::string missing = NodeWritersMissing(); !missing.empty()) GTEST_SKIP() << missing;
+  TempDir temp;
+  const std::string flight = SimulateFlight(temp);
+  const std::string rec = temp / "rec.mcap";
+  const auto written = RunShell(WriteMcapCommand(flight, rec, "--compression zstd"), temp);
+  ASSERT_EQ(written.exit_code, 0) << written.out << written.err;
+  const std::string out = temp / "imported";
+  ASSERT_FALSE(Import(rec, out, flight, temp).is_null());
+  ExpectSameFastResult(flight, out, temp);
+}
+
 // No --calib: the camchain comes from /camN/camera_info and /tf_static.
 void ExpectCalibrationFromTheBag(bool equidistant) {
   if (const std::string missing = NodeWritersMissing(); !missing.empty()) GTEST_SKIP() << missing;

@@ -60,6 +60,21 @@ TEST(Ros1Writers, JpegCompressedImage) {
   ImportAndCompare("--compression none --image jpeg --encoding bgr8", Pixels::kLossy);
 }
 
+// The acceptance: `flue fast` on the import is `flue fast` on the flight.
+TEST(Ros1Writers, FastGivesTheSameTrajectoryAndMeshAsTheSourceFlight) {
+  if (const std::string missing = RosbagWriterMissing(); !missing.empty()) GTEST_SKIP() << missing;
+  TempDir temp;
+  const std::string flight = SimulateFlight(temp);
+  const std::string rec = temp / "rec.bag";
+  std::string unsupported;
+  WriteBag(flight, rec, "--compression lz4 --image png", temp, nullptr, &unsupported);
+  if (HasFailure()) return;
+  if (!unsupported.empty()) GTEST_SKIP() << unsupported;
+  const std::string out = temp / "imported";
+  ASSERT_FALSE(Import(rec, out, flight, temp).is_null());
+  ExpectSameFastResult(flight, out, temp);
+}
+
 // No --calib: the camchain comes from /camN/camera_info (equidistant lenses
 // here) and the latched /tf_static.
 TEST(Ros1Writers, EquidistantCalibrationFromCameraInfoAndTfStatic) {

@@ -285,10 +285,12 @@ void ExpectCsvRowsEqual(const std::string& a, const std::string& b, int rows, do
 
 void ExpectSameFastResult(const std::string& flight, const std::string& out, const TempDir& temp) {
   const std::string fast_source = temp / "fast_source", fast_imported = temp / "fast_imported";
-  for (const auto& [in, result] : {std::pair{flight, fast_source}, std::pair{out, fast_imported}}) {
+  const auto fast = [&](const std::string& in, const std::string& result) {
     const auto r = RunShell(Flue("fast " + in + " --out " + result), temp);
-    ASSERT_EQ(r.exit_code, 0) << in << "\n" << r.out << r.err;
-  }
+    EXPECT_EQ(r.exit_code, 0) << in << "\n" << r.out << r.err;
+    return r.exit_code == 0;
+  };
+  if (!fast(flight, fast_source) || !fast(out, fast_imported)) return;
   ExpectCsvRowsEqual(fast_source + "/trajectory.csv", fast_imported + "/trajectory.csv", -1, 1e-9);
   const io::Mesh a = io::ReadMeshFile(fast_source + "/mesh.ply");
   const io::Mesh b = io::ReadMeshFile(fast_imported + "/mesh.ply");

@@ -10,7 +10,7 @@ flue_test(flue_import_writers_tests
   db3_writers_test.cc
   INTEGRATION "*"  # the flue binary and the writers
 )
-target_link_libraries(flue_import_writers_tests PRIVATE nlohmann_json::nlohmann_json)
+target_link_libraries(flue_import_writers_tests PRIVATE nlohmann_json::nlohmann_json yaml-cpp)
 target_compile_definitions(flue_import_writers_tests PRIVATE FLUE_BINARY="$<TARGET_FILE:flue>"
   FLUE_WRITERS_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 add_dependencies(flue_import_writers_tests flue)

@@ -7,6 +7,7 @@
 #include <filesystem>
 
 #include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
 
 #include "tests/import/writers/independent_import.h"
 
@@ -93,6 +94,40 @@ TEST(Ros1Writers, EquidistantCalibrationFromCameraInfoAndTfStatic) {
   ASSERT_FALSE(Import(rec, out, flight, temp, /*calib=*/false).is_null());
   ExpectSameCalibration(flight + "/camchain.yaml", out + "/camchain.yaml");
   ExpectCheckClean(out, temp);
+}
+
+// `flue import --list` says what Debian's `rosbag info` says of the same bag:
+// the topics, their types (ROS 1 or ROS 2 spelling) and counts, the time span.
+TEST(Ros1Writers, ListingAgreesWithRosbagInfo) {
+  if (const std::string missing = RosbagWriterMissing(); !missing.empty()) GTEST_SKIP() << missing;
+  TempDir temp;
+  const std::string flight = SimulateFlight(temp);
+  const std::string rec = temp / "rec.bag";
+  std::string unsupported;
+  WriteBag(flight, rec, "--compression bz2 --image jpeg", temp, nullptr, &unsupported);
+  if (HasFailure()) return;
+  if (!unsupported.empty()) GTEST_SKIP() << unsupported;
+  const auto info = RunShell("/usr/bin/python3 /usr/bin/rosbag info --yaml " + rec, temp);
+  ASSERT_EQ(info.exit_code, 0) << info.err;
+  const YAML::Node peer = YAML::Load(info.out);
+  const auto listed =
+      RunShell(std::string(FLUE_BINARY) + " -q import " + rec + " --list --json", temp);
+  ASSERT_EQ(listed.exit_code, 0) << listed.err;
+  const nlohmann::json l = nlohmann::json::parse(listed.out);
+  EXPECT_NEAR(l["start_ns"].get<double>() * 1e-9, peer["start"].as<double>(), 1e-6);
+  EXPECT_NEAR(l["end_ns"].get<double>() * 1e-9, peer["end"].as<double>(), 1e-6);
+  ASSERT_EQ(l["topics"].size(), peer["topics"].size()) << listed.out << info.out;
+  for (const YAML::Node& t : peer["topics"]) {
+    const std::string topic = t["topic"].as<std::string>();
+    const nlohmann::json* ours = nullptr;
+    for (const nlohmann::json& o : l["topics"])
+      if (o["topic"] == topic) ours = &o;
+    ASSERT_NE(ours, nullptr) << topic << " not listed";
+    std::string type = (*ours)["type"];
+    if (const auto msg = type.find("/msg/"); msg != std::string::npos) type.erase(msg, 4);
+    EXPECT_EQ(type, t["type"].as<std::string>()) << topic;
+    EXPECT_EQ((*ours)["messages"], t["messages"].as<int>()) << topic;
+  }
 }
 
 TEST(Ros1Writers, BagWithoutIndexIsReadSequentially) {

@@ -28,3 +28,5 @@ target_link_libraries(flue_import_tests PRIVATE nlohmann_json::nlohmann_json flu
                       SQLite::SQLite3)
 target_compile_definitions(flue_import_tests PRIVATE FLUE_BINARY="$<TARGET_FILE:flue>")
 add_dependencies(flue_import_tests flue)
+
+add_subdirectory(writers)

@@ -36,6 +36,7 @@ find_package(tinyobjloader REQUIRED)  # libtinyobjloader-dev
 add_subdirectory(io)
 add_subdirectory(vtk)
 add_subdirectory(reconstruction)
+add_subdirectory(fusion)
 add_subdirectory(planning)
 add_subdirectory(simulation)
 add_subdirectory(render)

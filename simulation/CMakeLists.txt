@@ -30,6 +30,7 @@ add_library(flue_simulation
   flight_path.cc
   ground_truth.cc
   imu.cc
+  pose_sources.cc
   preset_fields.cc
   renderer.cc
   rig.cc

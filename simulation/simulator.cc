@@ -19,6 +19,7 @@
 #include "simulation/ground_truth.h"
 #include "simulation/imu.h"
 #include "simulation/noise.h"
+#include "simulation/pose_sources.h"
 #include "simulation/rig.h"
 
 namespace flue::sim {
@@ -186,6 +187,13 @@ SimulateSummary Simulate(const SimulateOptions& o) {
   io::WriteImuCsv((root / "mav0" / "imu0" / "data.csv").string(), imu.samples);
   io::WriteImuSensorYaml((root / "mav0" / "imu0" / "sensor.yaml").string(), imu.calibration);
   WriteImuBiasCsv((root / "ground_truth" / "imu0_bias.csv").string(), imu.bias);
+  // The pose sources besides the IMU, each on its own random stream (simulation/pose_sources.h).
+  const PoseSourcesOptions source_options;
+  MakeDir(root / "sources");
+  WritePoseSources((root / "sources").string(),
+                   SimulatePoseSources(path, kStartNs, duration_s, params.z_min_m, source_options,
+                                       Hash(o.seed, 0x5005ce)),
+                   source_options);
 
   SimulateSummary summary;
   if (o.mesh_spacing_m > 0) {

@@ -6,6 +6,7 @@
 //   OUT/ground_truth/trajectory.{csv,tum}            true world_from_body
 //   OUT/mav0/imu0/data.csv, sensor.yaml              200 Hz IMU, ADIS16448 noise (simulation/imu.h)
 //   OUT/ground_truth/imu0_bias.csv                   its true biases
+//   OUT/sources/{laser,vo,tags}.csv, sources.json    simulated pose sources (pose_sources.h)
 //   OUT/ground_truth/mesh.ply                        wall geometry + albedo (binary PLY)
 //   OUT/ground_truth/vignetting.json, vignetting_camN.png (16-bit, V * 65535)
 //   OUT/ground_truth/defects.json                    defects in the chimney frame and (u, v)

@@ -63,3 +63,7 @@ target_link_libraries(flue_bench_import PRIVATE flue_warnings flue_pipeline PkgC
 add_executable(flue_bench_preintegration preintegration_bench.cc)
 target_include_directories(flue_bench_preintegration PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(flue_bench_preintegration PRIVATE flue_warnings flue_reconstruction)
+
+add_executable(flue_bench_fuse fuse_bench.cc)
+target_include_directories(flue_bench_fuse PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(flue_bench_fuse PRIVATE flue_warnings flue_fusion flue_test_support)

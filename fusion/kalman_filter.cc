@@ -1,0 +1,169 @@
+#include "fusion/kalman_filter.h"
+
+#include <algorithm>
+
+#include <Eigen/Cholesky>
+
+#include "io/error.h"
+#include "reconstruction/imu_preintegration.h"
+
+namespace flue::fusion {
+
+namespace {
+
+using Matrix15d = Eigen::Matrix<double, 15, 15>;
+using Vector15d = Eigen::Matrix<double, 15, 1>;
+using Matrix6d = Eigen::Matrix<double, 6, 6>;
+using Vector6d = Eigen::Matrix<double, 6, 1>;
+
+Eigen::Matrix3d Skew(const Eigen::Vector3d& v) {
+  Eigen::Matrix3d m;
+  m << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
+  return m;
+}
+
+struct Measurement {
+  std::int64_t t_ns;
+  std::size_t source, row;
+};
+
+// Error state order: [dp, dv, dtheta (local: R_true = R Exp(dtheta)), dbg, dba].
+class Filter {
+ public:
+  Filter(const SmootherState& s, const io::ImuNoise& noise, const Eigen::Vector3d& gravity,
+         const KalmanOptions& o)
+      : noise_(noise), gravity_(gravity), p_(s.position), v_(s.velocity),
+        rot_(s.rotation.normalized().toRotationMatrix()), bg_(s.bias.head<3>()),
+        ba_(s.bias.tail<3>()) {
+    Vector15d d;
+    const double r = o.rotation_deg * M_PI / 180;
+    d << Eigen::Vector3d::Constant(o.position_m * o.position_m),
+        Eigen::Vector3d::Constant(o.velocity_mps * o.velocity_mps), Eigen::Vector3d::Constant(r * r),
+        Eigen::Vector3d::Constant(o.gyro_bias_rad_s * o.gyro_bias_rad_s),
+        Eigen::Vector3d::Constant(o.accel_bias_m_s2 * o.accel_bias_m_s2);
+    cov_ = d.asDiagonal();
+  }
+
+  void Propagate(const io::ImuSample& sample, double dt) {
+    if (dt <= 0) return;
+    const Eigen::Vector3d w = sample.gyro_rad_s - bg_, f = sample.accel_m_s2 - ba_;
+    const Eigen::Vector3d a = rot_ * f + gravity_;
+    const Eigen::Matrix3d step = recon::ExpSO3(w * dt);
+    Matrix15d F = Matrix15d::Identity();
+    F.block<3, 3>(0, 3).diagonal().setConstant(dt);
+    F.block<3, 3>(3, 6) = -rot_ * Skew(f) * dt;
+    F.block<3, 3>(3, 12) = -rot_ * dt;
+    F.block<3, 3>(6, 6) = step.transpose();
+    F.block<3, 3>(6, 9).diagonal().setConstant(-dt);
+    p_ += v_ * dt + 0.5 * a * dt * dt;
+    v_ += a * dt;
+    rot_ = rot_ * step;
+    cov_ = F * cov_ * F.transpose();
+    // Discrete noise: white densities integrate to s^2 dt, random walks likewise.
+    const double sa = noise_.accel_noise_density, sg = noise_.gyro_noise_density;
+    const double wg = noise_.gyro_random_walk, wa = noise_.accel_random_walk;
+    for (int i = 0; i < 3; ++i) {
+      cov_(3 + i, 3 + i) += sa * sa * dt;
+      cov_(6 + i, 6 + i) += sg * sg * dt;
+      cov_(9 + i, 9 + i) += wg * wg * dt;
+      cov_(12 + i, 12 + i) += wa * wa * dt;
+    }
+  }
+
+  // Returns false when the gate rejects the row.
+  bool Update(const Eigen::Isometry3d& measured, const SourceNoise& n, double gate_chi2) {
+    Vector6d y;
+    y.head<3>() = measured.translation() - p_;
+    y.tail<3>() = recon::LogSO3(rot_.transpose() * measured.linear());
+    Eigen::Matrix<double, 15, 6> PHt;  // P H^T: the position and rotation columns
+    PHt.leftCols<3>() = cov_.middleCols<3>(0);
+    PHt.rightCols<3>() = cov_.middleCols<3>(6);
+    Matrix6d S;
+    S.topRows<3>() = PHt.middleRows<3>(0);
+    S.bottomRows<3>() = PHt.middleRows<3>(6);
+    Vector6d rn;
+    rn << Eigen::Vector3d::Constant(n.position_m * n.position_m),
+        Eigen::Vector3d::Constant(n.rotation_rad * n.rotation_rad);
+    S += rn.asDiagonal().toDenseMatrix();
+    const Eigen::LLT<Matrix6d> llt(S);
+    if (llt.info() != Eigen::Success) return false;
+    if (gate_chi2 > 0 && y.dot(llt.solve(y)) > gate_chi2) return false;
+    const Eigen::Matrix<double, 15, 6> K = llt.solve(PHt.transpose()).transpose();
+    const Vector15d dx = K * y;
+    // Joseph form: P = (I - K H) P (I - K H)^T + K Rn K^T.
+    Matrix15d IKH = Matrix15d::Identity();
+    IKH.middleCols<3>(0) -= K.leftCols<3>();
+    IKH.middleCols<3>(6) -= K.rightCols<3>();
+    cov_ = IKH * cov_ * IKH.transpose() + K * rn.asDiagonal() * K.transpose();
+    p_ += dx.segment<3>(0);
+    v_ += dx.segment<3>(3);
+    rot_ = rot_ * recon::ExpSO3(dx.segment<3>(6));
+    bg_ += dx.segment<3>(9);
+    ba_ += dx.segment<3>(12);
+    return true;
+  }
+
+  Eigen::Isometry3d Pose() const {
+    Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+    pose.linear() = Eigen::Quaterniond(rot_).normalized().toRotationMatrix();
+    pose.translation() = p_;
+    return pose;
+  }
+
+ private:
+  io::ImuNoise noise_;
+  Eigen::Vector3d gravity_;
+  Eigen::Vector3d p_, v_;
+  Eigen::Matrix3d rot_;
+  Eigen::Vector3d bg_, ba_;
+  Matrix15d cov_;
+};
+
+}  // namespace
+
+KalmanResult KalmanFilter(const FusionInput& input, const std::vector<SourceNoise>& noise,
+                          const SmootherState& start, const std::vector<std::int64_t>& out_ns,
+                          const KalmanOptions& options) {
+  const std::vector<io::ImuSample>& imu = input.imu;
+  if (imu.empty()) throw InputError("the Kalman filter baseline needs an IMU");
+  std::vector<Measurement> rows;
+  for (std::size_t s = 0; s < input.sources.size(); ++s) {
+    const auto& poses = input.sources[s].poses.poses();
+    for (std::size_t r = 0; r < poses.size(); ++r)
+      if (poses[r].t_ns >= start.t_ns) rows.push_back({poses[r].t_ns, s, r});
+  }
+  std::stable_sort(rows.begin(), rows.end(),
+                   [](const Measurement& a, const Measurement& b) { return a.t_ns < b.t_ns; });
+  Filter filter(start, input.imu_noise, input.gravity_in_world, options);
+  KalmanResult result;
+  std::vector<io::StampedPose> poses;
+  std::size_t k = 0;  // the sample held at time t
+  while (k + 1 < imu.size() && imu[k + 1].t_ns <= start.t_ns) ++k;
+  std::int64_t t = start.t_ns;
+  std::size_t next_row = 0, next_out = 0;
+  while (next_out < out_ns.size()) {
+    const std::int64_t row_t = next_row < rows.size() ? rows[next_row].t_ns : INT64_MAX;
+    const std::int64_t event = std::min(row_t, out_ns[next_out]);
+    const std::int64_t sample_end = k + 1 < imu.size() ? imu[k + 1].t_ns : INT64_MAX;
+    const std::int64_t until = std::min(event, sample_end);
+    filter.Propagate(imu[k], (until - t) * 1e-9);
+    t = until;
+    if (until == sample_end && until < event) {
+      ++k;
+      continue;
+    }
+    if (row_t == event) {  // updates before the output at the same time
+      const Measurement& m = rows[next_row++];
+      const bool used = filter.Update(input.sources[m.source].poses.poses()[m.row].world_from_body,
+                                      noise[m.source], options.gate_chi2);
+      ++(used ? result.updates : result.rejected);
+      continue;
+    }
+    poses.push_back({t, filter.Pose()});
+    ++next_out;
+  }
+  result.trajectory = io::Trajectory(std::move(poses));
+  return result;
+}
+
+}  // namespace flue::fusion

@@ -12,6 +12,7 @@ add_executable(flue
   main.cc
   cli_check.cc
   cli_fast.cc
+  cli_fuse.cc
   cli_devignette.cc
   cli_simulate.cc
   cli_plan.cc

@@ -5,6 +5,7 @@ find_package(Ceres REQUIRED)
 add_library(flue_fusion
   accuracy.cc
   fusion.cc
+  imu_carry.cc
   kalman_filter.cc
   plot.cc
   pose_average.cc

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "fusion/imu_carry.h"
 #include "fusion/pose_average.h"
 #include "io/error.h"
 #include "io/stopwatch.h"
@@ -104,8 +105,9 @@ SourceNoise EstimateNoise(const std::vector<RowResidual>& residuals, const Sourc
   return {std::max(5e-4, Median(p) / kChi3Median), std::max(0.02 * kDeg, Median(r) / kChi3Median)};
 }
 
-SourceReport Report(const io::Trajectory& fused, const PoseSource& source, const SourceNoise& noise,
-                    const FusionOptions& o) {
+// `fused` at the output rate for the rows; `states` for the motions of relative sources.
+SourceReport Report(const io::Trajectory& fused, const io::Trajectory& states,
+                    const PoseSource& source, const SourceNoise& noise, const FusionOptions& o) {
   SourceReport report;
   report.name = source.name;
   report.file = source.file;
@@ -117,7 +119,7 @@ SourceReport Report(const io::Trajectory& fused, const PoseSource& source, const
   const std::vector<RowResidual> absolute = AbsoluteResiduals(fused, source);
   report.rows_used = absolute.size();
   const std::vector<RowResidual> residuals =
-      source.relative ? RelativeResiduals(fused, source) : absolute;
+      source.relative ? RelativeResiduals(states, source) : absolute;
   // The thresholds: absolute noise, or for motions the walk densities (per sqrt(s)).
   const SourceNoise n = source.relative
                             ? SourceNoise{noise.walk_position_m, noise.walk_rotation_rad}
@@ -207,6 +209,7 @@ std::string FusionOptions::Check() const {
   if (!(outlier_sigmas > 0)) return "outlier threshold must be positive";
   if (!(episode_merge_s >= 0) || episode_min_rows < 1)
     return "episode merge time must not be negative and episodes need at least one row";
+  if (!(output_rate_hz >= 0 && output_rate_hz <= 1000)) return "output rate must be in [0, 1000] Hz";
   if (max_iterations < 1) return "the smoother needs at least one iteration";
   return {};
 }
@@ -222,7 +225,7 @@ bool ResidualAt(const io::Trajectory& trajectory, const io::StampedPose& row, Ro
   return true;
 }
 
-std::vector<std::int64_t> StateTimes(const FusionInput& input, double rate_hz) {
+std::vector<std::int64_t> SpanTimes(const FusionInput& input, double rate_hz) {
   const bool imu = !input.imu.empty();
   CheckOverlap(input.sources, imu ? input.imu.front().t_ns : 0, imu ? input.imu.back().t_ns : 0);
   if (input.sources.empty()) throw InputError("fusion needs at least one pose source");
@@ -249,7 +252,9 @@ std::vector<std::int64_t> StateTimes(const FusionInput& input, double rate_hz) {
 FusionResult Fuse(const FusionInput& input, const FusionOptions& o) {
   if (const std::string error = o.Check(); !error.empty()) throw InputError(error);
   const double rate_hz = o.state_rate_hz > 0 ? o.state_rate_hz : input.imu.empty() ? 10 : 2;
-  const std::vector<std::int64_t> times = StateTimes(input, rate_hz);
+  const std::vector<std::int64_t> times = SpanTimes(input, rate_hz);
+  const std::vector<std::int64_t> output_times =
+      o.output_rate_hz > 0 ? SpanTimes(input, o.output_rate_hz) : times;
   std::vector<SourceNoise> noise;
   for (const PoseSource& s : input.sources) {
     SourceNoise n = o.default_noise;
@@ -260,6 +265,7 @@ FusionResult Fuse(const FusionInput& input, const FusionOptions& o) {
     noise.push_back(n);
   }
   FusionResult result;
+  result.state_rate_hz = rate_hz;
   ReportProgress(o.progress, {"averaging", 0, 1});
   result.initial = VarianceWeightedAverage(input.sources, noise, times);
   std::vector<SmootherState> states = InitialStates(result.initial, times);
@@ -284,9 +290,10 @@ FusionResult Fuse(const FusionInput& input, const FusionOptions& o) {
   }
   result.seconds_smoother = SecondsSince(started);
   result.states = states;
-  result.fused = ToTrajectory(states);
+  result.fused = DenseTrajectory(input, states, output_times);
+  const io::Trajectory sparse = ToTrajectory(states);
   for (std::size_t i = 0; i < input.sources.size(); ++i) {
-    SourceReport report = Report(result.fused, input.sources[i], noise[i], o);
+    SourceReport report = Report(result.fused, sparse, input.sources[i], noise[i], o);
     report.noise_estimated = o.noise_passes > 1 && !(input.sources[i].position_sigma_m > 0 &&
                                                      input.sources[i].rotation_sigma_deg > 0);
     result.sources.push_back(std::move(report));
@@ -294,12 +301,12 @@ FusionResult Fuse(const FusionInput& input, const FusionOptions& o) {
   if (!o.baselines) return result;
   auto t = SteadyClock::now();
   ReportProgress(o.progress, {"averaging", 1, 1});
-  result.average = VarianceWeightedAverage(input.sources, noise, times);
+  result.average = VarianceWeightedAverage(input.sources, noise, output_times);
   result.seconds_average = SecondsSince(t);
   if (!input.imu.empty()) {
     ReportProgress(o.progress, {"kalman filter", 0, 1});
     t = SteadyClock::now();
-    const KalmanResult k = KalmanFilter(input, noise, start, times, o.kalman);
+    const KalmanResult k = KalmanFilter(input, noise, start, output_times, o.kalman);
     result.kalman = k.trajectory;
     result.kalman_rejected = k.rejected;
     result.seconds_kalman = SecondsSince(t);

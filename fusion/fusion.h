@@ -26,6 +26,9 @@ struct FusionOptions {
   // to its time, so states can be sparse: 10 minutes solve in about a second), 10
   // without (rows are interpolated between states).
   double state_rate_hz = 0;
+  // The fused trajectory's rate (states carried by the IMU, fusion/imu_carry.h), and
+  // the baselines' output times; 0: the state times. [0, 1000].
+  double output_rate_hz = 50;
   int noise_passes = 2;        // 1: given/default noise only; 2: then estimated noise
   SourceNoise default_noise;   // first pass, for sources without given noise
   double robust_scale = 3;     // Cauchy scale, sigmas (SmootherOptions)
@@ -66,22 +69,23 @@ struct SourceReport {
 };
 
 struct FusionResult {
-  io::Trajectory fused;    // the smoother's states
+  io::Trajectory fused;    // the smoother's, at output_rate_hz
   io::Trajectory kalman;   // empty without IMU or baselines
   io::Trajectory average;  // empty without baselines
   io::Trajectory initial;  // the smoother's initial estimate
   std::vector<SourceReport> sources;
   std::vector<SmootherState> states;  // with velocities and biases
+  double state_rate_hz = 0;  // the one used
   int passes = 0, iterations = 0;
   double final_cost = 0;
   std::size_t pose_factors = 0, imu_factors = 0, kalman_rejected = 0;
   double seconds_smoother = 0, seconds_kalman = 0, seconds_average = 0;
 };
 
-// The state times: the fused span (the sources' union cut to the IMU's span) at
-// state_rate_hz (> 0). Throws flue::InputError naming source and file when sources do not
+// Times over the fused span (the sources' union cut to the IMU's span) at rate_hz
+// (> 0). Throws flue::InputError naming source and file when sources do not
 // overlap in time (CheckOverlap) or the span is shorter than two states.
-std::vector<std::int64_t> StateTimes(const FusionInput& input, double state_rate_hz);
+std::vector<std::int64_t> SpanTimes(const FusionInput& input, double rate_hz);
 
 // Throws flue::InputError for bad options or inputs, flue::Cancelled, flue::Error
 // when the solver fails.

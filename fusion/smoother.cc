@@ -10,6 +10,7 @@
 #include <ceres/rotation.h>
 #include <ceres/solver.h>
 
+#include "fusion/imu_carry.h"
 #include "io/error.h"
 #include "reconstruction/imu_factor.h"
 #include "reconstruction/imu_preintegration.h"
@@ -168,22 +169,16 @@ struct Row {
 void AddInterval(const FusionInput& input, std::size_t k, std::vector<Row>& rows,
                  std::size_t& next_sample, const SmootherOptions& options,
                  std::vector<SmootherState>& x, ceres::Problem& problem, SmootherResult& result) {
-  const std::vector<io::ImuSample>& imu = input.imu;
   const std::int64_t t0 = x[k].t_ns, t1 = x[k + 1].t_ns;
-  if (imu.front().t_ns > t0 || imu.back().t_ns < t1) {
-    throw InputError("the IMU does not cover the states' span at " + std::to_string(t0 * 1e-9) + " s");
-  }
   recon::PreintegrationOptions o;
   o.noise = input.imu_noise;
   o.bias.gyro_rad_s = x[k].bias.head<3>();  // linearised at the current estimate
   o.bias.accel_m_s2 = x[k].bias.tail<3>();
-  recon::ImuPreintegration p(o);
-  std::size_t& j = next_sample;  // the sample held at t
-  while (j + 1 < imu.size() && imu[j + 1].t_ns <= t0) ++j;
-  std::int64_t t = t0;
   std::sort(rows.begin(), rows.end(), [](const Row& a, const Row& b) { return a.t_ns < b.t_ns; });
-  std::size_t next_row = 0;
-  const auto add_row = [&](const Row& row) {
+  std::vector<std::int64_t> times;
+  for (const Row& row : rows) times.push_back(row.t_ns);
+  const auto add_row = [&](std::size_t i, const recon::ImuPreintegration& p) {
+    const Row& row = rows[i];
     const double dt = (row.t_ns - t0) * 1e-9;
     auto* r = new ImuPoseResidual{
         Eigen::Quaterniond(row.pose->world_from_body.linear()).normalized(),
@@ -200,16 +195,8 @@ void AddInterval(const FusionInput& input, std::size_t k, std::vector<Row>& rows
                              x[k].velocity.data());
     ++result.pose_factors;
   };
-  while (true) {
-    while (next_row < rows.size() && rows[next_row].t_ns <= t) add_row(rows[next_row++]);
-    if (t >= t1) break;
-    const std::int64_t sample_end = j + 1 < imu.size() ? imu[j + 1].t_ns : t1;
-    const std::int64_t row_t = next_row < rows.size() ? rows[next_row].t_ns : t1;
-    const std::int64_t until = std::min({sample_end, row_t, t1});
-    if (until > t) p.Integrate(imu[j].gyro_rad_s, imu[j].accel_m_s2, (until - t) * 1e-9);
-    t = until;
-    if (t == sample_end && j + 1 < imu.size()) ++j;
-  }
+  const recon::ImuPreintegration p =
+      PreintegrateWithSnapshots(input.imu, t0, t1, o, times, add_row, &next_sample);
   problem.AddResidualBlock(recon::NewImuFactor(p, input.gravity_in_world), nullptr,
                            x[k].rotation.coeffs().data(), x[k].position.data(),
                            x[k].velocity.data(), x[k].bias.data(),

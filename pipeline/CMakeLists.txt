@@ -8,6 +8,8 @@ add_library(flue_pipeline
   dense_summary.cc
   devignette_job.cc
   fast_job.cc
+  fuse_job.cc
+  fuse_report.cc
   import_job.cc
   import_topics.cc
   project.cc
@@ -16,5 +18,5 @@ add_library(flue_pipeline
   wall_rows.cc
 )
 target_include_directories(flue_pipeline PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(flue_pipeline PUBLIC flue_io flue_render flue_reconstruction flue_planning
+target_link_libraries(flue_pipeline PUBLIC flue_io flue_render flue_reconstruction flue_fusion flue_planning
   PRIVATE flue_warnings flue_vtk flue_import nlohmann_json::nlohmann_json opencv_imgcodecs)

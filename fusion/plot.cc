@@ -45,8 +45,14 @@ void DrawPanel(cv::Mat& image, const cv::Rect& box, const Panel& panel,
     }
   }
   cv::rectangle(image, box, cv::Scalar(0, 0, 0), 1);
-  cv::putText(image, panel.label, {8, box.y + 16}, cv::FONT_HERSHEY_SIMPLEX, 0.45,
+  cv::putText(image, panel.label, {box.x + 6, box.y + 16}, cv::FONT_HERSHEY_SIMPLEX, 0.45,
               cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  for (int i = 0; i <= 10; ++i) {  // time ticks
+    const int x = box.x + static_cast<int>(std::lround(box.width * i / 10.0));
+    cv::line(image, {x, box.y + box.height}, {x, box.y + box.height + 4}, cv::Scalar(0, 0, 0), 1);
+    cv::putText(image, Number(span_s * i / 10), {x - 10, box.y + box.height + 16},
+                cv::FONT_HERSHEY_SIMPLEX, 0.35, cv::Scalar(60, 60, 60), 1, cv::LINE_AA);
+  }
   if (!(hi >= lo)) return;
   if (hi - lo < 1e-9) lo -= 0.5, hi += 0.5;
   const double pad = 0.05 * (hi - lo);

@@ -255,7 +255,7 @@ void AddRelativeFactors(const PoseSource& source, const SourceNoise& n,
                                    motion.translation(), 1 / (n.walk_position_m * root_dt),
                                    1 / (n.walk_rotation_rad * root_dt)};
     problem.AddResidualBlock(new ceres::AutoDiffCostFunction<RelativeResidual, 6, 4, 3, 4, 3>(r),
-                             new ceres::CauchyLoss(options.robust_scale),
+                             nullptr,
                              x[k].rotation.coeffs().data(), x[k].position.data(),
                              x[k + 1].rotation.coeffs().data(), x[k + 1].position.data());
     ++result.pose_factors;

@@ -6,7 +6,11 @@
 // (or, without an IMU, a weak constant-velocity prior); one pose factor per source
 // row, interpolating between the two states around its time, whitened by the
 // source's noise and under a Cauchy loss, so rows far from the consensus (the
-// laser's yaw episodes) lose their pull instead of bending the trajectory.
+// laser's yaw episodes) lose their pull instead of bending the trajectory. A relative
+// (odometry) source gives one factor per state interval on the motion over it,
+// without a robust loss: its drift is in its walk noise, and it is what holds the
+// motion through a laser episode when there is no IMU (with a loss, the few intervals
+// at an episode's onset gave way to the episode's many consistent rows).
 
 #include <cstdint>
 #include <string>

@@ -109,6 +109,11 @@ void AddFuseCommand(CLI::App& app, CommandContext& context) {
       "error-state Kalman filter and the variance-weighted average. Writes OUT/fused.csv "
       "(EuRoC), fused.tum, baselines/, report.json (per source: rows, rate, residuals, outlier "
       "episodes with times; per method: ATE and largest yaw error with --truth) and plot.png.");
+  cmd->footer(
+      "Example, on a flight from `flue simulate`:\n  flue fuse F/sources/laser.csv "
+      "F/sources/vo.csv F/sources/tags.csv --relative vo --imu F/mav0/imu0 \\\n"
+      "    --truth F/ground_truth/trajectory.csv --out F/fused\nExit codes: 0 done, 2 bad "
+      "input (the message names the file and row), 1 internal failure.");
   cmd->add_option("SOURCE", f->sources,
                   "Pose source [NAME=]FILE: EuRoC pose CSV or TUM, world_from_body (name: the "
                   "file's stem), e.g. laser=FLIGHT/sources/laser.csv")
@@ -123,12 +128,15 @@ void AddFuseCommand(CLI::App& app, CommandContext& context) {
       ->check(CLI::ExistingFile);
   cmd->add_option("--sigma", f->sigmas,
                   "NAME=POS_M,ROT_DEG: a source's noise (per axis) instead of estimating it; for "
-                  "a --relative source, per sqrt(s)");
+                  "a --relative source, per sqrt(s)")
+      ->allow_extra_args(false);
   cmd->add_option("--time-offset", f->offsets,
-                  "NAME=SECONDS added to a source's stamps to put them on the IMU's clock");
+                  "NAME=SECONDS added to a source's stamps to put them on the IMU's clock")
+      ->allow_extra_args(false);
   cmd->add_option("--relative", f->relative,
                   "NAME of an odometry source (drifts): the smoother trusts its motion, not its "
-                  "position");
+                  "position")
+      ->allow_extra_args(false);
   cmd->add_option("--state-rate", f->options.fusion.state_rate_hz,
                   "Smoother states per second (0: 2 with --imu, 10 without)")
       ->capture_default_str();

@@ -97,6 +97,7 @@ io::Trajectory VisualOdometry(const HelixPath& path, std::int64_t start_ns, doub
                               const VoSourceOptions& o, std::uint64_t seed) {
   std::vector<io::StampedPose> rows;
   const std::vector<double> times = RowTimes(o.rate_hz, 0.007, duration_s);
+  if (times.empty()) return {};
   Eigen::Isometry3d estimate = path.WorldFromBody(times.front());
   for (std::size_t k = 0; k < times.size(); ++k) {
     if (k > 0) {

@@ -15,7 +15,8 @@ namespace flue::app {
 namespace {
 
 // "NAME=VALUE" -> name, value; flue::InputError naming the flag otherwise.
-std::pair<std::string, std::string> SplitAssignment(const std::string& flag, const std::string& text) {
+std::pair<std::string, std::string> SplitAssignment(const std::string& flag,
+                                                    const std::string& text) {
   const std::size_t eq = text.find('=');
   if (eq == std::string::npos || eq == 0 || eq + 1 == text.size())
     throw InputError(flag + " '" + text + "': expected NAME=VALUE");
@@ -30,7 +31,8 @@ double ParseNumber(const std::string& flag, const std::string& text) {
   } catch (const std::exception&) {
     used = 0;
   }
-  if (used != text.size() || !std::isfinite(v)) throw InputError(flag + ": '" + text + "' is not a number");
+  if (used != text.size() || !std::isfinite(v))
+    throw InputError(flag + ": '" + text + "' is not a number");
   return v;
 }
 
@@ -65,7 +67,8 @@ void Fill(FuseFlags& f) {
   for (const std::string& text : f.sigmas) {
     const auto [name, value] = SplitAssignment("--sigma", text);
     const std::size_t comma = value.find(',');
-    if (comma == std::string::npos) throw InputError("--sigma '" + text + "': expected NAME=POS_M,ROT_DEG");
+    if (comma == std::string::npos)
+      throw InputError("--sigma '" + text + "': expected NAME=POS_M,ROT_DEG");
     pipeline::FuseSourceSpec& s = Named("--sigma", name, f.options.sources);
     s.position_sigma_m = ParseNumber("--sigma", value.substr(0, comma));
     s.rotation_sigma_deg = ParseNumber("--sigma", value.substr(comma + 1));
@@ -74,9 +77,11 @@ void Fill(FuseFlags& f) {
   }
   for (const std::string& text : f.offsets) {
     const auto [name, value] = SplitAssignment("--time-offset", text);
-    Named("--time-offset", name, f.options.sources).time_offset_s = ParseNumber("--time-offset", value);
+    Named("--time-offset", name, f.options.sources).time_offset_s =
+        ParseNumber("--time-offset", value);
   }
-  for (const std::string& name : f.relative) Named("--relative", name, f.options.sources).relative = true;
+  for (const std::string& name : f.relative)
+    Named("--relative", name, f.options.sources).relative = true;
   f.options.fusion.default_noise.rotation_rad = f.default_rotation_deg * M_PI / 180;
   f.options.fusion.baselines = !f.no_baselines;
 }
@@ -91,10 +96,12 @@ void Print(const pipeline::FuseJobOptions& o, const pipeline::FuseJobSummary& s)
     std::printf("%-10s ATE %.4f m  max yaw error %.2f deg\n", m.method.c_str(),
                 m.accuracy.ate_rmse_m, m.accuracy.yaw_max_deg);
   }
-  std::printf("fused %zu poses (smoother states at %.3g Hz) in %.2f s (smoother %.2f s); wrote %s/fused.csv, "
-              "fused.tum, report.json, plot.png\n",
-              s.result.fused.size(), s.result.state_rate_hz, s.seconds_total,
-              s.result.seconds_smoother, o.out_dir.c_str());
+  std::printf(
+      "fused %zu poses (smoother states at %.3g Hz) in %.2f s (smoother %.2f s); wrote "
+      "%s/fused.csv, "
+      "fused.tum, report.json, plot.png\n",
+      s.result.fused.size(), s.result.state_rate_hz, s.seconds_total, s.result.seconds_smoother,
+      o.out_dir.c_str());
 }
 
 }  // namespace

@@ -39,8 +39,8 @@ std::vector<SmootherState> InitialStates(const io::Trajectory& average,
   std::vector<SmootherState> states(times.size());
   std::size_t j = 0;
   for (std::size_t k = 0; k < times.size(); ++k) {
-    while (j + 1 < poses.size() && std::llabs(poses[j + 1].t_ns - times[k]) <=
-                                       std::llabs(poses[j].t_ns - times[k]))
+    while (j + 1 < poses.size() &&
+           std::llabs(poses[j + 1].t_ns - times[k]) <= std::llabs(poses[j].t_ns - times[k]))
       ++j;
     states[k].t_ns = times[k];
     states[k].rotation = Eigen::Quaterniond(poses[j].world_from_body.linear());
@@ -121,9 +121,8 @@ SourceReport Report(const io::Trajectory& fused, const io::Trajectory& states,
   const std::vector<RowResidual> residuals =
       source.relative ? RelativeResiduals(states, source) : absolute;
   // The thresholds: absolute noise, or for motions the walk densities (per sqrt(s)).
-  const SourceNoise n = source.relative
-                            ? SourceNoise{noise.walk_position_m, noise.walk_rotation_rad}
-                            : noise;
+  const SourceNoise n =
+      source.relative ? SourceNoise{noise.walk_position_m, noise.walk_rotation_rad} : noise;
   double p2 = 0, r2 = 0, ip2 = 0, ir2 = 0;
   std::size_t inliers = 0;
   OutlierEpisode episode;
@@ -209,7 +208,8 @@ std::string FusionOptions::Check() const {
   if (!(outlier_sigmas > 0)) return "outlier threshold must be positive";
   if (!(episode_merge_s >= 0) || episode_min_rows < 1)
     return "episode merge time must not be negative and episodes need at least one row";
-  if (!(output_rate_hz >= 0 && output_rate_hz <= 1000)) return "output rate must be in [0, 1000] Hz";
+  if (!(output_rate_hz >= 0 && output_rate_hz <= 1000))
+    return "output rate must be in [0, 1000] Hz";
   if (max_iterations < 1) return "the smoother needs at least one iteration";
   return {};
 }
@@ -221,7 +221,8 @@ bool ResidualAt(const io::Trajectory& trajectory, const io::StampedPose& row, Ro
   out->position_m = (row.world_from_body.translation() - s.world_from_body.translation()).norm();
   out->rotation_rad =
       recon::LogSO3(s.world_from_body.linear().transpose() * row.world_from_body.linear()).norm();
-  out->yaw_rad = WrapAngle(YawRad(row.world_from_body.linear()) - YawRad(s.world_from_body.linear()));
+  out->yaw_rad =
+      WrapAngle(YawRad(row.world_from_body.linear()) - YawRad(s.world_from_body.linear()));
   return true;
 }
 

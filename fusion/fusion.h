@@ -29,26 +29,26 @@ struct FusionOptions {
   // The fused trajectory's rate (states carried by the IMU, fusion/imu_carry.h), and
   // the baselines' output times; 0: the state times. [0, 1000].
   double output_rate_hz = 50;
-  int noise_passes = 2;        // 1: given/default noise only; 2: then estimated noise
-  SourceNoise default_noise;   // first pass, for sources without given noise
-  double robust_scale = 3;     // Cauchy scale, sigmas (SmootherOptions)
-  double outlier_sigmas = 4;   // a row's position or rotation residual beyond this is an outlier
+  int noise_passes = 2;          // 1: given/default noise only; 2: then estimated noise
+  SourceNoise default_noise;     // first pass, for sources without given noise
+  double robust_scale = 3;       // Cauchy scale, sigmas (SmootherOptions)
+  double outlier_sigmas = 4;     // a row's position or rotation residual beyond this is an outlier
   double episode_merge_s = 0.5;  // outlier rows closer than this belong to one episode
   int episode_min_rows = 3;      // fewer outlier rows than this are not an episode
   int max_iterations = 30;       // per smoother pass
   int threads = 2;
-  bool baselines = true;       // also run the Kalman filter and the average
+  bool baselines = true;  // also run the Kalman filter and the average
   KalmanOptions kalman;
-  ProgressCallback progress;   // stages "averaging", "smoothing (pass N)", "kalman filter"
+  ProgressCallback progress;  // stages "averaging", "smoothing (pass N)", "kalman filter"
 
-  std::string Check() const;   // empty when usable
+  std::string Check() const;  // empty when usable
 };
 
 struct OutlierEpisode {
   std::int64_t start_ns = 0, end_ns = 0;  // first and last outlier row
   std::size_t rows = 0;
   double max_rotation_deg = 0, max_position_m = 0;  // largest residuals in it
-  double mean_yaw_deg = 0;  // mean yaw of the source minus the fused one
+  double mean_yaw_deg = 0;                          // mean yaw of the source minus the fused one
 };
 
 struct SourceReport {
@@ -56,7 +56,7 @@ struct SourceReport {
   std::size_t rows = 0, rows_used = 0;  // in the file; inside the fused span
   double rate_hz = 0;
   double time_offset_s = 0;
-  SourceNoise noise;            // the final pass's
+  SourceNoise noise;  // the final pass's
   bool noise_estimated = false;
   bool relative = false;
   double position_rms_m = 0, rotation_rms_deg = 0;  // absolute residuals, all rows used
@@ -75,7 +75,7 @@ struct FusionResult {
   io::Trajectory initial;  // the smoother's initial estimate
   std::vector<SourceReport> sources;
   std::vector<SmootherState> states;  // with velocities and biases
-  double state_rate_hz = 0;  // the one used
+  double state_rate_hz = 0;           // the one used
   int passes = 0, iterations = 0;
   double final_cost = 0;
   std::size_t pose_factors = 0, imu_factors = 0, kalman_rejected = 0;

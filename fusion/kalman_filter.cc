@@ -32,13 +32,18 @@ class Filter {
  public:
   Filter(const SmootherState& s, const io::ImuNoise& noise, const Eigen::Vector3d& gravity,
          const KalmanOptions& o)
-      : noise_(noise), gravity_(gravity), p_(s.position), v_(s.velocity),
-        rot_(s.rotation.normalized().toRotationMatrix()), bg_(s.bias.head<3>()),
+      : noise_(noise),
+        gravity_(gravity),
+        p_(s.position),
+        v_(s.velocity),
+        rot_(s.rotation.normalized().toRotationMatrix()),
+        bg_(s.bias.head<3>()),
         ba_(s.bias.tail<3>()) {
     Vector15d d;
     const double r = o.rotation_deg * M_PI / 180;
     d << Eigen::Vector3d::Constant(o.position_m * o.position_m),
-        Eigen::Vector3d::Constant(o.velocity_mps * o.velocity_mps), Eigen::Vector3d::Constant(r * r),
+        Eigen::Vector3d::Constant(o.velocity_mps * o.velocity_mps),
+        Eigen::Vector3d::Constant(r * r),
         Eigen::Vector3d::Constant(o.gyro_bias_rad_s * o.gyro_bias_rad_s),
         Eigen::Vector3d::Constant(o.accel_bias_m_s2 * o.accel_bias_m_s2);
     cov_ = d.asDiagonal();

@@ -31,7 +31,8 @@ struct KalmanResult {
 // of output_times_ns (increasing, >= start.t_ns, within the IMU's span). Throws
 // flue::InputError without IMU samples.
 KalmanResult KalmanFilter(const FusionInput& input, const std::vector<SourceNoise>& noise,
-                          const SmootherState& start, const std::vector<std::int64_t>& output_times_ns,
+                          const SmootherState& start,
+                          const std::vector<std::int64_t>& output_times_ns,
                           const KalmanOptions& options);
 
 }  // namespace flue::fusion

@@ -105,24 +105,28 @@ void WriteFusionPlot(const std::string& png_path, const std::vector<PlotSeries>&
   };
   std::vector<Panel> panels;
   for (int axis = 0; axis < 3; ++axis) {
-    panels.push_back({std::string(1, "xyz"[axis]) + " [m]",
-                      [axis](const io::StampedPose& p) { return p.world_from_body.translation()[axis]; }});
+    panels.push_back({std::string(1, "xyz"[axis]) + " [m]", [axis](const io::StampedPose& p) {
+                        return p.world_from_body.translation()[axis];
+                      }});
   }
-  panels.push_back({"yaw [deg]",
-                    [](const io::StampedPose& p) { return YawRad(p.world_from_body.linear()) * 180 / M_PI; },
-                    true});
+  panels.push_back(
+      {"yaw [deg]",
+       [](const io::StampedPose& p) { return YawRad(p.world_from_body.linear()) * 180 / M_PI; },
+       true});
   if (truth != nullptr && !truth->empty()) {
     panels.push_back({"yaw error [deg]", [&](const io::StampedPose& p) {
                         const io::PoseSample s = truth_at(p.t_ns);
                         if (s.status != io::PoseLookup::kOk) return kNan;
                         return WrapAngle(YawRad(p.world_from_body.linear()) -
-                                         YawRad(s.world_from_body.linear())) * 180 / M_PI;
+                                         YawRad(s.world_from_body.linear())) *
+                               180 / M_PI;
                       }});
-    panels.push_back({"position error [m]", [&](const io::StampedPose& p) {
-                        const io::PoseSample s = truth_at(p.t_ns);
-                        if (s.status != io::PoseLookup::kOk) return kNan;
-                        return (p.world_from_body.translation() - s.world_from_body.translation()).norm();
-                      }});
+    panels.push_back(
+        {"position error [m]", [&](const io::StampedPose& p) {
+           const io::PoseSample s = truth_at(p.t_ns);
+           if (s.status != io::PoseLookup::kOk) return kNan;
+           return (p.world_from_body.translation() - s.world_from_body.translation()).norm();
+         }});
   }
   const int height = kTop + static_cast<int>(panels.size()) * (o.panel_height_px + kGap) + 20;
   cv::Mat image(height, o.width_px, CV_8UC3, cv::Scalar(255, 255, 255));
@@ -141,9 +145,8 @@ void WriteFusionPlot(const std::string& png_path, const std::vector<PlotSeries>&
                        o.panel_height_px);
     DrawPanel(image, box, panels[i], drawn, t0, span_s);
   }
-  cv::putText(image, "time [s] from the start; span " + Number(span_s) + " s",
-              {kLeft, height - 6}, cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0), 1,
-              cv::LINE_AA);
+  cv::putText(image, "time [s] from the start; span " + Number(span_s) + " s", {kLeft, height - 6},
+              cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   if (!cv::imwrite(png_path, image)) throw IoError(png_path + ": cannot write the plot");
 }
 

@@ -64,13 +64,14 @@ void CheckOverlap(const std::vector<PoseSource>& sources, std::int64_t imu_start
     }
     if (sources.size() < 2) continue;
     const bool any = std::any_of(sources.begin(), sources.end(), [&](const PoseSource& o) {
-      return &o != &s && Overlaps(s.poses.start_ns(), s.poses.end_ns(), o.poses.start_ns(),
-                                  o.poses.end_ns());
+      return &o != &s &&
+             Overlaps(s.poses.start_ns(), s.poses.end_ns(), o.poses.start_ns(), o.poses.end_ns());
     });
     if (!any) {
       throw InputError(s.file + ": source " + s.name + " spans " + Span(s) +
                        ", which never overlaps another source in time (a different clock? give "
-                       "--time-offset " + s.name + "=SECONDS)");
+                       "--time-offset " +
+                       s.name + "=SECONDS)");
     }
   }
 }

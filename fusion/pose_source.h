@@ -16,9 +16,9 @@
 namespace flue::fusion {
 
 struct PoseSource {
-  std::string name;        // "laser"; names the source in reports and messages
-  std::string file;        // where it came from, for messages
-  io::Trajectory poses;    // world_from_body, stamps already in the IMU's clock
+  std::string name;               // "laser"; names the source in reports and messages
+  std::string file;               // where it came from, for messages
+  io::Trajectory poses;           // world_from_body, stamps already in the IMU's clock
   double position_sigma_m = 0;    // per axis; 0: estimate from the residuals
   double rotation_sigma_deg = 0;  // per axis; 0: estimate
   double time_offset_s = 0;       // what was added to the file's stamps (for the report)
@@ -31,9 +31,9 @@ struct PoseSource {
 
 // Standard deviations one fusion run used for a source.
 struct SourceNoise {
-  double position_m = 0.05;      // absolute rows, per axis
+  double position_m = 0.05;  // absolute rows, per axis
   double rotation_rad = 0.0175;
-  double walk_position_m = 0.05;   // relative sources: per axis, per sqrt(s)
+  double walk_position_m = 0.05;  // relative sources: per axis, per sqrt(s)
   double walk_rotation_rad = 0.01;
 };
 

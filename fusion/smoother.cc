@@ -152,8 +152,9 @@ class ProgressForwarder : public ceres::IterationCallback {
 
 // Index of the last state at or before t (clamped so that a and a + 1 exist).
 std::size_t StateBefore(const std::vector<SmootherState>& states, std::int64_t t_ns) {
-  const auto it = std::upper_bound(states.begin(), states.end(), t_ns,
-                                   [](std::int64_t t, const SmootherState& s) { return t < s.t_ns; });
+  const auto it =
+      std::upper_bound(states.begin(), states.end(), t_ns,
+                       [](std::int64_t t, const SmootherState& s) { return t < s.t_ns; });
   const auto i = static_cast<std::size_t>(std::max<std::ptrdiff_t>(0, it - states.begin() - 1));
   return std::min(i, states.size() - 2);
 }
@@ -180,15 +181,15 @@ void AddInterval(const FusionInput& input, std::size_t k, std::vector<Row>& rows
   const auto add_row = [&](std::size_t i, const recon::ImuPreintegration& p) {
     const Row& row = rows[i];
     const double dt = (row.t_ns - t0) * 1e-9;
-    auto* r = new ImuPoseResidual{
-        Eigen::Quaterniond(row.pose->world_from_body.linear()).normalized(),
-        row.pose->world_from_body.translation(),
-        Eigen::Quaterniond(p.delta_rotation()).normalized(),
-        p.delta_p(),
-        0.5 * input.gravity_in_world * dt * dt,
-        dt,
-        1 / row.noise->position_m,
-        1 / row.noise->rotation_rad};
+    auto* r =
+        new ImuPoseResidual{Eigen::Quaterniond(row.pose->world_from_body.linear()).normalized(),
+                            row.pose->world_from_body.translation(),
+                            Eigen::Quaterniond(p.delta_rotation()).normalized(),
+                            p.delta_p(),
+                            0.5 * input.gravity_in_world * dt * dt,
+                            dt,
+                            1 / row.noise->position_m,
+                            1 / row.noise->rotation_rad};
     problem.AddResidualBlock(new ceres::AutoDiffCostFunction<ImuPoseResidual, 6, 4, 3, 3>(r),
                              new ceres::CauchyLoss(options.robust_scale),
                              x[k].rotation.coeffs().data(), x[k].position.data(),
@@ -197,11 +198,10 @@ void AddInterval(const FusionInput& input, std::size_t k, std::vector<Row>& rows
   };
   const recon::ImuPreintegration p =
       PreintegrateWithSnapshots(input.imu, t0, t1, o, times, add_row, &next_sample);
-  problem.AddResidualBlock(recon::NewImuFactor(p, input.gravity_in_world), nullptr,
-                           x[k].rotation.coeffs().data(), x[k].position.data(),
-                           x[k].velocity.data(), x[k].bias.data(),
-                           x[k + 1].rotation.coeffs().data(), x[k + 1].position.data(),
-                           x[k + 1].velocity.data());
+  problem.AddResidualBlock(
+      recon::NewImuFactor(p, input.gravity_in_world), nullptr, x[k].rotation.coeffs().data(),
+      x[k].position.data(), x[k].velocity.data(), x[k].bias.data(),
+      x[k + 1].rotation.coeffs().data(), x[k + 1].position.data(), x[k + 1].velocity.data());
   problem.AddResidualBlock(recon::NewImuBiasWalkCost(input.imu_noise, p.dt_s()), nullptr,
                            x[k].bias.data(), x[k + 1].bias.data());
   ++result.imu_factors;
@@ -242,8 +242,8 @@ void AddMotionPrior(std::vector<SmootherState>& x, ceres::Problem& problem) {
 }
 
 void AddRelativeFactors(const PoseSource& source, const SourceNoise& n,
-                        const SmootherOptions& options, std::vector<SmootherState>& x,
-                        ceres::Problem& problem, SmootherResult& result) {
+                        std::vector<SmootherState>& x, ceres::Problem& problem,
+                        SmootherResult& result) {
   const std::int64_t max_gap = MaxGapNs(source.poses);
   for (std::size_t k = 0; k + 1 < x.size(); ++k) {
     const auto a = SourcePoseAt(source.poses, x[k].t_ns, max_gap);
@@ -255,8 +255,7 @@ void AddRelativeFactors(const PoseSource& source, const SourceNoise& n,
                                    motion.translation(), 1 / (n.walk_position_m * root_dt),
                                    1 / (n.walk_rotation_rad * root_dt)};
     problem.AddResidualBlock(new ceres::AutoDiffCostFunction<RelativeResidual, 6, 4, 3, 4, 3>(r),
-                             nullptr,
-                             x[k].rotation.coeffs().data(), x[k].position.data(),
+                             nullptr, x[k].rotation.coeffs().data(), x[k].position.data(),
                              x[k + 1].rotation.coeffs().data(), x[k + 1].position.data());
     ++result.pose_factors;
   }
@@ -284,7 +283,7 @@ SmootherResult Smooth(const FusionInput& input, const std::vector<SourceNoise>& 
   for (std::size_t i = 0; i < input.sources.size(); ++i) {
     const SourceNoise& n = noise[i];
     if (input.sources[i].relative) {
-      AddRelativeFactors(input.sources[i], n, options, x, problem, result);
+      AddRelativeFactors(input.sources[i], n, x, problem, result);
       continue;
     }
     if (imu) continue;  // added with the IMU factors

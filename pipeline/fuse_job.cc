@@ -36,8 +36,9 @@ io::ImuStream ReadImu(const std::string& dir, double* rate_hz) {
   const std::string yaml = (fs::path(dir) / "sensor.yaml").string();
   if (!fs::exists(csv)) throw InputError(csv + ": no IMU data (give the imu0 folder to --imu)");
   if (!fs::exists(yaml)) {
-    throw InputError(yaml + ": missing; the fusion needs the IMU's noise densities and random "
-                            "walks from it");
+    throw InputError(yaml +
+                     ": missing; the fusion needs the IMU's noise densities and random "
+                     "walks from it");
   }
   io::ImuCsvContents rows = io::ReadImuCsvTolerant(csv, csv);
   rows.problems.ThrowIfErrors(csv);
@@ -46,8 +47,9 @@ io::ImuStream ReadImu(const std::string& dir, double* rate_hz) {
   const io::ImuCalibration& c = calibration.calibration;
   if (!c.known) throw InputError(yaml + ": incomplete (noise densities and random walks needed)");
   if (!c.body_from_imu.isApprox(Eigen::Isometry3d::Identity(), 1e-9)) {
-    throw InputError(yaml + ": T_BS is not the identity; flue fuse takes the IMU as the body "
-                            "frame of the sources (transform the sources first)");
+    throw InputError(yaml +
+                     ": T_BS is not the identity; flue fuse takes the IMU as the body "
+                     "frame of the sources (transform the sources first)");
   }
   const std::vector<io::ImuSample>& s = rows.samples;
   if (s.size() < 2) throw InputError(csv + ": fewer than two IMU samples");
@@ -61,10 +63,10 @@ io::ImuStream ReadImu(const std::string& dir, double* rate_hz) {
   for (std::size_t i = 1; i < s.size(); ++i) {
     const double dt = (s[i].t_ns - s[i - 1].t_ns) * 1e-9;
     if (dt > kGapPeriods * period_s) {
-      throw InputError(csv + ":" + std::to_string(s[i].line) + ": a gap of " +
-                       std::to_string(dt) + " s after the previous sample (line " +
-                       std::to_string(s[i - 1].line) + "; nominal period " +
-                       std::to_string(period_s) + " s): the IMU cannot carry the motion "
+      throw InputError(csv + ":" + std::to_string(s[i].line) + ": a gap of " + std::to_string(dt) +
+                       " s after the previous sample (line " + std::to_string(s[i - 1].line) +
+                       "; nominal period " + std::to_string(period_s) +
+                       " s): the IMU cannot carry the motion "
                        "across it; cut the flight or give no --imu");
     }
   }
@@ -100,12 +102,17 @@ fusion::FusionInput ReadInputs(const FuseJobOptions& o, FuseJobSummary& summary)
 
 void WritePlot(const FuseJobOptions& o, const fusion::FusionInput& input,
                const fusion::FusionResult& r, const io::Trajectory* truth) {
-  static constexpr std::array<std::array<std::uint8_t, 3>, 6> kColours{
-      {{40, 40, 220}, {220, 120, 30}, {40, 170, 40}, {180, 60, 180}, {30, 170, 220}, {120, 120, 0}}};
+  static constexpr std::array<std::array<std::uint8_t, 3>, 6> kColours{{{40, 40, 220},
+                                                                        {220, 120, 30},
+                                                                        {40, 170, 40},
+                                                                        {180, 60, 180},
+                                                                        {30, 170, 220},
+                                                                        {120, 120, 0}}};
   std::vector<fusion::PlotSeries> series;
   if (truth != nullptr) series.push_back({"truth", {150, 150, 150}, truth, 3});
   for (std::size_t i = 0; i < input.sources.size(); ++i)
-    series.push_back({input.sources[i].name, kColours[i % kColours.size()], &input.sources[i].poses, 1});
+    series.push_back(
+        {input.sources[i].name, kColours[i % kColours.size()], &input.sources[i].poses, 1});
   series.push_back({"fused", {0, 0, 0}, &r.fused, 2});
   fusion::PlotOptions plot;
   plot.title = "flue fuse: sources and the fused trajectory (world_from_body)";
@@ -120,7 +127,8 @@ std::string FuseJobOptions::Check() const {
   std::set<std::string> names;
   for (const FuseSourceSpec& s : sources) {
     if (s.name.empty() || s.path.empty()) return "a source needs a name and a file";
-    if (!names.insert(s.name).second) return "two sources are named " + s.name + "; name them NAME=FILE";
+    if (!names.insert(s.name).second)
+      return "two sources are named " + s.name + "; name them NAME=FILE";
     if (!(s.position_sigma_m >= 0 && s.rotation_sigma_deg >= 0))
       return "source " + s.name + ": noise must not be negative";
     if (!std::isfinite(s.time_offset_s) || std::abs(s.time_offset_s) > 1e6)
@@ -135,7 +143,8 @@ FuseJobSummary RunFuse(const FuseJobOptions& o) {
   FuseJobSummary summary;
   ReportProgress(o.progress, {"reading", 0, 1});
   const fusion::FusionInput input = ReadInputs(o, summary);
-  const io::Trajectory truth = o.truth_path.empty() ? io::Trajectory() : io::ReadPoseFile(o.truth_path);
+  const io::Trajectory truth =
+      o.truth_path.empty() ? io::Trajectory() : io::ReadPoseFile(o.truth_path);
   ReportProgress(o.progress, {"reading", 1, 1});
   fusion::FusionOptions fusion_options = o.fusion;
   fusion_options.progress = o.progress;
@@ -158,7 +167,8 @@ FuseJobSummary RunFuse(const FuseJobOptions& o) {
   io::WriteEurocPoses((out / "fused.csv").string(), r.fused);
   io::WriteTumPoses((out / "fused.tum").string(), r.fused);
   if (!r.kalman.empty()) io::WriteTumPoses((out / "baselines" / "kalman.tum").string(), r.kalman);
-  if (!r.average.empty()) io::WriteTumPoses((out / "baselines" / "average.tum").string(), r.average);
+  if (!r.average.empty())
+    io::WriteTumPoses((out / "baselines" / "average.tum").string(), r.average);
   WritePlot(o, input, r, truth.empty() ? nullptr : &truth);
   summary.seconds_total = SecondsSince(started);
   io::WriteJsonFile((out / "report.json").string(), ToJson(o, summary));

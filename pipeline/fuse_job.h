@@ -33,9 +33,9 @@ struct FuseSourceSpec {
 
 struct FuseJobOptions {
   std::vector<FuseSourceSpec> sources;  // one or more
-  std::string imu_dir;     // EuRoC imu0 folder (data.csv, sensor.yaml); empty: no IMU
-  std::string out_dir;     // created if missing
-  std::string truth_path;  // optional true trajectory (EuRoC CSV or TUM), for ATE
+  std::string imu_dir;                  // EuRoC imu0 folder (data.csv, sensor.yaml); empty: no IMU
+  std::string out_dir;                  // created if missing
+  std::string truth_path;               // optional true trajectory (EuRoC CSV or TUM), for ATE
   fusion::FusionOptions fusion;
   ProgressCallback progress;  // "reading", the fusion's stages, "writing"
 

@@ -77,8 +77,9 @@ nlohmann::json ToJson(const FuseJobOptions& o, const FuseJobSummary& summary) {
   j["sources"] = sources;
   j["methods"] = {
       {"fused",
-       {{"what", "batch smoother: Ceres factor graph, IMU preintegration factors, Cauchy pose "
-                 "factors, noise estimated in a second pass"},
+       {{"what",
+         "batch smoother: Ceres factor graph, IMU preintegration factors, Cauchy pose "
+         "factors, noise estimated in a second pass"},
         {"file", "fused.csv"},
         {"poses", r.fused.size()},
         {"passes", r.passes},
@@ -94,8 +95,9 @@ nlohmann::json ToJson(const FuseJobOptions& o, const FuseJobSummary& summary) {
         {"rejected_rows", r.kalman_rejected},
         {"seconds", r.seconds_kalman}}},
       {"average",
-       {{"what", "variance-weighted average of the sources (eq. (11)), rotations by Lie-algebra "
-                 "averaging"},
+       {{"what",
+         "variance-weighted average of the sources (eq. (11)), rotations by Lie-algebra "
+         "averaging"},
         {"file", r.average.empty() ? "" : "baselines/average.tum"},
         {"poses", r.average.size()},
         {"seconds", r.seconds_average}}}};

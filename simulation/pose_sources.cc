@@ -82,9 +82,9 @@ io::Trajectory Laser(const HelixPath& path, std::int64_t start_ns, double durati
     const Eigen::Matrix3d slip = RotZ(EpisodeYawDeg(episodes, o.episode_ramp_s, t) * kDeg);
     io::StampedPose row;
     row.t_ns = Stamp(start_ns, t);
-    row.world_from_body.translation() =
-        slip * p + o.radial_noise_m * g(0) * radial + o.tangential_noise_m * g(1) * tangential +
-        o.vertical_noise_m * g(2) * Eigen::Vector3d::UnitZ();
+    row.world_from_body.translation() = slip * p + o.radial_noise_m * g(0) * radial +
+                                        o.tangential_noise_m * g(1) * tangential +
+                                        o.vertical_noise_m * g(2) * Eigen::Vector3d::UnitZ();
     const Eigen::Vector3d tilt(o.tilt_noise_deg * g(3) * kDeg, o.tilt_noise_deg * g(4) * kDeg, 0);
     row.world_from_body.linear() =
         slip * RotZ(o.yaw_noise_deg * g(5) * kDeg) * SmallRotation(tilt) * truth.linear();
@@ -145,11 +145,11 @@ std::string PoseSourcesOptions::Check() const {
   for (const double rate : {laser.rate_hz, vo.rate_hz, tags.rate_hz})
     if (!(rate > 0 && rate <= 1000)) return "pose source rates must be in (0, 1000] Hz";
   const LaserSourceOptions& l = laser;
-  for (const double v : {l.radial_noise_m, l.tangential_noise_m, l.vertical_noise_m,
-                         l.yaw_noise_deg, l.tilt_noise_deg, l.episode_max_deg,
-                         vo.position_walk_m_per_sqrt_s, vo.yaw_walk_deg_per_sqrt_s,
-                         vo.tilt_walk_deg_per_sqrt_s, tags.position_noise_m,
-                         tags.rotation_noise_deg}) {
+  for (const double v :
+       {l.radial_noise_m, l.tangential_noise_m, l.vertical_noise_m, l.yaw_noise_deg,
+        l.tilt_noise_deg, l.episode_max_deg, vo.position_walk_m_per_sqrt_s,
+        vo.yaw_walk_deg_per_sqrt_s, vo.tilt_walk_deg_per_sqrt_s, tags.position_noise_m,
+        tags.rotation_noise_deg}) {
     if (!(v >= 0)) return "pose source noise levels must not be negative";
   }
   if (!(l.episode_min_s > 2 * l.episode_ramp_s && l.episode_max_s >= l.episode_min_s &&
@@ -182,36 +182,44 @@ void WritePoseSources(const std::string& dir, const SimulatedPoseSources& s,
     episodes.push_back({{"start_s", e.start_s}, {"end_s", e.end_s}, {"yaw_deg", e.yaw_deg}});
   const LaserSourceOptions& l = o.laser;
   nlohmann::json j;
-  j["frame"] = "world_from_body (EuRoC pose CSV), world = chimney frame, z up along the axis; "
-               "times in the flight's clock (t_s = path time, 0 at the first stereo pair)";
-  j["laser"] = {
-      {"file", "laser.csv"},
-      {"what", "3D-laser pose tracking against the wall: white noise per row, and yaw "
-               "misregistration episodes (the pose turned about the chimney axis, position "
-               "included) with linear ramps"},
-      {"rate_hz", l.rate_hz},
-      {"noise", {{"radial_m", l.radial_noise_m}, {"tangential_m", l.tangential_noise_m},
-                 {"vertical_m", l.vertical_noise_m}, {"yaw_deg", l.yaw_noise_deg},
-                 {"tilt_deg", l.tilt_noise_deg}}},
-      {"episode_ramp_s", l.episode_ramp_s},
-      {"episodes", episodes},
-      {"rows", s.laser.size()}};
+  j["frame"] =
+      "world_from_body (EuRoC pose CSV), world = chimney frame, z up along the axis; "
+      "times in the flight's clock (t_s = path time, 0 at the first stereo pair)";
+  j["laser"] = {{"file", "laser.csv"},
+                {"what",
+                 "3D-laser pose tracking against the wall: white noise per row, and yaw "
+                 "misregistration episodes (the pose turned about the chimney axis, position "
+                 "included) with linear ramps"},
+                {"rate_hz", l.rate_hz},
+                {"noise",
+                 {{"radial_m", l.radial_noise_m},
+                  {"tangential_m", l.tangential_noise_m},
+                  {"vertical_m", l.vertical_noise_m},
+                  {"yaw_deg", l.yaw_noise_deg},
+                  {"tilt_deg", l.tilt_noise_deg}}},
+                {"episode_ramp_s", l.episode_ramp_s},
+                {"episodes", episodes},
+                {"rows", s.laser.size()}};
   j["vo"] = {{"file", "vo.csv"},
-             {"what", "visual odometry: noisy body-frame motions chained from the true start "
-                      "pose (random walk in position and yaw)"},
+             {"what",
+              "visual odometry: noisy body-frame motions chained from the true start "
+              "pose (random walk in position and yaw)"},
              {"rate_hz", o.vo.rate_hz},
-             {"noise", {{"position_walk_m_per_sqrt_s", o.vo.position_walk_m_per_sqrt_s},
-                        {"yaw_walk_deg_per_sqrt_s", o.vo.yaw_walk_deg_per_sqrt_s},
-                        {"tilt_walk_deg_per_sqrt_s", o.vo.tilt_walk_deg_per_sqrt_s}}},
+             {"noise",
+              {{"position_walk_m_per_sqrt_s", o.vo.position_walk_m_per_sqrt_s},
+               {"yaw_walk_deg_per_sqrt_s", o.vo.yaw_walk_deg_per_sqrt_s},
+               {"tilt_walk_deg_per_sqrt_s", o.vo.tilt_walk_deg_per_sqrt_s}}},
              {"rows", s.vo.size()}};
-  j["tags"] = {{"file", "tags.csv"},
-               {"what", "absolute pose from a down-looking AprilTag floor camera; no rows "
-                        "above max_height_m over the floor"},
-               {"rate_hz", o.tags.rate_hz},
-               {"noise", {{"position_m", o.tags.position_noise_m},
-                          {"rotation_deg", o.tags.rotation_noise_deg}}},
-               {"max_height_m", o.tags.max_height_m},
-               {"rows", s.tags.size()}};
+  j["tags"] = {
+      {"file", "tags.csv"},
+      {"what",
+       "absolute pose from a down-looking AprilTag floor camera; no rows "
+       "above max_height_m over the floor"},
+      {"rate_hz", o.tags.rate_hz},
+      {"noise",
+       {{"position_m", o.tags.position_noise_m}, {"rotation_deg", o.tags.rotation_noise_deg}}},
+      {"max_height_m", o.tags.max_height_m},
+      {"rows", s.tags.size()}};
   io::WriteJsonFile(dir + "/sources.json", j);
 }
 

@@ -30,27 +30,27 @@ struct LaserSourceOptions {
   double tangential_noise_m = 0.02;
   double vertical_noise_m = 0.02;
   double yaw_noise_deg = 0.5;
-  double tilt_noise_deg = 0.2;       // roll and pitch, each
-  double episode_max_deg = 10;       // |misregistration| in [max / 2, max]
-  double episode_min_s = 2;          // length, uniform in [min, max]
+  double tilt_noise_deg = 0.2;  // roll and pitch, each
+  double episode_max_deg = 10;  // |misregistration| in [max / 2, max]
+  double episode_min_s = 2;     // length, uniform in [min, max]
   double episode_max_s = 6;
-  double episode_gap_min_s = 8;      // between episodes (and before the first)
+  double episode_gap_min_s = 8;  // between episodes (and before the first)
   double episode_gap_max_s = 20;
-  double episode_ramp_s = 0.2;       // the slip and the recovery take this long
+  double episode_ramp_s = 0.2;  // the slip and the recovery take this long
 };
 
 struct VoSourceOptions {
   double rate_hz = 20;
   double position_walk_m_per_sqrt_s = 0.02;  // per axis, in the body frame
   double yaw_walk_deg_per_sqrt_s = 0.3;
-  double tilt_walk_deg_per_sqrt_s = 0.03;    // roll and pitch, each
+  double tilt_walk_deg_per_sqrt_s = 0.03;  // roll and pitch, each
 };
 
 struct TagSourceOptions {
   double rate_hz = 10;
-  double position_noise_m = 0.01;  // per axis
-  double rotation_noise_deg = 0.3; // per axis
-  double max_height_m = 2.2;       // above the section's floor; no rows higher up
+  double position_noise_m = 0.01;   // per axis
+  double rotation_noise_deg = 0.3;  // per axis
+  double max_height_m = 2.2;        // above the section's floor; no rows higher up
 };
 
 struct PoseSourcesOptions {

@@ -61,10 +61,11 @@ int main(int argc, char** argv) {
   }
   const auto fused = fusion::CompareWithTruth(result.fused, flight.truth);
   const auto filtered = fusion::CompareWithTruth(kalman.trajectory, flight.truth);
-  std::printf("smoother: %.2f s (goal <= 2 s), %zu states, %d iterations in %d passes, "
-              "ATE %.4f m, max yaw error %.2f deg\n",
-              best_fuse, result.states.size(), result.iterations, result.passes, fused.ate_rmse_m,
-              fused.yaw_max_deg);
+  std::printf(
+      "smoother: %.2f s (goal <= 2 s), %zu states, %d iterations in %d passes, "
+      "ATE %.4f m, max yaw error %.2f deg\n",
+      best_fuse, result.states.size(), result.iterations, result.passes, fused.ate_rmse_m,
+      fused.yaw_max_deg);
   std::printf("kalman filter (peer): %.2f s, ATE %.4f m, max yaw error %.2f deg\n", best_kalman,
               filtered.ate_rmse_m, filtered.yaw_max_deg);
   std::printf("ratio smoother / kalman: %.1f\n", best_fuse / best_kalman);

@@ -1,6 +1,8 @@
 // flue fuse as a job and as a command on a simulated flight written to disk: the
 // files it writes, and the clear errors (file and row) for bad input.
 
+#include "pipeline/fuse_job.h"
+
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -12,7 +14,6 @@
 #include "io/imu.h"
 #include "io/json_file.h"
 #include "io/pose_file.h"
-#include "pipeline/fuse_job.h"
 #include "tests/support/flight_fixture.h"
 #include "tests/support/sensor_flight.h"
 
@@ -153,9 +154,10 @@ TEST_F(FuseJob, CommandExitCodes) {
   const std::string r = root().string();
   const std::string sources = "laser=" + r + "/sources/laser.csv " + r + "/sources/vo.csv " + r +
                               "/sources/tags.csv --relative vo --imu " + r + "/mav0/imu0";
-  io::testing::CommandResult ok = io::testing::RunShell(
-      flue + " -q fuse " + sources + " --truth " + r + "/ground_truth/trajectory.csv --out " +
-          out().string(), temp_);
+  io::testing::CommandResult ok =
+      io::testing::RunShell(flue + " -q fuse " + sources + " --truth " + r +
+                                "/ground_truth/trajectory.csv --out " + out().string(),
+                            temp_);
   EXPECT_EQ(ok.exit_code, 0) << ok.err;
   EXPECT_NE(ok.out.find("fused      ATE"), std::string::npos) << ok.out;
   EXPECT_TRUE(fs::exists(out() / "report.json"));
@@ -171,7 +173,8 @@ TEST_F(FuseJob, CommandExitCodes) {
   std::vector<std::string> lines = Lines(laser);
   lines[3] = lines[3].substr(0, lines[3].find(',')) + ",0,nan,1,1,0,0,0";
   WriteLines(laser, lines);
-  const auto nan = io::testing::RunShell(flue + " -q fuse " + sources + " --out " + out().string(), temp_);
+  const auto nan =
+      io::testing::RunShell(flue + " -q fuse " + sources + " --out " + out().string(), temp_);
   EXPECT_EQ(nan.exit_code, 2);
   EXPECT_NE(nan.err.find("laser.csv:4"), std::string::npos) << nan.err;
   const auto help = io::testing::RunShell(flue + " fuse --help", temp_);

@@ -3,13 +3,14 @@
 // Metrics: ATE = RMSE of positions after Horn's rigid alignment (fusion/accuracy.h);
 // yaw error = |yaw(estimate) - yaw(truth)| without alignment, its maximum over the flight.
 
+#include "fusion/fusion.h"
+
 #include <cmath>
 #include <cstdio>
 
 #include <gtest/gtest.h>
 
 #include "fusion/accuracy.h"
-#include "fusion/fusion.h"
 #include "fusion/pose_average.h"
 #include "io/error.h"
 #include "reconstruction/imu_preintegration.h"
@@ -212,9 +213,9 @@ TEST(PoseAverage, VarianceWeightedAverageIsEquationEleven) {
   const std::vector<SourceNoise> noise = {{0.1, 0.01}, {0.2, 0.01}};
   const io::Trajectory average = VarianceWeightedAverage(sources, noise, {250'000'000});
   ASSERT_EQ(average.size(), 1u);
-  EXPECT_NEAR((average.poses()[0].world_from_body.translation() - Eigen::Vector3d(0.8, 0.4, 0))
-                  .norm(),
-              0, 1e-12);
+  EXPECT_NEAR(
+      (average.poses()[0].world_from_body.translation() - Eigen::Vector3d(0.8, 0.4, 0)).norm(), 0,
+      1e-12);
   // No source covers this time: no pose.
   EXPECT_TRUE(VarianceWeightedAverage(sources, noise, {5'000'000'000}).empty());
 }

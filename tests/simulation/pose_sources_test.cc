@@ -1,14 +1,15 @@
 // The simulated pose sources (simulation/pose_sources.h) against the path they
 // observe: their rates, noise, the laser's episodes, the VO's drift, the tags' ceiling.
 
+#include "simulation/pose_sources.h"
+
 #include <cmath>
 
 #include <gtest/gtest.h>
 
+#include "io/error.h"
 #include "simulation/chimney_defects.h"
 #include "simulation/chimney_presets.h"
-#include "io/error.h"
-#include "simulation/pose_sources.h"
 
 namespace flue::sim {
 namespace {
@@ -31,7 +32,8 @@ double Yaw(const Eigen::Matrix3d& r) { return std::atan2(r(1, 0), r(0, 0)); }
 double YawErrorDeg(const HelixPath& path, const io::StampedPose& row) {
   const double t = (row.t_ns - kStartNs) * 1e-9;
   return std::remainder(Yaw(row.world_from_body.linear()) - Yaw(path.WorldFromBody(t).linear()),
-                        2 * M_PI) * 180 / M_PI;
+                        2 * M_PI) *
+         180 / M_PI;
 }
 
 TEST(PoseSources, SameSeedSameRowsOtherSeedOthers) {
@@ -41,7 +43,8 @@ TEST(PoseSources, SameSeedSameRowsOtherSeedOthers) {
   const SimulatedPoseSources c = SimulatePoseSources(f.path, kStartNs, 20, 0, {}, 8);
   ASSERT_EQ(a.laser.size(), b.laser.size());
   for (std::size_t i = 0; i < a.laser.size(); ++i) {
-    EXPECT_EQ(a.laser.poses()[i].world_from_body.matrix(), b.laser.poses()[i].world_from_body.matrix());
+    EXPECT_EQ(a.laser.poses()[i].world_from_body.matrix(),
+              b.laser.poses()[i].world_from_body.matrix());
   }
   EXPECT_NE(a.vo.poses().back().world_from_body.translation(),
             c.vo.poses().back().world_from_body.translation());
@@ -58,12 +61,12 @@ TEST(PoseSources, LaserHasItsRateNoiseAndYawEpisodes) {
   for (const io::StampedPose& row : s.laser.poses()) {
     const double t = (row.t_ns - kStartNs) * 1e-9;
     const double error = YawErrorDeg(f.path, row);
-    bool in_plateau = false, near = false;
+    bool near = false;
     for (const YawEpisode& e : s.laser_episodes) {
-      in_plateau = in_plateau || (t > e.start_s + o.laser.episode_ramp_s && t < e.end_s - o.laser.episode_ramp_s);
       near = near || (t > e.start_s - 0.1 && t < e.end_s + 0.1);
-      if (t > e.start_s + o.laser.episode_ramp_s && t < e.end_s - o.laser.episode_ramp_s)
+      if (t > e.start_s + o.laser.episode_ramp_s && t < e.end_s - o.laser.episode_ramp_s) {
         EXPECT_NEAR(error, e.yaw_deg, 2.5) << t;  // 5 sigma of the 0.5 deg yaw noise
+      }
     }
     if (!near) quiet2 += error * error, ++quiet;
   }

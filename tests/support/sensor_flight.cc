@@ -29,8 +29,8 @@ SensorFlight SimulateSensorFlight(const SensorFlightOptions& o) {
     truth.push_back({kStartNs + std::llround(t * 1e9), path.WorldFromBody(t)});
   }
   flight.truth = Trajectory(std::move(truth));
-  flight.imu = sim::SimulateImu(path, kStartNs, -0.5, flight.duration_s + 0.5,
-                                sim::ImuSimOptions(), sim::Hash(o.seed, 0x1a0));
+  flight.imu = sim::SimulateImu(path, kStartNs, -0.5, flight.duration_s + 0.5, sim::ImuSimOptions(),
+                                sim::Hash(o.seed, 0x1a0));
   flight.sources = sim::SimulatePoseSources(path, kStartNs, flight.duration_s, params.z_min_m,
                                             o.sources, sim::Hash(o.seed, 0x5005ce));
   return flight;

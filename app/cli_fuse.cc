@@ -44,7 +44,7 @@ pipeline::FuseSourceSpec& Named(const std::string& flag, const std::string& name
 }
 
 struct FuseFlags {
-  std::vector<std::string> sources, sigmas, offsets, relative;
+  std::vector<std::string> sources, sigmas, offsets, relative, estimate_offsets;
   pipeline::FuseJobOptions options;
   double default_rotation_deg = 1;
   bool no_baselines = false;
@@ -80,6 +80,8 @@ void Fill(FuseFlags& f) {
     Named("--time-offset", name, f.options.sources).time_offset_s =
         ParseNumber("--time-offset", value);
   }
+  for (const std::string& name : f.estimate_offsets)
+    Named("--estimate-offset", name, f.options.sources).estimate_time_offset = true;
   for (const std::string& name : f.relative)
     Named("--relative", name, f.options.sources).relative = true;
   f.options.fusion.default_noise.rotation_rad = f.default_rotation_deg * M_PI / 180;
@@ -88,9 +90,12 @@ void Fill(FuseFlags& f) {
 
 void Print(const pipeline::FuseJobOptions& o, const pipeline::FuseJobSummary& s) {
   for (const fusion::SourceReport& r : s.result.sources) {
-    std::printf("%-10s %6zu rows %6.1f Hz  residual %.4f m %.3f deg  %zu outlier episode(s)\n",
+    std::printf("%-10s %6zu rows %6.1f Hz  residual %.4f m %.3f deg  %zu outlier episode(s)%s\n",
                 r.name.c_str(), r.rows, r.rate_hz, r.position_rms_m, r.rotation_rms_deg,
-                r.episodes.size());
+                r.episodes.size(),
+                r.time_offset_estimated
+                    ? (", clock offset " + std::to_string(r.time_offset_s * 1e3) + " ms").c_str()
+                    : "");
   }
   for (const pipeline::MethodAccuracy& m : s.accuracy) {
     std::printf("%-10s ATE %.4f m  max yaw error %.2f deg\n", m.method.c_str(),
@@ -139,6 +144,10 @@ void AddFuseCommand(CLI::App& app, CommandContext& context) {
       ->allow_extra_args(false);
   cmd->add_option("--time-offset", f->offsets,
                   "NAME=SECONDS added to a source's stamps to put them on the IMU's clock")
+      ->allow_extra_args(false);
+  cmd->add_option("--estimate-offset", f->estimate_offsets,
+                  "NAME of an absolute source whose clock offset the smoother estimates (with "
+                  "--imu; up to about 0.1 s beyond --time-offset; report.json gives it)")
       ->allow_extra_args(false);
   cmd->add_option("--relative", f->relative,
                   "NAME of an odometry source (drifts): the smoother trusts its motion, not its "

@@ -195,6 +195,13 @@ void EstimateSourceNoise(const std::vector<PoseSource>& sources, const io::Traje
   }
 }
 
+io::Trajectory ShiftedBy(const io::Trajectory& t, double offset_s) {
+  const auto shift = static_cast<std::int64_t>(std::llround(offset_s * 1e9));
+  std::vector<io::StampedPose> poses = t.poses();
+  for (io::StampedPose& p : poses) p.t_ns += shift;
+  return io::Trajectory(std::move(poses));
+}
+
 }  // namespace
 
 std::string FusionOptions::Check() const {
@@ -250,7 +257,14 @@ std::vector<std::int64_t> SpanTimes(const FusionInput& input, double rate_hz) {
   return times;
 }
 
-FusionResult Fuse(const FusionInput& input, const FusionOptions& o) {
+FusionResult Fuse(const FusionInput& given, const FusionOptions& o) {
+  // Sources whose clock offset is estimated are shifted by it after each pass (a copy).
+  FusionInput shifted;
+  const bool any_offset = std::any_of(given.sources.begin(), given.sources.end(),
+                                      [](const PoseSource& s) { return s.estimate_time_offset; });
+  if (any_offset) shifted = given;
+  const FusionInput& input = any_offset ? shifted : given;
+  std::vector<double> offsets_s(given.sources.size(), 0.0);
   if (const std::string error = o.Check(); !error.empty()) throw InputError(error);
   const double rate_hz = o.state_rate_hz > 0 ? o.state_rate_hz : input.imu.empty() ? 10 : 2;
   const std::vector<std::int64_t> times = SpanTimes(input, rate_hz);
@@ -280,6 +294,11 @@ FusionResult Fuse(const FusionInput& input, const FusionOptions& o) {
     so.stage = "smoothing (pass " + std::to_string(pass) + ")";
     so.progress = o.progress;
     const SmootherResult r = Smooth(input, noise, states, so);
+    for (std::size_t i = 0; any_offset && i < input.sources.size(); ++i) {
+      if (r.time_offsets_s[i] == 0) continue;
+      offsets_s[i] += r.time_offsets_s[i];
+      shifted.sources[i].poses = ShiftedBy(shifted.sources[i].poses, r.time_offsets_s[i]);
+    }
     states = r.states;
     result.iterations += r.iterations;
     result.final_cost = r.final_cost;
@@ -297,6 +316,9 @@ FusionResult Fuse(const FusionInput& input, const FusionOptions& o) {
     SourceReport report = Report(result.fused, sparse, input.sources[i], noise[i], o);
     report.noise_estimated = o.noise_passes > 1 && !(input.sources[i].position_sigma_m > 0 &&
                                                      input.sources[i].rotation_sigma_deg > 0);
+    report.time_offset_s += offsets_s[i];
+    report.time_offset_estimated =
+        input.sources[i].estimate_time_offset && !input.imu.empty() && !input.sources[i].relative;
     result.sources.push_back(std::move(report));
   }
   if (!o.baselines) return result;

@@ -55,7 +55,8 @@ struct SourceReport {
   std::string name, file;
   std::size_t rows = 0, rows_used = 0;  // in the file; inside the fused span
   double rate_hz = 0;
-  double time_offset_s = 0;
+  double time_offset_s = 0;  // given plus estimated: added to the file's stamps
+  bool time_offset_estimated = false;
   SourceNoise noise;  // the final pass's
   bool noise_estimated = false;
   bool relative = false;

@@ -27,6 +27,10 @@ struct PoseSource {
   // sigmas above are random-walk densities, per sqrt(s). The baselines still take its
   // rows as absolute poses (as a vehicle filter fed the same rows would).
   bool relative = false;
+  // Estimate a further clock offset (absolute sources, with an IMU): the smoother
+  // carries each row's state on by the offset with the IMU's rates (first order, so
+  // offsets of up to some 0.1 s; each pass starts from the last pass's estimate).
+  bool estimate_time_offset = false;
 };
 
 // Standard deviations one fusion run used for a source.

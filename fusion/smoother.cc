@@ -83,6 +83,33 @@ struct ImuPoseResidual {
   }
 };
 
+// The same with the row's clock offset d (seconds) a parameter: the carried state
+// moved on by d at its rates, R = R_a dR Exp(w d), p = ... + (v_a + g dt + R_a dv) d,
+// with w the body rate (gyro minus bias) at the row's time.
+struct ImuPoseOffsetResidual {
+  ImuPoseResidual pose;
+  Eigen::Vector3d delta_v, gravity_dt, body_rate;
+
+  template <typename T>
+  bool operator()(const T* q_a, const T* p_a, const T* v_a, const T* d, T* r) const {
+    const Eigen::Map<const Eigen::Quaternion<T>> rot_a(q_a);
+    const Eigen::Map<const Eigen::Matrix<T, 3, 1>> pos_a(p_a), vel_a(v_a);
+    const Eigen::Matrix<T, 3, 1> turn = body_rate.cast<T>() * d[0];
+    const Eigen::Quaternion<T> rot =
+        rot_a * pose.delta_rotation.cast<T>() * FromAngleAxis<T>(turn.data());
+    ToAngleAxis<T>(pose.measured_rotation.cast<T>().conjugate() * rot, r);
+    const Eigen::Matrix<T, 3, 1> velocity =
+        vel_a + gravity_dt.cast<T>() + rot_a * delta_v.cast<T>();
+    const Eigen::Matrix<T, 3, 1> p = pos_a + vel_a * T(pose.dt) + pose.gravity_term.cast<T>() +
+                                     rot_a * pose.delta_p.cast<T>() + velocity * d[0];
+    for (int i = 0; i < 3; ++i) {
+      r[i] *= T(pose.inv_sigma_rotation);
+      r[3 + i] = (p[i] - T(pose.measured_position[i])) * T(pose.inv_sigma_position);
+    }
+    return true;
+  }
+};
+
 // A relative source's motion between states a and b, in a's body frame:
 // r = [Log(dR_meas^T R_a^T R_b) / s_r, (R_a^T (p_b - p_a) - dp_meas) / s_p].
 struct RelativeResidual {
@@ -163,7 +190,17 @@ struct Row {
   std::int64_t t_ns;
   const io::StampedPose* pose;
   const SourceNoise* noise;
+  double* time_offset;  // the source's offset block, or null
 };
+
+// Gyro minus bias of the sample held at t.
+Eigen::Vector3d BodyRate(const std::vector<io::ImuSample>& imu, std::int64_t t,
+                         const Eigen::Matrix<double, 6, 1>& bias) {
+  auto it = std::upper_bound(imu.begin(), imu.end(), t,
+                             [](std::int64_t v, const io::ImuSample& s) { return v < s.t_ns; });
+  if (it != imu.begin()) --it;
+  return it->gyro_rad_s - bias.head<3>();
+}
 
 // One state interval: its IMU factor and bias walk, and a pose factor per absolute
 // source row inside it, from one pass over the samples (snapshots at the rows).
@@ -190,11 +227,21 @@ void AddInterval(const FusionInput& input, std::size_t k, std::vector<Row>& rows
                             dt,
                             1 / row.noise->position_m,
                             1 / row.noise->rotation_rad};
+    ++result.pose_factors;
+    if (row.time_offset != nullptr) {
+      auto* o = new ImuPoseOffsetResidual{*r, p.delta_v(), input.gravity_in_world * dt,
+                                          BodyRate(input.imu, row.t_ns, x[k].bias)};
+      delete r;
+      problem.AddResidualBlock(
+          new ceres::AutoDiffCostFunction<ImuPoseOffsetResidual, 6, 4, 3, 3, 1>(o),
+          new ceres::CauchyLoss(options.robust_scale), x[k].rotation.coeffs().data(),
+          x[k].position.data(), x[k].velocity.data(), row.time_offset);
+      return;
+    }
     problem.AddResidualBlock(new ceres::AutoDiffCostFunction<ImuPoseResidual, 6, 4, 3, 3>(r),
                              new ceres::CauchyLoss(options.robust_scale),
                              x[k].rotation.coeffs().data(), x[k].position.data(),
                              x[k].velocity.data());
-    ++result.pose_factors;
   };
   const recon::ImuPreintegration p =
       PreintegrateWithSnapshots(input.imu, t0, t1, o, times, add_row, &next_sample);
@@ -210,6 +257,13 @@ void AddInterval(const FusionInput& input, std::size_t k, std::vector<Row>& rows
 void AddImuFactors(const FusionInput& input, const std::vector<SourceNoise>& noise,
                    const SmootherOptions& options, std::vector<SmootherState>& x,
                    ceres::Problem& problem, SmootherResult& result) {
+  constexpr double kMaxOffsetS = 0.5;  // beyond first order; give --time-offset instead
+  for (std::size_t i = 0; i < input.sources.size(); ++i) {
+    if (!input.sources[i].estimate_time_offset || input.sources[i].relative) continue;
+    problem.AddParameterBlock(&result.time_offsets_s[i], 1);
+    problem.SetParameterLowerBound(&result.time_offsets_s[i], 0, -kMaxOffsetS);
+    problem.SetParameterUpperBound(&result.time_offsets_s[i], 0, kMaxOffsetS);
+  }
   // The absolute rows by interval; a row at the last state's time goes to the last interval.
   std::vector<std::vector<Row>> rows(x.size() - 1);
   for (std::size_t i = 0; i < input.sources.size(); ++i) {
@@ -217,7 +271,8 @@ void AddImuFactors(const FusionInput& input, const std::vector<SourceNoise>& noi
     for (const io::StampedPose& row : input.sources[i].poses.poses()) {
       if (row.t_ns < x.front().t_ns || row.t_ns > x.back().t_ns) continue;
       const std::size_t a = row.t_ns == x.back().t_ns ? x.size() - 2 : StateBefore(x, row.t_ns);
-      rows[a].push_back({row.t_ns, &row, &noise[i]});
+      const bool offset = input.sources[i].estimate_time_offset;
+      rows[a].push_back({row.t_ns, &row, &noise[i], offset ? &result.time_offsets_s[i] : nullptr});
     }
   }
   std::size_t next_sample = 0;
@@ -268,6 +323,7 @@ SmootherResult Smooth(const FusionInput& input, const std::vector<SourceNoise>& 
   if (initial.size() < 2) throw InputError("the smoother needs two or more states");
   SmootherResult result;
   result.states = initial;
+  result.time_offsets_s.assign(input.sources.size(), 0.0);
   std::vector<SmootherState>& x = result.states;
   ceres::Problem problem;
   for (SmootherState& s : x) {

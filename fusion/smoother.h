@@ -52,6 +52,8 @@ struct SmootherResult {
   int iterations = 0;
   double initial_cost = 0, final_cost = 0;
   std::size_t pose_factors = 0, imu_factors = 0;
+  // Per source: the clock offset found (to add to its stamps), 0 where not estimated.
+  std::vector<double> time_offsets_s;
 };
 
 // Refines `initial` (two or more states, increasing times) against every source row

@@ -89,6 +89,7 @@ fusion::FusionInput ReadInputs(const FuseJobOptions& o, FuseJobSummary& summary)
     s.rotation_sigma_deg = spec.rotation_sigma_deg;
     s.time_offset_s = spec.time_offset_s;
     s.relative = spec.relative;
+    s.estimate_time_offset = spec.estimate_time_offset;
     input.sources.push_back(std::move(s));
   }
   if (!o.imu_dir.empty()) {
@@ -133,6 +134,10 @@ std::string FuseJobOptions::Check() const {
       return "source " + s.name + ": noise must not be negative";
     if (!std::isfinite(s.time_offset_s) || std::abs(s.time_offset_s) > 1e6)
       return "source " + s.name + ": time offset must be finite (seconds)";
+    if (s.estimate_time_offset && (imu_dir.empty() || s.relative))
+      return "source " + s.name +
+             ": a time offset is estimated only for an absolute source "
+             "with --imu";
   }
   return fusion.Check();
 }

@@ -23,12 +23,13 @@
 namespace flue::pipeline {
 
 struct FuseSourceSpec {
-  std::string name;               // unique; reports and flags use it
-  std::string path;               // EuRoC pose CSV or TUM
-  double position_sigma_m = 0;    // 0: estimated (relative: m per sqrt(s))
-  double rotation_sigma_deg = 0;  // 0: estimated (relative: deg per sqrt(s))
-  double time_offset_s = 0;       // added to the file's stamps to give IMU time
-  bool relative = false;          // odometry: only its motion is trusted (fusion/pose_source.h)
+  std::string name;                   // unique; reports and flags use it
+  std::string path;                   // EuRoC pose CSV or TUM
+  double position_sigma_m = 0;        // 0: estimated (relative: m per sqrt(s))
+  double rotation_sigma_deg = 0;      // 0: estimated (relative: deg per sqrt(s))
+  double time_offset_s = 0;           // added to the file's stamps to give IMU time
+  bool relative = false;              // odometry: only its motion is trusted (fusion/pose_source.h)
+  bool estimate_time_offset = false;  // refine time_offset_s in the smoother (with an IMU)
 };
 
 struct FuseJobOptions {

@@ -30,6 +30,7 @@ nlohmann::json SourceJson(const fusion::SourceReport& s, std::int64_t t0_ns) {
       {"rows_used", s.rows_used},
       {"rate_hz", s.rate_hz},
       {"time_offset_s", s.time_offset_s},
+      {"time_offset_estimated", s.time_offset_estimated},
       {"noise_estimated", s.noise_estimated},
       {"noise",
        {{"position_m", s.noise.position_m}, {"rotation_deg", s.noise.rotation_rad * kDeg}}},

@@ -222,3 +222,37 @@ TEST(PoseAverage, VarianceWeightedAverageIsEquationEleven) {
 
 }  // namespace
 }  // namespace flue::fusion
+
+namespace flue::fusion {
+namespace {
+
+TEST(Fuse, EstimatesALaserClockOffset) {
+  SensorFlightOptions o;
+  o.speed_mps = 0.3;
+  o.overlap = 0.8;
+  o.seed = 4;
+  const SensorFlight f = io::testing::SimulateSensorFlight(o);
+  FusionInput input = Input(f);
+  // The laser's stamps 40 ms late: the offset that puts them on the IMU's clock is -0.04 s.
+  std::vector<io::StampedPose> late = f.sources.laser.poses();
+  for (io::StampedPose& p : late) p.t_ns += 40'000'000;
+  input.sources[0].poses = io::Trajectory(late);
+  const FusionResult plain = Fuse(input, {});
+  input.sources[0].estimate_time_offset = true;
+  const FusionResult r = Fuse(input, {});
+  std::printf(
+      "laser 40 ms late: offset found %.2f ms; fused ATE %.4f m (%.4f m without), yaw "
+      "max %.2f deg (%.2f)\n",
+      r.sources[0].time_offset_s * 1e3, CompareWithTruth(r.fused, f.truth).ate_rmse_m,
+      CompareWithTruth(plain.fused, f.truth).ate_rmse_m,
+      CompareWithTruth(r.fused, f.truth).yaw_max_deg,
+      CompareWithTruth(plain.fused, f.truth).yaw_max_deg);
+  EXPECT_TRUE(r.sources[0].time_offset_estimated);
+  EXPECT_NEAR(r.sources[0].time_offset_s, -0.04, 0.003);
+  EXPECT_EQ(r.sources[2].time_offset_s, 0);
+  EXPECT_LT(CompareWithTruth(r.fused, f.truth).ate_rmse_m,
+            CompareWithTruth(plain.fused, f.truth).ate_rmse_m);
+}
+
+}  // namespace
+}  // namespace flue::fusion

@@ -75,6 +75,28 @@ class Filter {
     }
   }
 
+  // An odometry source's motion since its previous row as a body-frame velocity:
+  // h = R^T v, dh/dv = R^T, dh/dtheta = [R^T v]x. False when the gate rejects it.
+  bool UpdateVelocity(const Eigen::Vector3d& v_body, double sigma_mps, double gate_chi2) {
+    const Eigen::Matrix3d rt = rot_.transpose();
+    const Eigen::Vector3d predicted = rt * v_;
+    Eigen::Matrix<double, 3, 15> H = Eigen::Matrix<double, 3, 15>::Zero();
+    H.block<3, 3>(0, 3) = rt;
+    H.block<3, 3>(0, 6) = Skew(predicted);
+    const Eigen::Vector3d y = v_body - predicted;
+    const Eigen::Matrix<double, 15, 3> PHt = cov_ * H.transpose();
+    const Eigen::Matrix3d rn = Eigen::Matrix3d::Identity() * sigma_mps * sigma_mps;
+    const Eigen::Matrix3d S = H * PHt + rn;
+    const Eigen::LLT<Eigen::Matrix3d> llt(S);
+    if (llt.info() != Eigen::Success) return false;
+    if (gate_chi2 > 0 && y.dot(llt.solve(y)) > gate_chi2) return false;
+    const Eigen::Matrix<double, 15, 3> K = llt.solve(PHt.transpose()).transpose();
+    const Matrix15d IKH = Matrix15d::Identity() - K * H;
+    cov_ = IKH * cov_ * IKH.transpose() + K * rn * K.transpose();
+    Inject(K * y);
+    return true;
+  }
+
   // Returns false when the gate rejects the row.
   bool Update(const Eigen::Isometry3d& measured, const SourceNoise& n, double gate_chi2) {
     Vector6d y;
@@ -100,12 +122,16 @@ class Filter {
     IKH.middleCols<3>(0) -= K.leftCols<3>();
     IKH.middleCols<3>(6) -= K.rightCols<3>();
     cov_ = IKH * cov_ * IKH.transpose() + K * rn.asDiagonal() * K.transpose();
+    Inject(dx);
+    return true;
+  }
+
+  void Inject(const Vector15d& dx) {
     p_ += dx.segment<3>(0);
     v_ += dx.segment<3>(3);
     rot_ = rot_ * recon::ExpSO3(dx.segment<3>(6));
     bg_ += dx.segment<3>(9);
     ba_ += dx.segment<3>(12);
-    return true;
   }
 
   Eigen::Isometry3d Pose() const {
@@ -135,7 +161,8 @@ KalmanResult KalmanFilter(const FusionInput& input, const std::vector<SourceNois
   for (std::size_t s = 0; s < input.sources.size(); ++s) {
     const auto& poses = input.sources[s].poses.poses();
     for (std::size_t r = 0; r < poses.size(); ++r)
-      if (poses[r].t_ns >= start.t_ns) rows.push_back({poses[r].t_ns, s, r});
+      if (poses[r].t_ns >= start.t_ns && !(input.sources[s].relative && r == 0))
+        rows.push_back({poses[r].t_ns, s, r});
   }
   std::stable_sort(rows.begin(), rows.end(),
                    [](const Measurement& a, const Measurement& b) { return a.t_ns < b.t_ns; });
@@ -159,8 +186,20 @@ KalmanResult KalmanFilter(const FusionInput& input, const std::vector<SourceNois
     }
     if (row_t == event) {  // updates before the output at the same time
       const Measurement& m = rows[next_row++];
-      const bool used = filter.Update(input.sources[m.source].poses.poses()[m.row].world_from_body,
-                                      noise[m.source], options.gate_chi2);
+      const auto& poses = input.sources[m.source].poses.poses();
+      bool used = false;
+      if (input.sources[m.source].relative) {
+        // The source's own motion since its previous row, in its body frame.
+        const Eigen::Isometry3d& a = poses[m.row - 1].world_from_body;
+        const double dt = (poses[m.row].t_ns - poses[m.row - 1].t_ns) * 1e-9;
+        const Eigen::Vector3d v_body =
+            a.linear().transpose() *
+            (poses[m.row].world_from_body.translation() - a.translation()) / dt;
+        used = filter.UpdateVelocity(v_body, noise[m.source].walk_position_m / std::sqrt(dt),
+                                     options.velocity_gate_chi2);
+      } else {
+        used = filter.Update(poses[m.row].world_from_body, noise[m.source], options.gate_chi2);
+      }
       ++(used ? result.updates : result.rejected);
       continue;
     }

@@ -62,9 +62,9 @@ int main(int argc, char** argv) {
   const auto fused = fusion::CompareWithTruth(result.fused, flight.truth);
   const auto filtered = fusion::CompareWithTruth(kalman.trajectory, flight.truth);
   std::printf(
-      "smoother: %.2f s (goal <= 2 s), %zu states, %d iterations in %d passes, "
-      "ATE %.4f m, max yaw error %.2f deg\n",
-      best_fuse, result.states.size(), result.iterations, result.passes, fused.ate_rmse_m,
+      "smoother: %.2f s (goal <= 2 s; the solver passes %.2f s of the last run), %zu states, "
+      "%d iterations in %d passes, ATE %.4f m, max yaw error %.2f deg\n",
+      best_fuse, result.seconds_smoother, result.states.size(), result.iterations, result.passes, fused.ate_rmse_m,
       fused.yaw_max_deg);
   std::printf("kalman filter (peer): %.2f s, ATE %.4f m, max yaw error %.2f deg\n", best_kalman,
               filtered.ate_rmse_m, filtered.yaw_max_deg);

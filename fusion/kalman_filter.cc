@@ -54,16 +54,16 @@ class Filter {
     const Eigen::Vector3d w = sample.gyro_rad_s - bg_, f = sample.accel_m_s2 - ba_;
     const Eigen::Vector3d a = rot_ * f + gravity_;
     const Eigen::Matrix3d step = recon::ExpSO3(w * dt);
-    Matrix15d F = Matrix15d::Identity();
-    F.block<3, 3>(0, 3).diagonal().setConstant(dt);
-    F.block<3, 3>(3, 6) = -rot_ * Skew(f) * dt;
-    F.block<3, 3>(3, 12) = -rot_ * dt;
-    F.block<3, 3>(6, 6) = step.transpose();
-    F.block<3, 3>(6, 9).diagonal().setConstant(-dt);
+    Matrix15d transition = Matrix15d::Identity();
+    transition.block<3, 3>(0, 3).diagonal().setConstant(dt);
+    transition.block<3, 3>(3, 6) = -rot_ * Skew(f) * dt;
+    transition.block<3, 3>(3, 12) = -rot_ * dt;
+    transition.block<3, 3>(6, 6) = step.transpose();
+    transition.block<3, 3>(6, 9).diagonal().setConstant(-dt);
     p_ += v_ * dt + 0.5 * a * dt * dt;
     v_ += a * dt;
     rot_ = rot_ * step;
-    cov_ = F * cov_ * F.transpose();
+    cov_ = transition * cov_ * transition.transpose();
     // Discrete noise: white densities integrate to s^2 dt, random walks likewise.
     const double sa = noise_.accel_noise_density, sg = noise_.gyro_noise_density;
     const double wg = noise_.gyro_random_walk, wa = noise_.accel_random_walk;
@@ -80,20 +80,20 @@ class Filter {
   bool UpdateVelocity(const Eigen::Vector3d& v_body, double sigma_mps, double gate_chi2) {
     const Eigen::Matrix3d rt = rot_.transpose();
     const Eigen::Vector3d predicted = rt * v_;
-    Eigen::Matrix<double, 3, 15> H = Eigen::Matrix<double, 3, 15>::Zero();
-    H.block<3, 3>(0, 3) = rt;
-    H.block<3, 3>(0, 6) = Skew(predicted);
+    Eigen::Matrix<double, 3, 15> jacobian = Eigen::Matrix<double, 3, 15>::Zero();
+    jacobian.block<3, 3>(0, 3) = rt;
+    jacobian.block<3, 3>(0, 6) = Skew(predicted);
     const Eigen::Vector3d y = v_body - predicted;
-    const Eigen::Matrix<double, 15, 3> PHt = cov_ * H.transpose();
+    const Eigen::Matrix<double, 15, 3> cov_ht = cov_ * jacobian.transpose();
     const Eigen::Matrix3d rn = Eigen::Matrix3d::Identity() * sigma_mps * sigma_mps;
-    const Eigen::Matrix3d S = H * PHt + rn;
-    const Eigen::LLT<Eigen::Matrix3d> llt(S);
+    const Eigen::Matrix3d innovation_cov = jacobian * cov_ht + rn;
+    const Eigen::LLT<Eigen::Matrix3d> llt(innovation_cov);
     if (llt.info() != Eigen::Success) return false;
     if (gate_chi2 > 0 && y.dot(llt.solve(y)) > gate_chi2) return false;
-    const Eigen::Matrix<double, 15, 3> K = llt.solve(PHt.transpose()).transpose();
-    const Matrix15d IKH = Matrix15d::Identity() - K * H;
-    cov_ = IKH * cov_ * IKH.transpose() + K * rn * K.transpose();
-    Inject(K * y);
+    const Eigen::Matrix<double, 15, 3> gain = llt.solve(cov_ht.transpose()).transpose();
+    const Matrix15d i_minus_kh = Matrix15d::Identity() - gain * jacobian;
+    cov_ = i_minus_kh * cov_ * i_minus_kh.transpose() + gain * rn * gain.transpose();
+    Inject(gain * y);
     return true;
   }
 
@@ -102,26 +102,26 @@ class Filter {
     Vector6d y;
     y.head<3>() = measured.translation() - p_;
     y.tail<3>() = recon::LogSO3(rot_.transpose() * measured.linear());
-    Eigen::Matrix<double, 15, 6> PHt;  // P H^T: the position and rotation columns
-    PHt.leftCols<3>() = cov_.middleCols<3>(0);
-    PHt.rightCols<3>() = cov_.middleCols<3>(6);
-    Matrix6d S;
-    S.topRows<3>() = PHt.middleRows<3>(0);
-    S.bottomRows<3>() = PHt.middleRows<3>(6);
+    Eigen::Matrix<double, 15, 6> cov_ht;  // P jacobian^T: the position and rotation columns
+    cov_ht.leftCols<3>() = cov_.middleCols<3>(0);
+    cov_ht.rightCols<3>() = cov_.middleCols<3>(6);
+    Matrix6d innovation_cov;
+    innovation_cov.topRows<3>() = cov_ht.middleRows<3>(0);
+    innovation_cov.bottomRows<3>() = cov_ht.middleRows<3>(6);
     Vector6d rn;
     rn << Eigen::Vector3d::Constant(n.position_m * n.position_m),
         Eigen::Vector3d::Constant(n.rotation_rad * n.rotation_rad);
-    S += rn.asDiagonal().toDenseMatrix();
-    const Eigen::LLT<Matrix6d> llt(S);
+    innovation_cov += rn.asDiagonal().toDenseMatrix();
+    const Eigen::LLT<Matrix6d> llt(innovation_cov);
     if (llt.info() != Eigen::Success) return false;
     if (gate_chi2 > 0 && y.dot(llt.solve(y)) > gate_chi2) return false;
-    const Eigen::Matrix<double, 15, 6> K = llt.solve(PHt.transpose()).transpose();
-    const Vector15d dx = K * y;
-    // Joseph form: P = (I - K H) P (I - K H)^T + K Rn K^T.
-    Matrix15d IKH = Matrix15d::Identity();
-    IKH.middleCols<3>(0) -= K.leftCols<3>();
-    IKH.middleCols<3>(6) -= K.rightCols<3>();
-    cov_ = IKH * cov_ * IKH.transpose() + K * rn.asDiagonal() * K.transpose();
+    const Eigen::Matrix<double, 15, 6> gain = llt.solve(cov_ht.transpose()).transpose();
+    const Vector15d dx = gain * y;
+    // Joseph form: P = (I - gain jacobian) P (I - gain jacobian)^T + gain Rn gain^T.
+    Matrix15d i_minus_kh = Matrix15d::Identity();
+    i_minus_kh.middleCols<3>(0) -= gain.leftCols<3>();
+    i_minus_kh.middleCols<3>(6) -= gain.rightCols<3>();
+    cov_ = i_minus_kh * cov_ * i_minus_kh.transpose() + gain * rn.asDiagonal() * gain.transpose();
     Inject(dx);
     return true;
   }

@@ -214,6 +214,7 @@ void AddInterval(const FusionInput& input, std::size_t k, std::vector<Row>& rows
   o.bias.accel_m_s2 = x[k].bias.tail<3>();
   std::sort(rows.begin(), rows.end(), [](const Row& a, const Row& b) { return a.t_ns < b.t_ns; });
   std::vector<std::int64_t> times;
+  times.reserve(rows.size());
   for (const Row& row : rows) times.push_back(row.t_ns);
   const auto add_row = [&](std::size_t i, const recon::ImuPreintegration& p) {
     const Row& row = rows[i];

@@ -104,6 +104,7 @@ void WriteFusionPlot(const std::string& png_path, const std::vector<PlotSeries>&
     return truth->At(t, 1'000'000'000);
   };
   std::vector<Panel> panels;
+  panels.reserve(6);
   for (int axis = 0; axis < 3; ++axis) {
     panels.push_back({std::string(1, "xyz"[axis]) + " [m]", [axis](const io::StampedPose& p) {
                         return p.world_from_body.translation()[axis];

@@ -26,6 +26,7 @@ io::Trajectory VarianceWeightedAverage(const std::vector<PoseSource>& sources,
                                        const std::vector<SourceNoise>& noise,
                                        const std::vector<std::int64_t>& times_ns) {
   std::vector<std::int64_t> max_gap;
+  max_gap.reserve(sources.size());
   for (const PoseSource& s : sources) max_gap.push_back(MaxGapNs(s.poses));
   std::vector<io::StampedPose> out;
   std::vector<Eigen::Matrix3d> rotations;

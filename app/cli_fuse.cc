@@ -44,7 +44,7 @@ pipeline::FuseSourceSpec& Named(const std::string& flag, const std::string& name
 }
 
 struct FuseFlags {
-  std::vector<std::string> sources, sigmas, offsets, relative, estimate_offsets;
+  std::vector<std::string> sources, sigmas, offsets, relative, estimate_offsets, extrinsics;
   pipeline::FuseJobOptions options;
   double default_rotation_deg = 1;
   bool no_baselines = false;
@@ -79,6 +79,25 @@ void Fill(FuseFlags& f) {
     const auto [name, value] = SplitAssignment("--time-offset", text);
     Named("--time-offset", name, f.options.sources).time_offset_s =
         ParseNumber("--time-offset", value);
+  }
+  for (const std::string& text : f.extrinsics) {
+    const auto [name, value] = SplitAssignment("--extrinsic", text);
+    std::vector<double> v;
+    std::size_t start = 0;
+    while (start <= value.size()) {
+      const std::size_t comma = std::min(value.find(',', start), value.size());
+      v.push_back(ParseNumber("--extrinsic", value.substr(start, comma - start)));
+      start = comma + 1;
+    }
+    const Eigen::Quaterniond q(v.size() == 7 ? v[3] : 0, v.size() == 7 ? v[4] : 0,
+                               v.size() == 7 ? v[5] : 0, v.size() == 7 ? v[6] : 0);
+    if (v.size() != 7 || std::abs(q.norm() - 1) > 1e-3) {
+      throw InputError("--extrinsic '" + text +
+                       "': expected NAME=TX,TY,TZ,QW,QX,QY,QZ (body_from_sensor, unit quaternion)");
+    }
+    Eigen::Isometry3d& t = Named("--extrinsic", name, f.options.sources).body_from_sensor;
+    t.linear() = q.normalized().toRotationMatrix();
+    t.translation() = Eigen::Vector3d(v[0], v[1], v[2]);
   }
   for (const std::string& name : f.estimate_offsets)
     Named("--estimate-offset", name, f.options.sources).estimate_time_offset = true;
@@ -144,6 +163,10 @@ void AddFuseCommand(CLI::App& app, CommandContext& context) {
       ->allow_extra_args(false);
   cmd->add_option("--time-offset", f->offsets,
                   "NAME=SECONDS added to a source's stamps to put them on the IMU's clock")
+      ->allow_extra_args(false);
+  cmd->add_option("--extrinsic", f->extrinsics,
+                  "NAME=TX,TY,TZ,QW,QX,QY,QZ: where the source's frame sits on the body (IMU), "
+                  "body_from_sensor; its rows are then world_from_sensor")
       ->allow_extra_args(false);
   cmd->add_option("--estimate-offset", f->estimate_offsets,
                   "NAME of an absolute source whose clock offset the smoother estimates (with "

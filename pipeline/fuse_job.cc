@@ -21,11 +21,15 @@ namespace {
 // A gap is an interval longer than this many nominal periods.
 constexpr double kGapPeriods = 2.5;
 
-io::Trajectory Shifted(const io::Trajectory& t, double offset_s) {
-  if (offset_s == 0) return t;
-  const auto shift = static_cast<std::int64_t>(std::llround(offset_s * 1e9));
+// The rows on the IMU's clock and in the body frame.
+io::Trajectory ToBody(const io::Trajectory& t, const FuseSourceSpec& spec) {
+  const auto shift = static_cast<std::int64_t>(std::llround(spec.time_offset_s * 1e9));
+  const Eigen::Isometry3d sensor_from_body = spec.body_from_sensor.inverse();
   std::vector<io::StampedPose> poses = t.poses();
-  for (io::StampedPose& p : poses) p.t_ns += shift;
+  for (io::StampedPose& p : poses) {
+    p.t_ns += shift;
+    p.world_from_body = p.world_from_body * sensor_from_body;
+  }
   return io::Trajectory(std::move(poses));
 }
 
@@ -84,7 +88,7 @@ fusion::FusionInput ReadInputs(const FuseJobOptions& o, FuseJobSummary& summary)
     fusion::PoseSource s;
     s.name = spec.name;
     s.file = spec.path;
-    s.poses = Shifted(io::ReadPoseFile(spec.path), spec.time_offset_s);
+    s.poses = ToBody(io::ReadPoseFile(spec.path), spec);
     s.position_sigma_m = spec.position_sigma_m;
     s.rotation_sigma_deg = spec.rotation_sigma_deg;
     s.time_offset_s = spec.time_offset_s;

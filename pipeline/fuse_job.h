@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Geometry>
 #include <nlohmann/json.hpp>
 
 #include "fusion/accuracy.h"
@@ -30,6 +31,9 @@ struct FuseSourceSpec {
   double time_offset_s = 0;           // added to the file's stamps to give IMU time
   bool relative = false;              // odometry: only its motion is trusted (fusion/pose_source.h)
   bool estimate_time_offset = false;  // refine time_offset_s in the smoother (with an IMU)
+  // Where the source's frame sits on the body (IMU): its rows are world_from_sensor
+  // and become world_from_body = world_from_sensor * body_from_sensor^-1.
+  Eigen::Isometry3d body_from_sensor = Eigen::Isometry3d::Identity();
 };
 
 struct FuseJobOptions {

@@ -55,7 +55,15 @@ nlohmann::json ToJson(const FuseJobOptions& o, const FuseJobSummary& summary) {
   const fusion::FusionResult& r = summary.result;
   const std::int64_t t0 = r.fused.start_ns();
   nlohmann::json sources = nlohmann::json::array();
-  for (const fusion::SourceReport& s : r.sources) sources.push_back(SourceJson(s, t0));
+  for (std::size_t i = 0; i < r.sources.size(); ++i) {
+    nlohmann::json source = SourceJson(r.sources[i], t0);
+    const Eigen::Isometry3d& e = o.sources[i].body_from_sensor;
+    const Eigen::Quaterniond q(e.linear());
+    source["body_from_sensor"] = {
+        {"translation_m", {e.translation().x(), e.translation().y(), e.translation().z()}},
+        {"quaternion_wxyz", {q.w(), q.x(), q.y(), q.z()}}};
+    sources.push_back(source);
+  }
   nlohmann::json accuracy = nlohmann::json::object();
   for (const MethodAccuracy& m : summary.accuracy) {
     const fusion::Accuracy& a = m.accuracy;

@@ -106,6 +106,28 @@ TEST_F(FuseJob, WritesTrajectoryReportAndPlot) {
   EXPECT_LT(report["accuracy"]["fused"]["yaw_max_deg"].get<double>(), 1.0);
 }
 
+TEST_F(FuseJob, ExtrinsicTakesTheSensorToTheBody) {
+  // The laser mounted 0.1 m forward and turned 90 deg about z: its rows as that sensor
+  // reports them, and the extrinsic given back, fuse like the body's rows.
+  Eigen::Isometry3d body_from_sensor = Eigen::Isometry3d::Identity();
+  body_from_sensor.linear() = Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ()).matrix();
+  body_from_sensor.translation() = Eigen::Vector3d(0.1, 0, 0.05);
+  const std::string laser = (root() / "sources/laser.csv").string();
+  std::vector<io::StampedPose> rows = io::ReadPoseFile(laser).poses();
+  for (io::StampedPose& p : rows) p.world_from_body = p.world_from_body * body_from_sensor;
+  const std::string mounted = (root() / "sources/laser_sensor.csv").string();
+  io::WriteEurocPoses(mounted, io::Trajectory(rows));
+  const FuseJobSummary plain = RunFuse(Options(root(), out()));
+  FuseJobOptions o = Options(root(), temp_.path() / "out2");
+  o.sources[0].path = mounted;
+  o.sources[0].body_from_sensor = body_from_sensor;
+  const FuseJobSummary given = RunFuse(o);
+  EXPECT_NEAR(given.accuracy[0].accuracy.ate_rmse_m, plain.accuracy[0].accuracy.ate_rmse_m, 1e-4);
+  o.sources[0].body_from_sensor = Eigen::Isometry3d::Identity();  // forgotten: far worse
+  const FuseJobSummary forgotten = RunFuse(o);
+  EXPECT_GT(forgotten.accuracy[0].accuracy.ate_rmse_m, 2 * plain.accuracy[0].accuracy.ate_rmse_m);
+}
+
 TEST_F(FuseJob, NanRowNamesFileAndLine) {
   const std::string laser = (root() / "sources/laser.csv").string();
   std::vector<std::string> lines = Lines(laser);
@@ -180,6 +202,10 @@ TEST_F(FuseJob, CommandExitCodes) {
   const auto help = io::testing::RunShell(flue + " fuse --help", temp_);
   EXPECT_EQ(help.exit_code, 0);
   EXPECT_NE(help.out.find("--time-offset"), std::string::npos);
+  const auto bad_extrinsic = io::testing::RunShell(
+      flue + " -q fuse " + sources + " --extrinsic laser=1,2,3 --out " + out().string(), temp_);
+  EXPECT_EQ(bad_extrinsic.exit_code, 2);
+  EXPECT_NE(bad_extrinsic.err.find("TX,TY,TZ,QW,QX,QY,QZ"), std::string::npos) << bad_extrinsic.err;
 }
 
 }  // namespace

@@ -45,8 +45,12 @@ void AddFastCommand(CLI::App& app, CommandContext& context) {
       ->check(CLI::ExistingFile);
   cmd->add_option("--poses", *poses_path,
                   "The prior: pose file, EuRoC CSV or TUM (default: the flight's poses.csv, "
-                  "poses.tum or poses.txt; never its ground truth unless named here)")
-      ->check(CLI::ExistingFile);
+                  "poses.tum or poses.txt; never its ground truth unless named here); \"none\": "
+                  "track the flight by stereo + IMU instead, as when it has no pose file")
+      ->check(CLI::ExistingFile | CLI::IsMember({"none"}));
+  cmd->add_flag("!--no-imu", options->map.use_imu,
+                "Without a pose file: track with the stereo pair alone (constant-velocity "
+                "prediction, no IMU factors in the bundle adjustment)");
   cmd->add_option("--keyframe-distance", options->map.keyframe_translation_m,
                   "New keyframe after this much motion, m")
       ->capture_default_str();
@@ -92,8 +96,12 @@ void AddFastCommand(CLI::App& app, CommandContext& context) {
                 << " tracks, " << s.map_points << " map points, a " << s.mesh_faces
                 << "-face mesh; reprojection rms " << LastKeptPass(map.bundle).final_rms_px
                 << " px";
+      std::cout << "; prior: " << map.prior;
+      if (map.tracking)
+        std::cout << " (" << map.tracking->tracked << " of " << map.tracking->pairs
+                  << " pairs tracked)";
       if (s.refined_ate_m)
-        std::cout << "; ATE onboard " << 1000 * *s.onboard_ate_m << " mm, refined "
+        std::cout << "; ATE prior " << 1000 * *s.onboard_ate_m << " mm, refined "
                   << 1000 * *s.refined_ate_m << " mm (truth " << s.truth_file << ")";
       std::cout << "; " << map.seconds_features + map.seconds_matching + map.seconds_bundle
                 << " s (" << SecondsSince(start)

@@ -184,6 +184,22 @@ nlohmann::json ToJson(const FastJobSummary& out) {
   const recon::FastMapSummary& s = out.map;
   nlohmann::json j;
   j["poses_file"] = out.poses_file;
+  j["prior"] = s.prior;
+  if (s.tracking) {
+    const recon::StereoInertialSummary& t = *s.tracking;
+    j["tracking"] = {{"pairs", t.pairs},
+                     {"tracked", t.tracked},
+                     {"lost", t.lost},
+                     {"mean_inliers", t.mean_inliers},
+                     {"seconds", t.seconds}};
+  }
+  if (s.bundle.imu_factors > 0) {
+    const auto vec = [](const Eigen::Vector3d& v) { return std::vector<double>{v.x(), v.y(), v.z()}; };
+    j["imu"] = {{"factors", s.bundle.imu_factors},
+                {"gravity_refined_deg", s.bundle.gravity_tilt_deg},
+                {"first_gyro_bias_rad_s", vec(s.bundle.first_gyro_bias_rad_s)},
+                {"first_accel_bias_m_s2", vec(s.bundle.first_accel_bias_m_s2)}};
+  }
   j["truth_file"] = out.truth_file.empty() ? nlohmann::json() : nlohmann::json(out.truth_file);
   j["stereo_pairs"] = s.pairs;
   j["keyframes"] = s.keyframes;
@@ -227,6 +243,7 @@ nlohmann::json ToJson(const FastJobSummary& out) {
                   {"total", out.seconds_total}};
   if (out.onboard_ate_m && out.refined_ate_m)
     j["ate_m"] = {{"metric", "RMSE of keyframe body positions after Horn alignment, no scale"},
+                  {"onboard_is", s.prior},
                   {"onboard", *out.onboard_ate_m},
                   {"refined", *out.refined_ate_m}};
   return j;

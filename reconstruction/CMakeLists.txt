@@ -11,10 +11,12 @@ add_library(flue_reconstruction
   imu_preintegration.cc
   trajectory_error.cc
   bundle_adjustment.cc
+  inertial_bundle.cc
   reprojection_cost.cc
   stereo_features.cc
   dense_fusion.cc
   tracks.cc
+  stereo_inertial_tracking.cc
   colour_vignetting.cc
   deviation.cc
   texture.cc

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <optional>
 
 #include <ceres/ceres.h>
 #include <ceres/rotation.h>
@@ -103,11 +104,17 @@ std::string BundleOptions::Check() const {
 
 BundleSummary AdjustBundle(std::vector<Keyframe>& keyframes, const TrackSet& tracks,
                            io::StereoRig& rig, std::vector<Eigen::Vector3d>& points,
-                           const BundleOptions& o) {
+                           const BundleOptions& o, const BundleImu* imu) {
   if (const std::string error = o.Check(); !error.empty()) throw InputError(error);
   if (keyframes.size() < 2 || tracks.tracks.empty())
     throw InputError("bundle adjustment needs at least two linked keyframes");
   const std::size_t n = keyframes.size();
+  if (imu && imu->t_imu_ns.size() != n)
+    throw InputError("bundle adjustment: IMU times for " + std::to_string(imu->t_imu_ns.size()) +
+                     " keyframes, " + std::to_string(n) + " keyframes");
+  std::optional<InertialState> inertial;
+  if (imu) inertial = StartInertialState(*imu);
+  std::optional<InertialState> saved_inertial;
   std::vector<Eigen::Quaterniond> rotation(n);
   std::vector<Eigen::Vector3d> translation(n);
   for (std::size_t k = 0; k < n; ++k) {
@@ -175,7 +182,10 @@ BundleSummary AdjustBundle(std::vector<Keyframe>& keyframes, const TrackSet& tra
       }
       block_observation.push_back(i);
     }
-    if (o.prior_translation_m > 0 && o.prior_rotation_deg > 0) {
+    if (inertial && stage > 0) {
+      AddInertialFactors(problem, *imu, *inertial, rotation, translation);
+      summary.imu_factors = inertial->preintegrations.size();
+    } else if (!inertial && o.prior_translation_m > 0 && o.prior_rotation_deg > 0) {
       for (std::size_t k = 1; k < n; ++k) {
         const Eigen::Isometry3d b_from_a =
             keyframes[k].prior_world_from_cam0.inverse() * keyframes[k - 1].prior_world_from_cam0;
@@ -233,6 +243,7 @@ BundleSummary AdjustBundle(std::vector<Keyframe>& keyframes, const TrackSet& tra
       saved_translation = translation;
       saved_points = points;
       saved_intrinsics = intrinsics;
+      saved_inertial = inertial;
     }
     ceres::Solver::Summary s;
     ceres::Solve(solver, &problem, &s);
@@ -245,6 +256,7 @@ BundleSummary AdjustBundle(std::vector<Keyframe>& keyframes, const TrackSet& tra
       translation = saved_translation;
       points = saved_points;
       intrinsics = saved_intrinsics;
+      inertial = saved_inertial;
       p.accepted = false;
       summary.intrinsics_refined = false;
     }
@@ -273,6 +285,16 @@ BundleSummary AdjustBundle(std::vector<Keyframe>& keyframes, const TrackSet& tra
     cam0_from_world.linear() = rotation[k].normalized().toRotationMatrix();
     cam0_from_world.translation() = translation[k];
     keyframes[k].world_from_cam0 = cam0_from_world.inverse();
+  }
+  if (inertial) {
+    // Into the frame of the refined gravity.
+    Eigen::Isometry3d level = Eigen::Isometry3d::Identity();
+    level.linear() = inertial->Tilt();
+    for (Keyframe& k : keyframes) k.world_from_cam0 = level * k.world_from_cam0;
+    for (Eigen::Vector3d& point : points) point = level * point;
+    summary.gravity_tilt_deg = inertial->gravity_tilt_rad.norm() * 180 / M_PI;
+    summary.first_gyro_bias_rad_s = inertial->bias.front().head<3>();
+    summary.first_accel_bias_m_s2 = inertial->bias.front().tail<3>();
   }
   summary.intrinsics_refined = summary.intrinsics_refined && o.refine_intrinsics;
   if (summary.intrinsics_refined) {

@@ -22,6 +22,7 @@
 
 #include "io/progress.h"
 #include "io/stereo_rig.h"
+#include "reconstruction/inertial_bundle.h"
 #include "reconstruction/tracks.h"
 
 namespace flue::recon {
@@ -56,13 +57,21 @@ struct BundleSummary {
   std::vector<BundlePass> passes;
   std::size_t points = 0, observations = 0, outliers = 0;
   bool intrinsics_refined = true;  // the intrinsics pass ran and was kept
+  // With the IMU: its factors, the refined gravity tilt and the biases.
+  std::size_t imu_factors = 0;
+  double gravity_tilt_deg = 0;  // how far the refined gravity turned from the tracked world's z
+  Eigen::Vector3d first_gyro_bias_rad_s = Eigen::Vector3d::Zero(), first_accel_bias_m_s2 =
+                                                                       Eigen::Vector3d::Zero();
 };
 
 // Refines `keyframes[k].world_from_cam0` and `rig`'s cameras in place and
 // returns the tracks' points (world) in `points`, one per track. Throws
 // flue::InputError for fewer than two keyframes or no tracks, flue::Cancelled.
+// With `imu` (one time and velocity per keyframe), the poses-and-points passes
+// also carry the IMU factors (inertial_bundle.h) instead of the relative-motion
+// prior, and the result is turned into the refined gravity's frame (z up).
 BundleSummary AdjustBundle(std::vector<Keyframe>& keyframes, const TrackSet& tracks,
                            io::StereoRig& rig, std::vector<Eigen::Vector3d>& points,
-                           const BundleOptions& options);
+                           const BundleOptions& options, const BundleImu* imu = nullptr);
 
 }  // namespace flue::recon

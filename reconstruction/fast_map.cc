@@ -12,7 +12,6 @@
 #include "io/stopwatch.h"
 
 namespace flue::recon {
-namespace {}  // namespace
 
 std::string FastMapOptions::Check() const {
   if (!(keyframe_translation_m > 0) || !(keyframe_rotation_deg > 0))
@@ -22,28 +21,14 @@ std::string FastMapOptions::Check() const {
   return bundle.Check();
 }
 
-FastMap BuildFastMap(const io::Dataset& flight, const FastMapOptions& o) {
-  if (const std::string error = o.Check(); !error.empty()) throw InputError(error);
-  const std::optional<io::StereoRig> rig = flight.Rig();
-  if (!rig) throw InputError(flight.root + ": the flight has no calibrated stereo pair");
-  if (flight.trajectory.empty())
-    throw InputError(flight.root +
-                     ": the flight has no poses; fast reconstruction needs the "
-                     "onboard estimate as its prior (poses.csv, poses.tum or --poses; "
-                     "the ground truth is never taken as the prior unless named)");
-  FastMap map{{}, {}, {}, *rig, {}};
-  FastMapSummary& summary = map.summary;
-  summary.pairs = flight.stereo_pairs.size();
-  // Grown to cover both inputs: the edges of the flight's coverage are seen by
-  // no other keyframe, so the lens's distorted border gives mesh points there
-  // (ExtractStereoFeatures takes its corners from the plain image only).
-  io::RectificationOptions rectification;
-  rectification.cover_input = true;
-  const io::StereoRectification rect = io::RectifyStereo(*rig, rectification);
-  const Eigen::Isometry3d body_from_cam0 = flight.cameras[0].calibration.cam_from_body.inverse();
+namespace {
 
-  // Keyframes by the prior's motion; frames without a pose are named and skipped.
-  const auto start = std::chrono::steady_clock::now();
+// Keyframes chosen by the pose file's motion; frames without a pose are named and skipped.
+std::vector<Keyframe> KeyframesFromPoses(const io::Dataset& flight, const io::StereoRig& rig,
+                                         const io::StereoRectification& rect,
+                                         const FastMapOptions& o, FastMapSummary& summary) {
+  std::vector<Keyframe> keyframes;
+  const Eigen::Isometry3d body_from_cam0 = flight.cameras[0].calibration.cam_from_body.inverse();
   const auto& frames0 = flight.cameras[0].frames;
   const auto& frames1 = flight.cameras[1].frames;
   const std::size_t n = flight.stereo_pairs.size();
@@ -79,7 +64,7 @@ FastMap BuildFastMap(const io::Dataset& flight, const FastMapOptions& o) {
     k.t_ns = frames0.frames()[pair.frame0].t_ns;
     k.world_from_cam0 = *prior[p];
     k.prior_world_from_cam0 = *prior[p];
-    k.features = ExtractStereoFeatures(frames0.Load(pair.frame0), frames1.Load(pair.frame1), *rig,
+    k.features = ExtractStereoFeatures(frames0.Load(pair.frame0), frames1.Load(pair.frame1), rig,
                                        rect, o.features);
     return k;
   };
@@ -94,7 +79,7 @@ FastMap BuildFastMap(const io::Dataset& flight, const FastMapOptions& o) {
     }
     last = k.world_from_cam0;
     const std::size_t p = k.pair;
-    map.keyframes.push_back(std::move(k));
+    keyframes.push_back(std::move(k));
     ReportProgress(o.progress, {"keyframes", p + 1, n});
     return true;
   };
@@ -117,6 +102,68 @@ FastMap BuildFastMap(const io::Dataset& flight, const FastMapOptions& o) {
   std::stable_sort(skipped.begin(), skipped.end(),
                    [](const auto& a, const auto& b) { return a.first < b.first; });
   for (auto& entry : skipped) summary.skipped.push_back(std::move(entry.second));
+  return keyframes;
+}
+
+// World velocity of the body at pair p from the tracked poses of its neighbours.
+Eigen::Vector3d TrackedVelocity(const StereoInertialTrack& track, std::size_t p) {
+  const std::size_t a = p > 0 && track.world_from_body[p - 1] ? p - 1 : p;
+  const std::size_t b = p + 1 < track.t_ns.size() && track.world_from_body[p + 1] ? p + 1 : p;
+  if (a == b || !track.world_from_body[a] || !track.world_from_body[b])
+    return Eigen::Vector3d::Zero();
+  return (track.world_from_body[b]->translation() - track.world_from_body[a]->translation()) /
+         (1e-9 * static_cast<double>(track.t_ns[b] - track.t_ns[a]));
+}
+
+}  // namespace
+
+FastMap BuildFastMap(const io::Dataset& flight, const FastMapOptions& o) {
+  if (const std::string error = o.Check(); !error.empty()) throw InputError(error);
+  const std::optional<io::StereoRig> rig = flight.Rig();
+  if (!rig) throw InputError(flight.root + ": the flight has no calibrated stereo pair");
+  FastMap map{{}, {}, {}, *rig, {}};
+  FastMapSummary& summary = map.summary;
+  summary.pairs = flight.stereo_pairs.size();
+  // Grown to cover both inputs: the edges of the flight's coverage are seen by
+  // no other keyframe, so the lens's distorted border gives mesh points there
+  // (ExtractStereoFeatures takes its corners from the plain image only).
+  io::RectificationOptions rectification;
+  rectification.cover_input = true;
+  const io::StereoRectification rect = io::RectifyStereo(*rig, rectification);
+  const auto& frames0 = flight.cameras[0].frames;
+  const auto& frames1 = flight.cameras[1].frames;
+
+  const auto start = std::chrono::steady_clock::now();
+  std::optional<BundleImu> imu;
+  if (!flight.trajectory.empty()) {
+    summary.prior = "poses file " + flight.poses_file;
+    map.keyframes = KeyframesFromPoses(flight, *rig, rect, o, summary);
+  } else {
+    StereoInertialOptions tracking = o.tracking;
+    tracking.use_imu = o.use_imu;
+    tracking.keyframe_translation_m = o.keyframe_translation_m;
+    tracking.keyframe_rotation_deg = o.keyframe_rotation_deg;
+    tracking.features = o.features;
+    tracking.flow = o.tracks;
+    if (!tracking.progress) tracking.progress = o.progress;
+    StereoInertialTrack track = TrackStereoInertial(flight, rect, tracking);
+    summary.prior = track.summary.prior;
+    summary.skipped = track.summary.skipped;
+    if (o.use_imu) {
+      imu.emplace();
+      imu->samples = std::move(track.imu_in_body);
+      imu->noise = flight.imu->calibration.noise;
+      imu->cam0_from_body = flight.cameras[0].calibration.cam_from_body;
+      const auto shift_ns = static_cast<std::int64_t>(
+          std::llround(flight.cameras[0].calibration.timeshift_cam_imu_s * 1e9));
+      for (const Keyframe& k : track.keyframes) {
+        imu->t_imu_ns.push_back(k.t_ns + shift_ns);
+        imu->velocity.push_back(TrackedVelocity(track, k.pair));
+      }
+    }
+    map.keyframes = std::move(track.keyframes);
+    summary.tracking = std::move(track.summary);
+  }
   summary.seconds_features = SecondsSince(start);
   summary.keyframes = map.keyframes.size();
   if (map.keyframes.size() < 2) {
@@ -138,17 +185,7 @@ FastMap BuildFastMap(const io::Dataset& flight, const FastMapOptions& o) {
   const GreyImageSource images = [&](int k, int camera) {
     const io::StereoPair& pair =
         flight.stereo_pairs[map.keyframes[static_cast<std::size_t>(k)].pair];
-    cv::Mat grey;
-    cv::cvtColor(camera == 0 ? frames0.Load(pair.frame0) : frames1.Load(pair.frame1), grey,
-                 cv::COLOR_BGR2GRAY);
-    // The LED's fall-off and the vignetting stay put in the image while the wall
-    // moves: high-pass the image so Lucas-Kanade follows the wall, not the light.
-    cv::Mat grey_f, low;
-    grey.convertTo(grey_f, CV_32F);
-    cv::GaussianBlur(grey_f, low, cv::Size(), 0.01 * grey.cols);
-    cv::Mat high = grey_f - low;
-    high.convertTo(grey, CV_8U, 2.0, 128);
-    return grey;
+    return TrackingImage(camera == 0 ? frames0.Load(pair.frame0) : frames1.Load(pair.frame1));
   };
   TrackSet tracks = BuildTracks(map.keyframes, *rig, images, track_options);
   summary.seconds_matching = SecondsSince(matching);
@@ -161,7 +198,8 @@ FastMap BuildFastMap(const io::Dataset& flight, const FastMapOptions& o) {
   const auto bundle = std::chrono::steady_clock::now();
   BundleOptions bundle_options = o.bundle;
   if (!bundle_options.progress) bundle_options.progress = o.progress;
-  summary.bundle = AdjustBundle(map.keyframes, tracks, map.rig, map.points, bundle_options);
+  summary.bundle = AdjustBundle(map.keyframes, tracks, map.rig, map.points, bundle_options,
+                                imu ? &*imu : nullptr);
   summary.seconds_bundle = SecondsSince(bundle);
   summary.map_points = map.points.size();
   map.tracks = std::move(tracks.tracks);

@@ -50,12 +50,6 @@ class ImageCache {
   std::map<int, cv::Mat> images_;
 };
 
-struct PairResult {
-  std::vector<std::pair<int, Eigen::Vector2d>> found;  // feature of a, pixel in b
-  int candidates = 0;
-  Eigen::Isometry3d b_from_a = Eigen::Isometry3d::Identity();
-};
-
 // Lucas-Kanade from `from` in `image_a`, started at `predicted` in `image_b`.
 // A point is found when its flow runs back to within max_back_error_px of where
 // it started and ends within `radius_px` of its prediction; nullopt otherwise.
@@ -81,11 +75,12 @@ std::vector<std::optional<Eigen::Vector2d>> FlowNearPrediction(
   return found;
 }
 
-PairResult MatchPair(const Keyframe& a, const Keyframe& b, const cv::Mat& image_a,
-                     const cv::Mat& image_b, const io::Camera& cam0, double radius_px,
-                     int min_inliers, const TrackOptions& o) {
+}  // namespace
+
+PairResult MatchIntoImage(const Keyframe& a, const Eigen::Isometry3d& prior_b_from_a,
+                          const cv::Mat& image_a, const cv::Mat& image_b, const io::Camera& cam0,
+                          double radius_px, int min_inliers, const TrackOptions& o) {
   PairResult out;
-  const Eigen::Isometry3d prior_b_from_a = b.world_from_cam0.inverse() * a.world_from_cam0;
   std::vector<int> feature;
   std::vector<cv::Point2f> from, to;
   for (std::size_t i = 0; i < a.features.size(); ++i) {
@@ -142,6 +137,8 @@ PairResult MatchPair(const Keyframe& a, const Keyframe& b, const cv::Mat& image_
   for (const int i : inliers) out.found.push_back(candidates[static_cast<std::size_t>(i)]);
   return out;
 }
+
+namespace {
 
 // The verified matches also found in b's cam1: flow from a's cam0 image started
 // where the PnP motion and the rig put each point.
@@ -242,7 +239,8 @@ TrackSet BuildTracks(const std::vector<Keyframe>& keyframes, const io::StereoRig
       const Keyframe& kb = keyframes[static_cast<std::size_t>(b)];
       const bool near = b - a <= o.neighbours;
       TargetResult r;
-      r.pair = MatchPair(ka, kb, cache.At(a, 0), cache.At(b, 0), rig.cam0,
+      r.pair = MatchIntoImage(ka, kb.world_from_cam0.inverse() * ka.world_from_cam0,
+                              cache.At(a, 0), cache.At(b, 0), rig.cam0,
                          (near ? o.search_radius : o.loop_search_radius) * width,
                          near ? o.min_inliers : o.loop_min_inliers, o);
       if (o.cam1_observations && !r.pair.found.empty())

@@ -88,6 +88,19 @@ struct TrackSet {
 // order, with look-backs for loop closures.
 using GreyImageSource = std::function<cv::Mat(int keyframe, int camera)>;
 
+struct PairResult {
+  std::vector<std::pair<int, Eigen::Vector2d>> found;  // feature of a, pixel in b; empty: no match
+  int candidates = 0;                                  // flow results near their prediction
+  Eigen::Isometry3d b_from_a = Eigen::Isometry3d::Identity();  // PnP's motion, cam0 to cam0
+};
+
+// One match as above: a's stereo points predicted into image_b (cam0) by
+// prior_b_from_a, followed there by Lucas-Kanade within radius_px, verified by
+// PnP RANSAC (at least min_inliers, and o.min_inlier_fraction of the candidates).
+PairResult MatchIntoImage(const Keyframe& a, const Eigen::Isometry3d& prior_b_from_a,
+                          const cv::Mat& image_a, const cv::Mat& image_b, const io::Camera& cam0,
+                          double radius_px, int min_inliers, const TrackOptions& o);
+
 // Throws flue::InputError for invalid options, flue::Cancelled.
 TrackSet BuildTracks(const std::vector<Keyframe>& keyframes, const io::StereoRig& rig,
                      const GreyImageSource& images, const TrackOptions& options);

@@ -172,17 +172,5 @@ TEST(FastMap, BundleAdjustmentBeatsTheOnboardEstimateOnTheMockup) {
   EXPECT_GE(bricks, 2);
 }
 
-TEST(FastMap, NoPosesIsAClearError) {
-  io::testing::TempDir dir;
-  const io::testing::SimulatedFlight sim_flight =
-      io::testing::SimulateMockup(dir / "flight", 320, 200, 3, "none");
-  try {
-    BuildFastMap(sim_flight.flight, {});
-    FAIL() << "no error";
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("no poses"), std::string::npos) << e.what();
-  }
-}
-
 }  // namespace
 }  // namespace flue::recon

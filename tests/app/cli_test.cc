@@ -459,19 +459,25 @@ TEST(Cli, FastReconstructionWritesTrajectoryMapAndAModelColmapReads) {
   const std::string report = colmap.out + colmap.err;
   EXPECT_NE(report.find("Registered images: " + std::to_string(2 * keyframes)), std::string::npos)
       << report;
-  // A flight without poses: a clear error, exit 2.
+  // A flight without poses is tracked by stereo + IMU, and summary.json says so ...
   fs::rename(temp.path() / "f/poses.csv", temp.path() / "poses.csv.away");
   fs::rename(temp.path() / "f/poses.tum", temp.path() / "poses.tum.away");
-  const Result no_poses = Flue("fast " + (temp / "f") + " --out " + (temp / "fast2"), temp);
-  EXPECT_EQ(no_poses.exit_code, 2);
-  EXPECT_NE(no_poses.err.find("no poses"), std::string::npos) << no_poses.err;
-  // EuRoC's ground truth is never taken as the prior ...
+  const Result no_poses = Flue("-q fast " + (temp / "f") + " --out " + (temp / "fast2"), temp);
+  ASSERT_EQ(no_poses.exit_code, 0) << no_poses.err;
+  const nlohmann::json tracked =
+      nlohmann::json::parse(io::testing::ReadFile(temp / "fast2/summary.json"));
+  EXPECT_EQ(tracked.at("prior"), "imu+stereo tracking");
+  EXPECT_EQ(tracked.at("poses_file"), "");
+  // ... EuRoC's ground truth is never taken as the prior ...
   const fs::path euroc_truth = temp.path() / "f/mav0/state_groundtruth_estimate0/data.csv";
   fs::create_directories(euroc_truth.parent_path());
   fs::copy_file(temp.path() / "f/ground_truth/trajectory.csv", euroc_truth);
+  fs::rename(temp.path() / "f/mav0/imu0", temp.path() / "imu0.away");
   const Result truth_only = Flue("fast " + (temp / "f") + " --out " + (temp / "fast2"), temp);
+  // ... and with neither poses nor an IMU it is a clear error, exit 2.
   EXPECT_EQ(truth_only.exit_code, 2);
-  EXPECT_NE(truth_only.err.find("no poses"), std::string::npos) << truth_only.err;
+  EXPECT_NE(truth_only.err.find("neither poses nor an IMU"), std::string::npos) << truth_only.err;
+  fs::rename(temp.path() / "imu0.away", temp.path() / "f/mav0/imu0");
   // ... but it is the default --truth, and flue check names both files.
   fs::rename(temp.path() / "poses.csv.away", temp.path() / "f/poses.csv");
   const auto check =

@@ -194,7 +194,9 @@ nlohmann::json ToJson(const FastJobSummary& out) {
                      {"seconds", t.seconds}};
   }
   if (s.bundle.imu_factors > 0) {
-    const auto vec = [](const Eigen::Vector3d& v) { return std::vector<double>{v.x(), v.y(), v.z()}; };
+    const auto vec = [](const Eigen::Vector3d& v) {
+      return std::vector<double>{v.x(), v.y(), v.z()};
+    };
     j["imu"] = {{"factors", s.bundle.imu_factors},
                 {"gravity_refined_deg", s.bundle.gravity_tilt_deg},
                 {"first_gyro_bias_rad_s", vec(s.bundle.first_gyro_bias_rad_s)},

@@ -60,8 +60,8 @@ struct BundleSummary {
   // With the IMU: its factors, the refined gravity tilt and the biases.
   std::size_t imu_factors = 0;
   double gravity_tilt_deg = 0;  // how far the refined gravity turned from the tracked world's z
-  Eigen::Vector3d first_gyro_bias_rad_s = Eigen::Vector3d::Zero(), first_accel_bias_m_s2 =
-                                                                       Eigen::Vector3d::Zero();
+  Eigen::Vector3d first_gyro_bias_rad_s = Eigen::Vector3d::Zero(),
+                  first_accel_bias_m_s2 = Eigen::Vector3d::Zero();
 };
 
 // Refines `keyframes[k].world_from_cam0` and `rig`'s cameras in place and

@@ -75,7 +75,8 @@ std::vector<io::ImuSample> Upsampled(const std::vector<io::ImuSample>& samples, 
     for (int i = 0; i < factor; ++i) {
       const double f = static_cast<double>(i) / factor;
       io::ImuSample s = a;
-      s.t_ns = a.t_ns + static_cast<std::int64_t>(std::llround(f * static_cast<double>(b.t_ns - a.t_ns)));
+      s.t_ns = a.t_ns +
+               static_cast<std::int64_t>(std::llround(f * static_cast<double>(b.t_ns - a.t_ns)));
       s.gyro_rad_s = (1 - f) * a.gyro_rad_s + f * b.gyro_rad_s;
       s.accel_m_s2 = (1 - f) * a.accel_m_s2 + f * b.accel_m_s2;
       out.push_back(s);
@@ -119,8 +120,8 @@ void AddInertialFactors(ceres::Problem& problem, const BundleImu& imu, InertialS
                              state.velocity[k].data(), state.bias[k].data(),
                              rotation[k + 1].coeffs().data(), translation[k + 1].data(),
                              state.velocity[k + 1].data(), state.gravity_tilt_rad.data());
-    problem.AddResidualBlock(NewImuBiasWalkCost(imu.noise, p.dt_s()), nullptr,
-                             state.bias[k].data(), state.bias[k + 1].data());
+    problem.AddResidualBlock(NewImuBiasWalkCost(imu.noise, p.dt_s()), nullptr, state.bias[k].data(),
+                             state.bias[k + 1].data());
   }
   if (state.bias.empty()) return;
   BiasPrior prior;

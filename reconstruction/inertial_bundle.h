@@ -23,9 +23,9 @@ struct BundleImu {
   std::vector<io::ImuSample> samples;  // body frame, times increasing
   io::ImuNoise noise;                  // sensor.yaml's densities
   Eigen::Isometry3d cam0_from_body = Eigen::Isometry3d::Identity();
-  std::vector<std::int64_t> t_imu_ns;        // per keyframe, IMU clock
-  std::vector<Eigen::Vector3d> velocity;     // per keyframe, world: the start
-  double gyro_bias_sigma_rad_s = 0.01;       // prior on the first keyframe's bias
+  std::vector<std::int64_t> t_imu_ns;     // per keyframe, IMU clock
+  std::vector<Eigen::Vector3d> velocity;  // per keyframe, world: the start
+  double gyro_bias_sigma_rad_s = 0.01;    // prior on the first keyframe's bias
   double accel_bias_sigma_m_s2 = 0.2;
   // Preintegrated at this many times the sample rate (linear interpolation):
   // the forward-Euler error of 200 Hz on a turning flight exceeds the noise.
@@ -34,10 +34,10 @@ struct BundleImu {
 
 // What the adjustment moves besides poses and points.
 struct InertialState {
-  std::vector<Eigen::Vector3d> velocity;                 // world, per keyframe
-  std::vector<Eigen::Matrix<double, 6, 1>> bias;         // gyro rad/s, accel m/s^2
+  std::vector<Eigen::Vector3d> velocity;                       // world, per keyframe
+  std::vector<Eigen::Matrix<double, 6, 1>> bias;               // gyro rad/s, accel m/s^2
   Eigen::Vector2d gravity_tilt_rad = Eigen::Vector2d::Zero();  // about world x, then y
-  std::vector<ImuPreintegration> preintegrations;        // keyframe k to k + 1
+  std::vector<ImuPreintegration> preintegrations;              // keyframe k to k + 1
   // world_true_from_world: the tilt as a rotation.
   Eigen::Matrix3d Tilt() const;
 };

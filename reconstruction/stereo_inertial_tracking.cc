@@ -75,13 +75,14 @@ std::optional<Eigen::Vector3d> GravityFromFlight(
     const Eigen::Matrix3d r_start =
         start == t_imu_ns[a]
             ? r_a
-            : Eigen::Matrix3d(r_a * PreintegrateBetween(samples, t_imu_ns[a], start, none)
-                                        .delta_rotation());
+            : Eigen::Matrix3d(
+                  r_a * PreintegrateBetween(samples, t_imu_ns[a], start, none).delta_rotation());
     rotated_dv += r_start * PreintegrateBetween(samples, start, end, none).delta_v();
   }
   const double span_s = 1e-9 * static_cast<double>(to_ns - from_ns);
   if (!(span_s > 0)) return std::nullopt;
-  const Eigen::Vector3d g = (velocity(before, last) - velocity(first, second) - rotated_dv) / span_s;
+  const Eigen::Vector3d g =
+      (velocity(before, last) - velocity(first, second) - rotated_dv) / span_s;
   if (std::abs(g.norm() - 9.81) > 0.5) return std::nullopt;
   return g;
 }
@@ -100,13 +101,14 @@ struct Predictor {
       out.translation() = last.translation() + v * dt;
       if (!samples) {
         const Eigen::AngleAxisd turn(previous->linear().transpose() * last.linear());
-        out.linear() = last.linear() * Eigen::AngleAxisd(turn.angle() * dt / dt_before, turn.axis())
-                                           .toRotationMatrix();
+        out.linear() =
+            last.linear() *
+            Eigen::AngleAxisd(turn.angle() * dt / dt_before, turn.axis()).toRotationMatrix();
       }
     }
     if (samples)
-      out.linear() = last.linear() *
-                     PreintegrateBetween(*samples, last_ns, now_ns, {}).delta_rotation();
+      out.linear() =
+          last.linear() * PreintegrateBetween(*samples, last_ns, now_ns, {}).delta_rotation();
     return out;
   }
 };
@@ -128,8 +130,8 @@ Eigen::Vector2d DominantShift(const cv::Mat& image_a, const cv::Mat& image_b) {
 // A start for b_from_a when the prediction missed: the images' dominant shift
 // explained by a sideways translation at the keyframe's median depth after the
 // given rotation (the gyro's), or, with no rotation known, by a turn alone.
-Eigen::Isometry3d MotionFromShift(const Keyframe& a, const cv::Mat& image_a,
-                                  const cv::Mat& image_b, const io::Camera& cam0,
+Eigen::Isometry3d MotionFromShift(const Keyframe& a, const cv::Mat& image_a, const cv::Mat& image_b,
+                                  const io::Camera& cam0,
                                   const std::optional<Eigen::Matrix3d>& rotation) {
   const Eigen::Vector2d shift = DominantShift(image_a, image_b);
   const double fx = cam0.intrinsics().fx, fy = cam0.intrinsics().fy;
@@ -148,8 +150,8 @@ Eigen::Isometry3d MotionFromShift(const Keyframe& a, const cv::Mat& image_a,
   b_from_a.linear() = *rotation;
   // The optical-axis point at that depth, turned, then moved to land `shift` off the centre.
   const Eigen::Vector3d q = *rotation * Eigen::Vector3d(0, 0, depth);
-  b_from_a.translation() = Eigen::Vector3d(shift.x() * q.z() / fx - q.x(),
-                                           shift.y() * q.z() / fy - q.y(), 0);
+  b_from_a.translation() =
+      Eigen::Vector3d(shift.x() * q.z() / fx - q.x(), shift.y() * q.z() / fy - q.y(), 0);
   return b_from_a;
 }
 
@@ -195,7 +197,8 @@ StereoInertialTrack TrackStereoInertial(const io::Dataset& flight,
       o.use_imu ? SamplesInBody(*flight.imu) : std::vector<io::ImuSample>();
   const io::CameraCalibration& calibration0 = flight.cameras[0].calibration;
   const Eigen::Isometry3d body_from_cam0 = calibration0.cam_from_body.inverse();
-  const auto shift_ns = static_cast<std::int64_t>(std::llround(calibration0.timeshift_cam_imu_s * 1e9));
+  const auto shift_ns =
+      static_cast<std::int64_t>(std::llround(calibration0.timeshift_cam_imu_s * 1e9));
   const auto& frames0 = flight.cameras[0].frames;
   const auto& frames1 = flight.cameras[1].frames;
   const std::size_t n = flight.stereo_pairs.size();
@@ -213,11 +216,10 @@ StereoInertialTrack TrackStereoInertial(const io::Dataset& flight,
   }
   if (o.use_imu && n > 0 &&
       (samples.front().t_ns > t_imu.front() || samples.back().t_ns < t_imu.back()))
-    throw InputError(flight.root + "/mav0/imu0/data.csv: the IMU (" +
-                     std::to_string(samples.front().t_ns) + " to " +
-                     std::to_string(samples.back().t_ns) + " ns) does not cover the frames (" +
-                     std::to_string(t_imu.front()) + " to " + std::to_string(t_imu.back()) +
-                     " ns, IMU clock)");
+    throw InputError(
+        flight.root + "/mav0/imu0/data.csv: the IMU (" + std::to_string(samples.front().t_ns) +
+        " to " + std::to_string(samples.back().t_ns) + " ns) does not cover the frames (" +
+        std::to_string(t_imu.front()) + " to " + std::to_string(t_imu.back()) + " ns, IMU clock)");
   const Predictor predictor{o.use_imu ? &samples : nullptr};
   const double radius_px = o.search_radius * rig->cam0.width();
   const double wide_radius_px = o.wide_search_radius * rig->cam0.width();

@@ -46,10 +46,10 @@ struct StereoInertialOptions {
   // Lucas-Kanade window, pyramid, forward-backward check, PnP RANSAC inlier
   // threshold, min_inliers and min_inlier_fraction, as between keyframes.
   TrackOptions flow;
-  double search_radius = 0.08;  // flow within this of the prediction (x image width)
+  double search_radius = 0.08;       // flow within this of the prediction (x image width)
   double wide_search_radius = 0.25;  // ... retried with this when nothing was found
-  double gravity_window_s = 0.5;  // accelerometer mean for the initial gravity direction
-  ProgressCallback progress;      // stage "tracking"
+  double gravity_window_s = 0.5;     // accelerometer mean for the initial gravity direction
+  ProgressCallback progress;         // stage "tracking"
   std::string Check() const;
 };
 
@@ -66,7 +66,7 @@ struct StereoInertialTrack {
   std::vector<Keyframe> keyframes;  // prior and world_from_cam0: the tracked pose; features
   // world_from_body per stereo pair (cam0's exposure); nullopt before the first keyframe.
   std::vector<std::optional<Eigen::Isometry3d>> world_from_body;
-  std::vector<std::int64_t> t_ns;  // cam0 exposure per pair, camera clock
+  std::vector<std::int64_t> t_ns;          // cam0 exposure per pair, camera clock
   std::vector<io::ImuSample> imu_in_body;  // the IMU's samples turned into the body frame
   StereoInertialSummary summary;
 };

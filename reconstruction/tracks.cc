@@ -239,10 +239,10 @@ TrackSet BuildTracks(const std::vector<Keyframe>& keyframes, const io::StereoRig
       const Keyframe& kb = keyframes[static_cast<std::size_t>(b)];
       const bool near = b - a <= o.neighbours;
       TargetResult r;
-      r.pair = MatchIntoImage(ka, kb.world_from_cam0.inverse() * ka.world_from_cam0,
-                              cache.At(a, 0), cache.At(b, 0), rig.cam0,
-                         (near ? o.search_radius : o.loop_search_radius) * width,
-                         near ? o.min_inliers : o.loop_min_inliers, o);
+      r.pair = MatchIntoImage(ka, kb.world_from_cam0.inverse() * ka.world_from_cam0, cache.At(a, 0),
+                              cache.At(b, 0), rig.cam0,
+                              (near ? o.search_radius : o.loop_search_radius) * width,
+                              near ? o.min_inliers : o.loop_min_inliers, o);
       if (o.cam1_observations && !r.pair.found.empty())
         r.in_cam1 =
             FindInCam1(ka, r.pair.found, r.pair.b_from_a, cache.At(a, 0), cache.At(b, 1), rig, o);

@@ -17,8 +17,8 @@ namespace {
 
 // A simulated flight loaded without its pose file (the prior must come from
 // the images and the IMU), with its true trajectory.
-io::testing::SimulatedFlight Simulate(const std::string& dir, const std::string& preset,
-                                      int frames, double speed_mps = 0) {
+io::testing::SimulatedFlight Simulate(const std::string& dir, const std::string& preset, int frames,
+                                      double speed_mps = 0) {
   sim::SimulateOptions s;
   s.preset = preset;
   s.out_dir = dir;
@@ -70,7 +70,7 @@ TrackedMap Map(const io::testing::SimulatedFlight& sim, bool use_imu) {
   options.use_imu = use_imu;
   const FastMap map = BuildFastMap(sim.flight, options);
   TrackedMap r{KeyframeAte(sim.flight, map.keyframes, sim.truth, true),
-        KeyframeAte(sim.flight, map.keyframes, sim.truth, false), map.summary};
+               KeyframeAte(sim.flight, map.keyframes, sim.truth, false), map.summary};
   const StereoInertialSummary& t = *map.summary.tracking;
   std::printf(
       "%s: %zu of %zu pairs tracked (%zu lost, %.0f inliers each), %zu keyframes, %zu IMU "
@@ -117,7 +117,8 @@ TEST(StereoInertial, FastRotationIsTrackedByTheGyro) {
 
 TEST(StereoInertial, NeitherPosesNorImuIsAClearError) {
   io::testing::TempDir dir;
-  io::testing::SimulatedFlight sim = io::testing::SimulateMockup(dir / "flight", 320, 200, 3, "none");
+  io::testing::SimulatedFlight sim =
+      io::testing::SimulateMockup(dir / "flight", 320, 200, 3, "none");
   sim.flight.imu.reset();
   try {
     BuildFastMap(sim.flight, {});

@@ -18,6 +18,7 @@ std::string FastMapOptions::Check() const {
     return "keyframe spacing must be positive";
   if (std::string e = features.Check(); !e.empty()) return e;
   if (std::string e = tracks.Check(); !e.empty()) return e;
+  if (std::string e = tracking.Check(); !e.empty()) return e;
   return bundle.Check();
 }
 

@@ -164,6 +164,7 @@ std::string StereoInertialOptions::Check() const {
   if (!(search_radius > 0 && wide_search_radius >= search_radius))
     return "tracking search radii must be positive, the wide one at least the first";
   if (!(gravity_window_s > 0)) return "gravity window must be positive";
+  if (!(max_jump_m > 0 && max_jump_deg > 0)) return "tracking jump limits must be positive";
   if (std::string e = features.Check(); !e.empty()) return e;
   return flow.Check();
 }
@@ -252,17 +253,25 @@ StereoInertialTrack TrackStereoInertial(const io::Dataset& flight,
       std::optional<PairResult> m;
       if (keyframe) {
         const Keyframe& k = out.keyframes[*keyframe];
-        m = MatchIntoImage(k, predicted.inverse() * k.world_from_cam0, keyframe_image, image,
-                           rig->cam0, radius_px, o.flow.min_inliers, o.flow);
+        // A match counts when PnP lands near where its flow started: on repetitive
+        // masonry a few aliased points can agree on a far-off pose.
+        const auto attempt = [&](const Eigen::Isometry3d& start_b_from_a, double radius) {
+          PairResult r = MatchIntoImage(k, start_b_from_a, keyframe_image, image, rig->cam0, radius,
+                                        o.flow.min_inliers, o.flow);
+          const Eigen::Isometry3d jump = start_b_from_a.inverse() * r.b_from_a;
+          if (jump.translation().norm() > o.max_jump_m || AngleDeg(jump.linear()) > o.max_jump_deg)
+            r.found.clear();
+          return r;
+        };
+        m = attempt(predicted.inverse() * k.world_from_cam0, radius_px);
         // A prediction that missed (no motion known yet, or a jolt): once more,
-        // wider, and without the gyro started from the image's dominant shift.
+        // wider, started from the images' dominant shift (and the gyro's turn).
         if (m->found.empty()) {
           const Eigen::Matrix3d gyro = (predicted.inverse() * k.world_from_cam0).linear();
-          const Eigen::Isometry3d retry =
+          m = attempt(
               MotionFromShift(k, keyframe_image, image, rig->cam0,
-                              o.use_imu ? std::optional<Eigen::Matrix3d>(gyro) : std::nullopt);
-          m = MatchIntoImage(k, retry, keyframe_image, image, rig->cam0, wide_radius_px,
-                             o.flow.min_inliers, o.flow);
+                              o.use_imu ? std::optional<Eigen::Matrix3d>(gyro) : std::nullopt),
+              wide_radius_px);
         }
       }
       if (!m || m->found.empty()) {

@@ -48,8 +48,11 @@ struct StereoInertialOptions {
   TrackOptions flow;
   double search_radius = 0.08;       // flow within this of the prediction (x image width)
   double wide_search_radius = 0.25;  // ... retried with this when nothing was found
-  double gravity_window_s = 0.5;     // accelerometer mean for the initial gravity direction
-  ProgressCallback progress;         // stage "tracking"
+  // PnP's pose further than this from its start is taken for aliasing, not motion.
+  double max_jump_m = 0.25;
+  double max_jump_deg = 15;
+  double gravity_window_s = 0.5;  // accelerometer mean for the initial gravity direction
+  ProgressCallback progress;      // stage "tracking"
   std::string Check() const;
 };
 

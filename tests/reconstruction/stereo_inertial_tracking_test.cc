@@ -36,8 +36,8 @@ io::testing::SimulatedFlight Simulate(const std::string& dir, const std::string&
 
 // Metric: RMSE of the keyframes' body positions against the true ones at the
 // same times, after Horn's rigid alignment (no scale: it comes from the baseline).
-double KeyframeAte(const io::Dataset& flight, const std::vector<Keyframe>& keyframes,
-                   const io::Trajectory& truth, bool prior) {
+TrajectoryError KeyframeError(const io::Dataset& flight, const std::vector<Keyframe>& keyframes,
+                              const io::Trajectory& truth, bool prior) {
   const Eigen::Isometry3d cam0_from_body = flight.cameras[0].calibration.cam_from_body;
   std::vector<Eigen::Vector3d> estimate, reference;
   for (const Keyframe& k : keyframes) {
@@ -45,7 +45,13 @@ double KeyframeAte(const io::Dataset& flight, const std::vector<Keyframe>& keyfr
     estimate.push_back((pose * cam0_from_body).translation());
     reference.push_back(truth.At(k.t_ns, 1'000'000'000).world_from_body.translation());
   }
-  return AbsoluteTrajectoryError(estimate, reference).rmse_m;
+  return AbsoluteTrajectoryError(estimate, reference);
+}
+
+// The angle between the map's z and the true up, after the alignment, degrees.
+double TiltDeg(const TrajectoryError& e) {
+  const Eigen::Vector3d up = e.truth_from_estimate.linear() * Eigen::Vector3d::UnitZ();
+  return std::acos(std::min(1.0, up.z())) * 180 / M_PI;
 }
 
 // The largest rotation of the true body between consecutive frames, degrees.
@@ -61,7 +67,7 @@ double LargestTurnDeg(const io::Dataset& flight, const io::Trajectory& truth) {
 }
 
 struct TrackedMap {
-  double prior_ate_m = 0, ate_m = 0;
+  double prior_ate_m = 0, ate_m = 0, tilt_deg = 0;
   FastMapSummary summary;
 };
 
@@ -69,16 +75,17 @@ TrackedMap Map(const io::testing::SimulatedFlight& sim, bool use_imu) {
   FastMapOptions options;
   options.use_imu = use_imu;
   const FastMap map = BuildFastMap(sim.flight, options);
-  TrackedMap r{KeyframeAte(sim.flight, map.keyframes, sim.truth, true),
-               KeyframeAte(sim.flight, map.keyframes, sim.truth, false), map.summary};
+  const TrajectoryError refined = KeyframeError(sim.flight, map.keyframes, sim.truth, false);
+  TrackedMap r{KeyframeError(sim.flight, map.keyframes, sim.truth, true).rmse_m, refined.rmse_m,
+               TiltDeg(refined), map.summary};
   const StereoInertialSummary& t = *map.summary.tracking;
   std::printf(
       "%s: %zu of %zu pairs tracked (%zu lost, %.0f inliers each), %zu keyframes, %zu IMU "
       "factors, gravity refined by %.2f deg; ATE (keyframe body positions, Horn, rmse): "
-      "tracked %.2f mm, refined %.2f mm\n",
+      "tracked %.2f mm, refined %.2f mm; the map's z %.2f deg from up\n",
       map.summary.prior.c_str(), t.tracked, t.pairs, t.lost.size(), t.mean_inliers,
       map.summary.keyframes, map.summary.bundle.imu_factors, map.summary.bundle.gravity_tilt_deg,
-      1000 * r.prior_ate_m, 1000 * r.ate_m);
+      1000 * r.prior_ate_m, 1000 * r.ate_m, r.tilt_deg);
   return r;
 }
 
@@ -91,6 +98,9 @@ TEST(StereoInertial, MockupWithoutPosesWithinOneCentimetre) {
   EXPECT_EQ(r.summary.prior, "imu+stereo tracking");
   EXPECT_GT(r.summary.bundle.imu_factors, 10u);
   EXPECT_LE(r.ate_m, 0.01);
+  // Gravity from the IMU: the map's z is up (the accelerometer's mean alone is
+  // off by the helix's centripetal 0.8 m/s^2, about 5 deg).
+  EXPECT_LE(r.tilt_deg, 0.5);
 }
 
 // Issue 23: without a pose file, ATE <= 2 cm on the industrial chimney.
@@ -112,6 +122,17 @@ TEST(StereoInertial, FastRotationIsTrackedByTheGyro) {
   ASSERT_GE(turn_deg, 16.0);
   const TrackedMap r = Map(sim, true);
   EXPECT_TRUE(r.summary.tracking->lost.empty()) << r.summary.tracking->lost.front();
+  EXPECT_LE(r.ate_m, 0.01);
+}
+
+// --no-imu: the stereo pair alone, constant-velocity prediction.
+TEST(StereoInertial, StereoAloneTracksTheMockup) {
+  io::testing::TempDir dir;
+  const auto sim = Simulate(dir / "flight", "mockup", 80);
+  const TrackedMap r = Map(sim, false);
+  EXPECT_EQ(r.summary.prior, "stereo tracking (no IMU)");
+  EXPECT_EQ(r.summary.bundle.imu_factors, 0u);
+  // Measured 3.1 mm (tracked 15.7 mm); with the IMU 0.95 mm on the same flight.
   EXPECT_LE(r.ate_m, 0.01);
 }
 

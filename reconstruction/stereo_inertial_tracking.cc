@@ -263,16 +263,19 @@ StereoInertialTrack TrackStereoInertial(const io::Dataset& flight,
             r.found.clear();
           return r;
         };
-        m = attempt(predicted.inverse() * k.world_from_cam0, radius_px);
-        // A prediction that missed (no motion known yet, or a jolt): once more,
-        // wider, started from the images' dominant shift (and the gyro's turn).
-        if (m->found.empty()) {
+        // Started from the images' dominant shift (and the gyro's turn) where the
+        // prediction knows no velocity yet (the first pairs: on brick, a start a
+        // brick off locks onto the next brick, as consistent for PnP as the right
+        // one), or missed (a jolt), in the wider radius.
+        const auto from_shift = [&] {
           const Eigen::Matrix3d gyro = (predicted.inverse() * k.world_from_cam0).linear();
-          m = attempt(
+          return attempt(
               MotionFromShift(k, keyframe_image, image, rig->cam0,
                               o.use_imu ? std::optional<Eigen::Matrix3d>(gyro) : std::nullopt),
               wide_radius_px);
-        }
+        };
+        m = previous ? attempt(predicted.inverse() * k.world_from_cam0, radius_px) : from_shift();
+        if (m->found.empty() && previous) m = from_shift();
       }
       if (!m || m->found.empty()) {
         world_from_cam0 = predicted;

@@ -132,7 +132,7 @@ TEST(StereoInertial, StereoAloneTracksTheMockup) {
   const TrackedMap r = Map(sim, false);
   EXPECT_EQ(r.summary.prior, "stereo tracking (no IMU)");
   EXPECT_EQ(r.summary.bundle.imu_factors, 0u);
-  // Measured 3.1 mm (tracked 15.7 mm); with the IMU 0.95 mm on the same flight.
+  // Measured 3.1 mm (tracked 15.7 mm); with the IMU 0.79 mm on the same flight.
   EXPECT_LE(r.ate_m, 0.01);
 }
 

@@ -275,7 +275,10 @@ StereoInertialTrack TrackStereoInertial(const io::Dataset& flight,
               wide_radius_px);
         };
         m = previous ? attempt(predicted.inverse() * k.world_from_cam0, radius_px) : from_shift();
-        if (m->found.empty() && previous) m = from_shift();
+        // Whichever was not tried first, as the fallback.
+        if (m->found.empty())
+          m = previous ? from_shift()
+                       : attempt(predicted.inverse() * k.world_from_cam0, wide_radius_px);
       }
       if (!m || m->found.empty()) {
         world_from_cam0 = predicted;

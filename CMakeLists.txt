@@ -32,6 +32,7 @@ find_package(spdlog REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(Threads REQUIRED)
 find_package(tinyobjloader REQUIRED)  # libtinyobjloader-dev
+find_package(apriltag REQUIRED)  # libapriltag-dev: floor tags (simulation), flue tags
 
 add_subdirectory(io)
 add_subdirectory(vtk)

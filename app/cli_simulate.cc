@@ -36,6 +36,12 @@ void AddSimulateCommand(CLI::App& app, CommandContext& context) {
       ->capture_default_str();
   cmd->add_option("--blur", options->blur_samples, "Motion-blur samples per frame (1: none)")
       ->capture_default_str();
+  cmd->add_flag("--down-camera", options->down_camera,
+                "Add cam2, a down-looking camera, and LED panels with tag36h11 AprilTags on the "
+                "floor (ground truth in ground_truth/tags.json)");
+  cmd->add_option("--tag-size", options->tag_size_m,
+                  "Edge of the floor tags' black square, m (with --down-camera)")
+      ->capture_default_str();
   cmd->add_flag("!--no-noise", options->noise, "Render without sensor noise");
   cmd->add_flag("!--no-led", options->led,
                 "Uniform light instead of the drone's LED, so that only the lens vignetting "

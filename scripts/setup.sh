@@ -26,7 +26,7 @@ packages=(
   libeigen3-dev libopencv-dev libceres-dev libpcl-dev libvtk9-dev libopenmesh-dev colmap
   libglfw3-dev libosmesa6-dev libgl-dev libimgui-dev xvfb
   libcli11-dev libspdlog-dev libyaml-cpp-dev nlohmann-json3-dev libsqlite3-dev libtiff-dev
-  libtinyobjloader-dev
+  libtinyobjloader-dev libapriltag-dev  # libapriltag: tag36h11 rendering (simulator) and detection (flue tags)
   libzstd-dev liblz4-dev zlib1g-dev libpng-dev  # flue_import: MCAP chunks, CRC32, PNG frames
   libgtest-dev libgmock-dev libbenchmark-dev
   gdal-bin libvips-tools  # the tests open flue's wall images in the tools users have

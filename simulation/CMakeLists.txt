@@ -28,6 +28,7 @@ add_library(flue_simulation
   chimney_presets.cc
   chimney_surface.cc
   flight_path.cc
+  floor_tags.cc
   ground_truth.cc
   imu.cc
   preset_fields.cc
@@ -39,7 +40,8 @@ add_library(flue_simulation
 target_include_directories(flue_simulation PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(flue_simulation
   PUBLIC flue_io
-  PRIVATE flue_warnings opencv_imgcodecs nlohmann_json::nlohmann_json yaml-cpp)
+  PRIVATE flue_warnings opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json yaml-cpp
+          apriltag::apriltag apriltag::apriltag-utils)
 # The ray caster's batch loops (Chimney::BaseExits) and the sensor's rows select instead
 # of branching; GCC vectorises such loops only when it may assume floating-point
 # operations do not trap and sqrt need not set errno (nothing here enables FP exceptions

@@ -15,6 +15,7 @@
 #include "io/kalibr.h"
 #include "io/pose_file.h"
 #include "io/text_lines.h"
+#include "simulation/floor_tags.h"
 #include "simulation/flight_path.h"
 #include "simulation/ground_truth.h"
 #include "simulation/imu.h"
@@ -133,6 +134,8 @@ std::string SimulateOptions::Check() const {
   }
   if (blur_samples < 1 || blur_samples > 64) return "blur samples must be in [1, 64]";
   if (speed_mps < 0) return "speed must not be negative";
+  if (down_camera && !(tag_size_m > 0.02 && tag_size_m < 0.5))
+    return "tag size must be in (0.02, 0.5) m";
   return {};
 }
 
@@ -168,7 +171,20 @@ SimulateSummary Simulate(const SimulateOptions& o) {
                       io::FrameIndex((dir / "data").string(), frames[c]));
     io::WriteEurocSensorYaml((dir / "sensor.yaml").string(), rig[c]);
   }
-  io::WriteCamchain((root / "camchain.yaml").string(), rig);
+  std::vector<io::CameraCalibration> chain = rig;
+  std::vector<FloorTag> tags;
+  if (o.down_camera) {
+    FloorTagOptions floor;
+    floor.tag_size_m = o.tag_size_m;
+    tags = LayFloorTags(chimney, floor, Hash(o.seed, 0x7a65));
+    chain.push_back(DownCamera(floor, o.rate_hz, rig.back()));
+    const FloorRenderer renderer(chimney, tags, chain.back().camera, floor.supersample);
+    RenderDownCamera(renderer, path, chain.back(), pairs, kStartNs,
+                     static_cast<std::int64_t>(std::llround(1e9 / o.rate_hz)), o.noise, o.seed,
+                     root.string(), o.progress);
+    WriteTagsJson((root / "ground_truth" / "tags.json").string(), tags);
+  }
+  io::WriteCamchain((root / "camchain.yaml").string(), chain);
 
   const io::Trajectory truth = TruthTrajectory(path, duration_s);
   OnboardErrors errors;
@@ -202,8 +218,7 @@ SimulateSummary Simulate(const SimulateOptions& o) {
   summary.path_length_m = PathLength(truth);
   summary.yaw_misregistration_deg = errors.yaw_misregistration_deg;
   summary.defects = static_cast<int>(chimney.defects().size());
-  io::WriteJsonFile((root / "summary.json").string(),
-                    {{"preset", o.preset},
+  nlohmann::json summary_json = {{"preset", o.preset},
                      {"seed", o.seed},
                      {"stereo_pairs", pairs},
                      {"image_size", {o.width, o.height}},
@@ -226,7 +241,14 @@ SimulateSummary Simulate(const SimulateOptions& o) {
                      {"mesh_faces", summary.mesh_faces},
                      {"noise", o.noise},
                      {"led", o.led},
-                     {"blur_samples", o.blur_samples}});
+                     {"blur_samples", o.blur_samples}};
+  if (o.down_camera) {
+    summary_json["down_camera"] = {{"camera", "cam2"},
+                                   {"tags", tags.size()},
+                                   {"tag_family", "tag36h11"},
+                                   {"tag_size_m", o.tag_size_m}};
+  }
+  io::WriteJsonFile((root / "summary.json").string(), summary_json);
   return summary;
 }
 

@@ -10,6 +10,8 @@
 //   OUT/ground_truth/vignetting.json, vignetting_camN.png (16-bit, V * 65535)
 //   OUT/ground_truth/defects.json                    defects in the chimney frame and (u, v)
 //   OUT/summary.json
+// With down_camera also OUT/mav0/cam2 (a down-looking camera, cam2 in camchain.yaml) and
+//   OUT/ground_truth/tags.json (the floor's AprilTags, simulation/floor_tags.h).
 // The same options and seed give byte-identical files.
 
 #include <cstdint>
@@ -36,7 +38,9 @@ struct SimulateOptions {
   bool noise = true;
   bool led = true;            // false: uniform ambient light (the lens vignetting alone remains)
   int blur_samples = 1;       // > 1 adds motion blur
-  ProgressCallback progress;  // stages "rendering", "ground truth mesh"
+  bool down_camera = false;   // cam2 looking down at tag36h11 LED panels on the floor
+  double tag_size_m = 0.16;   // the floor tags' black square, with down_camera
+  ProgressCallback progress;  // stages "rendering", "down camera", "ground truth mesh"
 
   std::string Check() const;  // empty when usable
 };

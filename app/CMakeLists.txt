@@ -19,6 +19,7 @@ add_executable(flue
   cli_unwrap.cc
   cli_dense.cc
   cli_import.cc
+  cli_tags.cc
   cli_jobs.cc
   cli_project.cc
   cli_values.cc

@@ -37,5 +37,6 @@ void AddJobsCommand(CLI::App& app, CommandContext& context);
 void AddProjectCommand(CLI::App& app, CommandContext& context);
 void AddDefectsCommand(CLI::App& app, CommandContext& context);
 void AddImportCommand(CLI::App& app, CommandContext& context);
+void AddTagsCommand(CLI::App& app, CommandContext& context);
 
 }  // namespace flue::app

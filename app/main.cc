@@ -38,6 +38,7 @@ int Run(int argc, char** argv) {
   app::AddProjectCommand(cli, context);
   app::AddDefectsCommand(cli, context);
   app::AddImportCommand(cli, context);
+  app::AddTagsCommand(cli, context);
 
   try {
     cli.parse(argc, argv);

@@ -11,6 +11,7 @@ add_library(flue_pipeline
   import_job.cc
   import_topics.cc
   project.cc
+  tags_job.cc
   mission_files.cc
   wall_orthoimage.cc
   wall_rows.cc

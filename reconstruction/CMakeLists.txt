@@ -13,6 +13,8 @@ add_library(flue_reconstruction
   bundle_adjustment.cc
   reprojection_cost.cc
   stereo_features.cc
+  tag_detection.cc
+  tag_map.cc
   dense_fusion.cc
   tracks.cc
   colour_vignetting.cc
@@ -26,4 +28,4 @@ add_library(flue_reconstruction
 target_include_directories(flue_reconstruction PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(flue_reconstruction PUBLIC flue_io opencv_core Ceres::ceres
   PRIVATE flue_warnings OpenMeshCore nlohmann_json::nlohmann_json opencv_imgproc opencv_imgcodecs
-  opencv_features2d opencv_video opencv_calib3d)
+  opencv_features2d opencv_video opencv_calib3d apriltag::apriltag)

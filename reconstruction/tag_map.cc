@@ -1,0 +1,388 @@
+#include "reconstruction/tag_map.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <optional>
+
+#include <ceres/autodiff_cost_function.h>
+#include <ceres/loss_function.h>
+#include <ceres/problem.h>
+#include <ceres/rotation.h>
+#include <ceres/solver.h>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core/eigen.hpp>
+
+#include "io/error.h"
+#include "io/tag_corners.h"
+#include "reconstruction/distortion.h"
+
+namespace flue::recon {
+
+namespace {
+
+using Matrix6 = Eigen::Matrix<double, 6, 6>;
+
+// Residual of a point in the camera frame against its observed pixel (io::Camera's
+// model, templated for Jets).
+template <typename T>
+bool PixelResidual(const io::Camera& camera, const T* p_cam, const Eigen::Vector2d& pixel, T* r) {
+  if (!(p_cam[2] > T(1e-6))) return false;
+  const T x = p_cam[0] / p_cam[2], y = p_cam[1] / p_cam[2];
+  T xd, yd;
+  Distort(camera.model(), camera.coeffs().data(), x, y, &xd, &yd);
+  const io::PinholeIntrinsics& k = camera.intrinsics();
+  r[0] = k.fx * xd + k.cx - pixel.x();
+  r[1] = k.fy * yd + k.cy - pixel.y();
+  return true;
+}
+
+// Bundle adjustment: one corner of a tag (map_from_tag: angle-axis, translation) in a
+// keyframe (cam_from_map: angle-axis, translation).
+struct CornerCost {
+  Eigen::Vector3d corner_in_tag;
+  Eigen::Vector2d pixel;
+  const io::Camera* camera;
+  template <typename T>
+  bool operator()(const T* map_from_tag, const T* cam_from_map, T* r) const {
+    const T c[3] = {T(corner_in_tag.x()), T(corner_in_tag.y()), T(corner_in_tag.z())};
+    T p_map[3], p_cam[3];
+    ceres::AngleAxisRotatePoint(map_from_tag, c, p_map);
+    for (int i = 0; i < 3; ++i) p_map[i] += map_from_tag[3 + i];
+    ceres::AngleAxisRotatePoint(cam_from_map, p_map, p_cam);
+    for (int i = 0; i < 3; ++i) p_cam[i] += cam_from_map[3 + i];
+    return PixelResidual(*camera, p_cam, pixel, r);
+  }
+};
+
+// The point about which a frame's pose is perturbed: map_from_body = (Exp(r) R0, t0 + p).
+struct Linearisation {
+  Eigen::Matrix3d rotation;
+  Eigen::Vector3d translation;
+};
+
+// PnP against the map: one mapped corner, the perturbation delta = (p, r) of map_from_body.
+struct FrameCost {
+  Eigen::Vector3d point_in_map;
+  Eigen::Vector2d pixel;
+  const io::Camera* camera;
+  const Linearisation* at;
+  Eigen::Isometry3d cam_from_body;
+  template <typename T>
+  bool operator()(const T* delta, T* r) const {
+    T v[3], w[3];
+    for (int i = 0; i < 3; ++i) v[i] = T(point_in_map[i]) - (T(at->translation[i]) + delta[i]);
+    const T minus_r[3] = {-delta[3], -delta[4], -delta[5]};
+    ceres::AngleAxisRotatePoint(minus_r, v, w);
+    T p_cam[3];
+    const Eigen::Matrix3d rcb = cam_from_body.linear() * at->rotation.transpose();
+    for (int i = 0; i < 3; ++i) {
+      p_cam[i] = T(cam_from_body.translation()[i]);
+      for (int j = 0; j < 3; ++j) p_cam[i] += T(rcb(i, j)) * w[j];
+    }
+    return PixelResidual(*camera, p_cam, pixel, r);
+  }
+};
+
+void ToParams(const Eigen::Isometry3d& pose, double* v) {
+  const Eigen::AngleAxisd aa(pose.linear());
+  const Eigen::Vector3d r = aa.angle() * aa.axis();
+  for (int i = 0; i < 3; ++i) {
+    v[i] = r[i];
+    v[3 + i] = pose.translation()[i];
+  }
+}
+
+Eigen::Isometry3d FromParams(const double* v) {
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  const Eigen::Vector3d r(v[0], v[1], v[2]);
+  if (r.norm() > 0) pose.linear() = Eigen::AngleAxisd(r.norm(), r.normalized()).toRotationMatrix();
+  pose.translation() = Eigen::Vector3d(v[3], v[4], v[5]);
+  return pose;
+}
+
+double EdgePx(const TagDetection& d) {
+  double sum = 0;
+  for (int k = 0; k < 4; ++k) sum += (d.corners[k] - d.corners[(k + 1) % 4]).norm();
+  return sum / 4;
+}
+
+// cam_from_tag of one detection by IPPE-square on the undistorted corners.
+std::optional<Eigen::Isometry3d> CamFromTag(const TagDetection& d, const io::Camera& camera,
+                                            double size_m) {
+  std::vector<cv::Point3d> object;
+  std::vector<cv::Point2d> image;
+  const auto corners = io::TagCornersInTag(size_m);
+  const io::PinholeIntrinsics& k = camera.intrinsics();
+  for (int i = 0; i < 4; ++i) {
+    object.emplace_back(corners[i].x(), corners[i].y(), 0);
+    const Eigen::Vector2d n = camera.Undistort(
+        {(d.corners[i].x() - k.cx) / k.fx, (d.corners[i].y() - k.cy) / k.fy});
+    image.emplace_back(n.x(), n.y());
+  }
+  cv::Mat rvec, tvec;
+  if (!cv::solvePnP(object, image, cv::Mat::eye(3, 3, CV_64F), cv::Mat(), rvec, tvec, false,
+                    cv::SOLVEPNP_IPPE_SQUARE)) {
+    return std::nullopt;
+  }
+  cv::Mat rm;
+  cv::Rodrigues(rvec, rm);
+  Eigen::Matrix3d r;
+  Eigen::Vector3d t;
+  cv::cv2eigen(rm, r);
+  cv::cv2eigen(tvec, t);
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  pose.linear() = r;
+  pose.translation() = t;
+  return pose;
+}
+
+struct PoseFit {
+  Eigen::Isometry3d map_from_body;
+  Matrix6 covariance = Matrix6::Zero();
+  double rms_px = 0;
+};
+
+// Gauss-Newton (Ceres) of map_from_body over the given corners, from `initial`; the
+// covariance sigma^2 (J^T J)^-1 with sigma^2 = SSR / (2N - 6).
+PoseFit FitPose(const std::vector<Eigen::Vector3d>& points,
+                const std::vector<Eigen::Vector2d>& pixels, const io::Camera& camera,
+                const Eigen::Isometry3d& cam_from_body, const Eigen::Isometry3d& initial) {
+  Linearisation at{initial.linear(), initial.translation()};
+  double delta[6] = {0, 0, 0, 0, 0, 0};
+  ceres::Problem problem;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<FrameCost, 2, 6>(
+                                 new FrameCost{points[i], pixels[i], &camera, &at, cam_from_body}),
+                             nullptr, delta);
+  }
+  ceres::Solver::Options options;
+  options.linear_solver_type = ceres::DENSE_QR;
+  options.max_num_iterations = 30;
+  options.function_tolerance = 1e-12;
+  options.parameter_tolerance = 1e-12;
+  for (int round = 0; round < 2; ++round) {  // the second re-linearises at the solution
+    ceres::Solver::Summary summary;
+    ceres::Solve(options, &problem, &summary);
+    const Eigen::Vector3d r(delta[3], delta[4], delta[5]);
+    if (r.norm() > 0) at.rotation = Eigen::AngleAxisd(r.norm(), r.normalized()) * at.rotation;
+    at.translation += Eigen::Vector3d(delta[0], delta[1], delta[2]);
+    std::fill(delta, delta + 6, 0.0);
+  }
+  PoseFit fit;
+  fit.map_from_body = Eigen::Isometry3d::Identity();
+  fit.map_from_body.linear() = at.rotation;
+  fit.map_from_body.translation() = at.translation;
+  std::vector<double> residuals;
+  ceres::CRSMatrix crs;
+  problem.Evaluate(ceres::Problem::EvaluateOptions(), nullptr, &residuals, nullptr, &crs);
+  Eigen::MatrixXd j = Eigen::MatrixXd::Zero(crs.num_rows, crs.num_cols);
+  for (int row = 0; row < crs.num_rows; ++row) {
+    for (int k = crs.rows[row]; k < crs.rows[row + 1]; ++k) j(row, crs.cols[k]) = crs.values[k];
+  }
+  double ssr = 0;
+  for (const double e : residuals) ssr += e * e;
+  const auto n = static_cast<double>(residuals.size());
+  fit.rms_px = std::sqrt(ssr / std::max(1.0, n));
+  const double sigma2 = ssr / std::max(1.0, n - 6);
+  fit.covariance = sigma2 * (j.transpose() * j).inverse();
+  return fit;
+}
+
+class Mapper {
+ public:
+  Mapper(const std::vector<TagFrame>& frames, const io::Camera& camera, const TagMapOptions& o)
+      : frames_(frames), camera_(camera), o_(o), cam_from_body_(o.body_from_cam.inverse()) {}
+
+  // map_from_body of a frame from the mapped tags it sees; nullopt when it sees none.
+  std::optional<PoseFit> Pose(const TagFrame& frame) const {
+    const TagDetection* best = nullptr;
+    std::vector<Eigen::Vector3d> points;
+    std::vector<Eigen::Vector2d> pixels;
+    for (const TagDetection& d : frame.tags) {
+      const auto tag = map_from_tag_.find(d.id);
+      if (tag == map_from_tag_.end()) continue;
+      if (!best || EdgePx(d) > EdgePx(*best)) best = &d;
+      const auto corners = io::TagCornersInTag(o_.tag_size_m);
+      for (int k = 0; k < 4; ++k) {
+        points.push_back(tag->second * corners[k]);
+        pixels.push_back(d.corners[k]);
+      }
+    }
+    if (!best) return std::nullopt;
+    const auto cam_from_tag = CamFromTag(*best, camera_, o_.tag_size_m);
+    if (!cam_from_tag) return std::nullopt;
+    const Eigen::Isometry3d initial =
+        map_from_tag_.at(best->id) * cam_from_tag->inverse() * o_.body_from_cam;
+    return FitPose(points, pixels, camera_, cam_from_body_, initial);
+  }
+
+  // Passes over the flight until no new tag is placed.
+  void PlaceTags(int origin) {
+    Eigen::Isometry3d origin_pose = Eigen::Isometry3d::Identity();
+    origin_pose.linear() = Eigen::Vector3d(1, -1, -1).asDiagonal();
+    map_from_tag_[origin] = origin_pose;
+    keyframe_.assign(frames_.size(), false);
+    pose_.assign(frames_.size(), Eigen::Isometry3d::Identity());
+    for (bool placed = true; placed;) {
+      placed = false;
+      std::optional<Eigen::Isometry3d> last_keyframe;
+      for (std::size_t f = 0; f < frames_.size(); ++f) {
+        const auto fit = Pose(frames_[f]);
+        if (!fit) continue;
+        pose_[f] = fit->map_from_body;
+        const Eigen::Isometry3d map_from_cam = fit->map_from_body * o_.body_from_cam;
+        for (const TagDetection& d : frames_[f].tags) {
+          if (map_from_tag_.count(d.id) || EdgePx(d) < o_.min_init_edge_px) continue;
+          const auto cam_from_tag = CamFromTag(d, camera_, o_.tag_size_m);
+          if (!cam_from_tag) continue;
+          map_from_tag_[d.id] = map_from_cam * *cam_from_tag;
+          keyframe_[f] = placed = true;
+        }
+        if (last_keyframe) {
+          const Eigen::Isometry3d moved = last_keyframe->inverse() * pose_[f];
+          const double angle_deg = Eigen::AngleAxisd(moved.linear()).angle() * 180 / M_PI;
+          if (moved.translation().norm() > o_.keyframe_translation_m ||
+              angle_deg > o_.keyframe_rotation_deg) {
+            keyframe_[f] = true;
+          }
+        } else {
+          keyframe_[f] = true;
+        }
+        if (keyframe_[f]) last_keyframe = pose_[f];
+      }
+      ReportProgress(o_.progress, {"placing tags", map_from_tag_.size(), 0});
+    }
+  }
+
+  // Every tag but the origin and every keyframe's camera over all corner reprojections.
+  void Adjust(int origin, TagMapSummary* s) {
+    std::map<int, std::array<double, 6>> tags;
+    for (const auto& [id, pose] : map_from_tag_) ToParams(pose, tags[id].data());
+    std::map<std::size_t, std::array<double, 6>> cams;
+    ceres::Problem problem;
+    const auto corners = io::TagCornersInTag(o_.tag_size_m);
+    for (std::size_t f = 0; f < frames_.size(); ++f) {
+      if (!keyframe_[f]) continue;
+      for (const TagDetection& d : frames_[f].tags) {
+        if (!tags.count(d.id)) continue;
+        if (!cams.count(f)) ToParams((pose_[f] * o_.body_from_cam).inverse(), cams[f].data());
+        ++s->observations;
+        for (int k = 0; k < 4; ++k) {
+          problem.AddResidualBlock(new ceres::AutoDiffCostFunction<CornerCost, 2, 6, 6>(
+                                       new CornerCost{corners[k], d.corners[k], &camera_}),
+                                   new ceres::HuberLoss(o_.huber_px), tags[d.id].data(),
+                                   cams[f].data());
+        }
+      }
+    }
+    s->keyframes = static_cast<int>(cams.size());
+    problem.SetParameterBlockConstant(tags[origin].data());
+    ceres::Problem::EvaluateOptions plain;
+    plain.apply_loss_function = false;
+    const auto rms = [&] {
+      std::vector<double> r;
+      problem.Evaluate(plain, nullptr, &r, nullptr, nullptr);
+      double ssr = 0;
+      for (const double e : r) ssr += e * e;
+      return std::sqrt(ssr / std::max<std::size_t>(1, r.size()));
+    };
+    s->initial_rms_px = rms();
+    ceres::Solver::Options options;
+    options.linear_solver_type = ceres::SPARSE_SCHUR;
+    options.max_num_iterations = o_.max_iterations;
+    options.num_threads = 2;
+    ceres::Solver::Summary summary;
+    ceres::Solve(options, &problem, &summary);
+    s->iterations = static_cast<int>(summary.iterations.size());
+    s->final_rms_px = rms();
+    for (const auto& [id, v] : tags) map_from_tag_[id] = FromParams(v.data());
+    ReportProgress(o_.progress, {"bundle adjustment", 1, 1});
+  }
+
+  const std::map<int, Eigen::Isometry3d>& tags() const { return map_from_tag_; }
+
+ private:
+  const std::vector<TagFrame>& frames_;
+  const io::Camera& camera_;
+  const TagMapOptions& o_;
+  Eigen::Isometry3d cam_from_body_;
+  std::map<int, Eigen::Isometry3d> map_from_tag_;
+  std::vector<bool> keyframe_;
+  std::vector<Eigen::Isometry3d> pose_;
+};
+
+std::string IdList(const std::map<int, int>& ids) {
+  std::string out;
+  for (const auto& [id, n] : ids) out += (out.empty() ? "" : ", ") + std::to_string(id);
+  return out;
+}
+
+}  // namespace
+
+std::string TagMapOptions::Check() const {
+  if (!(tag_size_m > 0 && tag_size_m < 10)) return "tag size must be in (0, 10) m";
+  if (origin_tag < -1) return "origin tag must be an id (>= 0) or -1 for the lowest seen";
+  if (!(keyframe_translation_m > 0) || !(keyframe_rotation_deg > 0))
+    return "keyframe thresholds must be positive";
+  if (!(huber_px > 0)) return "Huber threshold must be positive";
+  if (max_iterations < 1) return "iterations must be at least 1";
+  return {};
+}
+
+TagMap BuildTagMap(const std::vector<TagFrame>& frames, const io::Camera& camera,
+                   const TagMapOptions& o) {
+  if (const std::string error = o.Check(); !error.empty()) throw InputError(error);
+  TagMap out;
+  TagMapSummary& s = out.summary;
+  s.frames = static_cast<int>(frames.size());
+  std::map<int, int> seen;  // id -> frames
+  for (const TagFrame& f : frames) {
+    if (!f.tags.empty()) ++s.frames_with_tags;
+    for (const TagDetection& d : f.tags) ++seen[d.id];
+  }
+  if (seen.empty()) throw InputError("no tag36h11 tag detected in any of the frames");
+  s.origin_tag = o.origin_tag >= 0 ? o.origin_tag : seen.begin()->first;
+  if (!seen.count(s.origin_tag)) {
+    throw InputError("origin tag " + std::to_string(s.origin_tag) +
+                     " is never detected; tags seen: " + IdList(seen));
+  }
+  Mapper mapper(frames, camera, o);
+  mapper.PlaceTags(s.origin_tag);
+  mapper.Adjust(s.origin_tag, &s);
+  const auto corners = io::TagCornersInTag(o.tag_size_m);
+  for (const auto& [id, n] : seen) {
+    const auto tag = mapper.tags().find(id);
+    if (tag == mapper.tags().end()) {
+      s.unplaced_tags.push_back(id);
+      continue;
+    }
+    MappedTag& m = out.tags.emplace_back();
+    m.id = id;
+    m.map_from_tag = tag->second;
+    for (int k = 0; k < 4; ++k) m.corners_in_map[k] = tag->second * corners[k];
+    m.observations = n;
+  }
+  s.tags = static_cast<int>(out.tags.size());
+  std::vector<double> rms;
+  for (std::size_t f = 0; f < frames.size(); ++f) {
+    const auto fit = mapper.Pose(frames[f]);
+    ReportProgress(o.progress, {"frame poses", f + 1, frames.size()});
+    if (!fit) continue;
+    TagFramePose& p = out.poses.emplace_back();
+    p.t_ns = frames[f].t_ns;
+    p.map_from_body = fit->map_from_body;
+    p.covariance = fit->covariance;
+    p.rms_px = fit->rms_px;
+    for (const TagDetection& d : frames[f].tags) p.tags += mapper.tags().count(d.id) ? 1 : 0;
+    rms.push_back(fit->rms_px);
+  }
+  s.frames_posed = static_cast<int>(out.poses.size());
+  if (!rms.empty()) {
+    std::nth_element(rms.begin(), rms.begin() + rms.size() / 2, rms.end());
+    s.frame_rms_px = rms[rms.size() / 2];
+  }
+  return out;
+}
+
+}  // namespace flue::recon

@@ -36,7 +36,8 @@ void AddTagsCommand(CLI::App& app, CommandContext& context) {
                 << " px); " << m.frames_posed << " of " << m.frames << " frames posed, "
                 << m.frames_with_tags << " with tags; wrote " << options->out_dir << "\n";
       if (!m.unplaced_tags.empty())
-        std::cout << m.unplaced_tags.size() << " tags detected but never placed (see summary.json)\n";
+        std::cout << m.unplaced_tags.size()
+                  << " tags detected but never placed (see summary.json)\n";
       return kExitOk;
     };
   });

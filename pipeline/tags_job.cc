@@ -37,7 +37,8 @@ io::CameraCalibration FindCamera(const std::string& flight, const std::string& n
 nlohmann::json PoseJson(const Eigen::Isometry3d& pose) {
   const Eigen::Quaterniond q(pose.linear());
   const Eigen::Vector3d p = pose.translation();
-  return {{"position_m", {p.x(), p.y(), p.z()}}, {"orientation_wxyz", {q.w(), q.x(), q.y(), q.z()}}};
+  return {{"position_m", {p.x(), p.y(), p.z()}},
+          {"orientation_wxyz", {q.w(), q.x(), q.y(), q.z()}}};
 }
 
 void WriteMap(const std::string& path, const recon::TagMap& map, double size_m) {
@@ -53,7 +54,8 @@ void WriteMap(const std::string& path, const recon::TagMap& map, double size_m) 
     e["id"] = t.id;
     e["size_m"] = size_m;
     e["frames"] = t.observations;
-    for (const Eigen::Vector3d& c : t.corners_in_map) e["corners_m"].push_back({c.x(), c.y(), c.z()});
+    for (const Eigen::Vector3d& c : t.corners_in_map)
+      e["corners_m"].push_back({c.x(), c.y(), c.z()});
     j["tags"].push_back(e);
   }
   io::WriteJsonFile(path, j);
@@ -133,7 +135,8 @@ TagsSummary RunTags(const TagsOptions& o) {
   WriteMap((out / "tags.json").string(), map, o.map.tag_size_m);
   const auto shift_ns = static_cast<std::int64_t>(std::llround(cam.timeshift_cam_imu_s * 1e9));
   std::vector<io::StampedPose> poses;
-  for (const recon::TagFramePose& p : map.poses) poses.push_back({p.t_ns + shift_ns, p.map_from_body});
+  for (const recon::TagFramePose& p : map.poses)
+    poses.push_back({p.t_ns + shift_ns, p.map_from_body});
   io::WriteEurocPoses((out / "camera_poses.csv").string(), io::Trajectory(std::move(poses)));
   WriteCovariances((out / "camera_poses_cov.csv").string(), map.poses, shift_ns);
 
@@ -147,26 +150,26 @@ TagsSummary RunTags(const TagsOptions& o) {
       lost.push_back(f.t_ns);
     }
   }
-  io::WriteJsonFile((out / "summary.json").string(),
-                    {{"camera", o.camera},
-                     {"tag_family", "tag36h11"},
-                     {"tag_size_m", o.map.tag_size_m},
-                     {"origin_tag", m.origin_tag},
-                     {"frames", m.frames},
-                     {"frames_with_tags", m.frames_with_tags},
-                     {"frames_posed", m.frames_posed},
-                     {"frames_without_pose_ns", lost},
-                     {"tags", m.tags},
-                     {"unplaced_tags", m.unplaced_tags},
-                     {"keyframes", m.keyframes},
-                     {"keyframe_observations", m.observations},
-                     {"bundle_adjustment",
-                      {{"initial_rms_px", m.initial_rms_px},
-                       {"final_rms_px", m.final_rms_px},
-                       {"iterations", m.iterations}}},
-                     {"frame_median_rms_px", m.frame_rms_px},
-                     {"seconds_detection", s.seconds_detection},
-                     {"seconds_map", s.seconds_map}});
+  io::WriteJsonFile((out / "summary.json").string(), {{"camera", o.camera},
+                                                      {"tag_family", "tag36h11"},
+                                                      {"tag_size_m", o.map.tag_size_m},
+                                                      {"origin_tag", m.origin_tag},
+                                                      {"frames", m.frames},
+                                                      {"frames_with_tags", m.frames_with_tags},
+                                                      {"frames_posed", m.frames_posed},
+                                                      {"frames_without_pose_ns", lost},
+                                                      {"tags", m.tags},
+                                                      {"unplaced_tags", m.unplaced_tags},
+                                                      {"keyframes", m.keyframes},
+                                                      {"keyframe_observations", m.observations},
+                                                      {"bundle_adjustment",
+                                                       {{"initial_rms_px", m.initial_rms_px},
+                                                        {"final_rms_px", m.final_rms_px},
+                                                        {"iterations", m.iterations},
+                                                        {"solver", m.solver_report}}},
+                                                      {"frame_median_rms_px", m.frame_rms_px},
+                                                      {"seconds_detection", s.seconds_detection},
+                                                      {"seconds_map", s.seconds_map}});
   return s;
 }
 

@@ -19,12 +19,12 @@
 namespace flue::pipeline {
 
 struct TagsOptions {
-  std::string flight_dir;        // EuRoC folder with camchain.yaml and mav0/<camera>
-  std::string camera = "cam2";   // the down-looking camera
-  std::string out_dir;           // created when missing
+  std::string flight_dir;       // EuRoC folder with camchain.yaml and mav0/<camera>
+  std::string camera = "cam2";  // the down-looking camera
+  std::string out_dir;          // created when missing
   recon::TagDetectorOptions detector;
-  recon::TagMapOptions map;      // tag size, origin tag, keyframes
-  ProgressCallback progress;     // stages "detecting", then the map's
+  recon::TagMapOptions map;   // tag size, origin tag, keyframes
+  ProgressCallback progress;  // stages "detecting", then the map's
   std::string Check() const;
 };
 

@@ -21,6 +21,7 @@ std::string TagDetectorOptions::Check() const {
   if (threads < 1 || threads > 64) return "detector threads must be in [1, 64]";
   if (max_hamming < 0 || max_hamming > 2) return "max hamming must be in [0, 2]";
   if (min_decision_margin < 0) return "decision margin must not be negative";
+  if (border_px < 0) return "border must not be negative";
   return {};
 }
 
@@ -41,7 +42,8 @@ TagDetector::~TagDetector() {
 }
 
 std::vector<TagDetection> TagDetector::Detect(const cv::Mat& image) const {
-  if (image.empty() || image.depth() != CV_8U) throw InputError("tag detection needs an 8-bit image");
+  if (image.empty() || image.depth() != CV_8U)
+    throw InputError("tag detection needs an 8-bit image");
   cv::Mat grey = image;
   if (image.channels() == 3) cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);
   if (!grey.isContinuous()) grey = grey.clone();
@@ -55,6 +57,13 @@ std::vector<TagDetection> TagDetector::Detect(const cv::Mat& image) const {
         d->decision_margin < impl_->options.min_decision_margin) {
       continue;
     }
+    const double b = impl_->options.border_px;
+    bool inside = true;
+    for (int k = 0; k < 4; ++k) {
+      inside = inside && d->p[k][0] - 0.5 >= b && d->p[k][1] - 0.5 >= b &&
+               d->p[k][0] - 0.5 <= grey.cols - 1 - b && d->p[k][1] - 0.5 <= grey.rows - 1 - b;
+    }
+    if (!inside) continue;
     TagDetection& t = out.emplace_back();
     t.id = d->id;
     t.hamming = d->hamming;

@@ -22,10 +22,13 @@ struct TagDetection {
 };
 
 struct TagDetectorOptions {
-  float quad_decimate = 1.0f;  // 1: full resolution (the most accurate corners)
-  int threads = 2;             // apriltag's own worker threads
-  int max_hamming = 1;         // bits a detection may have had corrected, [0, 2]
+  float quad_decimate = 1.0f;       // 1: full resolution (the most accurate corners)
+  int threads = 2;                  // apriltag's own worker threads
+  int max_hamming = 1;              // bits a detection may have had corrected, [0, 2]
   double min_decision_margin = 20;  // weaker detections are dropped (false positives)
+  // A tag with a corner this close to the image border is dropped: its edges run out
+  // of the image, and the corner with them.
+  double border_px = 4;
   std::string Check() const;
 };
 

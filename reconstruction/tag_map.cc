@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <optional>
 
@@ -107,34 +108,45 @@ double EdgePx(const TagDetection& d) {
   return sum / 4;
 }
 
-// cam_from_tag of one detection by IPPE-square on the undistorted corners.
-std::optional<Eigen::Isometry3d> CamFromTag(const TagDetection& d, const io::Camera& camera,
-                                            double size_m) {
+// Both cam_from_tag solutions of one detection by IPPE-square on the undistorted
+// corners, the better first (a small tag seen head-on has two nearly equal ones: its
+// tilt is ambiguous).
+std::vector<Eigen::Isometry3d> CamFromTagBoth(const TagDetection& d, const io::Camera& camera,
+                                              double size_m) {
   std::vector<cv::Point3d> object;
   std::vector<cv::Point2d> image;
   const auto corners = io::TagCornersInTag(size_m);
   const io::PinholeIntrinsics& k = camera.intrinsics();
   for (int i = 0; i < 4; ++i) {
     object.emplace_back(corners[i].x(), corners[i].y(), 0);
-    const Eigen::Vector2d n = camera.Undistort(
-        {(d.corners[i].x() - k.cx) / k.fx, (d.corners[i].y() - k.cy) / k.fy});
+    const Eigen::Vector2d n =
+        camera.Undistort({(d.corners[i].x() - k.cx) / k.fx, (d.corners[i].y() - k.cy) / k.fy});
     image.emplace_back(n.x(), n.y());
   }
-  cv::Mat rvec, tvec;
-  if (!cv::solvePnP(object, image, cv::Mat::eye(3, 3, CV_64F), cv::Mat(), rvec, tvec, false,
-                    cv::SOLVEPNP_IPPE_SQUARE)) {
-    return std::nullopt;
+  std::vector<cv::Mat> rvecs, tvecs;
+  cv::solvePnPGeneric(object, image, cv::Mat::eye(3, 3, CV_64F), cv::Mat(), rvecs, tvecs, false,
+                      cv::SOLVEPNP_IPPE_SQUARE);
+  std::vector<Eigen::Isometry3d> out;
+  for (std::size_t i = 0; i < rvecs.size(); ++i) {
+    cv::Mat rm;
+    cv::Rodrigues(rvecs[i], rm);
+    Eigen::Matrix3d r;
+    Eigen::Vector3d t;
+    cv::cv2eigen(rm, r);
+    cv::cv2eigen(tvecs[i], t);
+    Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+    pose.linear() = r;
+    pose.translation() = t;
+    out.push_back(pose);
   }
-  cv::Mat rm;
-  cv::Rodrigues(rvec, rm);
-  Eigen::Matrix3d r;
-  Eigen::Vector3d t;
-  cv::cv2eigen(rm, r);
-  cv::cv2eigen(tvec, t);
-  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
-  pose.linear() = r;
-  pose.translation() = t;
-  return pose;
+  return out;
+}
+
+std::optional<Eigen::Isometry3d> CamFromTag(const TagDetection& d, const io::Camera& camera,
+                                            double size_m) {
+  const auto both = CamFromTagBoth(d, camera, size_m);
+  if (both.empty()) return std::nullopt;
+  return both.front();
 }
 
 struct PoseFit {
@@ -145,9 +157,10 @@ struct PoseFit {
 
 // Gauss-Newton (Ceres) of map_from_body over the given corners, from `initial`; the
 // covariance sigma^2 (J^T J)^-1 with sigma^2 = SSR / (2N - 6).
-PoseFit FitPose(const std::vector<Eigen::Vector3d>& points,
-                const std::vector<Eigen::Vector2d>& pixels, const io::Camera& camera,
-                const Eigen::Isometry3d& cam_from_body, const Eigen::Isometry3d& initial) {
+PoseFit FitPoseOnce(const std::vector<Eigen::Vector3d>& points,
+                    const std::vector<Eigen::Vector2d>& pixels, const io::Camera& camera,
+                    const Eigen::Isometry3d& cam_from_body, const Eigen::Isometry3d& initial,
+                    std::vector<double>* corner_px) {
   Linearisation at{initial.linear(), initial.translation()};
   double delta[6] = {0, 0, 0, 0, 0, 0};
   ceres::Problem problem;
@@ -186,7 +199,29 @@ PoseFit FitPose(const std::vector<Eigen::Vector3d>& points,
   fit.rms_px = std::sqrt(ssr / std::max(1.0, n));
   const double sigma2 = ssr / std::max(1.0, n - 6);
   fit.covariance = sigma2 * (j.transpose() * j).inverse();
+  corner_px->clear();
+  for (std::size_t i = 0; i + 1 < residuals.size(); i += 2)
+    corner_px->push_back(std::hypot(residuals[i], residuals[i + 1]));
   return fit;
+}
+
+// FitPoseOnce, then again without the corners further than outlier_px from the first fit
+// (a corner the detector placed badly), when enough remain.
+PoseFit FitPose(const std::vector<Eigen::Vector3d>& points,
+                const std::vector<Eigen::Vector2d>& pixels, const io::Camera& camera,
+                const Eigen::Isometry3d& cam_from_body, const Eigen::Isometry3d& initial,
+                double outlier_px) {
+  std::vector<double> error;
+  const PoseFit first = FitPoseOnce(points, pixels, camera, cam_from_body, initial, &error);
+  std::vector<Eigen::Vector3d> kept_points;
+  std::vector<Eigen::Vector2d> kept_pixels;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    if (error[i] > outlier_px) continue;
+    kept_points.push_back(points[i]);
+    kept_pixels.push_back(pixels[i]);
+  }
+  if (kept_points.size() == points.size() || kept_points.size() < 4) return first;
+  return FitPoseOnce(kept_points, kept_pixels, camera, cam_from_body, first.map_from_body, &error);
 }
 
 class Mapper {
@@ -195,7 +230,9 @@ class Mapper {
       : frames_(frames), camera_(camera), o_(o), cam_from_body_(o.body_from_cam.inverse()) {}
 
   // map_from_body of a frame from the mapped tags it sees; nullopt when it sees none.
-  std::optional<PoseFit> Pose(const TagFrame& frame) const {
+  // `placing`: while the map is built, the origin tag alone may pose a frame whatever
+  // its size (the anchor; the adjustment corrects it from later views).
+  std::optional<PoseFit> Pose(const TagFrame& frame, bool placing = false) const {
     const TagDetection* best = nullptr;
     std::vector<Eigen::Vector3d> points;
     std::vector<Eigen::Vector2d> pixels;
@@ -209,27 +246,35 @@ class Mapper {
         pixels.push_back(d.corners[k]);
       }
     }
+    // One small tag alone leaves its tilt, and so the camera's position, ambiguous.
     if (!best) return std::nullopt;
+    if (points.size() == 4 && EdgePx(*best) < o_.min_init_edge_px &&
+        !(placing && best->id == origin_)) {
+      return std::nullopt;
+    }
     const auto cam_from_tag = CamFromTag(*best, camera_, o_.tag_size_m);
     if (!cam_from_tag) return std::nullopt;
     const Eigen::Isometry3d initial =
         map_from_tag_.at(best->id) * cam_from_tag->inverse() * o_.body_from_cam;
-    return FitPose(points, pixels, camera_, cam_from_body_, initial);
+    return FitPose(points, pixels, camera_, cam_from_body_, initial, o_.outlier_px);
   }
 
   // Passes over the flight until no new tag is placed.
   void PlaceTags(int origin) {
+    origin_ = origin;
     Eigen::Isometry3d origin_pose = Eigen::Isometry3d::Identity();
     origin_pose.linear() = Eigen::Vector3d(1, -1, -1).asDiagonal();
     map_from_tag_[origin] = origin_pose;
     keyframe_.assign(frames_.size(), false);
+    posed_.assign(frames_.size(), false);
     pose_.assign(frames_.size(), Eigen::Isometry3d::Identity());
     for (bool placed = true; placed;) {
       placed = false;
       std::optional<Eigen::Isometry3d> last_keyframe;
       for (std::size_t f = 0; f < frames_.size(); ++f) {
-        const auto fit = Pose(frames_[f]);
+        const auto fit = Pose(frames_[f], true);
         if (!fit) continue;
+        posed_[f] = true;
         pose_[f] = fit->map_from_body;
         const Eigen::Isometry3d map_from_cam = fit->map_from_body * o_.body_from_cam;
         for (const TagDetection& d : frames_[f].tags) {
@@ -252,6 +297,73 @@ class Mapper {
         if (keyframe_[f]) last_keyframe = pose_[f];
       }
       ReportProgress(o_.progress, {"placing tags", map_from_tag_.size(), 0});
+    }
+    // A tag seen in few keyframes gets the frames that see it as keyframes too.
+    std::map<int, int> views;
+    for (std::size_t f = 0; f < frames_.size(); ++f) {
+      if (!keyframe_[f]) continue;
+      for (const TagDetection& d : frames_[f].tags) ++views[d.id];
+    }
+    for (std::size_t f = 0; f < frames_.size(); ++f) {
+      if (!posed_[f] || keyframe_[f]) continue;
+      for (const TagDetection& d : frames_[f].tags) {
+        if (map_from_tag_.count(d.id) && views[d.id] < o_.min_keyframe_views) {
+          keyframe_[f] = true;
+          for (const TagDetection& e : frames_[f].tags) ++views[e.id];
+          break;
+        }
+      }
+    }
+  }
+
+  // Each tag but the origin fitted again against every posed frame that sees it, from
+  // both IPPE solutions of its largest view (the one that explains all views wins): a
+  // tag placed from one head-on view may have its tilt flipped.
+  void ReplaceTags(int origin) {
+    const auto corners = io::TagCornersInTag(o_.tag_size_m);
+    for (auto& [id, map_from_tag] : map_from_tag_) {
+      if (id == origin) continue;
+      std::vector<std::pair<std::size_t, const TagDetection*>> views;
+      const TagDetection* best = nullptr;
+      std::size_t best_frame = 0;
+      for (std::size_t f = 0; f < frames_.size(); ++f) {
+        if (!posed_[f]) continue;
+        for (const TagDetection& d : frames_[f].tags) {
+          if (d.id != id) continue;
+          views.emplace_back(f, &d);
+          if (!best || EdgePx(d) > EdgePx(*best)) {
+            best = &d;
+            best_frame = f;
+          }
+        }
+      }
+      if (views.size() < 2) continue;
+      std::vector<std::array<double, 6>> cams(views.size());
+      double best_cost = std::numeric_limits<double>::infinity();
+      for (const Eigen::Isometry3d& cam_from_tag : CamFromTagBoth(*best, camera_, o_.tag_size_m)) {
+        std::array<double, 6> tag{};
+        ToParams(pose_[best_frame] * o_.body_from_cam * cam_from_tag, tag.data());
+        ceres::Problem problem;
+        for (std::size_t v = 0; v < views.size(); ++v) {
+          ToParams((pose_[views[v].first] * o_.body_from_cam).inverse(), cams[v].data());
+          for (int k = 0; k < 4; ++k) {
+            problem.AddResidualBlock(
+                new ceres::AutoDiffCostFunction<CornerCost, 2, 6, 6>(
+                    new CornerCost{corners[k], views[v].second->corners[k], &camera_}),
+                new ceres::HuberLoss(o_.huber_px), tag.data(), cams[v].data());
+          }
+          problem.SetParameterBlockConstant(cams[v].data());
+        }
+        ceres::Solver::Options options;
+        options.linear_solver_type = ceres::DENSE_QR;
+        options.max_num_iterations = 50;
+        ceres::Solver::Summary summary;
+        ceres::Solve(options, &problem, &summary);
+        if (summary.final_cost < best_cost) {
+          best_cost = summary.final_cost;
+          map_from_tag = FromParams(tag.data());
+        }
+      }
     }
   }
 
@@ -277,7 +389,8 @@ class Mapper {
       }
     }
     s->keyframes = static_cast<int>(cams.size());
-    problem.SetParameterBlockConstant(tags[origin].data());
+    if (problem.HasParameterBlock(tags[origin].data()))
+      problem.SetParameterBlockConstant(tags[origin].data());
     ceres::Problem::EvaluateOptions plain;
     plain.apply_loss_function = false;
     const auto rms = [&] {
@@ -295,6 +408,7 @@ class Mapper {
     ceres::Solver::Summary summary;
     ceres::Solve(options, &problem, &summary);
     s->iterations = static_cast<int>(summary.iterations.size());
+    s->solver_report = summary.message;
     s->final_rms_px = rms();
     for (const auto& [id, v] : tags) map_from_tag_[id] = FromParams(v.data());
     ReportProgress(o_.progress, {"bundle adjustment", 1, 1});
@@ -308,7 +422,8 @@ class Mapper {
   const TagMapOptions& o_;
   Eigen::Isometry3d cam_from_body_;
   std::map<int, Eigen::Isometry3d> map_from_tag_;
-  std::vector<bool> keyframe_;
+  int origin_ = -1;
+  std::vector<bool> keyframe_, posed_;
   std::vector<Eigen::Isometry3d> pose_;
 };
 
@@ -325,8 +440,9 @@ std::string TagMapOptions::Check() const {
   if (origin_tag < -1) return "origin tag must be an id (>= 0) or -1 for the lowest seen";
   if (!(keyframe_translation_m > 0) || !(keyframe_rotation_deg > 0))
     return "keyframe thresholds must be positive";
-  if (!(huber_px > 0)) return "Huber threshold must be positive";
+  if (!(huber_px > 0) || !(outlier_px > 0)) return "Huber and outlier thresholds must be positive";
   if (max_iterations < 1) return "iterations must be at least 1";
+  if (min_keyframe_views < 1) return "keyframe views must be at least 1";
   return {};
 }
 
@@ -349,6 +465,7 @@ TagMap BuildTagMap(const std::vector<TagFrame>& frames, const io::Camera& camera
   }
   Mapper mapper(frames, camera, o);
   mapper.PlaceTags(s.origin_tag);
+  mapper.ReplaceTags(s.origin_tag);
   mapper.Adjust(s.origin_tag, &s);
   const auto corners = io::TagCornersInTag(o.tag_size_m);
   for (const auto& [id, n] : seen) {

@@ -4,7 +4,8 @@
 // the map frame; every tag is four corners at +-size/2 in its own frame
 // (io/tag_corners.h); a tag seen for the first time is placed from the camera pose of
 // that frame (PnP against the tags already mapped; one tag alone by IPPE-square);
-// frames that moved far enough, or that placed a new tag, are keyframes; a Ceres
+// frames that moved far enough, or that placed a new tag, are keyframes; each tag is
+// then fitted again against all the posed views of it (from both IPPE solutions); a Ceres
 // bundle adjustment moves every tag but the origin and every keyframe's camera over all
 // corner reprojections (the camera model of io/camera.h, distortion included). Then
 // every frame that sees a mapped tag gets its pose by PnP against the refined map, with
@@ -31,8 +32,12 @@ struct TagMapOptions {
   int origin_tag = -1;       // the tag that defines the frame; -1: the lowest id detected
   double keyframe_translation_m = 0.1;  // a frame this far from the last keyframe is one
   double keyframe_rotation_deg = 10;    // ... or turned this much
-  double min_init_edge_px = 20;  // a tag is placed only from a view where its edge is this long
-  double huber_px = 2;           // robust loss of the bundle adjustment
+  // A tag is placed only from a view where its edge is this long (px), and a frame that
+  // sees one mapped tag alone is posed only when that tag is this big.
+  double min_init_edge_px = 20;
+  int min_keyframe_views = 5;  // a tag seen in fewer keyframes adds the frames that see it
+  double huber_px = 0.5;       // robust loss of the bundle adjustment
+  double outlier_px = 1.0;     // a frame's pose is fitted again without corners further off
   int max_iterations = 100;
   // The body (IMU) frame the poses are given for: body_from_cam (identity: the camera).
   Eigen::Isometry3d body_from_cam = Eigen::Isometry3d::Identity();
@@ -69,7 +74,8 @@ struct TagMapSummary {
   int observations = 0;            // tag sightings in keyframes, for the adjustment
   double initial_rms_px = 0, final_rms_px = 0;  // bundle adjustment, over all corners
   int iterations = 0;
-  double frame_rms_px = 0;  // median over the posed frames
+  std::string solver_report;  // Ceres' termination message
+  double frame_rms_px = 0;    // median over the posed frames
 };
 
 struct TagMap {

@@ -1,5 +1,6 @@
 #include "simulation/floor_tags.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 
@@ -44,9 +45,7 @@ std::array<std::uint8_t, 100> TagPattern(int id) {
   return cells;
 }
 
-double PanelRadiusM(double tag_size_m) {
-  return std::sqrt(2.0) * kPanelHalfCells * tag_size_m / 8;
-}
+double PanelRadiusM(double tag_size_m) { return std::sqrt(2.0) * kPanelHalfCells * tag_size_m / 8; }
 
 }  // namespace
 
@@ -71,24 +70,30 @@ std::vector<FloorTag> LayFloorTags(const Chimney& chimney, const FloorTagOptions
   std::vector<FloorTag> tags;
   for (int j = -half; j <= half; ++j) {
     for (int i = -half; i <= half; ++i) {
-      const std::uint64_t key = Hash(seed, static_cast<std::uint64_t>(j + 1000),
-                                     static_cast<std::uint64_t>(i + 1000));
+      const std::uint64_t key =
+          Hash(seed, static_cast<std::uint64_t>(j + 1000), static_cast<std::uint64_t>(i + 1000));
       const Eigen::Vector2d centre =
           o.spacing_m * Eigen::Vector2d(i, j) +
           jitter * Eigen::Vector2d(2 * Uniform(Hash(key, 1)) - 1, 2 * Uniform(Hash(key, 2)) - 1);
       if (centre.norm() + panel > room) continue;
       const double yaw = 2 * M_PI * Uniform(Hash(key, 3));
       FloorTag& tag = tags.emplace_back();
-      tag.id = static_cast<int>(tags.size()) - 1;
       tag.size_m = o.tag_size_m;
       // Read from above: x along the yaw, y to its right seen from above, z into the floor.
-      tag.world_from_tag.linear() << std::cos(yaw), std::sin(yaw), 0, std::sin(yaw),
-          -std::cos(yaw), 0, 0, 0, -1;
+      tag.world_from_tag.linear() << std::cos(yaw), std::sin(yaw), 0, std::sin(yaw), -std::cos(yaw),
+          0, 0, 0, -1;
       tag.world_from_tag.translation() = Eigen::Vector3d(centre.x(), centre.y(), floor_z);
       const auto corners = io::TagCornersInTag(o.tag_size_m);
       for (int k = 0; k < 4; ++k) tag.corners_in_world[k] = tag.world_from_tag * corners[k];
     }
   }
+  // Ids from the floor's centre outwards: tag 0, the default origin of a tag map, lies
+  // where the vehicle starts.
+  std::stable_sort(tags.begin(), tags.end(), [](const FloorTag& a, const FloorTag& b) {
+    return a.world_from_tag.translation().head<2>().norm() <
+           b.world_from_tag.translation().head<2>().norm();
+  });
+  for (std::size_t i = 0; i < tags.size(); ++i) tags[i].id = static_cast<int>(i);
   return tags;
 }
 
@@ -99,8 +104,8 @@ io::CameraCalibration DownCamera(const FloorTagOptions& o, double rate_hz,
   c.name = "cam2";
   const io::PinholeIntrinsics k{450.0 * s, 450.0 * s, (o.width - 1) / 2.0 + 3 * s,
                                 (o.height - 1) / 2.0 - 2 * s};
-  c.camera = io::Camera(o.width, o.height, k, io::DistortionModel::kRadTan,
-                        {-0.08, 0.02, 1e-4, -2e-4});
+  c.camera =
+      io::Camera(o.width, o.height, k, io::DistortionModel::kRadTan, {-0.08, 0.02, 1e-4, -2e-4});
   // Camera z along the body's -z (down), x along the body's -y, y along -x.
   Eigen::Isometry3d body_from_cam = Eigen::Isometry3d::Identity();
   body_from_cam.linear() << 0, -1, 0, -1, 0, 0, 0, 0, -1;
@@ -143,8 +148,7 @@ FloorRenderer::FloorRenderer(const Chimney& chimney, std::vector<FloorTag> tags,
     const Eigen::Vector3d& p = tags_[a].world_from_tag.translation();
     const double r = PanelRadiusM(tags_[a].size_m);
     const auto cell = [&](double x) {
-      return std::clamp(static_cast<int>(std::floor((x - grid_origin_) / cell_m_)), 0,
-                        grid_n_ - 1);
+      return std::clamp(static_cast<int>(std::floor((x - grid_origin_) / cell_m_)), 0, grid_n_ - 1);
     };
     for (int j = cell(p.y() - r); j <= cell(p.y() + r); ++j) {
       for (int i = cell(p.x() - r); i <= cell(p.x() + r); ++i) {
@@ -217,7 +221,8 @@ cv::Mat FloorRenderer::Render(const Eigen::Isometry3d& world_from_cam, bool nois
                 (1 - b) * ((1 - a) * r00 + a * r10) + b * ((1 - a) * r01 + a * r11);
             float value = FloorRadiance(origin, rotation * ray);
             if (value < 0) {
-              if (wall < 0) wall = WallRadiance(origin, rotation * (0.25 * (r00 + r10 + r01 + r11)));
+              if (wall < 0)
+                wall = WallRadiance(origin, rotation * (0.25 * (r00 + r10 + r01 + r11)));
               value = wall;
             }
             sum += value;
@@ -227,6 +232,9 @@ cv::Mat FloorRenderer::Render(const Eigen::Isometry3d& world_from_cam, bool nois
       }
     }
   });
+  // The lens' blur (a Gaussian of 0.6 px): real edges are smooth where the supersampled
+  // box filter leaves a quantised ramp.
+  cv::GaussianBlur(linear, linear, cv::Size(0, 0), 0.6);
   ImageFormation formation;
   formation.noise = noise;
   cv::Mat colour, grey;

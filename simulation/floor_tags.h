@@ -25,10 +25,10 @@
 namespace flue::sim {
 
 struct FloorTagOptions {
-  double tag_size_m = 0.16;  // edge of the black square, (0.02, 0.5) m
-  double spacing_m = 0.6;    // grid of panels; at least 2.5 tag sizes
+  double tag_size_m = 0.16;    // edge of the black square, (0.02, 0.5) m
+  double spacing_m = 0.6;      // grid of panels; at least 2.5 tag sizes
   double wall_margin_m = 0.3;  // no panel closer to the inscribed circle than this
-  int width = 752;           // cam2's image, its focal length 450 px at 752 wide
+  int width = 752;             // cam2's image, its focal length 450 px at 752 wide
   int height = 480;
   int supersample = 4;  // rays per pixel along each axis
 
@@ -42,7 +42,7 @@ struct FloorTag {
   std::array<Eigen::Vector3d, 4> corners_in_world;
 };
 
-// The panels of a chimney's floor: ids 0, 1, ... in grid order, each turned by a
+// The panels of a chimney's floor: ids 0, 1, ... from the centre outwards, each turned by a
 // random yaw and shifted by a random offset (from `seed`).
 std::vector<FloorTag> LayFloorTags(const Chimney& chimney, const FloorTagOptions& options,
                                    std::uint64_t seed);

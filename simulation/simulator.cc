@@ -15,8 +15,8 @@
 #include "io/kalibr.h"
 #include "io/pose_file.h"
 #include "io/text_lines.h"
-#include "simulation/floor_tags.h"
 #include "simulation/flight_path.h"
+#include "simulation/floor_tags.h"
 #include "simulation/ground_truth.h"
 #include "simulation/imu.h"
 #include "simulation/noise.h"
@@ -196,8 +196,8 @@ SimulateSummary Simulate(const SimulateOptions& o) {
   io::WriteTumPoses((root / "ground_truth" / "trajectory.tum").string(), truth);
   // The IMU over the whole true trajectory (half a second either side of the frames),
   // on its own random stream: the files above stay the bytes they were.
-  const SimulatedImu imu = SimulateImu(path, kStartNs, -0.5, duration_s + 0.5, ImuSimOptions(),
-                                       Hash(o.seed, 0x1a0));
+  const SimulatedImu imu =
+      SimulateImu(path, kStartNs, -0.5, duration_s + 0.5, ImuSimOptions(), Hash(o.seed, 0x1a0));
   MakeDir(root / "mav0" / "imu0");
   io::WriteImuCsv((root / "mav0" / "imu0" / "data.csv").string(), imu.samples);
   io::WriteImuSensorYaml((root / "mav0" / "imu0" / "sensor.yaml").string(), imu.calibration);
@@ -219,29 +219,29 @@ SimulateSummary Simulate(const SimulateOptions& o) {
   summary.yaw_misregistration_deg = errors.yaw_misregistration_deg;
   summary.defects = static_cast<int>(chimney.defects().size());
   nlohmann::json summary_json = {{"preset", o.preset},
-                     {"seed", o.seed},
-                     {"stereo_pairs", pairs},
-                     {"image_size", {o.width, o.height}},
-                     {"rate_hz", o.rate_hz},
-                     {"duration_s", duration_s},
-                     {"path_length_m", summary.path_length_m},
-                     {"helix_pitch_m", path.PitchM()},
-                     {"speed_mps", helix.speed_mps},
-                     {"standoff_m", o.standoff_m},
-                     {"baseline_m", o.baseline_m},
-                     {"yaw_misregistration_deg", errors.yaw_misregistration_deg},
-                     {"chimney",
-                      {{"z_min_m", params.z_min_m},
-                       {"z_max_m", params.z_max_m},
-                       {"inradius_bottom_m", params.inradius_bottom_m},
-                       {"inradius_top_m", params.inradius_top_m},
-                       {"ovality", params.ovality}}},
-                     {"defects", summary.defects},
-                     {"mesh_vertices", summary.mesh_vertices},
-                     {"mesh_faces", summary.mesh_faces},
-                     {"noise", o.noise},
-                     {"led", o.led},
-                     {"blur_samples", o.blur_samples}};
+                                 {"seed", o.seed},
+                                 {"stereo_pairs", pairs},
+                                 {"image_size", {o.width, o.height}},
+                                 {"rate_hz", o.rate_hz},
+                                 {"duration_s", duration_s},
+                                 {"path_length_m", summary.path_length_m},
+                                 {"helix_pitch_m", path.PitchM()},
+                                 {"speed_mps", helix.speed_mps},
+                                 {"standoff_m", o.standoff_m},
+                                 {"baseline_m", o.baseline_m},
+                                 {"yaw_misregistration_deg", errors.yaw_misregistration_deg},
+                                 {"chimney",
+                                  {{"z_min_m", params.z_min_m},
+                                   {"z_max_m", params.z_max_m},
+                                   {"inradius_bottom_m", params.inradius_bottom_m},
+                                   {"inradius_top_m", params.inradius_top_m},
+                                   {"ovality", params.ovality}}},
+                                 {"defects", summary.defects},
+                                 {"mesh_vertices", summary.mesh_vertices},
+                                 {"mesh_faces", summary.mesh_faces},
+                                 {"noise", o.noise},
+                                 {"led", o.led},
+                                 {"blur_samples", o.blur_samples}};
   if (o.down_camera) {
     summary_json["down_camera"] = {{"camera", "cam2"},
                                    {"tags", tags.size()},

@@ -1,5 +1,6 @@
 #include "pipeline/tags_job.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -141,13 +142,13 @@ TagsSummary RunTags(const TagsOptions& o) {
   WriteCovariances((out / "camera_poses_cov.csv").string(), map.poses, shift_ns);
 
   const recon::TagMapSummary& m = map.summary;
-  std::vector<std::int64_t> lost;  // frames with no pose
+  std::vector<std::int64_t> lost;  // frames with no pose, in the poses' (IMU) time
   std::size_t next = 0;
   for (const recon::TagFrame& f : frames) {
     if (next < map.poses.size() && map.poses[next].t_ns == f.t_ns) {
       ++next;
     } else {
-      lost.push_back(f.t_ns);
+      lost.push_back(f.t_ns + shift_ns);
     }
   }
   io::WriteJsonFile((out / "summary.json").string(), {{"camera", o.camera},

@@ -7,7 +7,8 @@
 //                         camchain's T_cam_imu), a source for `flue fuse`
 //   camera_poses_cov.csv  t_ns and the 36 entries (row-major) of each pose's covariance,
 //                         order x, y, z, rx, ry, rz (m, rad; rotation about the map axes)
-//   summary.json          frames tried, with tags, posed; tags; keyframes; residuals
+//   summary.json          frames tried, with tags, posed, and the times of those without a
+//                         pose (frames_without_pose_ns); tags; keyframes; residuals
 // The times are the camera's shifted into IMU time by the camchain's timeshift_cam_imu.
 
 #include <string>

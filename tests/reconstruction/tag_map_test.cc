@@ -56,9 +56,9 @@ struct Accuracy {
 };
 
 Accuracy RunFlight(const TempDir& temp, std::uint64_t seed, double tag_size_m, double speed_mps,
-                   int frames, int origin = -1) {
+                   int frames, int origin = -1, const std::string& preset = "mockup") {
   sim::SimulateOptions s;
-  s.preset = "mockup";
+  s.preset = preset;
   s.out_dir = temp / "flight";
   s.seed = seed;
   s.frames = frames;
@@ -145,7 +145,7 @@ Accuracy RunFlight(const TempDir& temp, std::uint64_t seed, double tag_size_m, d
     a.lost_heights_m.push_back(
         body.At(t.get<std::int64_t>(), 20'000'000).world_from_body.translation().z());
   }
-  std::cout << "seed " << seed << ", tags " << tag_size_m << " m, speed " << speed_mps
+  std::cout << preset << ", seed " << seed << ", tags " << tag_size_m << " m, speed " << speed_mps
             << " m/s: " << a.tags << " tags mapped, corner error rms " << a.corner_rms_mm
             << " mm, max " << a.corner_max_mm << " mm (aligned by the origin tag alone: max "
             << a.origin_aligned_corner_max_mm << " mm); " << a.posed << " of " << a.frames
@@ -188,6 +188,16 @@ TEST(TagMap, CornersWithin2mmAndCamerasWithin1cm) {
     }
     EXPECT_EQ(rows, a.posed);
   }
+}
+
+TEST(TagMap, IndustrialFloorFromAWiderHelix) {
+  TempDir temp;
+  // 5.5 m across, 45 panels, the helix 1.25 m from the axis climbing from 1 m to 2.3 m.
+  const Accuracy a = RunFlight(temp, 5, 0.16, 1.5, 60, -1, "industrial");
+  EXPECT_GE(a.tags, 20);
+  EXPECT_LE(a.corner_max_mm, 2.0);
+  EXPECT_EQ(a.posed, a.frames);
+  EXPECT_LE(a.camera_rms_mm, 10.0);
 }
 
 TEST(TagMap, TagsAreLostHighUp) {

@@ -15,6 +15,7 @@ add_library(flue_reconstruction
   stereo_features.cc
   tag_detection.cc
   tag_map.cc
+  tag_pose.cc
   dense_fusion.cc
   tracks.cc
   colour_vignetting.cc

@@ -145,7 +145,7 @@ TagPoseFit FitBodyPose(const std::vector<Eigen::Vector3d>& points,
                        const Eigen::Isometry3d& cam_from_body, const Eigen::Isometry3d& initial,
                        double outlier_px) {
   std::vector<double> error;
-  const TagPoseFit first = FitPoseOnce(points, pixels, camera, cam_from_body, initial, &error);
+  TagPoseFit first = FitPoseOnce(points, pixels, camera, cam_from_body, initial, &error);
   std::vector<Eigen::Vector3d> kept_points;
   std::vector<Eigen::Vector2d> kept_pixels;
   for (std::size_t i = 0; i < points.size(); ++i) {

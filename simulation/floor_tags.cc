@@ -70,8 +70,8 @@ std::vector<FloorTag> LayFloorTags(const Chimney& chimney, const FloorTagOptions
   std::vector<FloorTag> tags;
   for (int j = -half; j <= half; ++j) {
     for (int i = -half; i <= half; ++i) {
-      const std::uint64_t key =
-          Hash(seed, static_cast<std::uint64_t>(j + 1000), static_cast<std::uint64_t>(i + 1000));
+      const std::uint64_t key = Hash(seed, static_cast<std::uint64_t>(std::int64_t{j} + 1000),
+                                     static_cast<std::uint64_t>(std::int64_t{i} + 1000));
       const Eigen::Vector2d centre =
           o.spacing_m * Eigen::Vector2d(i, j) +
           jitter * Eigen::Vector2d(2 * Uniform(Hash(key, 1)) - 1, 2 * Uniform(Hash(key, 2)) - 1);
@@ -172,8 +172,8 @@ float FloorRenderer::FloorRadiance(const Eigen::Vector3d& origin,
       const double cells_per_m = 8 / tags_[a].size_m;
       const double cx = q.x() * cells_per_m, cy = q.y() * cells_per_m;
       if (std::abs(cx) > kPanelHalfCells || std::abs(cy) > kPanelHalfCells) continue;
-      const auto x = static_cast<int>(std::floor(cx + kCells / 2));
-      const auto y = static_cast<int>(std::floor(cy + kCells / 2));
+      const auto x = static_cast<int>(std::floor(cx + kCells / 2.0));
+      const auto y = static_cast<int>(std::floor(cy + kCells / 2.0));
       if (x < 0 || y < 0 || x >= kCells || y >= kCells) return kPanelWhite;
       return patterns_[a][y * kCells + x] > 127 ? kPanelWhite : kPanelBlack;
     }

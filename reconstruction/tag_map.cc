@@ -74,7 +74,7 @@ class Mapper {
     std::vector<Eigen::Vector2d> pixels;
     for (const TagDetection& d : frame.tags) {
       const auto tag = map_from_tag_.find(d.id);
-      if (tag == map_from_tag_.end()) continue;
+      if (tag == map_from_tag_.end() || EdgePx(d) < o_.min_pose_edge_px) continue;
       if (!best || EdgePx(d) > EdgePx(*best)) best = &d;
       const auto corners = io::TagCornersInTag(o_.tag_size_m);
       for (int k = 0; k < 4; ++k) {
@@ -280,6 +280,7 @@ std::string TagMapOptions::Check() const {
   if (!(huber_px > 0) || !(outlier_px > 0)) return "Huber and outlier thresholds must be positive";
   if (max_iterations < 1) return "iterations must be at least 1";
   if (min_keyframe_views < 1) return "keyframe views must be at least 1";
+  if (min_pose_edge_px < 0) return "pose edge must not be negative";
   return {};
 }
 

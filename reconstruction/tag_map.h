@@ -35,6 +35,9 @@ struct TagMapOptions {
   // A tag is placed only from a view where its edge is this long (px), and a frame that
   // sees one mapped tag alone is posed only when that tag is this big.
   double min_init_edge_px = 20;
+  // Tags smaller than this (edge, px) pose no frame: their corners are too few pixels
+  // apart (0.16 m tags at 450 px focal length: above 6 m).
+  double min_pose_edge_px = 12;
   int min_keyframe_views = 5;  // a tag seen in fewer keyframes adds the frames that see it
   double huber_px = 0.5;       // robust loss of the bundle adjustment
   double outlier_px = 1.0;     // a frame's pose is fitted again without corners further off

@@ -176,6 +176,7 @@ SimulateSummary Simulate(const SimulateOptions& o) {
   if (o.down_camera) {
     FloorTagOptions floor;
     floor.tag_size_m = o.tag_size_m;
+    floor.spacing_m = std::max(floor.spacing_m, 3 * o.tag_size_m);  // room for big panels
     tags = LayFloorTags(chimney, floor, Hash(o.seed, 0x7a65));
     chain.push_back(DownCamera(floor, o.rate_hz, rig.back()));
     const FloorRenderer renderer(chimney, tags, chain.back().camera, floor.supersample);

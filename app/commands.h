@@ -38,5 +38,6 @@ void AddProjectCommand(CLI::App& app, CommandContext& context);
 void AddDefectsCommand(CLI::App& app, CommandContext& context);
 void AddImportCommand(CLI::App& app, CommandContext& context);
 void AddFuseCommand(CLI::App& app, CommandContext& context);
+void AddTagsCommand(CLI::App& app, CommandContext& context);
 
 }  // namespace flue::app

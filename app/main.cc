@@ -39,6 +39,7 @@ int Run(int argc, char** argv) {
   app::AddDefectsCommand(cli, context);
   app::AddImportCommand(cli, context);
   app::AddFuseCommand(cli, context);
+  app::AddTagsCommand(cli, context);
 
   try {
     cli.parse(argc, argv);

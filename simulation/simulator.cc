@@ -16,6 +16,7 @@
 #include "io/pose_file.h"
 #include "io/text_lines.h"
 #include "simulation/flight_path.h"
+#include "simulation/floor_tags.h"
 #include "simulation/ground_truth.h"
 #include "simulation/imu.h"
 #include "simulation/noise.h"
@@ -134,6 +135,8 @@ std::string SimulateOptions::Check() const {
   }
   if (blur_samples < 1 || blur_samples > 64) return "blur samples must be in [1, 64]";
   if (speed_mps < 0) return "speed must not be negative";
+  if (down_camera && !(tag_size_m > 0.02 && tag_size_m < 0.5))
+    return "tag size must be in (0.02, 0.5) m";
   return {};
 }
 
@@ -169,7 +172,21 @@ SimulateSummary Simulate(const SimulateOptions& o) {
                       io::FrameIndex((dir / "data").string(), frames[c]));
     io::WriteEurocSensorYaml((dir / "sensor.yaml").string(), rig[c]);
   }
-  io::WriteCamchain((root / "camchain.yaml").string(), rig);
+  std::vector<io::CameraCalibration> chain = rig;
+  std::vector<FloorTag> tags;
+  if (o.down_camera) {
+    FloorTagOptions floor;
+    floor.tag_size_m = o.tag_size_m;
+    floor.spacing_m = std::max(floor.spacing_m, 3 * o.tag_size_m);  // room for big panels
+    tags = LayFloorTags(chimney, floor, Hash(o.seed, 0x7a65));
+    chain.push_back(DownCamera(floor, o.rate_hz, rig.back()));
+    const FloorRenderer renderer(chimney, tags, chain.back().camera, floor.supersample);
+    RenderDownCamera(renderer, path, chain.back(), pairs, kStartNs,
+                     static_cast<std::int64_t>(std::llround(1e9 / o.rate_hz)), o.noise, o.seed,
+                     root.string(), o.progress);
+    WriteTagsJson((root / "ground_truth" / "tags.json").string(), tags);
+  }
+  io::WriteCamchain((root / "camchain.yaml").string(), chain);
 
   const io::Trajectory truth = TruthTrajectory(path, duration_s);
   OnboardErrors errors;
@@ -181,8 +198,8 @@ SimulateSummary Simulate(const SimulateOptions& o) {
   io::WriteTumPoses((root / "ground_truth" / "trajectory.tum").string(), truth);
   // The IMU over the whole true trajectory (half a second either side of the frames),
   // on its own random stream: the files above stay the bytes they were.
-  const SimulatedImu imu = SimulateImu(path, kStartNs, -0.5, duration_s + 0.5, ImuSimOptions(),
-                                       Hash(o.seed, 0x1a0));
+  const SimulatedImu imu =
+      SimulateImu(path, kStartNs, -0.5, duration_s + 0.5, ImuSimOptions(), Hash(o.seed, 0x1a0));
   MakeDir(root / "mav0" / "imu0");
   io::WriteImuCsv((root / "mav0" / "imu0" / "data.csv").string(), imu.samples);
   io::WriteImuSensorYaml((root / "mav0" / "imu0" / "sensor.yaml").string(), imu.calibration);
@@ -210,31 +227,37 @@ SimulateSummary Simulate(const SimulateOptions& o) {
   summary.path_length_m = PathLength(truth);
   summary.yaw_misregistration_deg = errors.yaw_misregistration_deg;
   summary.defects = static_cast<int>(chimney.defects().size());
-  io::WriteJsonFile((root / "summary.json").string(),
-                    {{"preset", o.preset},
-                     {"seed", o.seed},
-                     {"stereo_pairs", pairs},
-                     {"image_size", {o.width, o.height}},
-                     {"rate_hz", o.rate_hz},
-                     {"duration_s", duration_s},
-                     {"path_length_m", summary.path_length_m},
-                     {"helix_pitch_m", path.PitchM()},
-                     {"speed_mps", helix.speed_mps},
-                     {"standoff_m", o.standoff_m},
-                     {"baseline_m", o.baseline_m},
-                     {"yaw_misregistration_deg", errors.yaw_misregistration_deg},
-                     {"chimney",
-                      {{"z_min_m", params.z_min_m},
-                       {"z_max_m", params.z_max_m},
-                       {"inradius_bottom_m", params.inradius_bottom_m},
-                       {"inradius_top_m", params.inradius_top_m},
-                       {"ovality", params.ovality}}},
-                     {"defects", summary.defects},
-                     {"mesh_vertices", summary.mesh_vertices},
-                     {"mesh_faces", summary.mesh_faces},
-                     {"noise", o.noise},
-                     {"led", o.led},
-                     {"blur_samples", o.blur_samples}});
+  nlohmann::json summary_json = {{"preset", o.preset},
+                                 {"seed", o.seed},
+                                 {"stereo_pairs", pairs},
+                                 {"image_size", {o.width, o.height}},
+                                 {"rate_hz", o.rate_hz},
+                                 {"duration_s", duration_s},
+                                 {"path_length_m", summary.path_length_m},
+                                 {"helix_pitch_m", path.PitchM()},
+                                 {"speed_mps", helix.speed_mps},
+                                 {"standoff_m", o.standoff_m},
+                                 {"baseline_m", o.baseline_m},
+                                 {"yaw_misregistration_deg", errors.yaw_misregistration_deg},
+                                 {"chimney",
+                                  {{"z_min_m", params.z_min_m},
+                                   {"z_max_m", params.z_max_m},
+                                   {"inradius_bottom_m", params.inradius_bottom_m},
+                                   {"inradius_top_m", params.inradius_top_m},
+                                   {"ovality", params.ovality}}},
+                                 {"defects", summary.defects},
+                                 {"mesh_vertices", summary.mesh_vertices},
+                                 {"mesh_faces", summary.mesh_faces},
+                                 {"noise", o.noise},
+                                 {"led", o.led},
+                                 {"blur_samples", o.blur_samples}};
+  if (o.down_camera) {
+    summary_json["down_camera"] = {{"camera", "cam2"},
+                                   {"tags", tags.size()},
+                                   {"tag_family", "tag36h11"},
+                                   {"tag_size_m", o.tag_size_m}};
+  }
+  io::WriteJsonFile((root / "summary.json").string(), summary_json);
   return summary;
 }
 

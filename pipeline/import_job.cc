@@ -12,9 +12,9 @@
 #include <memory>
 #include <thread>
 
+#include "import/camera_info.h"
 #include "import/cdr_reader.h"
 #include "import/image_writer.h"
-#include "import/camera_info.h"
 #include "import/recording.h"
 #include "import/ros_image.h"
 #include "import/ros_messages.h"
@@ -215,11 +215,12 @@ class Importer {
     } else if (s.type == RosType::kTfMessage) {
       const bool is_static = IsStaticTf(s.channel->topic);
       for (const import::RosPose& t : msg.tf.transforms) {
-        const std::optional<Eigen::Isometry3d> x = import::ToIsometry(t.position,
-                                                                      t.orientation_xyzw);
+        const std::optional<Eigen::Isometry3d> x =
+            import::ToIsometry(t.position, t.orientation_xyzw);
         if (!x) {
-          Problem(s, m, "transform " + t.header.frame_id + " -> " + t.child_frame_id +
-                            " has a zero or non-finite quaternion or translation");
+          Problem(s, m,
+                  "transform " + t.header.frame_id + " -> " + t.child_frame_id +
+                      " has a zero or non-finite quaternion or translation");
           continue;
         }
         ++s.transforms;
@@ -227,9 +228,10 @@ class Importer {
           tf_.AddStatic(t.header.frame_id, t.child_frame_id, *x);
         else if (!options_.tf_world.empty() &&
                  !tf_.AddDynamic(t.header.frame_id, t.child_frame_id, t.header.StampNs(), *x))
-          Problem(s, m, "transform " + t.header.frame_id + " -> " + t.child_frame_id +
-                            " at " + std::to_string(t.header.StampNs()) +
-                            " ns is not after the previous one on that edge");
+          Problem(s, m,
+                  "transform " + t.header.frame_id + " -> " + t.child_frame_id + " at " +
+                      std::to_string(t.header.StampNs()) +
+                      " ns is not after the previous one on that edge");
       }
     } else {
       const io::StampedPose pose = import::ToStampedPose(msg.pose);
@@ -259,8 +261,26 @@ class Importer {
       if (t.messages > 0 && (l.start_ns == 0 || t.first_ns < l.start_ns)) l.start_ns = t.first_ns;
       l.end_ns = std::max(l.end_ns, t.last_ns);
     }
+    CameraHeights(l);
     ChooseTopics(options_, l);  // problems_ join l's in Write, after the writing's own
     return l;
+  }
+
+  // Each image topic's camera height in the IMU frame, where /tf_static says.
+  void CameraHeights(RecordingListing& l) {
+    std::string imu_frame;
+    for (const auto& [id, s] : topics_)
+      if (s.type == import::RosType::kImu && !s.frame_id.empty() &&
+          (options_.imu_topic.empty() || s.channel->topic == options_.imu_topic)) {
+        imu_frame = s.frame_id;
+        break;
+      }
+    if (imu_frame.empty()) return;
+    for (const auto& [id, s] : topics_) {
+      if (!import::IsImageType(s.type) || s.frame_id.empty()) continue;
+      if (const auto x = tf_.StaticLookup(imu_frame, s.frame_id))
+        l.camera_height[s.channel->topic] = x->translation().z();
+    }
   }
 
   TopicState* ByTopic(const std::string& topic) {
@@ -358,7 +378,8 @@ void Importer::Write(ImportJobSummary& s) {
 // child_from_imu.
 void Importer::ToImuFrame(TopicState& t, const std::string& imu_frame, io::Problems& problems) {
   if (t.child_frame.empty() || imu_frame.empty() || t.child_frame == imu_frame) return;
-  const std::optional<Eigen::Isometry3d> child_from_imu = tf_.StaticLookup(t.child_frame, imu_frame);
+  const std::optional<Eigen::Isometry3d> child_from_imu =
+      tf_.StaticLookup(t.child_frame, imu_frame);
   if (!child_from_imu) {
     problems.Warning(path_ + ": " + t.channel->topic,
                      "poses of frame '" + t.child_frame + "', the IMU's is '" + imu_frame +
@@ -366,9 +387,9 @@ void Importer::ToImuFrame(TopicState& t, const std::string& imu_frame, io::Probl
     return;
   }
   for (io::StampedPose& p : t.poses) p.world_from_body = p.world_from_body * *child_from_imu;
-  problems.Warning(path_ + ": " + t.channel->topic,
-                   "poses of frame '" + t.child_frame + "' moved onto the IMU's frame '" +
-                       imu_frame + "' by /tf_static");
+  problems.Warning(path_ + ": " + t.channel->topic, "poses of frame '" + t.child_frame +
+                                                        "' moved onto the IMU's frame '" +
+                                                        imu_frame + "' by /tf_static");
 }
 
 void Importer::WriteTfChain(ImportJobSummary& s) {
@@ -376,14 +397,13 @@ void Importer::WriteTfChain(ImportJobSummary& s) {
   std::string why;
   const std::vector<io::StampedPose> chain = tf_.Chain(options_.tf_world, options_.tf_body, why);
   if (chain.empty()) {
-    s.recording.problems.Error(path_, "--tf-world " + options_.tf_world + " --tf-body " +
-                                          options_.tf_body + ": " + why + "; frames in /tf: " +
-                                          [&] {
-                                            std::string all;
-                                            for (const std::string& f : tf_.Frames())
-                                              all += (all.empty() ? "" : ", ") + f;
-                                            return all.empty() ? std::string("none") : all;
-                                          }());
+    s.recording.problems.Error(
+        path_, "--tf-world " + options_.tf_world + " --tf-body " + options_.tf_body + ": " + why +
+                   "; frames in /tf: " + [&] {
+                     std::string all;
+                     for (const std::string& f : tf_.Frames()) all += (all.empty() ? "" : ", ") + f;
+                     return all.empty() ? std::string("none") : all;
+                   }());
     return;
   }
   const std::string file = "trajectories/tf_" + TopicFileName(options_.tf_world) + "_" +
@@ -440,7 +460,7 @@ void Importer::WriteCalibration(ImportJobSummary& s) {
     }
     const TopicState* image = ByTopic(*cams[c]);
     frames[c] = info->camera_info->header.frame_id.empty() ? (image ? image->frame_id : "")
-                                                            : info->camera_info->header.frame_id;
+                                                           : info->camera_info->header.frame_id;
     chain.push_back(cal);
   }
   std::string how = "from CameraInfo (" + *infos[0] + (count > 1 ? ", " + *infos[1] : "") + ")";

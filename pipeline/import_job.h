@@ -17,7 +17,8 @@
 // PNGs with the recording's exact pixels (Bayer mosaics are debayered).
 //
 // Topic choice, each overridable: cam0/cam1 are the lexically first two image
-// topics of one message type whose rates agree within 5 %; imu0 the lexically
+// topics of one message type whose rates agree within 5 %, the upper one (by
+// /tf_static, in the IMU frame, z up) cam0; imu0 the lexically
 // first sensor_msgs/Imu topic; poses.csv the lexically first pose topic (or the
 // /tf chain when --tf-world and --tf-body are given); a camera's CameraInfo is
 // the sensor_msgs/CameraInfo topic beside its image topic (/cam0/camera_info
@@ -27,6 +28,7 @@
 // is still read once.
 
 #include <cstdint>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -82,6 +84,9 @@ struct RecordingListing {
   std::uint64_t start_ns = 0, end_ns = 0;
   std::string cam0, cam1, imu, poses;   // the chosen topics; empty when none
   std::string camera_info0, camera_info1;
+  // Image topic -> its camera's height (m) in the IMU frame, from /tf_static;
+  // orders an unnamed stereo pair (the upper camera is cam0).
+  std::map<std::string, double> camera_height;
   std::optional<std::uint64_t> cut_at;  // where the file is cut off
   io::Problems problems;
 };

@@ -6,6 +6,7 @@
 
 #include "import/recording.h"
 #include "import/ros_messages.h"
+#include "import/tf_tree.h"
 #include "io/error.h"
 #include "pipeline/import_job.h"
 
@@ -21,7 +22,8 @@ std::string ImportJobOptions::Check() const {
     return "cam0 and cam1 are both " + cam0_topic;
   if (tf_world.empty() != tf_body.empty())
     return "give both --tf-world and --tf-body (the /tf chain world_from_body), or neither";
-  if (!tf_world.empty() && tf_world == tf_body) return "--tf-world and --tf-body are both " + tf_world;
+  if (!tf_world.empty() && tf_world == tf_body)
+    return "--tf-world and --tf-body are both " + tf_world;
   if (!tf_world.empty() && !poses_topic.empty())
     return "--poses and --tf-world/--tf-body both choose poses.csv; give one";
   return "";
@@ -48,8 +50,8 @@ namespace {
 
 // The camera's namespace: "/cam0/image_raw" and "/cam0/image_raw/compressed" -> "/cam0".
 std::string CameraNamespace(std::string topic) {
-  for (const char* suffix : {"/compressed", "/image_raw", "/image_rect", "/image_color",
-                             "/image_mono", "/image"}) {
+  for (const char* suffix :
+       {"/compressed", "/image_raw", "/image_rect", "/image_color", "/image_mono", "/image"}) {
     const std::string s = suffix;
     if (topic.size() > s.size() && topic.compare(topic.size() - s.size(), s.size(), s) == 0)
       topic.erase(topic.size() - s.size());
@@ -108,6 +110,18 @@ void ChooseStereo(RecordingListing& listing) {
       if (images[i]->type == images[j]->type && Close(images[i]->rate_hz, images[j]->rate_hz)) {
         listing.cam0 = images[i]->topic;
         if (listing.cam1.empty()) listing.cam1 = images[j]->topic;
+        // cam0 is the upper camera: by /tf_static's heights in the IMU frame (z up,
+        // REP 103) where it gives both and they differ; else in name order.
+        const auto h0 = listing.camera_height.find(listing.cam0);
+        const auto h1 = listing.camera_height.find(listing.cam1);
+        if (h0 != listing.camera_height.end() && h1 != listing.camera_height.end() &&
+            h1->second > h0->second + 0.01) {
+          std::swap(listing.cam0, listing.cam1);
+          listing.problems.Warning(listing.path, "cam0 is " + listing.cam0 +
+                                                     ", the upper camera by /tf_static (" +
+                                                     std::to_string(h1->second - h0->second) +
+                                                     " m above " + listing.cam1 + ")");
+        }
         return;
       }
   if (!images.empty()) listing.cam0 = images.front()->topic;  // a single camera
@@ -184,31 +198,60 @@ RecordingListing ListRecording(const std::string& path, const ImportJobOptions& 
   import::RecordingReadOptions read;
   read.check_crc = options.check_crc;
   read.progress = options.progress;
+  // Payloads are not decoded, except what orders the stereo pair as the import
+  // does: the first header of each image and IMU topic (its frame) and /tf_static.
+  std::map<std::string, std::string> frames;  // topic -> frame_id
+  std::string imu_frame;
+  import::TfTree tf;
   import::RecordingReport report =
       import::ReadRecording(path, read, [&](const import::RecordedMessage& m) {
         ImportTopic& t = topics[m.channel->id];
-        if (t.messages++ == 0) t.first_ns = m.log_time_ns;
-        t.first_ns = std::min(t.first_ns, m.log_time_ns);
-        t.last_ns = std::max(t.last_ns, m.log_time_ns);
-      });
-  for (const auto& [id, channel] : report.channels) {
-    ImportTopic t = topics[id];
-    t.topic = channel.topic;
-    t.type = channel.schema_name;
-    t.encoding = channel.message_encoding;
-    if (t.messages > 1 && t.last_ns > t.first_ns)
-      t.rate_hz = (t.messages - 1) * 1e9 / static_cast<double>(t.last_ns - t.first_ns);
-    listing.topics.push_back(t);
+  const bool first = t.messages++ == 0;
+  if (first) t.first_ns = m.log_time_ns;
+  t.first_ns = std::min(t.first_ns, m.log_time_ns);
+  t.last_ns = std::max(t.last_ns, m.log_time_ns);
+  const import::RosType type = import::RosTypeOf(m.channel->schema_name);
+  const bool wanted = (first && (import::IsImageType(type) || type == import::RosType::kImu)) ||
+                      (type == import::RosType::kTfMessage && IsStaticTf(m.channel->topic));
+  if (!wanted || !import::IsKnownEncoding(m.channel->message_encoding)) return;
+  try {
+    const import::RosMessage msg = import::DecodeMessage(type, m.channel->message_encoding, m.data);
+    if (type == import::RosType::kTfMessage) {
+      for (const import::RosPose& x : msg.tf.transforms)
+        if (const auto e = import::ToIsometry(x.position, x.orientation_xyzw))
+          tf.AddStatic(x.header.frame_id, x.child_frame_id, *e);
+    } else if (type == import::RosType::kImu) {
+      if (imu_frame.empty() && (options.imu_topic.empty() || options.imu_topic == m.channel->topic))
+        imu_frame = msg.header().frame_id;
+    } else {
+      frames[m.channel->topic] = msg.header().frame_id;
+    }
+  } catch (const InputError&) {
+    // The import names bad messages; the listing only counts them.
   }
-  DescribeRecording(report, listing);
-  for (const ImportTopic& t : listing.topics) {
-    if (t.messages == 0) continue;
-    if (listing.start_ns == 0 || t.first_ns < listing.start_ns) listing.start_ns = t.first_ns;
-    listing.end_ns = std::max(listing.end_ns, t.last_ns);
-  }
-  ChooseTopics(options, listing);
-  return listing;
+});
+if (!imu_frame.empty())
+  for (const auto& [topic, frame] : frames)
+    if (const auto x = tf.StaticLookup(imu_frame, frame))
+      listing.camera_height[topic] = x->translation().z();
+for (const auto& [id, channel] : report.channels) {
+  ImportTopic t = topics[id];
+  t.topic = channel.topic;
+  t.type = channel.schema_name;
+  t.encoding = channel.message_encoding;
+  if (t.messages > 1 && t.last_ns > t.first_ns)
+    t.rate_hz = (t.messages - 1) * 1e9 / static_cast<double>(t.last_ns - t.first_ns);
+  listing.topics.push_back(t);
 }
+DescribeRecording(report, listing);
+for (const ImportTopic& t : listing.topics) {
+  if (t.messages == 0) continue;
+  if (listing.start_ns == 0 || t.first_ns < listing.start_ns) listing.start_ns = t.first_ns;
+  listing.end_ns = std::max(listing.end_ns, t.last_ns);
+}
+ChooseTopics(options, listing);
+return listing;
+}  // namespace flue::pipeline
 
 nlohmann::json ToJson(const RecordingListing& listing) {
   nlohmann::json topics = nlohmann::json::array();

@@ -286,6 +286,24 @@ TEST(Ros1Import, TfChainBecomesThePoses) {
       << AllProblems(bad);
 }
 
+TEST(Ros1Import, TheUpperCameraByTfStaticIsCam0) {
+  io::testing::TempDir dir;
+  Ros1FlightOptions o;
+  o.cam1_height = 0.2;  // /cam1 sits above /cam0 in the IMU frame
+  import::testing::WriteFlightBag(dir / "rec.bag", o);
+  const RecordingListing l = ListRecording(dir / "rec.bag", {});
+  EXPECT_EQ(l.cam0, "/cam1/image_raw");
+  EXPECT_EQ(l.cam1, "/cam0/image_raw");
+  const ImportJobSummary s = RunImportJob(dir / "rec.bag", dir / "flight", {});
+  EXPECT_EQ(s.recording.cam0, "/cam1/image_raw");
+  EXPECT_TRUE(AnyProblem(s, "the upper camera by /tf_static")) << AllProblems(s);
+  EXPECT_EQ(s.recording.camera_info0, "/cam1/camera_info");
+  ImportJobOptions named;  // named topics are taken as given
+  named.cam0_topic = "/cam0/image_raw";
+  named.cam1_topic = "/cam1/image_raw";
+  EXPECT_EQ(ListRecording(dir / "rec.bag", named).cam0, "/cam0/image_raw");
+}
+
 TEST(Ros1Import, ListingNamesTheFormatTheIndexAndEveryRole) {
   io::testing::TempDir dir;
   import::testing::WriteFlightBag(dir / "rec.bag", {});

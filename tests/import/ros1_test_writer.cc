@@ -64,7 +64,8 @@ Ros1Flight WriteFlightBag(const std::string& path, const Ros1FlightOptions& o) {
     // WriteFlightCamchain: cam_from_imu translation (0, c * 0.1, 0)).
     tf2_msgs::TFMessage tf;
     tf.transforms.push_back(Transform("imu", "cam0", kStartNs - 200'000'000, 0, 0, 0, 0));
-    tf.transforms.push_back(Transform("cam0", "cam1", kStartNs - 200'000'000, 0, -0.1, 0, 0));
+    tf.transforms.push_back(Transform("cam0", "cam1", kStartNs - 200'000'000, 0, -0.1,
+                                      o.cam1_height, 0));
     if (o.tf_dynamic)
       tf.transforms.push_back(Transform("base_link", "imu", kStartNs - 200'000'000, 0.05, 0, 0,
                                         0));

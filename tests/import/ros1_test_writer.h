@@ -26,6 +26,7 @@ struct Ros1FlightOptions {
   bool tf_static = true;
   bool tf_dynamic = false;  // /tf odom -> base_link at 50 Hz, base_link -> imu static
   std::string odom_child = "imu";  // /odom's child_frame_id
+  double cam1_height = 0;          // /tf_static: cam1 this far above cam0 (IMU z)
   int bad_step_at = -1;     // cam0's message with a step that disagrees with its width
   int backwards_at = -1;    // cam1's message stamped 2^24 s earlier
 };

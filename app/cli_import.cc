@@ -75,8 +75,8 @@ void AddImportCommand(CLI::App& app, CommandContext& context) {
       ->capture_default_str()
       ->check(CLI::Range(0, 256));
   cmd->add_option("--png-level", options->png_compression,
-                  "PNG compression 0..9, lossless at every level: 0 stores (fastest, largest), "
-                  "1 is fast and about halves a wall image")
+                  "PNG compression 0..9, lossless at every level: 0 stores the rows (fastest: "
+                  "a 2 GB bag in about cp's time), 1 about halves the folder at 4x the time")
       ->capture_default_str()
       ->check(CLI::Range(0, 9));
   cmd->add_flag("!--no-crc", options->check_crc, "Do not check the recording's CRC32s");

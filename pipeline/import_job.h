@@ -51,7 +51,7 @@ struct ImportJobOptions {
   // cam0 and cam1 frames further apart than this fraction of cam0's frame
   // period are not a stereo pair (reported). Range (0, 0.5].
   double stereo_tolerance = 0.25;
-  int png_compression = 1;    // 0..9, lossless at every level; 1 is fast
+  int png_compression = 0;    // 0..9, lossless at every level; 0 stores (fastest), 1 halves
   int encoder_threads = 0;    // PNG encoding threads; 0: one per core
   bool check_crc = true;      // MCAP chunk and data-section CRC32s
   ProgressCallback progress;  // stage "reading" (KiB of the recording)

@@ -5,7 +5,7 @@
 //   build/tests/bench/flue_bench_import [--pairs 64] [--encoding bayer_rggb8|mono8|rgb8]
 //                                       [--format mcap|ros1] [--gb 2 (sets --pairs)]
 //                                       [--compression none|zstd|lz4] [--threads 0 (one per core)]
-//                                       [--png-level 1]
+//                                       [--png-level 0]
 //                                       [--dir DIR]
 
 #include <chrono>
@@ -51,7 +51,7 @@ cv::Mat Picture(int width, int height, int channels, int seed) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  int pairs = 64, threads = 0, level = 1;
+  int pairs = 64, threads = 0, level = 0;
   std::string encoding = "bayer_rggb8", compression = "none", dir = "", format = "mcap";
   double gb = 0;
   bool keep = false;

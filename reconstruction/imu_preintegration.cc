@@ -79,14 +79,14 @@ ImuPreintegration::ImuPreintegration(const PreintegrationOptions& options)
 namespace {
 
 // hat(w) x, column by column: a cross product is 9 flops, a 3x3 product 45.
-Eigen::Matrix3d SkewTimes(const Eigen::Vector3d& w, const Eigen::Matrix3d& x) {
+EIGEN_STRONG_INLINE Eigen::Matrix3d SkewTimes(const Eigen::Vector3d& w, const Eigen::Matrix3d& x) {
   Eigen::Matrix3d out;
   for (int c = 0; c < 3; ++c) out.col(c) = w.cross(x.col(c));
   return out;
 }
 
 // x hat(w)^T = (hat(w) x^T)^T, row by row.
-Eigen::Matrix3d TimesSkewTransposed(const Eigen::Matrix3d& x, const Eigen::Vector3d& w) {
+EIGEN_STRONG_INLINE Eigen::Matrix3d TimesSkewTransposed(const Eigen::Matrix3d& x, const Eigen::Vector3d& w) {
   Eigen::Matrix3d out;
   for (int r = 0; r < 3; ++r) out.row(r) = w.cross(x.row(r).transpose()).transpose();
   return out;

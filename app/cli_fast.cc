@@ -13,17 +13,6 @@
 
 namespace flue::app {
 
-namespace {
-
-// The pass whose result the map holds: an undone intrinsics pass is not it.
-const recon::BundlePass& LastKeptPass(const recon::BundleSummary& bundle) {
-  for (auto it = bundle.passes.rbegin(); it != bundle.passes.rend(); ++it)
-    if (it->accepted) return *it;
-  return bundle.passes.back();
-}
-
-}  // namespace
-
 void AddFastCommand(CLI::App& app, CommandContext& context) {
   auto flight_dir = std::make_shared<std::string>();
   auto out_dir = std::make_shared<std::string>();
@@ -94,8 +83,7 @@ void AddFastCommand(CLI::App& app, CommandContext& context) {
       for (const std::string& skipped : map.skipped) std::cout << "skipped " << skipped << "\n";
       std::cout << map.keyframes << " keyframes of " << map.pairs << " stereo pairs, " << s.tracks
                 << " tracks, " << s.map_points << " map points, a " << s.mesh_faces
-                << "-face mesh; reprojection rms " << LastKeptPass(map.bundle).final_rms_px
-                << " px";
+                << "-face mesh; reprojection rms " << map.bundle.inlier_rms_px << " px";
       std::cout << "; prior: " << map.prior;
       if (map.tracking)
         std::cout << " (" << map.tracking->tracked << " of " << map.tracking->pairs

@@ -233,7 +233,9 @@ nlohmann::json ToJson(const FastJobSummary& out) {
                                       {"seconds", p.seconds},
                                       {"kept", p.accepted},
                                       {"ceres", p.report}});
-  j["observations"] = {{"used", s.bundle.observations}, {"outliers", s.bundle.outliers}};
+  j["observations"] = {{"used", s.bundle.observations},
+                       {"outliers", s.bundle.outliers},
+                       {"inlier_rms_px", s.bundle.inlier_rms_px}};
   for (const io::Camera& c : out.refined_cameras) {
     const io::PinholeIntrinsics& k = c.intrinsics();
     j["refined_intrinsics"].push_back(

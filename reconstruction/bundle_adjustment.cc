@@ -269,15 +269,23 @@ BundleSummary AdjustBundle(std::vector<Keyframe>& keyframes, const TrackSet& tra
     }
     summary.passes.push_back(p);
     if (stage == 1) {
+      double inlier_sum = 0;
+      std::size_t inliers = 0;
       for (std::size_t b = 0; b < blocks.size(); ++b) {
         double r[2];
         problem.EvaluateResidualBlock(blocks[b], false, nullptr, r, nullptr);
         if (std::hypot(r[0], r[1]) > o.outlier_px) {
           active[block_observation[b]] = false;
           ++summary.outliers;
+        } else {
+          inlier_sum += r[0] * r[0] + r[1] * r[1];
+          ++inliers;
         }
       }
+      summary.inlier_rms_px =
+          std::sqrt(inlier_sum / static_cast<double>(std::max<std::size_t>(1, inliers)));
     }
+    if (stage == 2 && p.accepted) summary.inlier_rms_px = p.final_rms_px;
   }
   for (const bool a : active) summary.observations += a ? 1 : 0;
   for (std::size_t k = 0; k < n; ++k) {

@@ -57,6 +57,9 @@ struct BundleSummary {
   std::vector<BundlePass> passes;
   std::size_t points = 0, observations = 0, outliers = 0;
   bool intrinsics_refined = true;  // the intrinsics pass ran and was kept
+  // Reprojection RMS of the map's inlier observations (the passes' RMS before
+  // the outliers go include them).
+  double inlier_rms_px = 0;
   // With the IMU: its factors, the refined gravity tilt and the biases.
   std::size_t imu_factors = 0;
   double gravity_tilt_deg = 0;  // how far the refined gravity turned from the tracked world's z

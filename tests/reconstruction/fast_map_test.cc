@@ -87,6 +87,8 @@ TEST(FastMap, BundleAdjustmentBeatsTheOnboardEstimateOnTheMockup) {
                 p.name.c_str(), p.initial_rms_px, p.final_rms_px, p.iterations, 1000 * ate.back());
   }
   EXPECT_LT(m.bundle.passes.back().final_rms_px, 0.5);
+  EXPECT_LT(m.bundle.inlier_rms_px, 0.5);
+  EXPECT_GT(m.bundle.inlier_rms_px, 0);
   EXPECT_GE(loops, 1u);  // the helix's turns overlap
   // What the map ends with: the intrinsics pass is kept only when it gains.
   std::vector<Eigen::Isometry3d> final_poses;

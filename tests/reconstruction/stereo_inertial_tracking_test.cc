@@ -98,6 +98,10 @@ TEST(StereoInertial, MockupWithoutPosesWithinOneCentimetre) {
   EXPECT_EQ(r.summary.prior, "imu+stereo tracking");
   EXPECT_GT(r.summary.bundle.imu_factors, 10u);
   EXPECT_LE(r.ate_m, 0.01);
+  // The inliers' reprojection RMS (what flue fast prints), not the poses
+  // pass's RMS with its outliers still in.
+  EXPECT_GT(r.summary.bundle.inlier_rms_px, 0);
+  EXPECT_LT(r.summary.bundle.inlier_rms_px, 0.5);
   // Gravity from the IMU: the map's z is up (the accelerometer's mean alone is
   // off by the helix's centripetal 0.8 m/s^2, about 5 deg).
   EXPECT_LE(r.tilt_deg, 0.5);

@@ -17,18 +17,6 @@ constexpr double kDeg = M_PI / 180;
 // Median of the norm of a 3-vector of unit-variance Gaussians (chi with 3 dof).
 constexpr double kChi3Median = 1.5382;
 
-io::Trajectory ToTrajectory(const std::vector<SmootherState>& states) {
-  std::vector<io::StampedPose> poses;
-  poses.reserve(states.size());
-  for (const SmootherState& s : states) {
-    io::StampedPose p;
-    p.t_ns = s.t_ns;
-    p.world_from_body.linear() = s.rotation.normalized().toRotationMatrix();
-    p.world_from_body.translation() = s.position;
-    poses.push_back(p);
-  }
-  return io::Trajectory(std::move(poses));
-}
 
 // States at `times` from the average, nearest pose where the average has none;
 // velocities by differences, biases zero.

@@ -48,15 +48,7 @@ io::Trajectory DenseTrajectory(const FusionInput& input, const std::vector<Smoot
   std::vector<io::StampedPose> out;
   out.reserve(times.size());
   if (input.imu.empty()) {
-    std::vector<io::StampedPose> poses;
-    for (const SmootherState& s : states) {
-      io::StampedPose p;
-      p.t_ns = s.t_ns;
-      p.world_from_body.linear() = s.rotation.normalized().toRotationMatrix();
-      p.world_from_body.translation() = s.position;
-      poses.push_back(p);
-    }
-    const io::Trajectory sparse(std::move(poses));
+    const io::Trajectory sparse = ToTrajectory(states);
     for (const std::int64_t t : times) {
       const io::PoseSample s = sparse.At(t, INT64_MAX);
       if (s.status == io::PoseLookup::kOk) out.push_back({t, s.world_from_body});

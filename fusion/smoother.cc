@@ -379,4 +379,17 @@ SmootherResult Smooth(const FusionInput& input, const std::vector<SourceNoise>& 
   return result;
 }
 
+io::Trajectory ToTrajectory(const std::vector<SmootherState>& states) {
+  std::vector<io::StampedPose> poses;
+  poses.reserve(states.size());
+  for (const SmootherState& s : states) {
+    io::StampedPose p;
+    p.t_ns = s.t_ns;
+    p.world_from_body.linear() = s.rotation.normalized().toRotationMatrix();
+    p.world_from_body.translation() = s.position;
+    poses.push_back(p);
+  }
+  return io::Trajectory(std::move(poses));
+}
+
 }  // namespace flue::fusion

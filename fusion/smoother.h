@@ -21,6 +21,7 @@
 #include "fusion/pose_source.h"
 #include "io/imu.h"
 #include "io/progress.h"
+#include "io/trajectory.h"
 
 namespace flue::fusion {
 
@@ -38,6 +39,9 @@ struct SmootherState {
   Eigen::Vector3d velocity = Eigen::Vector3d::Zero();
   Eigen::Matrix<double, 6, 1> bias = Eigen::Matrix<double, 6, 1>::Zero();  // gyro, accel
 };
+
+// The states' poses as a trajectory (world_from_body at each state's time).
+io::Trajectory ToTrajectory(const std::vector<SmootherState>& states);
 
 struct SmootherOptions {
   double robust_scale = 3;  // Cauchy scale on a pose factor's whitened 6-residual, sigmas

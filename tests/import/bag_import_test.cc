@@ -52,16 +52,7 @@ void ExpectFlight(const fs::path& dir, const Ros1Flight& rec) {
   const io::Dataset flight = io::LoadDataset(d);
   ASSERT_EQ(flight.cameras.size(), 2u);
   EXPECT_EQ(flight.trajectory.size(), rec.poses);
-  for (int c = 0; c < 2; ++c) {
-    const auto& truth = c == 0 ? rec.cam0_bgr : rec.cam1_bgr;
-    ASSERT_EQ(flight.cameras[c].frames.size(), truth.size());
-    for (std::size_t i = 0; i < truth.size(); ++i) {
-      EXPECT_EQ(flight.cameras[c].frames.frames()[i].t_ns, (c == 0 ? rec.cam0_ns : rec.cam1_ns)[i]);
-      const cv::Mat png = cv::imread(flight.cameras[c].frames.PathOf(i), cv::IMREAD_UNCHANGED);
-      ASSERT_EQ(png.type(), CV_8UC3);
-      EXPECT_EQ(cv::norm(png, truth[i], cv::NORM_INF), 0) << "cam" << c << " frame " << i;
-    }
-  }
+  import::testing::ExpectExactFrames(flight, rec.cam0_bgr, rec.cam0_ns, rec.cam1_bgr, rec.cam1_ns);
   io::FlightCheckOptions check;
   check.dataset = d;
   check.decode_images = true;

@@ -2,9 +2,12 @@
 
 #include <cmath>
 
+#include <gtest/gtest.h>
 #include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "io/dataset.h"
 #include "io/kalibr.h"
 
 namespace flue::import::testing {
@@ -79,6 +82,24 @@ FlightRecording WriteFlight(MessageSink& w, MessageEdit edit) {
     }
   }
   return rec;
+}
+
+void ExpectExactFrames(const io::Dataset& flight, const std::vector<cv::Mat>& cam0_bgr,
+                       const std::vector<std::int64_t>& cam0_ns,
+                       const std::vector<cv::Mat>& cam1_bgr,
+                       const std::vector<std::int64_t>& cam1_ns) {
+  ASSERT_EQ(flight.cameras.size(), 2u);
+  for (int c = 0; c < 2; ++c) {
+    const auto& truth = c == 0 ? cam0_bgr : cam1_bgr;
+    const auto& stamps = c == 0 ? cam0_ns : cam1_ns;
+    ASSERT_EQ(flight.cameras[c].frames.size(), truth.size()) << "cam" << c;
+    for (std::size_t i = 0; i < truth.size(); ++i) {
+      EXPECT_EQ(flight.cameras[c].frames.frames()[i].t_ns, stamps[i]);
+      const cv::Mat png = cv::imread(flight.cameras[c].frames.PathOf(i), cv::IMREAD_UNCHANGED);
+      ASSERT_EQ(png.type(), CV_8UC3);
+      EXPECT_EQ(cv::norm(png, truth[i], cv::NORM_INF), 0) << "cam" << c << " frame " << i;
+    }
+  }
 }
 
 void WriteFlightCamchain(const std::string& path) {

@@ -11,6 +11,10 @@
 
 #include "tests/import/mcap_test_writer.h"
 
+namespace flue::io {
+struct Dataset;
+}
+
 namespace flue::import::testing {
 
 struct FlightRecording {
@@ -39,6 +43,13 @@ FlightRecording WriteFlight(MessageSink& sink, MessageEdit edit = nullptr);
 
 FlightRecording WriteFlightMcap(const std::string& path, const McapWriterOptions& options,
                                 MessageEdit edit = nullptr);
+
+// Each camera of `flight` holds exactly the frames written: the stamps and,
+// pixel for pixel, the 8-bit colour images (gtest expectations).
+void ExpectExactFrames(const io::Dataset& flight, const std::vector<cv::Mat>& cam0_bgr,
+                       const std::vector<std::int64_t>& cam0_ns,
+                       const std::vector<cv::Mat>& cam1_bgr,
+                       const std::vector<std::int64_t>& cam1_ns);
 
 // A camchain.yaml for the flight's 64x40 cameras, 10 cm apart.
 void WriteFlightCamchain(const std::string& path);

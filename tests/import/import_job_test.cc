@@ -85,15 +85,8 @@ TEST_P(ImportLayout, FlightLoadsChecksCleanAndHoldsTheExactPixels) {
   ASSERT_EQ(flight.cameras.size(), 2u);
   EXPECT_EQ(flight.stereo_pairs.size(), 12u);
   EXPECT_EQ(flight.trajectory.size(), imp.rec.poses);
-  for (int c = 0; c < 2; ++c)
-    for (std::size_t i = 0; i < 12; ++i) {
-      const auto& truth = c == 0 ? imp.rec.cam0_bgr : imp.rec.cam1_bgr;
-      EXPECT_EQ(flight.cameras[c].frames.frames()[i].t_ns,
-                (c == 0 ? imp.rec.cam0_ns : imp.rec.cam1_ns)[i]);
-      const cv::Mat png = cv::imread(flight.cameras[c].frames.PathOf(i), cv::IMREAD_UNCHANGED);
-      ASSERT_EQ(png.type(), CV_8UC3);
-      EXPECT_EQ(cv::norm(png, truth[i], cv::NORM_INF), 0) << "cam" << c << " frame " << i;
-    }
+  import::testing::ExpectExactFrames(flight, imp.rec.cam0_bgr, imp.rec.cam0_ns, imp.rec.cam1_bgr,
+                                     imp.rec.cam1_ns);
   io::FlightCheckOptions check;
   check.dataset = d;
   check.decode_images = true;

@@ -26,7 +26,9 @@ void AddUnwrapCommand(CLI::App& app, CommandContext& context) {
       "with wall.json giving the scale and frame.");
   cmd->add_option("MESH", *mesh_path,
                   "Mesh: PLY (ascii or binary; per-vertex colour optional) or OBJ with a texture "
-                  "(flue fast's mesh_textured.obj: colour from its atlas)")
+                  "(flue fast's mesh_textured.obj: colour from its atlas). A PLY header's "
+                  "counts must fit in the file's bytes; OBJ face indices must name vertices and "
+                  "texture coordinates the file has")
       ->required();
   cmd->add_option("--out", *out_dir, "Output folder")->required();
   CLI::Option* scale =

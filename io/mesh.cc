@@ -1,8 +1,12 @@
 #include "io/mesh.h"
 
 #include <bit>
+#include <cmath>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
+#include <limits>
+#include <optional>
 #include <sstream>
 
 #include "io/error.h"
@@ -159,6 +163,7 @@ struct PlyProperty {
 struct PlyElement {
   std::string name;
   std::size_t count = 0;
+  int line = 0;  // of its element line, for messages
   std::vector<PlyProperty> properties;
   bool Has(Role role) const {
     for (const PlyProperty& p : properties)
@@ -167,6 +172,17 @@ struct PlyElement {
   }
   bool HasColour() const { return Has(Role::kRed) || Has(Role::kGreen) || Has(Role::kBlue); }
   bool HasNormals() const { return Has(Role::kNx) || Has(Role::kNy) || Has(Role::kNz); }
+  // The fewest bytes an item can take: a binary item its scalars and list
+  // sizes (a list may be empty); an ascii one a character and a separator per
+  // scalar or list size.
+  std::size_t MinItemBytes(bool ascii) const {
+    std::size_t size = 0;
+    for (const PlyProperty& p : properties)
+      size += ascii ? 2
+                    : static_cast<std::size_t>(
+                          TypeSize(p.list_size != PlyType::kNone ? p.list_size : p.type));
+    return size;
+  }
   // Bytes per item in binary, or 0 when a list makes items vary.
   std::size_t BinaryItemSize() const {
     std::size_t size = 0;
@@ -195,6 +211,29 @@ std::ifstream OpenPly(const std::string& path) {
   return in;
 }
 
+// The one rule for counts from a header: every declared item must fit in the
+// bytes that follow it, so nothing is sized by a count the file cannot hold
+// (a count of 10^9 in a 200-byte file, or 2^64 - 1).
+void CheckCountsFitFile(const std::string& path, PlyHeader& header) {
+  std::error_code ec;
+  const std::uintmax_t size = std::filesystem::file_size(path, ec);
+  if (ec) throw IoError(path + ": cannot read its size: " + ec.message());
+  const std::size_t data = size - std::min<std::uintmax_t>(size, header.data_start);
+  // An ascii file's last number needs no separator.
+  std::size_t left = data + (header.ascii ? 1 : 0);
+  for (const PlyElement& e : header.elements) {
+    if (e.count == 0) continue;
+    const std::size_t item = e.MinItemBytes(header.ascii);
+    const std::string at = path + ":" + std::to_string(e.line) + ": element " + e.name + " ";
+    if (item == 0) throw InputError(at + "has items but no properties");
+    if (e.count > left / item)
+      throw InputError(at + "declares " + std::to_string(e.count) + " items of at least " +
+                       std::to_string(item) + " bytes, but the file holds " + std::to_string(data) +
+                       " bytes after its header (truncated, or a wrong count)");
+    left -= e.count * item;
+  }
+}
+
 // Reads the header up to end_header.
 PlyHeader ReadPlyHeader(const std::string& path) {
   std::ifstream in = OpenPly(path);
@@ -218,8 +257,15 @@ PlyHeader ReadPlyHeader(const std::string& path) {
       }
     } else if (keyword == "element") {
       PlyElement e;
-      words >> e.name >> e.count;
+      std::string count;
+      words >> e.name >> count;
       if (!words) throw InputError(at + "malformed element line");
+      const std::optional<std::int64_t> n = ParseInt64(count);
+      if (!n || *n < 0)
+        throw InputError(at + "element " + e.name + " declares '" + count +
+                         "' items, which is not a count");
+      e.count = static_cast<std::size_t>(*n);
+      e.line = number;
       header.elements.push_back(e);
     } else if (keyword == "property") {
       if (header.elements.empty()) throw InputError(at + "property before any element");
@@ -243,6 +289,7 @@ PlyHeader ReadPlyHeader(const std::string& path) {
   }
   if (!header_ends) throw InputError(path + ": the PLY header has no end_header (truncated?)");
   header.data_start = in.tellg();
+  CheckCountsFitFile(path, header);
   return header;
 }
 
@@ -385,7 +432,7 @@ void ReadFaceBlocks(
   const PlyElement* e = header.Find("face");
   if (e == nullptr) return;
   std::vector<Eigen::Vector3i> faces(std::min(block_size, e->count), Eigen::Vector3i::Zero());
-  std::size_t last = SIZE_MAX;
+  std::size_t last = SIZE_MAX, block_first = 0;
   int corner = 0;
   ReadElementBlocks(
       path, header, "face", block_size,
@@ -393,11 +440,15 @@ void ReadFaceBlocks(
         if (p.role != Role::kFaceIndices) return;
         if (i != last) corner = 0;
         last = i;
+        if (!(v >= 0 && v <= std::numeric_limits<int>::max() && v == std::floor(v)))
+          throw InputError(path + ": face " + std::to_string(block_first + i) +
+                           " has vertex index " + FormatDouble(v) + ", which is not an index");
         if (corner < 3) faces[i][corner++] = static_cast<int>(v);
       },
       [&](std::size_t first, std::size_t count) {
         faces.resize(count);
         take(first, faces);
+        block_first = first + count;
         if (first + count < e->count) faces.assign(block_size, Eigen::Vector3i::Zero());
         last = SIZE_MAX;
       });

@@ -69,6 +69,8 @@ class MeshBlocks {
   virtual PlyCounts counts() const = 0;
   virtual bool has_colour() const = 0;
   virtual std::string texture() const { return {}; }  // Mesh::texture, or empty
+  // What errors about the mesh name: its file, or "mesh" for one made in memory.
+  virtual std::string name() const { return "mesh"; }
   virtual void ForEachVertexBlock(const VertexBlock& block) const = 0;
   virtual void ForEachFaceBlock(const FaceBlock& block) const = 0;
 };
@@ -76,7 +78,9 @@ class MeshBlocks {
 // A mesh in memory, in one block.
 class MeshInMemory : public MeshBlocks {
  public:
-  explicit MeshInMemory(const Mesh& mesh) : mesh_(mesh) {}
+  explicit MeshInMemory(const Mesh& mesh, std::string name = "mesh")
+      : mesh_(mesh), name_(std::move(name)) {}
+  std::string name() const override { return name_; }
   PlyCounts counts() const override { return {mesh_.vertices.size(), mesh_.faces.size()}; }
   bool has_colour() const override { return !mesh_.colors.empty(); }
   std::string texture() const override { return mesh_.corner_uv.empty() ? "" : mesh_.texture; }
@@ -85,6 +89,7 @@ class MeshInMemory : public MeshBlocks {
 
  private:
   const Mesh& mesh_;
+  std::string name_;
 };
 
 // A PLY file read from disk on every pass, `block_size` elements at a time;
@@ -97,6 +102,7 @@ class PlyMeshBlocks : public MeshBlocks {
   ~PlyMeshBlocks() override;
   PlyCounts counts() const override;
   bool has_colour() const override;
+  std::string name() const override { return path_; }
   void ForEachVertexBlock(const VertexBlock& block) const override;
   void ForEachFaceBlock(const FaceBlock& block) const override;
 

@@ -18,7 +18,8 @@ struct MeshHolder {
 
 class OwnedMeshBlocks : private MeshHolder, public MeshInMemory {
  public:
-  explicit OwnedMeshBlocks(Mesh mesh) : MeshHolder{std::move(mesh)}, MeshInMemory(this->mesh) {}
+  OwnedMeshBlocks(Mesh mesh, const std::string& path)
+      : MeshHolder{std::move(mesh)}, MeshInMemory(this->mesh, path) {}
 };
 
 }  // namespace
@@ -42,7 +43,7 @@ Mesh ReadMeshFile(const std::string& path) {
 
 std::unique_ptr<MeshBlocks> OpenMeshFile(const std::string& path) {
   if (MeshFileFormat(path) == MeshFormat::kPly) return std::make_unique<PlyMeshBlocks>(path);
-  return std::make_unique<OwnedMeshBlocks>(ReadObj(path));
+  return std::make_unique<OwnedMeshBlocks>(ReadObj(path), path);
 }
 
 }  // namespace flue::io

@@ -1,17 +1,80 @@
 // Wavefront OBJ through tinyobjloader (io/mesh.h: ReadObj).
 
+#include <cstdint>
 #include <filesystem>
+#include <optional>
+#include <string_view>
+#include <vector>
 
 #include <tiny_obj_loader.h>
 
 #include "io/error.h"
 #include "io/mesh.h"
+#include "io/text_lines.h"
 
 namespace flue::io {
+namespace {
+
+// One corner's index field ("12", "-3", "" when absent) against the count of
+// its kind read so far; `total` is the count in the whole file (an absolute
+// index may name a later line's item, as most readers allow).
+void CheckObjIndex(std::string_view field, const char* kind, std::int64_t so_far,
+                   std::int64_t total, const std::string& at) {
+  if (field.empty()) return;
+  const std::optional<std::int64_t> index = ParseInt64(field);
+  const bool relative = index && *index < 0;
+  const std::int64_t limit = relative ? so_far : total;
+  if (!index || *index == 0 || (relative ? -*index > limit : *index > limit))
+    throw InputError(at + "face refers to " + kind + " " + std::string(field) + ", but the file " +
+                     (relative ? "has " + std::to_string(limit) + " before this line"
+                               : "has " + std::to_string(limit)) +
+                     " (indices count from 1, negative ones back from this line)");
+}
+
+// tinyobjloader takes face indices as written: an index past the vertices or
+// texture coordinates it read, or one beyond int's range (which it wraps),
+// would reach the mesh as a wild read. Every corner is checked here first, by
+// line.
+void CheckObjIndices(const std::string& path) {
+  const std::string content = ReadTextFile(path);
+  const std::vector<TextLine> lines = SplitLines(content);
+  std::int64_t total[3] = {0, 0, 0};  // v, vt, vn
+  const auto kind_of = [](std::string_view word) {
+    return word == "v" ? 0 : word == "vt" ? 1 : word == "vn" ? 2 : -1;
+  };
+  for (const TextLine& line : lines) {
+    const std::vector<std::string_view> words = SplitFields(Trim(line.text), ' ');
+    if (!words.empty() && kind_of(words[0]) >= 0) ++total[kind_of(words[0])];
+  }
+  static const char* const kKinds[3] = {"vertex", "texture coordinate (vt)", "normal (vn)"};
+  std::int64_t so_far[3] = {0, 0, 0};
+  for (const TextLine& line : lines) {
+    const std::vector<std::string_view> words = SplitFields(Trim(line.text), ' ');
+    if (words.empty()) continue;
+    if (kind_of(words[0]) >= 0) ++so_far[kind_of(words[0])];
+    if (words[0] != "f") continue;
+    const std::string at = path + ":" + std::to_string(line.number) + ": ";
+    for (std::size_t w = 1; w < words.size(); ++w) {
+      std::string_view corner = words[w];
+      for (int k = 0; k < 3; ++k) {
+        const std::size_t slash = corner.find('/');
+        const std::string_view field = corner.substr(0, slash);
+        if (k == 0 && field.empty())
+          throw InputError(at + "face corner '" + std::string(words[w]) + "' has no vertex index");
+        CheckObjIndex(field, kKinds[k], so_far[k], total[k], at);
+        if (slash == std::string_view::npos) break;
+        corner.remove_prefix(slash + 1);
+      }
+    }
+  }
+}
+
+}  // namespace
 
 Mesh ReadObj(const std::string& path) {
   namespace fs = std::filesystem;
   if (!fs::exists(path)) throw InputError(path + ": cannot open for reading (missing)");
+  CheckObjIndices(path);
   tinyobj::ObjReaderConfig config;
   config.triangulate = true;
   config.vertex_color = true;
@@ -50,6 +113,9 @@ Mesh ReadObj(const std::string& path) {
         if (index.texcoord_index < 0) continue;
         ++with_uv;
         const auto t = static_cast<std::size_t>(index.texcoord_index);
+        if (2 * t + 1 >= attrib.texcoords.size())  // CheckObjIndices' job; kept as a guard
+          throw InputError(path + ": face " + std::to_string(mesh.faces.size()) +
+                           " refers to a texture coordinate that does not exist");
         mesh.corner_uv.emplace_back(attrib.texcoords[2 * t], attrib.texcoords[2 * t + 1]);
       }
       mesh.faces.push_back(face);

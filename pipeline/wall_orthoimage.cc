@@ -104,8 +104,9 @@ struct UnwrappedVertex {
   std::uint8_t rgb[3] = {128, 128, 128};
 };
 
-[[noreturn]] void NotFinite(std::size_t vertex, const Eigen::Vector3f& p) {
-  throw InputError("mesh: vertex " + std::to_string(vertex) + " is not finite (" +
+[[noreturn]] void NotFinite(const io::MeshBlocks& mesh, std::size_t vertex,
+                            const Eigen::Vector3f& p) {
+  throw InputError(mesh.name() + ": vertex " + std::to_string(vertex) + " is not finite (" +
                    std::to_string(p.x()) + ", " + std::to_string(p.y()) + ", " +
                    std::to_string(p.z()) + "); remove it or fix the mesh");
 }
@@ -113,13 +114,13 @@ struct UnwrappedVertex {
 // Every `stride`-th vertex, as FitChimneyAxis would subsample them.
 std::vector<Eigen::Vector3d> AxisFitPoints(const io::MeshBlocks& mesh, std::size_t max_points) {
   const std::size_t n = mesh.counts().vertices;
-  const std::size_t stride = (n + max_points - 1) / max_points;
+  const std::size_t stride = std::max<std::size_t>(1, n / max_points + (n % max_points != 0));
   std::vector<Eigen::Vector3d> points;
   points.reserve(n / stride + 1);
   mesh.ForEachVertexBlock([&](std::size_t first, const std::vector<Eigen::Vector3f>& vertices,
                               const std::vector<io::MeshBlocks::Rgb>&) {
     for (std::size_t k = 0; k < vertices.size(); ++k) {
-      if (!vertices[k].allFinite()) NotFinite(first + k, vertices[k]);
+      if (!vertices[k].allFinite()) NotFinite(mesh, first + k, vertices[k]);
       if ((first + k) % stride == 0) points.push_back(vertices[k].cast<double>());
     }
   });
@@ -136,7 +137,7 @@ std::vector<UnwrappedVertex> UnwrapVertices(const io::MeshBlocks& mesh, const io
   mesh.ForEachVertexBlock([&](std::size_t first, const std::vector<Eigen::Vector3f>& vertices,
                               const std::vector<io::MeshBlocks::Rgb>& colours) {
     for (std::size_t k = 0; k < vertices.size(); ++k) {
-      if (!vertices[k].allFinite()) NotFinite(first + k, vertices[k]);
+      if (!vertices[k].allFinite()) NotFinite(mesh, first + k, vertices[k]);
       const recon::WallPoint w =
           recon::UnwrapPoint(chimney_from_world, axis, vertices[k].cast<double>());
       UnwrappedVertex& u = out[first + k];
@@ -183,7 +184,7 @@ std::size_t SortFaces(const io::MeshBlocks& mesh, const std::vector<UnwrappedVer
     for (std::size_t k = 0; k < faces.size(); ++k) {
       const Eigen::Vector3i& f = faces[k];
       if (f.minCoeff() < 0 || static_cast<std::size_t>(f.maxCoeff()) >= n)
-        throw InputError("mesh: face " + std::to_string(first + k) +
+        throw InputError(mesh.name() + ": face " + std::to_string(first + k) +
                          " refers to a vertex that does not exist (the mesh has " +
                          std::to_string(n) + " vertices)");
       const double theta[3] = {vertices[f[0]].theta, vertices[f[1]].theta, vertices[f[2]].theta};
@@ -242,24 +243,32 @@ WallOrthoimageSummary RenderWallOrthoimage(const io::Mesh& mesh, const std::stri
   return RenderWallOrthoimage(io::MeshInMemory(mesh), out_dir, o);
 }
 
-WallOrthoimageSummary RenderWallOrthoimage(const io::MeshBlocks& mesh, const std::string& out_dir,
-                                           const WallOrthoimageOptions& o) {
+namespace {
+
+WallOrthoimageSummary RenderWall(const io::MeshBlocks& mesh, const std::string& out_dir,
+                                 const WallOrthoimageOptions& o) {
   const Clock::time_point start = Clock::now();
   if (const std::string error = o.Check(); !error.empty()) throw InputError(error);
   const io::PlyCounts counts = mesh.counts();
-  if (counts.vertices == 0) throw InputError("the mesh to unwrap is empty");
+  if (counts.vertices == 0) throw InputError(mesh.name() + ": the mesh to unwrap is empty");
   if (counts.faces == 0)
-    throw InputError(
-        "the mesh has no faces (a point cloud?); unwrap a surface mesh such as flue fast's "
-        "mesh.ply");
+    throw InputError(mesh.name() +
+                     ": the mesh has no faces (a point cloud?); unwrap a surface mesh such as "
+                     "flue fast's mesh.ply");
   WallOrthoimageSummary summary;
 
   ReportProgress(o.progress, {"axis", 0, 1});
   recon::AxisFitOptions fit;
   fit.cone = o.cone;
-  summary.axis =
-      o.axis ? *o.axis
-             : recon::FitChimneyAxis(AxisFitPoints(mesh, fit.max_points), fit, &summary.fit);
+  if (o.axis) {
+    summary.axis = *o.axis;
+  } else {
+    try {
+      summary.axis = recon::FitChimneyAxis(AxisFitPoints(mesh, fit.max_points), fit, &summary.fit);
+    } catch (const InputError& e) {
+      throw InputError(mesh.name() + ": " + e.what());  // the fit does not know the file
+    }
+  }
   std::vector<recon::WallSample> samples;
   std::vector<UnwrappedVertex> vertices = UnwrapVertices(mesh, summary.axis, &samples);
   summary.faces = counts.faces;
@@ -384,6 +393,22 @@ WallOrthoimageSummary RenderWallOrthoimage(const io::MeshBlocks& mesh, const std
   summary.tile = o.tile;
   WriteWallJson(out_dir + "/wall.json", summary);
   return summary;
+}
+
+}  // namespace
+
+WallOrthoimageSummary RenderWallOrthoimage(const io::MeshBlocks& mesh, const std::string& out_dir,
+                                           const WallOrthoimageOptions& o) {
+  // A bad mesh found late (a face past the vertices, in the face pass) leaves
+  // no half-written folder behind.
+  std::error_code ec;
+  const bool existed = std::filesystem::exists(out_dir, ec);
+  try {
+    return RenderWall(mesh, out_dir, o);
+  } catch (const InputError&) {
+    if (!existed) std::filesystem::remove_all(out_dir, ec);
+    throw;
+  }
 }
 
 void WriteWallJson(const std::string& path, const WallOrthoimageSummary& s) {

@@ -35,7 +35,7 @@ void AddJobsCommand(CLI::App& app, CommandContext& context) {
   cmd->callback([=, &context] {
     context.run = [=] {
       if (!std::filesystem::exists(*path)) throw InputError(*path + ": no such project database");
-      const io::ProjectDatabase db(*path);
+      const io::ProjectDatabase db(*path, io::ProjectAccess::kReadOnly);
       for (const io::JobRecord& j : db.Jobs()) {
         std::cout << "job " << j.id << ": " << j.kind << " " << j.status << ", started "
                   << LocalTime(j.started_unix_s) << ", " << j.input << " -> " << j.workspace

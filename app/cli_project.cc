@@ -85,7 +85,8 @@ nlohmann::json DefectJson(const io::DefectRecord& d) {
 }
 
 int RunDefectsList(const DefectArgs& a) {
-  const std::unique_ptr<io::ProjectDatabase> db = pipeline::OpenProject(a.project);
+  const std::unique_ptr<io::ProjectDatabase> db =
+      pipeline::OpenProject(a.project, io::ProjectAccess::kReadOnly);
   std::vector<io::DefectRecord> shown;
   for (const io::DefectRecord& d : db->Defects(a.removed))
     if (a.filter.Matches(d)) shown.push_back(d);
@@ -114,7 +115,8 @@ int RunDefectsList(const DefectArgs& a) {
 
 // defects.json in the chimney frame, as `flue plan reinspect` reads it.
 int RunDefectsExport(const DefectArgs& a) {
-  const std::unique_ptr<io::ProjectDatabase> db = pipeline::OpenProject(a.project);
+  const std::unique_ptr<io::ProjectDatabase> db =
+      pipeline::OpenProject(a.project, io::ProjectAccess::kReadOnly);
   const io::WallImageGrid wall = pipeline::ProjectWall(*db, a.project);
   io::DefectsFile out;
   out.frame =

@@ -59,9 +59,27 @@ std::string DefectRecord::Check() const {
   return {};
 }
 
-ProjectDatabase::ProjectDatabase(const std::string& path) : path_(path) {
-  if (sqlite3_open_v2(path.c_str(), &db_, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, nullptr) !=
-      SQLITE_OK) {
+// Writing needs the file and its folder (SQLite's WAL and shared-memory
+// files are made beside it): said as such, not as "not a flue project".
+void RequireWritable(const std::string& path) {
+  namespace fs = std::filesystem;
+  const fs::path folder = fs::absolute(path).parent_path();
+  std::error_code ec;
+  if (!fs::is_directory(folder, ec))
+    throw IoError(path + ": folder " + folder.string() + " does not exist");
+  if (::access(folder.c_str(), W_OK) != 0)
+    throw IoError(path + ": folder " + folder.string() +
+                  " not writable (the project database keeps its journal beside it); make it "
+                  "writable, or copy the project somewhere that is");
+  if (fs::exists(path) && ::access(path.c_str(), W_OK) != 0)
+    throw IoError(path + ": file not writable; make it writable (chmod u+w)");
+}
+
+ProjectDatabase::ProjectDatabase(const std::string& path, ProjectAccess access) : path_(path) {
+  const bool read_only = access == ProjectAccess::kReadOnly;
+  if (!read_only) RequireWritable(path);
+  const int flags = read_only ? SQLITE_OPEN_READONLY : SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE;
+  if (sqlite3_open_v2(path.c_str(), &db_, flags, nullptr) != SQLITE_OK) {
     const std::string message = db_ != nullptr ? sqlite3_errmsg(db_) : "out of memory";
     sqlite3_close(db_);
     db_ = nullptr;
@@ -69,6 +87,8 @@ ProjectDatabase::ProjectDatabase(const std::string& path) : path_(path) {
   }
   sqlite3_busy_timeout(db_, 5000);
   try {
+    RequireFlueSchema(read_only);
+    if (read_only) return;
     Exec("PRAGMA journal_mode=WAL");
     Exec(
         "CREATE TABLE IF NOT EXISTS jobs (id INTEGER PRIMARY KEY, kind TEXT NOT NULL, "
@@ -95,6 +115,36 @@ ProjectDatabase::ProjectDatabase(const std::string& path) : path_(path) {
 }
 
 ProjectDatabase::~ProjectDatabase() { sqlite3_close(db_); }
+
+// A database with tables, none of them flue's, is another program's: refused
+// before anything is written to it. Read-only, flue's tables must all be there
+// as this version reads them.
+void ProjectDatabase::RequireFlueSchema(bool read_only) const {
+  static const char* const kTables[] = {"jobs", "stages", "inputs", "defects"};
+  std::vector<std::string> tables;
+  Statement s(db_, path_, "SELECT name FROM sqlite_master WHERE type = 'table' ORDER BY name");
+  while (s.Step()) tables.push_back(s.Text(0));
+  std::size_t flue_tables = 0;
+  for (const char* t : kTables)
+    flue_tables += std::count(tables.begin(), tables.end(), t) > 0 ? 1 : 0;
+  if (flue_tables == 0 && (!tables.empty() || read_only)) {
+    std::string names;
+    for (std::size_t i = 0; i < tables.size() && i < 5; ++i)
+      names += (i > 0 ? ", " : "") + tables[i];
+    throw InputError(path_ + ": not a flue project database (" +
+                     (tables.empty()
+                          ? std::string("it has no tables")
+                          : "its tables are " + names + (tables.size() > 5 ? ", ..." : "")) +
+                     "; none of flue's jobs, inputs, defects); left unchanged");
+  }
+  if (!read_only) return;
+  const bool current = flue_tables == std::size(kTables) && HasColumn("defects", "view_yaw");
+  if (!current)
+    throw InputError(path_ +
+                     ": a project of an older flue; open it once with a command that "
+                     "writes (`flue project " +
+                     path_ + "`) to bring its tables up to date");
+}
 
 bool ProjectDatabase::HasColumn(const char* table, const char* column) const {
   Statement s(db_, path_, ("PRAGMA table_info(" + std::string(table) + ")").c_str());

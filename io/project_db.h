@@ -80,11 +80,20 @@ struct DefectFilter {
   }
 };
 
+// How a project is opened. kReadWrite creates the file and flue's tables
+// where missing; kReadOnly writes nothing (the commands that only list, export
+// or plan from a project).
+enum class ProjectAccess { kReadWrite, kReadOnly };
+
 class ProjectDatabase {
  public:
-  // Opens or creates the file and its tables. flue::IoError when it cannot,
-  // flue::InputError when the file is not a database.
-  explicit ProjectDatabase(const std::string& path);
+  // Opens (kReadWrite: or creates) the file and its tables. flue::InputError
+  // when the file is not an SQLite database, or is one without flue's tables
+  // (another program's file is never changed); flue::IoError when it cannot be
+  // opened, or for kReadWrite when it or its folder (the WAL journal lives
+  // beside it) is not writable.
+  explicit ProjectDatabase(const std::string& path,
+                           ProjectAccess access = ProjectAccess::kReadWrite);
   ProjectDatabase(const ProjectDatabase&) = delete;
   ProjectDatabase& operator=(const ProjectDatabase&) = delete;
   ~ProjectDatabase();
@@ -116,6 +125,7 @@ class ProjectDatabase {
 
  private:
   void Exec(const char* sql) const;
+  void RequireFlueSchema(bool read_only) const;
   bool HasColumn(const char* table, const char* column) const;
   void SetRemoved(std::int64_t id, bool removed);
   void RequireChanged(std::int64_t id) const;  // after an UPDATE by id

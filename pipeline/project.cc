@@ -32,11 +32,12 @@ std::vector<plan::DefectTarget> DefectTargets(const io::WallImageGrid& wall,
   return out;
 }
 
-std::unique_ptr<io::ProjectDatabase> OpenProject(const std::string& path) {
+std::unique_ptr<io::ProjectDatabase> OpenProject(const std::string& path,
+                                                 io::ProjectAccess access) {
   if (!fs::exists(path))
     throw InputError(path + ": no such project (create it with `flue project " + path +
                      " --wall DIR`)");
-  return std::make_unique<io::ProjectDatabase>(path);
+  return std::make_unique<io::ProjectDatabase>(path, access);
 }
 
 io::WallImageGrid ProjectWall(const io::ProjectDatabase& db, const std::string& project_path) {
@@ -49,7 +50,8 @@ io::WallImageGrid ProjectWall(const io::ProjectDatabase& db, const std::string& 
 
 std::vector<plan::DefectTarget> DefectTargets(const std::string& project_path,
                                               const io::DefectFilter& filter) {
-  const std::unique_ptr<io::ProjectDatabase> db = OpenProject(project_path);
+  const std::unique_ptr<io::ProjectDatabase> db =
+      OpenProject(project_path, io::ProjectAccess::kReadOnly);
   std::vector<io::DefectRecord> defects;
   for (const io::DefectRecord& d : db->Defects())
     if (filter.Matches(d)) defects.push_back(d);

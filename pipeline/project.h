@@ -22,14 +22,15 @@ bool IsProjectDatabase(const std::string& path);
 
 // An existing project; flue::InputError saying how to create one when there is
 // none (ProjectDatabase itself would create it).
-std::unique_ptr<io::ProjectDatabase> OpenProject(const std::string& path);
+std::unique_ptr<io::ProjectDatabase> OpenProject(
+    const std::string& path, io::ProjectAccess access = io::ProjectAccess::kReadWrite);
 // The wall a project names; flue::InputError saying how to set one.
 io::WallImageGrid ProjectWall(const io::ProjectDatabase& db, const std::string& project_path);
 
 // The project's defects (not removed, those `filter` shows) as planning
 // targets: positions on the fitted wall in the wall's chimney frame, with the
 // chosen inspection pose where there is one. flue::InputError when the project
-// names no wall or has no such defects.
+// names no wall or has no such defects. Reads the project without writing.
 std::vector<plan::DefectTarget> DefectTargets(const std::string& project_path,
                                               const io::DefectFilter& filter = {});
 std::vector<plan::DefectTarget> DefectTargets(const io::WallImageGrid& wall,

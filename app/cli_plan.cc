@@ -43,16 +43,20 @@ int RunTsp(TspArgs& args, CommandContext& context) {
   std::vector<int> one_based;
   for (const int node : s.tour) one_based.push_back(node + 1);
   if (args.json) {
-    std::cout << nlohmann::json{{"name", problem.name}, {"nodes", s.tour.size()},
-                                {"length", s.cost},     {"optimal", s.optimal},
-                                {"method", s.method},   {"seconds", s.seconds},
+    std::cout << nlohmann::json{{"name", problem.name},
+                                {"nodes", s.tour.size()},
+                                {"length", s.cost},
+                                {"optimal", s.optimal},
+                                {"method", s.method},
+                                {"seconds", s.seconds},
+                                {"time_limit_reached", s.time_limit_reached},
                                 {"tour", one_based}}
                      .dump(2)
               << "\n";
   } else {
     std::cout << problem.name << ": " << s.tour.size() << " nodes, tour length " << s.cost
               << (s.optimal ? " (optimal, " : " (heuristic, ") << s.method << ", " << s.seconds
-              << " s)\n";
+              << " s" << (s.time_limit_reached ? ", stopped at the time limit" : "") << ")\n";
   }
   return kExitOk;
 }
@@ -144,7 +148,7 @@ int RunReinspect(ReinspectArgs& args) {
   if (pipeline::IsProjectDatabase(args.defects_file)) {
     // The project's own chimney, as flue-review plans it, unless one is given.
     if (!args.chimney_given) {
-      const auto db = pipeline::OpenProject(args.defects_file);
+      const auto db = pipeline::OpenProject(args.defects_file, io::ProjectAccess::kReadOnly);
       o.chimney = pipeline::ChimneyFromWall(pipeline::ProjectWall(*db, args.defects_file),
                                             o.chimney.section);
     }
@@ -152,7 +156,13 @@ int RunReinspect(ReinspectArgs& args) {
   } else {
     defects = ReadDefects(args.defects_file);
   }
-  const plan::ReinspectionPlan plan = plan::PlanReinspection(defects, o);
+  const plan::ReinspectionPlan plan = [&] {
+    try {
+      return plan::PlanReinspection(defects, o);
+    } catch (const InputError& e) {
+      throw InputError(args.defects_file + ": " + e.what());  // the planner knows no file
+    }
+  }();
   pipeline::WriteReinspection(args.out_dir, plan, o, args.frame);
   std::printf("reinspection: %zu defects, order", plan.poses.size());
   for (const plan::InspectionPose& p : plan.poses) std::printf(" %d", p.defect_id);
@@ -192,7 +202,10 @@ void AddReinspectCommand(CLI::App& plan_cmd, CommandContext& context) {
   cmd->add_option(
          "DEFECTS", args->defects_file,
          "defects.json (chimney frame), or a review project (its wall's frame; the chimney is then "
-         "the wall's fitted one unless --inradius-bottom, --inradius-top or --height is given)")
+         "the wall's fitted one unless --inradius-bottom, --inradius-top or --height is given); "
+         "at most " +
+             std::to_string(plan::kMaxReinspectionDefects) + " defects, ids unique integers 0.." +
+             std::to_string(io::kMaxDefectId))
       ->required()
       ->check(CLI::ExistingFile);
   cmd->add_option("--out", args->out_dir, "Output folder")->required();
@@ -253,9 +266,19 @@ void AddPlanCommand(CLI::App& app, CommandContext& context) {
   auto args = std::make_shared<TspArgs>();
   CLI::App* tsp = plan_cmd->add_subcommand(
       "tsp",
-      "Solve a TSPLIB problem (EUC_2D, CEIL_2D, GEO, EXPLICIT): exact (Held-Karp) up to "
-      "--exact-max nodes, iterated 2-opt/Or-opt local search beyond");
-  tsp->add_option("FILE", args->file, "TSPLIB .tsp file")->required()->check(CLI::ExistingFile);
+      "Solve a TSPLIB problem (TYPE TSP; EUC_2D, EUC_3D, MAN_, MAX_, CEIL_2D, GEO, ATT, "
+      "EXPLICIT): exact (Held-Karp) up to --exact-max nodes, iterated 2-opt/Or-opt local search "
+      "beyond, stopped at --time-limit");
+  tsp->add_option("FILE", args->file,
+                  "TSPLIB .tsp file: DIMENSION up to " + std::to_string(plan::kMaxTsplibNodes) +
+                      " (a dense distance matrix), weights and coordinates up to +-" +
+                      io::FormatDouble(plan::kMaxTsplibValue))
+      ->required()
+      ->check(CLI::ExistingFile);
+  tsp->add_option("--time-limit", args->options.time_limit_s,
+                  "Seconds the heuristic may search; then the best tour so far is printed")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   tsp->add_option("--tour", args->tour_out, "Write the tour as a TSPLIB .tour file");
   tsp->add_option("--exact-max", args->options.exact_max_nodes, "Largest problem solved exactly")
       ->capture_default_str()

@@ -39,8 +39,15 @@ struct DefectsFile {
   std::vector<DefectEntry> defects;
 };
 
-// flue::InputError naming the file and what is missing when it is not a
-// defects.json (no "defects" array, an entry without id or position_m).
+// Limits of what ReadDefectsFile takes: ids fit the int the planner numbers
+// poses with; positions are metres in the chimney frame.
+inline constexpr std::int64_t kMaxDefectId = 2147483647;
+inline constexpr double kMaxDefectCoordinateM = 1e6;
+
+// flue::InputError naming the file, the entry and what is wrong when it is not
+// a defects.json (no "defects" array, an entry without id or position_m, an id
+// that is not an integer 0..kMaxDefectId or is given twice, a position that is
+// not finite or beyond kMaxDefectCoordinateM).
 DefectsFile ReadDefectsFile(const std::string& path);
 // flue::IoError when writing fails.
 void WriteDefectsFile(const std::string& path, const DefectsFile& file);

@@ -110,6 +110,10 @@ ReinspectionPlan PlanReinspection(const std::vector<DefectTarget>& defects,
                                   const ReinspectionOptions& o) {
   if (const std::string error = o.Check(); !error.empty()) throw InputError(error);
   if (defects.empty()) throw InputError("no defects to reinspect");
+  if (defects.size() > kMaxReinspectionDefects)
+    throw InputError(std::to_string(defects.size()) + " defects to reinspect; one plan takes at " +
+                     "most " + std::to_string(kMaxReinspectionDefects) +
+                     " (choose fewer, e.g. by --min-severity)");
   std::vector<InspectionPose> nodes(1);
   nodes[0].position_m = o.start_m;
   nodes[0].yaw_rad = o.start_yaw_rad;

@@ -32,6 +32,11 @@ struct DefectTarget {
   double view_yaw_rad = 0;
 };
 
+// The most defects one reinspection plans: the visiting order is solved on a
+// dense matrix (20,000 defects took 3.2 GB), and 2,000 hovers of 5 s are
+// already longer than any battery.
+inline constexpr std::size_t kMaxReinspectionDefects = 2000;
+
 struct ReinspectionOptions {
   io::ChimneyGeometry chimney;
   double standoff_m = 1.5;        // camera to defect, along the wall normal

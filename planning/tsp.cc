@@ -1,6 +1,7 @@
 #include "planning/tsp.h"
 
 #include <algorithm>
+#include <cassert>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -92,7 +93,9 @@ class LocalSearch {
   // 2-opt and Or-opt until neither improves, looking first at the nodes in
   // `active` (all nodes when empty): don't-look bits, so that the search after
   // a kick only revisits the neighbourhood the kick changed.
-  void Optimise(std::vector<int>& tour, std::vector<int> active = {}) const {
+  // Stops early, the tour still valid, when `deadline` passes.
+  void Optimise(std::vector<int>& tour, std::chrono::steady_clock::time_point deadline,
+                std::vector<int> active = {}) const {
     std::vector<int> pos(n_);
     Index(tour, pos);
     if (active.empty()) {
@@ -104,7 +107,8 @@ class LocalSearch {
     for (const int a : active) {
       if (!queued[a]) queue.push_back(a), queued[a] = 1;
     }
-    while (!queue.empty()) {
+    for (std::size_t moves = 0; !queue.empty(); ++moves) {
+      if (moves % 256 == 255 && std::chrono::steady_clock::now() > deadline) break;
       const int a = queue.back();
       queue.pop_back();
       queued[a] = 0;
@@ -247,7 +251,8 @@ std::vector<int> Kick(const std::vector<int>& t, std::mt19937_64& rng, std::vect
   return out;
 }
 
-TspSummary IteratedLocalSearch(const Eigen::MatrixXd& c, const TspOptions& o) {
+TspSummary IteratedLocalSearch(const Eigen::MatrixXd& c, const TspOptions& o,
+                               std::chrono::steady_clock::time_point start) {
   const int n = static_cast<int>(c.rows());
   const Eigen::MatrixXd d = 0.5 * (c + c.transpose());
   const LocalSearch search(d);
@@ -255,15 +260,18 @@ TspSummary IteratedLocalSearch(const Eigen::MatrixXd& c, const TspOptions& o) {
   const int kicks = o.kicks > 0 ? o.kicks : 10 * n;
   TspSummary best;
   best.cost = std::numeric_limits<double>::infinity();
-  for (int r = 0; r < o.restarts; ++r) {
+  const auto deadline = start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                    std::chrono::duration<double>(o.time_limit_s));
+  const auto out_of_time = [&] { return std::chrono::steady_clock::now() > deadline; };
+  for (int r = 0; r < o.restarts && !(r > 0 && out_of_time()); ++r) {
     std::vector<int> tour =
         NearestNeighbour(d, r == 0 ? -1 : 1 + static_cast<int>(rng() % (n - 1)));
-    search.Optimise(tour);
+    search.Optimise(tour, deadline);
     double cost = TourCost(c, tour);
-    for (int k = 0; k < kicks; ++k) {
+    for (int k = 0; k < kicks && !out_of_time(); ++k) {
       std::vector<int> ends;
       std::vector<int> candidate = Kick(tour, rng, ends);
-      search.Optimise(candidate, ends);
+      search.Optimise(candidate, deadline, ends);
       const double candidate_cost = TourCost(c, candidate);
       if (candidate_cost < cost - 1e-12) {
         tour = std::move(candidate);
@@ -280,6 +288,7 @@ TspSummary IteratedLocalSearch(const Eigen::MatrixXd& c, const TspOptions& o) {
     }
   }
   best.method = "iterated-local-search";
+  best.time_limit_reached = out_of_time();
   return best;
 }
 
@@ -289,6 +298,7 @@ std::string TspOptions::Check() const {
   if (exact_max_nodes < 1 || exact_max_nodes > 20) return "exact_max_nodes must be in [1, 20]";
   if (kicks < 0) return "kicks must not be negative";
   if (restarts < 1) return "restarts must be at least 1";
+  if (!(time_limit_s > 0) || !std::isfinite(time_limit_s)) return "the time limit must be positive";
   return {};
 }
 
@@ -306,6 +316,10 @@ TspSummary SolveTsp(const Eigen::MatrixXd& cost, const TspOptions& options) {
   if (!cost.allFinite() || cost.minCoeff() < 0) {
     throw InputError("TSP costs must be finite and not negative");
   }
+  // Every tour's length is at most n times the largest cost: it must stay finite.
+  if (!std::isfinite(cost.maxCoeff() * static_cast<double>(cost.rows()) * 2))
+    throw InputError("TSP costs up to " + std::to_string(cost.maxCoeff()) + " over " +
+                     std::to_string(cost.rows()) + " nodes overflow a tour's length");
   const auto start = std::chrono::steady_clock::now();
   const int n = static_cast<int>(cost.rows());
   TspSummary s;
@@ -319,9 +333,10 @@ TspSummary SolveTsp(const Eigen::MatrixXd& cost, const TspOptions& options) {
   } else if (n <= options.exact_max_nodes) {
     s = HeldKarp(cost, options.progress);
   } else {
-    s = IteratedLocalSearch(cost, options);
+    s = IteratedLocalSearch(cost, options, start);
   }
   s.seconds = SecondsSince(start);
+  assert(static_cast<int>(s.tour.size()) == n);
   return s;
 }
 

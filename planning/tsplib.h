@@ -1,11 +1,14 @@
 #pragma once
 
 // TSPLIB 95 problem files (Reinelt's format), as far as flue needs them to check
-// its solver against published optima: TYPE TSP, EDGE_WEIGHT_TYPE EUC_2D, CEIL_2D,
-// GEO or EXPLICIT (FULL_MATRIX, UPPER_ROW, LOWER_ROW, UPPER_DIAG_ROW,
-// LOWER_DIAG_ROW). Distances are rounded as the format defines them (nint for
-// EUC_2D, the truncated geographical distance for GEO), so tour lengths compare
-// with the published ones.
+// its solver against published optima: TYPE TSP, EDGE_WEIGHT_TYPE EUC_2D, EUC_3D,
+// MAN_2D, MAN_3D, MAX_2D, MAX_3D, CEIL_2D, GEO, ATT or EXPLICIT (FULL_MATRIX and
+// the UPPER/LOWER, ROW/COL, with or without DIAG forms). Distances are rounded as
+// the format defines them (nint for EUC_2D, the truncated geographical distance
+// for GEO), so tour lengths compare with the published ones. Every keyword and
+// section the format defines is read or skipped (DISPLAY_DATA_SECTION, DEPOT_,
+// DEMAND_, EDGE_DATA_, FIXED_EDGES_, TOUR_SECTION hold nothing a tour needs); the
+// specification part must come before the data and name each keyword once.
 
 #include <string>
 #include <vector>
@@ -13,6 +16,12 @@
 #include <Eigen/Core>
 
 namespace flue::plan {
+
+// Limits of what ReadTsplib takes: the distances are a dense n x n matrix
+// (800 MB at the node limit), and a weight or coordinate beyond the value
+// limit could make a tour's length overflow.
+inline constexpr int kMaxTsplibNodes = 10000;
+inline constexpr double kMaxTsplibValue = 1e12;
 
 struct TsplibProblem {
   std::string name;

@@ -148,14 +148,53 @@ TEST(Tsplib, MalformedFilesNameTheLine) {
       std::string::npos);
   EXPECT_NE(error_of("NAME: x\nTYPE: ATSP\n").find("x.tsp:2: TYPE 'ATSP' is not supported"),
             std::string::npos);
-  EXPECT_NE(error_of("NAME: x\nTYPE: TSP\nDIMENSION: 3\nEDGE_WEIGHT_TYPE: ATT\n")
-                .find("EDGE_WEIGHT_TYPE 'ATT'"),
+  EXPECT_NE(error_of("NAME: x\nTYPE: TSP\nDIMENSION: 3\nEDGE_WEIGHT_TYPE: XRAY1\n")
+                .find("EDGE_WEIGHT_TYPE 'XRAY1'"),
+            std::string::npos);
+  EXPECT_NE(error_of(header + "NODE_COORD_SECTION\n1 0 0\n2 1 1\n3 2 2\nBLUE_SECTION\nEOF\n")
+                .find("x.tsp:9: unknown keyword 'BLUE_SECTION'"),
             std::string::npos);
   EXPECT_NE(
       error_of("NAME: x\nTYPE: TSP\nDIMENSION: 3\nEDGE_WEIGHT_TYPE: EXPLICIT\nEDGE_WEIGHT_FORMAT: "
                "UPPER_ROW\nEDGE_WEIGHT_SECTION\n1 2\nEOF\n")
           .find("too few numbers"),
       std::string::npos);
+}
+
+// Every section TSPLIB 95 defines is read or skipped; ATT and 3-D distances
+// as the format defines them.
+TEST(Tsplib, SkipsTheSectionsATourDoesNotNeed) {
+  io::testing::TempDir dir;
+  io::testing::WriteFile(
+      dir / "x.tsp",
+      "NAME: x\nTYPE: TSP\nCOMMENT: one\nCOMMENT: two\nDIMENSION: 4\nCAPACITY: 10\n"
+      "EDGE_WEIGHT_TYPE: EUC_3D\nNODE_COORD_TYPE: THREED_COORDS\nDISPLAY_DATA_TYPE: "
+      "COORD_DISPLAY\nNODE_COORD_SECTION\n1 0 0 0\n2 3 4 0\n3 3 4 12\n4 0 0 12\n"
+      "DEPOT_SECTION\n1\n-1\nDEMAND_SECTION\n1 0\n2 1\n3 1\n4 1\nFIXED_EDGES_SECTION\n1 2\n-1\n"
+      "DISPLAY_DATA_SECTION\n1 0 0\n2 1 1\n3 2 2\n4 3 3\nTOUR_SECTION\n1 2 3 4 -1\n-1\n"
+      "EDGE_DATA_SECTION\n1 2\n-1\nEOF\n");
+  const TsplibProblem p = ReadTsplib(dir / "x.tsp");
+  EXPECT_EQ(p.distances(0, 1), 5);
+  EXPECT_EQ(p.distances(0, 2), 13);
+  EXPECT_EQ(p.distances(1, 3), 13);
+  io::testing::WriteFile(dir / "a.tsp",
+                         "NAME: a\nTYPE: TSP\nDIMENSION: 2\nEDGE_WEIGHT_TYPE: ATT\n"
+                         "NODE_COORD_SECTION\n1 0 0\n2 30 40\nEOF\n");
+  EXPECT_EQ(ReadTsplib(dir / "a.tsp").distances(0, 1), 16);  // sqrt(2500 / 10) = 15.8 -> 16
+  io::testing::WriteFile(dir / "c.tsp",
+                         "NAME: c\nTYPE: TSP\nDIMENSION: 3\nEDGE_WEIGHT_TYPE: EXPLICIT\n"
+                         "EDGE_WEIGHT_FORMAT: UPPER_COL\nEDGE_WEIGHT_SECTION\n1\n2 3\nEOF\n");
+  const Eigen::MatrixXd c = ReadTsplib(dir / "c.tsp").distances;  // column-wise: (0,1) (0,2) (1,2)
+  EXPECT_EQ(c(0, 1), 1);
+  EXPECT_EQ(c(0, 2), 2);
+  EXPECT_EQ(c(1, 2), 3);
+}
+
+TEST(Tsp, TourLengthsThatOverflowAreRefused) {
+  EXPECT_THROW(SolveTsp(Eigen::MatrixXd::Constant(4, 4, 1e308)), InputError);
+  TspOptions options;
+  options.time_limit_s = 0;
+  EXPECT_THROW(SolveTsp(Eigen::MatrixXd::Ones(5, 5), options), InputError);
 }
 
 TEST(Tsplib, TourFileRoundTrip) {

@@ -6,6 +6,7 @@
 #include <opencv2/core.hpp>
 
 #include "io/error.h"
+#include "io/text_lines.h"
 
 namespace flue::io {
 
@@ -42,9 +43,10 @@ Camera::Camera(int width, int height, const PinholeIntrinsics& intrinsics, Disto
                      " is not positive");
   }
   const auto& k = intrinsics_;
-  if (!(std::isfinite(k.fx) && std::isfinite(k.fy) && k.fx > 0 && k.fy > 0)) {
-    throw InputError("focal lengths fx=" + std::to_string(k.fx) + " fy=" + std::to_string(k.fy) +
-                     " must be finite and positive");
+  if (!(std::isfinite(k.fx) && std::isfinite(k.fy) && k.fx > 0 && k.fy > 0 &&
+        k.fx <= kMaxFocalLengthPx && k.fy <= kMaxFocalLengthPx)) {
+    throw InputError("focal lengths fx=" + FormatDouble(k.fx) + " fy=" + FormatDouble(k.fy) +
+                     " must be positive and at most " + FormatDouble(kMaxFocalLengthPx) + " px");
   }
   if (!(std::isfinite(k.cx) && std::isfinite(k.cy))) {
     throw InputError("principal point is not finite");
@@ -55,8 +57,12 @@ Camera::Camera(int width, int height, const PinholeIntrinsics& intrinsics, Disto
                      std::to_string(CoefficientCount(model_)) + " coefficients, got " +
                      std::to_string(coeffs_.size()));
   }
-  for (double c : coeffs_) {
-    if (!std::isfinite(c)) throw InputError("distortion coefficient is not finite");
+  for (std::size_t i = 0; i < coeffs_.size(); ++i) {
+    if (!std::isfinite(coeffs_[i])) throw InputError("distortion coefficient is not finite");
+    if (std::abs(coeffs_[i]) > kMaxDistortionCoefficient)
+      throw InputError("distortion coefficient " + std::to_string(i + 1) + " is " +
+                       FormatDouble(coeffs_[i]) + ", beyond +-" +
+                       FormatDouble(kMaxDistortionCoefficient) + " (no lens distorts so)");
   }
 }
 

@@ -30,10 +30,17 @@ struct PinholeIntrinsics {
   double fx = 0, fy = 0, cx = 0, cy = 0;
 };
 
+// Beyond these no lens is described: a coefficient of 1e300 passed every check
+// once. Real radtan and equidistant coefficients stay within a few units.
+inline constexpr double kMaxDistortionCoefficient = 100;
+inline constexpr double kMaxFocalLengthPx = 1e7;
+
 class Camera {
  public:
   // Throws flue::InputError when the size, intrinsics or coefficients are not
-  // usable (non-positive focal length, wrong coefficient count, non-finite values).
+  // usable (non-positive focal length or one beyond kMaxFocalLengthPx, wrong
+  // coefficient count, non-finite values, a coefficient beyond
+  // +-kMaxDistortionCoefficient).
   Camera(int width, int height, const PinholeIntrinsics& intrinsics,
          DistortionModel model = DistortionModel::kNone, std::vector<double> coeffs = {});
 

@@ -98,8 +98,12 @@ void SummariseTiming(const CameraStream& stream, CameraSummary& summary, Problem
   }
 }
 
-void CheckImages(const FlightCheckOptions& options, const CameraStream& stream,
-                 CameraSummary& summary, Problems& problems, std::size_t& done, std::size_t total) {
+// Returns, per frame, whether its header passed (a PNG of the calibrated size):
+// only those are decoded, so a header of 100000 x 100000 or a zlib bomb is
+// never inflated.
+std::vector<char> CheckImages(const FlightCheckOptions& options, const CameraStream& stream,
+                              CameraSummary& summary, Problems& problems, std::size_t& done,
+                              std::size_t total) {
   const auto& frames = stream.frames.frames();
   std::vector<ImageHeaderResult> headers(frames.size());
   std::map<std::pair<int, int>, std::size_t> sizes;
@@ -117,9 +121,11 @@ void CheckImages(const FlightCheckOptions& options, const CameraStream& stream,
       ReportProgress(options.progress, {"image headers", done, total});
   }
   const Camera& camera = stream.calibration.camera;
+  std::vector<char> decodable(frames.size(), 0);
   for (std::size_t i = 0; i < frames.size(); ++i) {
     const auto& h = headers[i].header;
-    if (h && (h->width != camera.width() || h->height != camera.height())) {
+    decodable[i] = h && h->width == camera.width() && h->height == camera.height();
+    if (h && !decodable[i]) {
       ++summary.bad_images;
       report.Add(Severity::kError, FrameHere(stream, frames[i]), "size differs from calibration",
                  "image is " + Size(h->width, h->height) + " but the calibration of " +
@@ -133,19 +139,28 @@ void CheckImages(const FlightCheckOptions& options, const CameraStream& stream,
     summary.image_width = common->first.first;
     summary.image_height = common->first.second;
   }
+  return decodable;
 }
 
 void DecodeImages(const FlightCheckOptions& options, const CameraStream& stream,
-                  CameraSummary& summary, Problems& problems, std::size_t& done,
-                  std::size_t total) {
+                  const std::vector<char>& decodable, CameraSummary& summary, Problems& problems,
+                  std::size_t& done, std::size_t total) {
   CappedReporter report(problems, stream.folder + "/data");
   const auto& frames = stream.frames.frames();
   for (std::size_t i = 0; i < frames.size(); ++i) {
     const std::string path = stream.frames.PathOf(i);
-    if (fs::exists(path) && cv::imread(path, cv::IMREAD_UNCHANGED).empty()) {
+    // An image OpenCV refuses (its pixel limit, a broken stream) is this
+    // frame's problem, not the check's end.
+    std::string error;
+    try {
+      if (decodable[i] && cv::imread(path, cv::IMREAD_UNCHANGED).empty())
+        error = "cannot be decoded (corrupt image data)";
+    } catch (const cv::Exception& e) {
+      error = "cannot be decoded (OpenCV: " + e.err + ")";
+    }
+    if (!error.empty()) {
       ++summary.bad_images;
-      report.Add(Severity::kError, FrameHere(stream, frames[i]), "cannot be decoded",
-                 "cannot be decoded (corrupt image data)");
+      report.Add(Severity::kError, FrameHere(stream, frames[i]), "cannot be decoded", error);
     }
     if (++done % 16 == 0 || done == total)
       ReportProgress(options.progress, {"decoding images", done, total});
@@ -160,7 +175,8 @@ void CountUnlisted(const CameraStream& stream, CameraSummary& summary, Problems&
   std::string example;
   for (const auto& entry : fs::directory_iterator(stream.frames.data_dir(), ec)) {
     const std::string name = entry.path().filename().string();
-    if (entry.is_regular_file() && !listed.count(name)) {
+    std::error_code type_ec;  // a symlink loop is not a file, and not the check's end
+    if (entry.is_regular_file(type_ec) && !listed.count(name)) {
       if (summary.unlisted_images++ == 0) example = name;
     }
   }
@@ -281,11 +297,11 @@ FlightReport CheckFlight(const FlightCheckOptions& options) {
     summary.name = stream.calibration.name;
     SummariseTiming(stream, summary, report.problems);
     if (options.check_images || options.decode_images) {
-      CheckImages(options, stream, summary, report.problems, headers_done, total);
+      const std::vector<char> decodable =
+          CheckImages(options, stream, summary, report.problems, headers_done, total);
       CountUnlisted(stream, summary, report.problems);
-    }
-    if (options.decode_images) {
-      DecodeImages(options, stream, summary, report.problems, decoded, total);
+      if (options.decode_images)
+        DecodeImages(options, stream, decodable, summary, report.problems, decoded, total);
     }
     report.cameras.push_back(summary);
   }

@@ -46,6 +46,14 @@ FrameIndexContents ReadFrameIndexTolerant(const std::string& csv_path, const std
       out.problems.Error(at, "filename is empty");
       continue;
     }
+    // A longer name cannot exist (NAME_MAX on Linux); the file system calls
+    // on it would fail with ENAMETOOLONG far from this row.
+    if (fields[1].size() > kMaxFrameFileName) {
+      out.problems.Error(at, "filename of " + std::to_string(fields[1].size()) +
+                                 " characters; a file name has at most " +
+                                 std::to_string(kMaxFrameFileName));
+      continue;
+    }
     if (const std::string error = order.Check(*t_ns); !error.empty()) {
       out.problems.Error(at, error);
       continue;

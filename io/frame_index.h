@@ -15,6 +15,9 @@
 
 namespace flue::io {
 
+// The longest frame file name data.csv may give (NAME_MAX on Linux).
+inline constexpr std::size_t kMaxFrameFileName = 255;
+
 struct FrameRecord {
   std::int64_t t_ns = 0;  // camera clock
   std::string file;       // relative to the data folder

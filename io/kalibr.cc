@@ -1,5 +1,7 @@
 #include "io/kalibr.h"
 
+#include <cmath>
+
 #include <yaml-cpp/yaml.h>
 
 #include "io/error.h"
@@ -54,8 +56,9 @@ std::optional<Camera> ReadCameraModel(const YamlFields& fields, const YAML::Node
   }
   if (!model_name || !intrinsics || !resolution || !model || !coeffs) return std::nullopt;
   const double w = (*resolution)[0], h = (*resolution)[1];
-  if (w != static_cast<int>(w) || h != static_cast<int>(h) || w <= 0 || h <= 0) {
-    fields.Error(node["resolution"], context + ".resolution: expected two positive integers");
+  if (!(w > 0 && h > 0 && w <= 100000 && h <= 100000) || w != std::floor(w) || h != std::floor(h)) {
+    fields.Error(node["resolution"],
+                 context + ".resolution: expected two positive integers up to 100000");
     return std::nullopt;
   }
   const auto& k = *intrinsics;

@@ -13,6 +13,8 @@ namespace {
 
 // Quaternions off unit length by more than this are not rounding; reject them.
 constexpr double kQuaternionNormTolerance = 1e-2;
+// Larger coordinates are no pose in metres (1e300 m passed once).
+constexpr double kMaxPositionM = 1e8;
 
 struct RowParser {
   const std::string& place;
@@ -30,6 +32,10 @@ struct RowParser {
     }
     for (int i = 0; i < 3; ++i) {
       if (!std::isfinite(p[i])) return problems.Error(At(line), "position is not finite");
+      if (std::abs(p[i]) > kMaxPositionM)
+        return problems.Error(At(line), "position " + FormatDouble(p[i]) + " m is beyond +-" +
+                                            FormatDouble(kMaxPositionM) +
+                                            " m (positions are metres; UTM northings fit)");
     }
     for (int i = 0; i < 4; ++i) {
       if (!std::isfinite(q[i])) return problems.Error(At(line), "quaternion is not finite");
@@ -63,10 +69,19 @@ bool ParseNumbers(const std::vector<std::string_view>& fields, std::size_t first
 
 PoseFormat GuessPoseFormat(const std::string& path, const std::string& content) {
   if (std::filesystem::path(path).extension() == ".csv") return PoseFormat::kEurocCsv;
-  const auto first_data = content.find_first_not_of(" \t\r\n");
-  const auto line_end = content.find('\n', first_data == std::string::npos ? 0 : first_data);
-  const std::string first = content.substr(0, line_end);
-  return first.find(',') != std::string::npos ? PoseFormat::kEurocCsv : PoseFormat::kTum;
+  // By the first data row: a comment may hold commas in either format (TUM's
+  // "# timestamp tx ... qw  (world_from_body, onboard estimate)"). Only a file
+  // of comments alone goes by its first comment (EuRoC's header has commas).
+  std::string_view first;
+  for (const TextLine& line : SplitLines(content)) {
+    const std::string_view text = Trim(line.text);
+    if (text.empty()) continue;
+    if (first.empty()) first = text;
+    if (text.front() == '#') continue;
+    first = text;
+    break;
+  }
+  return first.find(',') != std::string_view::npos ? PoseFormat::kEurocCsv : PoseFormat::kTum;
 }
 
 PoseFileContents ReadPoseFileTolerant(const std::string& path, const std::string& place) {

@@ -17,7 +17,8 @@ namespace flue::io {
 
 enum class PoseFormat { kEurocCsv, kTum };
 
-// EuRoC CSV for ".csv" or content with commas, TUM otherwise.
+// EuRoC CSV for ".csv" or a first data row with commas (comments are not looked
+// at unless there is no row), TUM otherwise.
 PoseFormat GuessPoseFormat(const std::string& path, const std::string& content);
 
 struct PoseFileContents {

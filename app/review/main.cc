@@ -27,7 +27,9 @@ int main(int argc, char** argv) {
       ->required();
   cli.add_option("--script", o.script,
                  "Replay a session: one command per line (" + flue::review::ScriptUsage() +
-                     "); lines starting with # are comments");
+                     "); lines starting with # are comments; frame counts (frames, bench-pan) "
+                     "at most " +
+                     std::to_string(flue::review::kMaxScriptFrames));
   std::string size = "1280x800";
   cli.add_option("--size", size, "Window size WIDTHxHEIGHT")->capture_default_str();
   cli.add_option("--cache-tiles", o.cache_tiles, "Tile textures kept")

@@ -15,12 +15,27 @@ ScriptArgSpec Arg(ScriptArgType type, std::string usage, std::string expected) {
 // been read.
 ScriptArgSpec Switch() { return Arg(ScriptArgType::kWord, "on|off", "on or off"); }
 
+// A frame count: at least `min`, at most kMaxScriptFrames, so a script
+// always ends.
+ScriptArgSpec Frames(std::string usage, double min) {
+  ScriptArgSpec spec = Arg(ScriptArgType::kInt, std::move(usage), "a frame count");
+  spec.min = min;
+  spec.max = kMaxScriptFrames;
+  return spec;
+}
+
 // Stream extraction, as the mouse's numbers and scripts have always been
 // read: "3.5" is the int 3 and leaves ".5" for the next argument.
 template <typename Value>
-ScriptValue Extract(std::istream& in, const ScriptArgSpec& spec) {
+ScriptValue Extract(std::istream& in, const std::string& command, const ScriptArgSpec& spec) {
   Value v{};
   if (!(in >> v)) throw InputError("expected " + spec.expected);
+  if (!(static_cast<double>(v) >= spec.min && static_cast<double>(v) <= spec.max)) {
+    std::ostringstream message;
+    message << command << " '" << v << "': expected " << spec.expected << " in " << spec.min << ".."
+            << spec.max;
+    throw InputError(message.str());
+  }
   return v;
 }
 
@@ -28,15 +43,15 @@ ScriptValue ReadArg(std::istream& in, const std::string& command, const ScriptAr
   using T = ScriptArgType;
   switch (spec.type) {
     case T::kInt:
-      return Extract<int>(in, spec);
+      return Extract<int>(in, command, spec);
     case T::kIndex:
-      return Extract<std::size_t>(in, spec);
+      return Extract<std::size_t>(in, command, spec);
     case T::kId:
-      return Extract<std::int64_t>(in, spec);
+      return Extract<std::int64_t>(in, command, spec);
     case T::kDouble:
-      return Extract<double>(in, spec);
+      return Extract<double>(in, command, spec);
     case T::kFloat:
-      return Extract<float>(in, spec);
+      return Extract<float>(in, command, spec);
     case T::kWord: {
       std::string word;
       if (!(in >> word)) throw InputError("expected " + spec.expected);
@@ -100,12 +115,11 @@ const std::vector<ScriptCommandSpec>& ScriptCommands() {
       {V::kExportPlan, "export-plan", {Arg(T::kWord, "DIR", "a folder")}},
       {V::kUpload, "upload", {Arg(T::kWord, "udp:HOST:PORT", "udp:HOST:PORT")}},
       {V::kExpectOpen, "expect-open", {}},
-      {V::kFrames, "frames", {Arg(T::kInt, "N", "a frame count")}},
+      {V::kFrames, "frames", {Frames("N", 0)}},
       {V::kScreenshot, "screenshot", {Arg(T::kWord, "FILE.png", "a PNG path")}},
       {V::kBenchPan,
        "bench-pan",
-       {Arg(T::kInt, "FRAMES", "a frame count"), Arg(T::kDouble, "DX", "dx"),
-        Arg(T::kDouble, "DY", "dy")}},
+       {Frames("FRAMES", 1), Arg(T::kDouble, "DX", "dx"), Arg(T::kDouble, "DY", "dy")}},
       {V::kQuit, "quit", {}},
   };
   return commands;

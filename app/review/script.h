@@ -14,6 +14,7 @@
 
 #include <cstdint>
 #include <istream>
+#include <limits>
 #include <optional>
 #include <string>
 #include <variant>
@@ -66,6 +67,11 @@ struct ScriptArgSpec {
   // A word's accepted values; empty: any word. Another is the error
   // "COMMAND 'WORD': expected " + `expected`.
   std::vector<std::string> choices;
+  // A number's accepted range, both ends included; another is the error
+  // "COMMAND 'VALUE': expected " + `expected` + " in MIN..MAX". A frame count
+  // of -1 once waited for ever.
+  double min = -std::numeric_limits<double>::infinity();
+  double max = std::numeric_limits<double>::infinity();
 };
 
 struct ScriptCommandSpec {
@@ -73,6 +79,10 @@ struct ScriptCommandSpec {
   std::string name;
   std::vector<ScriptArgSpec> args;
 };
+
+// The most frames `frames` waits and `bench-pan` draws (half an hour at 60
+// Hz): a count of -1 once waited for ever.
+inline constexpr int kMaxScriptFrames = 100000;
 
 // Every command, in the order --help lists them.
 const std::vector<ScriptCommandSpec>& ScriptCommands();

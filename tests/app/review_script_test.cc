@@ -6,9 +6,9 @@
 
 #include <gtest/gtest.h>
 
-#include "tests/support/flight_fixture.h"
 #include "app/review/script.h"
 #include "io/error.h"
+#include "tests/support/flight_fixture.h"
 
 namespace flue::review {
 namespace {
@@ -159,6 +159,27 @@ TEST(ReviewScript, BadLinesSayWhatWasExpected) {
   EXPECT_EQ(ErrorOf("upload"), "expected udp:HOST:PORT");
   EXPECT_EQ(ErrorOf("bench-pan 10 -12"), "expected dy");
   EXPECT_EQ(ErrorOf("orbit 30 20"), "expected distance in metres");
+}
+
+// Issue 28, case 8: a negative frame count waited for ever, a huge one for
+// days; the script names the line with the range.
+TEST(ReviewScript, FrameCountsOutOfRangeAreRefused) {
+  EXPECT_EQ(ErrorOf("frames -1"), "frames '-1': expected a frame count in 0..100000");
+  EXPECT_EQ(ErrorOf("frames 999999999"), "frames '999999999': expected a frame count in 0..100000");
+  EXPECT_EQ(ErrorOf("bench-pan -5 1 1"), "bench-pan '-5': expected a frame count in 1..100000");
+  EXPECT_EQ(ErrorOf("bench-pan 0 1 1"), "bench-pan '0': expected a frame count in 1..100000");
+  EXPECT_EQ(Parsed("frames 0").Arg<int>(0), 0);
+  EXPECT_EQ(Parsed("bench-pan 100000 1 1").Arg<int>(0), 100000);
+  std::istringstream text("fit\nframes -1\n");
+  ScriptReader script("session.txt", text);
+  script.Next();
+  try {
+    script.Next();
+    ADD_FAILURE() << "frames -1 parsed";
+  } catch (const ScriptError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "session.txt:2: frames '-1': expected a frame count in 0..100000");
+  }
 }
 
 TEST(ReviewScript, UsageListsEveryCommandWithItsArguments) {

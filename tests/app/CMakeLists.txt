@@ -5,6 +5,13 @@ target_compile_definitions(flue_cli_tests PRIVATE FLUE_BINARY="$<TARGET_FILE:flu
   FLUE_TSP_DATA="${PROJECT_SOURCE_DIR}/tests/planning/data")
 add_dependencies(flue_cli_tests flue)
 
+# Issue 28's bad inputs against the real binary: exit 2, the file named, nothing written.
+flue_test(flue_cli_bad_input_tests cli_bad_input_test.cc INTEGRATION "*")
+target_link_libraries(flue_cli_bad_input_tests PRIVATE nlohmann_json::nlohmann_json SQLite::SQLite3)
+target_compile_definitions(flue_cli_bad_input_tests PRIVATE FLUE_BINARY="$<TARGET_FILE:flue>"
+  FLUE_TSP_DATA="${PROJECT_SOURCE_DIR}/tests/planning/data")
+add_dependencies(flue_cli_bad_input_tests flue)
+
 # The review GUI's logic without a display.
 flue_test(flue_review_tests review_model_test.cc review_script_test.cc)
 target_link_libraries(flue_review_tests PRIVATE flue_review nlohmann_json::nlohmann_json)

@@ -292,36 +292,19 @@ void Job::RunStage(const std::string& name) {
 // mock-up (713 points for 40 images) it moved the focal lengths by 19 % and
 // the scale by 15 %. Such a refinement is kept for inspection but not used.
 void Job::CheckRefinement() {
-  const io::ColmapModel exported = Exported();
-  const io::ColmapModel refined = io::ReadColmapModel(Path("sparse/refined"));
-  const io::ColmapModel known = io::ReadColmapText(Path("sparse/known"));
+  const RefinementCheck check = pipeline::CheckRefinement(
+      Exported(), io::ReadColmapText(Path("sparse/known")),
+      io::ReadColmapModel(Path("sparse/refined")), flight_.Rig()->BaselineM(), o_);
   nlohmann::json j;
-  std::vector<std::string> reasons;
-  double worst_focal = 0;
-  for (std::size_t c = 0; c < refined.cameras.size(); ++c) {
-    const auto it = std::find(known.camera_ids.begin(), known.camera_ids.end(),
-                              refined.camera_ids.empty() ? 0 : refined.camera_ids[c]);
-    if (it == known.camera_ids.end()) continue;
-    const io::PinholeIntrinsics& a =
-        known.cameras[static_cast<std::size_t>(it - known.camera_ids.begin())].intrinsics();
-    const io::PinholeIntrinsics& b = refined.cameras[c].intrinsics();
-    worst_focal = std::max({worst_focal, std::abs(b.fx / a.fx - 1), std::abs(b.fy / a.fy - 1)});
-  }
-  const CentreMatch m = MatchCentres(exported, refined, flight_.Rig()->BaselineM());
-  if (worst_focal > o_.max_focal_change)
-    reasons.push_back("a focal length moved by " + std::to_string(100 * worst_focal) + " %");
-  if (m.baseline_scale == 0 || std::abs(m.baseline_scale - 1) > o_.max_scale_change)
-    reasons.push_back("the stereo baseline came out " +
-                      std::to_string(m.baseline_scale == 0 ? 0.0 : 100 / m.baseline_scale) +
-                      " % of the calibrated one");
-  j["accepted"] = reasons.empty();
-  j["reasons"] = reasons;
-  j["max_focal_change"] = worst_focal;
-  j["baseline_scale"] = m.baseline_scale;
+  j["accepted"] = check.accepted;
+  j["reasons"] = check.reasons;
+  j["max_focal_change"] = check.max_focal_change;
+  j["baseline_scale"] = check.baseline_scale;
   io::WriteJsonFile(Path("sparse/refined/flue_check.json"), j);
-  if (!reasons.empty() && o_.on_stage) {
+  if (!check.accepted && o_.on_stage) {
     std::string line = "bundle_adjuster: refinement not used (";
-    for (std::size_t i = 0; i < reasons.size(); ++i) line += (i ? "; " : "") + reasons[i];
+    for (std::size_t i = 0; i < check.reasons.size(); ++i)
+      line += (i ? "; " : "") + check.reasons[i];
     o_.on_stage(line + "); the dense stages start from sparse/triangulated, the known poses");
   }
 }
@@ -515,6 +498,39 @@ DenseJobSummary Job::Run() {
 }
 
 }  // namespace
+
+RefinementCheck CheckRefinement(const io::ColmapModel& exported, const io::ColmapModel& known,
+                                const io::ColmapModel& refined, double baseline_m,
+                                const DenseJobOptions& o) {
+  // A model read from text has COLMAP's ids; one without them numbers from 1
+  // (the ids once failed to match there, and the focal went unchecked).
+  const auto id_of = [](const io::ColmapModel& m, std::size_t c) {
+    return m.camera_ids.empty() ? static_cast<std::int64_t>(c + 1) : m.camera_ids[c];
+  };
+  RefinementCheck check;
+  std::size_t compared = 0;
+  for (std::size_t c = 0; c < refined.cameras.size(); ++c)
+    for (std::size_t k = 0; k < known.cameras.size(); ++k) {
+      if (id_of(known, k) != id_of(refined, c)) continue;
+      const io::PinholeIntrinsics& a = known.cameras[k].intrinsics();
+      const io::PinholeIntrinsics& b = refined.cameras[c].intrinsics();
+      check.max_focal_change =
+          std::max({check.max_focal_change, std::abs(b.fx / a.fx - 1), std::abs(b.fy / a.fy - 1)});
+      ++compared;
+    }
+  check.baseline_scale = MatchCentres(exported, refined, baseline_m).baseline_scale;
+  if (compared == 0) check.reasons.push_back("no refined camera matches a calibrated one");
+  if (check.max_focal_change > o.max_focal_change)
+    check.reasons.push_back("a focal length moved by " +
+                            std::to_string(100 * check.max_focal_change) + " %");
+  if (check.baseline_scale == 0 || std::abs(check.baseline_scale - 1) > o.max_scale_change)
+    check.reasons.push_back(
+        "the stereo baseline came out " +
+        std::to_string(check.baseline_scale == 0 ? 0.0 : 100 / check.baseline_scale) +
+        " % of the calibrated one");
+  check.accepted = check.reasons.empty();
+  return check;
+}
 
 DenseJobSummary RunDenseJob(const io::Dataset& flight, const std::string& workspace,
                             const DenseJobOptions& options) {

@@ -137,6 +137,22 @@ std::string MergeDenseBands(const std::string& workspace, int bands, double over
 // The stage names in order for a backend ("cpu" or "colmap").
 std::vector<std::string> DenseStageNames(bool cpu);
 
+// Whether bundle_adjuster's refinement may feed the dense stages: refused when
+// a focal length moved by more than max_focal_change (relative) or the stereo
+// baseline's scale by more than max_scale_change. `exported` holds the images
+// as stereo pairs (cam0, cam1, cam0, ...) at their known poses, `known` the
+// calibrated cameras, `refined` COLMAP's model; images and cameras are matched
+// by name and COLMAP camera id (index + 1 where a model has no ids).
+struct RefinementCheck {
+  bool accepted = false;
+  std::vector<std::string> reasons;  // why not, for the log and flue_check.json
+  double max_focal_change = 0;       // largest |f_refined / f_known - 1|
+  double baseline_scale = 0;         // calibrated baseline / COLMAP's; 0: no pair registered
+};
+RefinementCheck CheckRefinement(const io::ColmapModel& exported, const io::ColmapModel& known,
+                                const io::ColmapModel& refined, double baseline_m,
+                                const DenseJobOptions& o);
+
 // Runs (or resumes) the job. `flight` must have poses (the known ones).
 // Throws flue::InputError for bad options, a flight without poses or a
 // workspace made from another flight; flue::Error naming the stage and its

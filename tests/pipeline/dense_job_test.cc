@@ -62,6 +62,98 @@ std::string MessageOf(const std::function<void()>& run) {
   return {};
 }
 
+// Four stereo pairs round a 2 m circle, cam1 0.1 m along cam0's x, both
+// looking out at the wall; COLMAP's camera ids 1 and 2.
+constexpr double kBaselineM = 0.1;
+io::ColmapModel KnownPairs() {
+  io::ColmapModel m;
+  m.cameras = {io::Camera(640, 400, {500, 500, 320, 200}),
+               io::Camera(640, 400, {510, 505, 320, 200})};
+  m.camera_ids = {1, 2};
+  for (int i = 0; i < 4; ++i) {
+    const double a = i * M_PI / 2;
+    Eigen::Matrix3d world_from_cam;  // z out to the wall, y down the chimney
+    world_from_cam.col(2) = Eigen::Vector3d(std::cos(a), std::sin(a), 0);
+    world_from_cam.col(1) = Eigen::Vector3d(0, 0, -1);
+    world_from_cam.col(0) = world_from_cam.col(1).cross(world_from_cam.col(2));
+    const Eigen::Vector3d centre(0.3 * std::cos(a), 0.3 * std::sin(a), 1.0 + 0.2 * i);
+    for (int c = 0; c < 2; ++c) {
+      io::ColmapImage image;
+      image.name = "cam" + std::to_string(c) + "/" + std::to_string(i) + ".png";
+      image.camera = c;
+      Eigen::Isometry3d world_from_image = Eigen::Isometry3d::Identity();
+      world_from_image.linear() = world_from_cam;
+      world_from_image.translation() = centre + c * kBaselineM * world_from_cam.col(0);
+      image.cam_from_world = world_from_image.inverse();
+      m.images.push_back(image);
+    }
+  }
+  return m;
+}
+
+// `known` as bundle_adjuster might leave it: focal lengths times `focal`, the
+// scene shrunk so that the calibrated baseline is `scale` times COLMAP's.
+io::ColmapModel Refined(const io::ColmapModel& known, double focal, double scale) {
+  io::ColmapModel m = known;
+  for (io::Camera& c : m.cameras) {
+    io::PinholeIntrinsics k = c.intrinsics();
+    k.fx *= focal;
+    k.fy *= focal;
+    c = io::Camera(c.width(), c.height(), k);
+  }
+  for (io::ColmapImage& image : m.images) {
+    Eigen::Isometry3d world_from_image = image.cam_from_world.inverse();
+    world_from_image.translation() /= scale;
+    image.cam_from_world = world_from_image.inverse();
+  }
+  return m;
+}
+
+// Known answers: an unmoved refinement and one within the 5 % bounds must be
+// used; the drift measured on the mock-up (focal +19 %, scale 1.15), either
+// half of it alone, must not.
+TEST(RefinementCheck, AcceptsWhatStayedAndRefusesWhatDrifted) {
+  const io::ColmapModel known = KnownPairs();
+  const DenseJobOptions o;
+  const RefinementCheck same = CheckRefinement(known, known, known, kBaselineM, o);
+  EXPECT_TRUE(same.accepted);
+  EXPECT_TRUE(same.reasons.empty());
+  EXPECT_NEAR(same.max_focal_change, 0, 1e-12);
+  EXPECT_NEAR(same.baseline_scale, 1, 1e-9);
+  const RefinementCheck close =
+      CheckRefinement(known, known, Refined(known, 1.03, 0.97), kBaselineM, o);
+  EXPECT_TRUE(close.accepted);
+  EXPECT_NEAR(close.max_focal_change, 0.03, 1e-9);
+  EXPECT_NEAR(close.baseline_scale, 0.97, 1e-9);
+
+  const RefinementCheck drifted =
+      CheckRefinement(known, known, Refined(known, 1.19, 1.15), kBaselineM, o);
+  EXPECT_FALSE(drifted.accepted);
+  EXPECT_EQ(drifted.reasons.size(), 2u);
+  EXPECT_NEAR(drifted.max_focal_change, 0.19, 1e-9);
+  EXPECT_NEAR(drifted.baseline_scale, 1.15, 1e-9);
+  const RefinementCheck focal =
+      CheckRefinement(known, known, Refined(known, 0.81, 1), kBaselineM, o);
+  EXPECT_FALSE(focal.accepted);
+  ASSERT_EQ(focal.reasons.size(), 1u);
+  EXPECT_NE(focal.reasons[0].find("focal length moved by 19"), std::string::npos)
+      << focal.reasons[0];
+  const RefinementCheck scale =
+      CheckRefinement(known, known, Refined(known, 1, 1.15), kBaselineM, o);
+  EXPECT_FALSE(scale.accepted);
+  ASSERT_EQ(scale.reasons.size(), 1u);
+  EXPECT_NE(scale.reasons[0].find("stereo baseline"), std::string::npos) << scale.reasons[0];
+
+  // A refined model without COLMAP ids is still compared camera by camera.
+  io::ColmapModel no_ids = Refined(known, 1.19, 1);
+  no_ids.camera_ids.clear();
+  EXPECT_FALSE(CheckRefinement(known, known, no_ids, kBaselineM, o).accepted);
+  // Nothing registered: no baseline to check, refused.
+  io::ColmapModel empty = known;
+  empty.images.clear();
+  EXPECT_FALSE(CheckRefinement(known, known, empty, kBaselineM, o).accepted);
+}
+
 std::vector<std::string> Ran(const DenseJobSummary& s) {
   std::vector<std::string> out;
   for (const DenseStageRecord& r : s.stages)
@@ -97,11 +189,9 @@ TEST(DenseJob, ColmapWithKnownPosesThenCpuStereoMeetsTheMockupTruth) {
   // drifts (measured: focal lengths +19 %, scale 1.15, ATE 8.9 cm); the check
   // must then keep it away from the dense stages, which start from the known
   // poses instead.
-  const nlohmann::json& t = summary["trajectory_vs_known"];
-  const nlohmann::json& check = summary["refinement_check"];
-  const bool drifted = std::abs(t["scale"].get<double>() - 1) > 0.05 ||
-                       check["max_focal_change"].get<double>() > 0.05;
-  EXPECT_EQ(check["accepted"].get<bool>(), !drifted);
+  // The decision is checked against known answers (RefinementCheck.*); here
+  // the job must act on it.
+  const bool drifted = !summary["refinement_check"]["accepted"].get<bool>();
   EXPECT_EQ(summary["dense_input_model"], drifted ? "sparse/triangulated" : "sparse/refined");
   const io::ColmapModel undistorted = io::ReadColmapModel(ws + "/dense/sparse");
   EXPECT_EQ(undistorted.images.size(), summary["images"]["exported"].get<std::size_t>());

@@ -53,13 +53,13 @@ GlRayCaster::GlRayCaster(GlContext& context) : state_(std::make_unique<State>(co
   State& s = *state_;
   context.MakeCurrent();
   if (!s.gl.HasCompute())
-    throw Error("the OpenGL driver (" + context.description() +
-                ") lacks compute shaders, which the GL ray caster needs (OpenGL 4.3)");
+    throw GlFeatureMissing("the OpenGL driver (" + context.description() +
+                           ") lacks compute shaders, which the GL ray caster needs (OpenGL 4.3)");
   for (const char* extension : {"GL_ARB_compute_shader", "GL_ARB_shader_storage_buffer_object",
                                 "GL_ARB_gpu_shader_fp64", "GL_ARB_gpu_shader_int64"})
     if (!HasExtension(s.gl, extension))
-      throw Error(std::string("the OpenGL driver (") + context.description() + ") lacks " +
-                  extension + ", which the GL ray caster needs");
+      throw GlFeatureMissing(std::string("the OpenGL driver (") + context.description() +
+                             ") lacks " + extension + ", which the GL ray caster needs");
   s.program = std::make_unique<ShaderProgram>(s.gl, "ray_cast.comp");
   s.gl.GenBuffers(6, s.buffers);
   ThrowOnGlError(s.gl, "GlRayCaster");

@@ -17,16 +17,26 @@
 
 #include <opencv2/core/mat.hpp>
 
+#include "io/error.h"
 #include "render/gl_context.h"
 #include "simulation/renderer.h"
 
 namespace flue::render {
 
+// The driver lacks a feature the GL ray caster needs: a fact of the machine,
+// told apart from a shader that fails to build (plain flue::Error), so a test
+// may skip on this one alone.
+class GlFeatureMissing : public Error {
+ public:
+  using Error::Error;
+};
+
 class GlRayCaster {
  public:
-  // Makes `context` current. Throws flue::Error naming what the driver lacks
-  // (compute shaders, 64-bit integers or doubles in shaders: OpenGL 4.3 with
-  // ARB_gpu_shader_int64 and ARB_gpu_shader_fp64).
+  // Makes `context` current. Throws GlFeatureMissing naming what the driver
+  // lacks (compute shaders, 64-bit integers or doubles in shaders: OpenGL 4.3
+  // with ARB_gpu_shader_int64 and ARB_gpu_shader_fp64), flue::Error when the
+  // shader does not build.
   explicit GlRayCaster(GlContext& context);
   ~GlRayCaster();
   GlRayCaster(const GlRayCaster&) = delete;

@@ -44,7 +44,7 @@ TEST(GlRayCaster, RendersWhatTheCpuRayCasterRenders) {
   std::unique_ptr<GlRayCaster> caster;
   try {
     caster = std::make_unique<GlRayCaster>(*context);
-  } catch (const Error& e) {
+  } catch (const GlFeatureMissing& e) {  // the driver's lack; a shader error fails the test
     GTEST_SKIP() << e.what();
   }
   GlRayCaster& gl = *caster;

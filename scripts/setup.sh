@@ -67,7 +67,9 @@ fi
 vehicle="$repo/tests/app/vehicle"
 if [[ ! -d "$vehicle/node_modules/node-mavlink" ]]; then
   if ! (cd "$vehicle" && npm install --no-audit --no-fund --no-package-lock); then
-    echo "setup.sh: npm could not install node-mavlink; the mission-upload tests will be skipped" >&2
+    echo "setup.sh: npm could not install node-mavlink; the mission-upload tests will fail" \
+      "(FLUE_ALLOW_MISSING_PEERS=1 makes them skip)" >&2
+    if [[ "$action" == test && "${FLUE_ALLOW_MISSING_PEERS:-0}" != 1 ]]; then exit 1; fi
   fi
 fi
 

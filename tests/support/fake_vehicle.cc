@@ -1,7 +1,10 @@
 #include "tests/support/fake_vehicle.h"
 
+#include <cstdlib>
 #include <filesystem>
+#include <string>
 
+#include <gtest/gtest.h>
 #include <netinet/in.h>
 #include <signal.h>
 #include <spawn.h>
@@ -31,7 +34,15 @@ int FreeUdpPort() {
 
 bool HaveNodeMavlink() {
   namespace fs = std::filesystem;
-  return fs::exists(fs::path(FLUE_FAKE_VEHICLE).parent_path() / "node_modules" / "node-mavlink");
+  if (fs::exists(fs::path(FLUE_FAKE_VEHICLE).parent_path() / "node_modules" / "node-mavlink"))
+    return true;
+  // The setup installs it: a missing interop peer fails the test (the caller's
+  // skip then reads as a failure), unless the run says it may be missing.
+  const char* allow = std::getenv("FLUE_ALLOW_MISSING_PEERS");
+  if (allow == nullptr || std::string(allow) != "1")
+    ADD_FAILURE() << "node-mavlink is not installed beside " << FLUE_FAKE_VEHICLE
+                  << ": run scripts/setup.sh (FLUE_ALLOW_MISSING_PEERS=1 skips these tests)";
+  return false;
 }
 
 FakeVehicle::FakeVehicle(const std::vector<std::string>& extra, const std::string& out)

@@ -10,7 +10,10 @@
 
 namespace flue::io::testing {
 
-// True when scripts/setup.sh installed node-mavlink beside the script.
+// True when scripts/setup.sh installed node-mavlink beside the script. When it
+// did not, the calling test fails (its GTEST_SKIP reads as a failure) unless
+// the environment sets FLUE_ALLOW_MISSING_PEERS=1: in CI a missing peer must
+// not pass as a skip.
 bool HaveNodeMavlink();
 
 class FakeVehicle {

@@ -130,7 +130,9 @@ TEST(DefectsFile, RoundTripKeepsEveryField) {
     ReadDefectsFile(dir / "bad.json");
     FAIL();
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("bad.json: expected {\"defects\""), std::string::npos)
+    // ... and the entry at fault.
+    EXPECT_NE(std::string(e.what()).find("bad.json: defects[0]: expected {\"id\", \"position_m\""),
+              std::string::npos)
         << e.what();
   }
 }

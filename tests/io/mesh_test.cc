@@ -1,5 +1,8 @@
 #include "io/mesh.h"
 
+#include <functional>
+#include <vector>
+
 #include <gtest/gtest.h>
 
 #include "io/error.h"
@@ -63,6 +66,33 @@ TEST(Mesh, MalformedPlyIsNamed) {
   Mesh bad = Tetrahedron();
   bad.faces.push_back({0, 1, 9});
   EXPECT_THROW(WritePly(dir / "bad.ply", bad), InputError);
+}
+
+// The one rule for counts from a header: a count the file's bytes cannot
+// hold is refused by ReadPlyCounts, ReadPly and PlyMeshBlocks alike, before
+// anything is sized by it; a binary file may hold exactly what it declares.
+TEST(Mesh, PlyCountsMustFitTheFile) {
+  io::testing::TempDir dir;
+  Mesh mesh;
+  mesh.vertices = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
+  mesh.faces = {{0, 1, 2}};
+  WritePly(dir / "m.ply", mesh);
+  EXPECT_EQ(ReadPlyCounts(dir / "m.ply").vertices, 3u);
+  io::testing::ReplaceInFile(dir / "m.ply", "element vertex 3", "element vertex 1000");
+  for (const auto& read : std::vector<std::function<void()>>{
+           [&] { ReadPlyCounts(dir / "m.ply"); }, [&] { ReadPly(dir / "m.ply"); },
+           [&] { PlyMeshBlocks blocks(dir / "m.ply"); }}) {
+    try {
+      read();
+      ADD_FAILURE() << "1000 vertices of 12 bytes read from 49 bytes";
+    } catch (const InputError& e) {
+      EXPECT_NE(
+          std::string(e.what()).find("m.ply:4: element vertex declares 1000 items of at least "
+                                     "12 bytes, but the file holds 49 bytes"),
+          std::string::npos)
+          << e.what();
+    }
+  }
 }
 
 TEST(Mesh, PlyInBlocksEqualsTheWholeMesh) {

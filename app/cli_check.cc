@@ -6,7 +6,9 @@
 #include <nlohmann/json.hpp>
 
 #include "app/commands.h"
+#include "io/camera.h"
 #include "io/flight_check.h"
+#include "io/frame_index.h"
 #include "io/text_lines.h"
 
 namespace flue::app {
@@ -96,7 +98,14 @@ void AddCheckCommand(CLI::App& app, CommandContext& context) {
   CLI::App* cmd = app.add_subcommand(
       "check",
       "Validate and summarise a recorded flight (EuRoC/ASL folders, Kalibr camchain, poses).\n"
-      "Exit code: 0 clean, 1 warnings with --strict, 2 errors in the flight.");
+      "Exit code: 0 clean, 1 warnings with --strict, 2 errors in the flight.\n"
+      "Errors beyond what a flight can hold: distortion coefficients beyond +-" +
+          io::FormatDouble(io::kMaxDistortionCoefficient) + ", focal lengths beyond " +
+          io::FormatDouble(io::kMaxFocalLengthPx) +
+          " px, positions beyond +-1e8 m, frame file "
+          "names over " +
+          std::to_string(io::kMaxFrameFileName) +
+          " characters; --decode decodes only the images whose header passed.");
   auto& o = args->options.dataset;
   cmd->add_option("FLIGHT", o.root, "Flight folder (holds mav0/)")->required();
   cmd->add_option("--calib", o.calibration_path,

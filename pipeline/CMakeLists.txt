@@ -1,3 +1,36 @@
+# The report's site (pipeline/report_site/) and OpenSeadragon from its npm package
+# (scripts/setup.sh runs npm install there before configuring), embedded so that
+# `flue report` runs from anywhere and its reports open offline. Without the
+# package the build goes on and `flue report` says what to install.
+set(FLUE_REPORT_SITE_DIR ${CMAKE_CURRENT_SOURCE_DIR}/report_site)
+set(FLUE_REPORT_SITE
+  ${FLUE_REPORT_SITE_DIR}/index.html
+  ${FLUE_REPORT_SITE_DIR}/print.html
+  ${FLUE_REPORT_SITE_DIR}/report.css
+  ${FLUE_REPORT_SITE_DIR}/report.js
+  ${FLUE_REPORT_SITE_DIR}/print.js
+  ${FLUE_REPORT_SITE_DIR}/selftest.js
+)
+set(FLUE_OPENSEADRAGON
+  ${FLUE_REPORT_SITE_DIR}/node_modules/openseadragon/build/openseadragon/openseadragon.min.js)
+if(EXISTS ${FLUE_OPENSEADRAGON})
+  list(APPEND FLUE_REPORT_SITE ${FLUE_OPENSEADRAGON})
+else()
+  message(WARNING "OpenSeadragon not found (${FLUE_OPENSEADRAGON}): `flue report` will refuse "
+                  "to run; scripts/setup.sh installs it (npm), then configure again")
+endif()
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${FLUE_REPORT_SITE_DIR}/package.json)
+string(REPLACE ";" "|" FLUE_REPORT_SITE_LIST "${FLUE_REPORT_SITE}")
+set(FLUE_REPORT_SITE_CC ${CMAKE_CURRENT_BINARY_DIR}/report_site.cc)
+add_custom_command(
+  OUTPUT ${FLUE_REPORT_SITE_CC}
+  COMMAND ${CMAKE_COMMAND} "-DINPUTS=${FLUE_REPORT_SITE_LIST}" -DOUTPUT=${FLUE_REPORT_SITE_CC}
+          -DHEADER=pipeline/report_site.h -DNAMESPACE=flue::pipeline -DFUNCTION=ReportSiteFile
+          -P ${PROJECT_SOURCE_DIR}/cmake/embed_resources.cmake
+  DEPENDS ${FLUE_REPORT_SITE} ${PROJECT_SOURCE_DIR}/cmake/embed_resources.cmake
+  COMMENT "Embedding pipeline/report_site/"
+  VERBATIM)
+
 # flue_pipeline: the jobs both binaries run (ARCHITECTURE.md), each an Options
 # struct, a Run function that reports progress and can be cancelled, and a
 # Summary. The command line and the review GUI only fill options and call them.
@@ -13,6 +46,11 @@ add_library(flue_pipeline
   import_job.cc
   import_topics.cc
   project.cc
+  report_context.cc
+  report_defects.cc
+  report_job.cc
+  report_pyramid.cc
+  ${FLUE_REPORT_SITE_CC}
   tags_job.cc
   mission_files.cc
   wall_orthoimage.cc

@@ -31,6 +31,7 @@ packages=(
   librosbag-storage-dev libsensor-msgs-dev libgeometry-msgs-dev libnav-msgs-dev libtf2-msgs-dev  # ROS 1 bags
   libgtest-dev libgmock-dev libbenchmark-dev
   gdal-bin libvips-tools  # the tests open flue's wall images in the tools users have
+  chromium poppler-utils  # flue report --pdf prints with headless Chromium; its tests open the report, pdfinfo/pdftoppm the PDF
   # tests/import/writers: ROS 1 bags written by rosbag itself; PNG/JPEG for their images
   python3-rosbag python3-sensor-msgs python3-geometry-msgs python3-nav-msgs python3-tf2-msgs
   python3-numpy python3-yaml python3-pil
@@ -77,6 +78,17 @@ writers="$repo/tests/import/writers"
 if [[ ! -d "$writers/node_modules/@mcap/core" ]]; then
   if ! (cd "$writers" && npm install --no-audit --no-fund --no-package-lock); then
     echo "setup.sh: npm could not install @mcap/core; the MCAP and .db3 writer tests will be skipped" >&2
+  fi
+fi
+
+# OpenSeadragon, which the build embeds into flue so that every report carries
+# it (pipeline/report_site/package.json); configured again once installed.
+report_site="$repo/pipeline/report_site"
+if [[ ! -f "$report_site/node_modules/openseadragon/build/openseadragon/openseadragon.min.js" ]]; then
+  if (cd "$report_site" && npm install --no-audit --no-fund --no-package-lock); then
+    if [[ -f "$build_dir/build.ninja" ]]; then cmake "$build_dir" >/dev/null; fi
+  else
+    echo "setup.sh: npm could not install openseadragon; flue report will refuse to run" >&2
   fi
 fi
 

@@ -16,3 +16,12 @@ target_compile_definitions(flue_review_gui_tests PRIVATE FLUE_BINARY="$<TARGET_F
   FLUE_REVIEW_BINARY="$<TARGET_FILE:flue-review>"
   FLUE_FAKE_VEHICLE="${PROJECT_SOURCE_DIR}/tests/app/vehicle/fake_vehicle.mjs")
 add_dependencies(flue_review_gui_tests flue flue-review)
+
+# flue report: the web report opened in headless Chromium (its self-test in the
+# page), the PDF through poppler, and projects that lack something. The
+# screenshot stays in the build folder as the test's artefact.
+flue_test(flue_report_tests report_test.cc INTEGRATION "*")
+target_link_libraries(flue_report_tests PRIVATE nlohmann_json::nlohmann_json)
+target_compile_definitions(flue_report_tests PRIVATE FLUE_BINARY="$<TARGET_FILE:flue>"
+  FLUE_TEST_ARTEFACTS="${CMAKE_CURRENT_BINARY_DIR}/artefacts")
+add_dependencies(flue_report_tests flue)

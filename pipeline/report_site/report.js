@@ -60,61 +60,65 @@
     w.appendChild(el('p', { text: text }));
   }
 
-  if (!wall || !wall.layers) {
-    noWall(wall ? 'The wall has no Deep Zoom layers: no wall to show.'
-      : 'This project names no wall, so none is shown: ' +
-        (R.problems.filter(function (p) { return /wall/.test(p); })[0] || 'run flue unwrap and flue project --wall DIR.'));
-  } else {
-    fullW = wall.width_px;
-    metresPerPx = wall.mm_per_px / 1000;
-    levelScale = wall.mm_per_px / wall.carried_mm_per_px;
-    var sources = [], names = [];
-    ['colour', 'deviation'].forEach(function (name) {
-      var l = wall.layers[name];
-      if (!l) return;
-      names.push(name);
-      // Given inline: file:// pages cannot fetch the .dzi, but tiles load as images.
-      sources.push({
-        tileSource: { Image: {
-          xmlns: 'http://schemas.microsoft.com/deepzoom/2008', Url: l.url, Format: l.format,
-          Overlap: String(l.overlap), TileSize: String(l.tile_px),
-          Size: { Width: String(l.width), Height: String(l.height) } } },
-        opacity: name === 'deviation' && wall.layers.colour ? 0 : 1,
-        preload: true  // loaded while transparent, so that the opacity slider shows it at once
+  // Made once the page is filled, so that its layout (and the viewer's size)
+  // no longer changes under the first view.
+  function setUpViewer() {
+    if (!wall || !wall.layers) {
+      noWall(wall ? 'The wall has no Deep Zoom layers: no wall to show.'
+        : 'This project names no wall, so none is shown: ' +
+          (R.problems.filter(function (p) { return /wall/.test(p); })[0] || 'run flue unwrap and flue project --wall DIR.'));
+    } else {
+      fullW = wall.width_px;
+      metresPerPx = wall.mm_per_px / 1000;
+      levelScale = wall.mm_per_px / wall.carried_mm_per_px;
+      var sources = [], names = [];
+      ['colour', 'deviation'].forEach(function (name) {
+        var l = wall.layers[name];
+        if (!l) return;
+        names.push(name);
+        // Given inline: file:// pages cannot fetch the .dzi, but tiles load as images.
+        sources.push({
+          tileSource: { Image: {
+            xmlns: 'http://schemas.microsoft.com/deepzoom/2008', Url: l.url, Format: l.format,
+            Overlap: String(l.overlap), TileSize: String(l.tile_px),
+            Size: { Width: String(l.width), Height: String(l.height) } } },
+          opacity: name === 'deviation' && wall.layers.colour ? 0 : 1,
+          preload: true  // loaded while transparent, so that the opacity slider shows it at once
+        });
       });
-    });
-    view.layers = sources.length;
-    view.names = names;
-    var viewer = view.viewer = OpenSeadragon({
-      id: 'viewer', prefixUrl: '', tileSources: sources, drawer: 'canvas',
-      showNavigationControl: false, showNavigator: false, crossOriginPolicy: false,
-      gestureSettingsMouse: { clickToZoom: false }, maxZoomPixelRatio: 4,
-      visibilityRatio: 0.5, animationTime: 0.6, preserveImageSizeOnResize: true
-    });
-    viewer.addHandler('tile-loaded', function () { view.tilesLoaded++; });
-    viewer.addHandler('tile-load-failed', function (e) {
-      window.FLUE_ERRORS.push('tile failed to load: ' + (e.message || '') + ' ' + (e.tile && e.tile.getUrl ? e.tile.getUrl() : ''));
-    });
-    var opacity = $('opacity');
-    if (!(wall.layers.colour && wall.layers.deviation)) opacity.disabled = true;
-    opacity.addEventListener('input', function () {
-      $('opacity-value').textContent = opacity.value + ' %';
-      var i = names.indexOf('deviation');
-      if (i >= 0 && viewer.world.getItemAt(i)) viewer.world.getItemAt(i).setOpacity(opacity.value / 100);
-    });
-    if (wall.legend) $('legend').appendChild(el('img', { src: wall.legend, alt:
-      'Depth deviation colours from −' + wall.deviation_range_mm + ' mm to +' + wall.deviation_range_mm + ' mm (deeper is warmer)' }));
-    viewer.addHandler('open', addMarks);
-    viewer.addHandler('update-viewport', drawGrid);
-    viewer.addHandler('resize', drawGrid);
-    $('grid').addEventListener('change', drawGrid);
-    $('marks').addEventListener('change', function () {
-      document.querySelectorAll('.mark').forEach(function (m) { m.hidden = !$('marks').checked; });
-    });
-    new OpenSeadragon.MouseTracker({
-      element: viewer.element,
-      moveHandler: function (e) { showCursor(viewer.viewport.pointFromPixel(e.position)); }
-    });
+      view.layers = sources.length;
+      view.names = names;
+      var viewer = view.viewer = OpenSeadragon({
+        id: 'viewer', prefixUrl: '', tileSources: sources, drawer: 'canvas',
+        showNavigationControl: false, showNavigator: false, crossOriginPolicy: false,
+        gestureSettingsMouse: { clickToZoom: false }, maxZoomPixelRatio: 4,
+        visibilityRatio: 0.5, animationTime: 0.6, preserveImageSizeOnResize: true
+      });
+      viewer.addHandler('tile-loaded', function () { view.tilesLoaded++; });
+      viewer.addHandler('tile-load-failed', function (e) {
+        window.FLUE_ERRORS.push('tile failed to load: ' + (e.message || '') + ' ' + (e.tile && e.tile.getUrl ? e.tile.getUrl() : ''));
+      });
+      var opacity = $('opacity');
+      if (!(wall.layers.colour && wall.layers.deviation)) opacity.disabled = true;
+      opacity.addEventListener('input', function () {
+        $('opacity-value').textContent = opacity.value + ' %';
+        var i = names.indexOf('deviation');
+        if (i >= 0 && viewer.world.getItemAt(i)) viewer.world.getItemAt(i).setOpacity(opacity.value / 100);
+      });
+      if (wall.legend) $('legend').appendChild(el('img', { src: wall.legend, alt:
+        'Depth deviation colours from −' + wall.deviation_range_mm + ' mm to +' + wall.deviation_range_mm + ' mm (deeper is warmer)' }));
+      viewer.addHandler('open', addMarks);
+      viewer.addHandler('update-viewport', drawGrid);
+      viewer.addHandler('resize', drawGrid);
+      $('grid').addEventListener('change', drawGrid);
+      $('marks').addEventListener('change', function () {
+        document.querySelectorAll('.mark').forEach(function (m) { m.hidden = !$('marks').checked; });
+      });
+      new OpenSeadragon.MouseTracker({
+        element: viewer.element,
+        moveHandler: function (e) { showCursor(viewer.viewport.pointFromPixel(e.position)); }
+      });
+    }
   }
 
   function addMarks() {
@@ -391,4 +395,5 @@
         }));
       }))]));
   })();
+  setUpViewer();
 })();

@@ -11,6 +11,13 @@
   document.body.appendChild(out);
   var verdict = { checks: {}, notes: [] };
   function finish() {
+    // Draw the final view now: in virtual time Chromium may capture a
+    // screenshot before its next animation frame.
+    if (V.viewer) {
+      V.viewer.viewport.update();
+      V.viewer.world.update();
+      V.viewer.world.draw();
+    }
     verdict.errors = window.FLUE_ERRORS.slice();
     verdict.ok = verdict.errors.length === 0 && Object.keys(verdict.checks).every(function (k) {
       return verdict.checks[k] === true;

@@ -155,12 +155,14 @@ TEST_F(Report, OpensInChromiumWithEveryDefectAndTheViewerFollowsTheTable) {
   EXPECT_GT(verdict["tiles"].get<int>(), 0);
   EXPECT_TRUE(verdict["errors"].empty()) << verdict.dump(2);
 
-  // The screenshot, kept as the test's artefact.
+  // The screenshot, kept as the test's artefact: the view the self-test ends in
+  // (the row's defect chosen, the viewer on it).
   fs::create_directories(FLUE_TEST_ARTEFACTS);
   const std::string png = std::string(FLUE_TEST_ARTEFACTS) + "/report_screenshot.png";
   fs::remove(png);
-  const Result shot = Chromium("--virtual-time-budget=15000 --screenshot=" + png,
-                               "file://" + fs::absolute(out).string() + "/index.html", temp_);
+  const Result shot =
+      Chromium("--virtual-time-budget=30000 --screenshot=" + png,
+               "file://" + fs::absolute(out).string() + "/index.html?selftest", temp_);
   ASSERT_EQ(shot.exit_code, 0) << shot.err;
   const cv::Mat image = cv::imread(png);
   ASSERT_FALSE(image.empty()) << png;

@@ -71,3 +71,9 @@ target_link_libraries(flue_bench_preintegration PRIVATE flue_warnings flue_recon
 add_executable(flue_bench_fuse fuse_bench.cc)
 target_include_directories(flue_bench_fuse PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(flue_bench_fuse PRIVATE flue_warnings flue_fusion flue_test_support)
+
+add_executable(flue_bench_report report_bench.cc)
+target_include_directories(flue_bench_report PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(flue_bench_report PRIVATE flue_warnings flue_io nlohmann_json::nlohmann_json)
+target_compile_definitions(flue_bench_report PRIVATE FLUE_BINARY="$<TARGET_FILE:flue>")
+add_dependencies(flue_bench_report flue)

@@ -24,11 +24,13 @@ void AddProblem(ReportSummary& summary, nlohmann::json& problems, const std::str
   problems.push_back(what);
 }
 
-std::string WriteReportImage(const ReportInputs& in, const std::string& name, const cv::Mat& image) {
+std::string WriteReportImage(const ReportInputs& in, const std::string& name,
+                             const cv::Mat& image) {
   const std::string relative = "img/" + name;
   const std::string path = (fs::path(in.out_dir) / relative).string();
   const bool jpeg = fs::path(name).extension() == ".jpg";
-  const std::vector<int> params = jpeg ? std::vector<int>{cv::IMWRITE_JPEG_QUALITY, 88} : std::vector<int>{};
+  const std::vector<int> params =
+      jpeg ? std::vector<int>{cv::IMWRITE_JPEG_QUALITY, 88} : std::vector<int>{};
   if (!cv::imwrite(path, image, params)) throw IoError(path + ": cannot write");
   return relative;
 }

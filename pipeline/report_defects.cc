@@ -35,11 +35,13 @@ bool OnWall(const io::WallImageGrid& wall, const cv::Rect2d& r) {
 // within 5 cm of a point; NaN when the layer has no wall there.
 double DepthMm(io::TiledTiffReader& deviation, const io::WallImageGrid& wall, const cv::Rect2d& r) {
   const double reach = 0.05 / wall.MetresPerPx();
-  const cv::Rect2d area = r.area() > 0 ? r : cv::Rect2d(r.x - reach, r.y - reach, 2 * reach, 2 * reach);
-  const cv::Rect px = cv::Rect(static_cast<int>(std::floor(area.x)), static_cast<int>(std::floor(area.y)),
-                               static_cast<int>(std::ceil(area.width)) + 1,
-                               static_cast<int>(std::ceil(area.height)) + 1) &
-                      cv::Rect(cv::Point(0, 0), deviation.LevelSize(0));
+  const cv::Rect2d area =
+      r.area() > 0 ? r : cv::Rect2d(r.x - reach, r.y - reach, 2 * reach, 2 * reach);
+  const cv::Rect px =
+      cv::Rect(static_cast<int>(std::floor(area.x)), static_cast<int>(std::floor(area.y)),
+               static_cast<int>(std::ceil(area.width)) + 1,
+               static_cast<int>(std::ceil(area.height)) + 1) &
+      cv::Rect(cv::Point(0, 0), deviation.LevelSize(0));
   if (px.empty()) return NAN;
   const cv::Mat values = deviation.ReadRegion(0, px);
   std::vector<float> finite;
@@ -59,10 +61,12 @@ std::string WallCrop(const ReportInputs& in, const io::DefectRecord& d, const cv
   const ReportOptions& o = *in.options;
   const double margin = o.crop_margin_m / in.wall->MetresPerPx();
   const cv::Rect full(static_cast<int>(r.x - margin), static_cast<int>(r.y - margin),
-                      static_cast<int>(r.width + 2 * margin), static_cast<int>(r.height + 2 * margin));
+                      static_cast<int>(r.width + 2 * margin),
+                      static_cast<int>(r.height + 2 * margin));
   const int level = LevelForPixels(dzi, full, o.crop_px);
   const double s = dzi.LevelScale(level);
-  const cv::Rect at_level(static_cast<int>(std::floor(full.x * s)), static_cast<int>(std::floor(full.y * s)),
+  const cv::Rect at_level(static_cast<int>(std::floor(full.x * s)),
+                          static_cast<int>(std::floor(full.y * s)),
                           std::max(1, static_cast<int>(std::ceil(full.width * s))),
                           std::max(1, static_cast<int>(std::ceil(full.height * s))));
   // The crop keeps its place when it reaches over the wall's edge (black there).
@@ -86,8 +90,8 @@ std::string WallCrop(const ReportInputs& in, const io::DefectRecord& d, const cv
 }
 
 // The best source images round the defect's point, with it marked.
-nlohmann::json SourceViews(const ReportInputs& in, const io::DefectRecord& d, nlohmann::json& problems,
-                           ReportSummary& summary) {
+nlohmann::json SourceViews(const ReportInputs& in, const io::DefectRecord& d,
+                           nlohmann::json& problems, ReportSummary& summary) {
   nlohmann::json views = nlohmann::json::array();
   const ReportOptions& o = *in.options;
   if (!in.flight) {
@@ -147,9 +151,15 @@ nlohmann::json DefectsJson(const ReportInputs& in, const std::vector<io::DefectR
   }
   std::size_t done = 0;
   for (const io::DefectRecord& d : defects) {
-    nlohmann::json j = {{"id", d.id},         {"category", d.category}, {"severity", d.severity},
-                        {"note", d.note},     {"u_m", d.u_m},           {"v_m", d.v_m},
-                        {"width_m", d.width_m}, {"height_m", d.height_m}, {"box", d.IsBox()},
+    nlohmann::json j = {{"id", d.id},
+                        {"category", d.category},
+                        {"severity", d.severity},
+                        {"note", d.note},
+                        {"u_m", d.u_m},
+                        {"v_m", d.v_m},
+                        {"width_m", d.width_m},
+                        {"height_m", d.height_m},
+                        {"box", d.IsBox()},
                         {"created_unix_s", d.created_unix_s}};
     nlohmann::json problems = nlohmann::json::array();
     if (!d.image.empty()) {
@@ -186,8 +196,10 @@ nlohmann::json DefectsJson(const ReportInputs& in, const std::vector<io::DefectR
       }
     }
     j["problems"] = problems;
+    // A flight missing for every defect is said once, by the report (ReadInputs).
     for (const auto& p : problems)
-      summary.problems.push_back("defect " + std::to_string(d.id) + ": " + p.get<std::string>());
+      if (in.flight || p.get<std::string>().rfind("no source images:", 0) != 0)
+        summary.problems.push_back("defect " + std::to_string(d.id) + ": " + p.get<std::string>());
     out.push_back(std::move(j));
     ReportProgress(in.options->progress, {"defects", ++done, defects.size()});
   }

@@ -35,24 +35,25 @@ void WriteSite(const fs::path& out) {
         "this flue was built without OpenSeadragon, which every report carries: run "
         "scripts/setup.sh (it installs pipeline/report_site's npm package), then cmake and the "
         "build again");
-  for (std::string_view name : ReportSiteFileNames())
-    WriteText(out / name, ReportSiteFile(name));
+  for (std::string_view name : ReportSiteFileNames()) WriteText(out / name, ReportSiteFile(name));
 }
 
 // The wall the project names, its pyramids, and the flight with poses.
-ReportInputs ReadInputs(const ReportOptions& o, const io::ProjectDatabase& db, ReportSummary& summary,
-                        nlohmann::json& problems) {
+ReportInputs ReadInputs(const ReportOptions& o, const io::ProjectDatabase& db,
+                        ReportSummary& summary, nlohmann::json& problems) {
   ReportInputs in;
   in.options = &o;
   in.out_dir = o.out_dir;
   try {
     in.wall = ProjectWall(db, o.project);
     if (!in.wall->colour_dzi.empty()) in.colour = io::ReadDeepZoomInfo(in.wall->colour_dzi);
-    if (!in.wall->deviation_dzi.empty()) in.deviation = io::ReadDeepZoomInfo(in.wall->deviation_dzi);
+    if (!in.wall->deviation_dzi.empty())
+      in.deviation = io::ReadDeepZoomInfo(in.wall->deviation_dzi);
     if (!in.colour && !in.deviation)
       AddProblem(summary, problems,
-                 in.wall->folder + ": the wall has no Deep Zoom layers (run `flue unwrap` without "
-                                   "--no-dzi): no wall to show");
+                 in.wall->folder +
+                     ": the wall has no Deep Zoom layers (run `flue unwrap` without "
+                     "--no-dzi): no wall to show");
   } catch (const InputError& e) {
     in.wall.reset();
     AddProblem(summary, problems, std::string("no wall: ") + e.what());
@@ -74,7 +75,8 @@ ReportInputs ReadInputs(const ReportOptions& o, const io::ProjectDatabase& db, R
       in.flight_problem = e.what();
     }
   }
-  if (!in.flight_problem.empty()) AddProblem(summary, problems, "no source images: " + in.flight_problem);
+  if (!in.flight_problem.empty())
+    AddProblem(summary, problems, "no source images: " + in.flight_problem);
   return in;
 }
 
@@ -82,10 +84,14 @@ ReportInputs ReadInputs(const ReportOptions& o, const io::ProjectDatabase& db, R
 nlohmann::json WallJson(const ReportInputs& in, ReportSummary& summary) {
   const io::WallImageGrid& wall = *in.wall;
   const ReportOptions& o = *in.options;
-  nlohmann::json j = {{"width_px", wall.width_px},   {"height_px", wall.height_px},
-                      {"mm_per_px", wall.mm_per_px}, {"u_min_m", wall.u_min_m},
-                      {"v_min_m", wall.v_min_m},     {"v_max_m", wall.v_max_m},
-                      {"radius_m", wall.axis.radius_m}, {"taper", wall.axis.taper},
+  nlohmann::json j = {{"width_px", wall.width_px},
+                      {"height_px", wall.height_px},
+                      {"mm_per_px", wall.mm_per_px},
+                      {"u_min_m", wall.u_min_m},
+                      {"v_min_m", wall.v_min_m},
+                      {"v_max_m", wall.v_max_m},
+                      {"radius_m", wall.axis.radius_m},
+                      {"taper", wall.axis.taper},
                       {"deviation_range_mm", wall.deviation_range_mm}};
   const auto carry = [&](const io::DeepZoomInfo& dzi, const char* name) {
     const int level = CarriedLevel(dzi, wall.mm_per_px, o.max_zoom_mm_per_px);
@@ -118,7 +124,8 @@ nlohmann::json WallJson(const ReportInputs& in, ReportSummary& summary) {
            any->LevelSize(level + 1).maxCoeff() <= std::max(o.overview_px, 1))
       ++level;
     const Eigen::Vector2i s = any->LevelSize(level);
-    j["overview"] = WriteReportImage(in, "overview.jpg", DeepZoomRegion(*any, level, {0, 0, s.x(), s.y()}));
+    j["overview"] =
+        WriteReportImage(in, "overview.jpg", DeepZoomRegion(*any, level, {0, 0, s.x(), s.y()}));
     j["overview_px"] = {s.x(), s.y()};
   }
   return j;
@@ -179,7 +186,9 @@ ReportSummary WriteReport(const ReportOptions& o) {
   if (const std::string e = o.Check(); !e.empty()) throw InputError("flue report: " + e);
   const auto start = std::chrono::steady_clock::now();
   if (o.pdf && o.chromium.find('/') == std::string::npos && io::FindProgram(o.chromium).empty())
-    throw InputError(o.chromium + ": not found; --pdf prints with headless Chromium (Debian: apt-get install chromium)");
+    throw InputError(
+        o.chromium +
+        ": not found; --pdf prints with headless Chromium (Debian: apt-get install chromium)");
   const std::unique_ptr<io::ProjectDatabase> db = OpenProject(o.project);
   const fs::path out = o.out_dir;
   std::error_code ec;
@@ -191,13 +200,13 @@ ReportSummary WriteReport(const ReportOptions& o) {
   ReportSummary summary;
   nlohmann::json problems = nlohmann::json::array();
   const ReportInputs in = ReadInputs(o, *db, summary, problems);
-  nlohmann::json data = {{"title", fs::path(o.project).stem().string()},
-                         {"project", fs::path(o.project).filename().string()},
-                         {"flue_version", o.flue_version},
-                         {"created_unix_s", std::chrono::duration<double>(
-                                                std::chrono::system_clock::now().time_since_epoch())
-                                                .count()},
-                         {"max_zoom_mm_per_px", o.max_zoom_mm_per_px}};
+  nlohmann::json data = {
+      {"title", fs::path(o.project).stem().string()},
+      {"project", fs::path(o.project).filename().string()},
+      {"flue_version", o.flue_version},
+      {"created_unix_s",
+       std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count()},
+      {"max_zoom_mm_per_px", o.max_zoom_mm_per_px}};
   const auto pyramid_start = std::chrono::steady_clock::now();
   data["wall"] = in.wall ? WallJson(in, summary) : nlohmann::json();
   summary.has_wall = in.wall && (in.colour || in.deviation);
@@ -206,7 +215,7 @@ ReportSummary WriteReport(const ReportOptions& o) {
   summary.defects = defects.size();
   data["defects"] = DefectsJson(in, defects, summary);
   data["mission"] = MissionJson(in, defects);
-  if (data["mission"].contains("problem")) 
+  if (data["mission"].contains("problem"))
     summary.problems.push_back(data["mission"]["problem"].get<std::string>());
   data["flight"] = FlightJson(in, *db);
   data["coverage"] = CoverageJson(in);
@@ -225,13 +234,20 @@ ReportSummary WriteReport(const ReportOptions& o) {
 }
 
 nlohmann::json ToJson(const ReportSummary& s) {
-  return {{"index_html", s.index_html}, {"pdf", s.pdf},
-          {"has_wall", s.has_wall},     {"levels", s.levels},
-          {"carried_mm_per_px", s.carried_mm_per_px}, {"tiles", s.tiles},
-          {"defects", s.defects},       {"defects_outside", s.defects_outside},
-          {"source_crops", s.source_crops}, {"bytes", s.bytes},
-          {"problems", s.problems},     {"seconds", s.seconds},
-          {"seconds_pyramid", s.seconds_pyramid}, {"seconds_pdf", s.seconds_pdf}};
+  return {{"index_html", s.index_html},
+          {"pdf", s.pdf},
+          {"has_wall", s.has_wall},
+          {"levels", s.levels},
+          {"carried_mm_per_px", s.carried_mm_per_px},
+          {"tiles", s.tiles},
+          {"defects", s.defects},
+          {"defects_outside", s.defects_outside},
+          {"source_crops", s.source_crops},
+          {"bytes", s.bytes},
+          {"problems", s.problems},
+          {"seconds", s.seconds},
+          {"seconds_pyramid", s.seconds_pyramid},
+          {"seconds_pdf", s.seconds_pdf}};
 }
 
 }  // namespace flue::pipeline

@@ -38,9 +38,9 @@ namespace flue::pipeline {
 
 // One flight image that saw a wall point (the review GUI's ImagesSeeing, best first).
 struct ReportSourceView {
-  std::string path;           // the image file
+  std::string path;             // the image file
   Eigen::Vector2d pixel{0, 0};  // where the point is in it
-  double angle_deg = 0;       // view ray against the wall normal
+  double angle_deg = 0;         // view ray against the wall normal
   double distance_m = 0;
 };
 // Finds the images of `flight` that saw `point` (world frame) on a wall facing
@@ -54,15 +54,15 @@ struct ReportOptions {
   // The finest level carried, mm per pixel: levels finer than this are left
   // out (the report's size is bounded by it); never finer than the wall's own.
   double max_zoom_mm_per_px = 2;
-  int crop_px = 480;            // defect crops of the wall, longest side in pixels
-  double crop_margin_m = 0.25;  // wall shown round a point defect (and round a box)
-  int views_per_defect = 2;     // source image crops per defect
-  int overview_px = 2000;       // the overview image's longest side
-  SourceViewFinder find_views;  // empty: no source image crops (said in the report)
-  std::string flue_version;     // shown in the report
-  bool pdf = false;             // also print report.pdf with Chromium
+  int crop_px = 480;                  // defect crops of the wall, longest side in pixels
+  double crop_margin_m = 0.25;        // wall shown round a point defect (and round a box)
+  int views_per_defect = 2;           // source image crops per defect
+  int overview_px = 2000;             // the overview image's longest side
+  SourceViewFinder find_views;        // empty: no source image crops (said in the report)
+  std::string flue_version;           // shown in the report
+  bool pdf = false;                   // also print report.pdf with Chromium
   std::string chromium = "chromium";  // the browser for `pdf` (PATH lookup without a '/')
-  ProgressCallback progress;  // stages "pyramid", "defects", "pdf"
+  ProgressCallback progress;          // stages "pyramid", "defects", "pdf"
 
   // Empty when valid, else what is wrong.
   std::string Check() const;
@@ -72,13 +72,13 @@ struct ReportSummary {
   std::string index_html;  // OUT/index.html
   std::string pdf;         // OUT/report.pdf, empty without `pdf`
   bool has_wall = false;
-  int levels = 0;                 // Deep Zoom levels carried per layer
-  double carried_mm_per_px = 0;   // the finest level's scale
-  std::size_t tiles = 0;          // tiles copied, all layers
-  std::size_t defects = 0;        // shown (not removed)
+  int levels = 0;                   // Deep Zoom levels carried per layer
+  double carried_mm_per_px = 0;     // the finest level's scale
+  std::size_t tiles = 0;            // tiles copied, all layers
+  std::size_t defects = 0;          // shown (not removed)
   std::size_t defects_outside = 0;  // not on the wall's image
   std::size_t source_crops = 0;
-  std::uintmax_t bytes = 0;       // the whole report folder
+  std::uintmax_t bytes = 0;           // the whole report folder
   std::vector<std::string> problems;  // what the report says is missing
   double seconds = 0;
   double seconds_pyramid = 0, seconds_pdf = 0;

@@ -20,10 +20,10 @@ namespace flue::pipeline {
 struct ReportInputs {
   const ReportOptions* options = nullptr;
   std::string out_dir;
-  std::optional<io::WallImageGrid> wall;       // none: the project names none, or it is unreadable
-  std::optional<io::DeepZoomInfo> colour;      // the wall's own pyramids
+  std::optional<io::WallImageGrid> wall;   // none: the project names none, or it is unreadable
+  std::optional<io::DeepZoomInfo> colour;  // the wall's own pyramids
   std::optional<io::DeepZoomInfo> deviation;
-  std::optional<io::Dataset> flight;           // with poses; none: said in flight_problem
+  std::optional<io::Dataset> flight;  // with poses; none: said in flight_problem
   std::string flight_problem;
 };
 

@@ -33,16 +33,16 @@ Result Flue(const std::string& args, const TempDir& temp) {
 // Headless Chromium on a page of the report; its own profile under `temp`.
 Result Chromium(const std::string& args, const std::string& url, const TempDir& temp) {
   return Shell("chromium --headless --no-sandbox --disable-gpu --no-first-run --user-data-dir=" +
-                 (temp / "chromium-profile") + " --window-size=1280,1000 " + args + " '" + url +
-                 "'",
-             temp);
+                   (temp / "chromium-profile") + " --window-size=1280,1000 " + args + " '" + url +
+                   "'",
+               temp);
 }
 
 // The verdict selftest.js writes into the page, read from the DOM Chromium dumps.
 nlohmann::json SelfTest(const std::string& report_dir, const TempDir& temp) {
-  const Result dom = Chromium("--virtual-time-budget=30000 --dump-dom",
-                              "file://" + fs::absolute(report_dir).string() + "/index.html?selftest",
-                              temp);
+  const Result dom =
+      Chromium("--virtual-time-budget=30000 --dump-dom",
+               "file://" + fs::absolute(report_dir).string() + "/index.html?selftest", temp);
   EXPECT_EQ(dom.exit_code, 0) << dom.err;
   std::smatch m;
   if (!std::regex_search(dom.out, m, std::regex("FLUE-SELFTEST (\\{.*\\})"))) {
@@ -82,9 +82,10 @@ class Report : public ::testing::Test {
                   .exit_code,
               0);
     db_ = temp_ / "project.db";
-    const Result p = Flue("project " + db_ + " --wall " + (temp_ / "w") + " --flight " +
-                              (temp_ / "f") + " --poses " + (temp_ / "f/ground_truth/trajectory.csv"),
-                          temp_);
+    const Result p =
+        Flue("project " + db_ + " --wall " + (temp_ / "w") + " --flight " + (temp_ / "f") +
+                 " --poses " + (temp_ / "f/ground_truth/trajectory.csv"),
+             temp_);
     ASSERT_EQ(p.exit_code, 0) << p.err;
   }
 
@@ -115,7 +116,8 @@ class Report : public ::testing::Test {
     };
     add("--u " + std::to_string(seen.x()) + " --v " + std::to_string(seen.y()) +
         " --category crack --severity 4 --note 'hairline crack'");
-    add("--u " + std::to_string(seen.x() + 2.5) + " --v 3.4 --box 0.4x0.2 --category "
+    add("--u " + std::to_string(seen.x() + 2.5) +
+        " --v 3.4 --box 0.4x0.2 --category "
         "missing_brick --severity 5");
     add("--u 1.0 --v 40 --category spalling --severity 2 --note 'above the top'");
   }
@@ -130,10 +132,10 @@ TEST_F(Report, OpensInChromiumWithEveryDefectAndTheViewerFollowsTheTable) {
   const Result r = Flue("-q report " + db_ + " --out " + out, temp_);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("3 defect(s) (1 off the wall)"), std::string::npos) << r.out;
-  for (const char* file : {"index.html", "print.html", "report.js", "openseadragon.min.js",
-                           "wall/colour.dzi", "wall/deviation.dzi", "img/defect_1.jpg",
-                           "img/defect_2.jpg", "img/defect_1_view1.jpg", "img/overview.jpg",
-                           "img/coverage.png", "mission/reinspect.plan"})
+  for (const char* file :
+       {"index.html", "print.html", "report.js", "openseadragon.min.js", "wall/colour.dzi",
+        "wall/deviation.dzi", "img/defect_1.jpg", "img/defect_2.jpg", "img/defect_1_view1.jpg",
+        "img/overview.jpg", "img/coverage.png", "mission/reinspect.plan"})
     EXPECT_TRUE(fs::exists(out + "/" + file)) << file;
   EXPECT_FALSE(fs::exists(out + "/img/defect_3.jpg"));  // off the wall: said, not cropped
 
@@ -183,7 +185,8 @@ TEST_F(Report, PdfHasOnePagePerDefectAndRendersWithPoppler) {
   std::smatch m;
   ASSERT_TRUE(std::regex_search(info.out, m, std::regex("Pages:\\s+(\\d+)"))) << info.out;
   EXPECT_EQ(std::stoi(m[1]), 1 + 3) << "the overview and one page a defect";
-  const Result render = Shell("pdftoppm -r 40 -png " + out + "/report.pdf " + (temp_ / "page"), temp_);
+  const Result render =
+      Shell("pdftoppm -r 40 -png " + out + "/report.pdf " + (temp_ / "page"), temp_);
   ASSERT_EQ(render.exit_code, 0) << render.err;
   // Page 2 is defect 1's: its crops make it far from a blank page.
   std::string page2;

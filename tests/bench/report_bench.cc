@@ -7,10 +7,6 @@
 //   build/tests/bench/flue_bench_report [WORK_DIR]   (default /tmp/flue_report_bench;
 //   the pyramids are written once and reused)
 
-#include <sys/resource.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -19,6 +15,9 @@
 
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include "io/deep_zoom.h"
 #include "io/json_file.h"
@@ -107,22 +106,23 @@ int main(int argc, char** argv) {
   }
   const double radius = kWidth * kMmPerPx / 1000 / (2 * M_PI);
   const double height = kHeight * kMmPerPx / 1000;
-  io::WriteJsonFile((wall / "wall.json").string(),
-                    {{"format", "flue unwrapped wall 1"},
-                     {"axis",
-                      {{"base_m", {0, 0, 0}},
-                       {"direction", {0, 0, 1}},
-                       {"radius_m", radius},
-                       {"taper", 0},
-                       {"height_m", height}}},
-                     {"mm_per_px", kMmPerPx},
-                     {"width_px", kWidth},
-                     {"height_px", kHeight},
-                     {"u_min_m", 0.0},
-                     {"v_min_m", 0.0},
-                     {"v_max_m", height},
-                     {"deviation", {{"false_colour_range_mm", 10.0}}},
-                     {"layers", {{"colour_dzi", "colour.dzi"}, {"deviation_dzi", "deviation.dzi"}}}});
+  io::WriteJsonFile(
+      (wall / "wall.json").string(),
+      {{"format", "flue unwrapped wall 1"},
+       {"axis",
+        {{"base_m", {0, 0, 0}},
+         {"direction", {0, 0, 1}},
+         {"radius_m", radius},
+         {"taper", 0},
+         {"height_m", height}}},
+       {"mm_per_px", kMmPerPx},
+       {"width_px", kWidth},
+       {"height_px", kHeight},
+       {"u_min_m", 0.0},
+       {"v_min_m", 0.0},
+       {"v_max_m", height},
+       {"deviation", {{"false_colour_range_mm", 10.0}}},
+       {"layers", {{"colour_dzi", "colour.dzi"}, {"deviation_dzi", "deviation.dzi"}}}});
   const std::string project = (dir / "project.db").string();
   fs::remove(project);
   {
@@ -144,8 +144,8 @@ int main(int argc, char** argv) {
   std::printf("flue report of %s: 2 x %.0f Mpx at %.0f mm/px, 40 defects, --max-zoom 2\n",
               project.c_str(), kWidth * 1e-6 * kHeight, kMmPerPx);
   std::fflush(stdout);
-  const Timed report = RunTimed({FLUE_BINARY, "-q", "report", project, "--out", out.string(),
-                                 "--max-zoom", "2"});
+  const Timed report =
+      RunTimed({FLUE_BINARY, "-q", "report", project, "--out", out.string(), "--max-zoom", "2"});
   if (report.exit_code != 0) {
     std::fprintf(stderr, "flue report exited with %d\n", report.exit_code);
     return 1;

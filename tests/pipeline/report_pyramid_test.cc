@@ -2,6 +2,8 @@
 // pyramid of level L's image, so a copy cut there reads back as a complete
 // DZI with the same pixels; regions assembled from tiles equal the image's.
 
+#include "pipeline/report_pyramid.h"
+
 #include <filesystem>
 
 #include <gtest/gtest.h>
@@ -9,7 +11,6 @@
 #include <opencv2/imgproc.hpp>
 
 #include "io/deep_zoom.h"
-#include "pipeline/report_pyramid.h"
 #include "tests/support/flight_fixture.h"
 
 namespace flue::pipeline {
@@ -49,7 +50,7 @@ TEST(ReportPyramid, CutCopyIsACompletePyramidOfTheCoarserImage) {
   const std::size_t tiles = CopyDeepZoomLevels(full, level, temp / "cut", {});
   const io::DeepZoomInfo cut = io::ReadDeepZoomInfo(temp / "cut.dzi");
   EXPECT_EQ(cut.max_level, level);
-  EXPECT_EQ(cut.width, 250);  // ceil(1000 / 4)
+  EXPECT_EQ(cut.width, 250);   // ceil(1000 / 4)
   EXPECT_EQ(cut.height, 108);  // ceil(430 / 4)
   std::size_t expected = 0;
   for (int l = 0; l <= level; ++l) {

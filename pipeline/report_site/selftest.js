@@ -51,6 +51,33 @@
     });
     return onWall;
   }
+  // The table's filter and sort, through its controls.
+  function tableControls() {
+    var rows = function () {
+      return Array.prototype.map.call(document.querySelectorAll('#defect-table tbody tr'), function (tr) {
+        return Number(tr.dataset.id);
+      });
+    };
+    var severity = document.getElementById('filter-severity');
+    var top = Math.max.apply(null, R.defects.map(function (d) { return d.severity; }));
+    severity.value = String(top);
+    severity.dispatchEvent(new Event('input'));
+    var shown = rows();
+    verdict.checks.severity_filter_shows_only_the_worst = shown.length > 0 &&
+      shown.length === R.defects.filter(function (d) { return d.severity >= top; }).length;
+    severity.value = '1';
+    severity.dispatchEvent(new Event('input'));
+    var button = document.querySelector('#defect-table th button[data-key="severity"]');
+    button.click();
+    button.click();  // descending
+    var order = rows().map(function (id) {
+      return R.defects.filter(function (d) { return d.id === id; })[0].severity;
+    });
+    verdict.checks.sorting_by_severity_puts_the_worst_first = order.length === R.defects.length &&
+      order.every(function (s, i) { return i === 0 || order[i - 1] >= s; }) &&
+      button.parentNode.getAttribute('aria-sort') === 'descending';
+  }
+  if (R.defects.length) tableControls();
   if (!V.viewer) {
     rowsAndMarks();
     verdict.checks.no_wall_is_said = /no wall/i.test(document.getElementById('viewer').textContent);
@@ -95,6 +122,19 @@
         document.getElementById('detail-heading').textContent.indexOf('Defect ' + far.id) === 0;
       verdict.checks.mark_selected =
         document.getElementById('mark-' + far.id).classList.contains('selected');
+      // And back: a press and release on another mark selects its row.
+      var other = onWall.filter(function (d) { return d.id !== far.id; })[0];
+      if (other) {
+        var mark = document.getElementById('mark-' + other.id), box = mark.getBoundingClientRect();
+        var at = { bubbles: true, cancelable: true, pointerId: 1, pointerType: 'mouse', isPrimary: true,
+          button: 0, clientX: box.left + box.width / 2, clientY: box.top + box.height / 2 };
+        at.buttons = 1;
+        mark.dispatchEvent(new PointerEvent('pointerdown', at));
+        at.buttons = 0;
+        mark.dispatchEvent(new PointerEvent('pointerup', at));
+        var row = document.querySelector('#defect-table tbody tr[data-id="' + other.id + '"]');
+        verdict.checks.mark_click_selects_its_row = !!row && row.classList.contains('selected');
+      }
       finish();
     });
   });

@@ -26,7 +26,7 @@ void AddProblem(ReportSummary& summary, nlohmann::json& problems, const std::str
 
 std::string WriteReportImage(const ReportInputs& in, const std::string& name,
                              const cv::Mat& image) {
-  const std::string relative = "img/" + name;
+  std::string relative = "img/" + name;
   const std::string path = (fs::path(in.out_dir) / relative).string();
   const bool jpeg = fs::path(name).extension() == ".jpg";
   const std::vector<int> params =

@@ -192,6 +192,10 @@ ReportSummary WriteReport(const ReportOptions& o) {
   const std::unique_ptr<io::ProjectDatabase> db = OpenProject(o.project);
   const fs::path out = o.out_dir;
   std::error_code ec;
+  // An earlier report is replaced; any other folder's files are not touched.
+  if (fs::is_directory(out) && !fs::is_empty(out) && !fs::exists(out / "data.js"))
+    throw InputError(o.out_dir +
+                     ": not empty and not a flue report; choose a new or empty folder (--out)");
   for (const char* old : {"wall", "img", "mission", "report.pdf"}) fs::remove_all(out / old, ec);
   fs::create_directories(out / "img", ec);
   if (ec) throw IoError(o.out_dir + ": cannot create (" + ec.message() + ")");

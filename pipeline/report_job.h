@@ -50,7 +50,8 @@ using SourceViewFinder = std::function<std::vector<ReportSourceView>(
 
 struct ReportOptions {
   std::string project;  // the review project (SQLite), as `flue project` made it
-  std::string out_dir;  // created; an existing report in it is replaced
+  std::string
+      out_dir;  // created; an earlier report in it is replaced, another non-empty folder refused
   // The finest level carried, mm per pixel: levels finer than this are left
   // out (the report's size is bounded by it); never finer than the wall's own.
   double max_zoom_mm_per_px = 2;

@@ -240,6 +240,15 @@ TEST_F(Report, ProjectWithoutAWallSaysSoWhereTheWallWouldBe) {
   EXPECT_EQ(verdict["checks"]["no_wall_is_said"], true) << verdict.dump(2);
   EXPECT_EQ(verdict["rows"], 1) << verdict.dump(2);
 
+  // Written again into the same folder: replaced. Into a folder with other
+  // files (the wall's): refused, nothing removed.
+  EXPECT_EQ(Flue("-q report " + db + " --out " + out, temp_).exit_code, 0);
+  const Result other = Flue("report " + db + " --out " + (temp_ / "w"), temp_);
+  EXPECT_EQ(other.exit_code, 2);
+  EXPECT_NE(other.err.find("not a flue report"), std::string::npos) << other.err;
+  EXPECT_TRUE(fs::exists(temp_ / "w/wall.json"));
+  EXPECT_FALSE(fs::exists(temp_ / "w/index.html"));
+
   // No project at all is bad input, nothing written.
   const Result none = Flue("report " + (temp_ / "none.db") + " --out " + (temp_ / "r2"), temp_);
   EXPECT_EQ(none.exit_code, 2);

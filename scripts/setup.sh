@@ -149,12 +149,15 @@ case "$action" in
     fi
     "$build_dir/app/flue" defects list "$db"
     "$build_dir/app/flue" plan reinspect "$db" --out "$build_dir/sample_reinspect"
+    # The deliverable: the web report (open index.html from disk) and its PDF.
+    "$build_dir/app/flue" report "$db" --out "$build_dir/sample_report" --pdf
     printf 'fit\nselect 1\nfit\nframes 3\nscreenshot %s\nquit\n' "$build_dir/sample_review.png" \
       > "$build_dir/sample_review.txt"
     review=("$build_dir/app/flue-review" "$db" --script "$build_dir/sample_review.txt")
     [[ -n "${DISPLAY:-}" ]] || review+=(--offscreen)  # headless on OSMesa
     "${review[@]}"
     echo "setup.sh: \`$build_dir/app/flue-review $db\` opens the project; its screenshot: $build_dir/sample_review.png"
+    echo "setup.sh: the report: $build_dir/sample_report/index.html and report.pdf"
     ;;
   test)
     ctest --test-dir "$build_dir" --output-on-failure -j"$(nproc)"

@@ -93,6 +93,7 @@ int Run(int argc, char** argv) {
   app::AddImportCommand(cli, context);
   app::AddFuseCommand(cli, context);
   app::AddTagsCommand(cli, context);
+  app::AddReportCommand(cli, context);
 
   if (const std::string unknown = UnknownCommand(cli, argc, argv); !unknown.empty()) {
     std::fprintf(stderr, "flue: %s\n", unknown.c_str());

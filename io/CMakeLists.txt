@@ -9,6 +9,7 @@ add_library(flue_io
   colmap_database.cc
   dataset.cc
   deep_zoom.cc
+  elevation_grid.cc
   defects_file.cc
   flight_check.cc
   frame_index.cc

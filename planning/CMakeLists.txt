@@ -2,6 +2,8 @@
 # It may use flue_io only (ARCHITECTURE.md).
 add_library(flue_planning
   coverage.cc
+  landing_shiftbox.cc
+  landing_spot.cc
   mission_builder.cc
   reinspection.cc
   tsp.cc

@@ -15,7 +15,6 @@ namespace flue::sim {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-constexpr double kHoleDepthM = 1.0;  // the ash hopper's bottom, for the camera
 constexpr double kInletDropM = 0.12;  // the flue inlet's floor below the chimney's
 
 // A random draw from (key, index) in [lo, hi).
@@ -289,6 +288,19 @@ FloorSurface FloorScene::SurfaceAt(double x, double y) const {
     }
   }
   return s;
+}
+
+double FloorScene::VisibleHeightAt(double x, double y) const {
+  const FloorSurface s = SurfaceAt(x, y);
+  if (std::isfinite(s.height_m)) return s.height_m;
+  double depth = kHopperDepthM;
+  for (const FloorObject& o : objects_) {
+    if (o.shape != FloorObject::Shape::kHole || !InsideBox(o, x, y)) continue;
+    const Eigen::Vector2d q = Local(o, x, y);
+    const double inside = std::min(o.half_m.x() - std::abs(q.x()), o.half_m.y() - std::abs(q.y()));
+    depth = std::min(depth, 1.5 * std::max(0.0, inside));
+  }
+  return BaseHeight(x, y) - depth;
 }
 
 float FloorScene::AlbedoAt(double x, double y, FloorMaterial m) const {

@@ -92,6 +92,10 @@ class FloorScene {
   // The surface at (x, y): outside the scene's square, the bare floor.
   FloorSurface SurfaceAt(double x, double y) const;
   double HeightAt(double x, double y) const { return SurfaceAt(x, y).height_m; }
+  // What a camera sees there: HeightAt, except over the ash hopper's opening, its funnel
+  // (walls at 56 degrees down to kHopperDepthM below the floor). Always finite.
+  double VisibleHeightAt(double x, double y) const;
+  static constexpr double kHopperDepthM = 1.0;
   // Albedo in [0, 1] of a point on the surface (grain and stains unless textureless).
   float AlbedoAt(double x, double y, FloorMaterial material) const;
   // Highest finite height anywhere in the scene (walls included).

@@ -13,10 +13,6 @@
 
 namespace flue::sim {
 
-namespace {
-constexpr double kHoleDepthM = 1.0;  // the ash hopper's bottom below the floor, for the camera
-}  // namespace
-
 std::string FloorRenderOptions::Check() const {
   if (!(raster_m > 0.0005 && raster_m <= 0.05)) return "floor raster must be in (0.0005, 0.05] m";
   if (supersample < 1 || supersample > 8) return "supersampling must be in [1, 8]";
@@ -32,13 +28,14 @@ FloorSceneRenderer::FloorSceneRenderer(const FloorScene& scene, const io::Camera
   origin_ = -scene.half_size_m();
   height_.resize(static_cast<std::size_t>(n_) * n_);
   material_.resize(height_.size());
-  const double hole_z = scene.options().floor_z_m - kHoleDepthM;
   cv::parallel_for_(cv::Range(0, n_), [&](const cv::Range& rows) {
     for (int j = rows.start; j < rows.end; ++j) {
       for (int i = 0; i < n_; ++i) {
         const FloorSurface s = scene.SurfaceAt(origin_ + i * r, origin_ + j * r);
         const std::size_t k = static_cast<std::size_t>(j) * n_ + i;
-        height_[k] = static_cast<float>(std::isfinite(s.height_m) ? s.height_m : hole_z);
+        height_[k] = static_cast<float>(std::isfinite(s.height_m)
+                                            ? s.height_m
+                                            : scene.VisibleHeightAt(origin_ + i * r, origin_ + j * r));
         material_[k] = s.material;
       }
     }

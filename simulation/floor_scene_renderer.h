@@ -5,8 +5,8 @@
 // found by marching with steps bounded by a coarse max map, then bisection), lit by the
 // vehicle's LED beside the lens (Lambert, falling off with distance squared) and the ambient
 // light, both scaled by the scene's `light`; then the sensor's exposure and noise
-// (simulation/renderer.h's ImageFormation). The ash hopper shows its dark bottom
-// kHoleDepthM below the floor. Deterministic for a given noise key.
+// (simulation/renderer.h's ImageFormation). The ash hopper shows its dark funnel
+// (FloorScene::VisibleHeightAt). Deterministic for a given noise key.
 
 #include <cstdint>
 #include <optional>

@@ -1,0 +1,224 @@
+// The 2024 landing-spot detection's map stage: RANSAC ground plane, shift-box flatness.
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <random>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Geometry>
+
+#include "planning/landing_spot_internal.h"
+
+namespace flue::plan::internal {
+
+namespace {
+
+struct Plane {
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();  // unit, normal.z() >= 0
+  double offset = 0;                                  // normal . p = offset
+  std::vector<int> inliers;                           // into the points
+  double TiltDeg() const { return std::acos(std::clamp(normal.z(), -1.0, 1.0)) * 180 / M_PI; }
+  double Distance(const Eigen::Vector3d& p) const { return std::abs(normal.dot(p) - offset); }
+};
+
+// The best of `iterations` three-point hypotheses over `remaining`, scored on at most
+// `sample` of them, then refitted by least squares to all its inliers (when not steep).
+Plane RansacPlane(const std::vector<Eigen::Vector3d>& points, const std::vector<int>& remaining,
+                  const LandingOptions& o, std::mt19937_64& rng) {
+  std::uniform_int_distribution<std::size_t> pick(0, remaining.size() - 1);
+  std::vector<int> scoring = remaining;
+  if (static_cast<int>(scoring.size()) > o.ransac_sample) {
+    std::shuffle(scoring.begin(), scoring.end(), rng);
+    scoring.resize(static_cast<std::size_t>(o.ransac_sample));
+  }
+  Plane best;
+  int best_score = -1;
+  for (int it = 0; it < o.ransac_iterations; ++it) {
+    const Eigen::Vector3d& a = points[remaining[pick(rng)]];
+    const Eigen::Vector3d& b = points[remaining[pick(rng)]];
+    const Eigen::Vector3d& c = points[remaining[pick(rng)]];
+    Eigen::Vector3d n = (b - a).cross(c - a);
+    if (n.norm() < 1e-12) continue;
+    n.normalize();
+    if (n.z() < 0) n = -n;
+    const double d = n.dot(a);
+    int score = 0;
+    for (const int k : scoring) score += std::abs(n.dot(points[k]) - d) <= o.ransac_band_m ? 1 : 0;
+    if (score > best_score) {
+      best_score = score;
+      best.normal = n;
+      best.offset = d;
+    }
+  }
+  for (const int k : remaining) {
+    if (best.Distance(points[k]) <= o.ransac_band_m) best.inliers.push_back(k);
+  }
+  if (best.TiltDeg() < 45 && best.inliers.size() >= 3) {
+    // z = a x + b y + d by least squares over the inliers, then the inliers again.
+    Eigen::Matrix3d ata = Eigen::Matrix3d::Zero();
+    Eigen::Vector3d atz = Eigen::Vector3d::Zero();
+    for (const int k : best.inliers) {
+      const Eigen::Vector3d row(points[k].x(), points[k].y(), 1);
+      ata += row * row.transpose();
+      atz += row * points[k].z();
+    }
+    const Eigen::Vector3d abd = ata.ldlt().solve(atz);
+    if (abd.allFinite()) {
+      const Eigen::Vector3d n(-abd.x(), -abd.y(), 1);
+      best.normal = n.normalized();
+      best.offset = abd.z() / n.norm();
+      best.inliers.clear();
+      for (const int k : remaining) {
+        if (best.Distance(points[k]) <= o.ransac_band_m) best.inliers.push_back(k);
+      }
+    }
+  }
+  return best;
+}
+
+// The ground: planes taken out one after another; the best-supported near-level one.
+bool GroundPlane(const std::vector<Eigen::Vector3d>& points, const LandingOptions& o,
+                 Plane* ground) {
+  std::mt19937_64 rng(o.seed);
+  std::vector<int> remaining(points.size());
+  for (std::size_t k = 0; k < points.size(); ++k) remaining[k] = static_cast<int>(k);
+  bool found = false;
+  for (int p = 0; p < o.max_planes && remaining.size() >= 3; ++p) {
+    Plane plane = RansacPlane(points, remaining, o, rng);
+    if (plane.inliers.size() < 3) break;
+    if (plane.TiltDeg() <= o.max_slope_deg &&
+        (!found || plane.inliers.size() > ground->inliers.size())) {
+      *ground = plane;
+      found = true;
+    }
+    std::vector<char> taken(points.size(), 0);
+    for (const int k : plane.inliers) taken[k] = 1;
+    remaining.erase(std::remove_if(remaining.begin(), remaining.end(),
+                                   [&](int k) { return taken[k] != 0; }),
+                    remaining.end());
+  }
+  return found;
+}
+
+}  // namespace
+
+void ShiftBoxSpot(const io::ElevationGrid& g, const std::vector<std::uint8_t>& usable,
+                  const LandingOptions& o, LandingResult* r) {
+  const std::size_t n_cells = usable.size();
+  r->safe_mask.assign(n_cells, 0);
+  r->cost_map.assign(n_cells, std::numeric_limits<float>::quiet_NaN());
+  std::vector<Eigen::Vector3d> points;
+  std::vector<std::size_t> cell_of;
+  for (int j = 0; j < g.height; ++j) {
+    for (int i = 0; i < g.width; ++i) {
+      const std::size_t k = g.Index(i, j);
+      if (!usable[k]) continue;
+      const Eigen::Vector2d c = g.CentreOf(i, j);
+      points.emplace_back(c.x(), c.y(), g.height_m[k]);
+      cell_of.push_back(k);
+    }
+  }
+  if (points.size() < 3) {
+    r->reason = "fewer than 3 measured cells: no plane to fit";
+    return;
+  }
+  Plane ground;
+  if (!GroundPlane(points, o, &ground)) {
+    r->reason = "no RANSAC plane within " + std::to_string(static_cast<int>(o.max_slope_deg)) +
+                " deg of level (no ground)";
+    return;
+  }
+  const Eigen::Vector3d n = ground.normal;
+  r->ground_plane = Eigen::Vector3d(-n.x() / n.z(), -n.y() / n.z(), ground.offset / n.z());
+  std::vector<std::uint8_t> is_ground(n_cells, 0);
+  for (std::size_t p = 0; p < points.size(); ++p) {
+    if (ground.Distance(points[p]) <= o.height_tol_m) {
+      is_ground[cell_of[p]] = 1;
+      ++r->ground_inliers;
+    }
+  }
+
+  // The box: an odd number of cells on a side, area >= factor x pi r^2.
+  const double side_m = std::sqrt(o.box_area_factor * M_PI) * o.radius_m;
+  int side = static_cast<int>(std::ceil(side_m / g.cell_m - 1e-9));
+  if (side % 2 == 0) ++side;
+  const int half = side / 2;
+  if (side > g.width || side > g.height) {
+    r->reason = "the map (" + std::to_string(g.width) + "x" + std::to_string(g.height) +
+                " cells) is smaller than the shift-box (" + std::to_string(side) + " cells)";
+    return;
+  }
+  // Integral images of ground count, Z and Z^2 (Z about the plane's datum for precision).
+  const int w = g.width, h = g.height;
+  const std::size_t stride = static_cast<std::size_t>(w) + 1;
+  std::vector<int> cnt(stride * (h + 1), 0), cnt_usable(cnt.size(), 0), cnt_region(cnt.size(), 0);
+  const std::vector<std::uint8_t> kind = ClassifyUnusable(g, usable);
+  std::vector<double> s1(cnt.size(), 0), s2(cnt.size(), 0);
+  const double datum = r->ground_plane.z();
+  for (int j = 0; j < h; ++j) {
+    for (int i = 0; i < w; ++i) {
+      const std::size_t k = g.Index(i, j), p = (j + 1) * stride + i + 1;
+      const double z = is_ground[k] ? g.height_m[k] - datum : 0.0;
+      cnt[p] = cnt[p - 1] + cnt[p - stride] - cnt[p - stride - 1] + is_ground[k];
+      cnt_usable[p] = cnt_usable[p - 1] + cnt_usable[p - stride] - cnt_usable[p - stride - 1] + usable[k];
+      cnt_region[p] = cnt_region[p - 1] + cnt_region[p - stride] - cnt_region[p - stride - 1] +
+                      (kind[k] == 2 ? 1 : 0);
+      s1[p] = s1[p - 1] + s1[p - stride] - s1[p - stride - 1] + z;
+      s2[p] = s2[p - 1] + s2[p - stride] - s2[p - stride - 1] + z * z;
+    }
+  }
+  const int n_box = side * side;
+  const int min_cells = static_cast<int>(std::ceil(o.box_coverage * n_box - 1e-9));
+  double best = std::numeric_limits<double>::infinity();
+  for (int j = half; j < h - half; ++j) {
+    for (int i = half; i < w - half; ++i) {
+      const std::size_t a = (j - half) * stride + (i - half), b = a + side,
+                        c = (j + half + 1) * stride + (i - half), d = c + side;
+      const std::size_t k = g.Index(i, j);
+      if (!is_ground[k]) continue;
+      const int m = cnt[d] - cnt[b] - cnt[c] + cnt[a];
+      if (m < min_cells || m != cnt_usable[d] - cnt_usable[b] - cnt_usable[c] + cnt_usable[a] ||
+          cnt_region[d] - cnt_region[b] - cnt_region[c] + cnt_region[a] > 0)
+        continue;  // too little measured, something measured not ground, or the unseen
+      const double z1 = s1[d] - s1[b] - s1[c] + s1[a], z2 = s2[d] - s2[b] - s2[c] + s2[a];
+      // P_k = sum_i sum_j (Z_j - Z_i)^2 = 2 m sum Z^2 - 2 (sum Z)^2 over the m usable cells,
+      // scaled to the whole box.
+      const double scale = static_cast<double>(n_box) * n_box / (static_cast<double>(m) * m);
+      const double pk = std::max(0.0, 2.0 * m * z2 - 2.0 * z1 * z1) * scale;
+      r->cost_map[k] = static_cast<float>(pk);
+      r->safe_mask[k] = 1;
+      ++r->safe_cells;
+      best = std::min(best, pk);
+    }
+  }
+  if (r->safe_cells == 0) {
+    char factor[16];
+    std::snprintf(factor, sizeof factor, "%.3g", o.box_area_factor);
+    r->reason = "no " + Metres(side * g.cell_m) + " shift-box (" + factor +
+                "x the footprint) lies on measured ground within " +
+                Metres(o.height_tol_m) + " of the ground plane (" +
+                std::to_string(r->ground_inliers) + " ground cells)";
+    return;
+  }
+  const Eigen::Vector2d near = NearPoint(g, o);
+  // (The costs are kept as floats: a relative 1e-6 more keeps the flattest itself in.)
+  const double limit = best * (1 + o.tie_fraction + 1e-6) + 1e-15;
+  double nearest = std::numeric_limits<double>::infinity();
+  for (int j = 0; j < h; ++j) {
+    for (int i = 0; i < w; ++i) {
+      const std::size_t k = g.Index(i, j);
+      if (!r->safe_mask[k] || r->cost_map[k] > limit) continue;
+      const double dist = (g.CentreOf(i, j) - near).squaredNorm();
+      if (dist < nearest) {
+        nearest = dist;
+        r->cell = {i, j};
+        r->cost = r->cost_map[k];
+      }
+    }
+  }
+  r->found = true;
+  r->clearance_m = 0.5 * side * g.cell_m;
+}
+
+}  // namespace flue::plan::internal

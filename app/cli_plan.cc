@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <optional>
 
 #include <nlohmann/json.hpp>
 
@@ -16,6 +17,8 @@
 #include "io/json_file.h"
 #include "io/kalibr.h"
 #include "io/text_lines.h"
+#include "io/vehicle_profile.h"
+#include "pipeline/landing_job.h"
 #include "pipeline/mission_files.h"
 #include "pipeline/project.h"
 #include "planning/coverage.h"
@@ -57,6 +60,14 @@ int RunTsp(TspArgs& args, CommandContext& context) {
   return kExitOk;
 }
 
+// Where and with what a mission ends and flies: --land / --landing, --vehicle.
+struct LandingArgs {
+  std::string land;        // X,Y[,Z]
+  std::string landing;     // a `flue landing` output
+  std::string vehicle;     // a vehicle profile YAML
+  double clearance_m = -1;  // overrides the profile's wall clearance when >= 0
+};
+
 struct CoverageArgs {
   plan::CoverageOptions options;
   plan::MissionFrame frame;
@@ -65,6 +76,7 @@ struct CoverageArgs {
   plan::MissionFrameText place;
   bool octagonal = false;
   double fov_along_deg = 0, fov_across_deg = 0;
+  LandingArgs landing;
 };
 
 // "A,B,C" -> three numbers; `flag` and `expected` name them in the error.
@@ -78,8 +90,55 @@ Eigen::Vector3d ParseTriple(const std::string& text, const std::string& flag,
   return p;
 }
 
+// "X,Y" or "X,Y,Z" (Z = 0, the floor, when left out).
+Eigen::Vector3d ParseLandPoint(const std::string& text) {
+  Eigen::Vector3d p(0, 0, 0);
+  char extra = 0;
+  const int n = std::sscanf(text.c_str(), "%lf,%lf,%lf%c", &p.x(), &p.y(), &p.z(), &extra);
+  if (n != 2 && n != 3) {
+    throw InputError("--land '" + text + "': expected X,Y or X,Y,Z in metres (chimney frame)");
+  }
+  return p;
+}
+
+// The landing spot, if one was chosen; both flags at once is a mistake.
+std::optional<Eigen::Vector3d> ChosenLanding(const LandingArgs& a) {
+  if (!a.land.empty() && !a.landing.empty()) throw InputError("give --land or --landing, not both");
+  if (!a.land.empty()) return ParseLandPoint(a.land);
+  if (!a.landing.empty()) return pipeline::ReadLandingSpot(a.landing);
+  return std::nullopt;
+}
+
+pipeline::ClearanceCheck Check(const LandingArgs& a, const std::optional<io::VehicleProfile>& v) {
+  pipeline::ClearanceCheck check;
+  if (v) {
+    check.vehicle_radius_m = v->footprint_radius_m;
+    check.required_m = v->wall_clearance_m;
+  }
+  if (a.clearance_m >= 0) check.required_m = a.clearance_m;
+  return check;
+}
+
+std::optional<io::VehicleProfile> Vehicle(const LandingArgs& a) {
+  if (a.vehicle.empty()) return std::nullopt;
+  return io::ReadVehicleProfile(a.vehicle);
+}
+
+void PrintClearance(const std::string& what, const plan::ClearanceReport& r) {
+  std::printf("%s: wall clearance %.2f m (segment %d), %s %.2f m\n", what.c_str(),
+              r.min_clearance_m, r.worst_segment, r.kept ? "keeps" : "BREAKS", r.required_m);
+}
+
 int RunCoverage(CoverageArgs& args) {
   auto& o = args.options;
+  const std::optional<io::VehicleProfile> vehicle = Vehicle(args.landing);
+  if (vehicle) {
+    o.speed_mps = std::min(o.speed_mps, vehicle->max_speed_mps);
+    o.max_yaw_rate_deg_s = vehicle->max_yaw_rate_deg_s;
+    o.flight_time_s = vehicle->battery_time_s;
+    if (o.exposure_s <= 0) o.exposure_s = vehicle->camera_exposure_s;
+  }
+  args.frame.landing_m = ChosenLanding(args.landing);
   o.chimney.section = args.octagonal ? io::ChimneySection::kOctagonal : io::ChimneySection::kRound;
   if (!args.calib.empty()) {
     // cam0 of the rig; the long image side runs along the chimney axis.
@@ -88,19 +147,32 @@ int RunCoverage(CoverageArgs& args) {
         2 * std::atan(std::max(cam.width(), cam.height()) / 2.0 / cam.intrinsics().fx);
     o.fov_across_rad =
         2 * std::atan(std::min(cam.width(), cam.height()) / 2.0 / cam.intrinsics().fy);
+    o.focal_px = cam.intrinsics().fy;
   }
   if (args.fov_along_deg > 0) o.fov_along_axis_rad = args.fov_along_deg * M_PI / 180;
   if (args.fov_across_deg > 0) o.fov_across_rad = args.fov_across_deg * M_PI / 180;
   args.place.ApplyTo(args.frame);
   const plan::CoveragePlan plan = plan::PlanCoverage(o);
-  pipeline::WriteCoverage(args.out_dir, plan, args.frame);
+  std::vector<plan::ClearanceReport> clearance;
+  pipeline::WriteCoverage(args.out_dir, plan, args.frame, Check(args.landing, vehicle), &clearance);
   std::printf(
       "coverage: %zu flight(s), %.0f m2 of wall (%.0f m2 per flight), %.0f s of flight, pitch %.2f "
       "m, "
       "%.2f m/s; wrote %s/flight_NN.plan and coverage.json\n",
       plan.flights.size(), plan.total_area_m2, plan.total_area_m2 / plan.flights.size(),
       plan.total_time_s, plan.pitch_m, plan.speed_mps, args.out_dir.c_str());
-  return kExitOk;
+  std::printf("speed bound by %s: yaw %.1f deg/s, motion blur %.2f px\n", plan.speed_bound.c_str(),
+              plan.yaw_rate_deg_s, plan.blur_px);
+  bool kept = true;
+  for (std::size_t i = 0; i < clearance.size(); ++i) {
+    PrintClearance("flight " + std::to_string(i + 1), clearance[i]);
+    kept = kept && clearance[i].kept;
+  }
+  if (args.frame.landing_m) {
+    const Eigen::Vector3d& l = *args.frame.landing_m;
+    std::printf("each flight ends with NAV_LAND at %.2f, %.2f, %.2f m\n", l.x(), l.y(), l.z());
+  }
+  return kept ? kExitOk : kExitFailure;
 }
 
 struct ReinspectArgs {
@@ -110,7 +182,7 @@ struct ReinspectArgs {
   plan::MissionFrame frame;
   plan::MissionFrameText place;
   std::string start = "0,0,1";
-  std::string land;
+  LandingArgs landing;
   bool octagonal = false;
   bool chimney_given = false;  // --inradius-bottom, --inradius-top or --height
   io::DefectFilter filter;     // of a project's defects
@@ -138,7 +210,13 @@ int RunReinspect(ReinspectArgs& args) {
   auto& o = args.options;
   o.chimney.section = args.octagonal ? io::ChimneySection::kOctagonal : io::ChimneySection::kRound;
   o.start_m = ParsePoint(args.start, "--start");
-  if (!args.land.empty()) o.landing_m = ParsePoint(args.land, "--land");
+  const std::optional<io::VehicleProfile> vehicle = Vehicle(args.landing);
+  if (vehicle) {
+    o.speed_mps = std::min(o.speed_mps, vehicle->max_speed_mps);
+    o.yaw_rate_deg_s = std::min(o.yaw_rate_deg_s, vehicle->max_yaw_rate_deg_s);
+  }
+  args.frame.landing_m = ChosenLanding(args.landing);
+  if (args.frame.landing_m) o.landing_m = args.frame.landing_m;
   args.place.ApplyTo(args.frame);
   std::vector<plan::DefectTarget> defects;
   if (pipeline::IsProjectDatabase(args.defects_file)) {
@@ -153,13 +231,30 @@ int RunReinspect(ReinspectArgs& args) {
     defects = ReadDefects(args.defects_file);
   }
   const plan::ReinspectionPlan plan = plan::PlanReinspection(defects, o);
-  pipeline::WriteReinspection(args.out_dir, plan, o, args.frame);
+  const pipeline::ReinspectionFiles files =
+      pipeline::WriteReinspection(args.out_dir, plan, o, args.frame, Check(args.landing, vehicle));
   std::printf("reinspection: %zu defects, order", plan.poses.size());
   for (const plan::InspectionPose& p : plan.poses) std::printf(" %d", p.defect_id);
   std::printf(", %.1f s of flight (%s%s); wrote %s/reinspect.plan and reinspection.json\n",
               plan.flight_time_s, plan.method.c_str(), plan.optimal ? ", optimal" : "",
               args.out_dir.c_str());
-  return kExitOk;
+  PrintClearance("reinspection", files.clearance);
+  if (args.frame.landing_m) {
+    const Eigen::Vector3d& l = *args.frame.landing_m;
+    std::printf("ends with NAV_LAND at %.2f, %.2f, %.2f m\n", l.x(), l.y(), l.z());
+  }
+  return files.clearance.kept ? kExitOk : kExitFailure;
+}
+
+void AddLandingOptions(CLI::App& cmd, LandingArgs& a) {
+  cmd.add_option("--land", a.land, "Land at X,Y[,Z] (chimney frame, m) after a descent");
+  cmd.add_option("--landing", a.landing, "Land at the spot of a `flue landing` output folder");
+  cmd.add_option("--vehicle", a.vehicle,
+                 "Vehicle profile YAML (speed, yaw rate, battery, footprint, exposure, clearance; "
+                 "resources/vehicles/)");
+  cmd.add_option("--clearance", a.clearance_m,
+                 "Least distance the vehicle's body keeps from the wall, m (default: the "
+                 "profile's, else 0)");
 }
 
 // Options every planning command shares: the chimney, and where it stands.
@@ -205,7 +300,7 @@ void AddReinspectCommand(CLI::App& plan_cmd, CommandContext& context) {
   cmd->add_option("--yaw-rate", o.yaw_rate_deg_s, "Yaw rate, deg/s")->capture_default_str();
   cmd->add_option("--start", args->start, "Start X,Y,Z in the chimney frame, m")
       ->capture_default_str();
-  cmd->add_option("--land", args->land, "Landing spot X,Y,Z (default: below the start)");
+  AddLandingOptions(*cmd, args->landing);
   cmd->add_option("--min-severity", args->filter.min_severity,
                   "From a project: only defects this severe or worse");
   AddMissionFrameOptions(*cmd, args->place, args->frame);
@@ -238,6 +333,10 @@ void AddCoverageCommand(CLI::App& plan_cmd, CommandContext& context) {
       ->capture_default_str();
   cmd->add_option("--flight-time", o.flight_time_s, "Autonomous flight per battery, s")
       ->capture_default_str();
+  cmd->add_option("--exposure", o.exposure_s,
+                  "Camera exposure, s: the speed keeps motion blur within 1 px (default: the "
+                  "vehicle profile's, else no bound)");
+  AddLandingOptions(*cmd, args->landing);
   AddMissionFrameOptions(*cmd, args->place, args->frame);
   cmd->callback([args, &context] { context.run = [args] { return RunCoverage(*args); }; });
 }

@@ -34,6 +34,7 @@ add_library(flue_io
   tiled_tiff.cc
   tiled_tiff_reader.cc
   trajectory.cc
+  vehicle_profile.cc
   wall_file.cc
   yaml_fields.cc
 )

@@ -12,6 +12,7 @@ add_library(flue_pipeline
   fuse_report.cc
   import_job.cc
   import_topics.cc
+  landing_job.cc
   project.cc
   tags_job.cc
   mission_files.cc
@@ -20,4 +21,4 @@ add_library(flue_pipeline
 )
 target_include_directories(flue_pipeline PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(flue_pipeline PUBLIC flue_io flue_render flue_reconstruction flue_fusion flue_planning
-  PRIVATE flue_warnings flue_vtk flue_import nlohmann_json::nlohmann_json opencv_imgcodecs)
+  PRIVATE flue_warnings flue_vtk flue_import nlohmann_json::nlohmann_json opencv_imgcodecs opencv_imgproc)

@@ -21,26 +21,41 @@ void CreateFolder(const std::string& dir) {
 
 ReinspectionFiles WriteReinspection(const std::string& out_dir, const plan::ReinspectionPlan& plan,
                                     const plan::ReinspectionOptions& options,
-                                    const plan::MissionFrame& frame) {
+                                    const plan::MissionFrame& frame, const ClearanceCheck& check) {
   CreateFolder(out_dir);
   const fs::path out(out_dir);
-  ReinspectionFiles files{(out / "reinspect.plan").string(), (out / "reinspection.json").string()};
+  ReinspectionFiles files{(out / "reinspect.plan").string(), (out / "reinspection.json").string(),
+                          {}};
   io::WriteQgcPlan(files.plan, plan::ReinspectionMission(plan, options, frame));
-  io::WriteJsonFile(files.summary, ToJson(plan));
+  files.clearance = plan::WallClearance(options.chimney, plan::ReinspectionPath(plan, options, frame),
+                                        check.vehicle_radius_m, check.required_m);
+  nlohmann::json j = ToJson(plan);
+  j["clearance"] = ToJson(files.clearance);
+  if (frame.landing_m) j["landing_m"] = {frame.landing_m->x(), frame.landing_m->y(), frame.landing_m->z()};
+  io::WriteJsonFile(files.summary, j);
   return files;
 }
 
 std::vector<std::string> WriteCoverage(const std::string& out_dir, const plan::CoveragePlan& plan,
-                                       const plan::MissionFrame& frame) {
+                                       const plan::MissionFrame& frame,
+                                       const ClearanceCheck& check,
+                                       std::vector<plan::ClearanceReport>* clearance) {
   CreateFolder(out_dir);
   std::vector<std::string> plans;
+  nlohmann::json j = ToJson(plan);
   for (std::size_t i = 0; i < plan.flights.size(); ++i) {
     char name[64];
     std::snprintf(name, sizeof(name), "flight_%02zu.plan", i + 1);
     plans.push_back((fs::path(out_dir) / name).string());
     io::WriteQgcPlan(plans.back(), plan::CoverageMission(plan.flights[i], plan.speed_mps, frame));
+    const plan::ClearanceReport report =
+        plan::WallClearance(plan.chimney, plan::CoveragePath(plan.flights[i], frame),
+                            check.vehicle_radius_m, check.required_m);
+    j["flights"][i]["clearance"] = ToJson(report);
+    if (clearance) clearance->push_back(report);
   }
-  io::WriteJsonFile((fs::path(out_dir) / "coverage.json").string(), ToJson(plan));
+  if (frame.landing_m) j["landing_m"] = {frame.landing_m->x(), frame.landing_m->y(), frame.landing_m->z()};
+  io::WriteJsonFile((fs::path(out_dir) / "coverage.json").string(), j);
   return plans;
 }
 
@@ -55,8 +70,19 @@ nlohmann::json ToJson(const plan::ReinspectionPlan& plan) {
   return j;
 }
 
+nlohmann::json ToJson(const plan::ClearanceReport& r) {
+  return {{"min_m", r.min_clearance_m},
+          {"worst_segment", r.worst_segment},
+          {"required_m", r.required_m},
+          {"kept", r.kept},
+          {"what", "least distance of the vehicle's body to the modelled wall along the path"}};
+}
+
 nlohmann::json ToJson(const plan::CoveragePlan& plan) {
   nlohmann::json j = {
+      {"speed_bound", plan.speed_bound},
+      {"blur_px", plan.blur_px},
+      {"yaw_rate_deg_s", plan.yaw_rate_deg_s},
       {"pitch_m", plan.pitch_m},
       {"footprint_along_m", plan.footprint_along_m},
       {"footprint_across_m", plan.footprint_across_m},

@@ -10,27 +10,41 @@
 
 #include <nlohmann/json.hpp>
 
+#include "planning/clearance.h"
 #include "planning/coverage.h"
 #include "planning/mission_builder.h"
 #include "planning/reinspection.h"
 
 namespace flue::pipeline {
 
+// The clearance every mission is checked for (planning/clearance.h) and reports in its
+// JSON ("clearance": least distance of the vehicle's body to the wall, per flight).
+struct ClearanceCheck {
+  double vehicle_radius_m = 0;  // the body's radius (the vehicle profile's footprint)
+  double required_m = 0;        // the stated clearance to keep
+};
+
 struct ReinspectionFiles {
   std::string plan;     // reinspect.plan
   std::string summary;  // reinspection.json
+  plan::ClearanceReport clearance;
 };
 
 // Creates `out_dir`. flue::IoError when a file cannot be written.
 ReinspectionFiles WriteReinspection(const std::string& out_dir, const plan::ReinspectionPlan& plan,
                                     const plan::ReinspectionOptions& options,
-                                    const plan::MissionFrame& frame);
-// Creates `out_dir`; returns the .plan files. flue::IoError as above.
+                                    const plan::MissionFrame& frame,
+                                    const ClearanceCheck& check = {});
+// Creates `out_dir`; returns the .plan files. flue::IoError as above. `clearance`, when
+// given, receives each flight's report.
 std::vector<std::string> WriteCoverage(const std::string& out_dir, const plan::CoveragePlan& plan,
-                                       const plan::MissionFrame& frame);
+                                       const plan::MissionFrame& frame,
+                                       const ClearanceCheck& check = {},
+                                       std::vector<plan::ClearanceReport>* clearance = nullptr);
 
 // reinspection.json and coverage.json.
 nlohmann::json ToJson(const plan::ReinspectionPlan& plan);
 nlohmann::json ToJson(const plan::CoveragePlan& plan);
+nlohmann::json ToJson(const plan::ClearanceReport& report);
 
 }  // namespace flue::pipeline

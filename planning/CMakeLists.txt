@@ -1,6 +1,7 @@
 # flue_planning: coverage spirals, inspection poses, TSP, landing spots, missions.
 # It may use flue_io only (ARCHITECTURE.md).
 add_library(flue_planning
+  clearance.cc
   coverage.cc
   landing_shiftbox.cc
   landing_spot.cc

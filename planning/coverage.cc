@@ -34,6 +34,8 @@ std::string CoverageOptions::Check() const {
     return "start height must lie inside the chimney";
   if (!(waypoint_step_deg >= 1 && waypoint_step_deg <= 90))
     return "waypoint step must be in [1, 90] deg";
+  if (!(max_yaw_rate_deg_s >= 0 && exposure_s >= 0 && focal_px > 0 && max_blur_px > 0))
+    return "yaw-rate limit and exposure must not be negative, focal length and blur positive";
   return {};
 }
 
@@ -65,9 +67,25 @@ CoveragePlan PlanCoverage(const CoverageOptions& o) {
   const double max_wall_speed = (1 - o.overlap) * plan.footprint_across_m * o.frame_rate_hz;
   const double helix_factor = std::hypot(path_radius, plan.pitch_m / (2 * M_PI));
   double rate = o.speed_mps / helix_factor;
-  rate = std::min(rate, max_wall_speed / o.chimney.inradius_bottom_m);
+  plan.speed_bound = "speed";
+  const auto bound = [&](double limit, const char* why) {
+    if (limit < rate) {
+      rate = limit;
+      plan.speed_bound = why;
+    }
+  };
+  const double r_max = std::max(o.chimney.inradius_bottom_m, o.chimney.inradius_top_m);
+  bound(max_wall_speed / o.chimney.inradius_bottom_m, "overlap");
+  if (o.max_yaw_rate_deg_s > 0) bound(o.max_yaw_rate_deg_s * M_PI / 180, "yaw rate");
+  // The wall at radius R moves across the image at omega R f / d px/s (the camera yaws with
+  // the helix); the widest wall is the fastest.
+  if (o.exposure_s > 0) {
+    bound(o.max_blur_px * o.standoff_m / (r_max * o.focal_px * o.exposure_s), "motion blur");
+  }
   plan.angular_rate_rad_s = rate;
   plan.speed_mps = rate * helix_factor;
+  plan.yaw_rate_deg_s = rate * 180 / M_PI;
+  plan.blur_px = rate * r_max * o.focal_px * o.exposure_s / o.standoff_m;
   // Climb until the footprint's top reaches the top of the chimney.
   plan.start_z_m = o.start_height_m;
   plan.end_z_m = std::max(plan.start_z_m, o.chimney.height_m - plan.footprint_along_m / 2);

@@ -31,6 +31,14 @@ struct CoverageOptions {
   double start_height_m = 1.0;    // camera height of the first turn above the floor
   double flight_time_s = 207;     // autonomous flight per battery (paper: 3:27 min)
   double waypoint_step_deg = 15;  // helix discretisation for the mission
+  // The vehicle and the camera bound the helix's rate too (0 = no bound):
+  double max_yaw_rate_deg_s = 0;  // the vehicle's yaw-rate limit (the helix yaws at its rate)
+  // Motion blur: the wall crosses the image at omega R f / d px/s at the standoff d, for a
+  // wall of radius R seen at focal length f (px, across the axis); over the exposure that
+  // must stay within max_blur_px.
+  double exposure_s = 0;
+  double focal_px = 1150;  // the simulator's camera (fov_across's)
+  double max_blur_px = 1.0;
 
   std::string Check() const;  // empty when usable
 };
@@ -55,6 +63,9 @@ struct CoveragePlan {
   double footprint_across_m = 0;  // arc on the wall, at the start height
   double speed_mps = 0;           // as planned (may be below the option's)
   double angular_rate_rad_s = 0;  // of the helix, at the start height
+  std::string speed_bound;        // what set it: "speed", "overlap", "yaw rate", "motion blur"
+  double blur_px = 0;             // motion blur at the widest wall (0 without an exposure)
+  double yaw_rate_deg_s = 0;      // the helix's yaw rate
   double total_area_m2 = 0;
   double total_time_s = 0;
 

@@ -34,7 +34,10 @@ Plane RansacPlane(const std::vector<Eigen::Vector3d>& points, const std::vector<
   }
   Plane best;
   int best_score = -1;
-  for (int it = 0; it < o.ransac_iterations; ++it) {
+  // Adaptive stop (Fischler & Bolles; Hartley & Zisserman alg. 4.5): enough hypotheses for
+  // an all-inlier sample with 99.9 % probability at the best inlier share so far.
+  int needed = o.ransac_iterations;
+  for (int it = 0; it < std::min(needed, o.ransac_iterations); ++it) {
     const Eigen::Vector3d& a = points[remaining[pick(rng)]];
     const Eigen::Vector3d& b = points[remaining[pick(rng)]];
     const Eigen::Vector3d& c = points[remaining[pick(rng)]];
@@ -49,6 +52,13 @@ Plane RansacPlane(const std::vector<Eigen::Vector3d>& points, const std::vector<
       best_score = score;
       best.normal = n;
       best.offset = d;
+      const double w = static_cast<double>(score) / static_cast<double>(scoring.size());
+      const double miss = 1 - w * w * w;
+      if (miss <= 0) {
+        needed = 0;
+      } else if (miss < 1) {
+        needed = static_cast<int>(std::ceil(std::log(1e-3) / std::log(miss)));
+      }
     }
   }
   for (const int k : remaining) {
@@ -85,6 +95,8 @@ bool GroundPlane(const std::vector<Eigen::Vector3d>& points, const LandingOption
   for (std::size_t k = 0; k < points.size(); ++k) remaining[k] = static_cast<int>(k);
   bool found = false;
   for (int p = 0; p < o.max_planes && remaining.size() >= 3; ++p) {
+    // No plane among fewer points than the ground has can take its place.
+    if (found && remaining.size() <= ground->inliers.size()) break;
     Plane plane = RansacPlane(points, remaining, o, rng);
     if (plane.inliers.size() < 3) break;
     if (plane.TiltDeg() <= o.max_slope_deg &&

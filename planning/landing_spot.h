@@ -58,7 +58,7 @@ struct LandingOptions {
   // Ties to the nearest to this point (world x, y); NaN = the map's centre.
   Eigen::Vector2d near_m = Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN());
   // Shift-box only.
-  int ransac_iterations = 200;  // hypotheses per plane
+  int ransac_iterations = 200;  // most hypotheses per plane (fewer when 99.9 % sure)
   int ransac_sample = 512;      // cells scoring each hypothesis (all of them for the best)
   double ransac_band_m = 0.01;  // RANSAC's inlier distance (the ground band is height_tol_m)
   int max_planes = 3;

@@ -13,6 +13,8 @@ std::string MissionFrame::Check() const {
   }
   if (!(acceptance_radius_m > 0 && hold_s >= 0))
     return "acceptance radius must be positive, hold time not negative";
+  if (landing_m && !landing_m->allFinite()) return "landing spot must be finite";
+  if (!(descent_start_m > 0)) return "descent start height must be positive";
   return {};
 }
 
@@ -53,6 +55,17 @@ struct PoseStop {
   double hold_s;
 };
 
+// The waypoints between the last stop and a chosen landing spot: above it at the last
+// altitude, then down to the descent's start (when that is lower).
+std::vector<Eigen::Vector3d> Approach(const Eigen::Vector3d& last, const MissionFrame& frame) {
+  if (!frame.landing_m) return {};
+  const Eigen::Vector3d& spot = *frame.landing_m;
+  std::vector<Eigen::Vector3d> points = {{spot.x(), spot.y(), last.z()}};
+  const double start = spot.z() + frame.descent_start_m;
+  if (start < last.z() - 1e-6) points.push_back({spot.x(), spot.y(), start});
+  return points;
+}
+
 io::Mission MissionThrough(const std::vector<PoseStop>& stops, const Eigen::Vector3d& land_m,
                            double speed_mps, const MissionFrame& frame) {
   if (const std::string error = frame.Check(); !error.empty()) throw InputError(error);
@@ -86,29 +99,80 @@ io::Mission MissionThrough(const std::vector<PoseStop>& stops, const Eigen::Vect
                    0, static_cast<float>(heading)};
     mission.items.push_back(item);
   }
-  if (frame.land_at_end) mission.items.push_back(global_item(io::kMavCmdNavLand, land_m));
+  if (frame.land_at_end) {
+    const double heading = CompassHeadingDeg(stops.back().yaw_rad, frame);
+    for (const Eigen::Vector3d& p : Approach(stops.back().position_m, frame)) {
+      io::MissionItem item = global_item(io::kMavCmdNavWaypoint, p);
+      item.params = {0, static_cast<float>(frame.acceptance_radius_m), 0,
+                     static_cast<float>(heading)};
+      mission.items.push_back(item);
+    }
+    io::MissionItem land = global_item(io::kMavCmdNavLand, frame.landing_m.value_or(land_m));
+    // NAV_LAND: param1 abort altitude, param2 precision-land mode, param4 yaw (deg).
+    land.params = {0, 0, 0, static_cast<float>(heading)};
+    mission.items.push_back(land);
+  }
   return mission;
+}
+
+std::vector<Eigen::Vector3d> PathThrough(const std::vector<PoseStop>& stops,
+                                         const Eigen::Vector3d& land_m, const MissionFrame& frame) {
+  std::vector<Eigen::Vector3d> path;
+  if (stops.empty()) return path;
+  const Eigen::Vector3d& first = stops.front().position_m;
+  path.push_back({first.x(), first.y(), 0});
+  for (const PoseStop& s : stops) path.push_back(s.position_m);
+  if (frame.land_at_end) {
+    for (const Eigen::Vector3d& p : Approach(stops.back().position_m, frame)) path.push_back(p);
+    path.push_back(frame.landing_m.value_or(land_m));
+  }
+  return path;
+}
+
+std::vector<PoseStop> CoverageStops(const CoverageFlight& flight, const MissionFrame& frame) {
+  std::vector<PoseStop> stops;
+  for (const CoverageWaypoint& w : flight.waypoints)
+    stops.push_back({w.position_m, w.yaw_rad, frame.hold_s});
+  return stops;
+}
+
+std::vector<PoseStop> ReinspectionStops(const ReinspectionPlan& plan,
+                                        const ReinspectionOptions& options) {
+  std::vector<PoseStop> stops = {{options.start_m, options.start_yaw_rad, 0}};
+  for (const InspectionPose& p : plan.poses)
+    stops.push_back({p.position_m, p.yaw_rad, options.hover_s});
+  return stops;
+}
+
+Eigen::Vector3d ReinspectionLanding(const ReinspectionOptions& options) {
+  return options.landing_m.value_or(Eigen::Vector3d(options.start_m.x(), options.start_m.y(), 0));
 }
 
 }  // namespace
 
 io::Mission CoverageMission(const CoverageFlight& flight, double speed_mps,
                             const MissionFrame& frame) {
-  std::vector<PoseStop> stops;
-  for (const CoverageWaypoint& w : flight.waypoints)
-    stops.push_back({w.position_m, w.yaw_rad, frame.hold_s});
+  const std::vector<PoseStop> stops = CoverageStops(flight, frame);
   const Eigen::Vector3d first = stops.empty() ? Eigen::Vector3d::Zero() : stops.front().position_m;
   return MissionThrough(stops, {first.x(), first.y(), 0}, speed_mps, frame);
 }
 
 io::Mission ReinspectionMission(const ReinspectionPlan& plan, const ReinspectionOptions& options,
                                 const MissionFrame& frame) {
-  std::vector<PoseStop> stops = {{options.start_m, options.start_yaw_rad, 0}};
-  for (const InspectionPose& p : plan.poses)
-    stops.push_back({p.position_m, p.yaw_rad, options.hover_s});
-  const Eigen::Vector3d land =
-      options.landing_m.value_or(Eigen::Vector3d(options.start_m.x(), options.start_m.y(), 0));
-  return MissionThrough(stops, land, options.speed_mps, frame);
+  return MissionThrough(ReinspectionStops(plan, options), ReinspectionLanding(options),
+                        options.speed_mps, frame);
+}
+
+std::vector<Eigen::Vector3d> CoveragePath(const CoverageFlight& flight, const MissionFrame& frame) {
+  const std::vector<PoseStop> stops = CoverageStops(flight, frame);
+  const Eigen::Vector3d first = stops.empty() ? Eigen::Vector3d::Zero() : stops.front().position_m;
+  return PathThrough(stops, {first.x(), first.y(), 0}, frame);
+}
+
+std::vector<Eigen::Vector3d> ReinspectionPath(const ReinspectionPlan& plan,
+                                              const ReinspectionOptions& options,
+                                              const MissionFrame& frame) {
+  return PathThrough(ReinspectionStops(plan, options), ReinspectionLanding(options), frame);
 }
 
 }  // namespace flue::plan

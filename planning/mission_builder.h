@@ -6,6 +6,9 @@
 // heading (degrees from north, clockwise): param4 of NAV_WAYPOINT for PX4, and a
 // CONDITION_YAW item before each waypoint for ArduPilot, which ignores param4.
 
+#include <optional>
+#include <vector>
+
 #include "io/mission.h"
 #include "planning/coverage.h"
 #include "planning/reinspection.h"
@@ -19,6 +22,12 @@ struct MissionFrame {
   double acceptance_radius_m = 0.2;
   double hold_s = 0;        // at each waypoint
   bool land_at_end = true;  // NAV_LAND back at the first waypoint's foot
+  // A chosen landing spot (chimney frame; `flue landing`, --land): the mission then flies
+  // above it at its last waypoint's altitude, descends straight down to descent_start_m
+  // above it, and lands there with NAV_LAND. Unset: NAV_LAND below the first waypoint
+  // (coverage) or at the reinspection's own landing.
+  std::optional<Eigen::Vector3d> landing_m;
+  double descent_start_m = 1.0;  // height above the spot where the final descent begins
 
   std::string Check() const;
 };
@@ -47,5 +56,13 @@ io::Mission CoverageMission(const CoverageFlight& flight, double speed_mps,
 // heading, landing at the landing spot (or back below the start).
 io::Mission ReinspectionMission(const ReinspectionPlan& plan, const ReinspectionOptions& options,
                                 const MissionFrame& frame);
+
+// The positions (chimney frame) a mission's vehicle passes in order: the ground below the
+// first waypoint (takeoff), each waypoint, the landing approach, the landing spot. What the
+// clearance of planning/clearance.h is measured along.
+std::vector<Eigen::Vector3d> CoveragePath(const CoverageFlight& flight, const MissionFrame& frame);
+std::vector<Eigen::Vector3d> ReinspectionPath(const ReinspectionPlan& plan,
+                                              const ReinspectionOptions& options,
+                                              const MissionFrame& frame);
 
 }  // namespace flue::plan

@@ -1,8 +1,9 @@
 # Runs the real flue binary: exit codes, messages, JSON.
-flue_test(flue_cli_tests cli_test.cc INTEGRATION "*")
+flue_test(flue_cli_tests cli_test.cc landing_cli_test.cc INTEGRATION "*")
 target_link_libraries(flue_cli_tests PRIVATE flue_pipeline nlohmann_json::nlohmann_json)
 target_compile_definitions(flue_cli_tests PRIVATE FLUE_BINARY="$<TARGET_FILE:flue>"
-  FLUE_TSP_DATA="${PROJECT_SOURCE_DIR}/tests/planning/data")
+  FLUE_TSP_DATA="${PROJECT_SOURCE_DIR}/tests/planning/data"
+  FLUE_VEHICLE="${PROJECT_SOURCE_DIR}/resources/vehicles/inspection_quad.yaml")
 add_dependencies(flue_cli_tests flue)
 
 # The review GUI's logic without a display.

@@ -1,0 +1,55 @@
+// flue landing: the landing spot on an elevation map (Forster 2015 or the 2024 shift-box).
+
+#include <cstdio>
+#include <memory>
+
+#include "app/commands.h"
+#include "pipeline/landing_job.h"
+
+namespace flue::app {
+
+void AddLandingCommand(CLI::App& app, CommandContext& context) {
+  auto options = std::make_shared<pipeline::LandingJobOptions>();
+  auto method = std::make_shared<std::string>("forster");
+  auto& l = options->landing;
+  CLI::App* cmd = app.add_subcommand(
+      "landing",
+      "Choose where to land on an elevation map (`flue elevation`'s folder, or one float height "
+      "TIFF): Forster 2015 (footprint cost, distance transform) or the 2024 shift-box (RANSAC "
+      "ground, flattest box). Writes landing.json, safe_mask.tif, cost.tif and landing.png; "
+      "says \"no safe spot\" and why when there is none.");
+  cmd->add_option("ELEVATION", options->input, "Elevation map folder or HEIGHTMAP.tif")
+      ->required()
+      ->check(CLI::ExistingPath);
+  cmd->add_option("--out", options->out_dir, "Output folder")->required();
+  cmd->add_option("--radius", l.radius_m, "Vehicle footprint radius, m")->capture_default_str();
+  cmd->add_option("--method", *method, "forster or shiftbox")->capture_default_str();
+  cmd->add_option("--cell", options->cell_m, "Cell size of a lone TIFF, m");
+  cmd->add_option("--tolerance", l.height_tol_m, "Largest step from the landing plane, m")
+      ->capture_default_str();
+  cmd->add_option("--max-slope", l.max_slope_deg, "Steepest ground, deg")->capture_default_str();
+  cmd->add_option("--max-sigma", l.max_sigma_m, "Cells less certain than this are unmeasured, m")
+      ->capture_default_str();
+  cmd->add_option("--landing-error", l.landing_error_m,
+                  "How far from its target the vehicle may touch down, m")
+      ->capture_default_str();
+  cmd->callback([options, method, &context] {
+    context.run = [options, method] {
+      options->landing.method = plan::ParseLandingMethod(*method);
+      const plan::LandingResult r = pipeline::RunLanding(*options);
+      if (r.found) {
+        std::printf("landing spot (%s): x %.3f y %.3f z %.3f m, cost %.3g, clearance %.2f m; "
+                    "%zu of %zu usable cells safe; %.2f ms; wrote %s\n",
+                    plan::LandingMethodName(r.method).c_str(), r.spot_m.x(), r.spot_m.y(),
+                    r.spot_m.z(), r.cost, r.clearance_m, r.safe_cells, r.usable_cells,
+                    1e3 * r.seconds, options->out_dir.c_str());
+      } else {
+        std::printf("no safe spot (%s): %s; wrote %s\n", plan::LandingMethodName(r.method).c_str(),
+                    r.reason.c_str(), options->out_dir.c_str());
+      }
+      return kExitOk;
+    };
+  });
+}
+
+}  // namespace flue::app

@@ -1,0 +1,155 @@
+// flue landing and the missions that end with it (issue 25): an elevation map from the
+// simulator's floor, the spot, a reinspection and a coverage mission that descend to it and
+// land, the plan's items accepted by the node-mavlink fake vehicle.
+
+#include <cmath>
+#include <filesystem>
+#include <limits>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "io/elevation_grid.h"
+#include "io/mission.h"
+#include "simulation/floor_scene.h"
+#include "tests/support/fake_vehicle.h"
+#include "tests/support/flight_fixture.h"
+
+namespace flue::app {
+namespace {
+
+using io::testing::TempDir;
+using Result = io::testing::CommandResult;
+
+Result Flue(const std::string& args, const TempDir& temp) {
+  return io::testing::RunShell(std::string(FLUE_BINARY) + " " + args, temp);
+}
+
+// The simulator's chimney floor as a measured map: the wall unmeasured.
+io::ElevationGrid FloorMap(const sim::FloorScene& scene) {
+  io::ElevationGrid g = scene.TrueHeightMap(0.05);
+  for (std::size_t k = 0; k < g.height_m.size(); ++k) {
+    if (!std::isfinite(g.height_m[k])) {
+      g.height_m[k] = std::numeric_limits<float>::quiet_NaN();
+      g.variance_m2[k] = g.height_m[k];
+      g.observations[k] = 0;
+    }
+  }
+  return g;
+}
+
+TEST(LandingCli, SpotIsSafeAndTheReinspectionLandsThere) {
+  TempDir temp;
+  sim::FloorSceneOptions so;  // 2 m chimney floor, inside the planner's default 2.75 m chimney
+  const sim::FloorScene scene(so, 5);
+  const io::ElevationGrid map = FloorMap(scene);
+  io::WriteElevationGrid(temp / "elev", map);
+  const auto truth = sim::TrueSafeMask(scene.TrueHeightMap(0.05), sim::SafetyCriteria{});
+
+  Eigen::Vector3d spot;
+  for (const char* method : {"shiftbox", "forster"}) {  // forster last: the mission's spot
+    const Result r = Flue("landing " + (temp / "elev") + " --radius 0.25 --method " + method +
+                              " --out " + (temp / "land"),
+                          temp);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_NE(r.out.find("landing spot"), std::string::npos) << r.out;
+    const auto j = nlohmann::json::parse(io::testing::ReadFile(temp / "land/landing.json"));
+    ASSERT_TRUE(j["found"].get<bool>()) << j.dump();
+    spot = {j["spot_m"][0].get<double>(), j["spot_m"][1].get<double>(),
+            j["spot_m"][2].get<double>()};
+    const Eigen::Vector2i cell = map.CellOf(spot.head<2>());
+    EXPECT_EQ(truth[map.Index(cell.x(), cell.y())], 1) << method << " " << spot.transpose();
+    for (const char* f : {"landing.png", "safe_mask.tif", "cost.tif"})
+      EXPECT_TRUE(std::filesystem::exists(temp.path() / "land" / f)) << f;
+  }
+
+  io::testing::WriteFile(temp / "d.json",
+                         "{\"defects\": [{\"id\": 3, \"position_m\": [2.7, 0.0, 5.0]},"
+                         " {\"id\": 8, \"position_m\": [0.0, -2.7, 9.0]}]}");
+  const Result plan = Flue("plan reinspect " + (temp / "d.json") + " --out " + (temp / "r") +
+                               " --landing " + (temp / "land") + " --vehicle " + FLUE_VEHICLE,
+                           temp);
+  ASSERT_EQ(plan.exit_code, 0) << plan.err << plan.out;
+  EXPECT_NE(plan.out.find("ends with NAV_LAND"), std::string::npos) << plan.out;
+  const io::Mission m = io::ReadQgcPlan(temp / "r/reinspect.plan");
+  // takeoff, start, 2 poses, above the spot, the descent's start, land
+  ASSERT_EQ(m.items.size(), 7u);
+  const io::MissionItem& land = m.items.back();
+  EXPECT_EQ(land.command, io::kMavCmdNavLand);
+  EXPECT_NEAR(land.altitude_m, spot.z(), 1e-4);
+  const io::MissionItem& descent = m.items[m.items.size() - 2];
+  EXPECT_EQ(descent.command, io::kMavCmdNavWaypoint);
+  EXPECT_NEAR(descent.altitude_m, spot.z() + 1.0, 1e-4);
+  EXPECT_NEAR(descent.latitude_deg, land.latitude_deg, 1e-9);
+  EXPECT_NEAR(descent.longitude_deg, land.longitude_deg, 1e-9);
+  // Above the spot at the last pose's altitude first.
+  EXPECT_NEAR(m.items[m.items.size() - 3].altitude_m, m.items[m.items.size() - 4].altitude_m, 1e-4);
+  const auto summary = nlohmann::json::parse(io::testing::ReadFile(temp / "r/reinspection.json"));
+  EXPECT_TRUE(summary["clearance"]["kept"].get<bool>()) << summary["clearance"].dump();
+  EXPECT_DOUBLE_EQ(summary["clearance"]["required_m"].get<double>(), 0.5);  // the profile's
+
+  if (!io::testing::HaveNodeMavlink())
+    GTEST_SKIP() << "node-mavlink not installed: run scripts/setup.sh";
+  io::testing::FakeVehicle vehicle({}, temp / "stored.json");
+  ASSERT_TRUE(vehicle.ready());
+  const Result up =
+      Flue("mission upload " + (temp / "r/reinspect.plan") + " --to " + vehicle.address(), temp);
+  ASSERT_EQ(up.exit_code, 0) << up.err;
+  const auto stored = nlohmann::json::parse(io::testing::ReadFile(temp / "stored.json"));
+  ASSERT_EQ(stored.size(), m.items.size());
+  EXPECT_EQ(stored.back()["command"], io::kMavCmdNavLand);
+}
+
+TEST(LandingCli, NoSafeSpotIsSaidAndNoMissionLandsThere) {
+  TempDir temp;
+  io::ElevationGrid rough = io::ElevationGrid::Unmeasured(30, 30, 0.05, {-0.75, -0.75});
+  for (std::size_t k = 0; k < rough.height_m.size(); ++k) {
+    rough.height_m[k] = 0.2f * static_cast<float>((k * 7919) % 13) / 13;
+    rough.variance_m2[k] = 1e-5f;
+    rough.observations[k] = 3;
+  }
+  io::WriteElevationGrid(temp / "rough", rough);
+  const Result r = Flue("landing " + (temp / "rough") + " --out " + (temp / "l"), temp);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("no safe spot"), std::string::npos) << r.out;
+  io::testing::WriteFile(temp / "d.json",
+                         "{\"defects\": [{\"id\": 3, \"position_m\": [2.7, 0.0, 5.0]}]}");
+  const Result plan = Flue("plan reinspect " + (temp / "d.json") + " --out " + (temp / "r") +
+                               " --landing " + (temp / "l"),
+                           temp);
+  EXPECT_EQ(plan.exit_code, 2);
+  EXPECT_NE(plan.err.find("no safe spot"), std::string::npos) << plan.err;
+}
+
+TEST(LandingCli, CoverageIsBoundByTheVehicleAndEndsWithLand) {
+  TempDir temp;
+  const Result r = Flue("plan coverage --out " + (temp / "c") +
+                            " --height 20 --land 0.5,-0.25 --vehicle " + FLUE_VEHICLE,
+                        temp);
+  ASSERT_EQ(r.exit_code, 0) << r.err << r.out;
+  const auto j = nlohmann::json::parse(io::testing::ReadFile(temp / "c/coverage.json"));
+  // 4 ms exposure at 1150 px and a 1.5 m standoff in a 2.75 m chimney: 1 px of blur allows
+  // 0.119 rad/s, below the profile's 45 deg/s and the overlap's bound.
+  EXPECT_EQ(j["speed_bound"], "motion blur");
+  EXPECT_NEAR(j["blur_px"].get<double>(), 1.0, 1e-9);
+  EXPECT_NEAR(j["yaw_rate_deg_s"].get<double>(), 1.5 / (2.75 * 1150 * 0.004) * 180 / M_PI, 1e-6);
+  ASSERT_GE(j["flights"].size(), 1u);
+  for (const auto& f : j["flights"]) {
+    // The helix at 1.5 m standoff less the 0.25 m cage; the descent inside it.
+    EXPECT_NEAR(f["clearance"]["min_m"].get<double>(), 1.25, 0.02) << f["clearance"].dump();
+    EXPECT_TRUE(f["clearance"]["kept"].get<bool>());
+  }
+  const io::Mission m = io::ReadQgcPlan(temp / "c/flight_01.plan");
+  ASSERT_GE(m.items.size(), 4u);
+  EXPECT_EQ(m.items.back().command, io::kMavCmdNavLand);
+  EXPECT_NEAR(m.items.back().altitude_m, 0, 1e-6);
+  EXPECT_NEAR(m.items[m.items.size() - 2].altitude_m, 1.0, 1e-6);
+  // A clearance the helix cannot keep is reported and fails the command.
+  const Result tight = Flue("plan coverage --out " + (temp / "t") + " --height 20 --clearance 2",
+                            temp);
+  EXPECT_EQ(tight.exit_code, 1);
+  EXPECT_NE(tight.out.find("BREAKS"), std::string::npos) << tight.out;
+}
+
+}  // namespace
+}  // namespace flue::app

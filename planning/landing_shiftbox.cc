@@ -29,7 +29,11 @@ Plane RansacPlane(const std::vector<Eigen::Vector3d>& points, const std::vector<
   std::uniform_int_distribution<std::size_t> pick(0, remaining.size() - 1);
   std::vector<int> scoring = remaining;
   if (static_cast<int>(scoring.size()) > o.ransac_sample) {
-    std::shuffle(scoring.begin(), scoring.end(), rng);
+    // A partial Fisher-Yates shuffle: the first ransac_sample are a uniform sample.
+    for (int k = 0; k < o.ransac_sample; ++k) {
+      std::uniform_int_distribution<std::size_t> rest(static_cast<std::size_t>(k), scoring.size() - 1);
+      std::swap(scoring[static_cast<std::size_t>(k)], scoring[rest(rng)]);
+    }
     scoring.resize(static_cast<std::size_t>(o.ransac_sample));
   }
   Plane best;
@@ -122,6 +126,8 @@ void ShiftBoxSpot(const io::ElevationGrid& g, const std::vector<std::uint8_t>& u
   r->cost_map.assign(n_cells, std::numeric_limits<float>::quiet_NaN());
   std::vector<Eigen::Vector3d> points;
   std::vector<std::size_t> cell_of;
+  points.reserve(n_cells);
+  cell_of.reserve(n_cells);
   for (int j = 0; j < g.height; ++j) {
     for (int i = 0; i < g.width; ++i) {
       const std::size_t k = g.Index(i, j);
@@ -164,20 +170,26 @@ void ShiftBoxSpot(const io::ElevationGrid& g, const std::vector<std::uint8_t>& u
   // Integral images of ground count, Z and Z^2 (Z about the plane's datum for precision).
   const int w = g.width, h = g.height;
   const std::size_t stride = static_cast<std::size_t>(w) + 1;
-  std::vector<int> cnt(stride * (h + 1), 0), cnt_usable(cnt.size(), 0), cnt_region(cnt.size(), 0);
+  // One table of sums: ground, usable and unseen counts, Z and Z^2, all summed over
+  // rows < j and columns < i (one allocation: this runs every map update).
+  struct Sums {
+    int ground = 0, usable = 0, unseen = 0;
+    double z = 0, z2 = 0;
+  };
+  std::vector<Sums> sum(stride * (h + 1));
   const std::vector<std::uint8_t> kind = ClassifyUnusable(g, usable);
-  std::vector<double> s1(cnt.size(), 0), s2(cnt.size(), 0);
   const double datum = r->ground_plane.z();
   for (int j = 0; j < h; ++j) {
     for (int i = 0; i < w; ++i) {
       const std::size_t k = g.Index(i, j), p = (j + 1) * stride + i + 1;
       const double z = is_ground[k] ? g.height_m[k] - datum : 0.0;
-      cnt[p] = cnt[p - 1] + cnt[p - stride] - cnt[p - stride - 1] + is_ground[k];
-      cnt_usable[p] = cnt_usable[p - 1] + cnt_usable[p - stride] - cnt_usable[p - stride - 1] + usable[k];
-      cnt_region[p] = cnt_region[p - 1] + cnt_region[p - stride] - cnt_region[p - stride - 1] +
-                      (kind[k] == 2 ? 1 : 0);
-      s1[p] = s1[p - 1] + s1[p - stride] - s1[p - stride - 1] + z;
-      s2[p] = s2[p - 1] + s2[p - stride] - s2[p - stride - 1] + z * z;
+      const Sums &left = sum[p - 1], &up = sum[p - stride], &corner = sum[p - stride - 1];
+      Sums& out = sum[p];
+      out.ground = left.ground + up.ground - corner.ground + is_ground[k];
+      out.usable = left.usable + up.usable - corner.usable + usable[k];
+      out.unseen = left.unseen + up.unseen - corner.unseen + (kind[k] == 2 ? 1 : 0);
+      out.z = left.z + up.z - corner.z + z;
+      out.z2 = left.z2 + up.z2 - corner.z2 + z * z;
     }
   }
   const int n_box = side * side;
@@ -189,11 +201,12 @@ void ShiftBoxSpot(const io::ElevationGrid& g, const std::vector<std::uint8_t>& u
                         c = (j + half + 1) * stride + (i - half), d = c + side;
       const std::size_t k = g.Index(i, j);
       if (!is_ground[k]) continue;
-      const int m = cnt[d] - cnt[b] - cnt[c] + cnt[a];
-      if (m < min_cells || m != cnt_usable[d] - cnt_usable[b] - cnt_usable[c] + cnt_usable[a] ||
-          cnt_region[d] - cnt_region[b] - cnt_region[c] + cnt_region[a] > 0)
+      const Sums &sa = sum[a], &sb = sum[b], &sc = sum[c], &sd = sum[d];
+      const int m = sd.ground - sb.ground - sc.ground + sa.ground;
+      if (m < min_cells || m != sd.usable - sb.usable - sc.usable + sa.usable ||
+          sd.unseen - sb.unseen - sc.unseen + sa.unseen > 0)
         continue;  // too little measured, something measured not ground, or the unseen
-      const double z1 = s1[d] - s1[b] - s1[c] + s1[a], z2 = s2[d] - s2[b] - s2[c] + s2[a];
+      const double z1 = sd.z - sb.z - sc.z + sa.z, z2 = sd.z2 - sb.z2 - sc.z2 + sa.z2;
       // P_k = sum_i sum_j (Z_j - Z_i)^2 = 2 m sum Z^2 - 2 (sum Z)^2 over the m usable cells,
       // scaled to the whole box.
       const double scale = static_cast<double>(n_box) * n_box / (static_cast<double>(m) * m);

@@ -59,7 +59,7 @@ struct LandingOptions {
   Eigen::Vector2d near_m = Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN());
   // Shift-box only.
   int ransac_iterations = 200;  // most hypotheses per plane (fewer when 99.9 % sure)
-  int ransac_sample = 512;      // cells scoring each hypothesis (all of them for the best)
+  int ransac_sample = 256;      // cells scoring each hypothesis (all of them for the best)
   double ransac_band_m = 0.01;  // RANSAC's inlier distance (the ground band is height_tol_m)
   int max_planes = 3;
   double box_area_factor = 2.0;  // box area / footprint area, >= 1

@@ -16,6 +16,7 @@
 #include "io/error.h"
 #include "io/json_file.h"
 #include "io/kalibr.h"
+#include "io/mesh.h"
 #include "io/text_lines.h"
 #include "io/vehicle_profile.h"
 #include "pipeline/landing_job.h"
@@ -66,6 +67,7 @@ struct LandingArgs {
   std::string landing;     // a `flue landing` output
   std::string vehicle;     // a vehicle profile YAML
   double clearance_m = -1;  // overrides the profile's wall clearance when >= 0
+  std::string obstacles;    // a PLY of points standing off the wall (chimney frame)
 };
 
 struct CoverageArgs {
@@ -116,6 +118,7 @@ pipeline::ClearanceCheck Check(const LandingArgs& a, const std::optional<io::Veh
     check.required_m = v->wall_clearance_m;
   }
   if (a.clearance_m >= 0) check.required_m = a.clearance_m;
+  if (!a.obstacles.empty()) check.obstacles_m = io::ReadPly(a.obstacles).vertices;
   return check;
 }
 
@@ -125,8 +128,9 @@ std::optional<io::VehicleProfile> Vehicle(const LandingArgs& a) {
 }
 
 void PrintClearance(const std::string& what, const plan::ClearanceReport& r) {
-  std::printf("%s: wall clearance %.2f m (segment %d), %s %.2f m\n", what.c_str(),
-              r.min_clearance_m, r.worst_segment, r.kept ? "keeps" : "BREAKS", r.required_m);
+  std::printf("%s: clearance %.2f m (segment %d, to the %s), %s %.2f m\n", what.c_str(),
+              r.min_clearance_m, r.worst_segment, r.obstacle_nearest ? "obstacle points" : "wall",
+              r.kept ? "keeps" : "BREAKS", r.required_m);
 }
 
 int RunCoverage(CoverageArgs& args) {
@@ -255,6 +259,10 @@ void AddLandingOptions(CLI::App& cmd, LandingArgs& a) {
   cmd.add_option("--clearance", a.clearance_m,
                  "Least distance the vehicle's body keeps from the wall, m (default: the "
                  "profile's, else 0)");
+  cmd.add_option("--obstacles", a.obstacles,
+                 "PLY of points standing off the wall (ladder, brackets; chimney frame, e.g. the "
+                 "fast mesh's vertices): kept clear of too")
+      ->check(CLI::ExistingFile);
 }
 
 // Options every planning command shares: the chimney, and where it stands.

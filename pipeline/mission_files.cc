@@ -28,7 +28,7 @@ ReinspectionFiles WriteReinspection(const std::string& out_dir, const plan::Rein
                           {}};
   io::WriteQgcPlan(files.plan, plan::ReinspectionMission(plan, options, frame));
   files.clearance = plan::WallClearance(options.chimney, plan::ReinspectionPath(plan, options, frame),
-                                        check.vehicle_radius_m, check.required_m);
+                                        check.vehicle_radius_m, check.required_m, check.obstacles_m);
   nlohmann::json j = ToJson(plan);
   j["clearance"] = ToJson(files.clearance);
   if (frame.landing_m) j["landing_m"] = {frame.landing_m->x(), frame.landing_m->y(), frame.landing_m->z()};
@@ -50,7 +50,7 @@ std::vector<std::string> WriteCoverage(const std::string& out_dir, const plan::C
     io::WriteQgcPlan(plans.back(), plan::CoverageMission(plan.flights[i], plan.speed_mps, frame));
     const plan::ClearanceReport report =
         plan::WallClearance(plan.chimney, plan::CoveragePath(plan.flights[i], frame),
-                            check.vehicle_radius_m, check.required_m);
+                            check.vehicle_radius_m, check.required_m, check.obstacles_m);
     j["flights"][i]["clearance"] = ToJson(report);
     if (clearance) clearance->push_back(report);
   }
@@ -75,7 +75,9 @@ nlohmann::json ToJson(const plan::ClearanceReport& r) {
           {"worst_segment", r.worst_segment},
           {"required_m", r.required_m},
           {"kept", r.kept},
-          {"what", "least distance of the vehicle's body to the modelled wall along the path"}};
+          {"nearest", r.obstacle_nearest ? "obstacle point" : "wall"},
+          {"what", "least distance of the vehicle's body to the modelled wall (and the obstacle "
+                   "points given) along the path"}};
 }
 
 nlohmann::json ToJson(const plan::CoveragePlan& plan) {

@@ -22,6 +22,7 @@ namespace flue::pipeline {
 struct ClearanceCheck {
   double vehicle_radius_m = 0;  // the body's radius (the vehicle profile's footprint)
   double required_m = 0;        // the stated clearance to keep
+  std::vector<Eigen::Vector3f> obstacles_m;  // what stands off the wall, chimney frame
 };
 
 struct ReinspectionFiles {

@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "io/elevation_grid.h"
+#include "io/mesh.h"
 #include "io/mission.h"
 #include "simulation/floor_scene.h"
 #include "tests/support/fake_vehicle.h"
@@ -144,6 +145,21 @@ TEST(LandingCli, CoverageIsBoundByTheVehicleAndEndsWithLand) {
   EXPECT_EQ(m.items.back().command, io::kMavCmdNavLand);
   EXPECT_NEAR(m.items.back().altitude_m, 0, 1e-6);
   EXPECT_NEAR(m.items[m.items.size() - 2].altitude_m, 1.0, 1e-6);
+  // A ladder 0.3 m off the wall (points in the chimney frame): the helix passes it 1.2 m
+  // away, the cage's edge 0.95 m.
+  io::Mesh ladder;
+  for (int k = 0; k <= 400; ++k) {
+    const double z = 0.05 * k, r = 2.75 + (2.2 - 2.75) * z / 20 - 0.3;
+    ladder.vertices.emplace_back(static_cast<float>(r), 0.0f, static_cast<float>(z));
+  }
+  io::WritePly(temp / "ladder.ply", ladder);
+  const Result near = Flue("plan coverage --out " + (temp / "l") + " --height 20 --vehicle " +
+                               FLUE_VEHICLE + " --obstacles " + (temp / "ladder.ply"),
+                           temp);
+  ASSERT_EQ(near.exit_code, 0) << near.err << near.out;
+  const auto nj = nlohmann::json::parse(io::testing::ReadFile(temp / "l/coverage.json"));
+  EXPECT_NEAR(nj["flights"][0]["clearance"]["min_m"].get<double>(), 0.95, 0.03);
+  EXPECT_EQ(nj["flights"][0]["clearance"]["nearest"], "obstacle point");
   // A clearance the helix cannot keep is reported and fails the command.
   const Result tight = Flue("plan coverage --out " + (temp / "t") + " --height 20 --clearance 2",
                             temp);

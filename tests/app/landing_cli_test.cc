@@ -101,6 +101,56 @@ TEST(LandingCli, SpotIsSafeAndTheReinspectionLandsThere) {
   EXPECT_EQ(stored.back()["command"], io::kMavCmdNavLand);
 }
 
+// The end-to-end check: a reinspection planned from a small review project (the
+// mock-up's simulated wall) lands at the spot `flue landing` chose on its floor, and the
+// node-mavlink fake vehicle accepts it.
+TEST(LandingCli, ProjectReinspectionEndsWithLandAtTheSpot) {
+  TempDir temp;
+  ASSERT_EQ(Flue("-q simulate --preset mockup --out " + (temp / "f") +
+                     " --frames 2 --size 64x40 --mesh-spacing 0.05",
+                 temp)
+                .exit_code,
+            0);
+  ASSERT_EQ(Flue("-q unwrap " + (temp / "f/ground_truth/mesh.ply") + " --out " + (temp / "w") +
+                     " --mm-per-px 20 --no-dzi",
+                 temp)
+                .exit_code,
+            0);
+  const std::string db = temp / "project.db";
+  ASSERT_EQ(Flue("project " + db + " --wall " + (temp / "w"), temp).exit_code, 0);
+  ASSERT_EQ(Flue("defects add " + db + " --u 2.0 --v 2.0 --category crack --severity 4", temp)
+                .exit_code,
+            0);
+  sim::FloorSceneOptions so;  // the mock-up's 1.8 m floor
+  so.chimney_radius_m = 1.6;
+  so.size_m = 3.6;
+  const sim::FloorScene scene(so, 9);
+  io::WriteElevationGrid(temp / "elev", FloorMap(scene));
+  ASSERT_EQ(Flue("-q landing " + (temp / "elev") + " --out " + (temp / "land"), temp).exit_code, 0);
+  const auto spot = nlohmann::json::parse(io::testing::ReadFile(temp / "land/landing.json"));
+  ASSERT_TRUE(spot["found"].get<bool>()) << spot.dump();
+  const Result plan = Flue("-q plan reinspect " + db + " --out " + (temp / "r") +
+                               " --octagonal --standoff 1.0 --margin 0.4 --start 0,0,0.5 --landing " +
+                               (temp / "land") + " --vehicle " + FLUE_VEHICLE + " --clearance 0.1",
+                           temp);
+  ASSERT_EQ(plan.exit_code, 0) << plan.err << plan.out;
+  const io::Mission m = io::ReadQgcPlan(temp / "r/reinspect.plan");
+  ASSERT_GE(m.items.size(), 5u);
+  EXPECT_EQ(m.items.back().command, io::kMavCmdNavLand);
+  EXPECT_NEAR(m.items.back().altitude_m, spot["spot_m"][2].get<double>(), 1e-4);
+  if (!io::testing::HaveNodeMavlink())
+    GTEST_SKIP() << "node-mavlink not installed: run scripts/setup.sh";
+  io::testing::FakeVehicle vehicle({}, temp / "stored.json");
+  ASSERT_TRUE(vehicle.ready());
+  ASSERT_EQ(Flue("mission upload " + (temp / "r/reinspect.plan") + " --to " + vehicle.address(),
+                 temp)
+                .exit_code,
+            0);
+  const auto stored = nlohmann::json::parse(io::testing::ReadFile(temp / "stored.json"));
+  ASSERT_EQ(stored.size(), m.items.size());
+  EXPECT_EQ(stored.back()["command"], io::kMavCmdNavLand);
+}
+
 TEST(LandingCli, NoSafeSpotIsSaidAndNoMissionLandsThere) {
   TempDir temp;
   io::ElevationGrid rough = io::ElevationGrid::Unmeasured(30, 30, 0.05, {-0.75, -0.75});

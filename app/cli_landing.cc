@@ -38,11 +38,12 @@ void AddLandingCommand(CLI::App& app, CommandContext& context) {
       options->landing.method = plan::ParseLandingMethod(*method);
       const plan::LandingResult r = pipeline::RunLanding(*options);
       if (r.found) {
-        std::printf("landing spot (%s): x %.3f y %.3f z %.3f m, cost %.3g, clearance %.2f m; "
-                    "%zu of %zu usable cells safe; %.2f ms; wrote %s\n",
-                    plan::LandingMethodName(r.method).c_str(), r.spot_m.x(), r.spot_m.y(),
-                    r.spot_m.z(), r.cost, r.clearance_m, r.safe_cells, r.usable_cells,
-                    1e3 * r.seconds, options->out_dir.c_str());
+        std::printf(
+            "landing spot (%s): x %.3f y %.3f z %.3f m, cost %.3g, clearance %.2f m; "
+            "%zu of %zu usable cells safe; %.2f ms; wrote %s\n",
+            plan::LandingMethodName(r.method).c_str(), r.spot_m.x(), r.spot_m.y(), r.spot_m.z(),
+            r.cost, r.clearance_m, r.safe_cells, r.usable_cells, 1e3 * r.seconds,
+            options->out_dir.c_str());
       } else {
         std::printf("no safe spot (%s): %s; wrote %s\n", plan::LandingMethodName(r.method).c_str(),
                     r.reason.c_str(), options->out_dir.c_str());

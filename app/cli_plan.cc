@@ -63,9 +63,9 @@ int RunTsp(TspArgs& args, CommandContext& context) {
 
 // Where and with what a mission ends and flies: --land / --landing, --vehicle.
 struct LandingArgs {
-  std::string land;        // X,Y[,Z]
-  std::string landing;     // a `flue landing` output
-  std::string vehicle;     // a vehicle profile YAML
+  std::string land;         // X,Y[,Z]
+  std::string landing;      // a `flue landing` output
+  std::string vehicle;      // a vehicle profile YAML
   double clearance_m = -1;  // overrides the profile's wall clearance when >= 0
   std::string obstacles;    // a PLY of points standing off the wall (chimney frame)
 };

@@ -64,11 +64,11 @@ void ReadGeometry(const fs::path& json_path, ElevationGrid* g) {
     g->width = j.at("width").get<int>();
     g->height = j.at("height").get<int>();
     g->cell_m = j.at("cell_m").get<double>();
-    g->origin_m = Eigen::Vector2d(j.at("origin_m").at(0).get<double>(),
-                                  j.at("origin_m").at(1).get<double>());
+    g->origin_m =
+        Eigen::Vector2d(j.at("origin_m").at(0).get<double>(), j.at("origin_m").at(1).get<double>());
   } catch (const nlohmann::json::exception& e) {
-    throw InputError(json_path.string() + ": needs width, height, cell_m and origin_m [x, y]: " +
-                     e.what());
+    throw InputError(json_path.string() +
+                     ": needs width, height, cell_m and origin_m [x, y]: " + e.what());
   }
   if (!(g->cell_m > 0) || g->width <= 0 || g->height <= 0) {
     throw InputError(json_path.string() + ": width, height and cell_m must be positive");
@@ -152,8 +152,9 @@ ElevationGrid ReadElevationGrid(const std::string& path, double cell_m) {
     dir = p;
     height_path = p / "height.tif";
     if (!fs::exists(dir / "elevation.json")) {
-      throw InputError(path + ": no elevation.json (an elevation map directory has height.tif, "
-                              "variance.tif, observations.tif and elevation.json)");
+      throw InputError(path +
+                       ": no elevation.json (an elevation map directory has height.tif, "
+                       "variance.tif, observations.tif and elevation.json)");
     }
   }
   if (!fs::exists(height_path)) throw InputError(height_path.string() + ": does not exist");

@@ -118,9 +118,12 @@ plan::LandingResult RunLanding(const LandingJobOptions& o) {
   }
   j["method"] = plan::LandingMethodName(r.method);
   j["frame"] = "the elevation map's world frame (z up); cell (i, j) as io/elevation_grid.h";
-  j["options"] = {{"radius_m", lo.radius_m},         {"height_tol_m", lo.height_tol_m},
-                  {"max_sigma_m", lo.max_sigma_m},   {"max_slope_deg", lo.max_slope_deg},
-                  {"landing_error_m", lo.landing_error_m}, {"min_coverage", lo.min_coverage},
+  j["options"] = {{"radius_m", lo.radius_m},
+                  {"height_tol_m", lo.height_tol_m},
+                  {"max_sigma_m", lo.max_sigma_m},
+                  {"max_slope_deg", lo.max_slope_deg},
+                  {"landing_error_m", lo.landing_error_m},
+                  {"min_coverage", lo.min_coverage},
                   {"box_area_factor", lo.box_area_factor}};
   j["input"] = o.input;
   j["cells"] = {grid.width, grid.height};

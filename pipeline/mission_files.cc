@@ -24,21 +24,22 @@ ReinspectionFiles WriteReinspection(const std::string& out_dir, const plan::Rein
                                     const plan::MissionFrame& frame, const ClearanceCheck& check) {
   CreateFolder(out_dir);
   const fs::path out(out_dir);
-  ReinspectionFiles files{(out / "reinspect.plan").string(), (out / "reinspection.json").string(),
-                          {}};
+  ReinspectionFiles files{
+      (out / "reinspect.plan").string(), (out / "reinspection.json").string(), {}};
   io::WriteQgcPlan(files.plan, plan::ReinspectionMission(plan, options, frame));
-  files.clearance = plan::WallClearance(options.chimney, plan::ReinspectionPath(plan, options, frame),
-                                        check.vehicle_radius_m, check.required_m, check.obstacles_m);
+  files.clearance =
+      plan::WallClearance(options.chimney, plan::ReinspectionPath(plan, options, frame),
+                          check.vehicle_radius_m, check.required_m, check.obstacles_m);
   nlohmann::json j = ToJson(plan);
   j["clearance"] = ToJson(files.clearance);
-  if (frame.landing_m) j["landing_m"] = {frame.landing_m->x(), frame.landing_m->y(), frame.landing_m->z()};
+  if (frame.landing_m)
+    j["landing_m"] = {frame.landing_m->x(), frame.landing_m->y(), frame.landing_m->z()};
   io::WriteJsonFile(files.summary, j);
   return files;
 }
 
 std::vector<std::string> WriteCoverage(const std::string& out_dir, const plan::CoveragePlan& plan,
-                                       const plan::MissionFrame& frame,
-                                       const ClearanceCheck& check,
+                                       const plan::MissionFrame& frame, const ClearanceCheck& check,
                                        std::vector<plan::ClearanceReport>* clearance) {
   CreateFolder(out_dir);
   std::vector<std::string> plans;
@@ -54,7 +55,8 @@ std::vector<std::string> WriteCoverage(const std::string& out_dir, const plan::C
     j["flights"][i]["clearance"] = ToJson(report);
     if (clearance) clearance->push_back(report);
   }
-  if (frame.landing_m) j["landing_m"] = {frame.landing_m->x(), frame.landing_m->y(), frame.landing_m->z()};
+  if (frame.landing_m)
+    j["landing_m"] = {frame.landing_m->x(), frame.landing_m->y(), frame.landing_m->z()};
   io::WriteJsonFile((fs::path(out_dir) / "coverage.json").string(), j);
   return plans;
 }
@@ -76,8 +78,9 @@ nlohmann::json ToJson(const plan::ClearanceReport& r) {
           {"required_m", r.required_m},
           {"kept", r.kept},
           {"nearest", r.obstacle_nearest ? "obstacle point" : "wall"},
-          {"what", "least distance of the vehicle's body to the modelled wall (and the obstacle "
-                   "points given) along the path"}};
+          {"what",
+           "least distance of the vehicle's body to the modelled wall (and the obstacle "
+           "points given) along the path"}};
 }
 
 nlohmann::json ToJson(const plan::CoveragePlan& plan) {

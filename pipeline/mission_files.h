@@ -20,8 +20,8 @@ namespace flue::pipeline {
 // The clearance every mission is checked for (planning/clearance.h) and reports in its
 // JSON ("clearance": least distance of the vehicle's body to the wall, per flight).
 struct ClearanceCheck {
-  double vehicle_radius_m = 0;  // the body's radius (the vehicle profile's footprint)
-  double required_m = 0;        // the stated clearance to keep
+  double vehicle_radius_m = 0;               // the body's radius (the vehicle profile's footprint)
+  double required_m = 0;                     // the stated clearance to keep
   std::vector<Eigen::Vector3f> obstacles_m;  // what stands off the wall, chimney frame
 };
 

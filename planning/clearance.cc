@@ -17,7 +17,8 @@ class PointGrid {
  public:
   static constexpr double kCellM = 0.25;
   explicit PointGrid(const std::vector<Eigen::Vector3f>& points) : points_(points) {
-    for (std::size_t k = 0; k < points.size(); ++k) cells_[Key(Cell(points[k].cast<double>()))].push_back(k);
+    for (std::size_t k = 0; k < points.size(); ++k)
+      cells_[Key(Cell(points[k].cast<double>()))].push_back(k);
   }
   // Distance to the nearest point, or `limit` when none is nearer.
   double Nearest(const Eigen::Vector3d& p, double limit) const {
@@ -67,7 +68,8 @@ ClearanceReport WallClearance(const io::ChimneyGeometry& chimney,
   const double search = std::max(0.0, required_m) + vehicle_radius_m + 1.0;
   bool obstacle = false;
   const auto clearance_at = [&](const Eigen::Vector3d& p) {
-    const double wall = chimney.InRadius(std::clamp(p.z(), 0.0, chimney.height_m)) - p.head<2>().norm();
+    const double wall =
+        chimney.InRadius(std::clamp(p.z(), 0.0, chimney.height_m)) - p.head<2>().norm();
     const double limit = std::min(search, std::max(wall, 0.0));
     const double point = grid.Nearest(p, limit);
     obstacle = point < limit;

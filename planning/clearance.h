@@ -19,18 +19,18 @@
 namespace flue::plan {
 
 struct ClearanceReport {
-  double min_clearance_m = 0;        // over the whole path (negative: the body hits the wall)
-  int worst_segment = -1;            // index of the segment where it is least
-  std::vector<double> segments_m;    // per segment, path[k] -> path[k + 1]
-  double required_m = 0;             // the stated clearance the plan had to keep
-  bool kept = false;                 // min_clearance_m >= required_m
-  bool obstacle_nearest = false;     // the least clearance is to an obstacle point, not the wall
+  double min_clearance_m = 0;      // over the whole path (negative: the body hits the wall)
+  int worst_segment = -1;          // index of the segment where it is least
+  std::vector<double> segments_m;  // per segment, path[k] -> path[k + 1]
+  double required_m = 0;           // the stated clearance the plan had to keep
+  bool kept = false;               // min_clearance_m >= required_m
+  bool obstacle_nearest = false;   // the least clearance is to an obstacle point, not the wall
 };
 
 // flue::InputError for a bad chimney or a negative radius.
 ClearanceReport WallClearance(const io::ChimneyGeometry& chimney,
-                              const std::vector<Eigen::Vector3d>& path_m,
-                              double vehicle_radius_m, double required_m,
+                              const std::vector<Eigen::Vector3d>& path_m, double vehicle_radius_m,
+                              double required_m,
                               const std::vector<Eigen::Vector3f>& obstacles_m = {});
 
 }  // namespace flue::plan

@@ -31,7 +31,8 @@ Plane RansacPlane(const std::vector<Eigen::Vector3d>& points, const std::vector<
   if (static_cast<int>(scoring.size()) > o.ransac_sample) {
     // A partial Fisher-Yates shuffle: the first ransac_sample are a uniform sample.
     for (int k = 0; k < o.ransac_sample; ++k) {
-      std::uniform_int_distribution<std::size_t> rest(static_cast<std::size_t>(k), scoring.size() - 1);
+      std::uniform_int_distribution<std::size_t> rest(static_cast<std::size_t>(k),
+                                                      scoring.size() - 1);
       std::swap(scoring[static_cast<std::size_t>(k)], scoring[rest(rng)]);
     }
     scoring.resize(static_cast<std::size_t>(o.ransac_sample));
@@ -110,9 +111,9 @@ bool GroundPlane(const std::vector<Eigen::Vector3d>& points, const LandingOption
     }
     std::vector<char> taken(points.size(), 0);
     for (const int k : plane.inliers) taken[k] = 1;
-    remaining.erase(std::remove_if(remaining.begin(), remaining.end(),
-                                   [&](int k) { return taken[k] != 0; }),
-                    remaining.end());
+    remaining.erase(
+        std::remove_if(remaining.begin(), remaining.end(), [&](int k) { return taken[k] != 0; }),
+        remaining.end());
   }
   return found;
 }
@@ -221,9 +222,8 @@ void ShiftBoxSpot(const io::ElevationGrid& g, const std::vector<std::uint8_t>& u
     char factor[16];
     std::snprintf(factor, sizeof factor, "%.3g", o.box_area_factor);
     r->reason = "no " + Metres(side * g.cell_m) + " shift-box (" + factor +
-                "x the footprint) lies on measured ground within " +
-                Metres(o.height_tol_m) + " of the ground plane (" +
-                std::to_string(r->ground_inliers) + " ground cells)";
+                "x the footprint) lies on measured ground within " + Metres(o.height_tol_m) +
+                " of the ground plane (" + std::to_string(r->ground_inliers) + " ground cells)";
     return;
   }
   const Eigen::Vector2d near = NearPoint(g, o);

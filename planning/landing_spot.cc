@@ -108,7 +108,8 @@ std::vector<double> SquaredDistanceTransform(const std::vector<std::uint8_t>& se
   std::vector<double> out(static_cast<std::size_t>(width) * height);
   for (int j = 0; j < height; ++j) {
     for (int i = 0; i < width; ++i) {
-      out[static_cast<std::size_t>(j) * width + i] = f[static_cast<std::size_t>(j + pad) * w + i + pad];
+      out[static_cast<std::size_t>(j) * width + i] =
+          f[static_cast<std::size_t>(j + pad) * w + i + pad];
     }
   }
   return out;
@@ -173,7 +174,8 @@ std::size_t ForsterCosts(const io::ElevationGrid& g, const std::vector<std::uint
   std::vector<int> half(static_cast<std::size_t>(2 * reach + 1));
   int n_disc = 0;
   for (int b = -reach; b <= reach; ++b) {
-    half[b + reach] = static_cast<int>(std::floor(std::sqrt(std::max(0.0, rc * rc - b * b)) + 1e-9));
+    half[b + reach] =
+        static_cast<int>(std::floor(std::sqrt(std::max(0.0, rc * rc - b * b)) + 1e-9));
     n_disc += 2 * half[b + reach] + 1;
   }
   const std::size_t stride = static_cast<std::size_t>(w) + 1;
@@ -299,7 +301,8 @@ LandingResult FindLandingSpot(const io::ElevationGrid& grid, const LandingOption
   const std::vector<std::uint8_t> usable = internal::UsableCells(grid, options.max_sigma_m);
   for (const auto u : usable) r.usable_cells += u;
   if (r.usable_cells == 0) {
-    r.reason = "the map has no measured cell (sigma <= " + internal::Metres(options.max_sigma_m) + ")";
+    r.reason =
+        "the map has no measured cell (sigma <= " + internal::Metres(options.max_sigma_m) + ")";
     r.safe_mask.assign(usable.size(), 0);
     r.cost_map.assign(usable.size(), kNaNf);
   } else if (options.method == LandingMethod::kForster) {

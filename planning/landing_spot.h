@@ -9,24 +9,23 @@
 // unmeasured region, or with less than min_coverage of its cells usable (the sum then runs
 // over the usable ones, scaled to the whole footprint). A "gap" is an unusable cell with at
 // least 6 of its 8 neighbours usable; every other unusable cell belongs to an unmeasured
-// region (a hole, a wall, the unseen); C_max = n (height_tol_m / 2)^2 for a footprint of n cells, i.e. a
-// root-mean-square deviation from the centre of half the tolerance. The binary mask "safe" =
+// region (a hole, a wall, the unseen); C_max = n (height_tol_m / 2)^2 for a footprint of n cells,
+// i.e. a root-mean-square deviation from the centre of half the tolerance. The binary mask "safe" =
 // C < C_max; a distance transform of the mask; the spot is the safe cell farthest from every
 // unsafe cell (ties to the nearest to `near_m`), and it must be farther than landing_error_m
-// from every unsafe cell (a vehicle lands within that of its target). One departure, where maps have scattered
-// gaps: a gap whose footprint is covered is not an obstacle: it can never be the spot, but it
-// does not push the spot away.
+// from every unsafe cell (a vehicle lands within that of its target). One departure, where maps
+// have scattered gaps: a gap whose footprint is covered is not an obstacle: it can never be the
+// spot, but it does not push the spot away.
 //
 // Shift-box (landing-spot detection, 2024): RANSAC planes through the usable cells' centres
 // (x, y, h) (up to max_planes, each taken out before the next; inliers within ransac_band_m,
 // refitted by least squares); the ground is the plane with the most inliers among those whose
-// normal is within max_slope_deg of the vertical, its cells those within height_tol_m of it; a square box of area >= box_area_factor x the footprint (pi r^2), an odd
-// number of cells on a side, slides over every position whose usable cells are all ground
-// inliers, at least box_coverage of them usable and the rest gaps, its centre usable; its
-// flatness
-// P_k = sum_i sum_j (Z_j - Z_i)^2 over the box's cells (over the usable ones, scaled by
-// (cells / usable)^2); the flattest box wins, boxes within tie_fraction of the flattest tie
-// and the nearest to `near_m` wins.
+// normal is within max_slope_deg of the vertical, its cells those within height_tol_m of it; a
+// square box of area >= box_area_factor x the footprint (pi r^2), an odd number of cells on a side,
+// slides over every position whose usable cells are all ground inliers, at least box_coverage of
+// them usable and the rest gaps, its centre usable; its flatness P_k = sum_i sum_j (Z_j - Z_i)^2
+// over the box's cells (over the usable ones, scaled by (cells / usable)^2); the flattest box wins,
+// boxes within tie_fraction of the flattest tie and the nearest to `near_m` wins.
 //
 // Both never put a spot on an unusable cell and answer "no safe spot" with the reason when
 // there is none. Neither assumes anything of the map beyond the grid's contract.
@@ -49,11 +48,11 @@ std::string LandingMethodName(LandingMethod method);
 
 struct LandingOptions {
   LandingMethod method = LandingMethod::kForster;
-  double radius_m = 0.25;      // the vehicle's footprint radius, (0, 10) m
-  double height_tol_m = 0.03;  // Forster: largest RMS deviation; shift-box: RANSAC inlier band
-  double max_sigma_m = 0.05;   // cells whose height std dev is larger count as unmeasured
-  double min_coverage = 0.75;  // share of a footprint (a box) that must be usable, (0, 1]
-  double max_slope_deg = 10;   // shift-box: steepest ground plane; [0, 60)
+  double radius_m = 0.25;        // the vehicle's footprint radius, (0, 10) m
+  double height_tol_m = 0.03;    // Forster: largest RMS deviation; shift-box: RANSAC inlier band
+  double max_sigma_m = 0.05;     // cells whose height std dev is larger count as unmeasured
+  double min_coverage = 0.75;    // share of a footprint (a box) that must be usable, (0, 1]
+  double max_slope_deg = 10;     // shift-box: steepest ground plane; [0, 60)
   double landing_error_m = 0.1;  // Forster: how far from its target the vehicle may touch down
   // Ties to the nearest to this point (world x, y); NaN = the map's centre.
   Eigen::Vector2d near_m = Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN());

@@ -54,14 +54,22 @@ double ReachM(const FloorObject& o) {
 
 const char* ShapeName(FloorObject::Shape s) {
   switch (s) {
-    case FloorObject::Shape::kHeap: return "heap";
-    case FloorObject::Shape::kBox: return "box";
-    case FloorObject::Shape::kPipe: return "pipe";
-    case FloorObject::Shape::kHole: return "hole";
-    case FloorObject::Shape::kInlet: return "inlet";
-    case FloorObject::Shape::kSoot: return "soot";
-    case FloorObject::Shape::kPad: return "pad";
-    case FloorObject::Shape::kWall: return "wall";
+    case FloorObject::Shape::kHeap:
+      return "heap";
+    case FloorObject::Shape::kBox:
+      return "box";
+    case FloorObject::Shape::kPipe:
+      return "pipe";
+    case FloorObject::Shape::kHole:
+      return "hole";
+    case FloorObject::Shape::kInlet:
+      return "inlet";
+    case FloorObject::Shape::kSoot:
+      return "soot";
+    case FloorObject::Shape::kPad:
+      return "pad";
+    case FloorObject::Shape::kWall:
+      return "wall";
   }
   return "?";
 }
@@ -74,7 +82,9 @@ FloorKind ParseFloorKind(const std::string& name) {
   throw InputError("floor '" + name + "': use chimney or yard");
 }
 
-std::string FloorKindName(FloorKind kind) { return kind == FloorKind::kChimney ? "chimney" : "yard"; }
+std::string FloorKindName(FloorKind kind) {
+  return kind == FloorKind::kChimney ? "chimney" : "yard";
+}
 
 std::string FloorSceneOptions::Check() const {
   if (!(size_m >= 1 && size_m <= 50)) return "floor scene size must be in [1, 50] m";
@@ -124,7 +134,8 @@ void FloorScene::AddChimneyObjects(std::uint64_t key) {
   inlet.material = FloorMaterial::kSoot;
   inlet.yaw_rad = 2 * M_PI * Uniform(Hash(key, 10));
   inlet.half_m = Eigen::Vector2d(0.5, Draw(key, 11, 0.2, 0.35));
-  inlet.centre_m = (radius + 0.5) * Eigen::Vector2d(std::cos(inlet.yaw_rad), std::sin(inlet.yaw_rad));
+  inlet.centre_m =
+      (radius + 0.5) * Eigen::Vector2d(std::cos(inlet.yaw_rad), std::sin(inlet.yaw_rad));
   inlet.height_m = -kInletDropM;
   objects_.push_back(inlet);
   if (Uniform(Hash(key, 12)) < 0.75) {  // the ash hopper's opening
@@ -177,7 +188,8 @@ void FloorScene::AddYardObjects(std::uint64_t key) {
                            Draw(k, 2, -half + margin, half - margin));
   };
   // A flat roof's or a yard's fall: up to 4 degrees.
-  const double pitch = std::tan(Draw(key, 1, 0, 4) * M_PI / 180), dir = 2 * M_PI * Uniform(Hash(key, 2));
+  const double pitch = std::tan(Draw(key, 1, 0, 4) * M_PI / 180),
+               dir = 2 * M_PI * Uniform(Hash(key, 2));
   slope_ = pitch * Eigen::Vector2d(std::cos(dir), std::sin(dir));
   if (Uniform(Hash(key, 10)) < 0.7) {  // the landing pad, put down before the clutter
     FloorObject o;
@@ -306,13 +318,34 @@ double FloorScene::VisibleHeightAt(double x, double y) const {
 float FloorScene::AlbedoAt(double x, double y, FloorMaterial m) const {
   double base = 0.3, grain = 0.25;
   switch (m) {
-    case FloorMaterial::kConcrete: base = 0.35; grain = 0.3; break;
-    case FloorMaterial::kSoot: base = 0.08; grain = 0.06; break;
-    case FloorMaterial::kBrick: base = 0.3; grain = 0.2; break;
-    case FloorMaterial::kRubble: base = 0.25; grain = 0.35; break;
-    case FloorMaterial::kHole: base = 0.03; grain = 0.02; break;
-    case FloorMaterial::kMetal: base = 0.45; grain = 0.15; break;
-    case FloorMaterial::kPad: base = 0.55; grain = 0.2; break;
+    case FloorMaterial::kConcrete:
+      base = 0.35;
+      grain = 0.3;
+      break;
+    case FloorMaterial::kSoot:
+      base = 0.08;
+      grain = 0.06;
+      break;
+    case FloorMaterial::kBrick:
+      base = 0.3;
+      grain = 0.2;
+      break;
+    case FloorMaterial::kRubble:
+      base = 0.25;
+      grain = 0.35;
+      break;
+    case FloorMaterial::kHole:
+      base = 0.03;
+      grain = 0.02;
+      break;
+    case FloorMaterial::kMetal:
+      base = 0.45;
+      grain = 0.15;
+      break;
+    case FloorMaterial::kPad:
+      base = 0.55;
+      grain = 0.2;
+      break;
   }
   if (options_.textureless) return static_cast<float>(base);
   // Grain at 1.5 cm and 5 mm, stains at 30 cm (enough for a 5 x 5 window at 2 m).
@@ -335,7 +368,8 @@ io::ElevationGrid FloorScene::TrueHeightMap(double cell_m) const {
   if (!(cell_m > 0)) throw InputError("ground-truth cell size must be positive");
   const int n = std::max(1, static_cast<int>(std::floor(options_.size_m / cell_m)));
   const double span = n * cell_m;
-  io::ElevationGrid g = io::ElevationGrid::Unmeasured(n, n, cell_m, Eigen::Vector2d::Constant(-span / 2));
+  io::ElevationGrid g =
+      io::ElevationGrid::Unmeasured(n, n, cell_m, Eigen::Vector2d::Constant(-span / 2));
   for (int j = 0; j < n; ++j) {
     for (int i = 0; i < n; ++i) {
       const Eigen::Vector2d c = g.CentreOf(i, j);
@@ -389,7 +423,8 @@ std::vector<std::uint8_t> TrueSafeMask(const io::ElevationGrid& truth,
   std::vector<Eigen::Vector2i> disc;
   for (int b = -reach; b <= reach; ++b) {
     for (int a = -reach; a <= reach; ++a) {
-      if ((a * a + b * b) * c * c <= criteria.radius_m * criteria.radius_m + 1e-12) disc.push_back({a, b});
+      if ((a * a + b * b) * c * c <= criteria.radius_m * criteria.radius_m + 1e-12)
+        disc.push_back({a, b});
     }
   }
   const double max_gradient = std::tan(criteria.max_slope_deg * M_PI / 180);

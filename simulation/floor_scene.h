@@ -49,13 +49,13 @@ enum class FloorMaterial : std::uint8_t {
 
 struct FloorSceneOptions {
   FloorKind kind = FloorKind::kChimney;
-  double size_m = 5.0;             // side of the square scene, centred on the origin; [1, 50] m
-  double chimney_radius_m = 2.0;   // chimney: the inner wall's radius, < size_m / 2
-  double wall_height_m = 2.0;      // chimney: the wall above the floor in the height field
-  double floor_z_m = 0.0;          // the floor's datum (world z)
-  double clutter = 1.0;            // scales how many objects are strewn; [0, 5], 0 = bare floor
-  bool textureless = false;        // albedo without grain or stains (the little-texture case)
-  double light = 1.0;              // scales the LED and ambient light; (0, 2], e.g. 0.1 = low light
+  double size_m = 5.0;            // side of the square scene, centred on the origin; [1, 50] m
+  double chimney_radius_m = 2.0;  // chimney: the inner wall's radius, < size_m / 2
+  double wall_height_m = 2.0;     // chimney: the wall above the floor in the height field
+  double floor_z_m = 0.0;         // the floor's datum (world z)
+  double clutter = 1.0;           // scales how many objects are strewn; [0, 5], 0 = bare floor
+  bool textureless = false;       // albedo without grain or stains (the little-texture case)
+  double light = 1.0;             // scales the LED and ambient light; (0, 2], e.g. 0.1 = low light
 
   std::string Check() const;  // empty when usable
 };

@@ -33,9 +33,9 @@ FloorSceneRenderer::FloorSceneRenderer(const FloorScene& scene, const io::Camera
       for (int i = 0; i < n_; ++i) {
         const FloorSurface s = scene.SurfaceAt(origin_ + i * r, origin_ + j * r);
         const std::size_t k = static_cast<std::size_t>(j) * n_ + i;
-        height_[k] = static_cast<float>(std::isfinite(s.height_m)
-                                            ? s.height_m
-                                            : scene.VisibleHeightAt(origin_ + i * r, origin_ + j * r));
+        height_[k] = static_cast<float>(
+            std::isfinite(s.height_m) ? s.height_m
+                                      : scene.VisibleHeightAt(origin_ + i * r, origin_ + j * r));
         material_[k] = s.material;
       }
     }
@@ -107,7 +107,8 @@ std::optional<FloorHit> FloorSceneRenderer::Intersect(const Eigen::Vector3d& ori
     const double top = CoarseMax(p.x(), p.y());
     if (p.z() > top) {
       // Above everything within a block sideways: go down to that height or one block across.
-      const double down = d.z() < 0 ? (p.z() - top) / -d.z() : std::numeric_limits<double>::infinity();
+      const double down =
+          d.z() < 0 ? (p.z() - top) / -d.z() : std::numeric_limits<double>::infinity();
       const double across = side > 1e-12 ? block_m / side : std::numeric_limits<double>::infinity();
       const double step = std::min(down, across);
       if (!std::isfinite(step)) return std::nullopt;

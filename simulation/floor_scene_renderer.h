@@ -42,7 +42,8 @@ class FloorSceneRenderer {
 
   // First intersection of the ray origin + t dir (t > 0) with the rendered surface; nullopt
   // when it leaves the scene's square without one. `dir` need not be unit.
-  std::optional<FloorHit> Intersect(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir) const;
+  std::optional<FloorHit> Intersect(const Eigen::Vector3d& origin,
+                                    const Eigen::Vector3d& dir) const;
   // The 8-bit grey image at world_from_cam; sensor noise from `noise_key` when `noise`.
   cv::Mat Render(const Eigen::Isometry3d& world_from_cam, bool noise,
                  std::uint64_t noise_key) const;
@@ -62,7 +63,7 @@ class FloorSceneRenderer {
   double origin_ = 0;          // the square's minimum x and y
   std::vector<float> height_;  // n_ x n_, sample (i, j) at origin_ + (i, j) * raster_m
   std::vector<FloorMaterial> material_;
-  int block_ = 8, nb_ = 0;     // coarse max map: blocks of block_ samples, dilated by one block
+  int block_ = 8, nb_ = 0;  // coarse max map: blocks of block_ samples, dilated by one block
   std::vector<float> block_max_;
   std::vector<Eigen::Vector3f> corner_rays_;  // z = 1 rays at pixel corners, (w+1) x (h+1)
 };

@@ -118,9 +118,9 @@ TEST(LandingCli, ProjectReinspectionEndsWithLandAtTheSpot) {
             0);
   const std::string db = temp / "project.db";
   ASSERT_EQ(Flue("project " + db + " --wall " + (temp / "w"), temp).exit_code, 0);
-  ASSERT_EQ(Flue("defects add " + db + " --u 2.0 --v 2.0 --category crack --severity 4", temp)
-                .exit_code,
-            0);
+  ASSERT_EQ(
+      Flue("defects add " + db + " --u 2.0 --v 2.0 --category crack --severity 4", temp).exit_code,
+      0);
   sim::FloorSceneOptions so;  // the mock-up's 1.8 m floor
   so.chimney_radius_m = 1.6;
   so.size_m = 3.6;
@@ -129,10 +129,11 @@ TEST(LandingCli, ProjectReinspectionEndsWithLandAtTheSpot) {
   ASSERT_EQ(Flue("-q landing " + (temp / "elev") + " --out " + (temp / "land"), temp).exit_code, 0);
   const auto spot = nlohmann::json::parse(io::testing::ReadFile(temp / "land/landing.json"));
   ASSERT_TRUE(spot["found"].get<bool>()) << spot.dump();
-  const Result plan = Flue("-q plan reinspect " + db + " --out " + (temp / "r") +
-                               " --octagonal --standoff 1.0 --margin 0.4 --start 0,0,0.5 --landing " +
-                               (temp / "land") + " --vehicle " + FLUE_VEHICLE + " --clearance 0.1",
-                           temp);
+  const Result plan =
+      Flue("-q plan reinspect " + db + " --out " + (temp / "r") +
+               " --octagonal --standoff 1.0 --margin 0.4 --start 0,0,0.5 --landing " +
+               (temp / "land") + " --vehicle " + FLUE_VEHICLE + " --clearance 0.1",
+           temp);
   ASSERT_EQ(plan.exit_code, 0) << plan.err << plan.out;
   const io::Mission m = io::ReadQgcPlan(temp / "r/reinspect.plan");
   ASSERT_GE(m.items.size(), 5u);
@@ -142,10 +143,10 @@ TEST(LandingCli, ProjectReinspectionEndsWithLandAtTheSpot) {
     GTEST_SKIP() << "node-mavlink not installed: run scripts/setup.sh";
   io::testing::FakeVehicle vehicle({}, temp / "stored.json");
   ASSERT_TRUE(vehicle.ready());
-  ASSERT_EQ(Flue("mission upload " + (temp / "r/reinspect.plan") + " --to " + vehicle.address(),
-                 temp)
-                .exit_code,
-            0);
+  ASSERT_EQ(
+      Flue("mission upload " + (temp / "r/reinspect.plan") + " --to " + vehicle.address(), temp)
+          .exit_code,
+      0);
   const auto stored = nlohmann::json::parse(io::testing::ReadFile(temp / "stored.json"));
   ASSERT_EQ(stored.size(), m.items.size());
   EXPECT_EQ(stored.back()["command"], io::kMavCmdNavLand);
@@ -211,8 +212,8 @@ TEST(LandingCli, CoverageIsBoundByTheVehicleAndEndsWithLand) {
   EXPECT_NEAR(nj["flights"][0]["clearance"]["min_m"].get<double>(), 0.95, 0.03);
   EXPECT_EQ(nj["flights"][0]["clearance"]["nearest"], "obstacle point");
   // A clearance the helix cannot keep is reported and fails the command.
-  const Result tight = Flue("plan coverage --out " + (temp / "t") + " --height 20 --clearance 2",
-                            temp);
+  const Result tight =
+      Flue("plan coverage --out " + (temp / "t") + " --height 20 --clearance 2", temp);
   EXPECT_EQ(tight.exit_code, 1);
   EXPECT_NE(tight.out.find("BREAKS"), std::string::npos) << tight.out;
 }

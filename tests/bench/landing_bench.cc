@@ -111,7 +111,8 @@ int main() {
               map.height, 100 * map.cell_m, map.MeasuredCount());
   flue::plan::LandingOptions o;
   double forster_ms = 0, shiftbox_ms = 0;
-  for (const auto method : {flue::plan::LandingMethod::kForster, flue::plan::LandingMethod::kShiftBox}) {
+  for (const auto method :
+       {flue::plan::LandingMethod::kForster, flue::plan::LandingMethod::kShiftBox}) {
     o.method = method;
     flue::plan::LandingResult r;
     const double ms = MedianMs(50, [&] { r = flue::plan::FindLandingSpot(map, o); });
@@ -124,8 +125,9 @@ int main() {
   const double naive_ms = MedianMs(5, [&] { naive = NaiveForster(map, 0.25, 0.03); });
   std::printf("  peer: naive Forster %7.3f ms, spot (%d, %d): ours %.0fx faster\n", naive_ms,
               naive.x(), naive.y(), naive_ms / forster_ms);
-  std::printf("  published: Forster 2015 268 ms / 10,000 cells (phone CPU): ours %.0fx; "
-              "2024 shift-box 470 ms per detection: ours %.0fx\n",
-              268 / forster_ms, 470 / shiftbox_ms);
+  std::printf(
+      "  published: Forster 2015 268 ms / 10,000 cells (phone CPU): ours %.0fx; "
+      "2024 shift-box 470 ms per detection: ours %.0fx\n",
+      268 / forster_ms, 470 / shiftbox_ms);
   return 0;
 }

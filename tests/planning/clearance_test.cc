@@ -1,11 +1,12 @@
 // Clearance of a planned path from the chimney's wall and what stands off it.
 
+#include "planning/clearance.h"
+
 #include <cmath>
 
 #include <gtest/gtest.h>
 
 #include "io/error.h"
-#include "planning/clearance.h"
 #include "planning/coverage.h"
 #include "planning/mission_builder.h"
 

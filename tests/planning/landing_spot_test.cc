@@ -2,6 +2,8 @@
 // transform against brute force, and both methods side by side on 100 random floors of each
 // kind against the simulator's ground-truth safe mask.
 
+#include "planning/landing_spot.h"
+
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -10,7 +12,6 @@
 #include <gtest/gtest.h>
 
 #include "io/error.h"
-#include "planning/landing_spot.h"
 #include "simulation/floor_scene.h"
 
 namespace flue::plan {
@@ -170,7 +171,8 @@ io::ElevationGrid Measured(const sim::FloorScene& scene, const io::ElevationGrid
   const bool hopper_seen = seed % 2 == 1;
   for (std::size_t k = 0; k < m.height_m.size(); ++k) {
     float& h = m.height_m[k];
-    const Eigen::Vector2d c = m.CentreOf(static_cast<int>(k % m.width), static_cast<int>(k / m.width));
+    const Eigen::Vector2d c =
+        m.CentreOf(static_cast<int>(k % m.width), static_cast<int>(k / m.width));
     if (h == std::numeric_limits<float>::infinity()) {
       h = kNaN;
     } else if (h == -std::numeric_limits<float>::infinity()) {
@@ -191,20 +193,19 @@ struct Tally {
   int none_without_area = 0;  // "no safe spot" in scenes without one
   int found = 0, found_safe = 0;
   double seconds = 0;
-  double Accuracy(int scenes) const {
-    return 100.0 * (safe_in_area + none_without_area) / scenes;
-  }
+  double Accuracy(int scenes) const { return 100.0 * (safe_in_area + none_without_area) / scenes; }
 };
 
 // The acceptance test: 100 random scenes per floor type, clutter from bare to dense.
 TEST(LandingSpot, RandomFloorsSideBySide) {
   const int scenes = 100;
   sim::SafetyCriteria criteria;  // r 0.25 m, +-3 cm, 10 deg: the landing options' defaults
-  std::printf("\nlanding spots on %d random scenes per floor, 5 cm cells, r = %.2f m, "
-              "tol %.2f m, slope <= %.0f deg; map noise 5 mm, 5 %% unmeasured\n",
-              scenes, criteria.radius_m, criteria.height_tol_m, criteria.max_slope_deg);
-  std::printf("%-8s %-9s %6s %12s %10s %12s %9s %8s %8s\n", "floor", "method", "area",
-              "safe spot", "no area", "'no spot'", "accuracy", "safety", "ms/map");
+  std::printf(
+      "\nlanding spots on %d random scenes per floor, 5 cm cells, r = %.2f m, "
+      "tol %.2f m, slope <= %.0f deg; map noise 5 mm, 5 %% unmeasured\n",
+      scenes, criteria.radius_m, criteria.height_tol_m, criteria.max_slope_deg);
+  std::printf("%-8s %-9s %6s %12s %10s %12s %9s %8s %8s\n", "floor", "method", "area", "safe spot",
+              "no area", "'no spot'", "accuracy", "safety", "ms/map");
   for (const sim::FloorKind kind : {sim::FloorKind::kChimney, sim::FloorKind::kYard}) {
     Tally tally[2];
     int slivers = 0;
@@ -269,10 +270,9 @@ TEST(LandingSpot, RandomFloorsSideBySide) {
     for (int m = 0; m < 2; ++m) {
       const Tally& t = tally[m];
       std::printf("%-8s %-9s %6d %5d (%3.0f%%) %10d %5d (%3.0f%%) %8.0f%% %7.0f%% %8.3f\n",
-                  sim::FloorKindName(kind).c_str(), m == 0 ? "forster" : "shiftbox",
-                  t.with_area, t.safe_in_area, 100.0 * t.safe_in_area / std::max(1, t.with_area),
-                  t.without_area, t.none_without_area,
-                  100.0 * t.none_without_area / std::max(1, t.without_area),
+                  sim::FloorKindName(kind).c_str(), m == 0 ? "forster" : "shiftbox", t.with_area,
+                  t.safe_in_area, 100.0 * t.safe_in_area / std::max(1, t.with_area), t.without_area,
+                  t.none_without_area, 100.0 * t.none_without_area / std::max(1, t.without_area),
                   t.Accuracy(scenes), 100.0 * t.found_safe / std::max(1, t.found),
                   1e3 * t.seconds / scenes);
       // Both methods: every spot given truly safe, so never one where none is safe. A
@@ -286,8 +286,9 @@ TEST(LandingSpot, RandomFloorsSideBySide) {
       EXPECT_GE(t.safe_in_area, goal * t.with_area) << m;
     }
   }
-  std::printf("accuracy: right answers (a truly safe spot, or 'no safe spot' where none is "
-              "safe) over all scenes; safety: truly safe spots over spots given\n");
+  std::printf(
+      "accuracy: right answers (a truly safe spot, or 'no safe spot' where none is "
+      "safe) over all scenes; safety: truly safe spots over spots given\n");
 }
 
 }  // namespace

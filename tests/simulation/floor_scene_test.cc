@@ -1,6 +1,8 @@
 // Floors to land on (issue 25): scene generation, ground-truth height map and safe mask,
 // the down camera's view of a scene, and the elevation grid's files.
 
+#include "simulation/floor_scene.h"
+
 #include <cmath>
 #include <filesystem>
 #include <limits>
@@ -11,7 +13,6 @@
 
 #include "io/elevation_grid.h"
 #include "io/error.h"
-#include "simulation/floor_scene.h"
 #include "simulation/floor_scene_renderer.h"
 
 namespace flue::sim {
@@ -42,7 +43,8 @@ TEST(FloorScene, ChimneyHasWallInletAndBricks) {
       inlets += ob.shape == FloorObject::Shape::kInlet ? 1 : 0;
       if (ob.shape == FloorObject::Shape::kHole) {
         ++holes;
-        EXPECT_EQ(s.HeightAt(ob.centre_m.x(), ob.centre_m.y()), -std::numeric_limits<double>::infinity());
+        EXPECT_EQ(s.HeightAt(ob.centre_m.x(), ob.centre_m.y()),
+                  -std::numeric_limits<double>::infinity());
       }
       if (ob.shape == FloorObject::Shape::kBox &&
           std::isfinite(s.HeightAt(ob.centre_m.x(), ob.centre_m.y()))) {  // not in the hopper
@@ -101,12 +103,12 @@ TEST(FloorScene, SafeMaskFollowsItsDefinition) {
   SafetyCriteria c;
   c.radius_m = 0.15;  // 3 cells
   const auto safe = TrueSafeMask(g, c);
-  EXPECT_EQ(safe[g.Index(5, 10)], 1);    // flat, stone 5 cells away
-  EXPECT_EQ(safe[g.Index(12, 10)], 0);   // stone 2 cells away
-  EXPECT_EQ(safe[g.Index(30, 10)], 0);   // too steep
-  EXPECT_EQ(safe[g.Index(50, 12)], 1);   // gentle slope
-  EXPECT_EQ(safe[g.Index(51, 5)], 0);    // the hole within reach
-  EXPECT_EQ(safe[g.Index(5, 1)], 0);     // footprint off the map
+  EXPECT_EQ(safe[g.Index(5, 10)], 1);   // flat, stone 5 cells away
+  EXPECT_EQ(safe[g.Index(12, 10)], 0);  // stone 2 cells away
+  EXPECT_EQ(safe[g.Index(30, 10)], 0);  // too steep
+  EXPECT_EQ(safe[g.Index(50, 12)], 1);  // gentle slope
+  EXPECT_EQ(safe[g.Index(51, 5)], 0);   // the hole within reach
+  EXPECT_EQ(safe[g.Index(5, 1)], 0);    // footprint off the map
   c.height_tol_m = 0.05;
   EXPECT_EQ(TrueSafeMask(g, c)[g.Index(12, 10)], 1);  // the stone is now tolerated
 }
@@ -184,7 +186,8 @@ TEST(FloorSceneRenderer, TextureAndLightVariants) {
     const FloorScene scene(opt, 5);
     FloorRenderOptions r;
     r.raster_m = 0.01;
-    return FloorSceneRenderer(scene, DownLooking(), r).Render(LookingDownFrom({0, 0, 1.5}), false, 1);
+    return FloorSceneRenderer(scene, DownLooking(), r)
+        .Render(LookingDownFrom({0, 0, 1.5}), false, 1);
   };
   // Texture: what a 2 px blur takes away (the LED's fall-off and the hopper stay).
   const auto detail = [](const cv::Mat& image) {

@@ -168,50 +168,63 @@ void ShiftBoxSpot(const io::ElevationGrid& g, const std::vector<std::uint8_t>& u
                 " cells) is smaller than the shift-box (" + std::to_string(side) + " cells)";
     return;
   }
-  // Integral images of ground count, Z and Z^2 (Z about the plane's datum for precision).
   const int w = g.width, h = g.height;
-  const std::size_t stride = static_cast<std::size_t>(w) + 1;
-  // One table of sums: ground, usable and unseen counts, Z and Z^2, all summed over
-  // rows < j and columns < i (one allocation: this runs every map update).
+  // Box sums by a sliding window: column sums over the box's rows, moved down a row at a
+  // time, then summed across (a few rows of memory: this runs every map update).
   struct Sums {
     int ground = 0, usable = 0, unseen = 0;
     double z = 0, z2 = 0;
+    void Add(const Sums& o, int sign) {
+      ground += sign * o.ground;
+      usable += sign * o.usable;
+      unseen += sign * o.unseen;
+      z += sign * o.z;
+      z2 += sign * o.z2;
+    }
   };
-  std::vector<Sums> sum(stride * (h + 1));
   const std::vector<std::uint8_t> kind = ClassifyUnusable(g, usable);
   const double datum = r->ground_plane.z();
-  for (int j = 0; j < h; ++j) {
-    for (int i = 0; i < w; ++i) {
-      const std::size_t k = g.Index(i, j), p = (j + 1) * stride + i + 1;
-      const double z = is_ground[k] ? g.height_m[k] - datum : 0.0;
-      const Sums &left = sum[p - 1], &up = sum[p - stride], &corner = sum[p - stride - 1];
-      Sums& out = sum[p];
-      out.ground = left.ground + up.ground - corner.ground + is_ground[k];
-      out.usable = left.usable + up.usable - corner.usable + usable[k];
-      out.unseen = left.unseen + up.unseen - corner.unseen + (kind[k] == 2 ? 1 : 0);
-      out.z = left.z + up.z - corner.z + z;
-      out.z2 = left.z2 + up.z2 - corner.z2 + z * z;
-    }
+  const auto cell = [&](int i, int j) {
+    const std::size_t k = g.Index(i, j);
+    Sums c;
+    c.ground = is_ground[k];
+    c.usable = usable[k];
+    c.unseen = kind[k] == 2 ? 1 : 0;
+    const double z = is_ground[k] ? g.height_m[k] - datum : 0.0;
+    c.z = z;
+    c.z2 = z * z;
+    return c;
+  };
+  std::vector<Sums> column(static_cast<std::size_t>(w));
+  for (int j = 0; j < side; ++j) {
+    for (int i = 0; i < w; ++i) column[i].Add(cell(i, j), 1);
   }
   const int n_box = side * side;
   const int min_cells = static_cast<int>(std::ceil(o.box_coverage * n_box - 1e-9));
   double best = std::numeric_limits<double>::infinity();
   for (int j = half; j < h - half; ++j) {
+    if (j > half) {
+      for (int i = 0; i < w; ++i) {
+        column[i].Add(cell(i, j + half), 1);
+        column[i].Add(cell(i, j - half - 1), -1);
+      }
+    }
+    Sums box;
+    for (int i = 0; i < side; ++i) box.Add(column[i], 1);
     for (int i = half; i < w - half; ++i) {
-      const std::size_t a = (j - half) * stride + (i - half), b = a + side,
-                        c = (j + half + 1) * stride + (i - half), d = c + side;
+      if (i > half) {
+        box.Add(column[i + half], 1);
+        box.Add(column[i - half - 1], -1);
+      }
       const std::size_t k = g.Index(i, j);
       if (!is_ground[k]) continue;
-      const Sums &sa = sum[a], &sb = sum[b], &sc = sum[c], &sd = sum[d];
-      const int m = sd.ground - sb.ground - sc.ground + sa.ground;
-      if (m < min_cells || m != sd.usable - sb.usable - sc.usable + sa.usable ||
-          sd.unseen - sb.unseen - sc.unseen + sa.unseen > 0)
+      const int m = box.ground;
+      if (m < min_cells || m != box.usable || box.unseen > 0)
         continue;  // too little measured, something measured not ground, or the unseen
-      const double z1 = sd.z - sb.z - sc.z + sa.z, z2 = sd.z2 - sb.z2 - sc.z2 + sa.z2;
       // P_k = sum_i sum_j (Z_j - Z_i)^2 = 2 m sum Z^2 - 2 (sum Z)^2 over the m usable cells,
       // scaled to the whole box.
       const double scale = static_cast<double>(n_box) * n_box / (static_cast<double>(m) * m);
-      const double pk = std::max(0.0, 2.0 * m * z2 - 2.0 * z1 * z1) * scale;
+      const double pk = std::max(0.0, 2.0 * m * box.z2 - 2.0 * box.z * box.z) * scale;
       r->cost_map[k] = static_cast<float>(pk);
       r->safe_mask[k] = 1;
       ++r->safe_cells;

@@ -40,5 +40,6 @@ void AddImportCommand(CLI::App& app, CommandContext& context);
 void AddFuseCommand(CLI::App& app, CommandContext& context);
 void AddTagsCommand(CLI::App& app, CommandContext& context);
 void AddReportCommand(CLI::App& app, CommandContext& context);
+void AddLandingCommand(CLI::App& app, CommandContext& context);
 
 }  // namespace flue::app

@@ -94,6 +94,7 @@ int Run(int argc, char** argv) {
   app::AddFuseCommand(cli, context);
   app::AddTagsCommand(cli, context);
   app::AddReportCommand(cli, context);
+  app::AddLandingCommand(cli, context);
 
   if (const std::string unknown = UnknownCommand(cli, argc, argv); !unknown.empty()) {
     std::fprintf(stderr, "flue: %s\n", unknown.c_str());

@@ -9,6 +9,7 @@ add_library(flue_io
   colmap_database.cc
   dataset.cc
   deep_zoom.cc
+  elevation_grid.cc
   defects_file.cc
   flight_check.cc
   frame_index.cc
@@ -33,6 +34,7 @@ add_library(flue_io
   tiled_tiff.cc
   tiled_tiff_reader.cc
   trajectory.cc
+  vehicle_profile.cc
   wall_file.cc
   yaml_fields.cc
 )

@@ -18,6 +18,8 @@ add_library(flue_reconstruction
   tag_map.cc
   tag_pose.cc
   dense_fusion.cc
+  depth_filter.cc
+  depth_regularization.cc
   tracks.cc
   stereo_inertial_tracking.cc
   colour_vignetting.cc

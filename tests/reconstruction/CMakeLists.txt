@@ -9,3 +9,7 @@ target_link_libraries(flue_reconstruction_tests PRIVATE flue_reconstruction flue
 flue_test(flue_tags_tests tag_detection_test.cc tag_map_test.cc INTEGRATION "TagMap.*")
 target_link_libraries(flue_tags_tests PRIVATE flue_reconstruction flue_simulation flue_pipeline
                                               nlohmann_json::nlohmann_json)
+
+# The down camera's depth filter and elevation maps (issue 25), against the floors' truth.
+flue_test(flue_elevation_tests depth_filter_test.cc)
+target_link_libraries(flue_elevation_tests PRIVATE flue_reconstruction flue_simulation)

@@ -20,6 +20,8 @@ add_library(flue_reconstruction
   dense_fusion.cc
   depth_filter.cc
   depth_regularization.cc
+  elevation_map.cc
+  elevation_mapper.cc
   tracks.cc
   stereo_inertial_tracking.cc
   colour_vignetting.cc

@@ -41,6 +41,7 @@ std::string RegularizationOptions::Check() const {
   if (!(huber_eps_m >= 0)) return "Huber epsilon must not be negative";
   if (iterations < 1) return "regularisation needs at least one iteration";
   if (!(min_confidence >= 0 && min_confidence <= 1)) return "minimum confidence must be in [0, 1]";
+  if (!(max_sigmas > 0)) return "the largest change in sigmas must be positive";
   return {};
 }
 
@@ -103,8 +104,13 @@ RegularizationSummary RegularizeDepth(const RegularizationOptions& o, DepthMap& 
   }
   auto* out = map.depth.ptr<float>();
   const float nan = std::numeric_limits<float>::quiet_NaN();
+  const auto* sigma2 = map.sigma2.ptr<float>();
   for (std::size_t i = 0; i < n; ++i) {
-    const bool keep = std::isfinite(f[i]) && conf[i] >= o.min_confidence;
+    // The smoothing may denoise a block, not overrule it: an isolated depth (a hole's floor
+    // seen through few seeds) that the smooth surface pulls away by more than max_sigmas
+    // of its own filter's sigma is dropped, never replaced by its neighbours' depth.
+    const bool keep = std::isfinite(f[i]) && conf[i] >= o.min_confidence &&
+                      std::abs(u[i] - f[i]) <= o.max_sigmas * std::sqrt(sigma2[i]);
     out[i] = keep ? u[i] : nan;
     if (keep) ++summary.blocks_out;
   }

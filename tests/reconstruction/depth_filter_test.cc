@@ -16,6 +16,8 @@
 #include "reconstruction/depth_regularization.h"
 #include "simulation/chimney_defects.h"
 #include "simulation/chimney_presets.h"
+#include "simulation/floor_scene.h"
+#include "simulation/floor_scene_renderer.h"
 #include "simulation/floor_tags.h"
 #include "simulation/rig.h"
 
@@ -119,6 +121,54 @@ TEST(DepthFilter, ConvergedDepthsOnTheTaggedFloorAt2m) {
   EXPECT_LE(run.p90_rel, 0.03);
   EXPECT_GE(run.regularized, run.converged);
   EXPECT_LE(run.regularized_median_rel, 0.01);
+}
+
+// The landing floors (simulation/floor_scene.h): rubble, bricks, boxes; truth from the
+// renderer's depth image at the seed's pixel (bilinear would blur edges: the nearest pixel).
+double FloorSceneDepthError(const sim::FloorSceneOptions& scene_options, std::uint64_t seed) {
+  const sim::FloorScene scene(scene_options, seed);
+  const io::CameraCalibration cam =
+      sim::DownCamera(sim::FloorTagOptions{}, 10, sim::SimulatedRig({}).back());
+  sim::FloorRenderOptions render;
+  render.supersample = 1;
+  const sim::FloorSceneRenderer renderer(scene, cam.camera, render);
+  const auto pose = [&](int i) {
+    Eigen::Isometry3d world_from_body = Eigen::Isometry3d::Identity();
+    world_from_body.linear() =
+        Eigen::AngleAxisd(0.2 + 0.005 * i, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    world_from_body.translation() =
+        Eigen::Vector3d(-0.3 + 0.03 * i, -0.1 + 0.01 * i, scene_options.floor_z_m + 2.1);
+    return Eigen::Isometry3d(world_from_body * cam.cam_from_body.inverse());
+  };
+  DepthFilter filter(cam.camera, DepthFilterOptions{});
+  filter.SetReference(renderer.Render(pose(0), true, seed * 100), pose(0), 2.0);
+  for (int i = 1; i <= 15; ++i)
+    filter.Update(renderer.Render(pose(i), true, seed * 100 + i), pose(i));
+  const cv::Mat truth = renderer.RenderDepth(pose(0));
+  std::vector<double> rel;
+  for (const DepthSeed& s : filter.seeds()) {
+    if (!s.converged || s.dropped) continue;
+    const float z = truth.at<float>(static_cast<int>(std::lround(s.pixel.y())),
+                                    static_cast<int>(std::lround(s.pixel.x())));
+    if (std::isfinite(z)) rel.push_back(std::abs(s.mu - z) / z);
+  }
+  std::sort(rel.begin(), rel.end());
+  const double median = Median(rel);
+  std::cout << sim::FloorKindName(scene_options.kind) << " seed " << seed
+            << (scene_options.textureless ? " textureless" : "") << " light " << scene_options.light
+            << ": " << rel.size() << " of " << filter.seeds().size()
+            << " seeds converged, depth error median " << 100 * median << " %, p90 "
+            << (rel.empty() ? NAN : 100 * rel[rel.size() * 9 / 10]) << " %\n";
+  EXPECT_GT(rel.size(), filter.seeds().size() / 4);
+  return median;
+}
+
+TEST(DepthFilter, ConvergedDepthsOnTheLandingFloorsAt2m) {
+  sim::FloorSceneOptions o;
+  o.kind = sim::FloorKind::kChimney;
+  EXPECT_LE(FloorSceneDepthError(o, 1), 0.01);
+  o.kind = sim::FloorKind::kYard;
+  EXPECT_LE(FloorSceneDepthError(o, 2), 0.01);
 }
 
 // Vogiatzis-Hernandez: a seed fed a true depth among uniform outliers settles on it,

@@ -21,6 +21,7 @@ add_executable(flue
   cli_dense.cc
   cli_import.cc
   cli_tags.cc
+  cli_elevation.cc
   cli_jobs.cc
   cli_project.cc
   cli_values.cc

@@ -39,5 +39,6 @@ void AddDefectsCommand(CLI::App& app, CommandContext& context);
 void AddImportCommand(CLI::App& app, CommandContext& context);
 void AddFuseCommand(CLI::App& app, CommandContext& context);
 void AddTagsCommand(CLI::App& app, CommandContext& context);
+void AddElevationCommand(CLI::App& app, CommandContext& context);
 
 }  // namespace flue::app

@@ -40,6 +40,7 @@ int Run(int argc, char** argv) {
   app::AddImportCommand(cli, context);
   app::AddFuseCommand(cli, context);
   app::AddTagsCommand(cli, context);
+  app::AddElevationCommand(cli, context);
 
   try {
     cli.parse(argc, argv);

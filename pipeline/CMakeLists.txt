@@ -14,6 +14,7 @@ add_library(flue_pipeline
   import_topics.cc
   project.cc
   tags_job.cc
+  elevation_job.cc
   mission_files.cc
   wall_orthoimage.cc
   wall_rows.cc

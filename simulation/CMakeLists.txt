@@ -28,6 +28,7 @@ add_library(flue_simulation
   chimney_presets.cc
   chimney_surface.cc
   flight_path.cc
+  floor_flight.cc
   floor_scene.cc
   floor_scene_renderer.cc
   floor_tags.cc

@@ -11,6 +11,6 @@ target_link_libraries(flue_tags_tests PRIVATE flue_reconstruction flue_simulatio
                                               nlohmann_json::nlohmann_json)
 
 # The down camera's depth filter and elevation maps (issue 25), against the floors' truth.
-flue_test(flue_elevation_tests depth_filter_test.cc elevation_map_test.cc
-  INTEGRATION "ElevationMapping.*:DepthFilter.ConvergedDepthsOnTheLandingFloorsAt2m")
-target_link_libraries(flue_elevation_tests PRIVATE flue_reconstruction flue_simulation)
+flue_test(flue_elevation_tests depth_filter_test.cc elevation_map_test.cc elevation_job_test.cc
+  INTEGRATION "ElevationMapping.*:DepthFilter.ConvergedDepthsOnTheLandingFloorsAt2m:ElevationJob.FloorFlight*")
+target_link_libraries(flue_elevation_tests PRIVATE flue_reconstruction flue_simulation flue_pipeline)

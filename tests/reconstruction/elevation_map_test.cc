@@ -234,20 +234,25 @@ TEST(ElevationMapping, YardAt2m) {
   EXPECT_GT(r.observed, r.in_scene / 10);
 }
 
-// Little texture (no grain, no stains: only the objects' edges and the LED's fall-off)
-// and 30 % of the light: fewer cells, still right where measured.
-TEST(ElevationMapping, TexturelessAndLowLightChimneyFloors) {
+// Little texture (no grain, no stains: only the objects' edges and the LED's fall-off):
+// fewer cells, still right where measured.
+TEST(ElevationMapping, TexturelessChimneyFloor) {
   sim::FloorSceneOptions o;
   o.kind = sim::FloorKind::kChimney;
   o.textureless = true;
-  const FlightResult textureless = Fly(o, 3, 24);
-  EXPECT_LE(textureless.rms_m, 0.02);
-  EXPECT_GT(textureless.observed, 50u);  // 210 cells, 1.5 % (15.6 % with texture)
-  o.textureless = false;
+  const FlightResult r = Fly(o, 3, 24);
+  EXPECT_LE(r.rms_m, 0.02);
+  EXPECT_GT(r.observed, 50u);  // 210 cells, 1.5 % (15.6 % with texture)
+}
+
+// 30 % of the light: the sensor's noise swamps most of the floor.
+TEST(ElevationMapping, LowLightChimneyFloor) {
+  sim::FloorSceneOptions o;
+  o.kind = sim::FloorKind::kChimney;
   o.light = 0.3;
-  const FlightResult dark = Fly(o, 3, 24);
-  EXPECT_LE(dark.rms_m, 0.02);
-  EXPECT_GT(dark.observed, 20u);  // 78 cells, 0.6 %: the noise swamps most of the floor
+  const FlightResult r = Fly(o, 3, 24);
+  EXPECT_LE(r.rms_m, 0.02);
+  EXPECT_GT(r.observed, 20u);  // 78 cells, 0.6 %
 }
 
 }  // namespace

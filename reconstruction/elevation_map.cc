@@ -23,9 +23,9 @@ inline void FuseCell(float h, float var, float& cell_h, float& cell_var, float& 
     cell_h = h;
     cell_var = var;
   } else {
-    const float sum = cell_var + var;
-    cell_h = (cell_var * h + var * cell_h) / sum;
-    cell_var = cell_var * var / sum;
+    const float inv = 1.0f / (cell_var + var);
+    cell_h = (cell_var * h + var * cell_h) * inv;
+    cell_var = cell_var * var * inv;
   }
   count += 1;
 }
@@ -197,6 +197,10 @@ ElevationUpdateSummary ElevationMap::Update(const cv::Mat& depth, const cv::Mat&
   const auto rot2 = static_cast<float>(options_.rotation_sigma_rad * options_.rotation_sigma_rad);
   const auto pos2 = static_cast<float>(options_.position_sigma_z_m * options_.position_sigma_z_m);
   const auto min_var = static_cast<float>(options_.min_variance_m2);
+  const bool pose_terms = rot2 > 0 || pos2 > 0;
+  // Cell indices by truncation of a shifted value (cheaper than floor in this loop): exact to
+  // 2^-11 cells; values below -kShift still land below 0 and are rejected.
+  constexpr float kShift = 4096;
   for (int v = 0; v < depth.rows; ++v) {
     const float* z_row = depth.ptr<float>(v);
     const float* s_row = sigma2.ptr<float>(v);
@@ -205,20 +209,25 @@ ElevationUpdateSummary ElevationMap::Update(const cv::Mat& depth, const cv::Mat&
       const float z = z_row[u];
       if (!(z > 0)) continue;  // NaN too
       ++summary.measurements;
-      const Eigen::Vector3f d = r * Eigen::Vector3f(ray_row[u][0], ray_row[u][1], 1.0f);
-      const Eigen::Vector3f p = z * d + t;
-      const auto i = static_cast<int>(std::floor((p.x() - ox) * inv_s));
-      const auto j = static_cast<int>(std::floor((p.y() - oy) * inv_s));
-      if (i < 0 || j < 0 || i >= n_ || j >= n_) continue;
+      const float rx = ray_row[u][0], ry = ray_row[u][1];
+      const float dx = r(0, 0) * rx + r(0, 1) * ry + r(0, 2);
+      const float dy = r(1, 0) * rx + r(1, 1) * ry + r(1, 2);
+      const float dz = r(2, 0) * rx + r(2, 1) * ry + r(2, 2);
+      const float px = z * dx + t.x(), py = z * dy + t.y(), pz = z * dz + t.z();
+      const int i = static_cast<int>((px - ox) * inv_s + kShift) - static_cast<int>(kShift);
+      const int j = static_cast<int>((py - oy) * inv_s + kShift) - static_cast<int>(kShift);
+      if (static_cast<unsigned>(i) >= static_cast<unsigned>(n_) ||
+          static_cast<unsigned>(j) >= static_cast<unsigned>(n_))
+        continue;
       // The Jacobian of p_z: d p_z / d z = d_z; attitude: (z d)_x, (z d)_y; position: 1.
-      const float var =
-          std::max(d.z() * d.z() * s_row[u] + rot2 * z * z * (d.x() * d.x() + d.y() * d.y()) + pos2,
-                   min_var);
+      float var = dz * dz * s_row[u];
+      if (pose_terms) var += rot2 * z * z * (dx * dx + dy * dy) + pos2;
+      var = std::max(var, min_var);
       int si = start_i_ + i, sj = start_j_ + j;
       if (si >= n_) si -= n_;
       if (sj >= n_) sj -= n_;
       const std::size_t k = static_cast<std::size_t>(sj) * n_ + si;
-      FuseCell(p.z(), var, height_[k], variance_[k], observations_[k]);
+      FuseCell(pz, var, height_[k], variance_[k], observations_[k]);
       ++summary.fused;
     }
   }

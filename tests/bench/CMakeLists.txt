@@ -71,3 +71,10 @@ target_link_libraries(flue_bench_preintegration PRIVATE flue_warnings flue_recon
 add_executable(flue_bench_fuse fuse_bench.cc)
 target_include_directories(flue_bench_fuse PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(flue_bench_fuse PRIVATE flue_warnings flue_fusion flue_test_support)
+
+# The down camera's depth filter and elevation map; OpenCV's StereoBM/SGBM and rgbd's
+# depthTo3d as peers.
+add_executable(flue_bench_elevation elevation_bench.cc)
+target_include_directories(flue_bench_elevation PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(flue_bench_elevation PRIVATE flue_warnings flue_reconstruction flue_simulation
+  opencv_calib3d opencv_rgbd)

@@ -22,6 +22,7 @@ add_library(flue_reconstruction
   depth_regularization.cc
   elevation_map.cc
   elevation_mapper.cc
+  occupancy_octree.cc
   tracks.cc
   stereo_inertial_tracking.cc
   colour_vignetting.cc

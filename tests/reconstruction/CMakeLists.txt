@@ -12,5 +12,6 @@ target_link_libraries(flue_tags_tests PRIVATE flue_reconstruction flue_simulatio
 
 # The down camera's depth filter and elevation maps (issue 25), against the floors' truth.
 flue_test(flue_elevation_tests depth_filter_test.cc elevation_map_test.cc elevation_job_test.cc
+  occupancy_octree_test.cc
   INTEGRATION "ElevationMapping.*:DepthFilter.ConvergedDepthsOnTheLandingFloorsAt2m:ElevationJob.FloorFlight*")
 target_link_libraries(flue_elevation_tests PRIVATE flue_reconstruction flue_simulation flue_pipeline)

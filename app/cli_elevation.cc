@@ -28,6 +28,9 @@ void AddElevationCommand(CLI::App& app, CommandContext& context) {
   cmd->add_option("--frames-per-reference", options->mapper.max_frames,
                   "Depth-filter updates of one reference frame")
       ->capture_default_str();
+  cmd->add_flag("--octree", options->mapper.octree,
+                "Also the 2024 method's map: the points into a log-odds octree (2 cm leaves), "
+                "resampled into DIR/octree");
   cmd->add_flag("!--no-regularization", options->mapper.regularize,
                 "Fuse the converged seeds without the Huber-L1 smoothing");
   cmd->callback([options, &context] {

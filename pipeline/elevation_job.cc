@@ -77,13 +77,13 @@ void WriteColouredPng(const std::string& path, const io::ElevationGrid& g) {
 void WriteTimings(const std::string& path, const std::vector<recon::ElevationFrameTiming>& rows) {
   std::ofstream out(path);
   out << "t_ns,reference,used,seeds,searched,matched,converged,filter_ms,fused,fused_blocks,"
-         "regularization_ms,elevation_ms,resolution_m,total_ms\n";
+         "regularization_ms,elevation_ms,octree_ms,resolution_m,total_ms\n";
   for (const recon::ElevationFrameTiming& r : rows) {
     out << r.t_ns << ',' << r.reference << ',' << r.filter.used << ',' << r.filter.seeds << ','
         << r.filter.searched << ',' << r.filter.matched << ',' << r.filter.converged << ','
         << r.filter.seconds * 1e3 << ',' << r.fused << ',' << r.fused_blocks << ','
-        << r.regularization_s * 1e3 << ',' << r.elevation_s * 1e3 << ',' << r.resolution_m << ','
-        << r.total_s * 1e3 << '\n';
+        << r.regularization_s * 1e3 << ',' << r.elevation_s * 1e3 << ',' << r.octree_s * 1e3 << ','
+        << r.resolution_m << ',' << r.total_s * 1e3 << '\n';
   }
   if (!out) throw IoError(path + ": cannot write");
 }
@@ -142,13 +142,14 @@ ElevationSummary RunElevation(const ElevationOptions& o) {
   rows.push_back(last);
   ReportProgress(o.progress, {"elevation", index.size(), index.size()});
 
-  std::vector<double> filter_ms, reg_ms, elev_ms;
+  std::vector<double> filter_ms, reg_ms, elev_ms, octree_ms;
   for (const recon::ElevationFrameTiming& r : rows) {
     if (r.filter.used) filter_ms.push_back(r.filter.seconds * 1e3);
     if (r.fused) {
       ++s.fused;
       reg_ms.push_back(r.regularization_s * 1e3);
       elev_ms.push_back(r.elevation_s * 1e3);
+      octree_ms.push_back(r.octree_s * 1e3);
     }
   }
   s.references = mapper.references();
@@ -156,6 +157,7 @@ ElevationSummary RunElevation(const ElevationOptions& o) {
   s.filter_ms_max = filter_ms.empty() ? 0 : *std::max_element(filter_ms.begin(), filter_ms.end());
   s.regularization_ms_median = Median(reg_ms);
   s.elevation_ms_median = Median(elev_ms);
+  s.octree_ms_median = Median(octree_ms);
   const io::ElevationGrid grid = mapper.map().ToGrid();
   s.measured_cells = grid.MeasuredCount();
   s.cells = grid.height_m.size();
@@ -169,6 +171,15 @@ ElevationSummary RunElevation(const ElevationOptions& o) {
   const fs::path out(o.out_dir);
   WriteColouredPng((out / "elevation.png").string(), grid);
   WriteTimings((out / "timings.csv").string(), rows);
+  if (const recon::OccupancyOctree* octree = mapper.octree()) {
+    const io::ElevationGrid resampled =
+        octree->ToElevationGrid(grid.width, grid.height, grid.cell_m, grid.origin_m);
+    s.octree_measured_cells = resampled.MeasuredCount();
+    nlohmann::json octree_extra = extra;
+    octree_extra["method"] = "octree2024";
+    octree_extra["leaf_m"] = o.mapper.octree_options.leaf_m;
+    io::WriteElevationGrid((out / "octree").string(), resampled, octree_extra.dump());
+  }
   s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   io::WriteJsonFile((out / "summary.json").string(),
                     {{"frames", s.frames},
@@ -182,6 +193,8 @@ ElevationSummary RunElevation(const ElevationOptions& o) {
                      {"filter_ms_max", s.filter_ms_max},
                      {"regularization_ms_median", s.regularization_ms_median},
                      {"elevation_ms_median", s.elevation_ms_median},
+                     {"octree_ms_median", s.octree_ms_median},
+                     {"octree_measured_cells", s.octree_measured_cells},
                      {"seconds", s.seconds}});
   return s;
 }

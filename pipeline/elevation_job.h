@@ -9,6 +9,8 @@
 //                 cell), north up; unmeasured cells black
 //   timings.csv    one row per frame: what the filter did and how long each step took
 //   summary.json   the counts and the timings' medians and maxima
+//   octree/        with mapper.octree: the 2024 method's log-odds octree resampled to the same
+//                  window (the same four files; "method": "octree2024")
 
 #include <string>
 
@@ -38,6 +40,8 @@ struct ElevationSummary {
   double cell_m = 0;
   double filter_ms_median = 0, filter_ms_max = 0;                // depth-filter update per frame
   double regularization_ms_median = 0, elevation_ms_median = 0;  // per fused depth map
+  double octree_ms_median = 0;  // per fused depth map, with mapper.octree
+  std::size_t octree_measured_cells = 0;
   double seconds = 0;
 };
 

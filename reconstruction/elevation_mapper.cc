@@ -25,6 +25,9 @@ std::string ElevationMapperOptions::Check() const {
   if (std::string e = filter.Check(); !e.empty()) return e;
   if (std::string e = regularization.Check(); !e.empty()) return e;
   if (std::string e = map.Check(); !e.empty()) return e;
+  if (octree) {
+    if (std::string e = octree_options.Check(); !e.empty()) return e;
+  }
   if (map.block_px != filter.block_px)
     return "the map's resolution block must be the depth filter's block";
   if (max_frames < 1) return "a reference frame needs at least one update";
@@ -39,7 +42,9 @@ ElevationMapper::ElevationMapper(const io::Camera& camera, const ElevationMapper
     : camera_(camera),
       options_(Checked(options)),
       filter_(camera, options.filter),
-      map_(options.map, Eigen::Vector2d::Zero()) {}
+      map_(options.map, Eigen::Vector2d::Zero()) {
+  if (options.octree) octree_.emplace(options.octree_options, Eigen::Vector3d::Zero());
+}
 
 double ElevationMapper::DepthGuess(const Eigen::Isometry3d& world_from_cam) const {
   if (!has_ground_) return options_.initial_depth_m;
@@ -66,6 +71,7 @@ ElevationFrameTiming ElevationMapper::AddFrame(std::int64_t t_ns, const cv::Mat&
       timing.fused_blocks = fused.fused_blocks;
       timing.regularization_s = fused.regularization_s;
       timing.elevation_s = fused.elevation_s;
+      timing.octree_s = fused.octree_s;
       has_reference_ = false;
     }
   }
@@ -115,6 +121,20 @@ ElevationFrameTiming ElevationMapper::FuseReference() {
   const ElevationUpdateSummary s = map_.UpdateBlocks(depth.depth, depth.sigma2, depth.pixel_x,
                                                      depth.pixel_y, camera_, world_from_ref);
   timing.elevation_s = Since(start);
+  if (octree_) {
+    const auto octree_start = std::chrono::steady_clock::now();
+    const Eigen::Vector3d centre = world_from_ref.translation();
+    for (int y = 0; y < depth.depth.rows; ++y) {
+      for (int x = 0; x < depth.depth.cols; ++x) {
+        const float z = depth.depth.at<float>(y, x);
+        if (!(z > 0)) continue;
+        const Eigen::Vector3d ray = camera_.Unproject(
+            Eigen::Vector2d(depth.pixel_x.at<float>(y, x), depth.pixel_y.at<float>(y, x)));
+        octree_->InsertRay(centre, world_from_ref * (z * ray), options_.carve);
+      }
+    }
+    timing.octree_s = Since(octree_start);
+  }
   timing.fused = true;
   timing.fused_blocks = s.fused;
   return timing;

@@ -9,6 +9,7 @@
 // adapted its resolution to the height; the frame then becomes the next reference.
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -19,6 +20,7 @@
 #include "reconstruction/depth_filter.h"
 #include "reconstruction/depth_regularization.h"
 #include "reconstruction/elevation_map.h"
+#include "reconstruction/occupancy_octree.h"
 
 namespace flue::recon {
 
@@ -31,6 +33,11 @@ struct ElevationMapperOptions {
   double converged_share = 0.8;    // of the live seeds: switch the reference early, (0, 1]
   double min_matched_share = 0.2;  // a frame matching fewer of the live seeds ends it, [0, 1)
   double initial_depth_m = 2.0;    // the first reference's depth guess (later: the map's)
+  // The 2024 method's map beside it: the same depth maps' points into a log-odds octree
+  // (reconstruction/occupancy_octree.h), carving each point's ray from the camera.
+  bool octree = false;
+  OccupancyOctreeOptions octree_options;
+  bool carve = true;
 
   std::string Check() const;  // empty when usable
 };
@@ -43,6 +50,7 @@ struct ElevationFrameTiming {
   int fused_blocks = 0;
   double regularization_s = 0;
   double elevation_s = 0;
+  double octree_s = 0;      // the octree's inserts (with octree)
   double resolution_m = 0;  // the map's after this frame
   double total_s = 0;
 };
@@ -59,6 +67,8 @@ class ElevationMapper {
   ElevationFrameTiming Finish();
 
   const ElevationMap& map() const { return map_; }
+  // With options.octree; nullptr otherwise.
+  const OccupancyOctree* octree() const { return octree_ ? &*octree_ : nullptr; }
   int references() const { return references_; }
 
  private:
@@ -69,6 +79,7 @@ class ElevationMapper {
   ElevationMapperOptions options_;
   DepthFilter filter_;
   ElevationMap map_;
+  std::optional<OccupancyOctree> octree_;
   bool has_reference_ = false;
   int frames_on_reference_ = 0;
   int references_ = 0;

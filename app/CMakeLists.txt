@@ -22,6 +22,7 @@ add_executable(flue
   cli_import.cc
   cli_tags.cc
   cli_landing.cc
+  cli_elevation.cc
   cli_jobs.cc
   cli_project.cc
   cli_report.cc

@@ -41,5 +41,6 @@ void AddFuseCommand(CLI::App& app, CommandContext& context);
 void AddTagsCommand(CLI::App& app, CommandContext& context);
 void AddReportCommand(CLI::App& app, CommandContext& context);
 void AddLandingCommand(CLI::App& app, CommandContext& context);
+void AddElevationCommand(CLI::App& app, CommandContext& context);
 
 }  // namespace flue::app

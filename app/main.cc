@@ -95,6 +95,7 @@ int Run(int argc, char** argv) {
   app::AddTagsCommand(cli, context);
   app::AddReportCommand(cli, context);
   app::AddLandingCommand(cli, context);
+  app::AddElevationCommand(cli, context);
 
   if (const std::string unknown = UnknownCommand(cli, argc, argv); !unknown.empty()) {
     std::fprintf(stderr, "flue: %s\n", unknown.c_str());

@@ -53,6 +53,7 @@ add_library(flue_pipeline
   report_pyramid.cc
   ${FLUE_REPORT_SITE_CC}
   tags_job.cc
+  elevation_job.cc
   mission_files.cc
   wall_orthoimage.cc
   wall_rows.cc

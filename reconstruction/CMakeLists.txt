@@ -18,6 +18,11 @@ add_library(flue_reconstruction
   tag_map.cc
   tag_pose.cc
   dense_fusion.cc
+  depth_filter.cc
+  depth_regularization.cc
+  elevation_map.cc
+  elevation_mapper.cc
+  occupancy_octree.cc
   tracks.cc
   stereo_inertial_tracking.cc
   colour_vignetting.cc

@@ -80,3 +80,9 @@ add_dependencies(flue_bench_report flue)
 add_executable(flue_bench_landing landing_bench.cc)
 target_include_directories(flue_bench_landing PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(flue_bench_landing PRIVATE flue_warnings flue_planning flue_simulation)
+# The down camera's depth filter and elevation map; OpenCV's StereoBM/SGBM and rgbd's
+# depthTo3d as peers.
+add_executable(flue_bench_elevation elevation_bench.cc)
+target_include_directories(flue_bench_elevation PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(flue_bench_elevation PRIVATE flue_warnings flue_reconstruction flue_simulation
+  opencv_calib3d opencv_rgbd)

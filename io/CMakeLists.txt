@@ -25,6 +25,7 @@ add_library(flue_io
   pose_file.cc
   problem.cc
   project_db.cc
+  project_suggestions.cc
   progress.cc
   rigid.cc
   stereo_rig.cc

@@ -80,6 +80,23 @@ struct DefectFilter {
   }
 };
 
+// A defect candidate that `flue defects suggest` found, kept apart from the
+// confirmed defects until the operator accepts (it becomes a defect) or
+// rejects it (kept, so that a later run does not propose it again).
+struct SuggestionRecord {
+  std::int64_t id = 0;
+  std::string category;  // the guess: crack, missing_brick, spalling, displaced
+  double score = 0, depth_mm = 0, sigmas = 0, area_m2 = 0, length_m = 0;
+  bool polyline = false;  // shape_uv is a crack's centre line, else a region's outline
+  std::vector<std::array<double, 2>> shape_uv;  // (u, v) metres on the wall
+  double u_min_m = 0, u_max_m = 0, v_min_m = 0, v_max_m = 0;
+  std::string status = "open";  // open, accepted, rejected
+  std::int64_t defect_id = 0;   // accepted: the defect made from it
+  double created_unix_s = 0;
+  // The box of two records overlap (touching counts), `margin_m` added to each side.
+  bool Overlaps(double u_min, double u_max, double v_min, double v_max, double margin_m) const;
+};
+
 class ProjectDatabase {
  public:
   // Opens or creates the file and its tables. flue::IoError when it cannot,
@@ -114,11 +131,25 @@ class ProjectDatabase {
   std::vector<DefectRecord> Defects(bool with_removed = false) const;  // by id
   DefectRecord Defect(std::int64_t id) const;
 
+  // Suggestions (io/project_suggestions.cc), by score, highest first; `status`
+  // empty: all. The table is made by the first write.
+  std::int64_t AddSuggestion(const SuggestionRecord& suggestion);
+  std::vector<SuggestionRecord> Suggestions(const std::string& status = {}) const;
+  SuggestionRecord Suggestion(std::int64_t id) const;
+  // The defect made from an open suggestion (its box, guessed category
+  // mapped to DefectCategories(), severity given); returns the defect's id.
+  // flue::InputError for an unknown id or one already decided.
+  std::int64_t AcceptSuggestion(std::int64_t id, int severity = 3);
+  void RejectSuggestion(std::int64_t id);
+  std::size_t RemoveOpenSuggestions();  // returns how many
+
  private:
   void Exec(const char* sql) const;
   bool HasColumn(const char* table, const char* column) const;
   void SetRemoved(std::int64_t id, bool removed);
   void RequireChanged(std::int64_t id) const;  // after an UPDATE by id
+  bool HasTable(const char* table) const;
+  void RequireOpenSuggestion(std::int64_t id) const;
   std::string path_;
   sqlite3* db_ = nullptr;
 };

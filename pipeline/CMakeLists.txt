@@ -13,6 +13,7 @@ add_library(flue_pipeline
   import_job.cc
   import_topics.cc
   project.cc
+  suggest_job.cc
   tags_job.cc
   mission_files.cc
   wall_orthoimage.cc

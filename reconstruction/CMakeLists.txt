@@ -21,6 +21,7 @@ add_library(flue_reconstruction
   tracks.cc
   stereo_inertial_tracking.cc
   colour_vignetting.cc
+  defect_suggestions.cc
   deviation.cc
   texture.cc
   thin_plate_spline.cc

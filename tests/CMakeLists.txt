@@ -47,7 +47,7 @@ endfunction()
 # Helpers the test areas share: simulated flights, the simulator's wall truth,
 # defect contrast on a wall image, the node-mavlink fake vehicle.
 add_library(flue_test_support STATIC support/flight_fixture.cc support/wall_truth.cc
-  support/defect_contrast.cc support/fake_vehicle.cc support/sensor_flight.cc)
+  support/defect_contrast.cc support/defect_match.cc support/fake_vehicle.cc support/sensor_flight.cc)
 target_include_directories(flue_test_support PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(flue_test_support PUBLIC flue_io flue_simulation flue_reconstruction
   PRIVATE flue_warnings opencv_imgcodecs opencv_imgproc)

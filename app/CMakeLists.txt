@@ -23,6 +23,7 @@ add_executable(flue
   cli_tags.cc
   cli_jobs.cc
   cli_project.cc
+  cli_suggest.cc
   cli_values.cc
   console_progress.cc
 )

@@ -246,6 +246,8 @@ void AddDefectsCommand(CLI::App& app, CommandContext& context) {
   exp_cmd->add_option("PROJECT", exp->project, "Project database")->required();
   exp_cmd->add_option("--out", exp->out, "defects.json to write")->required();
   exp_cmd->callback([exp, &context] { context.run = [exp] { return RunDefectsExport(*exp); }; });
+
+  AddDefectsSuggestCommand(*defects, context);
 }
 
 }  // namespace flue::app

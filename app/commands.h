@@ -36,6 +36,8 @@ void AddDenseCommand(CLI::App& app, CommandContext& context);
 void AddJobsCommand(CLI::App& app, CommandContext& context);
 void AddProjectCommand(CLI::App& app, CommandContext& context);
 void AddDefectsCommand(CLI::App& app, CommandContext& context);
+// `flue defects suggest` (cli_suggest.cc), under `defects`.
+void AddDefectsSuggestCommand(CLI::App& defects, CommandContext& context);
 void AddImportCommand(CLI::App& app, CommandContext& context);
 void AddFuseCommand(CLI::App& app, CommandContext& context);
 void AddTagsCommand(CLI::App& app, CommandContext& context);

@@ -3,6 +3,8 @@
 #include <cstdint>
 
 #include <opencv2/imgproc.hpp>
+#include <cstdarg>
+
 #include <tiffio.h>
 
 #include "io/error.h"
@@ -12,10 +14,22 @@ namespace {
 
 TIFF* Handle(void* tif) { return static_cast<TIFF*>(tif); }
 
+// libtiff's warnings (GDAL's nodata tag 42113, which flue writes, is unknown to
+// it) are not the reader's to print: a library never writes to the terminal.
+int IgnoreWarning(TIFF*, void*, const char*, const char*, va_list) { return 1; }
+
+TIFF* OpenQuietly(const std::string& path) {
+  TIFFOpenOptions* options = TIFFOpenOptionsAlloc();
+  TIFFOpenOptionsSetWarningHandlerExtR(options, IgnoreWarning, nullptr);
+  TIFF* tif = TIFFOpenExt(path.c_str(), "r", options);
+  TIFFOpenOptionsFree(options);
+  return tif;
+}
+
 }  // namespace
 
 TiledTiffReader::TiledTiffReader(const std::string& path) : path_(path) {
-  TIFF* tif = TIFFOpen(path.c_str(), "r");
+  TIFF* tif = OpenQuietly(path);
   if (tif == nullptr) throw InputError(path + ": cannot open as a TIFF");
   tif_ = tif;
   if (!TIFFIsTiled(tif)) {

@@ -448,11 +448,10 @@ void Cracks(const cv::Mat& r, const cv::Mat& valid, int pitch, const DefectSugge
   const double tophat_sigma = std::max(RobustSigma(tophat), 0.05);
   const cv::Mat response = RidgeResponse(filled);
   cv::Mat response_masked = response.clone();
-  response_masked.setTo(kNaN, ~valid);
+  response_masked.setTo(kNaN, ~valid | (response <= 0));  // the noise of line-like pixels
   const double response_sigma = std::max(RobustSigma(response_masked), 1e-3);
   const double depth_threshold = std::max(o.crack_min_depth_mm, 4 * tophat_sigma);
   const cv::Mat ridge = (tophat > depth_threshold) & (response > 4 * response_sigma) & valid;
-
   std::vector<Piece> pieces;
   for (Region& region : Components(ridge, 5)) pieces.push_back(MakePiece(std::move(region.pixels)));
   if (summary) summary->ridge_pieces += pieces.size();
@@ -526,6 +525,7 @@ std::string DefectSuggestOptions::Check() const {
 std::vector<DefectCandidate> SuggestDefectsInBlock(const cv::Mat& deviation_mm,
                                                    const DefectSuggestOptions& o,
                                                    DefectBlockSummary* summary) {
+  if (deviation_mm.empty()) return {};
   if (deviation_mm.type() != CV_32FC1)
     throw InputError("defect suggestions: the deviation layer must be float32 millimetres");
   if (const std::string e = o.Check(); !e.empty()) throw InputError("defect suggestions: " + e);
@@ -542,7 +542,9 @@ std::vector<DefectCandidate> SuggestDefectsInBlock(const cv::Mat& deviation_mm,
   const cv::Mat levelled = WithoutColumnLevel(deviation_mm, 2 * deviation_mm.rows + 2, 0.3);
   const cv::Mat coarse = CoarseMean(levelled, f);
   const cv::Mat coarse_median = NanMedian5(coarse);
-  cv::Mat installation = coarse < -o.max_protrusion_mm;
+  // Installations from the layer itself: the columns' level would take a
+  // ladder's rails, which stand out the whole way up.
+  cv::Mat installation = CoarseMean(deviation_mm, f) < -o.max_protrusion_mm;
   cv::Mat opening(coarse.size(), CV_8UC1, cv::Scalar(0));
   const int large = static_cast<int>(std::ceil(o.max_area_m2 / (cell_m * cell_m)));
   for (const Region& r : Components(coarse_median > o.opening_depth_mm, large))

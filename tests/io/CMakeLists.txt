@@ -10,6 +10,7 @@ flue_test(flue_io_tests
   mavlink_test.cc
   mission_upload_test.cc
   tiled_tiff_test.cc
+  project_suggestions_test.cc
   deep_zoom_test.cc
   wall_file_test.cc
   colmap_model_test.cc

@@ -21,7 +21,8 @@ int IgnoreWarning(TIFF*, void*, const char*, const char*, va_list) { return 1; }
 TIFF* OpenQuietly(const std::string& path) {
   TIFFOpenOptions* options = TIFFOpenOptionsAlloc();
   TIFFOpenOptionsSetWarningHandlerExtR(options, IgnoreWarning, nullptr);
-  TIFF* tif = TIFFOpenExt(path.c_str(), "r", options);
+  // "m": read, not map: a wall of gigabytes mapped would count in the resident size.
+  TIFF* tif = TIFFOpenExt(path.c_str(), "rm", options);
   TIFFOpenOptionsFree(options);
   return tif;
 }

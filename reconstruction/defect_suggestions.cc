@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <unordered_map>
 
 #include <opencv2/imgproc.hpp>
 
@@ -459,14 +460,26 @@ void Cracks(const cv::Mat& r, const cv::Mat& valid, int pitch, const DefectSugge
   // into one piece per course).
   std::vector<int> parent(pieces.size());
   std::iota(parent.begin(), parent.end(), 0);
-  const double link = o.crack_link_m / px_m;
+  const double link = std::max(1.0, o.crack_link_m / px_m);
+  // The ends in cells of the link distance: only neighbouring cells are compared.
+  std::unordered_map<std::int64_t, std::vector<std::pair<int, Eigen::Vector2d>>> cells;
+  const auto key = [&](const Eigen::Vector2d& p, int dx, int dy) {
+    return (static_cast<std::int64_t>(std::floor(p.x() / link)) + dx) * 1000003 +
+           static_cast<std::int64_t>(std::floor(p.y() / link)) + dy;
+  };
   for (std::size_t i = 0; i < pieces.size(); ++i)
-    for (std::size_t j = i + 1; j < pieces.size(); ++j)
-      for (bool ei : {false, true})
-        for (bool ej : {false, true})
-          if ((pieces[i].End(ei) - pieces[j].End(ej)).norm() <= link)
-            parent[static_cast<std::size_t>(Find(parent, static_cast<int>(i)))] =
-                Find(parent, static_cast<int>(j));
+    for (bool high : {false, true}) {
+      const Eigen::Vector2d end = pieces[i].End(high);
+      for (int dx = -1; dx <= 1; ++dx)
+        for (int dy = -1; dy <= 1; ++dy) {
+          const auto near = cells.find(key(end, dx, dy));
+          if (near == cells.end()) continue;
+          for (const auto& [j, other] : near->second)
+            if ((end - other).norm() <= link)
+              parent[static_cast<std::size_t>(Find(parent, static_cast<int>(i)))] = Find(parent, j);
+        }
+      cells[key(end, 0, 0)].emplace_back(static_cast<int>(i), end);
+    }
   std::vector<std::vector<int>> chains(pieces.size());
   for (std::size_t i = 0; i < pieces.size(); ++i)
     chains[static_cast<std::size_t>(Find(parent, static_cast<int>(i)))].push_back(static_cast<int>(i));
@@ -562,7 +575,8 @@ std::vector<DefectCandidate> SuggestDefectsInBlock(const cv::Mat& deviation_mm,
   // Step 2: the columns' level within `row_window_m` up the wall, then the rows'
   // (the horizontal joints); a low quantile, the face level, for both.
   const int window = static_cast<int>(std::lround(o.row_window_m / px_m));
-  const cv::Mat residual = WithoutRowLevel(WithoutColumnLevel(d, window, 0.3), window, 0.3);
+  const cv::Mat columns_levelled = WithoutColumnLevel(d, window, 0.3);
+  const cv::Mat residual = WithoutRowLevel(columns_levelled, window, 0.3);
   const cv::Mat valid = residual == residual;  // not NaN
   s.residual_sigma_mm = RobustSigma(residual);
 
@@ -571,7 +585,7 @@ std::vector<DefectCandidate> SuggestDefectsInBlock(const cv::Mat& deviation_mm,
   Regions(residual_coarse, f, RobustSigma(residual_coarse, 1), o, &out);
 
   // Step 4: cracks, full resolution.
-  s.course_pitch_px = CoursePitch(WithoutColumnLevel(d, window, 0.3), px_m);
+  s.course_pitch_px = CoursePitch(columns_levelled, px_m);
   Cracks(residual, valid, s.course_pitch_px, o, &out, &s);
   return out;
 }

@@ -71,3 +71,7 @@ target_link_libraries(flue_bench_preintegration PRIVATE flue_warnings flue_recon
 add_executable(flue_bench_fuse fuse_bench.cc)
 target_include_directories(flue_bench_fuse PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(flue_bench_fuse PRIVATE flue_warnings flue_fusion flue_test_support)
+
+add_executable(flue_bench_suggest suggest_bench.cc)
+target_include_directories(flue_bench_suggest PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(flue_bench_suggest PRIVATE flue_warnings flue_pipeline opencv_core)

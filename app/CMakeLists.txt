@@ -26,6 +26,7 @@ add_executable(flue
   cli_jobs.cc
   cli_project.cc
   cli_report.cc
+  cli_suggest.cc
   cli_values.cc
   console_progress.cc
 )

@@ -52,6 +52,7 @@ add_library(flue_pipeline
   report_job.cc
   report_pyramid.cc
   ${FLUE_REPORT_SITE_CC}
+  suggest_job.cc
   tags_job.cc
   elevation_job.cc
   mission_files.cc

@@ -86,3 +86,6 @@ add_executable(flue_bench_elevation elevation_bench.cc)
 target_include_directories(flue_bench_elevation PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(flue_bench_elevation PRIVATE flue_warnings flue_reconstruction flue_simulation
   opencv_calib3d opencv_rgbd)
+add_executable(flue_bench_suggest suggest_bench.cc)
+target_include_directories(flue_bench_suggest PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(flue_bench_suggest PRIVATE flue_warnings flue_pipeline opencv_core)

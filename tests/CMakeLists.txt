@@ -50,7 +50,7 @@ add_library(flue_test_support STATIC support/flight_fixture.cc support/wall_trut
   support/defect_contrast.cc support/defect_match.cc support/fake_vehicle.cc support/sensor_flight.cc)
 target_include_directories(flue_test_support PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(flue_test_support PUBLIC flue_io flue_simulation flue_reconstruction
-  PRIVATE flue_warnings opencv_imgcodecs opencv_imgproc)
+  PRIVATE flue_warnings opencv_imgcodecs opencv_imgproc GTest::gtest)
 target_compile_definitions(flue_test_support PRIVATE
   FLUE_FAKE_VEHICLE="${PROJECT_SOURCE_DIR}/tests/app/vehicle/fake_vehicle.mjs")
 

@@ -31,6 +31,7 @@ find_package(CLI11 REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(Threads REQUIRED)
+find_package(OpenSSL 3 REQUIRED COMPONENTS Crypto)  # libssl-dev: SHA-256 of MAVLink 2 signing
 find_package(tinyobjloader REQUIRED)  # libtinyobjloader-dev
 find_package(apriltag REQUIRED)  # libapriltag-dev: floor tags (simulation), flue tags
 

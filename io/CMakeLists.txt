@@ -18,6 +18,7 @@ add_library(flue_io
   json_file.cc
   kalibr.cc
   mavlink.cc
+  mavlink_signing.cc
   mesh.cc
   mesh_file.cc
   mission.cc
@@ -40,4 +41,4 @@ target_include_directories(flue_io PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(flue_io
   PUBLIC Eigen3::Eigen opencv_core nlohmann_json::nlohmann_json
   PRIVATE flue_warnings opencv_imgcodecs opencv_imgproc yaml-cpp nlohmann_json::nlohmann_json TIFF::TIFF
-          Threads::Threads SQLite::SQLite3 tinyobjloader::tinyobjloader)
+          Threads::Threads SQLite::SQLite3 tinyobjloader::tinyobjloader OpenSSL::Crypto)

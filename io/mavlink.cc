@@ -102,7 +102,25 @@ std::uint16_t Crc(const std::uint8_t* data, std::size_t size, std::uint16_t crc)
   return crc;
 }
 
-std::vector<std::uint8_t> Encode(const Frame& f) {
+std::string SignatureCheckName(SignatureCheck check) {
+  switch (check) {
+    case SignatureCheck::kUnchecked:
+      return "not checked";
+    case SignatureCheck::kUnsigned:
+      return "unsigned";
+    case SignatureCheck::kValid:
+      return "validly signed";
+    case SignatureCheck::kWrongKey:
+      return "signed with another key";
+    case SignatureCheck::kReplayed:
+      return "replayed (old signature timestamp)";
+  }
+  return "unknown";
+}
+
+namespace {
+
+std::vector<std::uint8_t> EncodeFrame(const Frame& f, std::uint8_t incompat) {
   const auto extra = CrcExtra(f.message_id);
   if (!extra)
     throw Error("MAVLink message " + std::to_string(f.message_id) + " is not known to flue");
@@ -110,11 +128,10 @@ std::vector<std::uint8_t> Encode(const Frame& f) {
   while (length > 1 && f.payload[length - 1] == 0)
     --length;  // trailing zeros go, the first byte stays
   std::vector<std::uint8_t> out;
-  out.reserve(kHeaderSize + length + kChecksumSize);
+  out.reserve(kHeaderSize + length + kChecksumSize + kSignatureSize);
   for (const std::uint8_t byte :
-       {kStxV2, static_cast<std::uint8_t>(length), std::uint8_t{0} /* incompat: unsigned */,
-        std::uint8_t{0} /* compat */, f.sequence, f.system_id, f.component_id,
-        static_cast<std::uint8_t>(f.message_id & 0xff),
+       {kStxV2, static_cast<std::uint8_t>(length), incompat, std::uint8_t{0} /* compat */,
+        f.sequence, f.system_id, f.component_id, static_cast<std::uint8_t>(f.message_id & 0xff),
         static_cast<std::uint8_t>((f.message_id >> 8) & 0xff),
         static_cast<std::uint8_t>((f.message_id >> 16) & 0xff)}) {
     out.push_back(byte);
@@ -127,6 +144,49 @@ std::vector<std::uint8_t> Encode(const Frame& f) {
   return out;
 }
 
+std::uint64_t ReadTimestamp(const std::uint8_t* p) {
+  std::uint64_t t = 0;
+  for (int i = 5; i >= 0; --i) t = (t << 8) | p[i];
+  return t;
+}
+
+}  // namespace
+
+std::vector<std::uint8_t> Encode(const Frame& f) { return EncodeFrame(f, 0); }
+
+std::vector<std::uint8_t> EncodeSigned(const Frame& f, const Signing& signing,
+                                       std::uint64_t timestamp) {
+  std::vector<std::uint8_t> out = EncodeFrame(f, kIncompatSigned);
+  out.push_back(signing.link_id);
+  for (int i = 0; i < 6; ++i) out.push_back(static_cast<std::uint8_t>(timestamp >> (8 * i)));
+  const std::array<std::uint8_t, 6> signature = Signature48(signing.key, out.data(), out.size());
+  out.insert(out.end(), signature.begin(), signature.end());
+  return out;
+}
+
+void Parser::SetSigningKey(const SigningKey& key, std::uint64_t oldest_timestamp) {
+  key_ = key;
+  oldest_timestamp_ = oldest_timestamp;
+  last_timestamp_.clear();
+}
+
+SignatureCheck Parser::Check(const std::uint8_t* frame, std::size_t size, const Frame& f) {
+  if (!key_) return SignatureCheck::kUnchecked;
+  if (!f.is_signed) return SignatureCheck::kUnsigned;
+  const std::array<std::uint8_t, 6> expected = Signature48(*key_, frame, size - 6);
+  if (!std::equal(expected.begin(), expected.end(), frame + size - 6))
+    return SignatureCheck::kWrongKey;
+  const std::uint32_t stream =
+      (std::uint32_t{f.system_id} << 16) | (std::uint32_t{f.component_id} << 8) | f.link_id;
+  const auto last = last_timestamp_.find(stream);
+  if (last == last_timestamp_.end() ? f.timestamp < oldest_timestamp_
+                                    : f.timestamp <= last->second) {
+    return SignatureCheck::kReplayed;
+  }
+  last_timestamp_[stream] = f.timestamp;
+  return SignatureCheck::kValid;
+}
+
 void Parser::Feed(const std::uint8_t* data, std::size_t size) {
   buffer_.insert(buffer_.end(), data, data + size);
   std::size_t at = 0;
@@ -135,7 +195,8 @@ void Parser::Feed(const std::uint8_t* data, std::size_t size) {
     if (buffer_.size() - at < kHeaderSize) break;
     const std::size_t length = buffer_[at + 1];
     const bool signed_frame = buffer_[at + 2] & 0x01;
-    const std::size_t total = kHeaderSize + length + kChecksumSize + (signed_frame ? 13 : 0);
+    const std::size_t total =
+        kHeaderSize + length + kChecksumSize + (signed_frame ? kSignatureSize : 0);
     if (buffer_.size() - at < total) break;
     const std::uint32_t id = buffer_[at + 7] | (buffer_[at + 8] << 8) | (buffer_[at + 9] << 16);
     const auto extra = CrcExtra(id);
@@ -156,6 +217,12 @@ void Parser::Feed(const std::uint8_t* data, std::size_t size) {
     f.payload.assign(buffer_.begin() + static_cast<std::ptrdiff_t>(at + kHeaderSize),
                      buffer_.begin() + static_cast<std::ptrdiff_t>(crc_at));
     f.payload.resize(std::max(f.payload.size(), FullLength(id)), 0);  // undo the truncation
+    if (signed_frame) {
+      f.is_signed = true;
+      f.link_id = buffer_[crc_at + kChecksumSize];
+      f.timestamp = ReadTimestamp(buffer_.data() + crc_at + kChecksumSize + 1);
+    }
+    f.signature = Check(buffer_.data() + at, total, f);
     ready_.push_back(std::move(f));
     at += total;
   }
@@ -165,7 +232,7 @@ void Parser::Feed(const std::uint8_t* data, std::size_t size) {
 std::optional<Frame> Parser::Next() {
   if (ready_.empty()) return std::nullopt;
   Frame f = std::move(ready_.front());
-  ready_.erase(ready_.begin());
+  ready_.pop_front();
   return f;
 }
 

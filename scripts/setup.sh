@@ -34,6 +34,7 @@ packages=(
   # tests/import/writers: ROS 1 bags written by rosbag itself; PNG/JPEG for their images
   python3-rosbag python3-sensor-msgs python3-geometry-msgs python3-nav-msgs python3-tf2-msgs
   python3-numpy python3-yaml python3-pil
+  libssl-dev  # OpenSSL's SHA-256: MAVLink 2 message signing
 )
 
 missing=()

@@ -1,5 +1,5 @@
 # Runs the real flue binary: exit codes, messages, JSON.
-flue_test(flue_cli_tests cli_test.cc INTEGRATION "*")
+flue_test(flue_cli_tests cli_test.cc cli_mission_test.cc INTEGRATION "*")
 target_link_libraries(flue_cli_tests PRIVATE flue_pipeline nlohmann_json::nlohmann_json)
 target_compile_definitions(flue_cli_tests PRIVATE FLUE_BINARY="$<TARGET_FILE:flue>"
   FLUE_TSP_DATA="${PROJECT_SOURCE_DIR}/tests/planning/data")

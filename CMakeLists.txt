@@ -17,6 +17,14 @@ endif()
 
 option(FLUE_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(FLUE_BUILD_BENCHMARKS "Build tests/bench (run on demand, not by ctest)" ON)
+# ASan + UBSan over everything flue compiles (scripts/setup.sh test --sanitize:
+# build-asan, the unit tests run there). Undefined behaviour stops the program.
+option(FLUE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+if(FLUE_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 # Warnings apply to flue's own targets only, never to third-party headers.
 add_library(flue_warnings INTERFACE)
@@ -34,6 +42,28 @@ find_package(Threads REQUIRED)
 find_package(OpenSSL 3 REQUIRED COMPONENTS Crypto)  # libssl-dev: SHA-256 of MAVLink 2 signing
 find_package(tinyobjloader REQUIRED)  # libtinyobjloader-dev
 find_package(apriltag REQUIRED)  # libapriltag-dev: floor tags (simulation), flue tags
+
+# Fuzzing: only the libraries the libFuzzer harnesses read with (flue_io,
+# flue_planning, the review script parser) and the harnesses (tests/fuzz),
+# instrumented with ASan and UBSan, in a build folder of its own
+# (scripts/fuzz.sh: build-fuzz).
+option(FLUE_FUZZ "Build the libFuzzer harnesses alone (clang++, ASan + UBSan)" OFF)
+if(FLUE_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "FLUE_FUZZ=ON needs clang: -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  # -O1 and line tables: fast enough to fuzz, quick to build, stacks with lines;
+  # asserts stay on (they are invariants the fuzzer should trip).
+  set(CMAKE_CXX_FLAGS_RELWITHDEBINFO "-O1 -gline-tables-only")
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+  enable_testing()
+  add_subdirectory(io)
+  add_subdirectory(planning)
+  add_subdirectory(tests/fuzz)
+  return()
+endif()
 
 add_subdirectory(io)
 add_subdirectory(vtk)

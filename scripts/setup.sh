@@ -4,11 +4,15 @@
 # build are reused.
 #
 #   ./scripts/setup.sh demo    install, build, simulate the sample flight (once), run flue on it
-#   ./scripts/setup.sh test    install, build, run the whole test suite
+#   ./scripts/setup.sh test    install, build, run the whole test suite, then each fuzzer
+#                              (tests/fuzz) for FLUE_FUZZ_SECONDS (10) in build-fuzz
+#   ./scripts/setup.sh test --sanitize
+#                              the libraries and unit tests built with ASan + UBSan into
+#                              build-asan (cmake -DFLUE_SANITIZE=ON), the unit tests run there
 #   ./scripts/setup.sh build   install and build only
 set -euo pipefail
 
-usage() { sed -n '2,9p' "$0" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n '2,12p' "$0" | sed 's/^# \{0,1\}//'; }
 
 action=${1:-build}
 case "$action" in
@@ -16,9 +20,19 @@ case "$action" in
   -h|--help) usage; exit 0 ;;
   *) echo "setup.sh: unknown action '$action'" >&2; usage >&2; exit 2 ;;
 esac
+sanitize=0
+if [[ ${2:-} == --sanitize && $action == test ]]; then
+  sanitize=1
+elif [[ -n ${2:-} ]]; then
+  echo "setup.sh: unknown option '${2}'" >&2; usage >&2; exit 2
+fi
 
 repo=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
-build_dir=${FLUE_BUILD_DIR:-$repo/build}
+if ((sanitize)); then
+  build_dir=${FLUE_BUILD_DIR:-$repo/build-asan}
+else
+  build_dir=${FLUE_BUILD_DIR:-$repo/build}
+fi
 
 # The toolchain and every library flue links or runs (ARCHITECTURE.md).
 packages=(
@@ -35,6 +49,7 @@ packages=(
   python3-rosbag python3-sensor-msgs python3-geometry-msgs python3-nav-msgs python3-tf2-msgs
   python3-numpy python3-yaml python3-pil
   libssl-dev  # OpenSSL's SHA-256: MAVLink 2 message signing
+  clang libclang-rt-dev  # libFuzzer and the sanitizer runtimes of tests/fuzz (scripts/fuzz.sh)
 )
 
 missing=()
@@ -82,10 +97,22 @@ if [[ ! -d "$writers/node_modules/@mcap/core" ]]; then
 fi
 
 if [[ ! -f "$build_dir/build.ninja" ]]; then
-  cmake -S "$repo" -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=Release
+  if ((sanitize)); then
+    cmake -S "$repo" -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=Release -DFLUE_SANITIZE=ON \
+      -DFLUE_BUILD_BENCHMARKS=OFF
+  else
+    cmake -S "$repo" -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=Release
+  fi
 fi
 # Two cores and heavy headers: one compile job per core.
-cmake --build "$build_dir" -- -j"$(nproc)"
+if ((sanitize)); then
+  # The executables that hold unit tests (and what they run: the flue binary).
+  cmake --build "$build_dir" --target flue_io_tests flue_import_tests flue_pipeline_tests \
+    flue_planning_tests flue_reconstruction_tests flue_fusion_tests flue_tags_tests \
+    flue_render_tests flue_simulation_tests flue_vtk_tests flue_review_tests -- -j"$(nproc)"
+else
+  cmake --build "$build_dir" -- -j"$(nproc)"
+fi
 
 case "$action" in
   demo)
@@ -146,6 +173,17 @@ case "$action" in
     echo "setup.sh: \`$build_dir/app/flue-review $db\` opens the project; its screenshot: $build_dir/sample_review.png"
     ;;
   test)
-    ctest --test-dir "$build_dir" --output-on-failure -j"$(nproc)"
+    if ((sanitize)); then
+      # Leaks are reported too; a finding fails the test (halt_on_error).
+      export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:halt_on_error=1}
+      export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
+      export LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$repo/tests/sanitizer/lsan.supp}
+      ctest --test-dir "$build_dir" --output-on-failure -j"$(nproc)" -L unit
+    else
+      ctest --test-dir "$build_dir" --output-on-failure -j"$(nproc)"
+      # Each harness a few seconds on its seeds: a reader that crashes on them,
+      # or on what libFuzzer makes of them at once, fails the suite.
+      "$repo/scripts/fuzz.sh" all "${FLUE_FUZZ_SECONDS:-10}"
+    fi
     ;;
 esac

@@ -83,7 +83,7 @@ fi
 vehicle="$repo/tests/app/vehicle"
 if [[ ! -d "$vehicle/node_modules/node-mavlink" ]]; then
   if ! (cd "$vehicle" && npm install --no-audit --no-fund --no-package-lock); then
-    echo "setup.sh: npm could not install node-mavlink; the mission-upload tests will be skipped" >&2
+    echo "setup.sh: npm could not install node-mavlink; the mission-upload tests will fail" >&2
   fi
 fi
 

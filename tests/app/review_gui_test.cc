@@ -222,8 +222,7 @@ TEST_F(ReviewGui, ReinspectionIsPlannedExportedAndUploaded) {
   for (const char* d : {"--u 1.0 --v 2.0 --severity 4", "--u 6.0 --v 3.0 --severity 2",
                         "--u 9.0 --v 1.0 --severity 5"})
     ASSERT_EQ(Flue("defects add " + db_ + " " + d, temp_).exit_code, 0);
-  if (!io::testing::HaveNodeMavlink())
-    GTEST_SKIP() << "node-mavlink not installed: run scripts/setup.sh";
+  ASSERT_TRUE(io::testing::HaveNodeMavlink()) << "node-mavlink not installed: run scripts/setup.sh";
   io::testing::FakeVehicle vehicle({}, temp_ / "stored.json");
   ASSERT_TRUE(vehicle.ready());
   const Result r = Review(db_,

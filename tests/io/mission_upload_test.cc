@@ -63,8 +63,7 @@ void ExpectStored(const Mission& mission, const std::string& file) {
 }
 
 TEST(MissionUpload, SucceedsWithLossAndDuplicatesAndTheVehicleHoldsFluesItems) {
-  if (!testing::HaveNodeMavlink())
-    GTEST_SKIP() << "node-mavlink not installed: run scripts/setup.sh";
+  ASSERT_TRUE(testing::HaveNodeMavlink()) << "node-mavlink not installed: run scripts/setup.sh";
   testing::TempDir dir;
   for (const char* request : {"int", "legacy"}) {
     const std::string out = dir / (std::string(request) + ".json");
@@ -84,8 +83,7 @@ TEST(MissionUpload, SucceedsWithLossAndDuplicatesAndTheVehicleHoldsFluesItems) {
 }
 
 TEST(MissionUpload, SilentVehicleFailsAfterTheRetries) {
-  if (!testing::HaveNodeMavlink())
-    GTEST_SKIP() << "node-mavlink not installed: run scripts/setup.sh";
+  ASSERT_TRUE(testing::HaveNodeMavlink()) << "node-mavlink not installed: run scripts/setup.sh";
   testing::TempDir dir;
   testing::FakeVehicle vehicle({"--mode", "silent"}, dir / "x.json");
   ASSERT_TRUE(vehicle.ready());
@@ -103,8 +101,7 @@ TEST(MissionUpload, SilentVehicleFailsAfterTheRetries) {
 }
 
 TEST(MissionUpload, RejectionIsReportedNeverUploaded) {
-  if (!testing::HaveNodeMavlink())
-    GTEST_SKIP() << "node-mavlink not installed: run scripts/setup.sh";
+  ASSERT_TRUE(testing::HaveNodeMavlink()) << "node-mavlink not installed: run scripts/setup.sh";
   testing::TempDir dir;
   testing::FakeVehicle vehicle({"--mode", "nack"}, dir / "x.json");
   ASSERT_TRUE(vehicle.ready());

@@ -5,7 +5,7 @@
 #
 #   ./scripts/setup.sh demo    install, build, simulate the sample flight (once), run flue on it
 #   ./scripts/setup.sh test    install, build, run the whole test suite, then each fuzzer
-#                              (tests/fuzz) for FLUE_FUZZ_SECONDS (10) in build-fuzz
+#                              (tests/fuzz) for FLUE_FUZZ_SECONDS (10; 0: none) in build-fuzz
 #   ./scripts/setup.sh test --sanitize
 #                              the libraries and unit tests built with ASan + UBSan into
 #                              build-asan (cmake -DFLUE_SANITIZE=ON), the unit tests run there
@@ -183,7 +183,10 @@ case "$action" in
       ctest --test-dir "$build_dir" --output-on-failure -j"$(nproc)"
       # Each harness a few seconds on its seeds: a reader that crashes on them,
       # or on what libFuzzer makes of them at once, fails the suite.
-      "$repo/scripts/fuzz.sh" all "${FLUE_FUZZ_SECONDS:-10}"
+      # FLUE_FUZZ_SECONDS=0 leaves them out (build-fuzz is a second build).
+      if [[ ${FLUE_FUZZ_SECONDS:-10} != 0 ]]; then
+        "$repo/scripts/fuzz.sh" all "${FLUE_FUZZ_SECONDS:-10}"
+      fi
     fi
     ;;
 esac

@@ -391,6 +391,15 @@ void ReadElementBlocks(const std::string& path, const PlyHeader& header, const s
   }
 }
 
+// A double beyond float's range becomes an infinity (the cast itself would be
+// undefined behaviour).
+float NarrowToFloat(double v) {
+  constexpr double kMax = std::numeric_limits<float>::max();
+  if (v > kMax) return std::numeric_limits<float>::infinity();
+  if (v < -kMax) return -std::numeric_limits<float>::infinity();
+  return static_cast<float>(v);
+}
+
 // Vertex blocks into `block` (vertices, colours and normals as the file has them).
 void ReadVertexBlocks(const std::string& path, const PlyHeader& header, std::size_t block_size,
                       const std::function<void(std::size_t first, Mesh& block)>& take) {
@@ -410,11 +419,16 @@ void ReadVertexBlocks(const std::string& path, const PlyHeader& header, std::siz
         // Roles come in runs: x y z, nx ny nz, red green blue.
         const int role = static_cast<int>(p.role);
         if (p.role >= Role::kX && p.role <= Role::kZ) {
-          block.vertices[i][role - static_cast<int>(Role::kX)] = static_cast<float>(v);
+          block.vertices[i][role - static_cast<int>(Role::kX)] = NarrowToFloat(v);
         } else if (p.role >= Role::kNx && p.role <= Role::kNz) {
-          block.normals[i][role - static_cast<int>(Role::kNx)] = static_cast<float>(v);
+          block.normals[i][role - static_cast<int>(Role::kNx)] = NarrowToFloat(v);
         } else if (p.role >= Role::kRed && p.role <= Role::kBlue) {
-          block.colors[i][role - static_cast<int>(Role::kRed)] = static_cast<std::uint8_t>(v);
+          // A colour stored wider than uchar (int, float) is clamped, not wrapped
+          // (a cast out of range is undefined).
+          block.colors[i][role - static_cast<int>(Role::kRed)] =
+              static_cast<std::uint8_t>(v >= 255 ? 255
+                                        : v > 0  ? v
+                                                 : 0);
         }
       },
       [&](std::size_t first, std::size_t count) {

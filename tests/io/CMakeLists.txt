@@ -7,6 +7,7 @@ flue_test(flue_io_tests
   kalibr_test.cc
   image_header_test.cc
   mesh_test.cc
+  mesh_fuzz_findings_test.cc
   mavlink_test.cc
   mission_upload_test.cc
   tiled_tiff_test.cc

@@ -339,6 +339,10 @@ class PlyCursor {
         }
         const double n = Next(p.list_size, e.name);
         if (!(n >= 0)) Truncated(e.name);
+        // An ASCII list length may be written beyond its declared type (and int).
+        if (n > std::numeric_limits<int>::max())
+          throw InputError(path_ + ": " + e.name + " " + std::to_string(i) + " has a list of " +
+                           FormatDouble(n) + " entries, which is not a count");
         for (int k = 0; k < static_cast<int>(n); ++k) value(i, p, Next(p.type, e.name));
         if (p.role == Role::kFaceIndices && n != 3)
           throw InputError(path_ + ": face " + std::to_string(i) +

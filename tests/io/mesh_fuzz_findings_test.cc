@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include "io/error.h"
 #include "io/mesh.h"
 #include "io/mesh_file.h"
 #include "tests/support/flight_fixture.h"
@@ -44,6 +45,22 @@ TEST(MeshFuzzFindings, PlyCoordinateBeyondFloatBecomesInfinite) {
   const Mesh mesh = ReadMeshFile(dir / "d.ply");
   EXPECT_TRUE(std::isinf(mesh.vertices[0].x()) && mesh.vertices[0].x() > 0);
   EXPECT_TRUE(std::isinf(mesh.vertices[1].y()) && mesh.vertices[1].y() < 0);
+}
+
+// An ASCII list length of 7.8e100 was cast to int (undefined); now refused.
+TEST(MeshFuzzFindings, PlyListLengthBeyondIntIsRefused) {
+  testing::TempDir dir;
+  testing::WriteFile(dir / "l.ply",
+                     AsciiPly("property float x\nproperty float y\nproperty float z\n",
+                              "0 0 0\n1 0 0\n0 1 0\n", "7.8e100 0 1 2\n", 1));
+  try {
+    ReadMeshFile(dir / "l.ply");
+    FAIL() << "a list of 7.8e100 entries was read";
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("l.ply: face 0 has a list of"), std::string::npos) << what;
+    EXPECT_NE(what.find("which is not a count"), std::string::npos) << what;
+  }
 }
 
 }  // namespace

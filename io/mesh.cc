@@ -339,6 +339,10 @@ class PlyCursor {
         }
         const double n = Next(p.list_size, e.name);
         if (!(n >= 0)) Truncated(e.name);
+        // An ASCII list length may be written beyond its declared type (and int).
+        if (n > std::numeric_limits<int>::max())
+          throw InputError(path_ + ": " + e.name + " " + std::to_string(i) + " has a list of " +
+                           FormatDouble(n) + " entries, which is not a count");
         for (int k = 0; k < static_cast<int>(n); ++k) value(i, p, Next(p.type, e.name));
         if (p.role == Role::kFaceIndices && n != 3)
           throw InputError(path_ + ": face " + std::to_string(i) +
@@ -391,6 +395,15 @@ void ReadElementBlocks(const std::string& path, const PlyHeader& header, const s
   }
 }
 
+// A double beyond float's range becomes an infinity (the cast itself would be
+// undefined behaviour).
+float NarrowToFloat(double v) {
+  constexpr double kMax = std::numeric_limits<float>::max();
+  if (v > kMax) return std::numeric_limits<float>::infinity();
+  if (v < -kMax) return -std::numeric_limits<float>::infinity();
+  return static_cast<float>(v);
+}
+
 // Vertex blocks into `block` (vertices, colours and normals as the file has them).
 void ReadVertexBlocks(const std::string& path, const PlyHeader& header, std::size_t block_size,
                       const std::function<void(std::size_t first, Mesh& block)>& take) {
@@ -410,11 +423,16 @@ void ReadVertexBlocks(const std::string& path, const PlyHeader& header, std::siz
         // Roles come in runs: x y z, nx ny nz, red green blue.
         const int role = static_cast<int>(p.role);
         if (p.role >= Role::kX && p.role <= Role::kZ) {
-          block.vertices[i][role - static_cast<int>(Role::kX)] = static_cast<float>(v);
+          block.vertices[i][role - static_cast<int>(Role::kX)] = NarrowToFloat(v);
         } else if (p.role >= Role::kNx && p.role <= Role::kNz) {
-          block.normals[i][role - static_cast<int>(Role::kNx)] = static_cast<float>(v);
+          block.normals[i][role - static_cast<int>(Role::kNx)] = NarrowToFloat(v);
         } else if (p.role >= Role::kRed && p.role <= Role::kBlue) {
-          block.colors[i][role - static_cast<int>(Role::kRed)] = static_cast<std::uint8_t>(v);
+          // A colour stored wider than uchar (int, float) is clamped, not wrapped
+          // (a cast out of range is undefined).
+          block.colors[i][role - static_cast<int>(Role::kRed)] =
+              static_cast<std::uint8_t>(v >= 255 ? 255
+                                        : v > 0  ? v
+                                                 : 0);
         }
       },
       [&](std::size_t first, std::size_t count) {

@@ -20,6 +20,7 @@
 #include <unistd.h>
 
 #include "io/deep_zoom.h"
+#include "tests/bench/bench_bricks.h"
 #include "io/json_file.h"
 #include "io/project_db.h"
 
@@ -30,28 +31,8 @@ using Clock = std::chrono::steady_clock;
 constexpr int kWidth = 30000, kHeight = 7600;
 constexpr double kMmPerPx = 2;
 
-// Brickwork with mortar joints and noise (JPEG tiles of realistic size); the
-// deviation layer's false colour with the joints deeper.
 cv::Mat Bricks(const cv::Rect& r, bool deviation) {
-  cv::Mat out(r.size(), CV_8UC3);
-  std::uint32_t seed = static_cast<std::uint32_t>(r.y * 7919 + r.x);
-  for (int y = 0; y < r.height; ++y) {
-    const int gy = r.y + y, course = gy / 38;
-    auto* row = out.ptr<cv::Vec3b>(y);
-    for (int x = 0; x < r.width; ++x) {
-      const int gx = r.x + x + (course % 2) * 62;
-      const bool joint = gy % 38 < 4 || gx % 125 < 4;
-      seed = seed * 1664525u + 1013904223u;
-      const int n = static_cast<int>(seed >> 27) - 16;
-      if (deviation)
-        row[x] = joint ? cv::Vec3b(40, 40, 200) : cv::Vec3b(60, static_cast<uchar>(180 + n), 60);
-      else
-        row[x] = joint ? cv::Vec3b(static_cast<uchar>(150 + n), static_cast<uchar>(150 + n), 150)
-                       : cv::Vec3b(static_cast<uchar>(50 + n), static_cast<uchar>(60 + n),
-                                   static_cast<uchar>(140 + (course * 37) % 40 + n));
-    }
-  }
-  return out;
+  return flue::bench::Bricks(r, deviation, 38, 125, 4);
 }
 
 struct Timed {

@@ -24,12 +24,19 @@
     });
     out.textContent = 'FLUE-SELFTEST ' + JSON.stringify(verdict);
   }
+  // Polls `test` every 50 ms for up to `ms`; the (virtual) time each wait took
+  // goes into the verdict's `waits_ms`, for a failure to explain itself.
+  verdict.waits_ms = [];
   function waitFor(test, ms, then) {
     var start = Date.now();
     (function poll() {
-      if (test()) then(true);
-      else if (Date.now() - start > ms) then(false);
-      else setTimeout(poll, 50);
+      var ok = test();
+      if (ok || Date.now() - start > ms) {
+        verdict.waits_ms.push(Date.now() - start);
+        then(ok);
+      } else {
+        setTimeout(poll, 50);
+      }
     })();
   }
   function rowsAndMarks() {
@@ -87,6 +94,12 @@
   var viewer = V.viewer;
   waitFor(function () {
     var w = viewer.world;
+    // Step the viewer here too: in virtual time Chromium runs animation frames
+    // rarely, and the tiles OpenSeadragon asks for each frame took ~6 s of
+    // virtual time (idle machine) to 30 s (loaded CI, no verdict) without this.
+    viewer.viewport.update();
+    w.update();
+    w.draw();
     if (w.getItemCount() < V.layers) return false;
     for (var i = 0; i < w.getItemCount(); ++i) if (!w.getItemAt(i).getFullyLoaded()) return false;
     return document.querySelectorAll('#viewer .mark').length > 0 || !R.defects.some(function (d) { return d.on_wall; });

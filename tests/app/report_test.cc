@@ -39,15 +39,17 @@ Result Chromium(const std::string& args, const std::string& url, const TempDir& 
 }
 
 // The verdict selftest.js writes into the page, read from the DOM Chromium dumps.
+// The budget (virtual milliseconds) outlasts the self-test's own waits (30 s
+// for the tiles, 10 s for the view to settle), so a page that fails says how.
 nlohmann::json SelfTest(const std::string& report_dir, const TempDir& temp) {
   const Result dom =
-      Chromium("--virtual-time-budget=30000 --dump-dom",
+      Chromium("--virtual-time-budget=60000 --dump-dom",
                "file://" + fs::absolute(report_dir).string() + "/index.html?selftest", temp);
   EXPECT_EQ(dom.exit_code, 0) << dom.err;
   std::smatch m;
   if (!std::regex_search(dom.out, m, std::regex("FLUE-SELFTEST (\\{.*\\})"))) {
     ADD_FAILURE() << "no self-test verdict in the page:\n" << dom.out.substr(0, 4000);
-    return {};
+    return nlohmann::json::object();
   }
   // The DOM escapes what HTML would read as markup.
   std::string text = std::regex_replace(m[1].str(), std::regex("&quot;"), "\"");
@@ -150,7 +152,7 @@ TEST_F(Report, OpensInChromiumWithEveryDefectAndTheViewerFollowsTheTable) {
   EXPECT_EQ(data["mission"]["poses"].size(), 2u);  // the two on the wall
   EXPECT_GT(data["coverage"]["seen_fraction"].get<double>(), 0.5);
 
-  const nlohmann::json verdict = SelfTest(out, temp_);
+  nlohmann::json verdict = SelfTest(out, temp_);
   EXPECT_EQ(verdict["ok"], true) << verdict.dump(2);
   EXPECT_EQ(verdict["marks"], 2) << verdict.dump(2);
   EXPECT_EQ(verdict["rows"], 3) << verdict.dump(2);
@@ -163,7 +165,7 @@ TEST_F(Report, OpensInChromiumWithEveryDefectAndTheViewerFollowsTheTable) {
   const std::string png = std::string(FLUE_TEST_ARTEFACTS) + "/report_screenshot.png";
   fs::remove(png);
   const Result shot =
-      Chromium("--virtual-time-budget=30000 --screenshot=" + png,
+      Chromium("--virtual-time-budget=60000 --screenshot=" + png,
                "file://" + fs::absolute(out).string() + "/index.html?selftest", temp_);
   ASSERT_EQ(shot.exit_code, 0) << shot.err;
   const cv::Mat image = cv::imread(png);
@@ -235,7 +237,7 @@ TEST_F(Report, ProjectWithoutAWallSaysSoWhereTheWallWouldBe) {
   const nlohmann::json data = ReportData(out);
   EXPECT_TRUE(data["wall"].is_null());
   EXPECT_NE(data["mission"]["problem"].get<std::string>().find("no wall"), std::string::npos);
-  const nlohmann::json verdict = SelfTest(out, temp_);
+  nlohmann::json verdict = SelfTest(out, temp_);
   EXPECT_EQ(verdict["ok"], true) << verdict.dump(2);
   EXPECT_EQ(verdict["checks"]["no_wall_is_said"], true) << verdict.dump(2);
   EXPECT_EQ(verdict["rows"], 1) << verdict.dump(2);
@@ -278,7 +280,7 @@ TEST_F(Report, MissingSourceImageIsSaidInItsPlace) {
   for (const auto& p : data["defects"][0]["problems"])
     said = said || p.get<std::string>().find(image + " is missing") != std::string::npos;
   EXPECT_TRUE(said) << data["defects"][0].dump(2);
-  const nlohmann::json verdict = SelfTest(out, temp_);
+  nlohmann::json verdict = SelfTest(out, temp_);
   EXPECT_EQ(verdict["ok"], true) << verdict.dump(2);  // no broken image in the page
 }
 

@@ -18,7 +18,7 @@ namespace {
 struct SuggestArgs {
   std::string project, wall;
   std::vector<std::int64_t> accept, reject;
-  int severity = 3;
+  int severity = 0;  // 0: each suggestion's guess
   bool list = false, json = false;
   pipeline::SuggestOptions options;
 };
@@ -30,9 +30,14 @@ void PrintSuggestions(const io::ProjectDatabase& db, bool json) {
     for (const io::SuggestionRecord& r : all) {
       nlohmann::json shape = nlohmann::json::array();
       for (const auto& p : r.shape_uv) shape.push_back({p[0], p[1]});
-      out.push_back({{"id", r.id}, {"category", r.category}, {"status", r.status},
-                     {"score", r.score}, {"depth_mm", r.depth_mm}, {"sigmas", r.sigmas},
-                     {"area_m2", r.area_m2}, {"length_m", r.length_m},
+      out.push_back({{"id", r.id},
+                     {"category", r.category},
+                     {"status", r.status},
+                     {"score", r.score},
+                     {"depth_mm", r.depth_mm},
+                     {"sigmas", r.sigmas},
+                     {"area_m2", r.area_m2},
+                     {"length_m", r.length_m},
                      {"box_uv_m", {r.u_min_m, r.v_min_m, r.u_max_m, r.v_max_m}},
                      {r.polyline ? "polyline_uv_m" : "polygon_uv_m", shape},
                      {"defect", r.defect_id}});
@@ -64,9 +69,11 @@ int RunSuggest(SuggestArgs& a, CommandContext& context) {
   }
   const std::string wall = a.wall.empty() ? pipeline::ProjectWall(*db, a.project).folder : a.wall;
   a.options.progress = context.progress->Callback();
-  const pipeline::SuggestIntoProjectSummary s = pipeline::SuggestIntoProject(db.get(), wall, a.options);
+  const pipeline::SuggestIntoProjectSummary s =
+      pipeline::SuggestIntoProject(db.get(), wall, a.options);
   context.progress->Finish();
-  const double area_m2 = s.scan.width_px * s.scan.height_px * 1e-6 * s.scan.mm_per_px * s.scan.mm_per_px;
+  const double area_m2 =
+      s.scan.width_px * s.scan.height_px * 1e-6 * s.scan.mm_per_px * s.scan.mm_per_px;
   std::printf(
       "%s: %d x %d px (%.1f m^2) in %zu blocks, %.1f s; %zu suggestions stored, %zu left out "
       "(accepted, rejected or marked before), %zu earlier open ones replaced; masked: %.2f m^2 "
@@ -93,8 +100,9 @@ void AddDefectsSuggestCommand(CLI::App& defects, CommandContext& context) {
   cmd->add_option("--wall", a->wall, "A `flue unwrap` folder instead of the project's wall");
   cmd->add_option("--accept", a->accept, "Accept suggestions by id: each becomes a defect");
   cmd->add_option("--reject", a->reject, "Reject suggestions by id (kept, not proposed again)");
-  cmd->add_option("--severity", a->severity, "Severity of accepted defects (1-5)")
-      ->capture_default_str()
+  cmd->add_option("--severity", a->severity,
+                  "Severity of accepted defects (1-5); default: guessed from each suggestion "
+                  "(a crack by length and depth, a missing brick 4, spalling by depth and area)")
       ->check(CLI::Range(1, io::kMaxSeverity));
   cmd->add_flag("--list", a->list, "List the suggestions (with --accept/--reject: after them)");
   cmd->add_flag("--json", a->json, "List as JSON");
@@ -104,7 +112,8 @@ void AddDefectsSuggestCommand(CLI::App& defects, CommandContext& context) {
   cmd->add_option("--min-sigmas", d.min_sigmas,
                   "... and this many robust sigmas of the wall around them")
       ->capture_default_str();
-  cmd->add_option("--min-area", d.min_area_m2, "Smallest region proposed, m^2")->capture_default_str();
+  cmd->add_option("--min-area", d.min_area_m2, "Smallest region proposed, m^2")
+      ->capture_default_str();
   cmd->add_option("--max-area", d.max_area_m2,
                   "Recesses larger than this are openings (doors, inlets), not proposed, m^2")
       ->capture_default_str();

@@ -99,6 +99,11 @@ struct SuggestionRecord {
   double created_unix_s = 0;
   // The box of two records overlap (touching counts), `margin_m` added to each side.
   bool Overlaps(double u_min, double u_max, double v_min, double v_max, double margin_m) const;
+  // The severity an accepted suggestion starts with (the operator edits it):
+  // a crack 2 (< 0.3 m long), 3 (< 1 m) or 4, one more when 10 mm deep or
+  // more; a missing brick 4, 5 over 0.1 m^2 (several bricks); spalling 3, 4
+  // when 20 mm deep or more, 5 over 0.25 m^2; anything else 3.
+  int GuessedSeverity() const;
 };
 
 class ProjectDatabase {
@@ -145,10 +150,15 @@ class ProjectDatabase {
   std::vector<SuggestionRecord> Suggestions(const std::string& status = {}) const;
   SuggestionRecord Suggestion(std::int64_t id) const;
   // The defect made from an open suggestion (its box, guessed category
-  // mapped to DefectCategories(), severity given); returns the defect's id.
-  // flue::InputError for an unknown id or one already decided.
-  std::int64_t AcceptSuggestion(std::int64_t id, int severity = 3);
+  // mapped to DefectCategories(), severity given, 0: GuessedSeverity());
+  // returns the defect's id. flue::InputError for an unknown id or one
+  // already decided.
+  std::int64_t AcceptSuggestion(std::int64_t id, int severity = 0);
   void RejectSuggestion(std::int64_t id);
+  // Undoes an accept (the defect it made is removed, as RemoveDefect does) or
+  // a reject: the suggestion is open again. flue::InputError for an unknown id
+  // or an open one.
+  void ReopenSuggestion(std::int64_t id);
   std::size_t RemoveOpenSuggestions();  // returns how many
 
  private:

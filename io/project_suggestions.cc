@@ -67,6 +67,20 @@ bool SuggestionRecord::Overlaps(double u0, double u1, double v0, double v1, doub
          v_min_m - margin <= v1 + margin && v0 - margin <= v_max_m + margin;
 }
 
+int SuggestionRecord::GuessedSeverity() const {
+  const double depth = std::abs(depth_mm);
+  int severity = 3;
+  if (category == "crack") {
+    severity = length_m < 0.3 ? 2 : length_m < 1 ? 3 : 4;
+    if (depth >= 10) ++severity;
+  } else if (category == "missing_brick") {
+    severity = area_m2 > 0.1 ? 5 : 4;
+  } else if (category == "spalling") {
+    severity = area_m2 > 0.25 ? 5 : depth >= 20 ? 4 : 3;
+  }
+  return std::clamp(severity, 1, kMaxSeverity);
+}
+
 bool ProjectDatabase::HasTable(const char* table) const {
   Statement s(db_, path_, "SELECT 1 FROM sqlite_master WHERE type = 'table' AND name = ?");
   s.Bind(1, std::string(table));
@@ -134,7 +148,7 @@ std::int64_t ProjectDatabase::AcceptSuggestion(std::int64_t id, int severity) {
   d.width_m = std::max(r.u_max_m - r.u_min_m, 0.005);
   d.height_m = std::max(r.v_max_m - r.v_min_m, 0.005);
   d.category = DefectCategoryOf(r.category);
-  d.severity = severity;
+  d.severity = severity > 0 ? severity : r.GuessedSeverity();
   char note[160];
   std::snprintf(note, sizeof note, "suggested %s, %.1f mm %s, %.1f sigma",
                 r.category.c_str(), std::abs(r.depth_mm), r.depth_mm >= 0 ? "deep" : "proud",
@@ -157,6 +171,22 @@ void ProjectDatabase::RejectSuggestion(std::int64_t id) {
   RequireOpenSuggestion(id);
   Statement s(db_, path_, "UPDATE suggestions SET status = 'rejected' WHERE id = ?");
   s.Bind(1, id).Step();
+}
+
+void ProjectDatabase::ReopenSuggestion(std::int64_t id) {
+  const SuggestionRecord r = Suggestion(id);
+  if (r.status == "open")
+    throw InputError(path_ + ": suggestion " + std::to_string(id) + " is open already");
+  Exec("BEGIN");
+  try {
+    if (r.status == "accepted" && r.defect_id > 0) RemoveDefect(r.defect_id);
+    Statement s(db_, path_, "UPDATE suggestions SET status = 'open', defect = 0 WHERE id = ?");
+    s.Bind(1, id).Step();
+    Exec("COMMIT");
+  } catch (...) {
+    Exec("ROLLBACK");
+    throw;
+  }
 }
 
 std::size_t ProjectDatabase::RemoveOpenSuggestions() {

@@ -60,6 +60,10 @@ int App::Run(Platform& platform) {
       break;
     }
     Frame(platform);
+    if (key_down_ >= 0) {  // the frame saw it pressed; the next sees it released
+      ImGui::GetIO().KeysDown[key_down_] = false;
+      key_down_ = -1;
+    }
     if (bench_frames_left_ > 0) BenchFrame(frame_start);
     if (wait_frames_ > 0) --wait_frames_;
   }
@@ -140,12 +144,22 @@ void App::HandleInput() {
   } else {
     cursor_.reset();
   }
+  // Keys by their GLFW codes (ImGui 1.86 indexes KeysDown by the backend's
+  // codes; the headless platform and the script's `key` use the same).
   if (!io.WantCaptureKeyboard) {
+    const auto pressed = [](int key) { return ImGui::IsKeyPressed(key, false); };
     if (io.KeyCtrl && ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Z)))
       messages_.Guarded([&] { s.Undo(); });
-    if (ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Delete)))
-      messages_.Guarded([&] { s.RemoveSelected(); });
-    if (ImGui::IsKeyPressed(GLFW_KEY_F)) s.view.Fit({s.wall().width_px, s.wall().height_px});
+    const bool deciding = s.reviewing_suggestions && s.suggestion;
+    if (pressed(GLFW_KEY_DELETE))
+      messages_.Guarded([&] { deciding ? s.RejectSuggestion() : s.RemoveSelected(); });
+    if (deciding && (pressed(GLFW_KEY_ENTER) || pressed(GLFW_KEY_KP_ENTER)))
+      messages_.Guarded([&] { s.AcceptSuggestion(); });
+    if (pressed(GLFW_KEY_DOWN) || pressed(GLFW_KEY_RIGHT))
+      messages_.Guarded([&] { s.StepSuggestion(1); });
+    if (pressed(GLFW_KEY_UP) || pressed(GLFW_KEY_LEFT))
+      messages_.Guarded([&] { s.StepSuggestion(-1); });
+    if (pressed(GLFW_KEY_F)) s.view.Fit({s.wall().width_px, s.wall().height_px});
   }
 }
 
@@ -251,6 +265,7 @@ void App::DrawWall() {
   if (session_->deviation())
     DrawLayer(draw, *session_->deviation(), session_->deviation_opacity, budget);
   if (session_->show_grid) DrawGrid(draw, *session_);
+  DrawSuggestions(draw, *session_);
   DrawDefects(draw, *session_, missions_.plan());
   if (drag_start_ && session_->mode == MarkMode::kBox && cursor_)  // the box being dragged
     draw->AddRect(Im(*drag_start_), Im(*cursor_), SeverityColour(session_->form.severity), 0, 0,
@@ -316,6 +331,8 @@ void App::DrawPanels() {
     ImGui::SameLine();
     ImGui::Text("%zu step(s)", s.UndoDepth());
   }
+  if (!s.suggestions().empty() || s.AcceptedSuggestions() + s.RejectedSuggestions() > 0)
+    if (ImGui::CollapsingHeader("Suggestions", ImGuiTreeNodeFlags_DefaultOpen)) SuggestionList(s);
   if (ImGui::CollapsingHeader("Defects", ImGuiTreeNodeFlags_DefaultOpen)) DefectList(s);
   if (ImGui::CollapsingHeader("Source images", ImGuiTreeNodeFlags_DefaultOpen)) SourceImages(s);
   if (ImGui::CollapsingHeader("Reinspection mission")) missions_.Draw(s, filter_);
@@ -371,6 +388,35 @@ void App::DefectList(ReviewSession& s) {
       if (ImGui::Button("Remove (Del)")) messages_.Guarded([&] { s.RemoveSelected(); });
       if (!edit.image.empty()) ImGui::TextWrapped("inspection view: %s", edit.image.c_str());
     }
+  }
+}
+
+// The open suggestions by score; the keys decide the one under review.
+void App::SuggestionList(ReviewSession& s) {
+  ImGui::Text("%zu open, %zu accepted, %zu rejected", s.suggestions().size(),
+              s.AcceptedSuggestions(), s.RejectedSuggestions());
+  ImGui::BeginChild("suggestions", {0, 120}, true);
+  for (const io::SuggestionRecord& r : s.suggestions()) {
+    char text[200];
+    std::snprintf(text, sizeof text, "s%lld  %s  %.1f mm  %s  score %.1f",
+                  static_cast<long long>(r.id), r.category.c_str(), std::abs(r.depth_mm),
+                  r.polyline
+                      ? (std::to_string(static_cast<int>(r.length_m * 1000)) + " mm long").c_str()
+                      : (std::to_string(static_cast<int>(r.area_m2 * 1e4)) + " cm2").c_str(),
+                  r.score);
+    const bool current = s.suggestion == r.id;
+    if (ImGui::Selectable(text, current)) messages_.Guarded([&] { s.ShowSuggestion(r.id); });
+    if (current && s.reviewing_suggestions) ImGui::SetScrollHereY();
+  }
+  ImGui::EndChild();
+  const bool deciding = s.reviewing_suggestions && s.suggestion;
+  if (ImGui::Button("< (Up)")) messages_.Guarded([&] { s.StepSuggestion(-1); });
+  ImGui::SameLine();
+  if (ImGui::Button("(Down) >")) messages_.Guarded([&] { s.StepSuggestion(1); });
+  if (deciding) {
+    if (ImGui::Button("Accept (Enter)")) messages_.Guarded([&] { s.AcceptSuggestion(); });
+    ImGui::SameLine();
+    if (ImGui::Button("Reject (Del)")) messages_.Guarded([&] { s.RejectSuggestion(); });
   }
 }
 

@@ -64,6 +64,7 @@ class App {
   void DrawWall();
   void DrawPanels();
   void DefectList(ReviewSession& s);
+  void SuggestionList(ReviewSession& s);
   void SourceImages(ReviewSession& s);
   void Jobs(ReviewSession& s);
   // script (review_app_script.cc)
@@ -102,6 +103,7 @@ class App {
   // script
   std::optional<ScriptReader> script_;
   int wait_frames_ = 0;
+  int key_down_ = -1;  // a key the script pressed, released after one frame
   std::string screenshot_;
   bool quit_ = false;
   int exit_code_ = 0;

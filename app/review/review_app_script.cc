@@ -12,6 +12,9 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#define GLFW_INCLUDE_NONE  // the key codes only; GL comes through flue's loader
+#include <GLFW/glfw3.h>
+
 #include "app/review/review_app.h"
 #include "io/stopwatch.h"
 
@@ -127,6 +130,23 @@ void App::Execute(const ScriptCommand& c) {
     case V::kUndo:
       if (!Session().Undo()) throw InputError("nothing to undo");
       break;
+    case V::kSuggestion:
+      if (!Session().StepSuggestion(c.Arg<std::string>(0) == "next" ? 1 : -1))
+        throw InputError("no open suggestion (run `flue defects suggest` on the project)");
+      break;
+    case V::kKey: {  // pressed for one frame, released for the next
+      const std::string& k = c.Arg<std::string>(0);
+      key_down_ = k == "enter"    ? GLFW_KEY_ENTER
+                  : k == "delete" ? GLFW_KEY_DELETE
+                  : k == "up"     ? GLFW_KEY_UP
+                  : k == "down"   ? GLFW_KEY_DOWN
+                  : k == "left"   ? GLFW_KEY_LEFT
+                  : k == "right"  ? GLFW_KEY_RIGHT
+                                  : GLFW_KEY_F;
+      ImGui::GetIO().KeysDown[key_down_] = true;
+      wait_frames_ = 2;
+      break;
+    }
     case V::kView3d:
       if (on()) Session();  // the 3D view needs an open project (its wall frames the view)
       view3d_ = on();

@@ -41,7 +41,84 @@ ReviewSession::ReviewSession(const std::string& project_path) : project_path_(pr
   Refresh();
 }
 
-void ReviewSession::Refresh() { defects_ = db_->Defects(); }
+void ReviewSession::Refresh() {
+  defects_ = db_->Defects();
+  suggestions_.clear();
+  accepted_suggestions_ = rejected_suggestions_ = 0;
+  for (io::SuggestionRecord& r : db_->Suggestions()) {
+    if (r.status == "open")
+      suggestions_.push_back(std::move(r));
+    else
+      ++(r.status == "accepted" ? accepted_suggestions_ : rejected_suggestions_);
+  }
+  if (suggestion &&
+      std::none_of(suggestions_.begin(), suggestions_.end(),
+                   [&](const io::SuggestionRecord& r) { return r.id == *suggestion; }))
+    suggestion.reset();
+}
+
+std::size_t ReviewSession::SuggestionIndex(std::int64_t id) const {
+  return static_cast<std::size_t>(
+      std::find_if(suggestions_.begin(), suggestions_.end(),
+                   [&](const io::SuggestionRecord& r) { return r.id == id; }) -
+      suggestions_.begin());
+}
+
+void ReviewSession::ShowSuggestion(std::int64_t id) {
+  const std::size_t i = SuggestionIndex(id);
+  if (i == suggestions_.size())
+    throw InputError(project_path_ + ": no open suggestion " + std::to_string(id));
+  const io::SuggestionRecord& r = suggestions_[i];
+  suggestion = id;
+  reviewing_suggestions = true;
+  const Eigen::Vector2d a = wall_.ImageAt({r.u_min_m, r.v_min_m});
+  const Eigen::Vector2d b = wall_.ImageAt({r.u_max_m, r.v_max_m});
+  view.centre = (a + b) / 2;
+  const Eigen::Vector2d extent = (a - b).cwiseAbs().cwiseMax(1.0);
+  view.zoom = std::min(4.0, (view.screen_px.array() / (3 * extent.array())).minCoeff());
+  if (flight_) Inspect(view.centre);
+}
+
+bool ReviewSession::StepSuggestion(int delta) {
+  if (suggestions_.empty()) return false;
+  const std::size_t n = suggestions_.size();
+  std::size_t i = delta >= 0 ? 0 : n - 1;
+  if (suggestion && SuggestionIndex(*suggestion) < n)
+    i = (SuggestionIndex(*suggestion) + (delta >= 0 ? 1 : n - 1)) % n;
+  ShowSuggestion(suggestions_[i].id);
+  return true;
+}
+
+void ReviewSession::ShowSuggestionAt(std::size_t index) {
+  suggestion.reset();
+  if (suggestions_.empty()) {
+    reviewing_suggestions = false;
+    return;
+  }
+  ShowSuggestion(suggestions_[std::min(index, suggestions_.size() - 1)].id);
+}
+
+std::optional<std::int64_t> ReviewSession::AcceptSuggestion() {
+  if (!suggestion) return std::nullopt;
+  const std::int64_t id = *suggestion;
+  const std::size_t index = SuggestionIndex(id);
+  const std::int64_t defect = db_->AcceptSuggestion(id);
+  undo_.push_back({UndoStep::kDecided, db_->Defect(defect), id});
+  Refresh();
+  selected = defect;
+  ShowSuggestionAt(index);
+  return defect;
+}
+
+void ReviewSession::RejectSuggestion() {
+  if (!suggestion) return;
+  const std::int64_t id = *suggestion;
+  const std::size_t index = SuggestionIndex(id);
+  db_->RejectSuggestion(id);
+  undo_.push_back({UndoStep::kDecided, {}, id});
+  Refresh();
+  ShowSuggestionAt(index);
+}
 
 Eigen::Vector2d ReviewSession::DefectImagePx(const io::DefectRecord& d) const {
   return wall_.ImageAt({d.u_m, d.v_m});
@@ -91,6 +168,7 @@ std::optional<std::int64_t> ReviewSession::Click(const Eigen::Vector2d& screen, 
     return id;
   }
   selected = DefectAt(screen, pick_px);
+  if (selected) reviewing_suggestions = false;
   if (flight_) Inspect(selected ? DefectImagePx(db_->Defect(*selected)) : image);
   return std::nullopt;
 }
@@ -144,6 +222,12 @@ bool ReviewSession::Undo() {
     case UndoStep::kUpdated:
       db_->UpdateDefect(step.before);
       break;
+    case UndoStep::kDecided:  // open again, and under review
+      db_->ReopenSuggestion(step.suggestion);
+      if (selected && selected == step.before.id) selected.reset();
+      Refresh();
+      ShowSuggestion(step.suggestion);
+      return true;
   }
   Refresh();
   return true;
@@ -177,6 +261,7 @@ void ReviewSession::ChooseView(std::size_t k) {
 void ReviewSession::SelectDefect(std::int64_t id) {
   const io::DefectRecord d = db_->Defect(id);
   selected = id;
+  reviewing_suggestions = false;
   view.centre = DefectImagePx(d);
   if (flight_) Inspect(view.centre);
 }

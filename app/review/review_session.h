@@ -68,6 +68,28 @@ class ReviewSession {
   // image defines the pose the reinspection flies).
   void ChooseView(std::size_t k);
 
+  // Suggestions (`flue defects suggest`, issue 27): the open ones by score,
+  // highest first, and how many were decided. `suggestion` is the one under
+  // review; while `reviewing_suggestions`, Enter and Delete decide it (the
+  // window's keys), else Delete removes the selected defect.
+  const std::vector<io::SuggestionRecord>& suggestions() const { return suggestions_; }
+  std::size_t AcceptedSuggestions() const { return accepted_suggestions_; }
+  std::size_t RejectedSuggestions() const { return rejected_suggestions_; }
+  std::optional<std::int64_t> suggestion;
+  bool reviewing_suggestions = false;
+  // Reviews open suggestion `id`: the view centres on it, zoomed so that it
+  // fills about a third of the screen (and no closer than 4 screen pixels an
+  // image pixel), and its source images are looked up.
+  void ShowSuggestion(std::int64_t id);
+  // The next (delta 1) or previous (-1) open suggestion by score after the
+  // current one, wrapping; the first when none is current. False when none is open.
+  bool StepSuggestion(int delta);
+  // The current suggestion becomes a defect (category and severity guessed,
+  // editable: it is selected) and the next one is shown; returns the
+  // defect's id. Reject keeps it as rejected. Both can be undone.
+  std::optional<std::int64_t> AcceptSuggestion();
+  void RejectSuggestion();
+
   void SelectDefect(std::int64_t id);  // and centre it
   // The defect under a screen point, nearest first.
   std::optional<std::int64_t> DefectAt(const Eigen::Vector2d& screen, double pick_px) const;
@@ -75,9 +97,16 @@ class ReviewSession {
 
  private:
   struct UndoStep {
-    enum Kind { kAdded, kRemoved, kUpdated } kind;
+    enum Kind { kAdded, kRemoved, kUpdated, kDecided } kind;
     io::DefectRecord before;
+    std::int64_t suggestion = 0;  // kDecided: the suggestion accepted or rejected
   };
+  // Where open suggestion `id` is in suggestions_ (its size when not there).
+  std::size_t SuggestionIndex(std::int64_t id) const;
+  // After a decision: the open suggestion now at `index` in score order (the
+  // one that followed the decided one; or the last), shown; none when all
+  // are decided.
+  void ShowSuggestionAt(std::size_t index);
   std::int64_t Add(io::DefectRecord d);
   void Refresh();
 
@@ -88,6 +117,8 @@ class ReviewSession {
   std::optional<io::Dataset> flight_;
   std::string flight_problem_;
   std::vector<io::DefectRecord> defects_;
+  std::vector<io::SuggestionRecord> suggestions_;
+  std::size_t accepted_suggestions_ = 0, rejected_suggestions_ = 0;
   std::vector<UndoStep> undo_;
   std::vector<SourceView> views_;
   std::optional<Eigen::Vector2d> inspected_;

@@ -105,6 +105,17 @@ const std::vector<ScriptCommandSpec>& ScriptCommands() {
       {V::kSelect, "select", {Arg(T::kId, "ID", "a defect id")}},
       {V::kRemove, "remove", {}},
       {V::kUndo, "undo", {}},
+      // Defect suggestions: step through the open ones by score.
+      {V::kSuggestion, "suggestion", {{T::kWord, "next|prev", "next or prev", {"next", "prev"}}}},
+      // A key press, through the window's own key handling (Enter accepts the
+      // suggestion, Delete rejects it or removes the selected defect, the
+      // arrows step through suggestions, F fits the wall).
+      {V::kKey,
+       "key",
+       {{T::kWord,
+         "enter|delete|up|down|left|right|f",
+         "enter, delete, up, down, left, right or f",
+         {"enter", "delete", "up", "down", "left", "right", "f"}}}},
       {V::kView3d, "view3d", {Switch()}},
       {V::kOrbit,
        "orbit",

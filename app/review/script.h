@@ -42,6 +42,8 @@ enum class ScriptVerb {
   kSelect,
   kRemove,
   kUndo,
+  kSuggestion,
+  kKey,
   kView3d,
   kOrbit,
   kOctagonal,

@@ -104,6 +104,34 @@ void DrawDefects(ImDrawList* draw, const ReviewSession& s,
   }
 }
 
+void DrawSuggestions(ImDrawList* draw, const ReviewSession& s) {
+  const Eigen::AlignedBox2d screen(Eigen::Vector2d(0, 0), s.view.screen_px);
+  for (const io::SuggestionRecord& r : s.suggestions()) {
+    const Eigen::Vector2d a = s.view.ScreenAt(s.wall().ImageAt({r.u_min_m, r.v_min_m}));
+    const Eigen::Vector2d b = s.view.ScreenAt(s.wall().ImageAt({r.u_max_m, r.v_max_m}));
+    Eigen::AlignedBox2d box(a.cwiseMin(b), a.cwiseMax(b));
+    if (!screen.intersects(box)) continue;
+    const bool current = s.suggestion == r.id;
+    const ImU32 colour = current ? kCurrentSuggestionColour : kSuggestionColour;
+    const float thickness = current ? 3.f : 1.5f;
+    std::vector<ImVec2> points;
+    for (const auto& p : r.shape_uv)
+      points.push_back(Im(s.view.ScreenAt(s.wall().ImageAt({p[0], p[1]}))));
+    if (points.size() >= 2)
+      draw->AddPolyline(points.data(), static_cast<int>(points.size()), colour,
+                        r.polyline ? ImDrawFlags_None : ImDrawFlags_Closed, thickness);
+    else
+      draw->AddRect(Im(box.min()), Im(box.max()), colour, 0, 0, thickness);
+    if (current)  // a frame around it, so a hairline is found at any zoom
+      draw->AddRect(Im(box.min() - Eigen::Vector2d(8, 8)), Im(box.max() + Eigen::Vector2d(8, 8)),
+                    colour, 0, 0, 1.f);
+    const std::string label =
+        std::string("s").append(std::to_string(r.id));  // GCC 12 -Wrestrict on "s" + ...
+    draw->AddText(Im(Eigen::Vector2d(box.max().x() + 4, box.min().y() - 14)), colour,
+                  label.c_str());
+  }
+}
+
 void Draw3dOverlay(ImDrawList* draw, const ReviewSession& s, const OrbitCamera& orbit,
                    const std::vector<Eigen::Vector3d>& trajectory,
                    const std::optional<plan::ReinspectionPlan>& plan) {

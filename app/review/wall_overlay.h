@@ -17,6 +17,9 @@
 namespace flue::review {
 
 inline constexpr ImU32 kSelectedColour = IM_COL32(0, 200, 255, 255);
+// Open suggestions, and the one under review.
+inline constexpr ImU32 kSuggestionColour = IM_COL32(255, 150, 0, 255);
+inline constexpr ImU32 kCurrentSuggestionColour = IM_COL32(255, 0, 255, 255);
 // Green (1) to red (5); out-of-range severities are clamped.
 ImU32 SeverityColour(int severity);
 
@@ -32,6 +35,11 @@ void DrawGrid(ImDrawList* draw, const ReviewSession& s);
 // a path through its defects; the inspected point as a cross.
 void DrawDefects(ImDrawList* draw, const ReviewSession& s,
                  const std::optional<plan::ReinspectionPlan>& plan);
+
+// The open suggestions in view: a crack's centre line, a region's outline
+// (its box where the record has no shape), "s" and the id beside it; the one
+// under review thicker, in its own colour.
+void DrawSuggestions(ImDrawList* draw, const ReviewSession& s);
 
 // In the 3D view: the flight's trajectory (world), the plan's poses and the
 // defects, projected by `orbit`.

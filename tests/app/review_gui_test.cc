@@ -128,6 +128,92 @@ TEST_F(ReviewGui, ScriptedSessionAddsADefectAndDrawsTheMarkers) {
   EXPECT_TRUE(Near(At(after, 740, 450), 255, 30, 30));
 }
 
+// Suggestions reviewed as an operator does, with the keys: the arrows step
+// through them by score, the view jumps to each and draws it; Enter accepts
+// (a defect with the guessed category and severity), Delete rejects (kept),
+// undo reopens.
+TEST_F(ReviewGui, SuggestionsAreAcceptedAndRejectedWithTheKeys) {
+  std::int64_t a = 0, b = 0, c = 0, d = 0;
+  {
+    io::ProjectDatabase db(db_);
+    const auto add = [&](const std::string& category, double u, double v, double w, double h,
+                         double score, double depth_mm, bool polyline) {
+      io::SuggestionRecord r;
+      r.category = category;
+      r.score = score;
+      r.depth_mm = depth_mm;
+      r.sigmas = 8;
+      r.area_m2 = polyline ? 0 : w * h;
+      r.length_m = polyline ? std::hypot(w, h) : 0;
+      r.polyline = polyline;
+      r.u_min_m = u - w / 2, r.u_max_m = u + w / 2, r.v_min_m = v - h / 2, r.v_max_m = v + h / 2;
+      if (polyline)
+        r.shape_uv = {{r.u_min_m, r.v_max_m}, {u, v}, {r.u_max_m, r.v_min_m}};
+      else
+        r.shape_uv = {{r.u_min_m, r.v_min_m},
+                      {r.u_max_m, r.v_min_m},
+                      {r.u_max_m, r.v_max_m},
+                      {r.u_min_m, r.v_max_m}};
+      return db.AddSuggestion(r);
+    };
+    a = add("missing_brick", 1.0, 1.5, 0.24, 0.08, 90, 30, false);
+    b = add("crack", 2.0, 2.0, 0.4, 0.3, 60, 3, true);
+    c = add("spalling", 3.0, 2.5, 0.2, 0.2, 40, 12, false);
+    d = add("crack", 3.5, 1.0, 0.1, 0.1, 10, 2, true);
+  }
+  const Result r = Review(db_,
+                          "expect-open\n"
+                          "grid off\n"
+                          "suggestion next\n"  // the best: a
+                          "key down\n"         // b
+                          "key up\n"           // a again
+                          "frames 2\n"
+                          "screenshot " +
+                              (temp_ / "a.png") +
+                              "\n"
+                              "key enter\n"   // a accepted, b shown
+                              "key delete\n"  // b rejected, c shown
+                              "undo\n"        // b open again, shown
+                              "key delete\n"  // b rejected
+                              "key enter\n"   // c accepted, d shown
+                              "frames 2\n"
+                              "screenshot " +
+                              (temp_ / "d.png") + "\nquit\n",
+                          temp_);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const io::ProjectDatabase db(db_);
+  EXPECT_EQ(db.Suggestion(a).status, "accepted");
+  EXPECT_EQ(db.Suggestion(b).status, "rejected");
+  EXPECT_EQ(db.Suggestion(c).status, "accepted");
+  EXPECT_EQ(db.Suggestion(d).status, "open");
+  const std::vector<io::DefectRecord> defects = db.Defects();
+  ASSERT_EQ(defects.size(), 2u);
+  EXPECT_EQ(defects[0].id, db.Suggestion(a).defect_id);
+  EXPECT_EQ(defects[0].category, "missing_brick");
+  EXPECT_EQ(defects[0].severity, 4);  // the guess for one missing brick
+  EXPECT_NEAR(defects[0].u_m, 1.0, 1e-9);
+  EXPECT_NEAR(defects[0].width_m, 0.24, 1e-9);
+  EXPECT_EQ(defects[1].category, "spalling");
+  EXPECT_EQ(defects[1].severity, 3);  // 12 mm deep
+  // The view on `a`: zoomed in 4x, its outline (96 x 32 screen pixels) in the
+  // review colour around the window's centre; on `d` at the end, its line.
+  const auto magenta = [](const cv::Mat& image) {
+    int n = 0;
+    for (int y = 360; y < 440; ++y)
+      for (int x = 560; x < 720; ++x) n += Near(At(image, x, y), 255, 0, 255);
+    return n;
+  };
+  const cv::Mat on_a = cv::imread(temp_ / "a.png"), on_d = cv::imread(temp_ / "d.png");
+  ASSERT_FALSE(on_a.empty());
+  ASSERT_FALSE(on_d.empty());
+  EXPECT_GT(magenta(on_a), 300);  // two 96 px edges, two 32 px edges, 3 px wide
+  EXPECT_TRUE(Near(At(on_a, 640, 384), 255, 0, 255)) << At(on_a, 640, 384);
+  EXPECT_FALSE(Near(At(on_a, 640, 400), 255, 0, 255));  // an outline, the wall inside
+  EXPECT_GT(magenta(on_d), 20);                         // d's crack line through the centre
+  // (the centre itself holds the inspected point's cross)
+  EXPECT_TRUE(Near(At(on_d, 652, 412), 255, 0, 255)) << At(on_d, 652, 412);
+}
+
 // Undo and remove go to the database at once; a missing tile is reported and
 // drawn grey while the rest of the wall keeps working.
 TEST_F(ReviewGui, UndoRemoveAndAMissingTile) {

@@ -60,5 +60,41 @@ TEST(ProjectSuggestions, AcceptMakesADefectRejectIsRememberedAndReadingNeverWrit
   EXPECT_FALSE(db.Suggestion(c).Overlaps(5.2, 5.3, 2.2, 2.3, 0.01));
 }
 
+TEST(ProjectSuggestions, AcceptWithoutASeverityTakesTheGuessAndReopenUndoesADecision) {
+  testing::TempDir dir;
+  ProjectDatabase db(dir / "project.db");
+  SuggestionRecord crack = Candidate("crack", 1, 2, 9);
+  crack.length_m = 0.2;
+  crack.depth_mm = 3;
+  EXPECT_EQ(crack.GuessedSeverity(), 2);
+  crack.length_m = 1.4;
+  EXPECT_EQ(crack.GuessedSeverity(), 4);
+  crack.depth_mm = -12;  // proud or deep, the size counts
+  EXPECT_EQ(crack.GuessedSeverity(), 5);
+  SuggestionRecord bricks = Candidate("missing_brick", 3, 2, 8);
+  EXPECT_EQ(bricks.GuessedSeverity(), 4);
+  bricks.area_m2 = 0.3;
+  EXPECT_EQ(bricks.GuessedSeverity(), 5);
+  SuggestionRecord spall = Candidate("spalling", 5, 2, 7);
+  spall.depth_mm = 8;
+  EXPECT_EQ(spall.GuessedSeverity(), 3);
+  EXPECT_EQ(Candidate("displaced", 0, 0, 1).GuessedSeverity(), 3);
+
+  const std::int64_t c = db.AddSuggestion(crack), b = db.AddSuggestion(bricks);
+  const std::int64_t defect = db.AcceptSuggestion(c);
+  EXPECT_EQ(db.Defect(defect).severity, 5);
+  db.RejectSuggestion(b);
+  EXPECT_THROW(db.ReopenSuggestion(99), InputError);
+  db.ReopenSuggestion(c);  // the defect it made goes, as a removal
+  EXPECT_TRUE(db.Defects().empty());
+  EXPECT_EQ(db.Defects(true).size(), 1u);
+  EXPECT_EQ(db.Suggestion(c).status, "open");
+  EXPECT_EQ(db.Suggestion(c).defect_id, 0);
+  EXPECT_THROW(db.ReopenSuggestion(c), InputError);  // open already
+  db.ReopenSuggestion(b);
+  EXPECT_EQ(db.Suggestions("open").size(), 2u);
+  EXPECT_NE(db.AcceptSuggestion(c), defect);  // accepted again: a new defect
+}
+
 }  // namespace
 }  // namespace flue::io

@@ -2,7 +2,8 @@ configure_file(version.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/app/version.h 
 
 # The review GUI's logic without GL: viewport, tiles, source images, the
 # --script language.
-add_library(flue_review review/review_model.cc review/review_session.cc review/script.cc)
+add_library(flue_review review/review_model.cc review/review_session.cc review/script.cc
+  review/suggest_runner.cc)
 target_include_directories(flue_review PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(flue_review PUBLIC flue_io flue_pipeline flue_reconstruction flue_planning
   PRIVATE flue_warnings flue_vtk nlohmann_json::nlohmann_json)

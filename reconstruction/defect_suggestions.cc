@@ -525,7 +525,7 @@ void Cracks(const cv::Mat& r, const cv::Mat& valid, int pitch, const DefectSugge
 std::string DefectSuggestOptions::Check() const {
   if (!(mm_per_px > 0)) return "the wall's scale (mm per px) must be positive";
   if (!(row_window_m > 0.1)) return "the row window must be longer than 0.1 m";
-  if (!(coarse_m >= mm_per_px / 1000)) return "the coarse cell must be at least one pixel";
+  if (!(coarse_m > 0)) return "the coarse cell must be positive";
   if (!(min_area_m2 > 0) || !(max_area_m2 > min_area_m2))
     return "the area range must be positive and increasing";
   if (!(min_depth_mm > 0) || !(min_sigmas > 0) || !(max_protrusion_mm > min_depth_mm))

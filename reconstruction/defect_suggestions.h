@@ -39,7 +39,8 @@ namespace flue::recon {
 struct DefectSuggestOptions {
   double mm_per_px = 2;           // the layer's scale (wall.json)
   double row_window_m = 1.0;      // horizontal joints: the row median's window
-  double coarse_m = 0.008;        // recesses: the coarse grid, metres a cell
+  double coarse_m = 0.008;        // recesses: the coarse grid, metres a cell (one pixel of
+                                  // a coarser layer)
   double min_depth_mm = 4;        // recesses and protrusions at least this deep
   double min_sigmas = 4;          // and this many robust sigmas of the residual
   double min_area_m2 = 0.0025;    // smaller regions are not proposed (5 x 5 cm)

@@ -9,10 +9,10 @@
 #include <imgui.h>
 #include <imgui_stdlib.h>
 
-#include "pipeline/mission_files.h"
-#include "pipeline/project.h"
 #include "io/error.h"
 #include "io/mission_upload.h"
+#include "pipeline/mission_files.h"
+#include "pipeline/project.h"
 
 namespace flue::review {
 namespace {

@@ -30,7 +30,7 @@ struct MissionSettings {
   float standoff_m = 1.5f, margin_m = 0.6f, speed_mps = 1.0f, hover_s = 5.0f;
   std::string origin = plan::MissionFrameText().origin;  // LAT,LON,ALT of the floor centre
   bool ardupilot = false;                                // else PX4
-  std::string address = "udp:127.0.0.1:14550";  // the vehicle's MAVLink link
+  std::string address = "udp:127.0.0.1:14550";           // the vehicle's MAVLink link
 };
 
 class MissionPanel {

@@ -75,7 +75,19 @@ int App::Run(Platform& platform) {
   return exit_code_;
 }
 
+// A suggestion run that ended: its message, and the session reads the new
+// suggestions.
+void App::PollSuggest() {
+  if (const std::optional<SuggestRunner::Outcome> out = suggest_.Take()) {
+    messages_.Add(out->message);
+    if (session_) messages_.Guarded([&] { session_->Reload(); });
+    if (wait_for_suggest_ && !out->ok) StopScript(script_->Where() + ": " + out->message);
+    wait_for_suggest_ = false;
+  }
+}
+
 void App::Frame(Platform& platform) {
+  PollSuggest();
   ImGui::NewFrame();
   const ImVec2 display = ImGui::GetIO().DisplaySize;
   if (session_) session_->view.screen_px = {display.x, display.y};
@@ -331,8 +343,10 @@ void App::DrawPanels() {
     ImGui::SameLine();
     ImGui::Text("%zu step(s)", s.UndoDepth());
   }
-  if (!s.suggestions().empty() || s.AcceptedSuggestions() + s.RejectedSuggestions() > 0)
-    if (ImGui::CollapsingHeader("Suggestions", ImGuiTreeNodeFlags_DefaultOpen)) SuggestionList(s);
+  if (ImGui::CollapsingHeader("Suggestions", s.suggestions().empty()
+                                                 ? ImGuiTreeNodeFlags_None
+                                                 : ImGuiTreeNodeFlags_DefaultOpen))
+    SuggestionList(s);
   if (ImGui::CollapsingHeader("Defects", ImGuiTreeNodeFlags_DefaultOpen)) DefectList(s);
   if (ImGui::CollapsingHeader("Source images", ImGuiTreeNodeFlags_DefaultOpen)) SourceImages(s);
   if (ImGui::CollapsingHeader("Reinspection mission")) missions_.Draw(s, filter_);
@@ -393,6 +407,16 @@ void App::DefectList(ReviewSession& s) {
 
 // The open suggestions by score; the keys decide the one under review.
 void App::SuggestionList(ReviewSession& s) {
+  if (suggest_.running()) {
+    const float f = suggest_.total() > 0
+                        ? static_cast<float>(suggest_.done()) / static_cast<float>(suggest_.total())
+                        : 0.f;
+    ImGui::ProgressBar(f, {200, 0});
+    ImGui::SameLine();
+    if (ImGui::Button("Cancel")) suggest_.Cancel();
+  } else if (ImGui::Button("Find suggestions")) {
+    suggest_.Start(s.project_path());
+  }
   ImGui::Text("%zu open, %zu accepted, %zu rejected", s.suggestions().size(),
               s.AcceptedSuggestions(), s.RejectedSuggestions());
   ImGui::BeginChild("suggestions", {0, 120}, true);

@@ -25,6 +25,7 @@
 #include "app/review/review_scene.h"
 #include "app/review/review_session.h"
 #include "app/review/script.h"
+#include "app/review/suggest_runner.h"
 #include "app/review/tile_cache.h"
 #include "io/project_db.h"
 
@@ -100,6 +101,9 @@ class App {
   bool scene_loaded_ = false;                // tried: scene_ set, or the reason in messages
   std::vector<Eigen::Vector3d> trajectory_;  // every 10th camera position, world
   MissionPanel missions_{messages_};
+  SuggestRunner suggest_;          // "Find suggestions"
+  bool wait_for_suggest_ = false;  // the script's find-suggestions waits for it
+  void PollSuggest();
   // script
   std::optional<ScriptReader> script_;
   int wait_frames_ = 0;

@@ -22,13 +22,13 @@ namespace flue::review {
 
 bool App::ScriptHasMore() const {
   return (script_ && !script_->done()) || wait_frames_ != 0 || bench_frames_left_ != 0 ||
-         !screenshot_.empty();
+         !screenshot_.empty() || wait_for_suggest_;
 }
 
 // Runs script lines until one needs frames drawn first.
 void App::RunScript() {
   while (script_ && wait_frames_ == 0 && bench_frames_left_ == 0 && screenshot_.empty() &&
-         !script_->done() && !quit_) {
+         !wait_for_suggest_ && !script_->done() && !quit_) {
     try {
       if (const std::optional<ScriptCommand> c = script_->Next()) Execute(*c);
     } catch (const ScriptError& e) {  // the line itself, already placed
@@ -133,6 +133,11 @@ void App::Execute(const ScriptCommand& c) {
     case V::kSuggestion:
       if (!Session().StepSuggestion(c.Arg<std::string>(0) == "next" ? 1 : -1))
         throw InputError("no open suggestion (run `flue defects suggest` on the project)");
+      break;
+    case V::kFindSuggestions:  // as the button, and the script waits for it
+      if (!suggest_.Start(Session().project_path()))
+        throw InputError("a suggestion run is going already");
+      wait_for_suggest_ = true;
       break;
     case V::kKey: {  // pressed for one frame, released for the next
       const std::string& k = c.Arg<std::string>(0);

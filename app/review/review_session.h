@@ -90,6 +90,10 @@ class ReviewSession {
   std::optional<std::int64_t> AcceptSuggestion();
   void RejectSuggestion();
 
+  // Reads defects and suggestions again (another connection changed them:
+  // the window's suggestion run).
+  void Reload() { Refresh(); }
+
   void SelectDefect(std::int64_t id);  // and centre it
   // The defect under a screen point, nearest first.
   std::optional<std::int64_t> DefectAt(const Eigen::Vector2d& screen, double pick_px) const;

@@ -105,7 +105,9 @@ const std::vector<ScriptCommandSpec>& ScriptCommands() {
       {V::kSelect, "select", {Arg(T::kId, "ID", "a defect id")}},
       {V::kRemove, "remove", {}},
       {V::kUndo, "undo", {}},
-      // Defect suggestions: step through the open ones by score.
+      // Defect suggestions: find them on the project's wall (as the button;
+      // the script waits for the run), step through the open ones by score.
+      {V::kFindSuggestions, "find-suggestions", {}},
       {V::kSuggestion, "suggestion", {{T::kWord, "next|prev", "next or prev", {"next", "prev"}}}},
       // A key press, through the window's own key handling (Enter accepts the
       // suggestion, Delete rejects it or removes the selected defect, the

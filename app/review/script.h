@@ -42,6 +42,7 @@ enum class ScriptVerb {
   kSelect,
   kRemove,
   kUndo,
+  kFindSuggestions,
   kSuggestion,
   kKey,
   kView3d,

@@ -214,6 +214,37 @@ TEST_F(ReviewGui, SuggestionsAreAcceptedAndRejectedWithTheKeys) {
   EXPECT_TRUE(Near(At(on_d, 652, 412), 255, 0, 255)) << At(on_d, 652, 412);
 }
 
+// "Find suggestions" runs the pipeline of `flue defects suggest` on the
+// project's wall in the background: the same suggestions as the command's,
+// then reviewed in the window.
+TEST_F(ReviewGui, FindSuggestionsRunsTheCommandsPipelineInTheBackground) {
+  const std::string copy = temp_ / "cli.db";
+  fs::copy_file(db_, copy);
+  const Result cli = Flue("-q defects suggest " + copy, temp_);
+  ASSERT_EQ(cli.exit_code, 0) << cli.err;
+  const Result r = Review(db_,
+                          "expect-open\n"
+                          "find-suggestions\n"
+                          "suggestion next\n"
+                          "key enter\n"
+                          "quit\n",
+                          temp_, /*offscreen=*/true);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::vector<io::SuggestionRecord> by_cli = io::ProjectDatabase(copy).Suggestions();
+  const io::ProjectDatabase db(db_);
+  const std::vector<io::SuggestionRecord> by_gui = db.Suggestions();
+  ASSERT_GE(by_cli.size(), 2u) << "the mock-up's wall has missing bricks and spalls";
+  ASSERT_EQ(by_gui.size(), by_cli.size());
+  for (std::size_t i = 0; i < by_cli.size(); ++i) {
+    EXPECT_EQ(by_gui[i].category, by_cli[i].category);
+    EXPECT_NEAR(by_gui[i].u_min_m, by_cli[i].u_min_m, 1e-9);
+    EXPECT_NEAR(by_gui[i].v_max_m, by_cli[i].v_max_m, 1e-9);
+  }
+  EXPECT_EQ(by_gui[0].status, "accepted");  // the best, by Enter
+  EXPECT_EQ(db.Defects().size(), 1u);
+  EXPECT_EQ(db.Suggestions("open").size(), by_cli.size() - 1);
+}
+
 // Undo and remove go to the database at once; a missing tile is reported and
 // drawn grey while the rest of the wall keeps working.
 TEST_F(ReviewGui, UndoRemoveAndAMissingTile) {

@@ -90,7 +90,7 @@ TEST(ReviewScript, EveryCommandInTheTableParsesItsArgumentsAndNamesAMissingOne) 
       EXPECT_EQ(ErrorOf(short_line), "expected " + spec.args.back().expected) << short_line;
     }
   }
-  EXPECT_EQ(names.size(), 30u);  // the 30 ScriptVerbs, each with its line in the table
+  EXPECT_EQ(names.size(), 31u);  // the 31 ScriptVerbs, each with its line in the table
 }
 
 TEST(ReviewScript, ArgumentsHaveTheirTypesAndValues) {

@@ -94,7 +94,9 @@ void ExpectTheDefectsAndNothingElse(const Masonry& m) {
     EXPECT_TRUE(true_one) << c.category << " at " << c.box.x << "," << c.box.y;
   }
   EXPECT_NEAR(s.course_pitch_px, (m.element_h_m + m.joint_m) / (m.mm_per_px / 1000), 2);
-  if (m.ladder) EXPECT_GT(s.masked_installation_px, 0u);
+  if (m.ladder) {
+    EXPECT_GT(s.masked_installation_px, 0u);
+  }
 }
 
 TEST(DefectSuggestions, BrickWallWithALadder) { ExpectTheDefectsAndNothingElse({}); }

@@ -562,8 +562,15 @@ std::vector<DefectCandidate> SuggestDefectsInBlock(const cv::Mat& deviation_mm,
   const int large = static_cast<int>(std::ceil(o.max_area_m2 / (cell_m * cell_m)));
   for (const Region& r : Components(coarse_median > o.opening_depth_mm, large))
     for (const cv::Point& p : r.pixels) opening.at<std::uint8_t>(p) = 255;
+  const int gap = static_cast<int>(std::lround(o.installation_gap_m / cell_m));
+  if (gap > 1)
+    cv::morphologyEx(installation, installation, cv::MORPH_CLOSE,
+                     cv::getStructuringElement(cv::MORPH_RECT, cv::Size(1, gap)));
   const int margin = std::max(1, static_cast<int>(std::lround(0.05 / cell_m)));
-  cv::Mat masked = Dilated(installation, margin) | Dilated(opening, margin), full_masked;
+  const int installation_margin =
+      std::max(1, static_cast<int>(std::lround(o.installation_margin_m / cell_m)));
+  cv::Mat masked =
+      Dilated(installation, installation_margin) | Dilated(opening, margin), full_masked;
   cv::resize(masked, full_masked, cv::Size(masked.cols * f, masked.rows * f), 0, 0,
              cv::INTER_NEAREST);
   full_masked = full_masked(cv::Rect(0, 0, deviation_mm.cols, deviation_mm.rows));

@@ -47,6 +47,12 @@ struct DefectSuggestOptions {
   double max_area_m2 = 0.6;       // larger recesses are openings (doors, inlets)
   double opening_depth_mm = 15;   // an opening's recess is at least this deep
   double max_protrusion_mm = 40;  // what stands out further is an installation
+  // An installation's pieces this far apart up the wall are one (a ladder's
+  // rungs, a pipe's brackets), and the wall this close to it is left out: the
+  // smooth surface the deviation is measured from bends around it, and its
+  // sides, seen askew, unwrap as deep recesses.
+  double installation_gap_m = 0.6;
+  double installation_margin_m = 0.1;
   double missing_brick_mm = 18;   // recesses deeper than this: "missing_brick"
   double crack_min_depth_mm = 1;  // ridge pixels this far below their ring
   double crack_min_length_m = 0.08;

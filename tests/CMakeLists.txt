@@ -54,6 +54,10 @@ target_link_libraries(flue_test_support PUBLIC flue_io flue_simulation flue_reco
 target_compile_definitions(flue_test_support PRIVATE
   FLUE_FAKE_VEHICLE="${PROJECT_SOURCE_DIR}/tests/app/vehicle/fake_vehicle.mjs")
 
+# The issue-27 evaluation tool (suggestions on a wall against the simulator's truth).
+add_executable(flue_suggest_eval tools/suggest_eval.cc)
+target_link_libraries(flue_suggest_eval PRIVATE flue_warnings flue_test_support flue_pipeline)
+
 add_subdirectory(io)
 add_subdirectory(import)
 add_subdirectory(pipeline)

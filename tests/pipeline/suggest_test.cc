@@ -1,10 +1,10 @@
-#include "pipeline/suggest_job.h"
-
 #include <cstdio>
 #include <filesystem>
 
 #include <gtest/gtest.h>
 
+#include "io/wall_file.h"
+#include "pipeline/suggest_job.h"
 #include "pipeline/wall_orthoimage.h"
 #include "simulation/chimney.h"
 #include "simulation/ground_truth.h"
@@ -21,24 +21,41 @@ struct TrueWall {
   io::testing::DefectRecall recall;
 };
 
-// The simulator's true wall of `preset` (z in [z0, z1]), unwrapped at 2 mm a
-// pixel on the true axis, scanned for suggestions, matched against its defects.
+// How the wall is unwrapped: at 2 mm a pixel on the true axis, or on one
+// off it as a reconstruction's fit is (the truth then moved into its frame).
+struct Unwrap {
+  double mm_per_px = 2;
+  double mesh_spacing_m = 0.003;  // of the true wall's mesh (`flue simulate`'s: 0.01)
+  Eigen::Vector3d base_offset{0, 0, 0};
+  Eigen::Vector3d axis{0, 0, 1};
+  double radius_offset_m = 0, taper = 0;
+};
+
+// The simulator's true wall of `preset` (z in [z0, z1]), unwrapped, scanned
+// for suggestions, matched against its defects.
 TrueWall ScanTrueWall(const std::string& preset, int seed, double z0, double z1,
-                      const std::string& dir) {
+                      const std::string& dir, const Unwrap& unwrap = {}) {
   sim::ChimneyParams params = sim::PresetParams(preset);
   params.z_min_m = z0;
   params.z_max_m = z1;
-  const sim::Chimney chimney(params, sim::GenerateDefects(params, 9, static_cast<std::uint64_t>(seed)));
+  const sim::Chimney chimney(params,
+                             sim::GenerateDefects(params, 9, static_cast<std::uint64_t>(seed)));
   sim::WriteDefectsJson(dir + "/defects.json", chimney);
   WallOrthoimageOptions o;
-  o.mm_per_px = 2;
+  o.mm_per_px = unwrap.mm_per_px;
   o.deep_zoom = false;
   o.axis = io::testing::TrueAxis(chimney.MeanRadius((z0 + z1) / 2));
-  RenderWallOrthoimage(sim::WallMesh(chimney, 0.003, {}), dir + "/wall", o);
+  o.axis->base += unwrap.base_offset;
+  o.axis->axis = unwrap.axis.normalized();
+  o.axis->radius_m += unwrap.radius_offset_m;
+  o.axis->taper = unwrap.taper;
+  RenderWallOrthoimage(sim::WallMesh(chimney, unwrap.mesh_spacing_m, {}), dir + "/wall", o);
   TrueWall t;
   t.found = SuggestDefects(dir + "/wall", {}, &t.summary);
-  const double area = t.summary.width_px * t.summary.height_px * 4e-6;
-  t.recall = io::testing::MatchSuggestions(t.found, dir + "/defects.json", area);
+  const double area =
+      t.summary.width_px * t.summary.height_px * 1e-6 * unwrap.mm_per_px * unwrap.mm_per_px;
+  t.recall = io::testing::MatchSuggestionsOnWall(t.found, dir + "/defects.json",
+                                                 io::ReadWallFile(dir + "/wall"), {}, area);
   std::printf("%s seed %d: %zu blocks, residual sigma %.2f mm, %.1f s\n%s", preset.c_str(), seed,
               t.summary.blocks, t.summary.residual_sigma_mm, t.summary.seconds,
               t.recall.Table().c_str());
@@ -59,6 +76,26 @@ TEST(SuggestDefects, FindsTheTrueDefectsOnTheMockup) {
 TEST(SuggestDefects, FindsTheTrueDefectsOnTheIndustrialChimney) {
   io::testing::TempDir dir;
   const TrueWall t = ScanTrueWall("industrial", 3, 0, 3, dir.path().string());
+  EXPECT_GE(t.recall.Recall(), 0.95);
+  EXPECT_LE(t.recall.false_per_10m2, 1.0);
+}
+
+// A ladder (rails, rungs 0.3 m apart) on the true wall as `flue simulate`
+// meshes it (1 cm grid), unwrapped on an axis off the true one by what a fit
+// of the fast mesh was off (the demo's flight: 3 cm, 0.09 degrees, a cone 4 cm wide
+// at the base): the
+// rungs' sides unwrap as deep recesses beside them, and a mask of the rungs
+// alone let 92 of them through on the demo's 15 m wall.
+TEST(SuggestDefects, ALadderOnAFittedAxisIsNotProposed) {
+  io::testing::TempDir dir;
+  Unwrap fitted;
+  fitted.mm_per_px = 4;
+  fitted.mesh_spacing_m = 0.01;
+  fitted.base_offset = {0.010, -0.027, -0.12};
+  fitted.axis = {-0.00125, -0.00098, 1};
+  fitted.radius_offset_m = 0.044;
+  fitted.taper = -0.0055;
+  const TrueWall t = ScanTrueWall("industrial", 1, 4, 10, dir.path().string(), fitted);
   EXPECT_GE(t.recall.Recall(), 0.95);
   EXPECT_LE(t.recall.false_per_10m2, 1.0);
 }

@@ -1,6 +1,8 @@
 #include "tests/support/defect_match.h"
 
 #include <algorithm>
+#include <cmath>
+#include <cstdlib>
 #include <cstdio>
 #include <fstream>
 
@@ -32,15 +34,36 @@ std::string DefectRecall::Table() const {
   return out + line;
 }
 
-DefectRecall MatchSuggestions(const std::vector<pipeline::WallCandidate>& found,
-                              const std::string& defects_json, double wall_area_m2,
-                              double slack_m) {
+namespace {
+
+// Truth as `wall` has it: a defect's (u, v) offset from its centre's, moved
+// to where its world centre unwraps on the wall's axis; none: as written.
+struct TruthFrame {
+  const WallImageGrid* wall = nullptr;
+  std::function<bool(double, double)> seen;
+};
+
+DefectRecall Match(const std::vector<pipeline::WallCandidate>& found,
+                   const std::string& defects_json, double wall_area_m2, double slack_m,
+                   const TruthFrame& frame) {
   std::ifstream in(defects_json);
   const nlohmann::json defects = nlohmann::json::parse(in);
   std::vector<Box> boxes;
   DefectRecall r;
   for (const nlohmann::json& d : defects.at("defects")) {
     const std::string type = d.at("type");
+    double du = 0, dv = 0;
+    if (frame.wall) {
+      const auto& p = d.at("position_m");
+      const Eigen::Vector3d world(p[0].get<double>(), p[1].get<double>(), p[2].get<double>());
+      const Eigen::Vector3d c = frame.wall->axis.ChimneyFromWorld() * world;
+      double theta = std::atan2(c.y(), c.x());
+      if (theta < 0) theta += 2 * M_PI;
+      const double u = theta * frame.wall->axis.RadiusAt(c.z()), v = c.z();
+      if (frame.seen && !frame.seen(u, v)) continue;
+      du = u - d.at("u_m").get<double>();
+      dv = v - d.at("v_m").get<double>();
+    }
     Box b{};
     if (type == "crack") {
       const double w = d.at("width_mm").get<double>() / 1000;
@@ -55,6 +78,10 @@ DefectRecall MatchSuggestions(const std::vector<pipeline::WallCandidate>& found,
       const double u = d.at("u_m"), v = d.at("v_m"), w = d.at("size_m")[0], h = d.at("size_m")[1];
       b = {u - w / 2, u + w / 2, v - h / 2, v + h / 2};
     }
+    b = {b.u0 + du, b.u1 + du, b.v0 + dv, b.v1 + dv};
+    if (std::getenv("FLUE_MATCH_VERBOSE"))
+      std::printf("    truth %d %-13s u %.2f-%.2f v %.2f-%.2f\n", d.at("id").get<int>(), type.c_str(),
+                  b.u0, b.u1, b.v0, b.v1);
     boxes.push_back(b);
     const bool hit = std::any_of(found.begin(), found.end(), [&](const pipeline::WallCandidate& c) {
       return b.Overlaps(c, slack_m);
@@ -76,6 +103,21 @@ DefectRecall MatchSuggestions(const std::vector<pipeline::WallCandidate>& found,
       ++r.false_candidates;
   r.false_per_10m2 = wall_area_m2 > 0 ? 10 * r.false_candidates / wall_area_m2 : 0;
   return r;
+}
+
+}  // namespace
+
+DefectRecall MatchSuggestions(const std::vector<pipeline::WallCandidate>& found,
+                              const std::string& defects_json, double wall_area_m2,
+                              double slack_m) {
+  return Match(found, defects_json, wall_area_m2, slack_m, {});
+}
+
+DefectRecall MatchSuggestionsOnWall(const std::vector<pipeline::WallCandidate>& found,
+                                    const std::string& defects_json, const WallImageGrid& wall,
+                                    const std::function<bool(double u, double v)>& seen,
+                                    double seen_area_m2, double slack_m) {
+  return Match(found, defects_json, seen_area_m2, slack_m, {&wall, seen});
 }
 
 }  // namespace flue::io::testing

@@ -8,10 +8,12 @@
 //   false:  a suggestion that overlaps no true box so grown;
 // per defect type, and false suggestions per 10 m^2 of `wall_area_m2`.
 
+#include <functional>
 #include <map>
 #include <string>
 #include <vector>
 
+#include "io/wall_file.h"
 #include "pipeline/suggest_job.h"
 
 namespace flue::io::testing {
@@ -28,5 +30,15 @@ struct DefectRecall {
 DefectRecall MatchSuggestions(const std::vector<pipeline::WallCandidate>& found,
                               const std::string& defects_json, double wall_area_m2,
                               double slack_m = 0.02);
+
+// The same on a wall unwrapped on a fitted axis (a reconstructed mesh's):
+// each true defect is moved into `wall`'s (u, v) by its world position
+// (position_m), and only those whose centre the wall holds data for
+// (`seen(u, v)` in the wall's frame) count; `seen_area_m2` is the wall's
+// area with data, for the false rate.
+DefectRecall MatchSuggestionsOnWall(const std::vector<pipeline::WallCandidate>& found,
+                                    const std::string& defects_json, const WallImageGrid& wall,
+                                    const std::function<bool(double u, double v)>& seen,
+                                    double seen_area_m2, double slack_m = 0.02);
 
 }  // namespace flue::io::testing

@@ -82,10 +82,9 @@ TEST(SuggestDefects, FindsTheTrueDefectsOnTheIndustrialChimney) {
 
 // A ladder (rails, rungs 0.3 m apart) on the true wall as `flue simulate`
 // meshes it (1 cm grid), unwrapped on an axis off the true one by what a fit
-// of the fast mesh was off (the demo's flight: 3 cm, 0.09 degrees, a cone 4 cm wide
-// at the base): the
-// rungs' sides unwrap as deep recesses beside them, and a mask of the rungs
-// alone let 92 of them through on the demo's 15 m wall.
+// of the fast mesh was off (the demo's flight: 3 cm, 0.09 degrees, a cone 4 cm
+// wider at the base): the rungs' sides unwrap as deep recesses beside them,
+// and a mask of the rungs alone let 92 of them through on the demo's 15 m wall.
 TEST(SuggestDefects, ALadderOnAFittedAxisIsNotProposed) {
   io::testing::TempDir dir;
   Unwrap fitted;

@@ -62,6 +62,12 @@ void AddFastCommand(CLI::App& app, CommandContext& context) {
                   "Texture atlas texels along a mesh cell")
       ->capture_default_str()
       ->check(CLI::Range(1, 64));
+  cmd->add_flag("!--no-devignette", options->devignette_texture,
+                "Texture from the raw images (default: from images devignetted with the "
+                "vignetting estimated from the map's own points, written to devignette/)");
+  cmd->add_flag("!--no-level-seams", options->texture.level_seams,
+                "No seam levelling (default: one gain per keyframe and channel so that the "
+                "wall matches across every texture seam)");
   cmd->callback([=, &context] {
     context.run = [=, &context] {
       const auto start = std::chrono::steady_clock::now();

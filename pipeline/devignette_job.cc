@@ -272,14 +272,15 @@ std::string DevignetteOptions::Check() const {
   return fit.Check();
 }
 
-FlightVignetting Devignette(const io::Dataset& flight, const std::string& out_dir,
-                            const DevignetteOptions& o) {
+FlightVignetting EstimateVignetting(const io::Dataset& flight, const io::ColmapModel& model,
+                                    const DevignetteOptions& options) {
+  DevignetteOptions o = options;
+  if (o.model_dir.empty()) o.model_dir = "(in memory)";
   if (const std::string error = o.Check(); !error.empty()) throw InputError(error);
   if (flight.cameras.empty()) throw InputError(flight.root + ": the flight has no cameras");
   FlightVignetting result;
   DevignetteSummary& summary = result.summary;
   auto start = std::chrono::steady_clock::now();
-  const io::ColmapModel model = ReadModel(o.model_dir);
   const Samples samples = SampleObservations(flight, model, o, summary);
   summary.observations = samples.obs.size();
   std::unordered_set<int> points;
@@ -320,7 +321,16 @@ FlightVignetting Devignette(const io::Dataset& flight, const std::string& out_di
   ColourDistances(samples, result.cameras, before, after);
   summary.median_distance_before = Median(before);
   summary.median_distance_after = Median(after);
+  summary.model_dir = o.model_dir;
+  summary.reference_rounds = o.reference_rounds;
+  summary.distance_pairs = before.size();
+  result.distances_before = std::move(before);
+  result.distances_after = std::move(after);
+  return result;
+}
 
+void WriteVignettingFiles(const std::string& out_dir, const FlightVignetting& result) {
+  const DevignetteSummary& summary = result.summary;
   std::error_code ec;
   fs::create_directories(out_dir, ec);
   if (ec) throw IoError(out_dir + ": cannot create: " + ec.message());
@@ -329,17 +339,22 @@ FlightVignetting Devignette(const io::Dataset& flight, const std::string& out_di
     recon::WriteColourVignettingJson(out_dir + "/vignetting_" + name + ".json", result.cameras[k]);
     WriteAttenuationPng(out_dir + "/attenuation_" + name + ".png", result.cameras[k]);
   }
-  recon::WriteDistanceHistogramPng(out_dir + "/colour_distances.png", before, after);
+  recon::WriteDistanceHistogramPng(out_dir + "/colour_distances.png", result.distances_before,
+                                   result.distances_after);
+}
 
+FlightVignetting Devignette(const io::Dataset& flight, const std::string& out_dir,
+                            const DevignetteOptions& o) {
+  if (const std::string error = o.Check(); !error.empty()) throw InputError(error);
+  FlightVignetting result = EstimateVignetting(flight, ReadModel(o.model_dir), o);
+  DevignetteSummary& summary = result.summary;
+  WriteVignettingFiles(out_dir, result);
   if (o.apply) {
-    start = std::chrono::steady_clock::now();
+    const auto start = std::chrono::steady_clock::now();
     summary.corrected_images = WriteCorrectedFlight(flight, result.cameras, out_dir + "/flight", o);
     summary.seconds_apply = SecondsSince(start);
   }
 
-  summary.model_dir = o.model_dir;
-  summary.reference_rounds = o.reference_rounds;
-  summary.distance_pairs = before.size();
   summary.applied = o.apply;
   summary.cropped = o.crop;
   io::WriteJsonFile(out_dir + "/summary.json", ToJson(summary));

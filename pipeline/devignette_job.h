@@ -22,6 +22,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "io/colmap_model.h"
 #include "io/dataset.h"
 #include "io/progress.h"
 #include "reconstruction/colour_vignetting.h"
@@ -71,7 +72,15 @@ nlohmann::json ToJson(const DevignetteSummary& summary);
 struct FlightVignetting {
   std::vector<recon::ColourVignetting> cameras;  // as flight.cameras
   DevignetteSummary summary;
+  std::vector<double> distances_before, distances_after;  // the pairs' Manhattan distances
 };
+
+// The estimate alone, from a model in memory (`flue fast` devignettes its own
+// texture this way): no files. `options.model_dir` may be empty.
+FlightVignetting EstimateVignetting(const io::Dataset& flight, const io::ColmapModel& model,
+                                    const DevignetteOptions& options);
+// vignetting_camN.json, attenuation_camN.png and colour_distances.png into `out_dir`.
+void WriteVignettingFiles(const std::string& out_dir, const FlightVignetting& vignetting);
 
 // Estimates, writes the files above into `out_dir`, and with `apply` the
 // corrected flight into out_dir/flight. Throws flue::InputError when the model

@@ -87,7 +87,7 @@ std::string FastJobOptions::Check() const {
 FastModel FinishFastModel(const io::Dataset& flight, recon::FastMap map, const FastJobOptions& o) {
   const auto start = std::chrono::steady_clock::now();
   if (const std::string error = o.Check(); !error.empty()) throw InputError(error);
-  FastModel m{std::move(map), {}, {}, {}, {}};
+  FastModel m{std::move(map), {}, {}, {}, {}, {}};
   const recon::FastMap& fast = m.map;
   FastJobSummary& s = m.summary;
   // The wall mesh from the keyframes' dense stereo points.
@@ -103,16 +103,35 @@ FastModel FinishFastModel(const io::Dataset& flight, recon::FastMap map, const F
   s.mesh_vertices = m.mesh.vertices.size();
   s.mesh_faces = m.mesh.faces.size();
 
-  ReportProgress(o.progress, {"texture", 0, 1});
   const auto texture_start = std::chrono::steady_clock::now();
+  if (o.devignette_texture) {
+    try {
+      DevignetteOptions d = o.devignette;
+      d.progress = o.progress;
+      m.vignetting = EstimateVignetting(flight, SparseModel(flight, fast), d);
+      s.texture_devignetted = true;
+      s.colour_distance_before = m.vignetting->summary.median_distance_before;
+      s.colour_distance_after = m.vignetting->summary.median_distance_after;
+    } catch (const InputError& e) {
+      s.devignette_problem = e.what();
+    }
+  }
+  ReportProgress(o.progress, {"texture", 0, 1});
   const recon::ColourImageSource images = [&](int k) {
-    return flight.cameras[0].frames.Load(
+    cv::Mat image = flight.cameras[0].frames.Load(
         flight.stereo_pairs[fast.keyframes[static_cast<std::size_t>(k)].pair].frame0);
+    if (!m.vignetting) return image;
+    cv::Mat corrected;
+    m.vignetting->cameras[0].Apply(image, corrected);
+    return corrected;
   };
   m.texture =
       recon::TextureWall(m.mesh, m.mesh_layout, fast.keyframes, fast.rig.cam0, images, o.texture);
   for (const int k : m.texture.face_keyframe) s.textured_faces += k >= 0 ? 1 : 0;
   s.atlas_width_px = m.texture.atlas.cols;
+  s.seam_samples = m.texture.seam_samples;
+  s.seam_step_before = m.texture.seam_step_before;
+  s.seam_step_after = m.texture.seam_step_after;
   s.atlas_height_px = m.texture.atlas.rows;
   s.seconds_texture = SecondsSince(texture_start);
 
@@ -165,6 +184,7 @@ void WriteFastOutputs(const std::string& out_dir, const io::Dataset& flight,
   io::WritePly(out_dir + "/map_points.ply", cloud);
   io::WritePly(out_dir + "/mesh.ply", model.mesh);
   recon::WriteTexturedObj(out_dir + "/mesh_textured", model.mesh, model.texture);
+  if (model.vignetting) WriteVignettingFiles(out_dir + "/devignette", *model.vignetting);
   io::WriteColmapText(out_dir + "/sparse", SparseModel(flight, map));
   io::WriteJsonFile(out_dir + "/summary.json", ToJson(model.summary));
 }
@@ -215,10 +235,18 @@ nlohmann::json ToJson(const FastJobSummary& out) {
                {"faces", out.mesh_faces},
                {"grid", {out.mesh.grid_columns, out.mesh.grid_rows}},
                {"seconds", out.mesh.seconds}};
-  j["texture"] = {{"rule", "each triangle from the keyframe where it projects largest"},
-                  {"textured_faces", out.textured_faces},
-                  {"atlas_px", {out.atlas_width_px, out.atlas_height_px}},
-                  {"seconds", out.seconds_texture}};
+  j["texture"] = {
+      {"rule", "each triangle from the keyframe where it projects largest"},
+      {"textured_faces", out.textured_faces},
+      {"atlas_px", {out.atlas_width_px, out.atlas_height_px}},
+      {"devignetted", out.texture_devignetted},
+      {"devignette_problem", out.devignette_problem},
+      {"colour_distance_median", {out.colour_distance_before, out.colour_distance_after}},
+      {"seam_levelling",
+       {{"samples", out.seam_samples},
+        {"median_step_before", out.seam_step_before},
+        {"median_step_after", out.seam_step_after}}},
+      {"seconds", out.seconds_texture}};
   std::size_t loops = 0;
   for (const recon::KeyframeLink& l : s.tracks.links) loops += l.loop ? 1 : 0;
   j["links"] = {{"verified", s.tracks.links.size()},

@@ -1,11 +1,14 @@
 #include "reconstruction/texture.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <optional>
 
+#include <Eigen/Dense>
 #include <opencv2/imgcodecs.hpp>
 
 #include "io/error.h"
@@ -53,10 +56,97 @@ cv::Vec3b Bilinear(const cv::Mat& image, double x, double y) {
   return out;
 }
 
+// The image's colour (BGR) at a world point, nullopt where the keyframe does
+// not see it or a channel is too dark or saturated to compare.
+std::optional<Eigen::Vector3d> ColourAt(const cv::Mat& image, const Keyframe& k,
+                                        const io::Camera& cam0, const Eigen::Vector3d& world) {
+  const Eigen::Vector3d q = k.world_from_cam0.inverse() * world;
+  if (q.z() <= 0) return std::nullopt;
+  const auto pixel = cam0.Project(q);
+  if (!pixel || !cam0.Contains(*pixel)) return std::nullopt;
+  const cv::Vec3b c = Bilinear(image, pixel->x(), pixel->y());
+  for (int i = 0; i < 3; ++i)
+    if (c[i] < 8 || c[i] > 247) return std::nullopt;
+  return Eigen::Vector3d(c[0], c[1], c[2]);
+}
+
+// One seam sample: the same wall point in keyframes a and b.
+struct SeamSample {
+  int a = 0, b = 0;
+  Eigen::Vector3d colour_a, colour_b;
+};
+
+// The brightness step across seams, robust to the wall's own texture (a
+// sample's two colours differ by the brick it lands on, too): per keyframe
+// pair with at least 5 samples, per channel, exp(median of the log ratio) - 1
+// in absolute value, the largest channel's; the median over pairs.
+double MedianStep(const std::vector<SeamSample>& samples,
+                  const std::vector<Eigen::Vector3d>& gain) {
+  std::map<std::pair<int, int>, std::array<std::vector<double>, 3>> ratios;
+  for (const SeamSample& s : samples) {
+    const Eigen::Vector3d x = gain[static_cast<std::size_t>(s.a)].cwiseProduct(s.colour_a);
+    const Eigen::Vector3d y = gain[static_cast<std::size_t>(s.b)].cwiseProduct(s.colour_b);
+    auto& r = ratios[{s.a, s.b}];
+    for (int c = 0; c < 3; ++c) r[static_cast<std::size_t>(c)].push_back(std::log(x[c] / y[c]));
+  }
+  const auto median = [](std::vector<double>& v) {
+    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+    return v[v.size() / 2];
+  };
+  std::vector<double> steps;
+  for (auto& [pair, r] : ratios) {
+    if (r[0].size() < 5) continue;
+    double step = 0;
+    for (auto& channel : r) step = std::max(step, std::abs(std::exp(median(channel)) - 1));
+    steps.push_back(step);
+  }
+  return steps.empty() ? 0 : median(steps);
+}
+
+// Per channel, log gains x minimising sum (x_a + log c_a - x_b - log c_b)^2 +
+// prior sum x_k^2, then shifted so that their mean over keyframes on a seam is
+// 0. Dense normal equations: keyframes number hundreds at most.
+std::vector<Eigen::Vector3d> LevellingGains(const std::vector<SeamSample>& samples,
+                                            std::size_t keyframes, double prior) {
+  std::vector<Eigen::Vector3d> gain(keyframes, Eigen::Vector3d::Ones());
+  if (samples.empty()) return gain;
+  const auto n = static_cast<Eigen::Index>(keyframes);
+  std::vector<bool> on_seam(keyframes, false);
+  for (const SeamSample& s : samples)
+    on_seam[static_cast<std::size_t>(s.a)] = on_seam[static_cast<std::size_t>(s.b)] = true;
+  for (int c = 0; c < 3; ++c) {
+    Eigen::MatrixXd A = prior * Eigen::MatrixXd::Identity(n, n);
+    Eigen::VectorXd rhs = Eigen::VectorXd::Zero(n);
+    for (const SeamSample& s : samples) {
+      const double d = std::log(s.colour_b[c]) - std::log(s.colour_a[c]);  // x_a - x_b = d
+      A(s.a, s.a) += 1;
+      A(s.b, s.b) += 1;
+      A(s.a, s.b) -= 1;
+      A(s.b, s.a) -= 1;
+      rhs(s.a) += d;
+      rhs(s.b) -= d;
+    }
+    Eigen::VectorXd x = A.ldlt().solve(rhs);
+    double mean = 0;
+    int count = 0;
+    for (Eigen::Index k = 0; k < n; ++k)
+      if (on_seam[static_cast<std::size_t>(k)]) {
+        mean += x(k);
+        ++count;
+      }
+    mean /= std::max(1, count);
+    for (Eigen::Index k = 0; k < n; ++k)
+      gain[static_cast<std::size_t>(k)][c] =
+          std::exp(on_seam[static_cast<std::size_t>(k)] ? x(k) - mean : 0.0);
+  }
+  return gain;
+}
+
 }  // namespace
 
 std::string TextureOptions::Check() const {
   if (texels_per_cell < 2 || texels_per_cell > 256) return "texels per cell must be 2-256";
+  if (!(level_prior > 0)) return "the levelling prior must be positive";
   return {};
 }
 
@@ -97,8 +187,81 @@ TexturedWall TextureWall(const io::Mesh& mesh, const HeightFieldMeshSummary& gri
   std::map<int, std::vector<std::size_t>> by_keyframe;
   for (std::size_t f = 0; f < mesh.faces.size(); ++f)
     if (out.face_keyframe[f] >= 0) by_keyframe[out.face_keyframe[f]].push_back(f);
+  out.keyframe_gain.assign(keyframes.size(), Eigen::Vector3d::Ones());
+  if (o.level_seams) {
+    // Seams: the shared edge of two faces whose keyframes differ, sampled at
+    // its midpoint in both images. Each image is decoded once more here: the
+    // samples are collected per keyframe pair end.
+    std::map<std::pair<int, int>, int> face_at;  // (cell column, row) * 2 + triangle -> face
+    for (std::size_t f = 0; f < mesh.faces.size(); ++f) {
+      const Eigen::Vector2i cell = grid.face_cell[f];
+      face_at[{cell.x(), cell.y() * 2 + static_cast<int>(f % 2)}] = static_cast<int>(f);
+    }
+    struct Pending {
+      int a, b;
+      Eigen::Vector3d point;
+    };
+    std::vector<Pending> pending;
+    const auto edge_mid = [&](std::size_t f, std::size_t g) -> std::optional<Eigen::Vector3d> {
+      int shared = 0;
+      Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+      for (int c = 0; c < 3; ++c)
+        for (int d = 0; d < 3; ++d)
+          if (mesh.faces[f][c] == mesh.faces[g][d]) {
+            sum += mesh.vertices[static_cast<std::size_t>(mesh.faces[f][c])].cast<double>();
+            ++shared;
+          }
+      if (shared != 2) return std::nullopt;
+      return sum / 2;
+    };
+    for (std::size_t f = 0; f < mesh.faces.size(); ++f) {
+      if (out.face_keyframe[f] < 0) continue;
+      const Eigen::Vector2i cell = grid.face_cell[f];
+      const int tri = static_cast<int>(f % 2);
+      // The lower-left triangle (0) meets its cell's upper-right one, the cell
+      // to the left's and the one below's; looking one way only counts each
+      // edge once.
+      const std::pair<int, int> neighbours[] = {
+          {cell.x(), cell.y() * 2 + 1 - tri},
+          tri == 0 ? std::pair<int, int>{(cell.x() + columns - 1) % columns, cell.y() * 2 + 1}
+                   : std::pair<int, int>{(cell.x() + 1) % columns, cell.y() * 2},
+          tri == 0 ? std::pair<int, int>{cell.x(), (cell.y() - 1) * 2 + 1}
+                   : std::pair<int, int>{cell.x(), (cell.y() + 1) * 2}};
+      for (const auto& n : neighbours) {
+        const auto it = face_at.find(n);
+        if (it == face_at.end()) continue;
+        const auto g = static_cast<std::size_t>(it->second);
+        const int a = out.face_keyframe[f], b = out.face_keyframe[g];
+        if (b < 0 || a >= b) continue;  // the same keyframe, or counted from the other side
+        if (const auto mid = edge_mid(f, g)) pending.push_back({a, b, *mid});
+      }
+    }
+    std::map<int, std::vector<std::size_t>> by_end;  // keyframe -> pending samples it is in
+    for (std::size_t i = 0; i < pending.size(); ++i) {
+      by_end[pending[i].a].push_back(i);
+      by_end[pending[i].b].push_back(i);
+    }
+    std::vector<std::optional<Eigen::Vector3d>> colour_a(pending.size()), colour_b(pending.size());
+    for (const auto& [kf, list] : by_end) {
+      const cv::Mat image = images(kf);
+      for (const std::size_t i : list) {
+        const auto c =
+            ColourAt(image, keyframes[static_cast<std::size_t>(kf)], cam0, pending[i].point);
+        (pending[i].a == kf ? colour_a : colour_b)[i] = c;
+      }
+    }
+    std::vector<SeamSample> samples;
+    for (std::size_t i = 0; i < pending.size(); ++i)
+      if (colour_a[i] && colour_b[i])
+        samples.push_back({pending[i].a, pending[i].b, *colour_a[i], *colour_b[i]});
+    out.seam_samples = samples.size();
+    out.seam_step_before = MedianStep(samples, out.keyframe_gain);
+    out.keyframe_gain = LevellingGains(samples, keyframes.size(), o.level_prior);
+    out.seam_step_after = MedianStep(samples, out.keyframe_gain);
+  }
   for (const auto& [kf, faces] : by_keyframe) {
     const cv::Mat image = images(kf);
+    const Eigen::Vector3d gain = out.keyframe_gain[static_cast<std::size_t>(kf)];
     const Eigen::Isometry3d cam0_from_world =
         keyframes[static_cast<std::size_t>(kf)].world_from_cam0.inverse();
     for (const std::size_t f : faces) {
@@ -131,7 +294,8 @@ TexturedWall TextureWall(const io::Mesh& mesh, const HeightFieldMeshSummary& gri
           const Eigen::Vector3d p = w[0] * v[0] + w[1] * v[1] + w[2] * v[2];
           const auto pixel = cam0.Project(p);
           if (!pixel) continue;
-          const cv::Vec3b texel = Bilinear(image, pixel->x(), pixel->y());
+          cv::Vec3b texel = Bilinear(image, pixel->x(), pixel->y());
+          for (int c = 0; c < 3; ++c) texel[c] = cv::saturate_cast<uchar>(texel[c] * gain[c]);
           const int xx = ((x % out.atlas.cols) + out.atlas.cols) % out.atlas.cols;
           out.atlas.at<cv::Vec3b>(y, xx) = texel;
         }

@@ -24,6 +24,14 @@ namespace flue::recon {
 
 struct TextureOptions {
   int texels_per_cell = 8;  // atlas texels along a grid cell's side
+  // Global seam levelling (in the spirit of mvs-texturing's, per keyframe):
+  // each keyframe's colours times a gain per channel, chosen by least squares
+  // so that the wall on both sides of every seam (where the chosen keyframe
+  // changes) has the same colour in both images; the gains' geometric mean
+  // is 1. Exposure, gain and the light's distance change from keyframe to
+  // keyframe; without it each shows as a band.
+  bool level_seams = true;
+  double level_prior = 0.01;  // weight pulling each gain to 1 (a keyframe on no seam keeps 1)
   std::string Check() const;
 };
 
@@ -31,9 +39,16 @@ struct TexturedWall {
   std::vector<std::array<Eigen::Vector2f, 3>> face_uv;  // OBJ convention: (0, 0) bottom left
   std::vector<int> face_keyframe;                       // -1: no keyframe saw it (grey)
   cv::Mat atlas;                                        // BGR
+  // Per keyframe (BGR) the levelling gain (1 without levelling), and the
+  // seam samples it was fitted on with the median brightness step across a
+  // seam, relative, before and after levelling (per pair of keyframes that
+  // meet, the median of their samples' ratio: the wall's texture cancels).
+  std::vector<Eigen::Vector3d> keyframe_gain;
+  std::size_t seam_samples = 0;
+  double seam_step_before = 0, seam_step_after = 0;
 };
 
-// Keyframe k's raw cam0 image, 8-bit BGR.
+// Keyframe k's cam0 image, 8-bit BGR (raw, or devignetted by the caller).
 using ColourImageSource = std::function<cv::Mat(int keyframe)>;
 
 // `grid` is the summary HeightFieldMesh returned with `mesh`. Throws

@@ -578,6 +578,26 @@ std::vector<DefectCandidate> SuggestDefectsInBlock(const cv::Mat& deviation_mm,
   s.masked_opening_px += static_cast<std::size_t>(cv::countNonZero(opening)) * f * f;
   cv::Mat d = levelled.clone();
   d.setTo(kNaN, full_masked);
+  // The edge of the data: the surface behind the deviation is fitted to
+  // points on one side only there (the coverage's top and bottom, the
+  // spiral's ends), so the wall within `edge_margin_m` of no data is left out.
+  // The block's own border counts as an edge: at the layer's border it is
+  // one, inside the wall it lies in the margin a block is read with (wider).
+  if (o.edge_margin_m > 0) {
+    cv::Mat no_data = deviation_mm != deviation_mm;  // NaN
+    cv::rectangle(no_data, cv::Rect(0, 0, no_data.cols, no_data.rows), cv::Scalar(255), 1);
+    {
+      cv::Mat coarse_no_data;
+      cv::resize(no_data, coarse_no_data, coarse.size(), 0, 0, cv::INTER_AREA);
+      const int edge = std::max(1, static_cast<int>(std::lround(o.edge_margin_m / cell_m)));
+      cv::Mat near_edge = Dilated(coarse_no_data > 0, edge), full_near_edge;
+      cv::resize(near_edge, full_near_edge, cv::Size(near_edge.cols * f, near_edge.rows * f), 0, 0,
+                 cv::INTER_NEAREST);
+      full_near_edge = full_near_edge(cv::Rect(0, 0, d.cols, d.rows));
+      s.edge_px += static_cast<std::size_t>(cv::countNonZero(full_near_edge & ~no_data));
+      d.setTo(kNaN, full_near_edge);
+    }
+  }
 
   // Step 2: the columns' level within `row_window_m` up the wall, then the rows'
   // (the horizontal joints); a low quantile, the face level, for both.

@@ -53,6 +53,9 @@ struct DefectSuggestOptions {
   // sides, seen askew, unwrap as deep recesses.
   double installation_gap_m = 0.6;
   double installation_margin_m = 0.1;
+  // The wall this close to where the layer has no data is not scanned: the
+  // surface the deviation is measured from is fitted to one side there.
+  double edge_margin_m = 0.2;
   double missing_brick_mm = 18;   // recesses deeper than this: "missing_brick"
   double crack_min_depth_mm = 1;  // ridge pixels this far below their ring
   double crack_min_length_m = 0.08;
@@ -76,6 +79,7 @@ struct DefectCandidate {
 
 struct DefectBlockSummary {
   std::size_t masked_installation_px = 0, masked_opening_px = 0;
+  std::size_t edge_px = 0;  // left out within edge_margin_m of no data
   double residual_sigma_mm = 0;  // robust sigma of the residual (step 2)
   std::size_t ridge_pieces = 0, joint_pieces = 0;  // joint_pieces: chains taken for joints
   int course_pitch_px = 0;  // the masonry's courses, 0: none found

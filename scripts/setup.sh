@@ -124,7 +124,8 @@ if ((sanitize)); then
   # The executables that hold unit tests (and what they run: the flue binary).
   cmake --build "$build_dir" --target flue_io_tests flue_import_tests flue_pipeline_tests \
     flue_planning_tests flue_reconstruction_tests flue_fusion_tests flue_tags_tests \
-    flue_render_tests flue_simulation_tests flue_vtk_tests flue_review_tests -- -j"$(nproc)"
+    flue_render_tests flue_simulation_tests flue_vtk_tests flue_review_tests \
+    flue_fuzz_replays -- -j"$(nproc)"
 else
   cmake --build "$build_dir" -- -j"$(nproc)"
 fi

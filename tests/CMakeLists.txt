@@ -67,3 +67,5 @@ if(FLUE_BUILD_BENCHMARKS)
 endif()
 add_subdirectory(render)
 add_subdirectory(vtk)
+# The fuzz harnesses replayed on their committed corpora (FuzzReplay.NAME).
+add_subdirectory(fuzz)

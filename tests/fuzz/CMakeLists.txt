@@ -1,21 +1,48 @@
-# libFuzzer harnesses (FLUE_FUZZ=ON, clang; scripts/fuzz.sh builds and runs
-# them). Each reads its seeds from corpus/NAME, which stays as committed: what
+# The libFuzzer harnesses, built two ways.
+#
+# FLUE_FUZZ=ON (clang, scripts/fuzz.sh: build-fuzz): NAME_fuzzer, the real
+# fuzzers. Each reads its seeds from corpus/NAME, which stays as committed: what
 # a run finds goes to the build folder's corpus/NAME, a crash to artifacts/NAME.
 # `ctest -L fuzz` runs each for FLUE_FUZZ_SECONDS.
-set(FLUE_FUZZ_SECONDS 10 CACHE STRING "Seconds each harness runs under ctest -L fuzz")
+#
+# FLUE_FUZZ=OFF (the normal build, tests/CMakeLists.txt): NAME_replay, the
+# same harness linked with replay_main.cc instead of libFuzzer, run by ctest as
+# the unit test FuzzReplay.NAME on every input of corpus/NAME (the seeds and
+# what past runs found that raised coverage): seconds, no clang build.
+if(FLUE_FUZZ)
+  set(FLUE_FUZZ_SECONDS 10 CACHE STRING "Seconds each harness runs under ctest -L fuzz")
+endif()
+
+if(NOT FLUE_FUZZ)
+  # All replays, for builds of a target list (setup.sh test --sanitize).
+  add_custom_target(flue_fuzz_replays)
+endif()
 
 function(flue_fuzzer name)
-  add_executable(${name}_fuzzer ${name}_fuzzer.cc ${ARGN})
-  target_include_directories(${name}_fuzzer PRIVATE ${PROJECT_SOURCE_DIR})
-  target_link_libraries(${name}_fuzzer PRIVATE flue_warnings flue_io flue_planning)
-  target_link_options(${name}_fuzzer PRIVATE -fsanitize=fuzzer)
+  set(corpus ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name})
+  if(FLUE_FUZZ)
+    set(exe ${name}_fuzzer)
+    add_executable(${exe} ${name}_fuzzer.cc ${ARGN})
+    target_link_options(${exe} PRIVATE -fsanitize=fuzzer)
+  else()
+    set(exe ${name}_replay)
+    add_executable(${exe} ${name}_fuzzer.cc replay_main.cc ${ARGN})
+  endif()
+  target_include_directories(${exe} PRIVATE ${PROJECT_SOURCE_DIR})
+  target_link_libraries(${exe} PRIVATE flue_warnings flue_io flue_planning)
+  if(NOT FLUE_FUZZ)
+    add_test(NAME FuzzReplay.${name} COMMAND ${exe} ${corpus})
+    add_dependencies(flue_fuzz_replays ${exe})
+    set_tests_properties(FuzzReplay.${name} PROPERTIES LABELS unit TIMEOUT 60)
+    return()
+  endif()
   set(found ${CMAKE_CURRENT_BINARY_DIR}/corpus/${name})
   set(artifacts ${CMAKE_CURRENT_BINARY_DIR}/artifacts/${name}/)
   file(MAKE_DIRECTORY ${found} ${artifacts})
   add_test(NAME fuzz_${name}
-           COMMAND ${name}_fuzzer -max_total_time=${FLUE_FUZZ_SECONDS} -rss_limit_mb=2048
+           COMMAND ${exe} -max_total_time=${FLUE_FUZZ_SECONDS} -rss_limit_mb=2048
                    -timeout=10 -print_final_stats=1 -artifact_prefix=${artifacts}
-                   ${found} ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name})
+                   ${found} ${corpus})
   math(EXPR limit "${FLUE_FUZZ_SECONDS} + 60")
   set_tests_properties(fuzz_${name} PROPERTIES LABELS fuzz TIMEOUT ${limit})
 endfunction()

@@ -4,16 +4,18 @@
 # build are reused.
 #
 #   ./scripts/setup.sh demo    install, build, simulate the sample flight (once), run flue on it
-#   ./scripts/setup.sh test    install, build, run the whole test suite; with FLUE_FUZZ_SECONDS=N
-#                              also each fuzzer (tests/fuzz) N seconds in build-fuzz (default 0:
-#                              none; build-fuzz is a second, clang build of ~20 min here)
+#   ./scripts/setup.sh test    install, build, run the whole test suite, which replays each
+#                              fuzz harness on its committed corpus (FuzzReplay.NAME, seconds);
+#                              with FLUE_FUZZ_SECONDS=N also each fuzzer (tests/fuzz) N seconds
+#                              in build-fuzz (default 0: none; build-fuzz is a second, clang
+#                              build of ~20 min here: fuzzing runs by hand, scripts/fuzz.sh)
 #   ./scripts/setup.sh test --sanitize
-#                              the libraries and unit tests built with ASan + UBSan into
-#                              build-asan (cmake -DFLUE_SANITIZE=ON), the unit tests run there
+#                              the libraries, unit tests and replays built with ASan + UBSan
+#                              into build-asan (cmake -DFLUE_SANITIZE=ON), the unit tests run there
 #   ./scripts/setup.sh build   install and build only
 set -euo pipefail
 
-usage() { sed -n '2,13p' "$0" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n '2,15p' "$0" | sed 's/^# \{0,1\}//'; }
 
 action=${1:-build}
 case "$action" in

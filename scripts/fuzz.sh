@@ -47,8 +47,10 @@ for t in "${run[@]}"; do
   mkdir -p "$found" "$artifacts"
   echo "fuzz.sh: $t for $seconds s"
   # rss_limit: an allocation sized by a declared count is a finding, not a swap storm.
-  "$build/tests/fuzz/${t}_fuzzer" -max_total_time="$seconds" -rss_limit_mb=2048 -timeout=10 \
-    -print_final_stats=1 -artifact_prefix="$artifacts" "$@" "$found" "$repo/tests/fuzz/corpus/$t" \
-    || status=$?
+  # Run from the build folder: with -jobs=N libFuzzer writes fuzz-N.log to the
+  # current folder, which must not be the work tree.
+  (cd "$build/tests/fuzz" && exec "./${t}_fuzzer" -max_total_time="$seconds" -rss_limit_mb=2048 \
+    -timeout=10 -print_final_stats=1 -artifact_prefix="$artifacts" "$@" "$found" \
+    "$repo/tests/fuzz/corpus/$t") || status=$?
 done
 exit "$status"

@@ -14,6 +14,9 @@ if(FLUE_FUZZ)
 endif()
 
 if(NOT FLUE_FUZZ)
+  # main() compiled once for all replays.
+  add_library(flue_fuzz_replay_main OBJECT replay_main.cc)
+  target_link_libraries(flue_fuzz_replay_main PRIVATE flue_warnings)
   # All replays, for builds of a target list (setup.sh test --sanitize).
   add_custom_target(flue_fuzz_replays)
 endif()
@@ -26,7 +29,7 @@ function(flue_fuzzer name)
     target_link_options(${exe} PRIVATE -fsanitize=fuzzer)
   else()
     set(exe ${name}_replay)
-    add_executable(${exe} ${name}_fuzzer.cc replay_main.cc ${ARGN})
+    add_executable(${exe} ${name}_fuzzer.cc $<TARGET_OBJECTS:flue_fuzz_replay_main> ${ARGN})
   endif()
   target_include_directories(${exe} PRIVATE ${PROJECT_SOURCE_DIR})
   target_link_libraries(${exe} PRIVATE flue_warnings flue_io flue_planning)

@@ -26,7 +26,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const bool present = i < static_cast<int>(parts.size());
     // The pose file as TUM when its first byte is odd: the format guess then
     // reads the content, not the name.
-    if (i == 3 && present && !parts[3].empty() && (parts[3][0] & 1)) name = "poses.tum";
+    // Only one of the two: a poses.csv left by an earlier input would make
+    // this input's outcome depend on the order inputs run in.
+    if (i == 3 && present && !parts[3].empty() && (parts[3][0] & 1)) {
+      name = "poses.tum";
+      scratch.Remove(kFiles[3]);
+    }
     if (present) {
       scratch.Write(name, parts[i]);
     } else {

@@ -18,7 +18,9 @@ double Seconds(std::chrono::steady_clock::time_point start) {
 }
 
 // Forster 2015, eq. (6): the product of the cell's and the measurement's Gaussians.
-inline void FuseCell(float h, float var, float& cell_h, float& cell_var, float& count) {
+// `measurements`: how many the Gaussian (h, var) stands for.
+inline void FuseCell(float h, float var, float& cell_h, float& cell_var, float& count,
+                     float measurements = 1) {
   if (count == 0) {
     cell_h = h;
     cell_var = var;
@@ -27,7 +29,7 @@ inline void FuseCell(float h, float var, float& cell_h, float& cell_var, float& 
     cell_h = (cell_var * h + var * cell_h) * inv;
     cell_var = cell_var * var * inv;
   }
-  count += 1;
+  count += measurements;
 }
 
 }  // namespace
@@ -201,6 +203,11 @@ ElevationUpdateSummary ElevationMap::Update(const cv::Mat& depth, const cv::Mat&
   // Cell indices by truncation of a shifted value (cheaper than floor in this loop): exact to
   // 2^-11 cells; values below -kShift still land below 0 and are rejected.
   constexpr float kShift = 4096;
+  if (frame_count_.size() != height_.size()) {
+    frame_precision_.assign(height_.size(), 0);
+    frame_weighted_.assign(height_.size(), 0);
+    frame_count_.assign(height_.size(), 0);
+  }
   for (int v = 0; v < depth.rows; ++v) {
     const float* z_row = depth.ptr<float>(v);
     const float* s_row = sigma2.ptr<float>(v);
@@ -227,10 +234,22 @@ ElevationUpdateSummary ElevationMap::Update(const cv::Mat& depth, const cv::Mat&
       if (si >= n_) si -= n_;
       if (sj >= n_) sj -= n_;
       const std::size_t k = static_cast<std::size_t>(sj) * n_ + si;
-      FuseCell(pz, var, height_[k], variance_[k], observations_[k]);
+      const float w = 1.0f / var;
+      if (frame_count_[k] == 0) frame_touched_.push_back(k);
+      frame_precision_[k] += w;
+      frame_weighted_[k] += w * pz;
+      frame_count_[k] += 1;
       ++summary.fused;
     }
   }
+  // The frame's measurements of each cell as one Gaussian, fused with the cell.
+  for (const std::size_t k : frame_touched_) {
+    const float var = 1.0f / frame_precision_[k];
+    FuseCell(frame_weighted_[k] * var, var, height_[k], variance_[k], observations_[k],
+             frame_count_[k]);
+    frame_precision_[k] = frame_weighted_[k] = frame_count_[k] = 0;
+  }
+  frame_touched_.clear();
   summary.seconds = Seconds(start);
   return summary;
 }

@@ -106,6 +106,12 @@ class ElevationMap {
   Eigen::Vector2d origin_m_;
   int start_i_ = 0, start_j_ = 0;  // storage column / row of window cell (0, 0)
   std::vector<float> height_, variance_, observations_;
+  // Update's per-frame sums in information form (precision, precision x
+  // height, count), fused into the cells once at the end: the product of
+  // Gaussians is associative, and the sums carry no dependency through a
+  // division from one depth to the next.
+  std::vector<float> frame_precision_, frame_weighted_, frame_count_;
+  std::vector<std::size_t> frame_touched_;  // the cells whose sums are not zero
 };
 
 // Unit-z rays (CV_32FC3: x, y, 1) of every pixel of `camera`, for ElevationMap::Update.

@@ -12,6 +12,7 @@
 
 #include "app/commands.h"
 #include "app/version.h"
+#include "io/allocator.h"
 #include "io/error.h"
 
 namespace {
@@ -149,6 +150,7 @@ int Run(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  flue::KeepFreedMemoryForReuse();
   try {
     return Run(argc, argv);
   } catch (...) {

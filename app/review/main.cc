@@ -13,8 +13,10 @@
 #include "app/review/platform.h"
 #include "app/review/review_app.h"
 #include "app/review/script.h"
+#include "io/allocator.h"
 
 int main(int argc, char** argv) {
+  flue::KeepFreedMemoryForReuse();
   flue::review::AppOptions o;
   CLI::App cli(
       "flue-review: review an unwrapped chimney wall, mark defects and see the images that saw "

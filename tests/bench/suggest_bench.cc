@@ -13,12 +13,12 @@
 #include <filesystem>
 #include <string>
 
+#include <opencv2/core.hpp>
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include <opencv2/core.hpp>
-
+#include "io/allocator.h"
 #include "io/stopwatch.h"
 #include "io/tiled_tiff.h"
 #include "io/tiled_tiff_reader.h"
@@ -42,7 +42,8 @@ double Unit(std::uint64_t x) { return static_cast<double>(Hash(x) >> 11) / 90071
 
 // Defect k: a box (missing brick or spall) at a random place.
 cv::Rect DefectBox(int k) {
-  const int w = 60 + static_cast<int>(80 * Unit(3 * k)), h = 30 + static_cast<int>(60 * Unit(3 * k + 1));
+  const int w = 60 + static_cast<int>(80 * Unit(3 * k)),
+            h = 30 + static_cast<int>(60 * Unit(3 * k + 1));
   const int x = static_cast<int>((kWidth - w) * Unit(3 * k + 2));
   const int y = static_cast<int>((kHeight - h) * Unit(7 * k + 5));
   return {x, y, w, h};
@@ -56,7 +57,8 @@ cv::Mat Tile(int tx, int ty) {
     for (int c = 0; c < kTile; ++c) {
       const double u = (tx * kTile + c) * kPx, v = (ty * kTile + r) * kPx;
       const int row = static_cast<int>(v / course);
-      const bool joint = std::fmod(v, course) < 0.01 || std::fmod(u + (row % 2 ? pitch / 2 : 0), pitch) < 0.01;
+      const bool joint =
+          std::fmod(v, course) < 0.01 || std::fmod(u + (row % 2 ? pitch / 2 : 0), pitch) < 0.01;
       t.at<float>(r, c) += static_cast<float>((joint ? 8 : 0) + 4 * std::sin(2 * M_PI * u / 2.1));
     }
   const cv::Rect tile(tx * kTile, ty * kTile, kTile, kTile);
@@ -101,6 +103,7 @@ std::pair<double, double> InChild(Work work) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  flue::KeepFreedMemoryForReuse();  // as the flue binary does
   std::string dir = "/tmp/flue_bench_suggest";
   for (int i = 1; i + 1 < argc; ++i)
     if (std::strcmp(argv[i], "--dir") == 0) dir = argv[i + 1];

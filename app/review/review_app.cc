@@ -162,8 +162,10 @@ void App::HandleInput() {
     const auto pressed = [](int key) { return ImGui::IsKeyPressed(key, false); };
     if (io.KeyCtrl && ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Z)))
       messages_.Guarded([&] { s.Undo(); });
-    const bool deciding = s.reviewing_suggestions && s.suggestion;
-    if (pressed(GLFW_KEY_DELETE))
+    // Not while a suggestion run replaces the open suggestions underneath.
+    const bool deciding = s.reviewing_suggestions && s.suggestion && !suggest_.running();
+    // While reviewing suggestions Delete rejects, never removes a defect.
+    if (pressed(GLFW_KEY_DELETE) && (deciding || !s.reviewing_suggestions))
       messages_.Guarded([&] { deciding ? s.RejectSuggestion() : s.RemoveSelected(); });
     if (deciding && (pressed(GLFW_KEY_ENTER) || pressed(GLFW_KEY_KP_ENTER)))
       messages_.Guarded([&] { s.AcceptSuggestion(); });
@@ -433,7 +435,7 @@ void App::SuggestionList(ReviewSession& s) {
     if (current && s.reviewing_suggestions) ImGui::SetScrollHereY();
   }
   ImGui::EndChild();
-  const bool deciding = s.reviewing_suggestions && s.suggestion;
+  const bool deciding = s.reviewing_suggestions && s.suggestion && !suggest_.running();
   if (ImGui::Button("< (Up)")) messages_.Guarded([&] { s.StepSuggestion(-1); });
   ImGui::SameLine();
   if (ImGui::Button("(Down) >")) messages_.Guarded([&] { s.StepSuggestion(1); });

@@ -53,8 +53,10 @@ void ReviewSession::Refresh() {
   }
   if (suggestion &&
       std::none_of(suggestions_.begin(), suggestions_.end(),
-                   [&](const io::SuggestionRecord& r) { return r.id == *suggestion; }))
-    suggestion.reset();
+                   [&](const io::SuggestionRecord& r) { return r.id == *suggestion; })) {
+    suggestion.reset();  // decided, or replaced by a new run
+    reviewing_suggestions = false;
+  }
 }
 
 std::size_t ReviewSession::SuggestionIndex(std::int64_t id) const {

@@ -103,28 +103,39 @@ double MedianStep(const std::vector<SeamSample>& samples,
   return steps.empty() ? 0 : median(steps);
 }
 
-// Per channel, log gains x minimising sum (x_a + log c_a - x_b - log c_b)^2 +
-// prior sum x_k^2, then shifted so that their mean over keyframes on a seam is
-// 0. Dense normal equations: keyframes number hundreds at most.
+// Per channel, log gains x minimising sum over keyframe pairs that meet of
+// n_ab (x_a - x_b - d_ab)^2 + prior sum x_k^2, d_ab the median over the pair's
+// seam samples of log c_b - log c_a (n_ab of them): a median per pair, so the
+// samples that land on a joint in one image and a brick in the other, or on a
+// ladder's rung, do not pull the gains; then shifted so that their mean over
+// keyframes on a seam is 0. Dense normal equations: keyframes number hundreds.
 std::vector<Eigen::Vector3d> LevellingGains(const std::vector<SeamSample>& samples,
                                             std::size_t keyframes, double prior) {
   std::vector<Eigen::Vector3d> gain(keyframes, Eigen::Vector3d::Ones());
   if (samples.empty()) return gain;
   const auto n = static_cast<Eigen::Index>(keyframes);
   std::vector<bool> on_seam(keyframes, false);
-  for (const SeamSample& s : samples)
+  std::map<std::pair<int, int>, std::array<std::vector<double>, 3>> by_pair;
+  for (const SeamSample& s : samples) {
     on_seam[static_cast<std::size_t>(s.a)] = on_seam[static_cast<std::size_t>(s.b)] = true;
+    auto& d = by_pair[{s.a, s.b}];
+    for (int c = 0; c < 3; ++c)
+      d[static_cast<std::size_t>(c)].push_back(std::log(s.colour_b[c]) - std::log(s.colour_a[c]));
+  }
   for (int c = 0; c < 3; ++c) {
     Eigen::MatrixXd A = prior * Eigen::MatrixXd::Identity(n, n);
     Eigen::VectorXd rhs = Eigen::VectorXd::Zero(n);
-    for (const SeamSample& s : samples) {
-      const double d = std::log(s.colour_b[c]) - std::log(s.colour_a[c]);  // x_a - x_b = d
-      A(s.a, s.a) += 1;
-      A(s.b, s.b) += 1;
-      A(s.a, s.b) -= 1;
-      A(s.b, s.a) -= 1;
-      rhs(s.a) += d;
-      rhs(s.b) -= d;
+    for (auto& [pair, d] : by_pair) {
+      std::vector<double>& v = d[static_cast<std::size_t>(c)];
+      std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+      const double median = v[v.size() / 2], w = static_cast<double>(v.size());
+      const auto [a, b] = pair;  // x_a - x_b = median
+      A(a, a) += w;
+      A(b, b) += w;
+      A(a, b) -= w;
+      A(b, a) -= w;
+      rhs(a) += w * median;
+      rhs(b) -= w * median;
     }
     Eigen::VectorXd x = A.ldlt().solve(rhs);
     double mean = 0;

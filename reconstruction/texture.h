@@ -26,9 +26,10 @@ struct TextureOptions {
   int texels_per_cell = 8;  // atlas texels along a grid cell's side
   // Global seam levelling (in the spirit of mvs-texturing's, per keyframe):
   // each keyframe's colours times a gain per channel, chosen by least squares
-  // so that the wall on both sides of every seam (where the chosen keyframe
-  // changes) has the same colour in both images; the gains' geometric mean
-  // is 1. Exposure, gain and the light's distance change from keyframe to
+  // over the keyframe pairs that meet at a seam (where the chosen keyframe
+  // changes), each pair's median colour ratio at its seam's samples weighted
+  // by their number, so that the wall on both sides has the same colour in
+  // both images; the gains' geometric mean is 1. Exposure, gain and the light's distance change from keyframe to
   // keyframe; without it each shows as a band.
   bool level_seams = true;
   double level_prior = 0.01;  // weight pulling each gain to 1 (a keyframe on no seam keeps 1)

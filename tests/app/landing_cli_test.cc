@@ -152,6 +152,26 @@ TEST(LandingCli, ProjectReinspectionEndsWithLandAtTheSpot) {
   EXPECT_EQ(stored.back()["command"], io::kMavCmdNavLand);
 }
 
+// `flue landing FLIGHT`: the flight's down camera mapped first (into OUT/elevation, as
+// `flue elevation` maps it), then the spot on that map: the same spot as the two commands.
+TEST(LandingCli, AFlightIsMappedFirstThenLandedOn) {
+  TempDir temp;
+  ASSERT_EQ(Flue("-q simulate --floor chimney --frames 30 --seed 5 --out " + (temp / "f"), temp)
+                .exit_code,
+            0);
+  const Result one = Flue("landing " + (temp / "f") + " --out " + (temp / "one"), temp);
+  ASSERT_EQ(one.exit_code, 0) << one.err;
+  EXPECT_NE(one.out.find("elevation: 30 frames"), std::string::npos) << one.out;
+  EXPECT_TRUE(std::filesystem::exists(temp / "one/elevation/elevation.json"));
+  ASSERT_EQ(Flue("-q elevation " + (temp / "f") + " --out " + (temp / "e"), temp).exit_code, 0);
+  ASSERT_EQ(Flue("landing " + (temp / "e") + " --out " + (temp / "two"), temp).exit_code, 0);
+  const auto a = nlohmann::json::parse(io::testing::ReadFile(temp / "one/landing.json"));
+  const auto b = nlohmann::json::parse(io::testing::ReadFile(temp / "two/landing.json"));
+  ASSERT_TRUE(a["found"].get<bool>()) << a.dump();
+  EXPECT_EQ(a["spot_m"], b["spot_m"]);
+  EXPECT_EQ(a["safe_cells"], b["safe_cells"]);
+}
+
 TEST(LandingCli, NoSafeSpotIsSaidAndNoMissionLandsThere) {
   TempDir temp;
   io::ElevationGrid rough = io::ElevationGrid::Unmeasured(30, 30, 0.05, {-0.75, -0.75});

@@ -26,7 +26,7 @@ add_library(flue_reconstruction
   tracks.cc
   stereo_inertial_tracking.cc
   colour_vignetting.cc
-  defect_suggestions.cc
+  defect_suggestions.cc defect_cracks.cc
   deviation.cc
   texture.cc
   thin_plate_spline.cc

@@ -57,6 +57,10 @@ target_compile_definitions(flue_test_support PRIVATE
 # The issue-27 evaluation tool (suggestions on a wall against the simulator's truth).
 add_executable(flue_suggest_eval tools/suggest_eval.cc)
 target_link_libraries(flue_suggest_eval PRIVATE flue_warnings flue_test_support flue_pipeline)
+# The issue-26 evaluation tool (a `flue fast` output against the simulator's truth).
+add_executable(flue_fast_eval tools/fast_eval.cc)
+target_link_libraries(flue_fast_eval PRIVATE flue_warnings flue_test_support flue_reconstruction
+  nlohmann_json::nlohmann_json)
 
 add_subdirectory(io)
 add_subdirectory(import)

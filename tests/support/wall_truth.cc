@@ -39,7 +39,16 @@ WallAccuracy MockupWallAccuracy(const Mesh& mesh, const Eigen::Isometry3d& truth
                                 const StereoRig& rig,
                                 const std::vector<Eigen::Isometry3d>& true_world_from_cam0,
                                 double max_depth_m, std::vector<Eigen::Vector2d>* missed_theta_z) {
-  const sim::Chimney chimney(sim::PresetParams("mockup"), {});
+  return PresetWallAccuracy("mockup", mesh, truth_from_mesh, rig, true_world_from_cam0,
+                            max_depth_m, missed_theta_z);
+}
+
+WallAccuracy PresetWallAccuracy(const std::string& preset, const Mesh& mesh,
+                                const Eigen::Isometry3d& truth_from_mesh, const StereoRig& rig,
+                                const std::vector<Eigen::Isometry3d>& true_world_from_cam0,
+                                double max_depth_m, std::vector<Eigen::Vector2d>* missed_theta_z) {
+  const sim::Chimney chimney(sim::PresetParams(preset), {});
+  const double z_lo = chimney.params().z_min_m + 0.05, z_hi = chimney.params().z_max_m - 0.05;
   const auto true_radius = [&](double theta, double z) {
     return chimney.PointAt(theta, z).head<2>().norm() + chimney.Surface(theta, z).depth_m;
   };
@@ -82,7 +91,7 @@ WallAccuracy MockupWallAccuracy(const Mesh& mesh, const Eigen::Isometry3d& truth
   std::vector<Eigen::Isometry3d> cam0_from_world;
   for (const Eigen::Isometry3d& w : true_world_from_cam0) cam0_from_world.push_back(w.inverse());
   std::size_t covered = 0, covered_at_vertices = 0;
-  for (double z = 0.05; z < 4.35; z += 0.02)
+  for (double z = z_lo; z < z_hi; z += 0.02)
     for (double theta = 0; theta < 2 * M_PI; theta += 0.01) {
       Eigen::Vector3d p = chimney.PointAt(theta, z);
       p.head<2>() *= 1 + chimney.Surface(theta, z).depth_m / p.head<2>().norm();

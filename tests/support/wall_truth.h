@@ -1,7 +1,8 @@
 #pragma once
 
-// Accuracy of a reconstructed mesh of the simulated mock-up against its true
-// wall (the simulator's chimney, relief included), as the issues define it:
+// Accuracy of a reconstructed mesh of a simulated chimney (the mock-up, or any
+// preset) against its true wall (the simulator's chimney, relief included, the
+// defects not), as the issues define it:
 //   mean distance: mean over the mesh's vertices of the radial distance to
 //                  the true wall, millimetres;
 //   completeness:  of the true wall points that some given stereo pair saw (in
@@ -11,6 +12,7 @@
 //                  is stricter for a coarse mesh (between the vertices of a 3 cm
 //                  grid the surface is up to 2.1 cm from any of them).
 
+#include <string>
 #include <vector>
 
 #include <Eigen/Geometry>
@@ -32,6 +34,13 @@ struct WallAccuracy {
 // `true_world_from_cam0` are the true poses of the pairs that saw the wall.
 WallAccuracy MockupWallAccuracy(const Mesh& mesh, const Eigen::Isometry3d& truth_from_mesh,
                                 const StereoRig& rig,
+                                const std::vector<Eigen::Isometry3d>& true_world_from_cam0,
+                                double max_depth_m = 2.5,
+                                std::vector<Eigen::Vector2d>* missed_theta_z = nullptr);
+// The same for the chimney of `preset` ("mockup", "industrial", "white"), over
+// its whole simulated height.
+WallAccuracy PresetWallAccuracy(const std::string& preset, const Mesh& mesh,
+                                const Eigen::Isometry3d& truth_from_mesh, const StereoRig& rig,
                                 const std::vector<Eigen::Isometry3d>& true_world_from_cam0,
                                 double max_depth_m = 2.5,
                                 std::vector<Eigen::Vector2d>* missed_theta_z = nullptr);

@@ -17,6 +17,8 @@ namespace {
 
 // Intrinsics block: fx, fy, cx, cy, then the model's four coefficients.
 constexpr int kIntrinsics = ReprojectionCost::kIntrinsics;
+// Fewer tracks than this in a trial: the intrinsics pass runs on all of them.
+constexpr std::size_t kMinTrialTracks = 2000;
 
 // The onboard estimate's motion between two keyframes, as a soft constraint.
 struct RelativeMotion {
@@ -97,6 +99,8 @@ std::string BundleOptions::Check() const {
     return "prior sigmas must not be negative";
   if (max_iterations < 1) return "at least one iteration";
   if (threads < 1) return "at least one thread";
+  if (!(intrinsics_trial_fraction > 0 && intrinsics_trial_fraction <= 1))
+    return "the intrinsics trial's share of the tracks is a fraction in (0, 1]";
   if (!(min_intrinsics_gain >= 0 && min_intrinsics_gain < 1))
     return "the intrinsics pass's required gain is a fraction in [0, 1)";
   return {};
@@ -142,14 +146,24 @@ BundleSummary AdjustBundle(std::vector<Keyframe>& keyframes, const TrackSet& tra
   summary.points = points.size();
   std::vector<bool> active(observations.size(), true);
   // Stages: 0 points alone (the stereo starts are noisy), 1 poses and points,
-  // 2 intrinsics too.
-  const int stages = o.refine_intrinsics ? 3 : 2;
+  // 2 intrinsics too on a subset of the tracks (the trial), 3 intrinsics on all.
+  // A calibration that is right gains nothing from the intrinsics (the usual
+  // case, and then the pass is undone): the trial finds that out at a fraction
+  // of the cost, and only a trial that gains is followed by the full pass.
+  const std::size_t trial_stride =
+      o.intrinsics_trial_fraction < 1
+          ? static_cast<std::size_t>(std::lround(1 / o.intrinsics_trial_fraction))
+          : 1;
+  const bool trial = trial_stride > 1 && tracks.tracks.size() / trial_stride >= kMinTrialTracks;
+  std::vector<int> stages = {0, 1};
+  if (o.refine_intrinsics) stages.push_back(trial ? 2 : 3);
   decltype(rotation) saved_rotation;  // the state before the intrinsics pass
   decltype(translation) saved_translation;
   std::vector<Eigen::Vector3d> saved_points;
   decltype(intrinsics) saved_intrinsics;
-  for (int stage = 0; stage < stages; ++stage) {
-    const bool refine_intrinsics = stage == 2;
+  for (std::size_t stage_index = 0; stage_index < stages.size(); ++stage_index) {
+    const int stage = stages[stage_index];
+    const bool refine_intrinsics = stage >= 2;
     const auto start = std::chrono::steady_clock::now();
     ceres::Problem::Options problem_options;
     problem_options.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
@@ -161,6 +175,7 @@ BundleSummary AdjustBundle(std::vector<Keyframe>& keyframes, const TrackSet& tra
     for (std::size_t i = 0; i < observations.size(); ++i) {
       if (!active[i]) continue;
       const ObservationRef& ob = observations[i];
+      if (stage == 2 && ob.track % trial_stride != 0) continue;
       const int c = ob.camera;
       const auto k = static_cast<std::size_t>(ob.keyframe);
       auto& camera_block = intrinsics[static_cast<std::size_t>(c)];
@@ -227,7 +242,10 @@ BundleSummary AdjustBundle(std::vector<Keyframe>& keyframes, const TrackSet& tra
       return std::sqrt(sum / std::max<std::size_t>(1, blocks.size()));
     };
     BundlePass p;
-    p.name = stage == 0 ? "points" : stage == 1 ? "poses and points" : "intrinsics";
+    p.name = stage == 0   ? "points"
+             : stage == 1 ? "poses and points"
+             : stage == 2 ? "intrinsics (trial on 1/" + std::to_string(trial_stride) + " of the tracks)"
+                          : "intrinsics";
     p.initial_rms_px = rms();
     ceres::Solver::Options solver;
     solver.linear_solver_type = ceres::SPARSE_SCHUR;
@@ -238,7 +256,7 @@ BundleSummary AdjustBundle(std::vector<Keyframe>& keyframes, const TrackSet& tra
     solver.callbacks.push_back(&forward);
     // The intrinsics pass is kept only when the data asks for it (see
     // BundleOptions::min_intrinsics_gain): before it, everything is saved.
-    if (stage == 2) {
+    if (stage >= 2) {
       saved_rotation = rotation;
       saved_translation = translation;
       saved_points = points;
@@ -251,15 +269,20 @@ BundleSummary AdjustBundle(std::vector<Keyframe>& keyframes, const TrackSet& tra
     p.final_rms_px = rms();
     p.iterations = static_cast<int>(s.iterations.size());
     p.report = s.BriefReport();
-    if (stage == 2 && p.final_rms_px > (1 - o.min_intrinsics_gain) * p.initial_rms_px) {
+    const bool gained = p.final_rms_px <= (1 - o.min_intrinsics_gain) * p.initial_rms_px;
+    if (stage >= 2 && (!gained || stage == 2)) {
+      // Undone: a pass that gained too little, and any trial (a trial that
+      // gained is followed by the full pass from the same start).
       rotation = saved_rotation;
       translation = saved_translation;
       points = saved_points;
       intrinsics = saved_intrinsics;
       inertial = saved_inertial;
-      p.accepted = false;
+      p.accepted = stage == 2 && gained;
       summary.intrinsics_refined = false;
+      if (stage == 2 && gained) stages.push_back(3);
     }
+    if (stage == 3 && gained) summary.intrinsics_refined = true;
     p.seconds = SecondsSince(start);
     for (std::size_t k = 0; k < n; ++k) {
       Eigen::Isometry3d cam0_from_world = Eigen::Isometry3d::Identity();
@@ -285,7 +308,7 @@ BundleSummary AdjustBundle(std::vector<Keyframe>& keyframes, const TrackSet& tra
       summary.inlier_rms_px =
           std::sqrt(inlier_sum / static_cast<double>(std::max<std::size_t>(1, inliers)));
     }
-    if (stage == 2 && p.accepted) summary.inlier_rms_px = p.final_rms_px;
+    if (stage == 3 && p.accepted) summary.inlier_rms_px = p.final_rms_px;
   }
   for (const bool a : active) summary.observations += a ? 1 : 0;
   for (std::size_t k = 0; k < n; ++k) {

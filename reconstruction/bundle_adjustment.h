@@ -8,7 +8,8 @@
 // one as under Huber).
 // Pass "points" moves the points alone (their stereo starts are noisy), pass
 // "poses and points" keeps the intrinsics fixed; pass "intrinsics" also
-// refines each camera's focal lengths, principal point and distortion. Between
+// refines each camera's focal lengths, principal point and distortion (tried
+// on a share of the tracks first, see intrinsics_trial_fraction). Between
 // passes, observations further than `outlier_px` are dropped. The first
 // keyframe is held fixed (the gauge). Consecutive keyframes are also tied by the
 // onboard estimate's relative motion, weakly (a few cm, a degree): over a
@@ -33,6 +34,11 @@ struct BundleOptions {
   // a calibration that is already right gains nothing, and its refinement then
   // absorbs errors of the structure instead (docs/tuning.md).
   double min_intrinsics_gain = 0.02;
+  // The intrinsics pass is tried first on this share of the tracks (every
+  // 1/share-th; all of them when that is under 2,000) and runs on all only
+  // when the trial gains as above: on the demo sample the full pass took 7.9 s
+  // to be undone (docs/tuning.md). 1: no trial.
+  double intrinsics_trial_fraction = 0.25;
   double loss_px = 1.0;               // Cauchy loss scale
   double outlier_px = 3.0;            // dropped after the first pass
   double prior_translation_m = 0.02;  // sigma of the onboard relative motion; 0: not used

@@ -38,6 +38,8 @@ struct Scene {
   int reach = 100;         // a point is seen in this many following keyframes
   double pixel_noise = 0;  // px, on every observation but the source's cam0
   bool refine_intrinsics = true;
+  int points_per_keyframe = 150;
+  double calibration_fx_error = 0;  // px, of the cam0 focal length the adjustment starts from
 };
 
 // Keyframes looking at wall points (radius 1.8 m), priors off by centimetres
@@ -64,7 +66,7 @@ double Adjust(const Scene& scene, BundleSummary* summary, io::StereoRig* refined
   // Wall points (radius 1.8) seen by each keyframe's cam0 and cam1.
   TrackSet tracks;
   for (int k = 0; k < n; ++k) {
-    for (int i = 0; i < 150; ++i) {
+    for (int i = 0; i < scene.points_per_keyframe; ++i) {
       const double angle = 0.15 * k + (unit(random) - 0.5) * 0.9;
       const double z = 0.05 * k + (unit(random) - 0.5) * 1.2;
       const Eigen::Vector3d world(1.8 * std::cos(angle), 1.8 * std::sin(angle), z);
@@ -88,6 +90,12 @@ double Adjust(const Scene& scene, BundleSummary* summary, io::StereoRig* refined
     }
   }
   *refined = rig;
+  if (scene.calibration_fx_error != 0) {
+    const io::PinholeIntrinsics k = rig.cam0.intrinsics();
+    refined->cam0 = io::Camera(rig.cam0.width(), rig.cam0.height(),
+                               {k.fx + scene.calibration_fx_error, k.fy, k.cx, k.cy},
+                               rig.cam0.model(), rig.cam0.coeffs());
+  }
   std::vector<Eigen::Vector3d> points;
   BundleOptions o;
   o.prior_translation_m = 0;  // vision alone
@@ -125,6 +133,42 @@ TEST(BundleAdjustment, ShortTracksWithNoiseStayWithinMillimetres) {
   const double worst = Adjust(scene, &s, &refined);
   std::printf("bundle, short noisy tracks: worst pose error %.2f mm\n", 1000 * worst);
   EXPECT_LT(worst, 0.01);
+}
+
+// The intrinsics pass is tried on a quarter of the tracks first (here 9,600
+// tracks, so the trial has 2,400): a calibration that is right is left alone
+// after the trial alone; one that is off by 1 % gains in the trial, and the
+// full pass then recovers it.
+TEST(BundleAdjustment, TheIntrinsicsTrialDecidesWhetherTheFullPassRuns) {
+  Scene scene;
+  scene.points_per_keyframe = 800;
+  scene.pixel_noise = 0.3;
+  BundleSummary right;
+  io::StereoRig refined = Rig();
+  Adjust(scene, &right, &refined);
+  ASSERT_EQ(right.passes.size(), 3u);
+  EXPECT_EQ(right.passes[2].name, "intrinsics (trial on 1/4 of the tracks)");
+  EXPECT_FALSE(right.passes[2].accepted);
+  EXPECT_FALSE(right.intrinsics_refined);
+  EXPECT_EQ(refined.cam0.intrinsics().fx, 383);  // untouched
+
+  scene.calibration_fx_error = 3.8;
+  BundleSummary off;
+  refined = Rig();
+  const double worst = Adjust(scene, &off, &refined);
+  std::printf("bundle, fx off by 3.8 px: passes");
+  for (const BundlePass& p : off.passes)
+    std::printf(" [%s: %.3f -> %.3f px, %.2f s%s]", p.name.c_str(), p.initial_rms_px,
+                p.final_rms_px, p.seconds, p.accepted ? "" : ", undone");
+  std::printf("; fx %.2f, worst pose error %.2f mm\n", refined.cam0.intrinsics().fx,
+              1000 * worst);
+  ASSERT_EQ(off.passes.size(), 4u);
+  EXPECT_TRUE(off.passes[2].accepted);  // the trial gained ...
+  EXPECT_EQ(off.passes[3].name, "intrinsics");
+  EXPECT_TRUE(off.passes[3].accepted);  // ... and the full pass is kept
+  EXPECT_TRUE(off.intrinsics_refined);
+  EXPECT_NEAR(refined.cam0.intrinsics().fx, 383, 0.5);
+  EXPECT_LT(worst, 0.005);
 }
 
 TEST(BundleAdjustment, NothingToAdjustIsAClearError) {

@@ -79,7 +79,7 @@ TEST(FastMap, BundleAdjustmentBeatsTheOnboardEstimateOnTheMockup) {
   for (const Keyframe& k : map.keyframes) prior.push_back(k.prior_world_from_cam0);
   const TrajectoryError onboard = KeyframeError(flight, map, prior, truth);
   std::printf("ATE (Horn, no scale, rmse): onboard %.1f mm\n", 1000 * onboard.rmse_m);
-  ASSERT_EQ(m.bundle.passes.size(), 3u);
+  ASSERT_GE(m.bundle.passes.size(), 3u);  // a fourth: the intrinsics trial gained
   std::vector<double> ate;
   for (const BundlePass& p : m.bundle.passes) {
     ate.push_back(KeyframeError(flight, map, p.world_from_cam0, truth).rmse_m);

@@ -61,23 +61,38 @@ Samples SampleObservations(const io::Dataset& flight, const io::ColmapModel& mod
       std::max<std::size_t>(1, (model.points.size() + o.max_points - 1) / o.max_points);
   for (std::size_t p = 0; p < model.points.size(); p += stride) points.push_back(p);
 
-  Samples out;
+  // The model's images that are frames of the flight, in the model's order.
+  struct Source {
+    std::size_t image = 0;
+    int camera = 0;
+    std::size_t frame = 0;
+  };
+  std::vector<Source> sources;
   std::string unmatched;
-  bool matched = false;
   for (std::size_t i = 0; i < model.images.size(); ++i) {
-    const io::ColmapImage& image = model.images[i];
-    std::string name = image.name;
+    std::string name = model.images[i].name;
     if (name.rfind("./", 0) == 0) name.erase(0, 2);
     const auto it = frame_of.find(name);
     if (it == frame_of.end()) {
       ++summary.unmatched_images;
-      if (unmatched.empty()) unmatched = image.name;
+      if (unmatched.empty()) unmatched = model.images[i].name;
       continue;
     }
-    matched = true;
-    const auto [camera, frame] = it->second;
+    sources.push_back({i, it->second.first, it->second.second});
+  }
+  const bool matched = !sources.empty();
+  // One image's observations; images are decoded and sampled in parallel, a
+  // few at a time (memory stays bounded), and merged in the model's order.
+  struct ImageSamples {
+    Samples samples;
+    std::size_t dropped = 0;
+    std::exception_ptr failed;
+  };
+  const auto sample = [&](const Source& source, ImageSamples& result) {
+    const io::ColmapImage& image = model.images[source.image];
     const io::Camera& lens = model.cameras[static_cast<std::size_t>(image.camera)];
-    const cv::Mat pixels = flight.cameras[static_cast<std::size_t>(camera)].frames.Load(frame);
+    const cv::Mat pixels =
+        flight.cameras[static_cast<std::size_t>(source.camera)].frames.Load(source.frame);
     if (pixels.cols != lens.width() || pixels.rows != lens.height() || pixels.channels() != 3)
       throw InputError(image.name + ": the model's camera is " + std::to_string(lens.width()) +
                        "x" + std::to_string(lens.height()) + " px, the image " +
@@ -86,8 +101,18 @@ Samples SampleObservations(const io::Dataset& flight, const io::ColmapModel& mod
     const int patch =
         std::max(1, static_cast<int>(std::lround(o.patch_fraction * pixels.cols)) | 1);
     const int half = patch / 2;
-    cv::Mat sums;  // box means in O(1)
-    cv::integral(pixels, sums, CV_64F);
+    cv::Mat sums;  // box means in O(1); exact in 32 bits for 8-bit images up to 8 Mpx
+    cv::integral(pixels, sums, pixels.total() < (1u << 23) ? CV_32S : CV_64F);
+    const auto box = [&](int x, int y) -> cv::Vec3d {
+      if (sums.depth() == CV_32S) {
+        const auto* top = sums.ptr<cv::Vec3i>(y - half);
+        const auto* bottom = sums.ptr<cv::Vec3i>(y + half + 1);
+        return bottom[x + half + 1] - bottom[x - half] - top[x + half + 1] + top[x - half];
+      }
+      const auto* top = sums.ptr<cv::Vec3d>(y - half);
+      const auto* bottom = sums.ptr<cv::Vec3d>(y + half + 1);
+      return bottom[x + half + 1] - bottom[x - half] - top[x + half + 1] + top[x - half];
+    };
     for (const std::size_t p : points) {
       const Eigen::Vector3d in_cam = image.cam_from_world * model.points[p].position;
       if (in_cam.z() < 0.05) continue;
@@ -96,20 +121,39 @@ Samples SampleObservations(const io::Dataset& flight, const io::ColmapModel& mod
       const int x = static_cast<int>(std::lround(pixel->x()));
       const int y = static_cast<int>(std::lround(pixel->y()));
       if (x < half || y < half || x >= pixels.cols - half || y >= pixels.rows - half) continue;
-      const auto* top = sums.ptr<cv::Vec3d>(y - half);
-      const auto* bottom = sums.ptr<cv::Vec3d>(y + half + 1);
-      const cv::Vec3d sum =
-          bottom[x + half + 1] - bottom[x - half] - top[x + half + 1] + top[x - half];
+      const cv::Vec3d sum = box(x, y);
       const Eigen::Vector3d colour =
           Eigen::Vector3d(sum[0], sum[1], sum[2]) / static_cast<double>(patch * patch);
       if (colour.maxCoeff() >= o.saturated_level || colour.minCoeff() <= 0) {
-        ++summary.dropped_observations;  // clipped: says nothing about the light
+        ++result.dropped;  // clipped: says nothing about the light
         continue;
       }
-      out.obs.push_back({static_cast<int>(p), *pixel, colour});
-      out.camera.push_back(camera);
+      result.samples.obs.push_back({static_cast<int>(p), *pixel, colour});
+      result.samples.camera.push_back(source.camera);
     }
-    ReportProgress(o.progress, {"observations", i + 1, model.images.size()});
+  };
+  Samples out;
+  const std::size_t chunk = 2 * static_cast<std::size_t>(std::max(1, cv::getNumThreads()));
+  for (std::size_t begin = 0; begin < sources.size(); begin += chunk) {
+    const std::size_t end = std::min(sources.size(), begin + chunk);
+    std::vector<ImageSamples> results(end - begin);
+    cv::parallel_for_(cv::Range(0, static_cast<int>(end - begin)), [&](const cv::Range& r) {
+      for (int i = r.start; i < r.end; ++i) {
+        const auto j = static_cast<std::size_t>(i);
+        try {
+          sample(sources[begin + j], results[j]);
+        } catch (...) {
+          results[j].failed = std::current_exception();
+        }
+      }
+    });
+    for (ImageSamples& r : results) {
+      if (r.failed) std::rethrow_exception(r.failed);
+      summary.dropped_observations += r.dropped;
+      out.obs.insert(out.obs.end(), r.samples.obs.begin(), r.samples.obs.end());
+      out.camera.insert(out.camera.end(), r.samples.camera.begin(), r.samples.camera.end());
+    }
+    ReportProgress(o.progress, {"observations", sources[end - 1].image + 1, model.images.size()});
   }
   if (!matched) {
     std::string message = "the model's images are not frames of ";

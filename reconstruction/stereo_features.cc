@@ -180,8 +180,33 @@ cv::Mat SgbmDisparity(const cv::Mat& left, const cv::Mat& right, double f, doubl
     }
   }
 
-  *d_min_out = d_min;
-  return PaddedSgbm(left, right, d_min, d_max, o.sgbm_block_px, o);
+  if (o.sgbm_level == 0) {
+    *d_min_out = d_min;
+    return PaddedSgbm(left, right, d_min, d_max, o.sgbm_block_px, o);
+  }
+  // At pyramid level L (1/2^L of the size): SGBM's cost falls with the pixels
+  // and the disparity range, 2^(3L) times. Its disparities are brought back to
+  // the full image, each covering the 2^L x 2^L pixels it was decimated from;
+  // the features refine theirs at full size (Refine), the mesh's block medians
+  // take them as they are.
+  const int scale = 1 << o.sgbm_level;
+  cv::Mat small_left = left, small_right = right;
+  for (int l = 0; l < o.sgbm_level; ++l) {
+    cv::pyrDown(small_left, small_left);
+    cv::pyrDown(small_right, small_right);
+  }
+  const int s_min = std::max(1, d_min / scale), s_max = (d_max + scale - 1) / scale;
+  const cv::Mat small = PaddedSgbm(small_left, small_right, s_min, s_max, o.sgbm_block_px, o);
+  // Nothing found stays below (s_min - 1) * 16 * scale <= (d_min_out - 1) * 16.
+  *d_min_out = s_min * scale;
+  cv::Mat full(left.size(), CV_16S);
+  for (int y = 0; y < full.rows; ++y) {
+    const short* from = small.ptr<short>(std::min(y / scale, small.rows - 1));
+    short* to = full.ptr<short>(y);
+    for (int x = 0; x < full.cols; ++x)
+      to[x] = static_cast<short>(from[std::min(x / scale, small.cols - 1)] * scale);
+  }
+  return full;
 }
 
 }  // namespace
@@ -199,6 +224,7 @@ std::string StereoFeatureOptions::Check() const {
   if (!(dense_min_valid > 0 && dense_min_valid <= 1))
     return "dense points' valid fraction must be in (0, 1]";
   if (sgbm_block_px < 3 || sgbm_block_px % 2 == 0) return "SGBM block must be odd, at least 3 px";
+  if (sgbm_level < 0 || sgbm_level > 2) return "SGBM pyramid level must be 0, 1 or 2";
   if (sgbm_prefilter_cap < 1 || sgbm_prefilter_cap > 63) return "SGBM prefilter cap must be 1-63";
   if (sgbm_uniqueness < 0 || sgbm_uniqueness > 100) return "SGBM uniqueness must be 0-100 %";
   if (sgbm_speckle_px < 0) return "SGBM speckle window must not be negative";

@@ -45,6 +45,10 @@ struct StereoFeatureOptions {
   // Narrow the disparity range by a pass at 1/4 size: stereo in less than half
   // the time, at a small cost in accuracy (docs/tuning.md).
   bool coarse_range = true;
+  // SGBM runs at this pyramid level (0: full size, 1: half, 2: quarter; the
+  // block is in that level's pixels), the feature disparities are refined at
+  // full size (docs/tuning.md).
+  int sgbm_level = 0;
   // SGBM matches the images divided by their Gaussian mean of this sigma
   // (x width; 0: the images as they are), so the LED's fall-off and the
   // vignetting do not decide the match (docs/tuning.md).

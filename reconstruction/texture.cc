@@ -9,6 +9,7 @@
 #include <optional>
 
 #include <Eigen/Dense>
+#include <opencv2/core/utility.hpp>
 #include <opencv2/imgcodecs.hpp>
 
 #include "io/error.h"
@@ -16,6 +17,35 @@
 
 namespace flue::recon {
 namespace {
+
+// `use(k, image)` for each keyframe of `keys` in order, the images loaded a
+// few at a time in parallel (decoding is most of the cost; memory stays at a
+// few images).
+template <typename Use>
+void ForEachImage(const std::vector<int>& keys, const ColourImageSource& images, Use&& use) {
+  const std::size_t chunk = 2 * static_cast<std::size_t>(std::max(1, cv::getNumThreads()));
+  std::vector<cv::Mat> loaded;
+  std::vector<std::exception_ptr> failed;
+  for (std::size_t begin = 0; begin < keys.size(); begin += chunk) {
+    const std::size_t end = std::min(keys.size(), begin + chunk);
+    loaded.assign(end - begin, cv::Mat());
+    failed.assign(end - begin, nullptr);
+    cv::parallel_for_(cv::Range(0, static_cast<int>(end - begin)), [&](const cv::Range& r) {
+      for (int i = r.start; i < r.end; ++i) {
+        const auto j = static_cast<std::size_t>(i);
+        try {
+          loaded[j] = images(keys[begin + j]);
+        } catch (...) {
+          failed[j] = std::current_exception();
+        }
+      }
+    });
+    for (std::size_t j = 0; j < loaded.size(); ++j) {
+      if (failed[j]) std::rethrow_exception(failed[j]);
+      use(keys[begin + j], loaded[j]);
+    }
+  }
+}
 
 // Projected area (px^2) of a face in a keyframe's cam0, 0 when it is not fully
 // seen from the front.
@@ -253,14 +283,15 @@ TexturedWall TextureWall(const io::Mesh& mesh, const HeightFieldMeshSummary& gri
       by_end[pending[i].b].push_back(i);
     }
     std::vector<std::optional<Eigen::Vector3d>> colour_a(pending.size()), colour_b(pending.size());
-    for (const auto& [kf, list] : by_end) {
-      const cv::Mat image = images(kf);
-      for (const std::size_t i : list) {
+    std::vector<int> ends;
+    for (const auto& entry : by_end) ends.push_back(entry.first);
+    ForEachImage(ends, images, [&](int kf, const cv::Mat& image) {
+      for (const std::size_t i : by_end.at(kf)) {
         const auto c =
             ColourAt(image, keyframes[static_cast<std::size_t>(kf)], cam0, pending[i].point);
         (pending[i].a == kf ? colour_a : colour_b)[i] = c;
       }
-    }
+    });
     std::vector<SeamSample> samples;
     for (std::size_t i = 0; i < pending.size(); ++i)
       if (colour_a[i] && colour_b[i])
@@ -270,8 +301,10 @@ TexturedWall TextureWall(const io::Mesh& mesh, const HeightFieldMeshSummary& gri
     out.keyframe_gain = LevellingGains(samples, keyframes.size(), o.level_prior);
     out.seam_step_after = MedianStep(samples, out.keyframe_gain);
   }
-  for (const auto& [kf, faces] : by_keyframe) {
-    const cv::Mat image = images(kf);
+  std::vector<int> textured;
+  for (const auto& entry : by_keyframe) textured.push_back(entry.first);
+  ForEachImage(textured, images, [&](int kf, const cv::Mat& image) {
+    const std::vector<std::size_t>& faces = by_keyframe.at(kf);
     const Eigen::Vector3d gain = out.keyframe_gain[static_cast<std::size_t>(kf)];
     const Eigen::Isometry3d cam0_from_world =
         keyframes[static_cast<std::size_t>(kf)].world_from_cam0.inverse();
@@ -311,7 +344,7 @@ TexturedWall TextureWall(const io::Mesh& mesh, const HeightFieldMeshSummary& gri
           out.atlas.at<cv::Vec3b>(y, xx) = texel;
         }
     }
-  }
+  });
   return out;
 }
 

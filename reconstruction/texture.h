@@ -50,6 +50,7 @@ struct TexturedWall {
 };
 
 // Keyframe k's cam0 image, 8-bit BGR (raw, or devignetted by the caller).
+// Called from several threads at once (a few images are decoded in parallel).
 using ColourImageSource = std::function<cv::Mat(int keyframe)>;
 
 // `grid` is the summary HeightFieldMesh returned with `mesh`. Throws

@@ -18,7 +18,14 @@ namespace {
 
 // Stereo points of simulated frames against the true wall: each point's
 // range along its ray equals the distance to where the true ray meets the wall.
-TEST(StereoFeatures, TriangulatedPointsLieOnTheTrueWall) {
+// Also with SGBM at half size (sgbm_level 1): the features' disparities are
+// refined at full size, so they must lie on the wall as well; the dense
+// points, taken from SGBM as they are, within 1.5x the full size's error.
+class StereoLevels : public ::testing::TestWithParam<int> {};
+
+TEST_P(StereoLevels, TriangulatedPointsLieOnTheTrueWall) {
+  StereoFeatureOptions options;
+  options.sgbm_level = GetParam();
   io::testing::TempDir dir;
   const io::testing::SimulatedFlight sim_flight =
       io::testing::SimulateMockup(dir / "flight", 640, 400, 4);
@@ -27,12 +34,12 @@ TEST(StereoFeatures, TriangulatedPointsLieOnTheTrueWall) {
   const io::StereoRig rig = *flight.Rig();
   const io::StereoRectification rect = io::RectifyStereo(rig, {});
   const sim::Chimney chimney(sim::PresetParams("mockup"), {});
-  std::vector<double> errors;
+  std::vector<double> errors, dense_errors;
   std::size_t features = 0;
   for (const io::StereoPair& pair : flight.stereo_pairs) {
     const StereoFeatures f =
         ExtractStereoFeatures(flight.cameras[0].frames.Load(pair.frame0),
-                              flight.cameras[1].frames.Load(pair.frame1), rig, rect, {});
+                              flight.cameras[1].frames.Load(pair.frame1), rig, rect, options);
     features += f.size();
     const std::int64_t t = flight.cameras[0].frames.frames()[pair.frame0].t_ns;
     const Eigen::Isometry3d world_from_cam0 = truth.At(t, 1'000'000'000).world_from_body *
@@ -43,17 +50,32 @@ TEST(StereoFeatures, TriangulatedPointsLieOnTheTrueWall) {
       if (!hit) continue;
       errors.push_back(std::abs(f.point_cam0[i].norm() - hit->range_m));
     }
+    for (const Eigen::Vector3d& p : f.dense_cam0) {
+      const auto hit =
+          chimney.Intersect(world_from_cam0.translation(), world_from_cam0.linear() * p.normalized());
+      if (hit) dense_errors.push_back(std::abs(p.norm() - hit->range_m));
+    }
   }
   ASSERT_GT(errors.size(), 200u);
+  ASSERT_GT(dense_errors.size(), 200u);
   std::sort(errors.begin(), errors.end());
+  std::sort(dense_errors.begin(), dense_errors.end());
   const double median = errors[errors.size() / 2], p90 = errors[errors.size() * 9 / 10];
-  std::printf("stereo: %zu points in %zu pairs, range error median %.1f mm, p90 %.1f mm\n",
-              features, flight.stereo_pairs.size(), 1000 * median, 1000 * p90);
+  const double dense_median = dense_errors[dense_errors.size() / 2];
+  std::printf(
+      "stereo, SGBM at level %d: %zu points in %zu pairs, range error median %.1f mm, p90 %.1f "
+      "mm; %zu dense points, median %.1f mm\n",
+      GetParam(), features, flight.stereo_pairs.size(), 1000 * median, 1000 * p90,
+      dense_errors.size(), 1000 * dense_median);
   // 640x400: 1 px of disparity is ~4 cm of depth at 1.5 m.
   EXPECT_LT(median, 0.008);
   EXPECT_LT(p90, 0.025);
   EXPECT_GT(features, 4u * 150u);
+  // Measured: dense median 8.3 mm at full size, 12.7 mm at half.
+  EXPECT_LT(dense_median, GetParam() == 0 ? 0.012 : 0.018);
 }
+
+INSTANTIATE_TEST_SUITE_P(StereoFeatures, StereoLevels, ::testing::Values(0, 1));
 
 // A grown rectification's features against the true wall: corners outside its
 // core (with a 1 px margin), and the range errors of the mesh points in the

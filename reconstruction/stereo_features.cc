@@ -36,6 +36,7 @@ struct AlongX {
   cv::Mat colour;        // rectified cam0 in colour, along x but not mirrored; empty for grey input
   double f = 0, baseline = 0;
   cv::Rect core;  // the rectification's core, along x (and mirrored with the images)
+  cv::Mat shows0;  // which pixels of `left` show cam0 (not a grown rectification's fill)
 };
 
 AlongX PrepareAlongX(const cv::Mat& image0, const cv::Mat& image1, const io::StereoRig& rig,
@@ -62,10 +63,14 @@ AlongX PrepareAlongX(const cv::Mat& image0, const cv::Mat& image1, const io::Ste
   in.core = rect.core.empty() ? cv::Rect(0, 0, rect.rectified.width(), rect.rectified.height())
                               : rect.core;
   if (in.columns) in.core = cv::Rect(in.core.y, in.core.x, in.core.height, in.core.width);
+  in.shows0 = in.columns ? cv::Mat(rect.maps0.shows.t()) : rect.maps0.shows;
   // SGBM wants cam1 on the right (x1 = x0 - d): mirror both when it is left.
   if (in.sign < 0) {
     cv::flip(in.left, in.left, 1);
     cv::flip(in.right, in.right, 1);
+    cv::Mat mirrored;  // never in place: the rectification is shared by threads
+    cv::flip(in.shows0, mirrored, 1);
+    in.shows0 = mirrored;
     in.core.x = in.left.cols - in.core.x - in.core.width;
   }
   return in;
@@ -112,11 +117,11 @@ Match Refine(const cv::Mat& left, const cv::Mat& right, int x, int y, double gue
 // observation came from it. P1, P2 as OpenCV's documentation suggests for a
 // one-channel image.
 cv::Mat PaddedSgbm(const cv::Mat& left, const cv::Mat& right, int d_min, int d_max, int block,
-                   const StereoFeatureOptions& o) {
+                   const StereoFeatureOptions& o, int uniqueness) {
   const int disparities = ((d_max - d_min) / 16 + 1) * 16;
   cv::Ptr<cv::StereoSGBM> sgbm = cv::StereoSGBM::create(
       d_min, disparities, block, 8 * block * block, 32 * block * block, o.sgbm_left_right_px,
-      o.sgbm_prefilter_cap, o.sgbm_uniqueness, o.sgbm_speckle_px, 2, cv::StereoSGBM::MODE_SGBM);
+      o.sgbm_prefilter_cap, uniqueness, o.sgbm_speckle_px, 2, cv::StereoSGBM::MODE_SGBM);
   const int pad = d_min + disparities;
   cv::Mat left_padded, right_padded, disparity_padded;
   cv::copyMakeBorder(left, left_padded, 0, 0, pad, 0, cv::BORDER_CONSTANT, cv::Scalar(0));
@@ -143,8 +148,8 @@ void FlattenInPlace(cv::Mat& image, int width, const StereoFeatureOptions& o) {
 // SGBM disparities (16 x px) of the along-x images, cam1 on the right, within
 // the depth limits; *d_min_out is the smallest disparity searched (values at
 // or below (d_min - 1) * 16 mean "none").
-cv::Mat SgbmDisparity(const cv::Mat& left, const cv::Mat& right, double f, double baseline,
-                      const StereoFeatureOptions& o, int* d_min_out) {
+cv::Mat SgbmDisparity(const cv::Mat& left, const cv::Mat& right, const cv::Mat& shows0, double f,
+                      double baseline, const StereoFeatureOptions& o, int* d_min_out) {
   int d_min = std::max(1, static_cast<int>(std::floor(f * baseline / o.max_depth_m)));
   int d_max = static_cast<int>(std::ceil(f * baseline / o.min_depth_m));
   // SGBM's cost grows with the disparity range, and the depth limits allow a
@@ -153,19 +158,28 @@ cv::Mat SgbmDisparity(const cv::Mat& left, const cv::Mat& right, double f, doubl
   // with a margin. Not from the pixels at the bottom of the coarse range:
   // surfaces beyond the depth limit pile up there, and so do the pixels whose
   // match lies beyond cam1's border (a band as wide as the disparity, 7-11 % of
-  // the image), which held the range's low end at the depth limit.
+  // the image), which held the range's low end at the depth limit. Nor from
+  // the fill of a grown rectification (black matched to black, anywhere: on the
+  // demo sample 17 % of the pixels, which held the low end at the depth limit
+  // too and sent the high end to 3x the wall's disparity in some frames).
+  bool narrowed = false;  // to the coarse pass's cluster
   if (o.coarse_range) {
-    cv::Mat left4, right4;
+    cv::Mat left4, right4, shows4;
     cv::pyrDown(left, left4);
     cv::pyrDown(left4, left4);
     cv::pyrDown(right, right4);
     cv::pyrDown(right4, right4);
+    // A coarse pixel shows cam0 where all of its 4 x 4 pixels do.
+    cv::erode(shows0, shows4, cv::Mat::ones(4, 4, CV_8U), cv::Point(0, 0));
+    cv::resize(shows4, shows4, left4.size(), 0, 0, cv::INTER_NEAREST);
     const int c_min = std::max(1, d_min / 4), c_max = d_max / 4 + 1;
-    const cv::Mat coarse = PaddedSgbm(left4, right4, c_min, c_max, 5, o);
+    const cv::Mat coarse = PaddedSgbm(left4, right4, c_min, c_max, 5, o, o.sgbm_uniqueness);
     std::vector<short> found;
     for (int y = 0; y < coarse.rows; ++y)
       for (int x = 0; x < coarse.cols; ++x)
-        if (const short d = coarse.at<short>(y, x); d > (c_min + 1) * 16) found.push_back(d);
+        if (const short d = coarse.at<short>(y, x);
+            d > (c_min + 1) * 16 && shows4.at<std::uint8_t>(y, x))
+          found.push_back(d);
     if (found.size() >= 100) {
       const auto at = [&](double q) {
         auto it =
@@ -173,16 +187,50 @@ cv::Mat SgbmDisparity(const cv::Mat& left, const cv::Mat& right, double f, doubl
         std::nth_element(found.begin(), it, found.end());
         return 4.0 * *it / 16.0;
       };
-      const double lo = at(0.01), hi = at(0.99);
-      const double margin = 8 + 0.1 * (hi - lo);
+      double lo = at(0.01), hi = at(0.99);
+      // The coarse pass aliases on repetitive masonry (a brick's length off,
+      // in patches of 5-10 % of the image) and piles up at its lowest
+      // disparities along the border: the 1-99 % span was 3-9x the wall's on
+      // the demo sample. The wall is the histogram's peak with the bins that
+      // join it (a gap: two bins under 0.1 % of the pixels each); when that
+      // cluster holds at least half of the pixels (66-90 % there), it is the
+      // range.
+      if (o.coarse_cluster) {
+        std::vector<std::size_t> bins(static_cast<std::size_t>(c_max - c_min + 3), 0);
+        for (const short d : found)
+          ++bins[std::min(bins.size() - 1, static_cast<std::size_t>(d / 16 - c_min))];
+        const std::size_t peak = static_cast<std::size_t>(
+            std::max_element(bins.begin(), bins.end()) - bins.begin());
+        const std::size_t empty = found.size() / 1000;
+        const auto filled = [&](std::ptrdiff_t b) {
+          return b >= 0 && b < static_cast<std::ptrdiff_t>(bins.size()) &&
+                 bins[static_cast<std::size_t>(b)] > empty;
+        };
+        auto first = static_cast<std::ptrdiff_t>(peak), last = first;
+        while (filled(first - 1) || filled(first - 2)) --first;
+        while (filled(last + 1) || filled(last + 2)) ++last;
+        std::size_t held = 0;
+        for (std::ptrdiff_t b = first; b <= last; ++b) held += bins[static_cast<std::size_t>(b)];
+        if (held * 2 >= found.size()) {
+          narrowed = true;
+          lo = 4.0 * static_cast<double>(first + c_min);
+          hi = 4.0 * static_cast<double>(last + c_min + 1);
+        }
+      }
+      // 8 px was enough for the 1-99 % span; the cluster's tighter ends take
+      // 16 (docs/tuning.md).
+      const double margin = 16 + 0.1 * (hi - lo);
       d_min = std::max(d_min, static_cast<int>(std::floor(lo - margin)));
       d_max = std::min(d_max, static_cast<int>(std::ceil(hi + margin)));
     }
   }
+  // A range narrowed to the wall offers an aliased match fewer rivals, so the
+  // uniqueness test keeps more of them: it asks a larger margin there.
+  const int uniqueness = narrowed ? o.sgbm_uniqueness_narrow : o.sgbm_uniqueness;
 
   if (o.sgbm_level == 0) {
     *d_min_out = d_min;
-    return PaddedSgbm(left, right, d_min, d_max, o.sgbm_block_px, o);
+    return PaddedSgbm(left, right, d_min, d_max, o.sgbm_block_px, o, uniqueness);
   }
   // At pyramid level L (1/2^L of the size): SGBM's cost falls with the pixels
   // and the disparity range, 2^(3L) times. Its disparities are brought back to
@@ -196,7 +244,8 @@ cv::Mat SgbmDisparity(const cv::Mat& left, const cv::Mat& right, double f, doubl
     cv::pyrDown(small_right, small_right);
   }
   const int s_min = std::max(1, d_min / scale), s_max = (d_max + scale - 1) / scale;
-  const cv::Mat small = PaddedSgbm(small_left, small_right, s_min, s_max, o.sgbm_block_px, o);
+  const cv::Mat small =
+      PaddedSgbm(small_left, small_right, s_min, s_max, o.sgbm_block_px, o, uniqueness);
   // Nothing found stays below (s_min - 1) * 16 * scale <= (d_min_out - 1) * 16.
   *d_min_out = s_min * scale;
   cv::Mat full(left.size(), CV_16S);
@@ -226,7 +275,9 @@ std::string StereoFeatureOptions::Check() const {
   if (sgbm_block_px < 3 || sgbm_block_px % 2 == 0) return "SGBM block must be odd, at least 3 px";
   if (sgbm_level < 0 || sgbm_level > 2) return "SGBM pyramid level must be 0, 1 or 2";
   if (sgbm_prefilter_cap < 1 || sgbm_prefilter_cap > 63) return "SGBM prefilter cap must be 1-63";
-  if (sgbm_uniqueness < 0 || sgbm_uniqueness > 100) return "SGBM uniqueness must be 0-100 %";
+  if (sgbm_uniqueness < 0 || sgbm_uniqueness > 100 || sgbm_uniqueness_narrow < 0 ||
+      sgbm_uniqueness_narrow > 100)
+    return "SGBM uniqueness must be 0-100 %";
   if (sgbm_speckle_px < 0) return "SGBM speckle window must not be negative";
   if (sgbm_left_right_px < -1) return "SGBM left-right check: -1 (off) or a tolerance in px";
   if (!(sgbm_flatten >= 0 && sgbm_flatten < 0.5))
@@ -253,7 +304,7 @@ StereoFeatures ExtractStereoFeatures(const cv::Mat& image0, const cv::Mat& image
   FlattenInPlace(in.left, in.core.width, o);
   FlattenInPlace(in.right, in.core.width, o);
   int d_min = 0;
-  const cv::Mat disparity16 = SgbmDisparity(left, right, f, baseline, o, &d_min);
+  const cv::Mat disparity16 = SgbmDisparity(left, right, in.shows0, f, baseline, o, &d_min);
   // Corners only in the core: a rectification grown to cover the input adds
   // the lens's distorted border, whose corners hurt the bundle adjustment
   // (mock-up ATE 2.8 -> 4.8 mm with them). Its SGBM points still reach the mesh.
@@ -368,7 +419,8 @@ RectifiedDepth ComputeRectifiedDepth(const cv::Mat& image0, const cv::Mat& image
   FlattenInPlace(in.left, in.core.width, options);
   FlattenInPlace(in.right, in.core.width, options);
   int d_min = 0;
-  const cv::Mat disparity16 = SgbmDisparity(in.left, in.right, in.f, in.baseline, options, &d_min);
+  const cv::Mat disparity16 =
+      SgbmDisparity(in.left, in.right, in.shows0, in.f, in.baseline, options, &d_min);
   cv::Mat disparity;
   disparity16.convertTo(disparity, CV_32F, 1.0 / 16);
   // Surfaces beyond the depth limit pile up at the smallest disparity

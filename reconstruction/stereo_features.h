@@ -40,11 +40,15 @@ struct StereoFeatureOptions {
   // SGBM's match filters: uniqueness margin (%), speckle regions smaller than
   // this many px are dropped (0: off), left-right check tolerance (px, -1: off).
   int sgbm_uniqueness = 5;
+  int sgbm_uniqueness_narrow = 15;  // ... when the range is the coarse cluster's (docs/tuning.md)
   int sgbm_speckle_px = 100;
   int sgbm_left_right_px = 1;
   // Narrow the disparity range by a pass at 1/4 size: stereo in less than half
   // the time, at a small cost in accuracy (docs/tuning.md).
   bool coarse_range = true;
+  // ... from the coarse pass's main cluster of disparities (the wall), not its
+  // 1-99 % span, which aliasing and the border widen (docs/tuning.md).
+  bool coarse_cluster = true;
   // SGBM runs at this pyramid level (0: full size, 1: half, 2: quarter; the
   // block is in that level's pixels), the feature disparities are refined at
   // full size (docs/tuning.md).

@@ -42,7 +42,7 @@ struct TrackOptions {
   double loop_max_distance_m = 1.5;  // loop candidates: camera centres at most this far apart
   double loop_max_angle_deg = 45;    // ... and optical axes at most this far apart
   int loops_per_keyframe = 3;        // the nearest candidates only (each costs a flow and a PnP)
-  int window_px = 21;                // Lucas-Kanade window
+  int window_px = 15;                // Lucas-Kanade window (docs/tuning.md)
   int pyramid_levels = 3;
   double max_back_error_px = 0.5;    // forward-backward flow check
   double inlier_px = 2.0;            // PnP RANSAC: reprojection error of an inlier

@@ -250,7 +250,7 @@ BundleSummary AdjustBundle(std::vector<Keyframe>& keyframes, const TrackSet& tra
     ceres::Solver::Options solver;
     solver.linear_solver_type = ceres::SPARSE_SCHUR;
     // Points alone are separable and need few steps.
-    solver.max_num_iterations = stage == 0 ? std::min(o.max_iterations, 10) : o.max_iterations;
+    solver.max_num_iterations = stage == 0 ? std::min(o.max_iterations, 3) : o.max_iterations;
     solver.num_threads = o.threads;
     ProgressForwarder forward(o.progress, o.max_iterations);
     solver.callbacks.push_back(&forward);

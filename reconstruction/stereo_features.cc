@@ -136,11 +136,21 @@ cv::Mat PaddedSgbm(const cv::Mat& left, const cv::Mat& right, int d_min, int d_m
 // by their local mean (flat-fielded) instead, and so does the NCC refinement.
 // The mean's sigma is relative to `width`: the core's, so a grown
 // rectification flattens as the plain one does.
+// The mean is blurred at a quarter of the size when its sigma allows (it is
+// smooth at that scale): a 117-tap kernel at 960 px took ~28 ms a keyframe.
 void FlattenInPlace(cv::Mat& image, int width, const StereoFeatureOptions& o) {
   if (o.sgbm_flatten <= 0) return;
+  const double sigma = o.sgbm_flatten * width;
   cv::Mat level, low;
   image.convertTo(level, CV_32F);
-  cv::GaussianBlur(level, low, cv::Size(), o.sgbm_flatten * width);
+  if (sigma >= 8 && image.cols >= 64 && image.rows >= 64) {
+    cv::Mat small;
+    cv::resize(level, small, cv::Size(), 0.25, 0.25, cv::INTER_AREA);
+    cv::GaussianBlur(small, small, cv::Size(), sigma / 4);
+    cv::resize(small, low, level.size(), 0, 0, cv::INTER_LINEAR);
+  } else {
+    cv::GaussianBlur(level, low, cv::Size(), sigma);
+  }
   cv::Mat flat = level / (low + 1.0f) * 128.0f;
   flat.convertTo(image, CV_8U);
 }

@@ -229,20 +229,22 @@ TexturedWall TextureWall(const io::Mesh& mesh, const HeightFieldMeshSummary& gri
   for (std::size_t f = 0; f < mesh.faces.size(); ++f)
     if (out.face_keyframe[f] >= 0) by_keyframe[out.face_keyframe[f]].push_back(f);
   out.keyframe_gain.assign(keyframes.size(), Eigen::Vector3d::Ones());
+  // Seam samples: the shared edge's midpoint seen from both faces' keyframes.
+  struct Pending {
+    int a, b;
+    Eigen::Vector3d point;
+  };
+  std::vector<Pending> pending;
+  std::map<int, std::vector<std::size_t>> by_end;  // keyframe -> pending samples it is in
   if (o.level_seams) {
     // Seams: the shared edge of two faces whose keyframes differ, sampled at
-    // its midpoint in both images. Each image is decoded once more here: the
-    // samples are collected per keyframe pair end.
+    // its midpoint in both images (sampled in the pass over the images below,
+    // per keyframe pair end).
     std::map<std::pair<int, int>, int> face_at;  // (cell column, row) * 2 + triangle -> face
     for (std::size_t f = 0; f < mesh.faces.size(); ++f) {
       const Eigen::Vector2i cell = grid.face_cell[f];
       face_at[{cell.x(), cell.y() * 2 + static_cast<int>(f % 2)}] = static_cast<int>(f);
     }
-    struct Pending {
-      int a, b;
-      Eigen::Vector3d point;
-    };
-    std::vector<Pending> pending;
     const auto edge_mid = [&](std::size_t f, std::size_t g) -> std::optional<Eigen::Vector3d> {
       int shared = 0;
       Eigen::Vector3d sum = Eigen::Vector3d::Zero();
@@ -277,35 +279,32 @@ TexturedWall TextureWall(const io::Mesh& mesh, const HeightFieldMeshSummary& gri
         if (const auto mid = edge_mid(f, g)) pending.push_back({a, b, *mid});
       }
     }
-    std::map<int, std::vector<std::size_t>> by_end;  // keyframe -> pending samples it is in
     for (std::size_t i = 0; i < pending.size(); ++i) {
       by_end[pending[i].a].push_back(i);
       by_end[pending[i].b].push_back(i);
     }
-    std::vector<std::optional<Eigen::Vector3d>> colour_a(pending.size()), colour_b(pending.size());
-    std::vector<int> ends;
-    for (const auto& entry : by_end) ends.push_back(entry.first);
-    ForEachImage(ends, images, [&](int kf, const cv::Mat& image) {
-      for (const std::size_t i : by_end.at(kf)) {
+  }
+  // One pass over the images: each keyframe's seam samples, and its faces'
+  // texels as the image has them. `owner` remembers whose a texel is, so the
+  // levelling gains are applied afterwards (each image decoded once: the
+X
+  std::vector<std::optional<Eigen::Vector3d>> colour_a(pending.size()), colour_b(pending.size());
+  cv::Mat owner(out.atlas.size(), CV_32S, cv::Scalar(-1));
+  std::vector<int> used;
+  for (const auto& entry : by_end) used.push_back(entry.first);
+  for (const auto& entry : by_keyframe) used.push_back(entry.first);
+  std::sort(used.begin(), used.end());
+  used.erase(std::unique(used.begin(), used.end()), used.end());
+  ForEachImage(used, images, [&](int kf, const cv::Mat& image) {
+    if (const auto it = by_end.find(kf); it != by_end.end())
+      for (const std::size_t i : it->second) {
         const auto c =
             ColourAt(image, keyframes[static_cast<std::size_t>(kf)], cam0, pending[i].point);
         (pending[i].a == kf ? colour_a : colour_b)[i] = c;
       }
-    });
-    std::vector<SeamSample> samples;
-    for (std::size_t i = 0; i < pending.size(); ++i)
-      if (colour_a[i] && colour_b[i])
-        samples.push_back({pending[i].a, pending[i].b, *colour_a[i], *colour_b[i]});
-    out.seam_samples = samples.size();
-    out.seam_step_before = MedianStep(samples, out.keyframe_gain);
-    out.keyframe_gain = LevellingGains(samples, keyframes.size(), o.level_prior);
-    out.seam_step_after = MedianStep(samples, out.keyframe_gain);
-  }
-  std::vector<int> textured;
-  for (const auto& entry : by_keyframe) textured.push_back(entry.first);
-  ForEachImage(textured, images, [&](int kf, const cv::Mat& image) {
-    const std::vector<std::size_t>& faces = by_keyframe.at(kf);
-    const Eigen::Vector3d gain = out.keyframe_gain[static_cast<std::size_t>(kf)];
+    const auto faces_it = by_keyframe.find(kf);
+    if (faces_it == by_keyframe.end()) return;
+    const std::vector<std::size_t>& faces = faces_it->second;
     const Eigen::Isometry3d cam0_from_world =
         keyframes[static_cast<std::size_t>(kf)].world_from_cam0.inverse();
     for (const std::size_t f : faces) {
@@ -338,13 +337,32 @@ TexturedWall TextureWall(const io::Mesh& mesh, const HeightFieldMeshSummary& gri
           const Eigen::Vector3d p = w[0] * v[0] + w[1] * v[1] + w[2] * v[2];
           const auto pixel = cam0.Project(p);
           if (!pixel) continue;
-          cv::Vec3b texel = Bilinear(image, pixel->x(), pixel->y());
-          for (int c = 0; c < 3; ++c) texel[c] = cv::saturate_cast<uchar>(texel[c] * gain[c]);
           const int xx = ((x % out.atlas.cols) + out.atlas.cols) % out.atlas.cols;
-          out.atlas.at<cv::Vec3b>(y, xx) = texel;
+          out.atlas.at<cv::Vec3b>(y, xx) = Bilinear(image, pixel->x(), pixel->y());
+          owner.at<int>(y, xx) = kf;
         }
     }
   });
+  if (o.level_seams) {
+    std::vector<SeamSample> samples;
+    for (std::size_t i = 0; i < pending.size(); ++i)
+      if (colour_a[i] && colour_b[i])
+        samples.push_back({pending[i].a, pending[i].b, *colour_a[i], *colour_b[i]});
+    out.seam_samples = samples.size();
+    out.seam_step_before = MedianStep(samples, out.keyframe_gain);
+    out.keyframe_gain = LevellingGains(samples, keyframes.size(), o.level_prior);
+    out.seam_step_after = MedianStep(samples, out.keyframe_gain);
+  }
+  // The levelling gains, on each texel by the keyframe it came from.
+  for (int y = 0; y < out.atlas.rows; ++y) {
+    const int* from = owner.ptr<int>(y);
+    auto* texel = out.atlas.ptr<cv::Vec3b>(y);
+    for (int x = 0; x < out.atlas.cols; ++x) {
+      if (from[x] < 0) continue;
+      const Eigen::Vector3d& gain = out.keyframe_gain[static_cast<std::size_t>(from[x])];
+      for (int c = 0; c < 3; ++c) texel[x][c] = cv::saturate_cast<uchar>(texel[x][c] * gain[c]);
+    }
+  }
   return out;
 }
 

@@ -36,6 +36,44 @@ std::string Mesh::Check() const {
   return {};
 }
 
+std::size_t DropNonFiniteVertices(Mesh& mesh) {
+  std::vector<int> index(mesh.vertices.size(), -1);
+  int kept = 0;
+  for (std::size_t v = 0; v < mesh.vertices.size(); ++v)
+    if (mesh.vertices[v].allFinite()) index[v] = kept++;
+  const std::size_t dropped = mesh.vertices.size() - static_cast<std::size_t>(kept);
+  if (dropped == 0) return 0;
+  const auto compact = [&](auto& values) {
+    if (values.size() != index.size()) return;
+    std::size_t to = 0;
+    for (std::size_t v = 0; v < values.size(); ++v)
+      if (index[v] >= 0) values[to++] = values[v];
+    values.resize(to);
+  };
+  compact(mesh.vertices);
+  compact(mesh.colors);
+  compact(mesh.normals);
+  const bool uv = mesh.corner_uv.size() == 3 * mesh.faces.size();
+  std::size_t to = 0;
+  for (std::size_t f = 0; f < mesh.faces.size(); ++f) {
+    const Eigen::Vector3i& face = mesh.faces[f];
+    bool valid = true;
+    for (int c = 0; c < 3; ++c)
+      valid = valid && face[c] >= 0 && static_cast<std::size_t>(face[c]) < index.size() &&
+              index[static_cast<std::size_t>(face[c])] >= 0;
+    if (!valid) continue;
+    for (int c = 0; c < 3; ++c) {
+      mesh.faces[to][c] = index[static_cast<std::size_t>(face[c])];
+      if (uv) mesh.corner_uv[3 * to + static_cast<std::size_t>(c)] =
+          mesh.corner_uv[3 * f + static_cast<std::size_t>(c)];
+    }
+    ++to;
+  }
+  mesh.faces.resize(to);
+  if (uv) mesh.corner_uv.resize(3 * to);
+  return dropped;
+}
+
 void WritePly(const std::string& path, const Mesh& mesh) {
   if (const std::string error = mesh.Check(); !error.empty()) throw InputError(path + ": " + error);
   static_assert(std::endian::native == std::endian::little, "PLY writer assumes little endian");

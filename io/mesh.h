@@ -35,6 +35,13 @@ struct Mesh {
 
 // flue::IoError when writing fails, flue::InputError when the mesh is inconsistent.
 void WritePly(const std::string& path, const Mesh& mesh);
+
+// Drops the vertices with a coordinate that is not finite and every face that
+// uses one (the rest renumbered, colours, normals and texture coordinates kept
+// with theirs); returns how many vertices went. Other tools write them: COLMAP's
+// poisson_mesher (Screened Poisson 8.0) wrote a NaN vertex into the demo's
+// dense mesh.
+std::size_t DropNonFiniteVertices(Mesh& mesh);
 // flue::InputError naming the file and what is wrong for a malformed PLY.
 Mesh ReadPly(const std::string& path);
 

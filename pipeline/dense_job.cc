@@ -282,6 +282,17 @@ void Job::RunStage(const std::string& name) {
     if (!fs::exists(Path("dense/meshed-poisson.ply")) ||
         io::ReadPlyCounts(Path("dense/meshed-poisson.ply")).faces == 0)
       Fail(name, "dense/meshed-poisson.ply has no faces");
+    // Screened Poisson can write a vertex that is not finite (it did on the
+    // demo's flight), which flue unwrap and other tools refuse: it goes, with
+    // its faces, and the stage's log says how many.
+    io::Mesh mesh = io::ReadPly(Path("dense/meshed-poisson.ply"));
+    if (const std::size_t dropped = io::DropNonFiniteVertices(mesh); dropped > 0) {
+      io::WritePly(Path("dense/meshed-poisson.ply.tmp"), mesh);
+      fs::rename(Path("dense/meshed-poisson.ply.tmp"), Path("dense/meshed-poisson.ply"));
+      std::ofstream(Path("logs/" + name + ".log"), std::ios::app)
+          << "flue: dropped " << dropped
+          << " vertices that are not finite from dense/meshed-poisson.ply, with their faces\n";
+    }
   } else if (name == "import") {
     Import();
   }

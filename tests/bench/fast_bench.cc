@@ -7,11 +7,23 @@
 // any reconstruction that reads it).
 //
 //   build/tests/bench/flue_bench_fast [--size WxH] [--runs N]
+//
+// Issue 26's scaling mode: the industrial chimney flown for each number of
+// stereo pairs given (0: the whole helix up the preset's section; simulated
+// once into the cache folder and reused), one
+// job each, and the time per keyframe of each against the shortest flight's
+// (goal: <= 1.3x from the shortest to the longest), with the ATE and peak RSS.
+//
+//   build/tests/bench/flue_bench_fast --pairs 300,1000,2100 [--size 1920x1200]
+//       [--preset industrial] [--cache DIR]
+
+#include <sys/resource.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -24,16 +36,87 @@
 #include "reconstruction/fast_map.h"
 #include "simulation/simulator.h"
 
+namespace {
+
+double PeakRssMb() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return static_cast<double>(usage.ru_maxrss) / 1024;  // kB on Linux
+}
+
+// Issue 26's scaling mode (see the top of the file).
+int Scaling(const std::vector<int>& pairs, const std::string& preset, int width, int height,
+            const std::filesystem::path& cache) {
+  using namespace flue;
+  std::vector<double> per_keyframe;
+  for (const int n : pairs) {
+    sim::SimulateOptions s;
+    s.preset = preset;
+    s.frames = n;
+    s.width = width;
+    s.height = height;
+    const std::filesystem::path flight_dir =
+        cache / (preset + "_" + std::to_string(n) + "_" + std::to_string(width) + "x" +
+                 std::to_string(height));
+    if (!std::filesystem::exists(flight_dir / "summary.json")) {
+      std::filesystem::remove_all(flight_dir);
+      s.out_dir = flight_dir.string();
+      const auto t = std::chrono::steady_clock::now();
+      sim::Simulate(s);
+      std::printf("simulated %s in %.0f s (cached for the next run)\n", flight_dir.c_str(),
+                  SecondsSince(t));
+    }
+    io::DatasetOptions d;
+    d.root = flight_dir.string();
+    const auto t = std::chrono::steady_clock::now();
+    const io::Dataset flight = io::LoadDataset(d);
+    pipeline::FastJobOptions job;
+    job.truth = io::ReadPoseFile((flight_dir / "ground_truth/trajectory.csv").string());
+    const pipeline::FastModel model = pipeline::BuildFastModel(flight, job);
+    const std::string out = (cache / ("out_" + std::to_string(n))).string();
+    pipeline::WriteFastOutputs(out, flight, model);
+    const double total = SecondsSince(t);
+    const pipeline::FastJobSummary& o = model.summary;
+    const recon::FastMapSummary& m = o.map;
+    per_keyframe.push_back(total / static_cast<double>(std::max<std::size_t>(1, m.keyframes)));
+    std::printf(
+        "%zu pairs at %dx%d: %.1f s (stereo %.1f, matching %.1f, bundle %.1f, texture %.1f), %zu "
+        "keyframes, %.3f s per keyframe (%.2f x the shortest flight's), ATE %.2f mm, peak RSS "
+        "%.0f MB so far\n",
+        m.pairs, width, height, total, m.seconds_features, m.seconds_matching, m.seconds_bundle,
+        o.seconds_texture, m.keyframes, per_keyframe.back(),
+        per_keyframe.back() / per_keyframe.front(), 1000 * o.refined_ate_m.value_or(0),
+        PeakRssMb());
+    std::filesystem::remove_all(out);
+  }
+  const double growth = per_keyframe.back() / per_keyframe.front();
+  std::printf("time per keyframe, longest / shortest flight: %.2f (goal <= 1.3: %s)\n", growth,
+              growth <= 1.3 ? "met" : "MISSED");
+  return growth <= 1.3 ? 0 : 1;
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
   using namespace flue;
   sim::SimulateOptions s;
   s.preset = "mockup";
   int runs = 3;
+  std::vector<int> pairs;
+  std::string preset = "industrial";
+  std::filesystem::path cache = std::filesystem::temp_directory_path() / "flue_bench_fast_cache";
   for (int i = 1; i + 1 < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--size") std::sscanf(argv[i + 1], "%dx%d", &s.width, &s.height);
     if (a == "--runs") runs = std::max(1, std::stoi(argv[i + 1]));
+    if (a == "--preset") preset = argv[i + 1];
+    if (a == "--cache") cache = argv[i + 1];
+    if (a == "--pairs") {
+      std::stringstream list(argv[i + 1]);
+      for (std::string item; std::getline(list, item, ',');) pairs.push_back(std::stoi(item));
+    }
   }
+  if (!pairs.empty()) return Scaling(pairs, preset, s.width, s.height, cache);
   const std::filesystem::path tmp = std::filesystem::temp_directory_path() / "flue_bench_fast";
   std::filesystem::remove_all(tmp);
   s.out_dir = (tmp / "flight").string();

@@ -1,6 +1,7 @@
 #include "io/mesh.h"
 
 #include <functional>
+#include <limits>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -19,6 +20,29 @@ Mesh Tetrahedron() {
   mesh.colors = {{255, 0, 0}, {0, 255, 0}, {0, 0, 255}, {10, 20, 30}};
   mesh.faces = {{0, 2, 1}, {0, 1, 3}, {1, 2, 3}, {0, 3, 2}};
   return mesh;
+}
+
+// A NaN vertex (as COLMAP's poisson_mesher wrote one) goes with its faces; the
+// rest keep their colours, normals, texture coordinates and shape.
+TEST(Mesh, NonFiniteVerticesAreDroppedWithTheirFaces) {
+  Mesh m;
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  m.vertices = {{0, 0, 0}, {1, 0, 0}, {nan, 0, 0}, {0, 1, 0}, {1, 1, 0}};
+  m.colors = {{1, 1, 1}, {2, 2, 2}, {3, 3, 3}, {4, 4, 4}, {5, 5, 5}};
+  m.normals.assign(5, Eigen::Vector3f(0, 0, 1));
+  m.faces = {{0, 1, 3}, {1, 2, 4}, {1, 4, 3}};
+  m.corner_uv = {{0, 0}, {1, 0}, {0, 1}, {1, 0}, {9, 9}, {1, 1}, {1, 0}, {1, 1}, {0, 1}};
+  EXPECT_EQ(DropNonFiniteVertices(m), 1u);
+  EXPECT_EQ(m.Check(), "");
+  ASSERT_EQ(m.vertices.size(), 4u);
+  EXPECT_EQ(m.colors[2].x(), 4);
+  ASSERT_EQ(m.faces.size(), 2u);
+  EXPECT_EQ(m.faces[0], Eigen::Vector3i(0, 1, 2));
+  EXPECT_EQ(m.faces[1], Eigen::Vector3i(1, 3, 2));  // 1, 4, 3 renumbered
+  ASSERT_EQ(m.corner_uv.size(), 6u);
+  EXPECT_EQ(m.corner_uv[3], Eigen::Vector2f(1, 0));
+  EXPECT_EQ(m.corner_uv[4], Eigen::Vector2f(1, 1));
+  EXPECT_EQ(DropNonFiniteVertices(m), 0u);  // nothing left to drop
 }
 
 TEST(Mesh, BinaryPlyRoundTrip) {

@@ -15,7 +15,9 @@
 // (goal: <= 1.3x from the shortest to the longest), with the ATE and peak RSS.
 //
 //   build/tests/bench/flue_bench_fast --pairs 300,1000,2100 [--size 1920x1200]
-//       [--preset industrial] [--cache DIR]
+//       [--preset industrial] [--speed 0.3] [--cache DIR]
+// (the industrial section holds ~540 pairs at the default 1.5 m/s; 2,100 pairs
+// need about 0.38 m/s.)
 
 #include <sys/resource.h>
 
@@ -46,7 +48,7 @@ double PeakRssMb() {
 
 // Issue 26's scaling mode (see the top of the file).
 int Scaling(const std::vector<int>& pairs, const std::string& preset, int width, int height,
-            const std::filesystem::path& cache) {
+            double speed_mps, const std::filesystem::path& cache) {
   using namespace flue;
   std::vector<double> per_keyframe;
   for (const int n : pairs) {
@@ -55,9 +57,10 @@ int Scaling(const std::vector<int>& pairs, const std::string& preset, int width,
     s.frames = n;
     s.width = width;
     s.height = height;
+    s.speed_mps = speed_mps;  // 0: the preset's
     const std::filesystem::path flight_dir =
         cache / (preset + "_" + std::to_string(n) + "_" + std::to_string(width) + "x" +
-                 std::to_string(height));
+                 std::to_string(height) + (speed_mps > 0 ? "_" + std::to_string(speed_mps) : ""));
     if (!std::filesystem::exists(flight_dir / "summary.json")) {
       std::filesystem::remove_all(flight_dir);
       s.out_dir = flight_dir.string();
@@ -104,6 +107,7 @@ int main(int argc, char** argv) {
   int runs = 3;
   std::vector<int> pairs;
   std::string preset = "industrial";
+  double speed_mps = 0;
   std::filesystem::path cache = std::filesystem::temp_directory_path() / "flue_bench_fast_cache";
   for (int i = 1; i + 1 < argc; ++i) {
     const std::string a = argv[i];
@@ -111,12 +115,13 @@ int main(int argc, char** argv) {
     if (a == "--runs") runs = std::max(1, std::stoi(argv[i + 1]));
     if (a == "--preset") preset = argv[i + 1];
     if (a == "--cache") cache = argv[i + 1];
+    if (a == "--speed") speed_mps = std::stod(argv[i + 1]);
     if (a == "--pairs") {
       std::stringstream list(argv[i + 1]);
       for (std::string item; std::getline(list, item, ',');) pairs.push_back(std::stoi(item));
     }
   }
-  if (!pairs.empty()) return Scaling(pairs, preset, s.width, s.height, cache);
+  if (!pairs.empty()) return Scaling(pairs, preset, s.width, s.height, speed_mps, cache);
   const std::filesystem::path tmp = std::filesystem::temp_directory_path() / "flue_bench_fast";
   std::filesystem::remove_all(tmp);
   s.out_dir = (tmp / "flight").string();

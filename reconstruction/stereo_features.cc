@@ -169,9 +169,9 @@ cv::Mat SgbmDisparity(const cv::Mat& left, const cv::Mat& right, const cv::Mat& 
   // surfaces beyond the depth limit pile up there, and so do the pixels whose
   // match lies beyond cam1's border (a band as wide as the disparity, 7-11 % of
   // the image), which held the range's low end at the depth limit. Nor from
-  // the fill of a grown rectification (black matched to black, anywhere: on the
-  // demo sample 17 % of the pixels, which held the low end at the depth limit
-  // too and sent the high end to 3x the wall's disparity in some frames).
+  // the fill of a grown rectification (black matched to black, at any
+  // disparity; on the demo sample its pixels moved the span's ends little: what
+  // widened it is the aliasing below).
   bool narrowed = false;  // to the coarse pass's cluster
   if (o.coarse_range) {
     cv::Mat left4, right4, shows4;

@@ -22,6 +22,14 @@ struct WallSurfaceFitOptions {
   int robust_passes = 2;            // 1: no reweighting
   int max_cg_iterations = 2000;
   double cg_tolerance = 1e-5;  // relative residual
+  // Grids with more nodes than this are solved coarse to fine without
+  // assembling the system (SolveCoarseToFine), with at most this many
+  // conjugate-gradient iterations per pass on the fine grid.
+  double assembled_node_limit = 1'000'000;
+  int fine_cg_iterations = 100;
+  // Its relative residual: the coarse start leaves little, and below 1e-4 the
+  // surface moved by less than 0.01 mm on the demo's dense wall.
+  double fine_cg_tolerance = 1e-4;
   std::string Check() const;
 };
 
@@ -49,6 +57,13 @@ class WallSurfaceFit {
   std::size_t outliers() const { return outliers_; }  // weight 0 in the last pass
 
  private:
+  void SolveAssembled(const std::vector<WallSample>& samples, const WallSurfaceFitOptions& o);
+  void SolveCoarseToFine(const std::vector<WallSample>& samples, double radius_m,
+                         const WallSurfaceFitOptions& o);
+  // weight[k] = 0 for a sample further than `threshold` from the surface so
+  // far, else 1; outliers_ counts them.
+  void MarkOutliers(const std::vector<WallSample>& samples, double threshold,
+                    std::vector<char>& weight);
   std::size_t Node(int column, int row) const;
   void Corners(double theta, double v, std::size_t node[4], double weight[4]) const;
   int columns_ = 0, rows_ = 0;

@@ -1,11 +1,13 @@
 // flue dense: the off-site dense reconstruction (COLMAP with known poses).
 
+#include <filesystem>
 #include <iostream>
 #include <map>
 #include <memory>
 
 #include "app/commands.h"
 #include "io/dataset.h"
+#include "io/error.h"
 #include "pipeline/dense_job.h"
 
 namespace flue::app {
@@ -16,23 +18,45 @@ void AddDenseCommand(CLI::App& app, CommandContext& context) {
   auto poses = std::make_shared<std::string>();
   auto options = std::make_shared<pipeline::DenseJobOptions>();
   std::string stages;
-  for (const std::string& n : pipeline::DenseStageNames(true))
+  for (const std::string& n :
+       pipeline::DenseStageNames(true, false, pipeline::DenseMesher::kPoisson))
     stages += (stages.empty() ? "" : ", ") + n;
+  stages +=
+      "; with --from-fast: fast_model instead of the four COLMAP sparse stages; with "
+      "--mesher flue (the default): flue_mesher instead of poisson_mesher";
   CLI::App* cmd = app.add_subcommand(
       "dense",
       "Dense reconstruction in a COLMAP workspace with the flight's known poses: export, "
       "feature_extractor, matcher, point_triangulator, bundle_adjuster, image_undistorter, then "
       "patch_match_stereo + stereo_fusion where COLMAP has CUDA, else flue's CPU stereo "
-      "(cpu_stereo), poisson_mesher, import. Resumable: a rerun continues at the first stage "
+      "(cpu_stereo), flue_mesher (or poisson_mesher), import. Given flue fast's output "
+      "(--from-fast), the four sparse stages are replaced by its map (fast_model) and its "
+      "refined poses are used. Resumable: a rerun continues at the first stage "
       "not completed; each COLMAP stage logs to WORKSPACE/logs/STAGE.log. Give it the "
       "devignetted, cropped flight (`flue devignette --apply --crop`) and the refined poses "
-      "(`flue fast`'s trajectory.tum).");
+      "(`flue fast`'s trajectory.tum), or --from-fast.");
   cmd->add_option("FLIGHT", *flight_dir, "Flight folder (as `flue check` reads it)")->required();
   cmd->add_option("--out", *workspace, "Workspace folder (created; reused to resume)")->required();
   cmd->add_option("--poses", *poses,
                   "Known poses (world_from_body, EuRoC CSV or TUM), e.g. `flue fast`'s "
                   "trajectory.tum; default the flight's own")
       ->check(CLI::ExistingFile);
+  cmd->add_option("--from-fast", options->from_fast,
+                  "flue fast's output folder: its map (sparse/) replaces COLMAP's sparse stages "
+                  "and its trajectory.tum gives the poses (not with --poses)")
+      ->check(CLI::ExistingDirectory);
+  const std::map<std::string, pipeline::DenseMesher> meshers = {
+      {"flue", pipeline::DenseMesher::kFlue}, {"poisson", pipeline::DenseMesher::kPoisson}};
+  cmd->add_option("--mesher", options->mesher,
+                  "flue (flue's height-field mesher on the wall grid, dense/meshed-flue.ply) or "
+                  "poisson (COLMAP's poisson_mesher, dense/meshed-poisson.ply)")
+      ->transform(CLI::CheckedTransformer(meshers, CLI::ignore_case))
+      ->option_text("flue|poisson (default flue)");
+  cmd->add_option("--mesh-cell", options->mesh.mesh.cell_m, "flue_mesher: grid cell, m")
+      ->capture_default_str();
+  cmd->add_option("--mesh-smoothing", options->mesh.mesh.smoothing_m,
+                  "flue_mesher: shapes smaller than about this are smoothed, m")
+      ->capture_default_str();
   cmd->add_option("--project", options->project_db,
                   "Project database (SQLite, created if missing) that records the job, its "
                   "stages and logs; `flue jobs` lists them");
@@ -104,6 +128,16 @@ void AddDenseCommand(CLI::App& app, CommandContext& context) {
       io::DatasetOptions d;
       d.root = *flight_dir;
       d.poses_path = *poses;
+      if (!options->from_fast.empty()) {
+        if (!poses->empty())
+          throw InputError("--poses and --from-fast: the fast map's poses are its own (" +
+                           options->from_fast + "/trajectory.tum); give one of them");
+        for (const char* f : {"/trajectory.tum", "/sparse/points3D.txt"})
+          if (!std::filesystem::exists(options->from_fast + f))
+            throw InputError(options->from_fast + ": not a flue fast output (no " +
+                             std::string(f + 1) + ")");
+        d.poses_path = options->from_fast + "/trajectory.tum";
+      }
       const io::Dataset flight = io::LoadDataset(d);
       options->progress = context.progress->Callback();
       options->on_stage = [&context](const std::string& line) {

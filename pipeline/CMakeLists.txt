@@ -38,6 +38,7 @@ add_library(flue_pipeline
   dense_bands.cc
   dense_export.cc
   dense_job.cc
+  dense_mesh.cc
   dense_summary.cc
   devignette_job.cc
   fast_job.cc

@@ -27,7 +27,8 @@ std::string BandWorkspace(const std::string& workspace, int band) {
   return workspace + "/band_" + std::to_string(band);
 }
 
-std::string MergeDenseBands(const std::string& workspace, int bands, double overlap_m) {
+std::string MergeDenseBands(const std::string& workspace, int bands, double overlap_m,
+                            const std::string& mesh_file) {
   struct Band {
     double min_m = -std::numeric_limits<double>::infinity();
     double max_m = std::numeric_limits<double>::infinity();
@@ -56,8 +57,8 @@ std::string MergeDenseBands(const std::string& workspace, int bands, double over
                              : 0.5 * (limits[i].min_m + limits[i - 1].max_m);
     const double hi = k == bands ? std::numeric_limits<double>::infinity()
                                  : 0.5 * (limits[i].max_m + limits[i + 1].min_m);
-    const std::string dir = BandWorkspace(workspace, k) + "/dense/";
-    const io::Mesh band_mesh = io::ReadPly(dir + "meshed-poisson.ply");
+    const std::string dir = BandWorkspace(workspace, k) + "/";
+    const io::Mesh band_mesh = io::ReadPly(dir + mesh_file);
     std::vector<int> index(band_mesh.vertices.size(), -1);
     std::size_t faces = 0;
     for (const Eigen::Vector3i& f : band_mesh.faces) {
@@ -79,7 +80,7 @@ std::string MergeDenseBands(const std::string& workspace, int bands, double over
       mesh.faces.push_back(g);
       ++faces;
     }
-    const io::Mesh band_cloud = io::ReadPly(dir + "fused.ply");
+    const io::Mesh band_cloud = io::ReadPly(dir + "dense/fused.ply");
     std::size_t points = 0;
     for (std::size_t v = 0; v < band_cloud.vertices.size(); ++v) {
       const double z = band_cloud.vertices[v].z();
@@ -100,16 +101,14 @@ std::string MergeDenseBands(const std::string& workspace, int bands, double over
   fs::create_directories(workspace + "/dense");
   // Two array tasks may finish together: each file appears whole or not at all.
   for (const auto& [name, m] :
-       {std::pair<std::string, const io::Mesh*>{"meshed-poisson.ply", &mesh},
-        {"fused.ply", &cloud}}) {
-    const std::string path = workspace + "/dense/" + name;
+       {std::pair<std::string, const io::Mesh*>{mesh_file, &mesh}, {"dense/fused.ply", &cloud}}) {
+    const std::string path = workspace + "/" + name;
     io::WritePly(path + ".tmp", *m);
     fs::rename(path + ".tmp", path);
   }
   summary["overlap_m"] = overlap_m;
-  summary["mesh"] = {{"path", "dense/meshed-poisson.ply"},
-                     {"vertices", mesh.vertices.size()},
-                     {"faces", mesh.faces.size()}};
+  summary["mesh"] = {
+      {"path", mesh_file}, {"vertices", mesh.vertices.size()}, {"faces", mesh.faces.size()}};
   summary["fused_points"] = cloud.vertices.size();
   io::WriteJsonFile(workspace + "/summary.json", summary);
   return workspace + "/summary.json";

@@ -1,9 +1,12 @@
 #include "pipeline/dense_export.h"
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
+#include <optional>
 #include <set>
 #include <unordered_map>
 
@@ -116,6 +119,86 @@ DenseExport ExportFlight(const io::Dataset& flight, const std::string& workspace
                      " frames without one: " + Joined(out.skipped, 5) + ")");
   io::WriteColmapText(workspace + "/sparse/export", out.model);
   return out;
+}
+
+io::ColmapModel ModelFromFastMap(const io::ColmapModel& exported, const io::ColmapModel& fast,
+                                 double max_depth_m) {
+  if (fast.points.empty()) throw InputError("the fast map has no 3D points");
+  const auto centre = [](const io::ColmapImage& image) {
+    return Eigen::Vector3d(image.cam_from_world.inverse().translation());
+  };
+  // The frame check: the map's images against the exported ones of the same
+  // camera and file (the fast keyframes the export also holds), else against
+  // the nearest exported centre.
+  std::map<std::pair<int, std::string>, const io::ColmapImage*> by_file;
+  for (const io::ColmapImage& image : exported.images)
+    by_file[{image.camera, fs::path(image.name).filename().string()}] = &image;
+  std::vector<double> same_file, nearest;
+  for (const io::ColmapImage& image : fast.images) {
+    const auto it = by_file.find({image.camera, fs::path(image.name).filename().string()});
+    if (it != by_file.end()) same_file.push_back((centre(image) - centre(*it->second)).norm());
+    double best = std::numeric_limits<double>::infinity();
+    for (const io::ColmapImage& e : exported.images)
+      best = std::min(best, (centre(image) - centre(e)).norm());
+    nearest.push_back(best);
+  }
+  const auto median = [](std::vector<double> v) {
+    std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
+    return v[v.size() / 2];
+  };
+  const bool by_name = !same_file.empty();
+  const double off = fast.images.empty() ? 0 : median(by_name ? same_file : nearest);
+  if (fast.images.empty() || off > (by_name ? 0.05 : 0.5))
+    throw InputError("the fast map's cameras lie " + std::to_string(off) + " m from the export's " +
+                     (by_name ? "same images" : "nearest images") +
+                     " (median): it is not this flight's map, or the poses are not its "
+                     "trajectory.tum");
+
+  io::ColmapModel m = exported;
+  for (io::ColmapImage& image : m.images) image.keypoints.clear();
+  m.points.clear();
+  std::vector<Eigen::Vector3d> centres;
+  for (const io::ColmapImage& image : m.images) centres.push_back(centre(image));
+  const double cos_limit = std::cos(70 * M_PI / 180);
+  for (const io::ColmapPoint& p : fast.points) {
+    Eigen::Vector3d seen_from = Eigen::Vector3d::Zero();
+    for (const io::ColmapPoint::Element& e : p.track)
+      seen_from +=
+          (centre(fast.images[static_cast<std::size_t>(e.image)]) - p.position).normalized();
+    if (seen_from.norm() < 1e-9) continue;
+    seen_from.normalize();
+    io::ColmapPoint point;
+    point.position = p.position;
+    point.rgb = p.rgb;
+    point.error_px = p.error_px;
+    std::vector<std::pair<int, Eigen::Vector2d>> seen;
+    for (std::size_t i = 0; i < m.images.size(); ++i) {
+      const Eigen::Vector3d ray = centres[i] - p.position;
+      const double depth = ray.norm();
+      if (depth > max_depth_m || ray.dot(seen_from) < cos_limit * depth) continue;
+      const io::Camera& camera = m.cameras[static_cast<std::size_t>(m.images[i].camera)];
+      const Eigen::Vector3d in_cam = m.images[i].cam_from_world * p.position;
+      if (in_cam.z() <= 0.05) continue;
+      const std::optional<Eigen::Vector2d> pixel = camera.Project(in_cam);
+      if (!pixel || !camera.Contains(*pixel)) continue;
+      // Far off the axis a lens model can fold back into the image: the pixel
+      // must map back onto the ray.
+      if ((camera.Unproject(*pixel).head<2>() - in_cam.head<2>() / in_cam.z()).norm() > 1e-3)
+        continue;
+      seen.emplace_back(static_cast<int>(i), *pixel);
+    }
+    if (seen.size() < 2) continue;
+    const auto index = static_cast<std::int64_t>(m.points.size());
+    for (const auto& [i, pixel] : seen) {
+      io::ColmapImage& image = m.images[static_cast<std::size_t>(i)];
+      point.track.push_back({i, static_cast<int>(image.keypoints.size())});
+      image.keypoints.push_back({pixel, index});
+    }
+    m.points.push_back(std::move(point));
+  }
+  if (m.points.empty())
+    throw InputError("no point of the fast map projects into two exported images");
+  return m;
 }
 
 io::ColmapModel KnownModel(const io::ColmapModel& exported, const std::string& database_path) {

@@ -52,6 +52,17 @@ DenseExport ExportFlight(const io::Dataset& flight, const std::string& workspace
 // flue::Error naming the images that are missing or have no keypoints.
 io::ColmapModel KnownModel(const io::ColmapModel& exported, const std::string& database_path);
 
+// sparse/fast (dense_job.h's fast_model stage): `exported`'s cameras and
+// images at the known poses, with the points of flue fast's map (`fast`, its
+// OUT/sparse model, in the frame of the same poses). A point's track is every
+// exported image it projects into (in front, nearer than max_depth_m, inside
+// the image) from within 70 degrees of the mean direction its own
+// observations saw it from (the wall's side); a point in fewer than two
+// images is dropped. Throws flue::InputError when the map's cameras are not
+// where the export's are (another flight's map, or poses in another frame).
+io::ColmapModel ModelFromFastMap(const io::ColmapModel& exported, const io::ColmapModel& fast,
+                                 double max_depth_m);
+
 // Image pairs worth matching: each image's stereo partner and the images whose
 // optical axes meet a wall `depth_m` away within `depth_m` of its own (the
 // views overlap by half or more) and point within 60 degrees of it, at

@@ -27,6 +27,7 @@
 #include "io/stopwatch.h"
 #include "io/subprocess.h"
 #include "pipeline/dense_export.h"
+#include "pipeline/dense_mesh.h"
 #include "reconstruction/trajectory_error.h"
 
 namespace flue::pipeline {
@@ -42,6 +43,8 @@ struct State {
   int every_nth = 0;
   std::string band;  // BandText of the camera heights exported
   std::string backend;
+  std::string sparse = "colmap";  // or the flue fast output the sparse model came from
+  std::string mesher = "poisson";
   nlohmann::json completed = nlohmann::json::object();  // stage -> {seconds, finished}
 };
 
@@ -54,6 +57,8 @@ State LoadState(const std::string& path) {
     s.every_nth = j.at("every_nth").get<int>();
     s.band = j.value("band", BandText({}));
     s.backend = j.value("backend", "");
+    s.sparse = j.value("sparse", "colmap");  // workspaces from before --from-fast
+    s.mesher = j.value("mesher", "poisson");
     s.completed = j.at("completed");
   } catch (const nlohmann::json::exception& e) {
     throw InputError(path + ": not a flue dense workspace state (" + e.what() +
@@ -68,6 +73,8 @@ void SaveState(const std::string& path, const State& s) {
   j["every_nth"] = s.every_nth;
   j["band"] = s.band;
   j["backend"] = s.backend;
+  j["sparse"] = s.sparse;
+  j["mesher"] = s.mesher;
   j["completed"] = s.completed;
   // Written to a temporary file and renamed, so a kill never leaves half a file.
   io::WriteJsonFile(path + ".tmp", j);
@@ -204,6 +211,22 @@ void Job::RunStage(const std::string& name) {
     const DenseExport e = ExportFlight(flight_, ws_, o_.every_nth, band_, o_.progress);
     if (!e.skipped.empty() && o_.on_stage)
       o_.on_stage("export: " + std::to_string(e.skipped.size()) + " frames without a pose skipped");
+  } else if (name == "fast_model") {
+    const std::string fast = o_.from_fast + "/sparse";
+    io::ColmapModel model;
+    try {
+      model = ModelFromFastMap(Exported(), io::ReadColmapModel(fast), o_.fast_max_depth_m);
+    } catch (const InputError& e) {
+      throw InputError(fast + ": " + e.what());
+    }
+    io::WriteColmapText(Path("sparse/fast"), model);
+    if (o_.on_stage) {
+      std::size_t observations = 0;
+      for (const io::ColmapImage& image : model.images) observations += image.keypoints.size();
+      o_.on_stage("fast_model: " + std::to_string(model.points.size()) + " points of " + fast +
+                  ", " + std::to_string(observations) + " observations in " +
+                  std::to_string(model.images.size()) + " images");
+    }
   } else if (name == "feature_extractor") {
     fs::remove(db);  // a rerun starts from a clean database
     const io::ColmapModel exported = Exported();
@@ -274,6 +297,22 @@ void Job::RunStage(const std::string& name) {
     if (!fs::exists(Path("dense/fused.ply")) ||
         io::ReadPlyCounts(Path("dense/fused.ply")).vertices == 0)
       Fail(name, "dense/fused.ply has no points");
+  } else if (name == "flue_mesher") {
+    DenseMeshSummary m;
+    const io::Mesh mesh = MeshDensePoints(io::ReadPly(Path("dense/fused.ply")), o_.mesh, &m);
+    const std::string out = Path(DenseMeshFile(DenseMesher::kFlue));
+    io::WritePly(out + ".tmp", mesh);
+    fs::rename(out + ".tmp", out);
+    io::WriteJsonFile(Path("dense/flue_mesher.json"),
+                      {{"points", m.points},
+                       {"cell_m", o_.mesh.mesh.cell_m},
+                       {"smoothing_m", o_.mesh.mesh.smoothing_m},
+                       {"grid", {m.mesh.grid_columns, m.mesh.grid_rows}},
+                       {"outliers", m.mesh.outliers},
+                       {"vertices", mesh.vertices.size()},
+                       {"faces", mesh.faces.size()},
+                       {"seconds", m.seconds}});
+    if (mesh.faces.empty()) Fail(name, DenseMeshFile(DenseMesher::kFlue) + " has no faces");
   } else if (name == "poisson_mesher") {
     Colmap(name, {"poisson_mesher", "--input_path", Path("dense/fused.ply"), "--output_path",
                   Path("dense/meshed-poisson.ply"), "--PoissonMeshing.depth",
@@ -321,6 +360,7 @@ void Job::CheckRefinement() {
 }
 
 std::string Job::DenseInputModel() const {
+  if (!o_.from_fast.empty()) return Path("sparse/fast");
   const std::string check = Path("sparse/refined/flue_check.json");
   if (fs::exists(check) && !io::ReadJsonFile(check).value("accepted", false))
     return Path("sparse/triangulated");
@@ -361,8 +401,11 @@ void Job::RunCpuStereo() {
 
 void Job::Import() {
   const io::ColmapModel exported = Exported();
-  const io::ColmapModel refined = io::ReadColmapModel(Path("sparse/refined"));
-  CentreMatch m = MatchCentres(exported, refined, flight_.Rig()->BaselineM());
+  // With a fast map the model is the export's own poses: nothing to compare.
+  const bool fast = !o_.from_fast.empty();
+  const io::ColmapModel refined = io::ReadColmapModel(DenseInputModel());
+  CentreMatch m =
+      fast ? CentreMatch{} : MatchCentres(exported, refined, flight_.Rig()->BaselineM());
   DenseImportSummary s;
   s.exported_images = exported.images.size();
   s.registered_images = refined.images.size();
@@ -387,7 +430,9 @@ void Job::Import() {
   }
   // Counts from the headers: the fused cloud of a real flight is hundreds of MB.
   s.fused_points = io::ReadPlyCounts(Path("dense/fused.ply")).vertices;
-  const io::PlyCounts mesh = io::ReadPlyCounts(Path("dense/meshed-poisson.ply"));
+  s.mesh_file = DenseMeshFile(o_.mesher);
+  s.sparse = fast ? fs::weakly_canonical(o_.from_fast).string() : "colmap";
+  const io::PlyCounts mesh = io::ReadPlyCounts(Path(s.mesh_file));
   s.mesh_vertices = mesh.vertices;
   s.mesh_faces = mesh.faces;
   s.stages = LoadState(Path(kStateFile)).completed;
@@ -422,7 +467,7 @@ DenseJobSummary Job::Run() {
                      " was built without CUDA, so patch_match_stereo cannot run: use --backend "
                      "cpu (or auto) for flue's CPU stereo path");
   summary_.backend = cpu ? "cpu" : "colmap";
-  const std::vector<std::string> names = DenseStageNames(cpu);
+  const std::vector<std::string> names = DenseStageNames(cpu, !o_.from_fast.empty(), o_.mesher);
   const auto index_of = [&](const std::string& name, const char* option) {
     const auto it = std::find(names.begin(), names.end(), name);
     if (it == names.end()) {
@@ -440,8 +485,20 @@ DenseJobSummary Job::Run() {
   if (!state.backend.empty() && state.backend != summary_.backend)
     first_stale = std::min(first_stale, index_of("image_undistorter", "backend") + 1);
   state.backend = summary_.backend;
+  // Another sparse source redoes everything after the export; another mesher its stage on.
+  const std::string sparse =
+      o_.from_fast.empty() ? "colmap" : fs::weakly_canonical(o_.from_fast).string();
+  if (!state.completed.empty() && state.sparse != sparse)
+    first_stale = std::min<std::size_t>(first_stale, 1);
+  state.sparse = sparse;
+  const std::string mesher = o_.mesher == DenseMesher::kFlue ? "flue" : "poisson";
+  if (!state.completed.empty() && state.mesher != mesher)
+    first_stale = std::min(first_stale, names.size() - 2);
+  state.mesher = mesher;
   for (std::size_t i = first_stale; i < names.size(); ++i) state.completed.erase(names[i]);
-  for (const char* other : {"patch_match_stereo", "stereo_fusion", "cpu_stereo"})
+  for (const char* other :
+       {"patch_match_stereo", "stereo_fusion", "cpu_stereo", "fast_model", "feature_extractor",
+        "matcher", "point_triangulator", "bundle_adjuster", "flue_mesher", "poisson_mesher"})
     if (std::find(names.begin(), names.end(), other) == names.end()) state.completed.erase(other);
   SaveState(state_path, state);
 
@@ -571,7 +628,8 @@ DenseJobSummary RunDenseJob(const io::Dataset& flight, const std::string& worksp
   for (int k = 1; k <= options.bands; ++k)
     complete = complete && fs::exists(BandWorkspace(workspace, k) + "/summary.json");
   if (complete && (options.until.empty() || options.until == "import"))
-    all.summary_path = MergeDenseBands(workspace, options.bands, options.band_overlap_m);
+    all.summary_path = MergeDenseBands(workspace, options.bands, options.band_overlap_m,
+                                       DenseMeshFile(options.mesher));
   return all;
 }
 

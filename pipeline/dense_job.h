@@ -24,9 +24,21 @@
 //                       recon::FuseStereoDepth on the flight's rectified stereo
 //                       pairs (all of them by default) with the known poses
 //                       -> dense/fused.ply
-//   poisson_mesher      COLMAP's (CPU) -> dense/meshed-poisson.ply
+//   flue_mesher         flue's height-field mesher at 5 mm (pipeline/dense_mesh.h)
+//                       -> dense/meshed-flue.ply; the default
+//   poisson_mesher      COLMAP's (CPU) -> dense/meshed-poisson.ply (--mesher poisson)
 //   import              reads the refined model and the mesh back, compares
 //                       COLMAP's trajectory with the known one, summary.json
+//
+// With flue fast's output (`from_fast`: its sparse/ model and trajectory.tum,
+// which must be the poses the flight was loaded with) the COLMAP sparse
+// stages are not run: after export,
+//   fast_model          sparse/fast: the export's cameras and images at the
+//                       known poses, and the fast map's points, each with a
+//                       track of the exported images it projects into from
+//                       the side its own observations saw it from
+// and the dense stages start from it (image_undistorter, whose depth ranges
+// for patch_match_stereo come from those points).
 //
 // Each external stage runs from an argv vector with its own log in logs/, its
 // output is checked, and its completion is recorded in flue_dense.json, so a
@@ -43,12 +55,18 @@
 #include "io/dataset.h"
 #include "io/progress.h"
 #include "pipeline/dense_export.h"
+#include "pipeline/dense_mesh.h"
 #include "reconstruction/dense_fusion.h"
 #include "reconstruction/trajectory_error.h"
 
 namespace flue::pipeline {
 
 enum class DenseBackend { kAuto, kColmap, kCpu };
+enum class DenseMesher { kFlue, kPoisson };
+
+// The mesh file a mesher writes, relative to the workspace:
+// "dense/meshed-flue.ply" or "dense/meshed-poisson.ply".
+std::string DenseMeshFile(DenseMesher mesher);
 
 struct DenseJobOptions {
   std::string colmap = "colmap";               // the program: a path, or a name looked up in PATH
@@ -64,6 +82,10 @@ struct DenseJobOptions {
   // a focal length or the stereo baseline's scale by more than these.
   double max_focal_change = 0.05;
   double max_scale_change = 0.05;
+  std::string from_fast;  // flue fast's output folder: its map replaces the COLMAP sparse stages
+  double fast_max_depth_m = 3.0;  // fast_model: a point's track holds images nearer than this
+  DenseMesher mesher = DenseMesher::kFlue;
+  DenseMeshOptions mesh;   // flue_mesher
   int poisson_depth = 11;  // COLMAP's PoissonMeshing.depth
   double poisson_trim =
       10;  // COLMAP's PoissonMeshing.trim (its default): drops the closed surface's caps
@@ -109,6 +131,8 @@ struct DenseImportSummary {
   };
   std::vector<Camera> refined_cameras;
   std::size_t fused_points = 0, mesh_vertices = 0, mesh_faces = 0;
+  std::string mesh_file;  // DenseMeshFile of the mesher used
+  std::string sparse;     // "colmap", or the flue fast output the model came from
   nlohmann::json stages;  // flue_dense.json's record of the stages completed
 };
 
@@ -128,14 +152,17 @@ std::string BandText(const HeightBand& band);
 // WORKSPACE/band_K.
 std::string BandWorkspace(const std::string& workspace, int band);
 
-// Joins the bands' meshes and fused points into WORKSPACE/dense/meshed-poisson.ply
-// and fused.ply: each band keeps the faces (points) between the middles of
-// its overlaps with its neighbours. Writes WORKSPACE/summary.json and returns
-// its path. Throws flue::Error naming a band whose results are missing.
-std::string MergeDenseBands(const std::string& workspace, int bands, double overlap_m);
+// Joins the bands' meshes (`mesh_file`, DenseMeshFile) and fused points into
+// WORKSPACE/`mesh_file` and WORKSPACE/dense/fused.ply: each band keeps the faces (points) between
+// the middles of its overlaps with its neighbours. Writes WORKSPACE/summary.json and returns its
+// path. Throws flue::Error naming a band whose results are missing.
+std::string MergeDenseBands(const std::string& workspace, int bands, double overlap_m,
+                            const std::string& mesh_file);
 
-// The stage names in order for a backend ("cpu" or "colmap").
-std::vector<std::string> DenseStageNames(bool cpu);
+// The stage names in order for a backend (cpu: flue's CPU stereo, else
+// COLMAP's), a sparse model from flue fast or COLMAP's stages, and a mesher.
+std::vector<std::string> DenseStageNames(bool cpu, bool from_fast = false,
+                                         DenseMesher mesher = DenseMesher::kFlue);
 
 // Whether bundle_adjuster's refinement may feed the dense stages: refused when
 // a focal length moved by more than max_focal_change (relative) or the stereo

@@ -21,20 +21,31 @@ std::string DenseJobOptions::Check() const {
   if (poisson_depth < 5 || poisson_depth > 16) return "--poisson-depth: 5 to 16";
   if (!(poisson_trim >= 0)) return "--poisson-trim must not be negative";
   if (const std::string e = fusion.Check(); !e.empty()) return "CPU stereo: " + e;
+  if (const std::string e = mesh.Check(); !e.empty()) return "flue_mesher: " + e;
+  if (!(fast_max_depth_m > 0)) return "fast_model: the track depth limit must be positive";
   return {};
 }
 
-std::vector<std::string> DenseStageNames(bool cpu) {
-  std::vector<std::string> names = {"export",          "feature_extractor",
-                                    "matcher",         "point_triangulator",
-                                    "bundle_adjuster", "image_undistorter"};
+std::string DenseMeshFile(DenseMesher mesher) {
+  return mesher == DenseMesher::kFlue ? "dense/meshed-flue.ply" : "dense/meshed-poisson.ply";
+}
+
+std::vector<std::string> DenseStageNames(bool cpu, bool from_fast, DenseMesher mesher) {
+  std::vector<std::string> names = {"export"};
+  if (from_fast) {
+    names.push_back("fast_model");
+  } else {
+    for (const char* n : {"feature_extractor", "matcher", "point_triangulator", "bundle_adjuster"})
+      names.push_back(n);
+  }
+  names.push_back("image_undistorter");
   if (cpu) {
     names.push_back("cpu_stereo");
   } else {
     names.push_back("patch_match_stereo");
     names.push_back("stereo_fusion");
   }
-  names.push_back("poisson_mesher");
+  names.push_back(mesher == DenseMesher::kFlue ? "flue_mesher" : "poisson_mesher");
   names.push_back("import");
   return names;
 }
@@ -62,8 +73,8 @@ nlohmann::json ToJson(const DenseImportSummary& s) {
   for (const DenseImportSummary::Camera& c : s.refined_cameras)
     j["refined_cameras"].push_back({{"id", c.id}, {"model", c.model}, {"params", c.params}});
   j["fused_points"] = s.fused_points;
-  j["mesh"] = {
-      {"path", "dense/meshed-poisson.ply"}, {"vertices", s.mesh_vertices}, {"faces", s.mesh_faces}};
+  j["mesh"] = {{"path", s.mesh_file}, {"vertices", s.mesh_vertices}, {"faces", s.mesh_faces}};
+  j["sparse"] = s.sparse;
   j["stages"] = s.stages;
   return j;
 }

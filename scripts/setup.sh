@@ -158,16 +158,15 @@ case "$action" in
       --out "$build_dir/sample_devignette" --apply --crop
     "$build_dir/app/flue" unwrap "$build_dir/sample_fast/mesh_textured.obj" --cone --mm-per-px 4 \
       --out "$build_dir/sample_wall"
-    # The dense job on the devignetted, cropped flight with the refined poses
-    # (resumes if interrupted; thinned so the demo stays in minutes: 2048 SIFT
-    # features and 3 matched pairs per image, every 2nd pair to the CPU stereo,
-    # a 1 cm fusion grid),
-    # then its mesh unwrapped on the fast mesh's pixel grid.
+    # The dense job on the devignetted, cropped flight from flue fast's map
+    # (its refined poses and points: no COLMAP sparse stage; resumes if
+    # interrupted; every 2nd pair to the CPU stereo so the demo stays in
+    # minutes), meshed by flue's mesher at 5 mm, then unwrapped on the fast
+    # mesh's pixel grid.
     "$build_dir/app/flue" dense "$build_dir/sample_devignette/flight" \
-      --poses "$build_dir/sample_fast/trajectory.tum" --out "$build_dir/sample_dense" \
-      --sift-features 2048 --pairs-per-image 3 --cpu-every 2 --voxel 0.01 --poisson-depth 10 \
+      --from-fast "$build_dir/sample_fast" --out "$build_dir/sample_dense" --cpu-every 2 \
       --project "$build_dir/sample_project.db"
-    "$build_dir/app/flue" unwrap "$build_dir/sample_dense/dense/meshed-poisson.ply" --mm-per-px 4 \
+    "$build_dir/app/flue" unwrap "$build_dir/sample_dense/dense/meshed-flue.ply" --mm-per-px 4 \
       --axis-from "$build_dir/sample_wall/wall.json" --out "$build_dir/sample_wall_dense"
     "$build_dir/app/flue" jobs "$build_dir/sample_project.db"
     # The review project: the dense wall, the flight with the refined poses

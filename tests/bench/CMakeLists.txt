@@ -89,3 +89,9 @@ target_link_libraries(flue_bench_elevation PRIVATE flue_warnings flue_reconstruc
 add_executable(flue_bench_suggest suggest_bench.cc)
 target_include_directories(flue_bench_suggest PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(flue_bench_suggest PRIVATE flue_warnings flue_pipeline opencv_core)
+
+# flue's mesher against COLMAP's poisson_mesher on a dense workspace's points.
+add_executable(flue_bench_dense_mesh dense_mesh_bench.cc)
+target_include_directories(flue_bench_dense_mesh PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(flue_bench_dense_mesh PRIVATE flue_warnings flue_pipeline flue_test_support
+  nlohmann_json::nlohmann_json)

@@ -7,6 +7,7 @@
 #include <chrono>
 #include <filesystem>
 #include <functional>
+#include <map>
 #include <thread>
 
 #include <gtest/gtest.h>
@@ -14,12 +15,16 @@
 #include <signal.h>
 
 #include "io/colmap_model.h"
+#include "io/dataset.h"
 #include "io/error.h"
 #include "io/mesh.h"
+#include "io/pose_file.h"
 #include "io/project_db.h"
 #include "io/subprocess.h"
 #include "io/text_lines.h"
+#include "pipeline/fast_job.h"
 #include "pipeline/wall_orthoimage.h"
+#include "reconstruction/trajectory_error.h"
 #include "simulation/chimney.h"
 #include "tests/support/defect_contrast.h"
 #include "tests/support/flight_fixture.h"
@@ -154,6 +159,80 @@ TEST(RefinementCheck, AcceptsWhatStayedAndRefusesWhatDrifted) {
   EXPECT_FALSE(CheckRefinement(known, known, empty, kBaselineM, o).accepted);
 }
 
+// flue fast's map as the dense workspace's sparse model: a point's track is
+// the exported images that see it from its side; a map of another flight (or
+// in another frame) is refused.
+TEST(FastModel, TracksAreTheImagesThatSeeThePointFromItsSide) {
+  const io::ColmapModel exported = KnownPairs();
+  io::ColmapModel fast = exported;  // the map's own keyframes: the same four pairs
+  for (io::ColmapImage& image : fast.images) image.name = "mav0/" + image.name;
+  // A wall point 1.7 m in front of pair 0 (looking along +x), seen by its two images.
+  io::ColmapPoint p;
+  p.position = Eigen::Vector3d(2.0, 0.05, 1.05);
+  p.track = {{0, 0}, {1, 0}};
+  fast.points.push_back(p);
+  // The same spot as the map saw it from beyond (a keyframe at x = 4 m looking
+  // back): the exported cameras are on its other side, so none is given it.
+  io::ColmapImage beyond = fast.images[0];
+  beyond.name = "mav0/cam0/beyond.png";
+  Eigen::Isometry3d world_from_beyond = Eigen::Isometry3d::Identity();
+  world_from_beyond.translation() = Eigen::Vector3d(4.0, 0.0, 1.0);
+  beyond.cam_from_world = world_from_beyond.inverse();
+  fast.images.push_back(beyond);
+  io::ColmapPoint back = p;
+  back.track = {{static_cast<int>(fast.images.size() - 1), 0}};
+  fast.points.push_back(back);
+  const io::ColmapModel m = ModelFromFastMap(exported, fast, 3.0);
+  ASSERT_EQ(m.points.size(), 1u);
+  ASSERT_EQ(m.points[0].track.size(), 2u);
+  EXPECT_EQ(m.points[0].track[0].image, 0);
+  EXPECT_EQ(m.points[0].track[1].image, 1);
+  for (const io::ColmapPoint::Element& e : m.points[0].track) {
+    const io::ColmapImage& image = m.images[static_cast<std::size_t>(e.image)];
+    const Eigen::Vector2d expected = *m.cameras[static_cast<std::size_t>(image.camera)].Project(
+        image.cam_from_world * p.position);
+    EXPECT_LT((image.keypoints[static_cast<std::size_t>(e.keypoint)].pixel - expected).norm(),
+              1e-9);
+    EXPECT_EQ(image.keypoints[static_cast<std::size_t>(e.keypoint)].point, 0);
+  }
+  // Nearer than the limit only.
+  EXPECT_THROW(ModelFromFastMap(exported, fast, 1.0), InputError);
+  // The map's cameras 10 cm from the export's: another frame.
+  io::ColmapModel moved = fast;
+  for (io::ColmapImage& image : moved.images) {
+    Eigen::Isometry3d world_from_image = image.cam_from_world.inverse();
+    world_from_image.translation().x() += 0.1;
+    image.cam_from_world = world_from_image.inverse();
+  }
+  const std::string message =
+      MessageOf<InputError>([&] { ModelFromFastMap(exported, moved, 3.0); });
+  EXPECT_NE(message.find("not this flight's map"), std::string::npos) << message;
+}
+
+// The mock-up mesh (in the simulator's frame) unwrapped at 2 mm/px on the true
+// axis into `wall_dir`: each carved-out defect it covers (a missing brick, a
+// spall) stands out at 3 sigma of its ring in the deviation layer; every
+// defect's contrast is printed, cracks included.
+void ExpectCarvedOutDefectsStandOut(const io::Mesh& mesh, const std::string& wall_dir,
+                                    const std::string& flight_root) {
+  WallOrthoimageOptions wall;
+  wall.mm_per_px = 2;
+  wall.deep_zoom = false;
+  wall.axis = io::testing::TrueAxis(sim::Chimney(sim::PresetParams("mockup"), {}).MeanRadius(2.0));
+  RenderWallOrthoimage(mesh, wall_dir, wall);
+  for (const io::testing::DefectContrast& d :
+       io::testing::DefectContrasts(wall_dir, flight_root + "/ground_truth/defects.json")) {
+    std::printf(
+        "  defect %d (%s, %.1f mm deep, %.1f mm wide): %.0f %% covered (ring %.0f %%), %+.2f mm "
+        "against sigma %.2f mm = %.1f sigma\n",
+        d.id, d.type.c_str(), d.depth_mm, d.width_mm, 100 * d.covered, 100 * d.ring_covered,
+        d.signal_mm, d.sigma_mm, d.Sigmas());
+    if (d.type != "crack" && d.Measurable()) {
+      EXPECT_GE(d.signal_mm, 3 * d.sigma_mm) << "defect " << d.id;
+    }
+  }
+}
+
 std::vector<std::string> Ran(const DenseJobSummary& s) {
   std::vector<std::string> out;
   for (const DenseStageRecord& r : s.stages)
@@ -170,13 +249,14 @@ TEST(DenseJob, ColmapWithKnownPosesThenCpuStereoMeetsTheMockupTruth) {
   // 8 mm (0.15 px of disparity), too much for 5 mm.
   const SimulatedFlight sim =
       SimulateMockup(dir / "flight", 960, 600, 0, dir / "flight/ground_truth/trajectory.csv");
-  DenseJobOptions o;    // every 4th pair to COLMAP, every pair to the CPU path
-  o.poisson_depth = 9;  // 8 mm cells over the 4.4 m mock-up
+  DenseJobOptions o;                 // every 4th pair to COLMAP, every pair to the CPU path
+  o.mesher = DenseMesher::kPoisson;  // COLMAP's whole CPU chain
+  o.poisson_depth = 9;               // 8 mm cells over the 4.4 m mock-up
   const std::string ws = dir / "ws";
   const DenseJobSummary s = RunDenseJob(sim.flight, ws, o);
   EXPECT_FALSE(s.cuda);  // Debian's COLMAP
   EXPECT_EQ(s.backend, "cpu");
-  ASSERT_EQ(Ran(s), DenseStageNames(true));
+  ASSERT_EQ(Ran(s), DenseStageNames(true, false, DenseMesher::kPoisson));
   for (const DenseStageRecord& r : s.stages)
     std::printf("  %s: %.1f s\n", r.name.c_str(), r.seconds);
 
@@ -235,22 +315,7 @@ TEST(DenseJob, ColmapWithKnownPosesThenCpuStereoMeetsTheMockupTruth) {
   // the deviation layer (unwrapped on the true axis, defects.json's grid;
   // measured 4.2-26 sigma). Its cracks (2-10 mm wide, 3-6 mm deep) do not yet
   // (measured 0.2-0.5 sigma): the Poisson mesh's 8 mm cells smooth them away.
-  WallOrthoimageOptions wall;
-  wall.mm_per_px = 2;
-  wall.deep_zoom = false;
-  wall.axis = io::testing::TrueAxis(sim::Chimney(sim::PresetParams("mockup"), {}).MeanRadius(2.0));
-  RenderWallOrthoimage(mesh, dir / "wall", wall);
-  for (const io::testing::DefectContrast& d :
-       io::testing::DefectContrasts(dir / "wall", sim.root + "/ground_truth/defects.json")) {
-    std::printf(
-        "  defect %d (%s, %.1f mm deep, %.1f mm wide): %.0f %% covered (ring %.0f %%), %+.2f mm "
-        "against sigma %.2f mm = %.1f sigma\n",
-        d.id, d.type.c_str(), d.depth_mm, d.width_mm, 100 * d.covered, 100 * d.ring_covered,
-        d.signal_mm, d.sigma_mm, d.Sigmas());
-    if (d.type != "crack" && d.Measurable()) {
-      EXPECT_GE(d.signal_mm, 3 * d.sigma_mm) << "defect " << d.id;
-    }
-  }
+  ExpectCarvedOutDefectsStandOut(mesh, dir / "wall", sim.root);
 
   // A rerun finds everything done; --from reruns that stage and what follows.
   EXPECT_TRUE(Ran(RunDenseJob(sim.flight, ws, o)).empty());
@@ -372,13 +437,12 @@ TEST(DenseJob, HeightBandsRunAsSeparateJobsAndMerge) {
       SimulateMockup(dir / "flight", 640, 400, 0, dir / "flight/ground_truth/trajectory.csv");
   DenseJobOptions o;
   o.every_nth = 4;  // to COLMAP; every pair to the CPU path (every second: 88 -> 65 % complete)
-  o.poisson_depth = 8;
-  o.bands = 2;
+  o.bands = 2;      // meshed by flue_mesher
   o.band_overlap_m = 0.3;
   const std::string ws = dir / "ws";
   o.band = 2;
   EXPECT_TRUE(RunDenseJob(sim.flight, ws, o).summary_path.empty());  // band 1 is not done
-  EXPECT_FALSE(fs::exists(ws + "/dense/meshed-poisson.ply"));
+  EXPECT_FALSE(fs::exists(ws + "/dense/meshed-flue.ply"));
   o.band = 1;
   const DenseJobSummary s = RunDenseJob(sim.flight, ws, o);
   ASSERT_EQ(s.summary_path, ws + "/summary.json");
@@ -398,7 +462,8 @@ TEST(DenseJob, HeightBandsRunAsSeparateJobsAndMerge) {
   EXPECT_LT(top_of_1 - bottom_of_2, 0.6 + 0.25);  // ...by about 2 x 0.3 m (and a cam1 offset)
 
   const nlohmann::json merged = ReadJson(ws + "/summary.json");
-  const io::Mesh mesh = io::ReadPly(ws + "/dense/meshed-poisson.ply");
+  EXPECT_EQ(merged["mesh"]["path"], "dense/meshed-flue.ply");
+  const io::Mesh mesh = io::ReadPly(ws + "/dense/meshed-flue.ply");
   std::size_t faces = 0;
   for (const nlohmann::json& b : merged["bands"]) faces += b["faces"].get<std::size_t>();
   EXPECT_EQ(mesh.faces.size(), faces);
@@ -417,6 +482,109 @@ TEST(DenseJob, HeightBandsRunAsSeparateJobsAndMerge) {
       cut, mesh.faces.size(), a.mean_mm, 100 * a.completeness);
   EXPECT_LE(a.mean_mm, 10.0);
   EXPECT_GE(a.completeness, 0.8);
+}
+
+// Issue 26: the dense job from flue fast's output. flue fast on the mock-up
+// (its onboard poses, ~3 cm off), then `flue dense --from-fast`: no COLMAP
+// sparse stage, the fast map's points as the sparse model, the CPU stereo at
+// the refined poses, flue's mesher; the mesh against the true wall.
+TEST(DenseJob, FromTheFastMapWithFluesMesherMeetsTheMockupTruth) {
+  TempDir dir;
+  const SimulatedFlight sim = SimulateMockup(dir / "flight", 960, 600);
+  const std::string fast = dir / "fast";
+  RunFastJob(sim.flight, fast, {});
+  io::DatasetOptions d;
+  d.root = sim.root;
+  d.poses_path = fast + "/trajectory.tum";
+  const io::Dataset flight = io::LoadDataset(d);
+  DenseJobOptions o;
+  o.from_fast = fast;
+  const std::string ws = dir / "ws";
+  const DenseJobSummary s = RunDenseJob(flight, ws, o);
+  ASSERT_EQ(Ran(s), DenseStageNames(true, true, DenseMesher::kFlue));
+  for (const DenseStageRecord& r : s.stages)
+    std::printf("  %s: %.1f s\n", r.name.c_str(), r.seconds);
+  EXPECT_FALSE(fs::exists(ws + "/database.db"));  // no COLMAP sparse stage ran
+
+  // The sparse model: the fast map's points with their tracks. Where an
+  // exported image is a fast keyframe's, the point's pixel there is where
+  // the fast map observed it (its bundle adjustment's residual apart).
+  const io::ColmapModel model = io::ReadColmapText(ws + "/sparse/fast");
+  const io::ColmapModel map = io::ReadColmapText(fast + "/sparse");
+  EXPECT_GT(model.points.size(), map.points.size() / 2);
+  std::map<std::string, std::size_t> exported_by_file;
+  for (std::size_t i = 0; i < model.images.size(); ++i) exported_by_file[model.images[i].name] = i;
+  std::vector<double> offsets;
+  for (const io::ColmapImage& image : map.images) {
+    const std::string name =
+        "cam" + std::to_string(image.camera) + "/" + fs::path(image.name).filename().string();
+    const auto it = exported_by_file.find(name);
+    if (it == exported_by_file.end()) continue;
+    const io::ColmapImage& ours = model.images[it->second];
+    std::map<Eigen::Vector3d, Eigen::Vector2d,
+             bool (*)(const Eigen::Vector3d&, const Eigen::Vector3d&)>
+        pixel_of([](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+          return std::lexicographical_compare(a.data(), a.data() + 3, b.data(), b.data() + 3);
+        });
+    for (const io::ColmapImage::Keypoint& k : ours.keypoints)
+      pixel_of[model.points[static_cast<std::size_t>(k.point)].position] = k.pixel;
+    for (const io::ColmapImage::Keypoint& k : image.keypoints) {
+      if (k.point < 0) continue;
+      const auto p = pixel_of.find(map.points[static_cast<std::size_t>(k.point)].position);
+      if (p != pixel_of.end()) offsets.push_back((p->second - k.pixel).norm());
+    }
+  }
+  ASSERT_GT(offsets.size(), 1000u);
+  std::nth_element(offsets.begin(), offsets.begin() + offsets.size() / 2, offsets.end());
+  std::printf(
+      "fast_model: %zu points; %zu observations in shared keyframes, median %.2f px from "
+      "the fast map's\n",
+      model.points.size(), offsets.size(), offsets[offsets.size() / 2]);
+  EXPECT_LT(offsets[offsets.size() / 2], 1.0);
+
+  // image_undistorter carried the points and tracks into COLMAP's dense
+  // workspace, where patch_match_stereo takes each image's depth range from
+  // the points it observes.
+  const io::ColmapModel undistorted = io::ReadColmapModel(ws + "/dense/sparse");
+  EXPECT_EQ(undistorted.points.size(), model.points.size());
+  std::size_t thin = 0;
+  for (const io::ColmapImage& image : undistorted.images) thin += image.keypoints.size() < 100;
+  EXPECT_EQ(thin, 0u) << "images observing fewer than 100 points";
+
+  const nlohmann::json summary = ReadJson(ws + "/summary.json");
+  EXPECT_EQ(summary["dense_input_model"], "sparse/fast");
+  EXPECT_EQ(summary["mesh"]["path"], "dense/meshed-flue.ply");
+  EXPECT_EQ(summary["sparse"], fs::weakly_canonical(fast).string());
+  const io::Mesh mesh = io::ReadPly(ws + "/dense/meshed-flue.ply");
+  // The fast map's frame onto the truth, by its keyframes (Horn).
+  const io::testing::TruthAlignment aligned =
+      io::testing::AlignToTruth(io::ReadPoseFile(fast + "/trajectory.tum"), sim.truth,
+                                sim.flight.cameras[0].calibration.cam_from_body.inverse());
+  const recon::TrajectoryError& ate = aligned.ate;
+  const std::vector<Eigen::Isometry3d>& cams = aligned.true_world_from_cam0;
+  const io::testing::WallAccuracy a =
+      io::testing::MockupWallAccuracy(mesh, ate.truth_from_estimate, *sim.flight.Rig(), cams);
+  std::printf(
+      "fast ATE %.2f mm; dense mesh (flue_mesher): %zu vertices, %zu faces; mean distance to the "
+      "true wall %.2f mm; completeness %.1f %% of %zu seen samples\n",
+      1000 * ate.rmse_m, mesh.vertices.size(), mesh.faces.size(), a.mean_mm, 100 * a.completeness,
+      a.seen);
+  // As the COLMAP path's test on the true poses: <= 5 mm, >= 95 % within 3 cm.
+  EXPECT_LE(a.mean_mm, 5.0);
+  EXPECT_GE(a.completeness, 0.95);
+
+  // Its deviation layer, on the true axis: the carved-out defects stand out.
+  io::Mesh in_truth = mesh;
+  for (Eigen::Vector3f& v : in_truth.vertices)
+    v = (ate.truth_from_estimate * v.cast<double>()).cast<float>();
+  ExpectCarvedOutDefectsStandOut(in_truth, dir / "wall", sim.root);
+
+  // Another mesher redoes only its stage and the import.
+  o.mesher = DenseMesher::kPoisson;
+  o.poisson_depth = 8;
+  EXPECT_EQ(Ran(RunDenseJob(flight, ws, o)),
+            (std::vector<std::string>{"poisson_mesher", "import"}));
+  EXPECT_EQ(ReadJson(ws + "/summary.json")["mesh"]["path"], "dense/meshed-poisson.ply");
 }
 
 }  // namespace

@@ -39,8 +39,8 @@ WallAccuracy MockupWallAccuracy(const Mesh& mesh, const Eigen::Isometry3d& truth
                                 const StereoRig& rig,
                                 const std::vector<Eigen::Isometry3d>& true_world_from_cam0,
                                 double max_depth_m, std::vector<Eigen::Vector2d>* missed_theta_z) {
-  return PresetWallAccuracy("mockup", mesh, truth_from_mesh, rig, true_world_from_cam0,
-                            max_depth_m, missed_theta_z);
+  return PresetWallAccuracy("mockup", mesh, truth_from_mesh, rig, true_world_from_cam0, max_depth_m,
+                            missed_theta_z);
 }
 
 WallAccuracy PresetWallAccuracy(const std::string& preset, const Mesh& mesh,
@@ -149,6 +149,21 @@ WallImageGrid TiltedWallGrid() {
   g.width_px = static_cast<int>(2 * M_PI * 2.75 / 0.004);
   g.height_px = 3000;
   return g;
+}
+
+TruthAlignment AlignToTruth(const Trajectory& estimate, const Trajectory& truth,
+                            const Eigen::Isometry3d& body_from_cam0) {
+  std::vector<Eigen::Vector3d> from, to;
+  TruthAlignment out;
+  for (const StampedPose& p : estimate.poses()) {
+    const PoseSample t = truth.At(p.t_ns, 1'000'000'000);
+    if (t.status != PoseLookup::kOk) continue;
+    from.push_back(p.world_from_body.translation());
+    to.push_back(t.world_from_body.translation());
+    out.true_world_from_cam0.push_back(t.world_from_body * body_from_cam0);
+  }
+  out.ate = recon::AbsoluteTrajectoryError(from, to);
+  return out;
 }
 
 }  // namespace flue::io::testing

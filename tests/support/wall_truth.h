@@ -18,8 +18,10 @@
 #include <Eigen/Geometry>
 
 #include "io/mesh.h"
-#include "io/wall_file.h"
 #include "io/stereo_rig.h"
+#include "io/trajectory.h"
+#include "io/wall_file.h"
+#include "reconstruction/trajectory_error.h"
 
 namespace flue::io::testing {
 
@@ -54,5 +56,16 @@ double PointTriangleDistance(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
 // A wall image grid on a tilted, tapering axis away from the origin (2.75 m,
 // 4 mm a pixel, 12 m high): every frame change shows.
 WallImageGrid TiltedWallGrid();
+
+// `estimate`'s poses aligned onto the simulator's `truth` (Horn over the poses
+// with a true pose within 1 s, no scale), with the true cam0 poses at those
+// times: how the tools and tests score a mesh made in the estimate's frame
+// (ate.truth_from_estimate maps it into the truth's).
+struct TruthAlignment {
+  recon::TrajectoryError ate;
+  std::vector<Eigen::Isometry3d> true_world_from_cam0;
+};
+TruthAlignment AlignToTruth(const Trajectory& estimate, const Trajectory& truth,
+                            const Eigen::Isometry3d& body_from_cam0);
 
 }  // namespace flue::io::testing

@@ -8,7 +8,10 @@
 //   completeness: of the true wall points a keyframe saw in both images within
 //                 2.5 m, the fraction within 3 cm of the mesh's surface.
 //
-//   flue_fast_eval FLIGHT FAST_DIR [--preset mockup|industrial|white]
+//   flue_fast_eval FLIGHT FAST_DIR [--preset mockup|industrial|white] [--mesh FILE]
+//
+// --mesh scores another mesh in the fast map's frame instead (e.g. `flue dense
+// --from-fast`'s dense/meshed-flue.ply, or a dense job given trajectory.tum).
 //
 // The preset is read from FLIGHT/summary.json (written by `flue simulate`)
 // unless given.
@@ -30,13 +33,15 @@
 int main(int argc, char** argv) {
   using namespace flue;
   if (argc < 3) {
-    std::fprintf(stderr, "usage: %s FLIGHT FAST_DIR [--preset NAME]\n", argv[0]);
+    std::fprintf(stderr, "usage: %s FLIGHT FAST_DIR [--preset NAME] [--mesh FILE]\n", argv[0]);
     return 2;
   }
   const std::string flight_dir = argv[1], fast_dir = argv[2];
-  std::string preset;
-  for (int i = 3; i + 1 < argc; ++i)
+  std::string preset, mesh_path = fast_dir + "/mesh.ply";
+  for (int i = 3; i + 1 < argc; ++i) {
     if (std::string(argv[i]) == "--preset") preset = argv[i + 1];
+    if (std::string(argv[i]) == "--mesh") mesh_path = argv[i + 1];
+  }
   try {
     if (preset.empty()) {
       std::ifstream in(flight_dir + "/summary.json");
@@ -50,25 +55,18 @@ int main(int argc, char** argv) {
     if (!rig) throw InputError(flight_dir + ": no stereo rig");
     const io::Trajectory truth = io::ReadPoseFile(flight_dir + "/ground_truth/trajectory.csv");
     const io::Trajectory refined = io::ReadPoseFile(fast_dir + "/trajectory.tum");
-    const Eigen::Isometry3d body_from_cam0 =
-        flight.cameras[0].calibration.cam_from_body.inverse();
-    std::vector<Eigen::Vector3d> estimate, reference;
-    std::vector<Eigen::Isometry3d> true_world_from_cam0;
-    for (const io::StampedPose& p : refined.poses()) {
-      const io::PoseSample t = truth.At(p.t_ns, 1'000'000'000);
-      if (t.status != io::PoseLookup::kOk) continue;
-      estimate.push_back(p.world_from_body.translation());
-      reference.push_back(t.world_from_body.translation());
-      true_world_from_cam0.push_back(t.world_from_body * body_from_cam0);
-    }
-    const recon::TrajectoryError ate = recon::AbsoluteTrajectoryError(estimate, reference);
-    const io::Mesh mesh = io::ReadPly(fast_dir + "/mesh.ply");
+    const io::testing::TruthAlignment aligned = io::testing::AlignToTruth(
+        refined, truth, flight.cameras[0].calibration.cam_from_body.inverse());
+    const recon::TrajectoryError& ate = aligned.ate;
+    const std::vector<Eigen::Isometry3d>& true_world_from_cam0 = aligned.true_world_from_cam0;
+    io::Mesh mesh = io::ReadPly(mesh_path);
+    io::DropNonFiniteVertices(mesh);
     const io::testing::WallAccuracy wall = io::testing::PresetWallAccuracy(
         preset, mesh, ate.truth_from_estimate, *rig, true_world_from_cam0);
     std::printf(
         "%s (%s): %zu keyframes, ATE %.2f mm; mesh %zu vertices, mean %.2f mm from the true "
         "wall, %.2f %% of %zu seen samples within 3 cm (%.2f %% of a vertex)\n",
-        fast_dir.c_str(), preset.c_str(), ate.poses, 1000 * ate.rmse_m, mesh.vertices.size(),
+        mesh_path.c_str(), preset.c_str(), ate.poses, 1000 * ate.rmse_m, mesh.vertices.size(),
         wall.mean_mm, 100 * wall.completeness, wall.seen, 100 * wall.completeness_at_vertices);
     return 0;
   } catch (const std::exception& e) {

@@ -201,6 +201,22 @@ io::ColmapModel ModelFromFastMap(const io::ColmapModel& exported, const io::Colm
   return m;
 }
 
+FastModelSummary WriteFastModel(const io::ColmapModel& exported, const std::string& fast_sparse_dir,
+                                const std::string& out_dir, double max_depth_m) {
+  io::ColmapModel model;
+  try {
+    model = ModelFromFastMap(exported, io::ReadColmapModel(fast_sparse_dir), max_depth_m);
+  } catch (const InputError& e) {
+    throw InputError(fast_sparse_dir + ": " + e.what());
+  }
+  io::WriteColmapText(out_dir, model);
+  FastModelSummary s;
+  s.points = model.points.size();
+  s.images = model.images.size();
+  for (const io::ColmapImage& image : model.images) s.observations += image.keypoints.size();
+  return s;
+}
+
 io::ColmapModel KnownModel(const io::ColmapModel& exported, const std::string& database_path) {
   io::ColmapDatabase db(database_path);
   std::unordered_map<std::string, io::ColmapDatabaseImage> by_name;

@@ -63,6 +63,14 @@ io::ColmapModel KnownModel(const io::ColmapModel& exported, const std::string& d
 io::ColmapModel ModelFromFastMap(const io::ColmapModel& exported, const io::ColmapModel& fast,
                                  double max_depth_m);
 
+// The fast_model stage: ModelFromFastMap of the model in `fast_sparse_dir`,
+// written as a text model to `out_dir`. Errors name `fast_sparse_dir`.
+struct FastModelSummary {
+  std::size_t points = 0, observations = 0, images = 0;
+};
+FastModelSummary WriteFastModel(const io::ColmapModel& exported, const std::string& fast_sparse_dir,
+                                const std::string& out_dir, double max_depth_m);
+
 // Image pairs worth matching: each image's stereo partner and the images whose
 // optical axes meet a wall `depth_m` away within `depth_m` of its own (the
 // views overlap by half or more) and point within 60 degrees of it, at

@@ -1,8 +1,9 @@
 // The dense job's stages (dense_job.h) as one class: they share the
 // workspace, its state file and the checks between stages, which a reader
-// follows best in order in one file (about 550 lines); its options, the
-// export, the bands' merge and the CPU stereo live beside it (dense_summary,
-// dense_export, dense_bands, reconstruction/dense_fusion).
+// follows best in order in one file (about 600 lines); its options, the
+// export and the fast map's model, the bands' merge, the CPU stereo and flue's
+// mesher live beside it (dense_summary, dense_export, dense_bands,
+// reconstruction/dense_fusion, dense_mesh).
 
 #include "pipeline/dense_job.h"
 
@@ -212,21 +213,12 @@ void Job::RunStage(const std::string& name) {
     if (!e.skipped.empty() && o_.on_stage)
       o_.on_stage("export: " + std::to_string(e.skipped.size()) + " frames without a pose skipped");
   } else if (name == "fast_model") {
-    const std::string fast = o_.from_fast + "/sparse";
-    io::ColmapModel model;
-    try {
-      model = ModelFromFastMap(Exported(), io::ReadColmapModel(fast), o_.fast_max_depth_m);
-    } catch (const InputError& e) {
-      throw InputError(fast + ": " + e.what());
-    }
-    io::WriteColmapText(Path("sparse/fast"), model);
-    if (o_.on_stage) {
-      std::size_t observations = 0;
-      for (const io::ColmapImage& image : model.images) observations += image.keypoints.size();
-      o_.on_stage("fast_model: " + std::to_string(model.points.size()) + " points of " + fast +
-                  ", " + std::to_string(observations) + " observations in " +
-                  std::to_string(model.images.size()) + " images");
-    }
+    const FastModelSummary m = WriteFastModel(Exported(), o_.from_fast + "/sparse",
+                                              Path("sparse/fast"), o_.fast_max_depth_m);
+    if (o_.on_stage)
+      o_.on_stage("fast_model: " + std::to_string(m.points) + " points of " + o_.from_fast +
+                  "/sparse, " + std::to_string(m.observations) + " observations in " +
+                  std::to_string(m.images) + " images");
   } else if (name == "feature_extractor") {
     fs::remove(db);  // a rerun starts from a clean database
     const io::ColmapModel exported = Exported();
@@ -298,21 +290,10 @@ void Job::RunStage(const std::string& name) {
         io::ReadPlyCounts(Path("dense/fused.ply")).vertices == 0)
       Fail(name, "dense/fused.ply has no points");
   } else if (name == "flue_mesher") {
-    DenseMeshSummary m;
-    const io::Mesh mesh = MeshDensePoints(io::ReadPly(Path("dense/fused.ply")), o_.mesh, &m);
-    const std::string out = Path(DenseMeshFile(DenseMesher::kFlue));
-    io::WritePly(out + ".tmp", mesh);
-    fs::rename(out + ".tmp", out);
-    io::WriteJsonFile(Path("dense/flue_mesher.json"),
-                      {{"points", m.points},
-                       {"cell_m", o_.mesh.mesh.cell_m},
-                       {"smoothing_m", o_.mesh.mesh.smoothing_m},
-                       {"grid", {m.mesh.grid_columns, m.mesh.grid_rows}},
-                       {"outliers", m.mesh.outliers},
-                       {"vertices", mesh.vertices.size()},
-                       {"faces", mesh.faces.size()},
-                       {"seconds", m.seconds}});
-    if (mesh.faces.empty()) Fail(name, DenseMeshFile(DenseMesher::kFlue) + " has no faces");
+    const DenseMeshSummary m =
+        MeshDenseFile(Path("dense/fused.ply"), Path(DenseMeshFile(DenseMesher::kFlue)),
+                      Path("dense/flue_mesher.json"), o_.mesh);
+    if (m.faces == 0) Fail(name, DenseMeshFile(DenseMesher::kFlue) + " has no faces");
   } else if (name == "poisson_mesher") {
     Colmap(name, {"poisson_mesher", "--input_path", Path("dense/fused.ply"), "--output_path",
                   Path("dense/meshed-poisson.ply"), "--PoissonMeshing.depth",

@@ -34,7 +34,7 @@ struct DenseMeshOptions {
 
 struct DenseMeshSummary {
   recon::HeightFieldMeshSummary mesh;
-  std::size_t points = 0;
+  std::size_t points = 0, vertices = 0, faces = 0;
   double seconds = 0;
 };
 
@@ -42,5 +42,11 @@ struct DenseMeshSummary {
 // flue::InputError as recon::HeightFieldMesh does.
 io::Mesh MeshDensePoints(const io::Mesh& cloud, const DenseMeshOptions& options,
                          DenseMeshSummary* summary = nullptr);
+
+// The dense job's flue_mesher stage: `fused_ply` meshed into `mesh_ply`
+// (written whole or not at all) and the stage's record into `record_json`
+// (points, cell, smoothing, grid, outliers, vertices, faces, seconds).
+DenseMeshSummary MeshDenseFile(const std::string& fused_ply, const std::string& mesh_ply,
+                               const std::string& record_json, const DenseMeshOptions& options);
 
 }  // namespace flue::pipeline

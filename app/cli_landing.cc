@@ -28,7 +28,11 @@ void AddLandingCommand(CLI::App& app, CommandContext& context) {
       ->check(CLI::ExistingPath);
   cmd->add_option("--out", options->out_dir, "Output folder")->required();
   cmd->add_option("--radius", l.radius_m, "Vehicle footprint radius, m")->capture_default_str();
-  cmd->add_option("--method", *method, "forster or shiftbox")->capture_default_str();
+  cmd->add_option("--method", *method,
+                  "forster (Forster et al. 2015), shiftbox (the 2024 shift-box) or plane "
+                  "(Forster's search with each footprint's fitted plane: within the height "
+                  "tolerance everywhere, no steeper than the slope limit)")
+      ->capture_default_str();
   cmd->add_option("--cell", options->cell_m, "Cell size of a lone TIFF, m");
   cmd->add_option("--tolerance", l.height_tol_m, "Largest step from the landing plane, m")
       ->capture_default_str();

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <cstdio>
 
+#include <Eigen/Cholesky>
+
 #include "io/error.h"
 #include "planning/landing_spot_internal.h"
 
@@ -62,11 +64,14 @@ void Transform1D(const double* f, int n, std::ptrdiff_t stride, double* d, std::
 LandingMethod ParseLandingMethod(const std::string& name) {
   if (name == "forster") return LandingMethod::kForster;
   if (name == "shiftbox") return LandingMethod::kShiftBox;
-  throw InputError("landing method '" + name + "': use forster or shiftbox");
+  if (name == "plane") return LandingMethod::kPlane;
+  throw InputError("landing method '" + name + "': use forster, shiftbox or plane");
 }
 
 std::string LandingMethodName(LandingMethod method) {
-  return method == LandingMethod::kForster ? "forster" : "shiftbox";
+  return method == LandingMethod::kForster    ? "forster"
+         : method == LandingMethod::kShiftBox ? "shiftbox"
+                                              : "plane";
 }
 
 std::string LandingOptions::Check() const {
@@ -181,6 +186,9 @@ std::size_t ForsterCosts(const io::ElevationGrid& g, const std::vector<std::uint
   const std::size_t stride = static_cast<std::size_t>(w) + 1;
   std::vector<double> s1(stride * h, 0), s2(stride * h, 0);
   std::vector<int> cnt(stride * h, 0), region(stride * h, 0);
+  // The plane variant's moments: column index i, i^2 and i z of the usable cells.
+  const bool plane = o.method == LandingMethod::kPlane;
+  std::vector<double> sx(plane ? stride * h : 0, 0), sxx(sx.size(), 0), sxz(sx.size(), 0);
   const std::vector<std::uint8_t> kind = internal::ClassifyUnusable(g, usable);
   const double datum = [&] {  // heights about one datum, so that S2 - 2 h S1 keeps its digits
     for (std::size_t k = 0; k < usable.size(); ++k) {
@@ -196,9 +204,16 @@ std::size_t ForsterCosts(const io::ElevationGrid& g, const std::vector<std::uint
       s2[p + 1] = s2[p] + z * z;
       cnt[p + 1] = cnt[p] + usable[k];
       region[p + 1] = region[p] + (kind[k] == 2 ? 1 : 0);
+      if (plane) {
+        const double x = usable[k] ? i : 0;
+        sx[p + 1] = sx[p] + x;
+        sxx[p + 1] = sxx[p] + x * x;
+        sxz[p + 1] = sxz[p] + x * z;
+      }
     }
   }
   const double c_max = n_disc * kRmsShare * kRmsShare * o.height_tol_m * o.height_tol_m;
+  const double max_gradient = std::tan(o.max_slope_deg * M_PI / 180);
   const int min_cells = static_cast<int>(std::ceil(o.min_coverage * n_disc - 1e-9));
   r->cost_map.assign(usable.size(), static_cast<float>(c_max));
   r->safe_mask.assign(usable.size(), 0);
@@ -208,6 +223,8 @@ std::size_t ForsterCosts(const io::ElevationGrid& g, const std::vector<std::uint
     for (int i = 0; i < w; ++i) {
       const std::size_t k = g.Index(i, j);
       double a = 0, a2 = 0;
+      // Plane moments about the centre cell: x = u - i, y = v - j (cells).
+      double mx = 0, mxx = 0, mxz = 0, my = 0, myy = 0, mxy = 0, myz = 0;
       int n = 0, unseen = 0;
       bool inside = true;
       for (int b = -reach; b <= reach && inside; ++b) {
@@ -219,8 +236,23 @@ std::size_t ForsterCosts(const io::ElevationGrid& g, const std::vector<std::uint
         const std::size_t row = (j + b) * stride;
         n += cnt[row + i + hw + 1] - cnt[row + i - hw];
         unseen += region[row + i + hw + 1] - region[row + i - hw];
-        a += s1[row + i + hw + 1] - s1[row + i - hw];
+        const double row_z = s1[row + i + hw + 1] - s1[row + i - hw];
+        a += row_z;
         a2 += s2[row + i + hw + 1] - s2[row + i - hw];
+        if (plane) {
+          const int row_n = cnt[row + i + hw + 1] - cnt[row + i - hw];
+          const double row_i = sx[row + i + hw + 1] - sx[row + i - hw];
+          const double row_ii = sxx[row + i + hw + 1] - sxx[row + i - hw];
+          const double row_iz = sxz[row + i + hw + 1] - sxz[row + i - hw];
+          const double row_x = row_i - row_n * i;  // sum of (u - i) over the row
+          mx += row_x;
+          mxx += row_ii - 2.0 * i * row_i + static_cast<double>(row_n) * i * i;
+          mxz += row_iz - i * row_z;
+          my += b * row_n;
+          myy += static_cast<double>(b) * b * row_n;
+          mxy += b * row_x;
+          myz += b * row_z;
+        }
       }
       // Off the map, over an unmeasured region, or too little of it measured.
       if (!inside || unseen > 0 || n < min_cells) continue;
@@ -231,9 +263,30 @@ std::size_t ForsterCosts(const io::ElevationGrid& g, const std::vector<std::uint
       ++measured;
       const double z = g.height_m[k] - datum;
       // The sum over the usable cells, scaled to the whole footprint.
-      const double cost = std::max(0.0, a2 - 2 * z * a + n * z * z) * n_disc / n;
+      double cost = std::max(0.0, a2 - 2 * z * a + n * z * z) * n_disc / n;
+      bool steep = false;
+      if (plane) {
+        // Least squares z = alpha x + beta y + gamma over the footprint; its residual sum
+        // of squares is the cost, its slope must not exceed max_slope_deg.
+        Eigen::Matrix3d m;
+        m << mxx, mxy, mx, mxy, myy, my, mx, my, n;
+        const Eigen::Vector3d rhs(mxz, myz, a);
+        const Eigen::Vector3d theta = m.ldlt().solve(rhs);
+        cost = std::max(0.0, a2 - theta.dot(rhs)) * n_disc / n;
+        steep = std::hypot(theta.x(), theta.y()) / g.cell_m > max_gradient;
+        // Every usable cell within height_tol_m of the plane: the legs touch it.
+        for (int b = -reach; b <= reach && !steep && cost < c_max; ++b) {
+          const int hw = half[b + reach];
+          for (int u = -hw; u <= hw && !steep; ++u) {
+            const std::size_t c = g.Index(i + u, j + b);
+            if (!usable[c]) continue;
+            const double fit = theta.x() * u + theta.y() * b + theta.z();
+            steep = std::abs(g.height_m[c] - datum - fit) > o.height_tol_m;
+          }
+        }
+      }
       r->cost_map[k] = static_cast<float>(std::min(cost, c_max));
-      r->safe_mask[k] = cost < c_max ? 1 : 0;
+      r->safe_mask[k] = cost < c_max && !steep ? 1 : 0;
     }
   }
   *gaps = std::move(gap);
@@ -258,7 +311,12 @@ void ForsterSpot(const io::ElevationGrid& g, const std::vector<std::uint8_t>& us
     r->reason = "all " + std::to_string(measured) + " measured footprints of radius " +
                 internal::Metres(o.radius_m) + " are rougher than " +
                 internal::Metres(0.5 * o.height_tol_m) +
-                " RMS about their centre (Forster cost >= C_max)";
+                (o.method == LandingMethod::kPlane
+                     ? " RMS about their plane, steeper than " +
+                           std::to_string(static_cast<int>(std::lround(o.max_slope_deg))) +
+                           " deg, or have a cell further than " + internal::Metres(o.height_tol_m) +
+                           " from it"
+                     : std::string(" RMS about their centre (Forster cost >= C_max)"));
     return;
   }
   const std::vector<double> d2 = SquaredDistanceTransform(unsafe, g.width, g.height, true);
@@ -305,7 +363,7 @@ LandingResult FindLandingSpot(const io::ElevationGrid& grid, const LandingOption
         "the map has no measured cell (sigma <= " + internal::Metres(options.max_sigma_m) + ")";
     r.safe_mask.assign(usable.size(), 0);
     r.cost_map.assign(usable.size(), kNaNf);
-  } else if (options.method == LandingMethod::kForster) {
+  } else if (options.method == LandingMethod::kForster || options.method == LandingMethod::kPlane) {
     ForsterSpot(grid, usable, options, &r);
   } else {
     internal::ShiftBoxSpot(grid, usable, options, &r);

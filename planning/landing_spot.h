@@ -27,7 +27,15 @@
 // over the box's cells (over the usable ones, scaled by (cells / usable)^2); the flattest box wins,
 // boxes within tie_fraction of the flattest tie and the nearest to `near_m` wins.
 //
-// Both never put a spot on an unusable cell and answer "no safe spot" with the reason when
+// Plane (flue's own): Forster's search (footprints, C_max, coverage, gaps, the distance
+// transform, the landing error) with each footprint's cost taken about its least-squares
+// plane z = alpha x + beta y + gamma instead of its centre height, and a footprint unsafe
+// where that plane is steeper than max_slope_deg or any usable cell lies further than
+// height_tol_m from it. Forster's cost about the centre counts a flat slope's rise as
+// roughness: on the simulated chimney floors it refused 11 % of the scenes with a safe area.
+// This is the rule the simulator's truth calls safe (sim::TrueSafeMask), applied to the map.
+//
+// All three never put a spot on an unusable cell and answer "no safe spot" with the reason when
 // there is none. Neither assumes anything of the map beyond the grid's contract.
 
 #include <cstdint>
@@ -41,8 +49,8 @@
 
 namespace flue::plan {
 
-enum class LandingMethod { kForster, kShiftBox };
-// "forster" or "shiftbox"; flue::InputError for anything else.
+enum class LandingMethod { kForster, kShiftBox, kPlane };
+// "forster", "shiftbox" or "plane"; flue::InputError for anything else.
 LandingMethod ParseLandingMethod(const std::string& name);
 std::string LandingMethodName(LandingMethod method);
 
@@ -52,7 +60,7 @@ struct LandingOptions {
   double height_tol_m = 0.03;    // Forster: largest RMS deviation; shift-box: RANSAC inlier band
   double max_sigma_m = 0.05;     // cells whose height std dev is larger count as unmeasured
   double min_coverage = 0.75;    // share of a footprint (a box) that must be usable, (0, 1]
-  double max_slope_deg = 10;     // shift-box: steepest ground plane; [0, 60)
+  double max_slope_deg = 10;     // shift-box, plane: steepest ground plane; [0, 60)
   double landing_error_m = 0.1;  // Forster: how far from its target the vehicle may touch down
   // Ties to the nearest to this point (world x, y); NaN = the map's centre.
   Eigen::Vector2d near_m = Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN());

@@ -112,11 +112,13 @@ int main() {
   flue::plan::LandingOptions o;
   double forster_ms = 0, shiftbox_ms = 0;
   for (const auto method :
-       {flue::plan::LandingMethod::kForster, flue::plan::LandingMethod::kShiftBox}) {
+       {flue::plan::LandingMethod::kForster, flue::plan::LandingMethod::kShiftBox,
+        flue::plan::LandingMethod::kPlane}) {
     o.method = method;
     flue::plan::LandingResult r;
     const double ms = MedianMs(50, [&] { r = flue::plan::FindLandingSpot(map, o); });
-    (method == flue::plan::LandingMethod::kForster ? forster_ms : shiftbox_ms) = ms;
+    if (method == flue::plan::LandingMethod::kForster) forster_ms = ms;
+    if (method == flue::plan::LandingMethod::kShiftBox) shiftbox_ms = ms;
     std::printf("  %-9s %7.3f ms (goal <= 1 ms)  spot %s (%d, %d)\n",
                 flue::plan::LandingMethodName(method).c_str(), ms, r.found ? "at" : "none",
                 r.cell.x(), r.cell.y());

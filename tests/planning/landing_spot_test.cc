@@ -108,7 +108,8 @@ TEST_P(BothMethods, TiesGoToTheNearestPoint) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Landing, BothMethods,
-                         testing::Values(LandingMethod::kForster, LandingMethod::kShiftBox),
+                         testing::Values(LandingMethod::kForster, LandingMethod::kShiftBox,
+                                         LandingMethod::kPlane),
                          [](const auto& info) { return LandingMethodName(info.param); });
 
 TEST(LandingSpot, ShiftBoxFindsTheGroundPlaneOfASlopedRoof) {
@@ -128,12 +129,34 @@ TEST(LandingSpot, ShiftBoxFindsTheGroundPlaneOfASlopedRoof) {
   EXPECT_LE(r.cell.x(), 40 - 6);
 }
 
+// A ramp of 8 degrees is flat ground to the plane method (within the 10 degree limit)
+// and rough to Forster's cost about the centre height (a 0.25 m footprint rises 3.5 cm
+// across); at 12 degrees the plane method refuses it too, saying why.
+TEST(LandingSpot, ThePlaneMethodLandsOnARampWithinTheSlopeLimit) {
+  const auto ramp = [](double degrees) {
+    io::ElevationGrid g = Flat(60, 60);
+    for (int j = 0; j < 60; ++j)
+      for (int i = 0; i < 60; ++i)
+        g.height_m[g.Index(i, j)] =
+            static_cast<float>(std::tan(degrees * M_PI / 180) * g.CentreOf(i, j).x());
+    return g;
+  };
+  const LandingResult plane = FindLandingSpot(ramp(8), With(LandingMethod::kPlane));
+  EXPECT_TRUE(plane.found) << plane.reason;
+  EXPECT_FALSE(FindLandingSpot(ramp(8), With(LandingMethod::kForster)).found);
+  const LandingResult steep = FindLandingSpot(ramp(12), With(LandingMethod::kPlane));
+  EXPECT_FALSE(steep.found);
+  EXPECT_FALSE(steep.reason.empty());
+}
+
 TEST(LandingSpot, OptionsAndNamesAreChecked) {
   LandingOptions o;
   o.radius_m = 0;
   EXPECT_THROW(FindLandingSpot(Flat(10, 10), o), InputError);
   EXPECT_THROW(ParseLandingMethod("guess"), InputError);
   EXPECT_EQ(ParseLandingMethod("shiftbox"), LandingMethod::kShiftBox);
+  EXPECT_EQ(ParseLandingMethod("plane"), LandingMethod::kPlane);
+  EXPECT_EQ(LandingMethodName(LandingMethod::kPlane), "plane");
 }
 
 TEST(DistanceTransform, MatchesBruteForce) {
@@ -207,7 +230,7 @@ TEST(LandingSpot, RandomFloorsSideBySide) {
   std::printf("%-8s %-9s %6s %12s %10s %12s %9s %8s %8s\n", "floor", "method", "area", "safe spot",
               "no area", "'no spot'", "accuracy", "safety", "ms/map");
   for (const sim::FloorKind kind : {sim::FloorKind::kChimney, sim::FloorKind::kYard}) {
-    Tally tally[2];
+    Tally tally[3];
     int slivers = 0;
     for (int s = 0; s < scenes; ++s) {
       sim::FloorSceneOptions so;
@@ -240,9 +263,11 @@ TEST(LandingSpot, RandomFloorsSideBySide) {
       sliver = sliver && !any;
       slivers += sliver ? 1 : 0;
       const io::ElevationGrid map = Measured(scene, truth, 77 + s);
-      for (int m = 0; m < 2; ++m) {
+      for (int m = 0; m < 3; ++m) {
         LandingOptions o;
-        o.method = m == 0 ? LandingMethod::kForster : LandingMethod::kShiftBox;
+        o.method = m == 0   ? LandingMethod::kForster
+                   : m == 1 ? LandingMethod::kShiftBox
+                            : LandingMethod::kPlane;
         o.radius_m = criteria.radius_m;
         o.height_tol_m = criteria.height_tol_m;
         o.max_slope_deg = criteria.max_slope_deg;
@@ -267,22 +292,26 @@ TEST(LandingSpot, RandomFloorsSideBySide) {
     }
     std::printf("%-8s (%d of the scenes without a safe area have slivers of one)\n",
                 sim::FloorKindName(kind).c_str(), slivers);
-    for (int m = 0; m < 2; ++m) {
+    for (int m = 0; m < 3; ++m) {
       const Tally& t = tally[m];
       std::printf("%-8s %-9s %6d %5d (%3.0f%%) %10d %5d (%3.0f%%) %8.0f%% %7.0f%% %8.3f\n",
-                  sim::FloorKindName(kind).c_str(), m == 0 ? "forster" : "shiftbox", t.with_area,
-                  t.safe_in_area, 100.0 * t.safe_in_area / std::max(1, t.with_area), t.without_area,
-                  t.none_without_area, 100.0 * t.none_without_area / std::max(1, t.without_area),
-                  t.Accuracy(scenes), 100.0 * t.found_safe / std::max(1, t.found),
-                  1e3 * t.seconds / scenes);
-      // Both methods: every spot given truly safe, so never one where none is safe. A
-      // safe spot in >= 98 % of the scenes that have a safe area (the goal) is met
-      // by Forster on yards; on chimney floors Forster's cost about the centre height is
-      // stricter than the plane of the truth on heap flanks (89 % measured), and the
-      // shift-box needs a box twice the footprint: their floors are asserted as measured.
+                  sim::FloorKindName(kind).c_str(),
+                  m == 0   ? "forster"
+                  : m == 1 ? "shiftbox"
+                           : "plane",
+                  t.with_area, t.safe_in_area, 100.0 * t.safe_in_area / std::max(1, t.with_area),
+                  t.without_area, t.none_without_area,
+                  100.0 * t.none_without_area / std::max(1, t.without_area), t.Accuracy(scenes),
+                  100.0 * t.found_safe / std::max(1, t.found), 1e3 * t.seconds / scenes);
+      // Every method: every spot given truly safe, so never one where none is safe. A
+      // safe spot in >= 98 % of the scenes that have a safe area (the goal): met by
+      // the plane method on both floors (100 % measured) and by Forster on yards; on chimney
+      // floors Forster's cost about the centre height is stricter than the plane of the
+      // truth on heap flanks (89 % measured), and the shift-box needs a box twice the
+      // footprint: their floors are asserted as measured.
       EXPECT_EQ(t.found_safe, t.found) << m;
       EXPECT_EQ(t.none_without_area, t.without_area) << m;
-      const double goal = m == 1 ? 0.7 : kind == sim::FloorKind::kYard ? 0.98 : 0.85;
+      const double goal = m == 1 ? 0.7 : m == 2 || kind == sim::FloorKind::kYard ? 0.98 : 0.85;
       EXPECT_GE(t.safe_in_area, goal * t.with_area) << m;
     }
   }

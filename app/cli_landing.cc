@@ -12,15 +12,16 @@ namespace flue::app {
 
 void AddLandingCommand(CLI::App& app, CommandContext& context) {
   auto options = std::make_shared<pipeline::LandingJobOptions>();
-  auto method = std::make_shared<std::string>("forster");
+  auto method = std::make_shared<std::string>("plane");
   auto elevation = std::make_shared<pipeline::ElevationOptions>();  // for a flight
   auto& l = options->landing;
   CLI::App* cmd = app.add_subcommand(
       "landing",
       "Choose where to land on an elevation map (`flue elevation`'s folder, or one float height "
       "TIFF), or on a flight's down-looking camera (mapped first as `flue elevation` does, into "
-      "OUT/elevation): Forster 2015 (footprint cost, distance transform) or the 2024 shift-box "
-      "(RANSAC ground, flattest box). Writes landing.json, safe_mask.tif, cost.tif and "
+      "OUT/elevation): by default Forster 2015's search with each footprint's fitted plane "
+      "(plane), or Forster 2015 itself (cost about the centre, distance transform) or the 2024 "
+      "shift-box (RANSAC ground, flattest box). Writes landing.json, safe_mask.tif, cost.tif and "
       "landing.png; says \"no safe spot\" and why when there is none.");
   cmd->add_option("INPUT", options->input,
                   "Elevation map folder, HEIGHTMAP.tif, or a flight folder (EuRoC layout)")

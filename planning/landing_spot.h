@@ -55,7 +55,9 @@ LandingMethod ParseLandingMethod(const std::string& name);
 std::string LandingMethodName(LandingMethod method);
 
 struct LandingOptions {
-  LandingMethod method = LandingMethod::kForster;
+  // The plane method by default: of the three, the one that found a truly safe spot in every
+  // simulated scene with a safe area (tests/planning/landing_spot_test.cc).
+  LandingMethod method = LandingMethod::kPlane;
   double radius_m = 0.25;        // the vehicle's footprint radius, (0, 10) m
   double height_tol_m = 0.03;    // Forster: largest RMS deviation; shift-box: RANSAC inlier band
   double max_sigma_m = 0.05;     // cells whose height std dev is larger count as unmeasured

@@ -48,7 +48,7 @@ TEST(LandingCli, SpotIsSafeAndTheReinspectionLandsThere) {
   const auto truth = sim::TrueSafeMask(scene.TrueHeightMap(0.05), sim::SafetyCriteria{});
 
   Eigen::Vector3d spot;
-  for (const char* method : {"shiftbox", "forster"}) {  // forster last: the mission's spot
+  for (const char* method : {"shiftbox", "forster", "plane"}) {  // plane last: the mission's spot
     const Result r = Flue("landing " + (temp / "elev") + " --radius 0.25 --method " + method +
                               " --out " + (temp / "land"),
                           temp);

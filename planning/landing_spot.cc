@@ -264,7 +264,7 @@ std::size_t ForsterCosts(const io::ElevationGrid& g, const std::vector<std::uint
       const double z = g.height_m[k] - datum;
       // The sum over the usable cells, scaled to the whole footprint.
       double cost = std::max(0.0, a2 - 2 * z * a + n * z * z) * n_disc / n;
-      bool steep = false;
+      bool unfit = false;  // plane: too steep, or a cell off the plane by more than the tolerance
       if (plane) {
         // Least squares z = alpha x + beta y + gamma over the footprint; its residual sum
         // of squares is the cost, its slope must not exceed max_slope_deg.
@@ -273,20 +273,20 @@ std::size_t ForsterCosts(const io::ElevationGrid& g, const std::vector<std::uint
         const Eigen::Vector3d rhs(mxz, myz, a);
         const Eigen::Vector3d theta = m.ldlt().solve(rhs);
         cost = std::max(0.0, a2 - theta.dot(rhs)) * n_disc / n;
-        steep = std::hypot(theta.x(), theta.y()) / g.cell_m > max_gradient;
+        unfit = std::hypot(theta.x(), theta.y()) / g.cell_m > max_gradient;
         // Every usable cell within height_tol_m of the plane: the legs touch it.
-        for (int b = -reach; b <= reach && !steep && cost < c_max; ++b) {
+        for (int b = -reach; b <= reach && !unfit && cost < c_max; ++b) {
           const int hw = half[b + reach];
-          for (int u = -hw; u <= hw && !steep; ++u) {
+          for (int u = -hw; u <= hw && !unfit; ++u) {
             const std::size_t c = g.Index(i + u, j + b);
             if (!usable[c]) continue;
             const double fit = theta.x() * u + theta.y() * b + theta.z();
-            steep = std::abs(g.height_m[c] - datum - fit) > o.height_tol_m;
+            unfit = std::abs(g.height_m[c] - datum - fit) > o.height_tol_m;
           }
         }
       }
       r->cost_map[k] = static_cast<float>(std::min(cost, c_max));
-      r->safe_mask[k] = cost < c_max && !steep ? 1 : 0;
+      r->safe_mask[k] = cost < c_max && !unfit ? 1 : 0;
     }
   }
   *gaps = std::move(gap);
